@@ -1,0 +1,27 @@
+"""Errors for bad input: they name the file, the YAML path and the line.
+
+The CLI turns a `MechanismError` into one message and exit status 2; nothing
+else in linkopt raises on user input. Numerical failures are results, not
+exceptions (see `linkopt.solvers.SolveResult`).
+"""
+
+from __future__ import annotations
+
+__all__ = ["MechanismError"]
+
+
+class MechanismError(ValueError):
+    """Bad input: ``file:line: path: message``."""
+
+    def __init__(self, message: str, *, file: str | None = None, path: str = "", line: int | None = None):
+        self.file = file
+        self.path = path
+        self.line = line
+        self.message = message
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        where = self.file or "<input>"
+        if self.line is not None:
+            where += f":{self.line}"
+        return f"{where}: {self.path + ': ' if self.path else ''}{self.message}"

@@ -1,0 +1,269 @@
+"""The mechanism model: an immutable description of one linkage design.
+
+A `Mechanism` is what the loader (`linkopt.io`) builds from a mechanism file.
+It never changes; algorithms are functions ``f(mech, state, ...)`` and a new
+design is a new model, ``mech.with_parameters(p)``.
+
+Units: everything inside is SI (metres, radians). The file's units are kept in
+`Units` so that what is printed can be converted back.
+
+Geometry is given at the rest pose in world coordinates; at rest every body has
+the identity rotation and its frame at the world origin, so a joint location
+``at`` is also the anchor's local coordinates on both bodies it connects. The
+rest pose is therefore assembled by construction for every design.
+
+Body indices: the moving bodies are numbered ``0 … n_bodies−1`` in file order
+(the ground left out); the ground has index ``GROUND = -1``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any, Mapping
+
+import numpy as np
+
+from .spatial import axis_angle_matrix
+
+__all__ = [
+    "GROUND",
+    "JOINT_TYPES",
+    "JOINT_ROWS",
+    "Units",
+    "Joint",
+    "Motor",
+    "EndEffectorVar",
+    "Move",
+    "DesignParameter",
+    "Mechanism",
+]
+
+GROUND = -1
+
+#: joint type -> number of constraint rows (format spec, "Joints")
+JOINT_ROWS = {"revolute": 5, "prismatic": 5, "cylindrical": 4, "universal": 4, "spherical": 3, "fixed": 6}
+JOINT_TYPES = tuple(JOINT_ROWS)
+
+LENGTH_UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+ANGLE_UNITS = {"rad": 1.0, "deg": np.pi / 180.0}
+
+
+def _frozen(a: Any) -> np.ndarray:
+    arr = np.array(a, dtype=float)
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True)
+class Units:
+    """The file's units: ``length`` in m/cm/mm and ``angle`` in deg/rad."""
+
+    length: str = "mm"
+    angle: str = "deg"
+
+    @property
+    def length_scale(self) -> float:
+        """Metres per file length unit."""
+        return LENGTH_UNITS[self.length]
+
+    @property
+    def angle_scale(self) -> float:
+        """Radians per file angle unit."""
+        return ANGLE_UNITS[self.angle]
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A joint between bodies ``body_a`` and ``body_b`` (indices; B moves relative to A).
+
+    ``at`` (3,) is the location in metres; ``axes`` (k, 3) the unit axes:
+    k = 1 for revolute, prismatic, cylindrical; 2 for universal; 3 for spherical
+    (orthonormal, default the world axes); 0 for fixed.
+    """
+
+    name: str
+    type: str
+    body_a: int
+    body_b: int
+    at: np.ndarray
+    axes: np.ndarray
+
+    @property
+    def axis(self) -> np.ndarray:
+        return self.axes[0]
+
+
+@dataclass(frozen=True)
+class Motor:
+    """An actuated revolute (angle, rad) or prismatic (displacement, m) joint."""
+
+    name: str
+    joint: int
+    kind: str  # "angle" | "displacement"
+    range: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True)
+class EndEffectorVar:
+    """One backward-kinematics variable b_k.
+
+    ``kind == "point"``: the world ``coordinate`` (0, 1, 2) of a point on ``body``:
+    either the fixed local point ``at`` (m) or the location of ``joint``.
+    ``kind == "angle"``: angle ``angle`` of ``joint`` (revolute: 0; universal: 0, 1;
+    spherical: 0, 1, 2; cylindrical: 0 = displacement, 1 = angle; prismatic: 0 =
+    displacement). ``is_length`` tells whether the value is a length.
+    """
+
+    name: str
+    kind: str
+    range: tuple[float, float]
+    body: int = GROUND
+    at: np.ndarray | None = None
+    joint: int = -1
+    coordinate: int = 0
+    angle: int = 0
+    is_length: bool = False
+
+
+@dataclass(frozen=True)
+class Move:
+    """``field`` of ``target`` changes by ``scale · (p − value)`` (file units)."""
+
+    target: str  # "joint" | "point"
+    name: str
+    index: int  # joint index or end-effector variable index
+    field: str  # at.x|at.y|at.z|axis.rx|axis.ry|axis.rz
+    scale: float = 1.0
+
+
+@dataclass(frozen=True)
+class DesignParameter:
+    """A design parameter p_i, in the file's units (``value`` is its value in this design)."""
+
+    name: str
+    value: float
+    bounds: tuple[float, float]
+    moves: tuple[Move, ...]
+
+
+@dataclass(frozen=True, eq=False)
+class Mechanism:
+    """An immutable linkage design (see module docstring for conventions)."""
+
+    name: str
+    bodies: tuple[str, ...]  # moving bodies, file order
+    ground: str
+    joints: tuple[Joint, ...]
+    motors: tuple[Motor, ...]
+    end_effector: tuple[EndEffectorVar, ...]
+    design: tuple[DesignParameter, ...] = ()
+    reference_length: float = 1.0  # metres
+    reference_length_given: bool = False
+    alpha_minus: float | None = None
+    units: Units = field(default_factory=Units)
+    description: str = ""
+    config: Mapping[str, Any] = field(default_factory=dict)
+    source: str = "<memory>"
+    #: private, derived: compiled constraint layouts (see linkopt.constraints)
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    # -- sizes -------------------------------------------------------------
+    @property
+    def n_bodies(self) -> int:
+        return len(self.bodies)
+
+    @property
+    def n_state(self) -> int:
+        """Tangent-space dimension, 6 per moving body."""
+        return 6 * len(self.bodies)
+
+    @property
+    def n_motors(self) -> int:
+        return len(self.motors)
+
+    def body_name(self, index: int) -> str:
+        return self.ground if index == GROUND else self.bodies[index]
+
+    def joint_index(self, name: str) -> int:
+        for i, j in enumerate(self.joints):
+            if j.name == name:
+                return i
+        raise KeyError(name)
+
+    # -- target box ----------------------------------------------------------
+    @property
+    def target_lower(self) -> np.ndarray:
+        return np.array([v.range[0] for v in self.end_effector])
+
+    @property
+    def target_upper(self) -> np.ndarray:
+        return np.array([v.range[1] for v in self.end_effector])
+
+    # -- unit conversion (SI <-> file) ----------------------------------------
+    def motor_scales(self) -> np.ndarray:
+        """File units per SI unit, for each motor."""
+        u = self.units
+        return np.array([1 / u.length_scale if m.kind == "displacement" else 1 / u.angle_scale for m in self.motors])
+
+    def ee_scales(self) -> np.ndarray:
+        """File units per SI unit, for each end-effector variable."""
+        u = self.units
+        return np.array([1 / u.length_scale if v.is_length else 1 / u.angle_scale for v in self.end_effector])
+
+    # -- design parameters ----------------------------------------------------
+    @property
+    def parameter_values(self) -> np.ndarray:
+        return np.array([d.value for d in self.design], dtype=float)
+
+    @property
+    def parameter_bounds(self) -> np.ndarray:
+        """``(n_params, 2)`` bounds in file units."""
+        return np.array([d.bounds for d in self.design], dtype=float).reshape(-1, 2)
+
+    def with_parameters(self, p: np.ndarray) -> "Mechanism":
+        """The design with parameters ``p`` (file units): a new Mechanism.
+
+        Each move adds ``scale · (p_i − value_i)`` to its field; axis moves rotate
+        all axes of the joint about a world axis. The reference length and α−
+        are kept, so designs are compared by one yardstick.
+        """
+        p = np.asarray(p, dtype=float).reshape(-1)
+        if p.shape[0] != len(self.design):
+            raise ValueError(f"expected {len(self.design)} parameters, got {p.shape[0]}")
+        ls, an = self.units.length_scale, self.units.angle_scale
+        at = [j.at.copy() for j in self.joints]
+        axes = [j.axes.copy() for j in self.joints]
+        points = [None if v.at is None else v.at.copy() for v in self.end_effector]
+        for d, pi in zip(self.design, p):
+            delta = pi - d.value
+            if delta == 0.0:
+                continue
+            for mv in d.moves:
+                kind, comp = mv.field.split(".")
+                if kind == "at":
+                    k = "xyz".index(comp)
+                    target = at[mv.index] if mv.target == "joint" else points[mv.index]
+                    target[k] += mv.scale * delta * ls
+                else:
+                    axis = np.eye(3)["xyz".index(comp[1])]
+                    Rm = axis_angle_matrix(axis, mv.scale * delta * an)
+                    axes[mv.index] = axes[mv.index] @ Rm.T
+        joints = tuple(replace(j, at=_frozen(a), axes=_frozen(x)) for j, a, x in zip(self.joints, at, axes))
+        ee = tuple(v if pt is None else replace(v, at=_frozen(pt)) for v, pt in zip(self.end_effector, points))
+        design = tuple(replace(d, value=float(pi)) for d, pi in zip(self.design, p))
+        return replace(self, joints=joints, end_effector=ee, design=design, _cache={})
+
+    # -- geometry helpers -----------------------------------------------------
+    def rest_points(self) -> np.ndarray:
+        """Joint locations and end-effector points at rest, ``(k, 3)`` metres."""
+        pts = [j.at for j in self.joints]
+        pts += [v.at for v in self.end_effector if v.at is not None]
+        return np.array(pts).reshape(-1, 3)
+
+    def rest_diameter(self) -> float:
+        """Largest distance between two rest points (the default reference length)."""
+        P = self.rest_points()
+        if len(P) < 2:
+            return 1.0
+        d = np.sqrt(((P[:, None, :] - P[None, :, :]) ** 2).sum(-1)).max()
+        return float(d) if d > 0 else 1.0

@@ -1,0 +1,73 @@
+r"""The singularity measure (paper §III, eq. 3).
+
+    f_sing(s) = 1 / σ_min(∂C_FK/∂s) + 1 / σ_min(∂C_BK/∂s)                 (3)
+
+σ_min is the smallest of the n singular values of an m × n Jacobian (m ≥ n;
+planar linkages modelled in 3-D are over-constrained, m > n, yet have full
+column rank away from singularities). Both Jacobians are homogenized by the
+reference length L (lengths in the state and in positional rows divided by L;
+see constraints.py), so f_sing is unitless. A small σ_min(FK) is a *forward*
+singularity (the locked motors no longer hold the mechanism); a small
+σ_min(BK) a *backward* one (the end effector is locked yet the motors can move:
+the boundary of the workspace, where the output cannot push in every direction).
+When m < n the Jacobian is rank-deficient and σ_min = 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .constraints import evaluate, layout
+from .model import Mechanism
+from .state import State
+
+__all__ = ["SingularityMeasure", "sigma_min", "sigma_min_fk", "sigma_min_bk", "singularity_measure", "f_sing"]
+
+
+@dataclass(frozen=True)
+class SingularityMeasure:
+    """``f_sing`` (eq. 3) and the two smallest singular values it is made of."""
+
+    f_sing: float
+    sigma_min_fk: float
+    sigma_min_bk: float
+
+    @property
+    def kind(self) -> str:
+        """Which singularity is nearer: ``"forward"`` or ``"backward"``."""
+        return "forward" if self.sigma_min_fk <= self.sigma_min_bk else "backward"
+
+
+def sigma_min(J: np.ndarray) -> float:
+    """Smallest of the n singular values of an m × n matrix (0 if m < n)."""
+    m, n = J.shape
+    if m < n:
+        return 0.0
+    return float(np.linalg.svd(J, compute_uv=False)[-1])
+
+
+def sigma_min_fk(mech: Mechanism, state: State) -> float:
+    """σ_min(∂C_FK/∂s) at ``state``."""
+    return sigma_min(evaluate(layout(mech, "fk"), state, None)[1])
+
+
+def sigma_min_bk(mech: Mechanism, state: State) -> float:
+    """σ_min(∂C_BK/∂s) at ``state``."""
+    return sigma_min(evaluate(layout(mech, "bk"), state, None)[1])
+
+
+def _inv(x: float) -> float:
+    return 1.0 / x if x > 0 else np.inf
+
+
+def singularity_measure(mech: Mechanism, state: State) -> SingularityMeasure:
+    """f_sing and both σ_min at ``state`` (eq. 3)."""
+    sf, sb = sigma_min_fk(mech, state), sigma_min_bk(mech, state)
+    return SingularityMeasure(_inv(sf) + _inv(sb), sf, sb)
+
+
+def f_sing(mech: Mechanism, state: State) -> float:
+    """f_sing(s) of eq. 3."""
+    return singularity_measure(mech, state).f_sing

@@ -1,0 +1,136 @@
+"""Spatial math: unit quaternions, rotations and the exponential map.
+
+Conventions
+-----------
+* A quaternion is ``q = [w, x, y, z]`` (scalar first), kept unit.
+* A body pose is (x, R): a point whose rest-world coordinates are ``r`` sits at
+  ``x + R r``. At rest x = 0 and R = I (the file format's convention).
+* Perturbations live in the tangent space, 6 numbers per body: ``(dx, dθ)``
+  with the *world-frame* (left) rotation update
+
+      R ← exp([dθ]×) R,        q ← q(dθ) ⊗ q,                          (S1)
+
+  so that a body point moves by ``d(x + R r) = dx + dθ × (R r)``.
+* ``Rot(a, θ)`` is the rotation by θ about the unit axis a (right-hand rule).
+
+Shapes: single vectors are ``(3,)``; batched arrays carry leading axes
+``(..., 3)``, ``(..., 4)``, ``(..., 3, 3)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "quat_to_matrix",
+    "matrix_to_quat",
+    "quat_multiply",
+    "quat_exp",
+    "rotate_quat",
+    "axis_angle_matrix",
+    "skew",
+    "perpendicular_basis",
+]
+
+
+def quat_to_matrix(q: np.ndarray) -> np.ndarray:
+    """Rotation matrices ``(..., 3, 3)`` of unit quaternions ``(..., 4)``."""
+    q = np.asarray(q, dtype=float)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz = x * y, x * z, y * z
+    wx, wy, wz = w * x, w * y, w * z
+    out = np.empty(q.shape[:-1] + (3, 3))
+    out[..., 0, 0] = 1 - 2 * (yy + zz)
+    out[..., 0, 1] = 2 * (xy - wz)
+    out[..., 0, 2] = 2 * (xz + wy)
+    out[..., 1, 0] = 2 * (xy + wz)
+    out[..., 1, 1] = 1 - 2 * (xx + zz)
+    out[..., 1, 2] = 2 * (yz - wx)
+    out[..., 2, 0] = 2 * (xz - wy)
+    out[..., 2, 1] = 2 * (yz + wx)
+    out[..., 2, 2] = 1 - 2 * (xx + yy)
+    return out
+
+
+def matrix_to_quat(R: np.ndarray) -> np.ndarray:
+    """Unit quaternion (w ≥ 0) of one rotation matrix ``(3, 3)`` (Shepperd's method)."""
+    R = np.asarray(R, dtype=float)
+    tr = np.trace(R)
+    if tr > 0:
+        s = 2.0 * np.sqrt(1.0 + tr)
+        q = np.array([0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s])
+    else:
+        i = int(np.argmax(np.diag(R)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(max(1.0 + R[i, i] - R[j, j] - R[k, k], 1e-300))
+        q = np.empty(4)
+        q[0] = (R[k, j] - R[j, k]) / s
+        q[1 + i] = 0.25 * s
+        q[1 + j] = (R[j, i] + R[i, j]) / s
+        q[1 + k] = (R[k, i] + R[i, k]) / s
+    q /= np.linalg.norm(q)
+    return q if q[0] >= 0 else -q
+
+
+def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Hamilton product ``p ⊗ q`` of quaternion arrays ``(..., 4)``."""
+    pw, px, py, pz = p[..., 0], p[..., 1], p[..., 2], p[..., 3]
+    qw, qx, qy, qz = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return np.stack(
+        [
+            pw * qw - px * qx - py * qy - pz * qz,
+            pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy - px * qz + py * qw + pz * qx,
+            pw * qz + px * qy - py * qx + pz * qw,
+        ],
+        axis=-1,
+    )
+
+
+def quat_exp(v: np.ndarray) -> np.ndarray:
+    """Quaternion of the rotation vector ``v (..., 3)``: ``[cos(|v|/2), sin(|v|/2) v/|v|]``."""
+    v = np.asarray(v, dtype=float)
+    angle = np.sqrt(np.sum(v * v, axis=-1))
+    half = 0.5 * angle
+    # sin(h)/angle → 1/2 as angle → 0; the series keeps full precision there.
+    small = angle < 1e-8
+    safe = np.where(small, 1.0, angle)
+    k = np.where(small, 0.5 - angle * angle / 48.0, np.sin(half) / safe)
+    out = np.empty(v.shape[:-1] + (4,))
+    out[..., 0] = np.cos(half)
+    out[..., 1:] = v * k[..., None]
+    return out
+
+
+def rotate_quat(q: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
+    """Left (world-frame) update (S1): ``normalize(exp(dθ) ⊗ q)`` for arrays ``(..., 4)``."""
+    out = quat_multiply(quat_exp(dtheta), q)
+    return out / np.linalg.norm(out, axis=-1, keepdims=True)
+
+
+def axis_angle_matrix(axis: np.ndarray, angle: float) -> np.ndarray:
+    """``Rot(a, θ) = I + sin θ [a]× + (1 − cos θ) [a]×²`` for a unit axis ``a (3,)``."""
+    K = skew(np.asarray(axis, dtype=float))
+    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * (K @ K)
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """Cross-product matrices ``[v]× (..., 3, 3)`` with ``[v]× w = v × w``."""
+    v = np.asarray(v, dtype=float)
+    out = np.zeros(v.shape[:-1] + (3, 3))
+    out[..., 0, 1], out[..., 0, 2] = -v[..., 2], v[..., 1]
+    out[..., 1, 0], out[..., 1, 2] = v[..., 2], -v[..., 0]
+    out[..., 2, 0], out[..., 2, 1] = -v[..., 1], v[..., 0]
+    return out
+
+
+def perpendicular_basis(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors ``u, w`` with ``(u, w, axis)`` a right-handed orthonormal frame."""
+    a = np.asarray(axis, dtype=float)
+    a = a / np.linalg.norm(a)
+    helper = np.eye(3)[int(np.argmin(np.abs(a)))]
+    u = np.cross(helper, a)
+    u /= np.linalg.norm(u)
+    w = np.cross(a, u)
+    return u, w

@@ -1,0 +1,76 @@
+"""The state of a mechanism in maximal coordinates (paper §II-A).
+
+Each moving body i has a position ``x_i`` (m) and a unit quaternion ``q_i``:
+``s_i = (x_i, q_i)``, 7 numbers, ``s`` has 7·n entries. Perturbations live in
+the 6·n-dimensional tangent space, *homogenized* by the reference length L
+(paper §III, footnote 4):
+
+    δ = [δx̃_0, δθ_0, δx̃_1, δθ_1, …],   δx̃_i = δx_i / L,                  (T1)
+    retract(s, δ):  x_i ← x_i + L δx̃_i,   q_i ← normalize(q(δθ_i) ⊗ q_i).  (T2)
+
+Quaternions are only ever updated by the exponential map, so the Jacobians
+contain no quaternion-norm null space.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .model import Mechanism
+from .spatial import quat_multiply, quat_to_matrix, rotate_quat
+
+__all__ = ["State", "rest_state", "retract", "difference"]
+
+
+@dataclass(frozen=True, eq=False)
+class State:
+    """Positions ``(n, 3)`` in metres and quaternions ``(n, 4)`` ``[w, x, y, z]``."""
+
+    positions: np.ndarray
+    quaternions: np.ndarray
+
+    def rotations(self) -> np.ndarray:
+        return quat_to_matrix(self.quaternions)
+
+    def copy(self) -> "State":
+        return State(self.positions.copy(), self.quaternions.copy())
+
+    def as_vector(self) -> np.ndarray:
+        """The 7n maximal-coordinate vector ``[x_0, q_0, x_1, q_1, …]``."""
+        return np.concatenate([self.positions, self.quaternions], axis=1).ravel()
+
+
+def rest_state(mech: Mechanism) -> State:
+    """The rest pose: every body at the origin with the identity rotation."""
+    n = mech.n_bodies
+    q = np.zeros((n, 4))
+    q[:, 0] = 1.0
+    return State(np.zeros((n, 3)), q)
+
+
+def retract(mech: Mechanism, state: State, delta: np.ndarray) -> State:
+    """Apply a homogenized tangent step (T2); returns a new State."""
+    d = np.asarray(delta).reshape(-1, 6)
+    return State(state.positions + mech.reference_length * d[:, :3], rotate_quat(state.quaternions, d[:, 3:]))
+
+
+def difference(mech: Mechanism, s1: State, s0: State) -> np.ndarray:
+    """The homogenized tangent vector δ with ``retract(s0, δ) == s1`` (6n,)."""
+    dq = quat_multiply(s1.quaternions, s0.quaternions * np.array([1.0, -1.0, -1.0, -1.0]))
+    dq = np.where(dq[:, :1] < 0, -dq, dq)  # shortest rotation
+    vn = np.linalg.norm(dq[:, 1:], axis=1)
+    angle = 2.0 * np.arctan2(vn, dq[:, 0])
+    k = np.where(vn > 1e-300, angle / np.where(vn > 1e-300, vn, 1.0), 2.0)
+    out = np.empty((mech.n_bodies, 6))
+    out[:, :3] = (s1.positions - s0.positions) / mech.reference_length
+    out[:, 3:] = dq[:, 1:] * k[:, None]
+    return out.ravel()
+
+
+def _check_unit(state: State) -> None:  # pragma: no cover - debugging aid
+    assert np.allclose(np.linalg.norm(state.quaternions, axis=1), 1.0)
+
+
+__all__ += ["quat_to_matrix"]

@@ -1,0 +1,40 @@
+linkopt: 1
+name: neck-2dof
+description: >
+  Two-motor neck. The head sits on a universal joint (pitch about x, then roll
+  about y); two grounded motors turn cranks about x, and each crank pushes the
+  head through a rod with a ball joint at the crank and a universal joint at the
+  head (the universal joint stops the rod spinning about its own axis). Pitch and
+  roll of the neck joint are the end-effector variables.
+units: {length: mm, angle: deg}
+bodies: [ground, crank_l, crank_r, rod_l, rod_r, head]
+ground: ground
+joints:
+  neck:    {type: universal, bodies: [ground, head], at: [0, 0, 100], axes: [[1, 0, 0], [0, 1, 0]]}
+  motor_l: {type: revolute, bodies: [ground, crank_l], at: [-30, -45, 20], axis: [1, 0, 0],
+            motor: {range: [-90, 90]}}
+  motor_r: {type: revolute, bodies: [ground, crank_r], at: [30, -45, 20], axis: [1, 0, 0],
+            motor: {range: [-90, 90]}}
+  ball_l:  {type: spherical, bodies: [crank_l, rod_l], at: [-30, -20, 20]}
+  ball_r:  {type: spherical, bodies: [crank_r, rod_r], at: [30, -20, 20]}
+  hinge_l: {type: universal, bodies: [rod_l, head], at: [-30, -20, 95], axes: [[1, 0, 0], [0, 1, 0]]}
+  hinge_r: {type: universal, bodies: [rod_r, head], at: [30, -20, 95], axes: [[1, 0, 0], [0, 1, 0]]}
+end_effector:
+  pitch: {joint: neck, angle: 0, range: [-25, 25]}
+  roll:  {joint: neck, angle: 1, range: [-20, 20]}
+design:
+  half_width: {value: 30, bounds: [15, 50],
+               moves: [{joint: motor_l, field: at.x, scale: -1}, {joint: motor_r, field: at.x},
+                       {joint: ball_l, field: at.x, scale: -1}, {joint: ball_r, field: at.x},
+                       {joint: hinge_l, field: at.x, scale: -1}, {joint: hinge_r, field: at.x}]}
+  motor_y:    {value: -45, bounds: [-70, -30],
+               moves: [{joint: motor_l, field: at.y}, {joint: motor_r, field: at.y}]}
+  motor_z:    {value: 20, bounds: [0, 50],
+               moves: [{joint: motor_l, field: at.z}, {joint: motor_r, field: at.z},
+                       {joint: ball_l, field: at.z}, {joint: ball_r, field: at.z}]}
+  crank_y:    {value: -20, bounds: [-35, -5],
+               moves: [{joint: ball_l, field: at.y}, {joint: ball_r, field: at.y}]}
+  hinge_y:    {value: -20, bounds: [-40, -5],
+               moves: [{joint: hinge_l, field: at.y}, {joint: hinge_r, field: at.y}]}
+  hinge_z:    {value: 95, bounds: [80, 110],
+               moves: [{joint: hinge_l, field: at.z}, {joint: hinge_r, field: at.z}]}
