@@ -68,17 +68,6 @@ __all__ = [
     "angle_specs",
 ]
 
-_I1 = np.array([1, 2, 0])
-_I2 = np.array([2, 0, 1])
-# flattened skew matrix [v]× from v: entries (row-major) and signs
-_SKEW_IDX = np.array([0, 2, 1, 2, 0, 0, 1, 0, 0])
-_SKEW_SGN = np.array([0.0, -1.0, 1.0, 1.0, 0.0, -1.0, -1.0, 1.0, 0.0])
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[:, _I1] * b[:, _I2] - a[:, _I2] * b[:, _I1]
-
-
 def _wrap(x: np.ndarray) -> np.ndarray:
     return (x + np.pi) % (2.0 * np.pi) - np.pi
 
@@ -118,53 +107,52 @@ def angle_specs(mech: Mechanism, joint_index: int, angle: int):
 
 @dataclass(eq=False)
 class Layout:
-    """Compiled constraint system of one mechanism (FK or BK): index arrays."""
+    """Compiled constraint system of one mechanism (FK or BK): index arrays.
+
+    Every *base row* k is the bilinear form (B1)
+
+        β_k = f_k · g_k − c_k − τ_k t_{i_k},
+        f_k = R_{F_k} u_k,   g_k = γ_k (x_{B_k} − x_{A_k}) + R_{B_k} r^B_k − R_{A_k} r^A_k,
+
+    with F_k ∈ {A_k, ground}. P1, P3, P5 and P2 are all of this form (lengths
+    pre-divided by L: γ = 1/L, r = at/L); angle rows (P4) combine two or three
+    auxiliary base rows. Rows ``0 … n_direct−1`` of C are base rows, the rest
+    are angle rows. Body index ``n_bodies`` stands for the ground (identity,
+    origin); its Jacobian columns are computed and dropped.
+    """
 
     kind: str
     m: int
     n: int
     L: float
-    # batched rotations: body index (ground = n_bodies) and local vector
-    rot_body: np.ndarray
-    rot_vec: np.ndarray
-    # P1 coincidence
-    co_A: np.ndarray
-    co_B: np.ndarray
-    co_rA: np.ndarray  # indices into the rotated-vector batch
-    co_rB: np.ndarray
-    co_rows: np.ndarray  # (k, 3)
-    # dot products (shared by P2 and P4)
-    dt_p: np.ndarray
-    dt_q: np.ndarray
-    # P2 rows
-    d2_idx: np.ndarray
-    d2_c: np.ndarray
-    d2_rows: np.ndarray
-    # P3 slide
-    sl_A: np.ndarray
-    sl_B: np.ndarray
-    sl_u: np.ndarray
-    sl_rA: np.ndarray
-    sl_rB: np.ndarray
-    sl_rows: np.ndarray
-    sl_t: np.ndarray  # target index or -1
-    # P4 angles
+    n_direct: int
+    # base rows (K,)
+    F: np.ndarray
+    A: np.ndarray
+    B: np.ndarray
+    u: np.ndarray  # (K, 3)
+    rA: np.ndarray
+    rB: np.ndarray
+    gamma: np.ndarray
+    fA: np.ndarray  # 1.0 where F == A
+    Lgamma: np.ndarray  # (K, 1): L γ
+    c: np.ndarray
+    bt: np.ndarray  # target index per base row or the dummy index
+    btau: np.ndarray
+    lin: np.ndarray  # (12K, 19n + 1): [f; g; G_B; G_A] = lin @ [q⊗q, x, 1]
+    scatter: np.ndarray  # (K, 12) flat indices into the extended Jacobian
+    ncols_ext: int
+    # angle rows (P4)
     an_y: np.ndarray
     an_x: np.ndarray
-    an_x2: np.ndarray  # -1 when absent
+    an_x2: np.ndarray  # index K (a zero row) when absent
+    an_has2: np.ndarray  # True where x = √(x1² + x2²)
+    any_has2: bool
+    an_yx: np.ndarray  # [y; x1 (; x2)] row indices, for one gather
+    zero_targets: np.ndarray
     an_sign: np.ndarray
-    an_rows: np.ndarray
     an_t: np.ndarray
-    # P5 points
-    pt_B: np.ndarray
-    pt_r: np.ndarray
-    pt_k: np.ndarray
-    pt_rows: np.ndarray
-    pt_t: np.ndarray
-    # Jacobian scatter
-    template: np.ndarray  # flat (m*n + 1,), constants set; last entry is trash
-    scatter: np.ndarray  # flat indices for the concatenated variable entries
-    # target handling
+    # targets
     target_rows: np.ndarray  # rows that carry a target, in target order
     target_scale: np.ndarray  # d(row)/d(target): −1 or −1/L
     target_is_angle: np.ndarray
@@ -174,57 +162,43 @@ class _Builder:
     def __init__(self, mech: Mechanism):
         self.mech = mech
         self.nb = mech.n_bodies
-        self.rot_body: list[int] = []
-        self.rot_vec: list[np.ndarray] = []
-        self.row = 0
-        self.co = []  # (A, B, rA, rB, row0)
-        self.dots = []  # (p, q, A, B)
-        self.d2 = []  # (dot idx, c, row)
-        self.sl = []  # (A, B, u_idx, rA, rB, row, t)
-        self.an = []  # (y, x, x2, sign, row, t)
-        self.pt = []  # (B, r_idx, k, row, t)
-        self.targets = []  # (row, scale, is_angle) in target order
+        self.L = mech.reference_length
+        self.direct: list[tuple] = []
+        self.aux: list[tuple] = []
+        self.angles: list[tuple] = []  # (y, x, x2, sign, target); indices into aux
+        self.targets: list[tuple] = []  # (kind, index, scale, is_angle)
 
     def _b(self, i: int) -> int:
         return self.nb if i == GROUND else i
 
-    def rot(self, body: int, v) -> int:
-        self.rot_body.append(self._b(body))
-        self.rot_vec.append(np.asarray(v, dtype=float))
-        return len(self.rot_vec) - 1
-
-    def dot(self, A, B, v, w) -> int:
-        self.dots.append((self.rot(A, v), self.rot(B, w), self._b(A), self._b(B)))
-        return len(self.dots) - 1
-
-    def take(self, k=1) -> int:
-        r = self.row
-        self.row += k
-        return r
+    def base(self, F, A, B, u, rA, rB, gamma, c=0.0, target=-1, tau=0.0, aux=False):
+        row = (self._b(F), self._b(A), self._b(B), np.asarray(u, float), np.asarray(rA, float),
+               np.asarray(rB, float), float(gamma), float(c), int(target), float(tau))
+        lst = self.aux if aux else self.direct
+        lst.append(row)
+        return len(lst) - 1
 
     def coincidence(self, A, B, r):
-        self.co.append((self._b(A), self._b(B), self.rot(A, r), self.rot(B, r), self.take(3)))
+        for e in np.eye(3):
+            self.base(GROUND, A, B, e, r / self.L, r / self.L, 1.0 / self.L)
 
-    def dot_row(self, A, B, v, w):
-        self.d2.append((self.dot(A, B, v, w), float(np.dot(v, w)), self.take()))
+    def dot_row(self, A, B, v, w, aux=False):
+        return self.base(A, A, B, v, np.zeros(3), w, 0.0, 0.0 if aux else float(np.dot(v, w)), aux=aux)
 
     def slide_row(self, A, B, u, r, target=-1):
-        row = self.take()
-        self.sl.append((self._b(A), self._b(B), self.rot(A, u), self.rot(A, r), self.rot(B, r), row, target))
-        return row
+        return self.base(A, A, B, u, r / self.L, r / self.L, 1.0 / self.L, 0.0, target, 1.0 / self.L)
+
+    def point_row(self, B, r, k, target):
+        return self.base(GROUND, GROUND, B, np.eye(3)[k], np.zeros(3), r / self.L, 1.0 / self.L, 0.0, target,
+                         1.0 / self.L)
 
     def angle_row(self, A, B, spec, target):
         vy, wy, vx, wx, x2, sign = spec
-        iy, ix = self.dot(A, B, vy, wy), self.dot(A, B, vx, wx)
-        ix2 = -1 if x2 is None else self.dot(A, B, x2[0], x2[1])
-        row = self.take()
-        self.an.append((iy, ix, ix2, sign, row, target))
-        return row
-
-    def point_row(self, B, r, k, target):
-        row = self.take()
-        self.pt.append((self._b(B), self.rot(B, r), k, row, target))
-        return row
+        iy = self.dot_row(A, B, vy, wy, aux=True)
+        ix = self.dot_row(A, B, vx, wx, aux=True)
+        ix2 = -1 if x2 is None else self.dot_row(A, B, x2[0], x2[1], aux=True)
+        self.angles.append((iy, ix, ix2, sign, target))
+        return len(self.angles) - 1
 
     def joint(self, j):
         A, B, r = j.body_a, j.body_b, j.at
@@ -254,138 +228,118 @@ class _Builder:
             self.dot_row(A, B, e[2], e[1])
             self.dot_row(A, B, e[0], e[1])
 
-    def joint_variable(self, ji: int, angle: int, target: int, L: float):
+    def joint_variable(self, ji: int, angle: int, target: int):
         j = self.mech.joints[ji]
         kind, data = angle_specs(self.mech, ji, angle)
         if kind == "slide":
             row = self.slide_row(j.body_a, j.body_b, data, j.at, target)
-            self.targets.append((row, -1.0 / L, False))
+            self.targets.append(("direct", row, -1.0 / self.L, False))
         else:
             row = self.angle_row(j.body_a, j.body_b, data, target)
-            self.targets.append((row, -1.0, True))
+            self.targets.append(("angle", row, -1.0, True))
 
 
 def _build(mech: Mechanism, kind: str) -> Layout:
-    L = mech.reference_length
     b = _Builder(mech)
     for j in mech.joints:
         b.joint(j)
     if kind == "fk":
         for t, mo in enumerate(mech.motors):
-            b.joint_variable(mo.joint, 0, t, L)
+            b.joint_variable(mo.joint, 0, t)
     else:
         for t, v in enumerate(mech.end_effector):
             if v.kind == "point":
                 r = v.at if v.at is not None else mech.joints[v.joint].at
                 row = b.point_row(v.body, r, v.coordinate, t)
-                b.targets.append((row, -1.0 / L, False))
+                b.targets.append(("direct", row, -1.0 / b.L, False))
             else:
-                b.joint_variable(v.joint, v.angle, t, L)
+                b.joint_variable(v.joint, v.angle, t)
     nb = b.nb
-    m, n = b.row, 6 * nb
-    trash = m * n
+    nd, na = len(b.direct), len(b.angles)
+    rows = b.direct + b.aux
+    K = len(rows)
+    n_t = len(b.targets)
+    F = np.array([r[0] for r in rows], dtype=int)
+    A = np.array([r[1] for r in rows], dtype=int)
+    B = np.array([r[2] for r in rows], dtype=int)
+    u = np.array([r[3] for r in rows], dtype=float).reshape(K, 3)
+    rA = np.array([r[4] for r in rows], dtype=float).reshape(K, 3)
+    rB = np.array([r[5] for r in rows], dtype=float).reshape(K, 3)
+    bt = np.array([r[8] for r in rows], dtype=int)
+    bt = np.where(bt < 0, n_t, bt)  # the dummy target (always 0) sits at index n_t
+    ncols = 6 * (nb + 1)
 
-    def col(body, off):  # flat column offsets for a body block, or None for ground
-        return None if body == nb else 6 * body + off
+    def cols(body, off):
+        return 6 * body[:, None] + off + np.arange(3)[None, :]
 
-    template = np.zeros(m * n + 1)
-    scatter: list[np.ndarray] = []
-
-    def block(rows, body, off, width):
-        """Flat indices of J[rows, 6 body + off : + width] (rows (k,), body (k,))."""
-        rows = np.asarray(rows).reshape(-1)
-        body = np.asarray(body).reshape(-1)
-        cols = 6 * body[:, None] + off + np.arange(width)[None, :]
-        idx = rows[:, None] * n + cols
-        idx[body == nb] = trash
-        return idx
-
-    def block3(row0, body, off):  # 3x3 blocks starting at row0 (k,)
-        row0 = np.asarray(row0).reshape(-1)
-        body = np.asarray(body).reshape(-1)
-        r = row0[:, None, None] + np.arange(3)[None, :, None]
-        c = 6 * body[:, None, None] + off + np.arange(3)[None, None, :]
-        idx = r * n + c
-        idx[body == nb] = trash
-        return idx
-
-    co = np.array(b.co, dtype=int).reshape(-1, 5)
-    co_rows = co[:, 4:5] + np.arange(3)[None, :]
-    # constants: ±I translation blocks
-    for A, B, _, _, r0 in b.co:
-        for i in range(3):
-            if B != nb:
-                template[(r0 + i) * n + 6 * B + i] = 1.0
-            if A != nb:
-                template[(r0 + i) * n + 6 * A + i] = -1.0
-    scatter.append(block3(co[:, 4], co[:, 0], 3).ravel())  # A rotation
-    scatter.append(block3(co[:, 4], co[:, 1], 3).ravel())  # B rotation
-
-    dots = np.array(b.dots, dtype=int).reshape(-1, 4)
-    d2 = b.d2
-    d2_idx = np.array([d[0] for d in d2], dtype=int)
-    d2_rows = np.array([d[2] for d in d2], dtype=int)
-    scatter.append(block(d2_rows, dots[d2_idx, 2], 3, 3).ravel())
-    scatter.append(block(d2_rows, dots[d2_idx, 3], 3, 3).ravel())
-
-    sl = np.array(b.sl, dtype=int).reshape(-1, 7)
-    for part in ((0, 0), (1, 0), (0, 3), (1, 3)):  # xA, xB, θA, θB
-        scatter.append(block(sl[:, 5], sl[:, part[0]], part[1], 3).ravel())
-
-    an = b.an
-    an_y = np.array([a[0] for a in an], dtype=int)
-    an_rows = np.array([a[4] for a in an], dtype=int)
-    scatter.append(block(an_rows, dots[an_y, 2], 3, 3).ravel())
-    scatter.append(block(an_rows, dots[an_y, 3], 3, 3).ravel())
-
-    pt = np.array(b.pt, dtype=int).reshape(-1, 5)
-    for B, _, k, row, _ in b.pt:
-        if B != nb:
-            template[row * n + 6 * B + k] = 1.0
-    scatter.append(block(pt[:, 3], pt[:, 0], 3, 3).ravel())
-
-    tg = b.targets
+    rix = np.arange(K)[:, None] * ncols
+    scatter = np.concatenate([rix + cols(A, 0), rix + cols(B, 0), rix + cols(A, 3), rix + cols(B, 3)], axis=1)
+    off = nd  # aux rows follow the direct rows
+    an_y = np.array([off + a[0] for a in b.angles], dtype=int)
+    an_x = np.array([off + a[1] for a in b.angles], dtype=int)
+    an_x2 = np.array([K if a[2] < 0 else off + a[2] for a in b.angles], dtype=int)
+    any_has2 = bool(any(a[2] >= 0 for a in b.angles))
+    targets = b.targets
+    target_rows = np.array([t[1] if t[0] == "direct" else nd + t[1] for t in targets], dtype=int)
     return Layout(
         kind=kind,
-        m=m,
-        n=n,
-        L=L,
-        rot_body=np.array(b.rot_body, dtype=int),
-        rot_vec=np.array(b.rot_vec, dtype=float).reshape(-1, 3),
-        co_A=co[:, 0],
-        co_B=co[:, 1],
-        co_rA=co[:, 2],
-        co_rB=co[:, 3],
-        co_rows=co_rows,
-        dt_p=dots[:, 0],
-        dt_q=dots[:, 1],
-        d2_idx=d2_idx,
-        d2_c=np.array([d[1] for d in d2], dtype=float),
-        d2_rows=d2_rows,
-        sl_A=sl[:, 0],
-        sl_B=sl[:, 1],
-        sl_u=sl[:, 2],
-        sl_rA=sl[:, 3],
-        sl_rB=sl[:, 4],
-        sl_rows=sl[:, 5],
-        sl_t=sl[:, 6],
+        m=nd + na,
+        n=6 * nb,
+        L=b.L,
+        n_direct=nd,
+        F=F, A=A, B=B, u=u, rA=rA, rB=rB,
+        gamma=np.array([r[6] for r in rows], dtype=float),
+        fA=(F == A).astype(float)[:, None],
+        Lgamma=(b.L * np.array([r[6] for r in rows], dtype=float))[:, None],
+        c=np.array([r[7] for r in rows], dtype=float),
+        bt=bt,
+        btau=np.array([r[9] for r in rows], dtype=float),
+        lin=_linear_map(nb, F, A, B, u, rA, rB, np.array([r[6] for r in rows], dtype=float)),
+        scatter=scatter,
+        ncols_ext=ncols,
         an_y=an_y,
-        an_x=np.array([a[1] for a in an], dtype=int),
-        an_x2=np.array([a[2] for a in an], dtype=int),
-        an_sign=np.array([a[3] for a in an], dtype=float),
-        an_rows=an_rows,
-        an_t=np.array([a[5] for a in an], dtype=int),
-        pt_B=pt[:, 0],
-        pt_r=pt[:, 1],
-        pt_k=pt[:, 2],
-        pt_rows=pt[:, 3],
-        pt_t=pt[:, 4],
-        template=template,
-        scatter=np.concatenate(scatter) if scatter else np.zeros(0, dtype=int),
-        target_rows=np.array([t[0] for t in tg], dtype=int),
-        target_scale=np.array([t[1] for t in tg], dtype=float),
-        target_is_angle=np.array([t[2] for t in tg], dtype=bool),
+        an_x=an_x,
+        an_x2=an_x2,
+        any_has2=any_has2,
+        an_yx=np.concatenate([an_y, an_x] + ([an_x2] if any_has2 else [])),
+        zero_targets=np.zeros(n_t + 1),
+        an_has2=np.array([a[2] >= 0 for a in b.angles], dtype=bool),
+        an_sign=np.array([a[3] for a in b.angles], dtype=float),
+        an_t=np.array([a[4] for a in b.angles], dtype=int),
+        target_rows=target_rows,
+        target_scale=np.array([t[2] for t in targets], dtype=float),
+        target_is_angle=np.array([t[3] for t in targets], dtype=bool),
     )
+
+
+def _linear_map(nb, F, A, B, u, rA, rB, gamma) -> np.ndarray:
+    """The matrix M with [f; g; G_B; G_A] = M z, z = [q_i q_j per body (16n), x (3n), 1].
+
+    For a unit quaternion, R(q) v is linear in the products q_i q_j (see _QQ),
+    and g is linear in the positions, so every vector of (B1) is one row block
+    of a single matrix-vector product.
+    """
+    K = len(F)
+    ncol = 19 * nb + 1
+    M = np.zeros((4, K, 3, ncol))
+    QQ = _QQ.reshape(16, 3, 3)
+
+    def rotated(block, body, v, sign=1.0):
+        for k in range(K):
+            if body[k] == nb:  # ground: the constant column
+                M[block, k, :, -1] += sign * v[k]
+            else:
+                M[block, k, :, 16 * body[k] : 16 * body[k] + 16] += sign * (QQ @ v[k]).T
+
+    rotated(0, F, u)
+    rotated(2, B, rB)
+    rotated(3, A, rA)
+    M[1] = M[2] - M[3]
+    for k in range(K):
+        for body, sg in ((B[k], 1.0), (A[k], -1.0)):
+            if body != nb:
+                M[1, k, :, 16 * nb + 3 * body : 16 * nb + 3 * body + 3] += sg * gamma[k] * np.eye(3)
+    return M.reshape(12 * K, ncol)
 
 
 def layout(mech: Mechanism, kind: str) -> Layout:
@@ -397,27 +351,25 @@ def layout(mech: Mechanism, kind: str) -> Layout:
     return lay
 
 
-def _frames(lay: Layout, state: State):
-    """Extended positions/rotations (ground appended) and all rotated vectors."""
-    q = state.quaternions
-    nb = q.shape[0]
-    Re = np.empty((nb + 1, 3, 3))
-    # quaternion → matrix, written straight into the extended buffer
-    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    Re[:nb, 0, 0] = 1 - 2 * (y * y + z * z)
-    Re[:nb, 0, 1] = 2 * (x * y - w * z)
-    Re[:nb, 0, 2] = 2 * (x * z + w * y)
-    Re[:nb, 1, 0] = 2 * (x * y + w * z)
-    Re[:nb, 1, 1] = 1 - 2 * (x * x + z * z)
-    Re[:nb, 1, 2] = 2 * (y * z - w * x)
-    Re[:nb, 2, 0] = 2 * (x * z - w * y)
-    Re[:nb, 2, 1] = 2 * (y * z + w * x)
-    Re[:nb, 2, 2] = 1 - 2 * (x * x + y * y)
-    Re[nb] = np.eye(3)
-    Xe = np.zeros((nb + 1, 3))
-    Xe[:nb] = state.positions
-    V = np.matmul(Re[lay.rot_body], lay.rot_vec[:, :, None])[:, :, 0]
-    return Xe, V
+# quaternion → rotation matrix as one linear map of the products q_i q_j (unit q)
+_QQ = np.zeros((16, 9))
+for (_i, _j, _c, _e) in [
+    (0, 0, 1, 0), (1, 1, 1, 0), (2, 2, -1, 0), (3, 3, -1, 0),  # R00 = w²+x²−y²−z²
+    (1, 2, 2, 1), (0, 3, -2, 1),  # R01 = 2(xy − wz)
+    (1, 3, 2, 2), (0, 2, 2, 2),  # R02 = 2(xz + wy)
+    (1, 2, 2, 3), (0, 3, 2, 3),  # R10 = 2(xy + wz)
+    (0, 0, 1, 4), (1, 1, -1, 4), (2, 2, 1, 4), (3, 3, -1, 4),  # R11
+    (2, 3, 2, 5), (0, 1, -2, 5),  # R12 = 2(yz − wx)
+    (1, 3, 2, 6), (0, 2, -2, 6),  # R20 = 2(xz − wy)
+    (2, 3, 2, 7), (0, 1, 2, 7),  # R21 = 2(yz + wx)
+    (0, 0, 1, 8), (1, 1, -1, 8), (2, 2, -1, 8), (3, 3, 1, 8),  # R22
+]:
+    _QQ[4 * _i + _j, _e] += _c
+_ONE = np.ones(1)
+# (a ⊗ b).reshape(9) @ _EPS = a × b
+_EPS = np.zeros((9, 3))
+for (_i, _j, _k, _s) in [(1, 2, 0, 1), (2, 1, 0, -1), (2, 0, 1, 1), (0, 2, 1, -1), (0, 1, 2, 1), (1, 0, 2, -1)]:
+    _EPS[3 * _i + _j, _k] = _s
 
 
 def evaluate(lay: Layout, state: State, targets: np.ndarray | None = None, jac: bool = True):
@@ -425,81 +377,53 @@ def evaluate(lay: Layout, state: State, targets: np.ndarray | None = None, jac: 
 
     ``targets`` are the motor values a (FK) or end-effector values b (BK), in
     SI units, in model order; ``None`` means zeros.
+
+    Base rows (B1) and their derivatives, with f = R_F u, G_B = R_B r^B, G_A = R_A r^A:
+    ∂β/∂x̃_B = L γ f = −∂β/∂x̃_A, ∂β/∂θ_B = G_B × f, ∂β/∂θ_A = f × (G_A + [F = A] g).
+    Angle rows: ∂(atan2(y, x)) = (x ∂y − y ∂x)/(x² + y²), x = √(x1² + x2²) for spherical angle 1.
     """
-    Xe, V = _frames(lay, state)
-    L = lay.L
-    C = np.empty(lay.m)
-    tg = np.zeros(len(lay.target_rows)) if targets is None else np.asarray(targets, dtype=float)
-
-    # P1 coincidence
-    RrA, RrB = V[lay.co_rA], V[lay.co_rB]
-    C[lay.co_rows] = (Xe[lay.co_B] + RrB - Xe[lay.co_A] - RrA) / L
-
-    # dot products
-    P, Q = V[lay.dt_p], V[lay.dt_q]
-    D = np.einsum("ij,ij->i", P, Q)
-    C[lay.d2_rows] = D[lay.d2_idx] - lay.d2_c
-
-    # P3 slide
-    Ru = V[lay.sl_u]
-    pA = Xe[lay.sl_A] + V[lay.sl_rA]
-    pB = Xe[lay.sl_B] + V[lay.sl_rB]
-    C[lay.sl_rows] = np.einsum("ij,ij->i", Ru, pB - pA) / L
-    if len(lay.sl_rows):
-        has = lay.sl_t >= 0
-        C[lay.sl_rows[has]] -= tg[lay.sl_t[has]] / L
-
-    # P4 angles
-    yv = D[lay.an_y]
-    xv = D[lay.an_x]
-    has2 = lay.an_x2 >= 0
-    if has2.any():
-        x2 = D[lay.an_x2[has2]]
-        x1 = xv[has2]
-        xv = xv.copy()
-        xv[has2] = np.sqrt(x1 * x1 + x2 * x2)
-    C[lay.an_rows] = _wrap(lay.an_sign * np.arctan2(yv, xv) - tg[lay.an_t])
-
-    # P5 points
-    RrP = V[lay.pt_r]
-    C[lay.pt_rows] = ((Xe[lay.pt_B] + RrP)[np.arange(len(lay.pt_rows)), lay.pt_k] - tg[lay.pt_t]) / L
-
+    q = state.quaternions
+    z = np.concatenate([(q[:, :, None] * q[:, None, :]).ravel(), state.positions.ravel(), _ONE])
+    K = len(lay.F)
+    f, g, GB, GA = (lay.lin @ z).reshape(4, K, 3)
+    tg = lay.zero_targets if targets is None else np.append(targets, 0.0)
+    beta = np.einsum("ij,ij->i", f, g) - lay.c - lay.btau * tg[lay.bt]
+    nd = lay.n_direct
+    na = len(lay.an_y)
+    if na:
+        yx = np.append(beta, 0.0)[lay.an_yx]
+        y, x1 = yx[:na], yx[na : 2 * na]
+        if lay.any_has2:
+            x2 = yx[2 * na :]
+            x = np.where(lay.an_has2, np.sqrt(x1 * x1 + x2 * x2), x1)
+        else:
+            x = x1
+        C = np.concatenate([beta[:nd], _wrap(lay.an_sign * np.arctan2(y, x) - tg[lay.an_t])])
+    else:
+        C = beta[:nd]
     if not jac:
         return C, None
-
-    # Jacobian entries, in the order of Layout.scatter
-    cr = _cross(P, Q)  # ∂D/∂θ_A ; ∂D/∂θ_B = −cr
-    parts = []
-    parts.append((RrA[:, _SKEW_IDX] * _SKEW_SGN / L).ravel())  # +[R_A r]×/L
-    parts.append((-RrB[:, _SKEW_IDX] * _SKEW_SGN / L).ravel())  # −[R_B r]×/L
-    g2 = cr[lay.d2_idx]
-    parts.append(g2.ravel())
-    parts.append((-g2).ravel())
-    parts.append((-Ru).ravel())
-    parts.append(Ru.ravel())
-    parts.append((_cross(Ru, pB - Xe[lay.sl_A]) / L).ravel())
-    parts.append((_cross(V[lay.sl_rB], Ru) / L).ravel())
-    if len(lay.an_rows):
-        gy = cr[lay.an_y]
-        gx = cr[lay.an_x]
-        x1 = D[lay.an_x]
-        if has2.any():
-            gx = gx.copy()
-            i2 = lay.an_x2[has2]
-            gx[has2] = (x1[has2, None] * gx[has2] + D[i2][:, None] * cr[i2]) / xv[has2, None]
-        den = xv * xv + yv * yv
-        ga = (lay.an_sign / den)[:, None] * (xv[:, None] * gy - yv[:, None] * gx)
-        parts.append(ga.ravel())
-        parts.append((-ga).ravel())
+    t = lay.Lgamma * f
+    P = np.concatenate([f, GB])
+    Q = np.concatenate([GA + lay.fA * g, f])
+    cr = ((P[:, :, None] * Q[:, None, :]).reshape(-1, 9) @ _EPS).reshape(2, K, 3)
+    vals = np.concatenate([-t, t, cr[0], cr[1]], axis=1)
+    Jx = np.zeros((K + 1) * lay.ncols_ext)
+    Jx[lay.scatter] = vals
+    Jx = Jx.reshape(K + 1, lay.ncols_ext)[:, : lay.n]
+    if not na:
+        return C, np.ascontiguousarray(Jx[:nd])
+    den = lay.an_sign / (x * x + y * y)
+    Jyx = Jx[lay.an_yx]
+    if lay.any_has2:
+        # ∂x = (x1 ∂x1 + x2 ∂x2)/x where x2 is present, else ∂x1
+        sx = 1.0 / np.where(lay.an_has2 & (x != 0), x, 1.0)
+        cx1 = -den * y * np.where(lay.an_has2, x1 * sx, 1.0)
+        cx2 = -den * y * x2 * sx
+        Ja = (den * x)[:, None] * Jyx[:na] + cx1[:, None] * Jyx[na : 2 * na] + cx2[:, None] * Jyx[2 * na :]
     else:
-        parts.append(np.zeros(0))
-        parts.append(np.zeros(0))
-    if len(lay.pt_rows):
-        e = np.eye(3)[lay.pt_k]
-        parts.append((_cross(RrP, e) / L).ravel())
-    buf = lay.template.copy()
-    buf[lay.scatter] = np.concatenate(parts)
-    return C, buf[:-1].reshape(lay.m, lay.n)
+        Ja = (den * x)[:, None] * Jyx[:na] - (den * y)[:, None] * Jyx[na:]
+    return C, np.concatenate([Jx[:nd], Ja])
 
 
 def measure(lay: Layout, state: State) -> np.ndarray:

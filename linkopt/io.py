@@ -58,7 +58,28 @@ class _Seq(list):
 
 
 class _Loader(yaml.SafeLoader):
-    """SafeLoader that records line numbers and rejects duplicate keys."""
+    """SafeLoader that records line numbers and rejects duplicate keys.
+
+    ``path`` is the YAML path of the node being built, for error messages.
+    """
+
+    def __init__(self, stream, file: str):
+        super().__init__(stream)
+        self.name = file
+        self.path: list = []
+
+    def error(self, message: str, node: yaml.Node, sub=None) -> MechanismError:
+        path = ""
+        for k in self.path + ([] if sub is None else [sub]):
+            path = _join(path, k)
+        return MechanismError(message, file=self.name, path=path, line=node.start_mark.line + 1)
+
+    def construct_child(self, key, node: yaml.Node):
+        self.path.append(key)
+        try:
+            return self.construct_object(node, deep=True)
+        finally:
+            self.path.pop()
 
 
 def _construct_mapping(loader: _Loader, node: yaml.MappingNode):
@@ -68,20 +89,18 @@ def _construct_mapping(loader: _Loader, node: yaml.MappingNode):
     loader.flatten_mapping(node)
     for key_node, value_node in node.value:
         key = loader.construct_object(key_node, deep=True)
-        if not isinstance(key, (str, int, float, bool)) or key is None:
-            raise MechanismError("mapping keys must be plain names", file=loader.name, line=key_node.start_mark.line + 1)
+        if not isinstance(key, (str, int, float, bool)):
+            raise loader.error(f"mapping keys must be plain names, got {_describe(key)}", key_node)
         if key in out:
-            raise MechanismError(
-                f"duplicate key {key!r} (first given on line {out.key_lines[key]})",
-                file=loader.name, line=key_node.start_mark.line + 1, path=str(key),
-            )
-        out[key] = loader.construct_object(value_node, deep=True)
+            raise loader.error(f"duplicate key {key!r} (first given on line {out.key_lines[key]})", key_node,
+                               str(key))
         out.key_lines[key] = key_node.start_mark.line + 1
+        out[key] = loader.construct_child(str(key), value_node)
     return out
 
 
 def _construct_sequence(loader: _Loader, node: yaml.SequenceNode):
-    out = _Seq(loader.construct_object(c, deep=True) for c in node.value)
+    out = _Seq(loader.construct_child(i, c) for i, c in enumerate(node.value))
     out.line = node.start_mark.line + 1
     out.item_lines = [c.start_mark.line + 1 for c in node.value]
     return out
@@ -92,8 +111,7 @@ _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _constr
 
 
 def _read_yaml(text: str, file: str):
-    loader = _Loader(text)
-    loader.name = file
+    loader = _Loader(text, file)
     try:
         return loader.get_single_data()
     except MechanismError:
@@ -105,6 +123,8 @@ def _read_yaml(text: str, file: str):
         ) from None
     except yaml.YAMLError as e:
         raise MechanismError(f"not valid YAML: {e}", file=file) from None
+    except RecursionError:
+        raise MechanismError("not valid YAML: nested too deeply", file=file) from None
     finally:
         loader.dispose()
 
@@ -121,9 +141,7 @@ class _Ctx:
         return MechanismError(message, file=self.file, path=path, line=line or self.line)
 
     def join(self, sub) -> str:
-        if isinstance(sub, int):
-            return f"{self.path}[{sub}]"
-        return f"{self.path}.{sub}" if self.path else str(sub)
+        return _join(self.path, sub)
 
     def child(self, container, key) -> "_Ctx":
         line = self.line
@@ -131,7 +149,14 @@ class _Ctx:
             line = container.key_lines[key]
         elif isinstance(container, _Seq) and isinstance(key, int) and key < len(container.item_lines):
             line = container.item_lines[key]
-        return _Ctx(self.file, self.join(key), line)
+        return _Ctx(self.file, self.join(str(key) if isinstance(container, dict) else key), line)
+
+
+def _join(path: str, sub) -> str:
+    """``path`` extended by a mapping key (``a.b``) or a list index (``a[1]``)."""
+    if isinstance(sub, int) and not isinstance(sub, bool):
+        return f"{path}[{sub}]"
+    return f"{path}.{sub}" if path else str(sub)
 
 
 def _describe(v) -> str:
@@ -144,6 +169,26 @@ def _describe(v) -> str:
     return repr(v)
 
 
+def _suggest(word, options: Iterable) -> str | None:
+    """The option ``word`` was probably meant to be, if any."""
+    word, options = str(word), [str(o) for o in options]
+    for o in options:  # swapped letters or another case: the likeliest slip
+        if sorted(o.lower()) == sorted(word.lower()):
+            return o
+    hint = difflib.get_close_matches(word, options, n=1, cutoff=0.6)
+    return hint[0] if hint else None
+
+
+def _unknown(what: str, v, options: Iterable) -> str:
+    """``unknown key 'axsi'; did you mean 'axis'?`` (or the list of options)."""
+    options = [str(o) for o in options]
+    hint = _suggest(v, options)
+    msg = f"unknown {what} {v!r}"
+    if hint:
+        return msg + f"; did you mean {hint!r}?"
+    return msg + (f"; expected one of: {', '.join(options)}" if options else "")
+
+
 def _mapping(ctx: _Ctx, v, what="a mapping") -> dict:
     if not isinstance(v, dict):
         raise ctx.error(f"expected {what}, got {_describe(v)}")
@@ -154,19 +199,27 @@ def _keys(ctx: _Ctx, m: dict, allowed: Iterable[str], required: Iterable[str] = 
     allowed = list(allowed)
     for k in m:
         if k not in allowed:
-            hint = difflib.get_close_matches(str(k), allowed, n=1, cutoff=0.5)
-            msg = f"unknown key {k!r}"
-            msg += f"; did you mean {hint[0]!r}?" if hint else f"; expected one of: {', '.join(allowed)}"
-            raise ctx.child(m, k).error(msg)
+            raise ctx.child(m, k).error(_unknown("key", k, allowed))
     for k in required:
         if k not in m:
             raise ctx.error(f"missing required key {k!r}")
 
 
 def _number(ctx: _Ctx, v, what="a number") -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
+    try:
+        ok = not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(float(v))
+    except OverflowError:  # an integer too large for a float
+        ok = False
+    if not ok:
         raise ctx.error(f"expected {what}, got {_describe(v)}")
     return float(v)
+
+
+def _positive(ctx: _Ctx, v, what="a positive number") -> float:
+    x = _number(ctx, v, what)
+    if x <= 0:
+        raise ctx.error(f"expected {what}, got {_describe(v)}")
+    return x
 
 
 def _vector(ctx: _Ctx, v, n=3, what=None) -> np.ndarray:
@@ -187,10 +240,7 @@ def _range(ctx: _Ctx, v, what="[lo, hi]") -> tuple[float, float]:
 def _name(ctx: _Ctx, v, known: Iterable[str], what: str) -> str:
     known = list(known)
     if not isinstance(v, str) or v not in known:
-        hint = difflib.get_close_matches(str(v), known, n=1, cutoff=0.5)
-        msg = f"unknown {what} {v!r}"
-        msg += f"; did you mean {hint[0]!r}?" if hint else (f"; known: {', '.join(known)}" if known else "")
-        raise ctx.error(msg)
+        raise ctx.error(_unknown(what, v, known))
     return v
 
 

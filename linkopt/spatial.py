@@ -73,19 +73,23 @@ def matrix_to_quat(R: np.ndarray) -> np.ndarray:
     return q if q[0] >= 0 else -q
 
 
+# Hamilton product as a bilinear map: (p ⊗ q)_i = Σ_jk _HAMILTON[4j + k, i] p_j q_k
+_HAMILTON = np.zeros((16, 4))
+for (_j, _k, _i, _s) in [
+    (0, 0, 0, 1), (1, 1, 0, -1), (2, 2, 0, -1), (3, 3, 0, -1),
+    (0, 1, 1, 1), (1, 0, 1, 1), (2, 3, 1, 1), (3, 2, 1, -1),
+    (0, 2, 2, 1), (1, 3, 2, -1), (2, 0, 2, 1), (3, 1, 2, 1),
+    (0, 3, 3, 1), (1, 2, 3, 1), (2, 1, 3, -1), (3, 0, 3, 1),
+]:
+    _HAMILTON[4 * _j + _k, _i] = _s
+
+
 def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Hamilton product ``p ⊗ q`` of quaternion arrays ``(..., 4)``."""
-    pw, px, py, pz = p[..., 0], p[..., 1], p[..., 2], p[..., 3]
-    qw, qx, qy, qz = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return np.stack(
-        [
-            pw * qw - px * qx - py * qy - pz * qz,
-            pw * qx + px * qw + py * qz - pz * qy,
-            pw * qy - px * qz + py * qw + pz * qx,
-            pw * qz + px * qy - py * qx + pz * qw,
-        ],
-        axis=-1,
-    )
+    p, q = np.broadcast_arrays(np.asarray(p, dtype=float), np.asarray(q, dtype=float))
+    shape = p.shape
+    pq = (p[..., :, None] * q[..., None, :]).reshape(shape[:-1] + (16,))
+    return pq @ _HAMILTON
 
 
 def quat_exp(v: np.ndarray) -> np.ndarray:
@@ -104,9 +108,14 @@ def quat_exp(v: np.ndarray) -> np.ndarray:
 
 
 def rotate_quat(q: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
-    """Left (world-frame) update (S1): ``normalize(exp(dθ) ⊗ q)`` for arrays ``(..., 4)``."""
-    out = quat_multiply(quat_exp(dtheta), q)
-    return out / np.linalg.norm(out, axis=-1, keepdims=True)
+    """Left (world-frame) update (S1): ``normalize(exp(dθ) ⊗ q)`` for arrays ``(n, 4)``, ``(n, 3)``."""
+    th2 = np.einsum("ij,ij->i", dtheta, dtheta)
+    th = np.sqrt(th2)
+    small = th < 1e-6
+    k = np.where(small, 0.5 - th2 / 48.0, np.sin(0.5 * th) / np.where(small, 1.0, th))
+    p = np.concatenate([np.cos(0.5 * th)[:, None], k[:, None] * dtheta], axis=1)
+    out = (p[:, :, None] * q[:, None, :]).reshape(-1, 16) @ _HAMILTON
+    return out / np.sqrt(np.einsum("ij,ij->i", out, out))[:, None]
 
 
 def axis_angle_matrix(axis: np.ndarray, angle: float) -> np.ndarray:

@@ -1,0 +1,84 @@
+"""Benchmarks behind ``linkopt bench``: medians over repetitions, no printing.
+
+Kinematics (per mechanism): a warm-started FK solve (each motor +1° from an
+assembled state), the dense linear algebra it needs (one m×n least-squares step,
+``numpy.linalg.lstsq``, times the solve's iterations) and their ratio, a cold
+FK path from rest to a far motor value, one f_sing evaluation, one ds/da.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .constraints import evaluate, layout
+from .kinematics import ds_da, solve_forward, solve_forward_path
+from .model import Mechanism
+from .singularity import f_sing
+
+__all__ = ["time_median", "kinematics_benchmark", "BENCH_CASES"]
+
+#: shipped example → far motor values (file units) for the cold path
+BENCH_CASES = {
+    "five_bar.yaml": (60.0, -60.0),
+    "neck_2dof.yaml": (35.0, -35.0),
+}
+
+
+def time_median(fn: Callable[[], object], repeat: int) -> float:
+    """Median wall time of ``fn()`` in seconds over ``repeat`` runs (after one warm-up)."""
+    fn()
+    times = []
+    for _ in range(max(1, repeat)):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def kinematics_benchmark(mech: Mechanism, far_motors, repeat: int = 200) -> dict:
+    """Timings (seconds, medians) of the kinematics core on one mechanism."""
+    scale = 1.0 / mech.motor_scales()
+    a0 = np.full(mech.n_motors, 5.0) * scale
+    p0 = solve_forward_path(mech, a0)
+    if not p0.success:
+        raise RuntimeError(f"{mech.name}: cannot assemble the benchmark pose")
+    s0 = p0.x
+    a1 = a0 + 1.0 * scale
+    warm = solve_forward(mech, a1, start=s0)
+    lay = layout(mech, "fk")
+    C, J = evaluate(lay, s0, a1)
+    t_warm = time_median(lambda: solve_forward(mech, a1, start=s0), repeat)
+    t_lstsq = time_median(lambda: np.linalg.lstsq(J, C, rcond=None), repeat)
+    t_eval = time_median(lambda: evaluate(lay, s0, a1), repeat)
+    a_far = np.asarray(far_motors, dtype=float) * scale
+    cold = solve_forward_path(mech, a_far)
+    t_cold = time_median(lambda: solve_forward_path(mech, a_far), max(3, repeat // 20))
+    t_fsing = time_median(lambda: f_sing(mech, s0), repeat)
+    t_dsda = time_median(lambda: ds_da(mech, s0), repeat)
+    return {
+        "mechanism": mech.name,
+        "bodies": mech.n_bodies,
+        "rows": lay.m,
+        "cols": lay.n,
+        "warm_fk": t_warm,
+        "warm_fk_iterations": warm.nit,
+        "warm_fk_success": bool(warm.success),
+        "lstsq": t_lstsq,
+        "eval_c_j": t_eval,
+        "warm_fk_over_linear_algebra": t_warm / (max(1, warm.nit) * t_lstsq),
+        "cold_path": t_cold,
+        "cold_path_steps": cold.steps,
+        "cold_path_success": bool(cold.success),
+        "f_sing": t_fsing,
+        "ds_da": t_dsda,
+    }
+
+
+def shipped(name: str) -> Path:
+    """Path of a shipped example in ``mechanisms/`` (repository checkout)."""
+    return Path(__file__).resolve().parent.parent / "mechanisms" / name
