@@ -26,6 +26,8 @@ app = typer.Typer(
     help="Singularity-aware design optimization of multi-motor linkages (Maloisel et al., RA-L 2021).",
 )
 out = Console()
+if not out.is_terminal:  # CI logs: wide enough for the sample tables
+    out = Console(width=140)
 err = Console(stderr=True)
 
 EXIT_FAIL, EXIT_USAGE, EXIT_INTERRUPT = 1, 2, 130
@@ -160,6 +162,104 @@ def _render_solve(mech, data) -> None:
         tgt = ", ".join(f"{k}={v:g}" for k, v in data["target"].items())
         out.print(f"[red]not solved:[/] {data['message']}; reached {100 * data['fraction']:.4g}% of the way to {tgt} "
                   "(the pose shown is the last one reached)")
+
+
+# --------------------------------------------------------------------------- check
+@app.command()
+def check(
+    files: List[Path] = typer.Argument(..., help="Mechanism files (YAML)."),
+    config: Optional[Path] = typer.Option(None, "--config", "-c", help="Run configuration (default: built-in defaults = configs/default.yaml)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the results as JSON (one object per file; a list for several)."),
+    samples: Optional[int] = typer.Option(None, "--samples", min=2, help="Targets per end-effector variable (overrides sampling.per_dimension)."),
+    dense: Optional[int] = typer.Option(None, "--dense", min=2, help="Also sweep an N^d grid of the target box by continuation."),
+):
+    """Check designs: is every target reachable, away from singularities? Exit 0 if all pass, 1 if any fails."""
+    from .design import design_thresholds, evaluate_design
+    from .io import load_mechanism, resolve_config
+    from .report import check_report
+    from .sweep import dense_check
+
+    results, bad = [], False
+    try:
+        for f in files:
+            try:
+                mech = load_mechanism(f)
+                cfg = resolve_config(mech, config, {"sampling": {"per_dimension": samples}} if samples else None)
+            except MechanismError as e:
+                err.print(f"[bold red]error:[/] {e}", highlight=False, soft_wrap=True)
+                bad = True
+                continue
+            th = design_thresholds(mech, cfg)
+            with err.status(f"checking {f} …") if err.is_terminal and not as_json else _nullcontext():
+                ev = evaluate_design(mech, cfg, thresholds=th)
+                dn = dense_check(mech, th.alpha_minus, dense) if dense else None
+            rep = check_report(mech, ev, dn)
+            results.append((mech, rep))
+            if not as_json:
+                _render_check(mech, rep)
+    except KeyboardInterrupt:
+        err.print("[yellow]interrupted[/]")
+        raise typer.Exit(EXIT_INTERRUPT)
+    if as_json:
+        reps = [r for _, r in results]
+        _print_json(reps[0] if len(files) == 1 and len(reps) == 1 else reps)
+    elif len(files) > 1:
+        t = Table(title="summary", header_style="bold")
+        for c in ("file", "verdict", "f_design", "reachability", "singularity", "dense"):
+            t.add_column(c)
+        for mech, r in results:
+            d = r.get("dense")
+            t.add_row(str(r["file"]), "[green]pass[/]" if r["ok"] else "[red]FAIL[/]", _fmt(r["f_design"], 4),
+                      _fmt(r["reachability"], 4), _fmt(r["singularity"], 4),
+                      "-" if d is None else ("pass" if d["ok"] else "FAIL"))
+        out.print(t)
+    if bad:
+        raise typer.Exit(EXIT_USAGE)
+    raise typer.Exit(0 if all(r["ok"] for _, r in results) else EXIT_FAIL)
+
+
+class _nullcontext:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *a):
+        return False
+
+
+def _render_check(mech, rep) -> None:
+    names = [v.name for v in mech.end_effector]
+    units = [mech.units.length if v.is_length else mech.units.angle for v in mech.end_effector]
+    t = Table(title=f"{mech.name} ({rep['file']}): {len(rep['samples'])} samples, α− = {rep['alpha_minus']:.4g}",
+              header_style="bold")
+    t.add_column("target (" + ", ".join(f"{n} {u}" for n, u in zip(names, units)) + ")")
+    t.add_column("reached")
+    t.add_column("residual", justify="right")
+    t.add_column("f_sing IK", justify="right")
+    t.add_column("adversarial at", justify="right")
+    t.add_column("f_sing adv", justify="right")
+    t.add_column("culled", justify="right")
+    for smp in rep["samples"]:
+        tgt = ", ".join(f"{smp['target'][n]:.4g}" for n in names)
+        ik, adv = smp["ik"], smp["adversarial"]
+        where = ", ".join(f"{adv['end_effector'][n]:.4g}" for n in names)
+        culled = adv["f_sing_culled"]
+        t.add_row(tgt, "[green]yes[/]" if smp["reached"] else "[red]no[/]", _fmt(ik["residual"], 3),
+                  _fmt(ik["f_sing"] if ik["f_sing"] is not None else np.inf, 4), where,
+                  _fmt(adv["f_sing"] if adv["f_sing"] is not None else np.inf, 4),
+                  "[red]" + _fmt(culled if culled is not None else np.inf, 3) + f" ({adv['kind']})[/]" if (culled is None or culled > 0) else "0")
+    out.print(t)
+    d = rep.get("dense")
+    if d is not None:
+        out.print(f"dense check: {d['cells']} cells in {d['seconds']:.1f} s; unreachable {d['unreachable']}, "
+                  f"f_sing > α− {d['over_alpha_minus']}, two-way failures {d['two_way_failures']}; "
+                  f"min σ_min FK {_fmt(d['min_sigma_fk'] or 0, 3)}, min σ_min BK {_fmt(d['min_sigma_bk'] or 0, 3)}, "
+                  f"max f_sing {_fmt(d['max_f_sing'] if d['max_f_sing'] is not None else np.inf, 4)}")
+    out.print(f"f_design = {rep['f_design']:.4g} (reachability {rep['reachability']:.4g}, singularity {rep['singularity']:.4g}); "
+              f"{rep['seconds']:.2f} s")
+    if rep["ok"]:
+        out.print(f"[bold green]PASS[/] {rep['file']}")
+    else:
+        out.print(f"[bold red]FAIL[/] {rep['file']}: " + "; ".join(rep["verdict"]), soft_wrap=True)
 
 
 # --------------------------------------------------------------------------- bench

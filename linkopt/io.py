@@ -125,6 +125,8 @@ def _read_yaml(text: str, file: str):
         raise MechanismError(f"not valid YAML: {e}", file=file) from None
     except RecursionError:
         raise MechanismError("not valid YAML: nested too deeply", file=file) from None
+    except ValueError as e:  # a scalar YAML cannot convert, e.g. the date 2021-02-30
+        raise MechanismError(f"not valid YAML: {e}", file=file) from None
     finally:
         loader.dispose()
 
@@ -163,10 +165,13 @@ def _describe(v) -> str:
     if isinstance(v, dict):
         return "a mapping"
     if isinstance(v, list):
-        return f"a list of {len(v)}"
+        return f"a list of {len(v)}" if v else "an empty list"
     if v is None:
         return "nothing"
-    return repr(v)
+    if isinstance(v, int) and not isinstance(v, bool) and abs(v) >= 10**30:
+        return "a number too large to use"
+    r = repr(v)
+    return r if len(r) <= 60 else r[:57] + "..."
 
 
 def _suggest(word, options: Iterable) -> str | None:
@@ -187,6 +192,10 @@ def _unknown(what: str, v, options: Iterable) -> str:
     if hint:
         return msg + f"; did you mean {hint!r}?"
     return msg + (f"; expected one of: {', '.join(options)}" if options else "")
+
+
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}{'' if n == 1 else 's'}"
 
 
 def _mapping(ctx: _Ctx, v, what="a mapping") -> dict:
@@ -289,10 +298,10 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
         raise c.error(f"expected format version 1, got {_describe(doc['linkopt'])}")
     name = doc["name"]
     if not isinstance(name, str) or not name:
-        raise root.child(doc, "name").error("expected a non-empty name")
+        raise root.child(doc, "name").error(f"expected a non-empty name, got {_describe(name)}")
     description = doc.get("description") or ""
     if not isinstance(description, str):
-        raise root.child(doc, "description").error("expected text")
+        raise root.child(doc, "description").error(f"expected text, got {_describe(description)}")
 
     # units
     units = Units()
@@ -302,10 +311,10 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
         _keys(cu, um, ["length", "angle"])
         length = um.get("length", "mm")
         angle = um.get("angle", "deg")
-        if length not in LENGTH_UNITS:
-            raise cu.child(um, "length").error(f"unknown length unit {length!r}; expected one of m, cm, mm")
-        if angle not in ANGLE_UNITS:
-            raise cu.child(um, "angle").error(f"unknown angle unit {angle!r}; expected deg or rad")
+        if not isinstance(length, str) or length not in LENGTH_UNITS:
+            raise cu.child(um, "length").error(f"expected a length unit m, cm or mm, got {_describe(length)}")
+        if not isinstance(angle, str) or angle not in ANGLE_UNITS:
+            raise cu.child(um, "angle").error(f"expected an angle unit deg or rad, got {_describe(angle)}")
         units = Units(length, angle)
     ls, an = units.length_scale, units.angle_scale
 
@@ -338,16 +347,13 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
     for jname, jd in jdoc.items():
         cjj = cj.child(jdoc, jname)
         if not isinstance(jname, str):
-            raise cjj.error("joint names must be text")
+            raise cjj.error(f"expected a joint name (text), got {_describe(jname)}")
         jd = _mapping(cjj, jd, "a joint mapping {type: ..., bodies: [A, B], at: [x, y, z], ...}")
         if "type" not in jd:
             raise cjj.error(f"missing required key 'type' (one of {', '.join(JOINT_TYPES)})")
         jtype = jd["type"]
         if jtype not in JOINT_TYPES:
-            hint = difflib.get_close_matches(str(jtype), JOINT_TYPES, n=1, cutoff=0.5)
-            raise cjj.child(jd, "type").error(
-                f"unknown joint type {jtype!r}" + (f"; did you mean {hint[0]!r}?" if hint else
-                                                   f"; expected one of {', '.join(JOINT_TYPES)}"))
+            raise cjj.child(jd, "type").error(_unknown("joint type", jtype, JOINT_TYPES))
         required = ["type", "bodies", "at"] + (["axis"] if jtype in ("revolute", "prismatic", "cylindrical") else [])
         required += ["axes"] if jtype == "universal" else []
         if "motor" in jd and jtype not in ("revolute", "prismatic"):
@@ -383,8 +389,11 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
                 if not isinstance(av, list) or len(av) != 3:
                     raise ca.error(f"expected three axes [a0, a1, a2], got {_describe(av)}")
                 ax = np.array([_axis(ca.child(av, i), av[i]) for i in range(3)])
-                if np.max(np.abs(ax @ ax.T - np.eye(3))) > 1e-6:
-                    raise ca.error("spherical axes must be orthonormal")
+                for i, k in ((0, 1), (0, 2), (1, 2)):
+                    if abs(float(ax[i] @ ax[k])) > 1e-6:
+                        ang = math.degrees(math.acos(max(-1.0, min(1.0, float(ax[i] @ ax[k])))))
+                        raise ca.error(f"spherical axes must be orthonormal; axes {i} and {k} are "
+                                       f"{ang:.6g} degrees apart")
                 # re-orthonormalize exactly, keeping a0 and the handedness
                 q, r = np.linalg.qr(ax.T)
                 axes = (q * np.sign(np.diag(r))).T
@@ -434,6 +443,8 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
     ee: list[EndEffectorVar] = []
     for vname, vd in edoc.items():
         cv = ce.child(edoc, vname)
+        if not isinstance(vname, str):
+            raise cv.error(f"expected a variable name (text), got {_describe(vname)}")
         vd = _mapping(cv, vd, "a variable {point: ..., coordinate: x, range: [lo, hi]} or {joint: J, range: ...}")
         if "point" in vd:
             _keys(cv, vd, ["point", "coordinate", "range"], ["point", "coordinate", "range"])
@@ -461,7 +472,8 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
                 var = EndEffectorVar(vname, "point", (lo * ls, hi * ls), body=bindex[body], joint=jindex[jn],
                                      coordinate="xyz".index(coord), is_length=True)
             if bindex[body] == GROUND:
-                raise cp.child(pd, "body").error("an end-effector point on the ground never moves")
+                raise cp.child(pd, "body").error(
+                    "an end-effector point on the ground never moves; expected a moving body")
         elif "joint" in vd:
             _keys(cv, vd, ["joint", "angle", "range"], ["joint", "range"])
             jn = _name(cv.child(vd, "joint"), vd["joint"], jindex, "joint")
@@ -484,9 +496,8 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
             raise cv.error("expected 'point' (a point coordinate) or 'joint' (a joint angle)")
         ee.append(var)
     if len(ee) != len(motors):
-        raise ce.error(f"there must be as many end-effector variables as motors: {len(ee)} variables, "
-                       f"{len(motors)} motor{'s' if len(motors) != 1 else ''}"
-                       f" ({', '.join(m.name for m in motors) or 'none'})")
+        raise ce.error(f"there must be as many end-effector variables as motors: {_count(len(ee), 'variable')}, "
+                       f"{_count(len(motors), 'motor')} ({', '.join(m.name for m in motors) or 'none'})")
     eindex = {v.name: i for i, v in enumerate(ee)}
 
     # design parameters
@@ -496,6 +507,8 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
         ddoc = _mapping(cd, doc["design"], "a mapping of design parameter names to parameters")
         for pname, pd in ddoc.items():
             cpp = cd.child(ddoc, pname)
+            if not isinstance(pname, str):
+                raise cpp.error(f"expected a parameter name (text), got {_describe(pname)}")
             pd = _mapping(cpp, pd, "{value: v, bounds: [lo, hi], moves: [...]}")
             _keys(cpp, pd, ["value", "bounds", "moves"], ["bounds", "moves"])
             value = _number(cpp.child(pd, "value"), pd.get("value", 0.0))
@@ -525,15 +538,19 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
                     moves.append(Move("joint", jn, jindex[jn], fld, scale))
                 else:
                     pn = _name(ck.child(md, "point"), md["point"], eindex, "end-effector variable")
+                    if ee[eindex[pn]].kind == "angle":
+                        raise ck.child(md, "point").error(
+                            f"end-effector variable {pn!r} is a joint angle, not a point; "
+                            "expected a point given with 'at'")
                     if ee[eindex[pn]].at is None:
                         raise ck.child(md, "point").error(
                             f"end-effector variable {pn!r} is not a point given with 'at' "
-                            "(a point given by a joint moves with that joint)")
+                            "(a point given by a joint moves with that joint; move the joint instead)")
                     if fld not in _FIELDS[:3]:
                         raise ck.child(md, "field").error(
                             f"unknown field {fld!r} for a point; expected at.x, at.y or at.z")
                     moves.append(Move("point", pn, eindex[pn], fld, scale))
-            design.append(DesignParameter(str(pname), value, (lo, hi), tuple(moves)))
+            design.append(DesignParameter(pname, value, (lo, hi), tuple(moves)))
 
     # singularity thresholds
     ref_given, ref, alpha = False, None, None
@@ -542,14 +559,10 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
         sd = _mapping(cs, doc["singularity"], "{reference_length: L, alpha_minus: a}")
         _keys(cs, sd, ["reference_length", "alpha_minus"])
         if "reference_length" in sd:
-            ref = _number(cs.child(sd, "reference_length"), sd["reference_length"], "a positive length") * ls
-            if ref <= 0:
-                raise cs.child(sd, "reference_length").error("expected a positive length")
+            ref = _positive(cs.child(sd, "reference_length"), sd["reference_length"], "a positive length") * ls
             ref_given = True
         if "alpha_minus" in sd:
-            alpha = _number(cs.child(sd, "alpha_minus"), sd["alpha_minus"], "a positive number")
-            if alpha <= 0:
-                raise cs.child(sd, "alpha_minus").error("expected a positive number")
+            alpha = _positive(cs.child(sd, "alpha_minus"), sd["alpha_minus"])
 
     config = {}
     if doc.get("config") is not None:
@@ -564,16 +577,21 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
 
     mech = replace(mech, reference_length=ref if ref_given else mech.rest_diameter(), reference_length_given=ref_given)
     if check_rank:
-        _check_determined(mech, root.child(doc, "joints"), jdoc, cj)
+        _check_determined(mech, root, doc)
     return mech
 
 
-def _check_determined(mech: Mechanism, ctx: _Ctx, jdoc, cj: _Ctx) -> None:
-    """The FK and BK Jacobians at rest must have full column rank."""
+def _check_determined(mech: Mechanism, root: _Ctx, doc: dict) -> None:
+    """The FK and BK Jacobians at rest must have full column rank.
+
+    A rank deficit means free motions at rest: the error names how many, the
+    bodies that take part, and points at the joint (or block) to change.
+    """
     from .constraints import evaluate, layout
     from .state import rest_state
 
     s0 = rest_state(mech)
+    cj = root.child(doc, "joints")
     for kind, what in (("fk", "with the motors locked"), ("bk", "with the end effector held")):
         _, J = evaluate(layout(mech, kind), s0, None)
         m, n = J.shape
@@ -584,31 +602,30 @@ def _check_determined(mech: Mechanism, ctx: _Ctx, jdoc, cj: _Ctx) -> None:
         free = int(np.sum(sv_full < tol))
         if free == 0:
             continue
-        null = V[n - free:] if m >= n else V[-free:]
+        null = V[n - free:]  # the free motions, 6 columns per moving body
         share = np.sqrt((null.reshape(free, -1, 6) ** 2).sum(axis=(0, 2)))
         involved = [mech.bodies[i] for i in np.flatnonzero(share > 1e-6)]
-        msg = (f"the mechanism is not determined at rest {what}: {free} free motion{'s' if free > 1 else ''} "
-               f"({m} constraint rows for {n} unknowns, rank {n - free}), involving "
-               f"{', '.join(involved)}")
-        spin = [b for b in involved
-                if sum(1 for j in mech.joints if j.type == "spherical" and mech.bodies.index(b) in (j.body_a, j.body_b)) >= 2]
-        if spin:
-            msg += (f". {', '.join(spin)} has spherical joints at both ends and can spin about its own axis: "
-                    "make one of them a universal joint")
-        elif kind == "bk":
-            msg += (". The rest pose is a backward singularity or the end-effector variables do not fix the "
-                    "mechanism; choose end-effector variables that determine it, or a rest pose away from the "
-                    "workspace boundary")
-        # point at the first joint that touches an involved body
-        target = None
-        for j in mech.joints:
-            names = {mech.body_name(j.body_a), mech.body_name(j.body_b)}
-            if names & set(involved):
-                target = j.name
+        rows = f"{m} constraint rows for {n} unknowns, 6 per moving body"
+        msg = (f"the mechanism is not determined at rest {what}: {_count(free, 'free motion')} "
+               f"involving {', '.join(involved)} "
+               f"({'too few constraints: ' + rows if m < n else rows + f', rank {n - free}'})")
+        where = cj if kind == "fk" else root.child(doc, "end_effector")
+        for b in involved:
+            bi = mech.bodies.index(b)
+            balls = [j.name for j in mech.joints if j.type == "spherical" and bi in (j.body_a, j.body_b)]
+            if len(balls) >= 2:
+                msg += (f". {b} has spherical joints at both ends ({', '.join(balls)}) and can spin about its "
+                        "own axis: make one of them a universal joint")
+                where = cj.child(doc["joints"], balls[-1])
                 break
-        where = cj.child(jdoc, target) if target is not None else ctx
-        if kind == "bk":
-            where = _Ctx(ctx.file, "end_effector", ctx.line)
+        else:
+            if kind == "bk":
+                msg += (". The rest pose is a backward singularity or the end-effector variables do not fix "
+                        "the mechanism; choose end-effector variables that determine it, or a rest pose away "
+                        "from the workspace boundary")
+            else:
+                msg += ("; add joints or change joint types so that locking the motors holds every body "
+                        "(a spherical joint allows 3 rotations, a universal 2, a revolute 1)")
         raise where.error(msg)
 
 
@@ -646,6 +663,8 @@ def load_config(path: str | os.PathLike | None) -> dict:
         text = Path(path).read_text(encoding="utf-8")
     except OSError as e:
         raise MechanismError(f"cannot read the configuration: {e.strerror or e}", file=file) from None
+    except UnicodeDecodeError as e:
+        raise MechanismError(f"cannot read the configuration: not UTF-8 text ({e.reason})", file=file) from None
     doc = _read_yaml(text, file)
     if doc is None:
         doc = {}

@@ -108,10 +108,11 @@ def _path(
     *,
     max_step: float = 0.05,
     max_state_step: float = 0.1,
-    min_step: float = 1e-7,
+    min_step: float = 1e-6,
     kappa: float = 0.5,
     max_steps: int = 20000,
     tol: float = 1e-12,
+    corrector_iterations: int = 8,
 ) -> PathResult:
     lay = layout(mech, kind)
     G = target_jacobian(lay)
@@ -146,7 +147,7 @@ def _path(
             s_pred = retract(mech, s, pred)
             res = levenberg_marquardt(
                 lambda x, jac: evaluate(lay, x, v, jac), lambda x, d: retract(mech, x, d), s_pred,
-                tol=tol, max_iter=30, max_step=max_state_step,
+                tol=tol, max_iter=corrector_iterations, max_step=max_state_step,
             )
             nit += res.nit
             nfev += res.nfev

@@ -59,3 +59,94 @@ def parse_assignments(text: str, names: list[str], what: str) -> dict[str, float
         if not np.isfinite(out[k]):
             raise ValueError(f"expected a finite number for {k!r}, got {v!r}")
     return out
+
+
+def _ee(mech: Mechanism, b) -> dict[str, float]:
+    return named([v.name for v in mech.end_effector], np.asarray(b) * mech.ee_scales())
+
+
+def _motors(mech: Mechanism, a) -> dict[str, float]:
+    return named([m.name for m in mech.motors], np.asarray(a) * mech.motor_scales())
+
+
+def _f(x: float) -> float | None:
+    return float(x) if np.isfinite(x) else None
+
+
+def check_report(mech: Mechanism, ev, dense=None) -> dict:
+    """``linkopt check --json`` for one design (format spec keys, file units)."""
+    sc = mech.ee_scales()
+    samples = []
+    for t, ik, adv in zip(ev.targets, ev.ik, ev.adversarial):
+        res = np.asarray(ik.residual) * sc
+        samples.append({
+            "target": _ee(mech, t),
+            "reached": bool(ik.f_bk <= _reach_tol()),
+            "ik": {"motors": _motors(mech, ik.a), "end_effector": _ee(mech, ik.b), "residual": float(np.linalg.norm(res)),
+                   "residual_by_variable": named([v.name for v in mech.end_effector], res),
+                   "f_bk": float(ik.f_bk), "f_sing": _f(ik.measure.f_sing),
+                   "sigma_min_fk": float(ik.measure.sigma_min_fk), "sigma_min_bk": float(ik.measure.sigma_min_bk)},
+            "adversarial": {"motors": _motors(mech, adv.a), "end_effector": _ee(mech, adv.b),
+                            "f_sing": _f(adv.measure.f_sing), "f_sing_culled": _f(adv.f_sing_culled),
+                            "sigma_min_fk": float(adv.measure.sigma_min_fk),
+                            "sigma_min_bk": float(adv.measure.sigma_min_bk), "kind": adv.measure.kind},
+        })
+    ok = bool(ev.passes and (dense is None or dense.passes))
+    out = {
+        "file": mech.source, "ok": ok, "f_design": float(ev.f_design), "reachability": float(ev.reachability),
+        "singularity": float(ev.singularity), "alpha_minus": float(ev.thresholds.alpha_minus),
+        "alpha_plus": float(ev.thresholds.alpha_plus),
+        "reference_length": float(mech.reference_length / mech.units.length_scale),
+        "seconds": float(ev.seconds), "samples": samples, "verdict": verdict(mech, ev, dense),
+    }
+    if dense is not None:
+        out["dense"] = {
+            "n": dense.n, "cells": dense.cells, "ok": bool(dense.passes), "unreachable": dense.unreachable,
+            "over_alpha_minus": dense.over_alpha, "two_way_failures": dense.two_way_failures,
+            "min_sigma_fk": _f(dense.min_sigma_fk), "min_sigma_bk": _f(dense.min_sigma_bk),
+            "max_f_sing": _f(dense.max_f_sing), "max_two_way_error": _f(dense.max_two_way_error / mech.units.length_scale),
+            "worst": _ee(mech, dense.worst_point), "seconds": float(dense.seconds),
+        }
+    return out
+
+
+def _reach_tol() -> float:
+    from .design import REACH_TOL
+
+    return REACH_TOL
+
+
+def _pt(mech: Mechanism, b) -> str:
+    return "(" + ", ".join(f"{k}={v:.4g}" for k, v in _ee(mech, b).items()) + ")"
+
+
+def verdict(mech: Mechanism, ev, dense=None) -> list[str]:
+    """Why a design fails, in sentences (empty if it passes)."""
+    out = []
+    unreached = [(t, ik) for t, ik in zip(ev.targets, ev.ik) if ik.f_bk > _reach_tol()]
+    if unreached:
+        pts = ", ".join(_pt(mech, t) for t, _ in unreached)
+        out.append(f"{len(unreached)} of {len(ev.ik)} targets out of reach: {pts}")
+    sing = [adv for adv in ev.adversarial if adv.f_sing_culled > 0]
+    if sing:
+        kinds = sorted({a.measure.kind for a in sing})
+        worst = max(sing, key=lambda a: a.measure.f_sing)
+        out.append(
+            f"{len(sing)} adversarial sample{'s' if len(sing) > 1 else ''} within α− of a "
+            f"{' and '.join(kinds)} singularity; the nearest at {_pt(mech, worst.b)} "
+            f"(f_sing {worst.measure.f_sing:.4g} > α− {ev.thresholds.alpha_minus:.4g}; "
+            f"σ_min FK {worst.measure.sigma_min_fk:.3g}, σ_min BK {worst.measure.sigma_min_bk:.3g})")
+    if dense is not None and not dense.passes:
+        parts = []
+        if dense.unreachable:
+            parts.append(f"{dense.unreachable} cells unreachable")
+        if dense.over_alpha:
+            parts.append(f"{dense.over_alpha} cells with f_sing > α− (max {dense.max_f_sing:.4g})")
+        if dense.two_way_failures:
+            parts.append(f"{dense.two_way_failures} cells where FK of the BK motors does not return the same pose")
+        out.append(f"dense check ({dense.n}^{len(mech.end_effector)} cells): " + ", ".join(parts)
+                   + f"; e.g. at {_pt(mech, dense.worst_point)}")
+    return out
+
+
+__all__ += ["check_report", "verdict"]

@@ -506,11 +506,11 @@ def _fd_sensitivity(mech, solve, s, v, h):
     cols = []
     for i in range(len(v)):
         e = np.zeros(len(v))
-        e[i] = h
+        e[i] = h[i]
         rp = solve(mech, v + e, start=s, tol=1e-14)
         rm = solve(mech, v - e, start=s, tol=1e-14)
         assert rp.success and rm.success, (rp.message, rm.message)
-        cols.append(difference(mech, rp.x, rm.x) / (2 * h))
+        cols.append(difference(mech, rp.x, rm.x) / (2 * h[i]))
     return np.array(cols).T
 
 
@@ -524,7 +524,10 @@ def _check_sensitivity(mech, kind, s, v):
     lin = J @ S + G
     assert np.max(np.abs(lin)) < 1e-9 * max(1.0, np.max(np.abs(G))), f"|J ds + G| = {np.max(np.abs(lin)):.3e}"
     solve = solve_forward if kind == "fk" else solve_backward
-    h = 1e-5
+    # step 1e-6 in homogenized units: 1e-6 rad for angles, 1e-6 L for lengths
+    # (the truncation error grows fast near singularities, so keep h small;
+    # the solves converge to ~1e-16, far below the step)
+    h = 1e-6 / np.abs(lay.target_scale)
     S_fd = _fd_sensitivity(mech, solve, s, v, h)
     scale = max(1.0, float(np.max(np.abs(S))))
     err = float(np.max(np.abs(S - S_fd)))

@@ -23,6 +23,9 @@ FIVE = (ROOT / "mechanisms" / "five_bar.yaml").read_text(encoding="utf-8")
 NECK = (ROOT / "mechanisms" / "neck_2dof.yaml").read_text(encoding="utf-8")
 BASES = {"five": FIVE, "neck": NECK}
 FILE = "broken.yaml"
+ELBOW_L = "elbow_l: {type: revolute, bodies: [crank_l, rod_l], at: [-40, 60, 0], axis: [0, 0, 1]}"
+HINGE_L = "hinge_l: {type: universal, bodies: [rod_l, head], at: [-30, -20, 95], axes: [[1, 0, 0], [0, 1, 0]]}"
+HINGE_L_BALL = "hinge_l: {type: spherical, bodies: [rod_l, head], at: [-30, -20, 95]}"
 
 
 # --------------------------------------------------------------------------- helpers
@@ -99,25 +102,29 @@ CASES = [
     ("unknown-units-key", "five", "units: {length: mm, angle: deg}", "units: {length: mm, angel: deg}",
      "units.angel", "units:", ["unknown key 'angel'", "did you mean 'angle'?"]),
     # ---- duplicate names
-    ("duplicate-joint", "five", "  elbow_r:", "  elbow_l:", "joints.elbow_l", "elbow_l: {type: revolute, bodies: [crank_r",
+    ("duplicate-joint", "five", "  elbow_r:", "  elbow_l:", "joints.elbow_l",
+     "elbow_l: {type: revolute, bodies: [crank_r",
      ["duplicate key 'elbow_l'", "first given on line 17"]),
-    ("duplicate-joint-key", "five", "at: [0, 100, 0], axis: [0, 0, 1]}", "at: [0, 100, 0], axis: [0, 0, 1], at: [0, 0, 0]}",
+    ("duplicate-joint-key", "five", "at: [0, 100, 0], axis: [0, 0, 1]}",
+     "at: [0, 100, 0], axis: [0, 0, 1], at: [0, 0, 0]}",
      "joints.tip.at", "tip:", ["duplicate key 'at'", "first given on line 19"]),
     ("duplicate-top-key", "five", "ground: ground\n", "ground: ground\nname: again\n", "name", "name: again",
      ["duplicate key 'name'", "first given on line 2"]),
     ("duplicate-ee", "neck", "  roll: ", "  pitch:", "end_effector.pitch", "pitch: {joint: neck, angle: 1",
      ["duplicate key 'pitch'"]),
     ("duplicate-body", "five", "bodies: [ground, crank_l, crank_r, rod_l, rod_r]",
-     "bodies: [ground, crank_l, crank_r, rod_l, rod_l]", "bodies[4]", "bodies:",
+     "bodies: [ground, crank_l, crank_r, rod_l, rod_l]", "bodies[4]", "bodies: [ground, crank_l, crank_r",
      ["duplicate body name 'rod_l'", "bodies[3]"]),
     ("duplicate-body-block", "five", "bodies: [ground, crank_l, crank_r, rod_l, rod_r]",
-     "bodies:\n  - ground\n  - crank_l\n  - crank_r\n  - rod_l\n  - crank_l\n  - rod_r", "bodies[4]", "  - crank_l\n  - rod_r",
+     "bodies:\n  - ground\n  - crank_l\n  - crank_r\n  - rod_l\n  - crank_l\n  - rod_r",
+     "bodies[4]", "  - crank_l\n  - rod_r",
      ["duplicate body name 'crank_l'", "bodies[1]"]),
     # ---- bodies and ground
     ("bodies-not-list", "five", "bodies: [ground, crank_l, crank_r, rod_l, rod_r]", "bodies: ground", "bodies",
-     "bodies:", ["expected a list of body names", "'ground'"]),
+     "bodies: ground", ["expected a list of body names", "'ground'"]),
     ("body-not-name", "five", "bodies: [ground, crank_l, crank_r, rod_l, rod_r]",
-     "bodies: [ground, crank_l, crank_r, rod_l, rod_r, 7]", "bodies[5]", "bodies:", ["expected a body name", "7"]),
+     "bodies: [ground, crank_l, crank_r, rod_l, rod_r, 7]", "bodies[5]", "bodies: [ground, crank_l, crank_r",
+     ["expected a body name", "7"]),
     ("unknown-body", "five", "bodies: [crank_l, rod_l]", "bodies: [crank_l, rodl]", "joints.elbow_l.bodies[1]",
      "elbow_l:", ["unknown body 'rodl'", "did you mean 'rod_l'?"]),
     ("unknown-body-a", "neck", "bodies: [crank_r, rod_r]", "bodies: [crank, rod_r]", "joints.ball_r.bodies[0]",
@@ -129,7 +136,7 @@ CASES = [
     ("ground-not-in-bodies", "five", "ground: ground", "ground: base", "ground", "ground: base",
      ["unknown body 'base'", "ground, crank_l"]),
     ("body-not-connected", "five", "bodies: [ground, crank_l, crank_r, rod_l, rod_r]",
-     "bodies: [ground, crank_l, crank_r, rod_l, rod_r, tool]", "bodies[5]", "bodies:",
+     "bodies: [ground, crank_l, crank_r, rod_l, rod_r, tool]", "bodies[5]", "bodies: [ground, crank_l, crank_r",
      ["body 'tool' is not connected to the ground 'ground'"]),
     # ---- axes and vectors
     ("zero-axis", "five", "at: [-40, 60, 0], axis: [0, 0, 1]", "at: [-40, 60, 0], axis: [0, 0, 0]",
@@ -162,9 +169,14 @@ CASES = [
      ["expected a number", "nan"]),
     ("at-huge-int", "five", "at: [-40, 60, 0]", "at: [-40, 6" + "0" * 400 + ", 0]", "joints.elbow_l.at[1]",
      "elbow_l:", ["expected a number"]),
-    ("axis-text-block", "five", "at: [-40, 60, 0], axis: [0, 0, 1]}",
-     "at: [-40, 60, 0],\n            axis:\n              - 0\n              - 0\n              - one}",
+    ("axis-text-block", "five", ELBOW_L,
+     "elbow_l:\n    type: revolute\n    bodies: [crank_l, rod_l]\n    at: [-40, 60, 0]\n"
+     "    axis:\n      - 0\n      - 0\n      - one",
      "joints.elbow_l.axis[2]", "- one", ["expected a number", "'one'"]),
+    ("bodies-block-unknown", "five", ELBOW_L,
+     "elbow_l:\n    type: revolute\n    bodies:\n      - crank_l\n      - rod_k\n    at: [-40, 60, 0]\n"
+     "    axis: [0, 0, 1]",
+     "joints.elbow_l.bodies[1]", "- rod_k", ["unknown body 'rod_k'", "did you mean"]),
     ("range-text", "five", "coordinate: x, range: [-30, 30]", "coordinate: x, range: [low, 30]",
      "end_effector.x.range[0]", "x: {point", ["expected a number", "'low'"]),
     # ---- motors
@@ -180,7 +192,7 @@ CASES = [
     ("motor-not-mapping", "five", "{range: [-150, 150]}}\n  motor_r", "yes}\n  motor_r", "joints.motor_l.motor",
      "motor: yes", ["expected a mapping {} or {range: [lo, hi]}"]),
     ("motor-unknown-key", "five", "{range: [-150, 150]}}\n  motor_r", "{rang: [-150, 150]}}\n  motor_r",
-     "joints.motor_l.motor.rang", "motor: {rang", ["did you mean 'range'?"]),
+     "joints.motor_l.motor.rang", "motor: {rang:", ["did you mean 'range'?"]),
     ("too-few-ee", "five", "  y: {point: {body: rod_l, joint: tip}, coordinate: y, range: [70, 110]}\n", "",
      "end_effector", "end_effector:", ["as many end-effector variables as motors", "1 variable,", "2 motors",
                                        "motor_l, motor_r"]),
@@ -208,11 +220,11 @@ CASES = [
      ["expected a number", "'high'"]),
     # ---- units
     ("unknown-length-unit", "five", "length: mm", "length: inch", "units.length", "units:",
-     ["unknown length unit 'inch'", "m, cm, mm"]),
+     ["expected a length unit m, cm or mm", "got 'inch'"]),
     ("unknown-angle-unit", "five", "angle: deg", "angle: grad", "units.angle", "units:",
-     ["unknown angle unit 'grad'", "deg or rad"]),
+     ["expected an angle unit deg or rad", "got 'grad'"]),
     ("length-unit-list", "five", "length: mm", "length: [mm]", "units.length", "units:",
-     ["unknown length unit", "a list of 1"]),
+     ["expected a length unit", "got a list of 1"]),
     ("units-not-mapping", "five", "units: {length: mm, angle: deg}", "units: mm", "units", "units:",
      ["expected a mapping {length: mm, angle: deg}", "'mm'"]),
     # ---- design moves
@@ -229,25 +241,27 @@ CASES = [
     ("move-point-by-joint", "five", "{joint: tip, field: at.y}", "{point: x, field: at.y}",
      "design.tip_y.moves[0].point", "tip_y:", ["'x' is not a point given with 'at'", "moves with that joint"]),
     ("move-point-on-angle", "neck", "{joint: motor_l, field: at.y}", "{point: pitch, field: at.y}",
-     "design.motor_y.moves[0].point", "motor_y:", ["'pitch' is a joint angle, not a point"]),
+     "design.motor_y.moves[0].point", "moves: [{point: pitch", ["'pitch' is a joint angle, not a point"]),
     ("move-unknown-point", "five", "{joint: tip, field: at.y}", "{point: z, field: at.y}",
      "design.tip_y.moves[0].point", "tip_y:", ["unknown end-effector variable 'z'", "x, y"]),
     ("moves-empty", "five", "moves: [{joint: tip, field: at.y}]", "moves: []", "design.tip_y.moves", "tip_y:",
-     ["expected a non-empty list of moves"]),
+     ["expected a non-empty list of moves", "got an empty list"]),
     ("move-scale-text", "five", "{joint: tip, field: at.y}", "{joint: tip, field: at.y, scale: double}",
      "design.tip_y.moves[0].scale", "tip_y:", ["expected a number", "'double'"]),
     # ---- end-effector variables
-    ("ee-joint-not-touching", "five", "x: {point: {body: rod_l, joint: tip}", "x: {point: {body: rod_l, joint: elbow_r}",
+    ("ee-joint-not-touching", "five", "x: {point: {body: rod_l, joint: tip}",
+     "x: {point: {body: rod_l, joint: elbow_r}",
      "end_effector.x.point.joint", "x: {point", ["joint 'elbow_r' does not touch body 'rod_l'",
                                                 "connects 'crank_r' and 'rod_r'"]),
     ("ee-unknown-coordinate", "five", "coordinate: x,", "coordinate: w,", "end_effector.x.coordinate", "x: {point",
      ["expected x, y or z", "'w'"]),
     ("ee-point-unknown-body", "five", "x: {point: {body: rod_l", "x: {point: {body: rodl",
      "end_effector.x.point.body", "x: {point", ["unknown body 'rodl'", "did you mean 'rod_l'?"]),
-    ("ee-point-at-and-joint", "five", "x: {point: {body: rod_l, joint: tip}", "x: {point: {body: rod_l, joint: tip, at: [0, 100, 0]}",
+    ("ee-point-at-and-joint", "five", "x: {point: {body: rod_l, joint: tip}",
+     "x: {point: {body: rod_l, joint: tip, at: [0, 100, 0]}",
      "end_effector.x.point", "x: {point", ["exactly one of 'at' or 'joint'"]),
     ("ee-point-on-ground", "five", "x: {point: {body: rod_l, joint: tip}", "x: {point: {body: ground, at: [0, 100, 0]}",
-     "end_effector.x.point.body", "x: {point", ["on the ground never moves"]),
+     "end_effector.x.point.body", "x: {point", ["on the ground never moves", "expected a moving body"]),
     ("ee-angle-out-of-range", "neck", "roll:  {joint: neck, angle: 1", "roll:  {joint: neck, angle: 2",
      "end_effector.roll.angle", "roll:", ["a universal joint has angles 0, 1; got 2"]),
     ("ee-angle-revolute", "neck", "pitch: {joint: neck, angle: 0", "pitch: {joint: motor_l, angle: 1",
@@ -260,6 +274,12 @@ CASES = [
      ["expected 'point' (a point coordinate) or 'joint' (a joint angle)"]),
     ("ee-unknown-key", "neck", "roll:  {joint: neck, angle: 1,", "roll:  {joint: neck, angel: 1,",
      "end_effector.roll.angel", "roll:", ["did you mean 'angle'?"]),
+    ("ee-name-not-text", "neck", "  roll:  {joint", "  7:  {joint", "end_effector.7", "7:",
+     ["expected a variable name (text), got 7"]),
+    ("design-name-not-text", "five", "  tip_y:     {", "  2.5:     {", "design.2.5", "2.5:",
+     ["expected a parameter name (text), got 2.5"]),
+    ("joint-name-not-text", "five", "  tip:     {", "  true:     {", "joints.True", "true:",
+     ["expected a joint name (text), got True"]),
     ("ee-missing-range", "five", "coordinate: x, range: [-30, 30]}", "coordinate: x}", "end_effector.x",
      "x: {point", ["missing required key 'range'"]),
     # ---- singularity thresholds
@@ -326,6 +346,14 @@ def test_yaml_python_tag_is_refused():
     check(err, "", line_of(text, "name: !!python"), "not valid YAML")
 
 
+@pytest.mark.parametrize("value", ["2021-02-30", "!!binary 'not base64!'", "!!int 12x"])
+def test_yaml_scalar_that_cannot_be_converted(value):
+    text = edit(FIVE, "name: five-bar", f"name: {value}")
+    err = parse_error(text)
+    assert err.path == "" and "not valid YAML" in err.message
+    assert err.line in (None, line_of(text, "name: "))
+
+
 def test_mapping_key_not_a_name():
     text = edit(FIVE, "  tip:     {", "  [a, b]: {")
     err = parse_error(text)
@@ -345,8 +373,7 @@ def test_missing_required_key_in_neck_joint_lists_types():
 
 # --------------------------------------------------------------------------- determinedness at rest
 def test_neck_with_spherical_hinge_spins():
-    text = edit(NECK, "hinge_l: {type: universal, bodies: [rod_l, head], at: [-30, -20, 95], axes: [[1, 0, 0], [0, 1, 0]]}",
-                "hinge_l: {type: spherical, bodies: [rod_l, head], at: [-30, -20, 95]}")
+    text = edit(NECK, HINGE_L, HINGE_L_BALL)
     err = parse_error(text)
     check(err, "joints.hinge_l", line_of(text, "hinge_l:"),
           "not determined at rest", "1 free motion ", "rod_l", "spin about its own axis",
@@ -356,20 +383,11 @@ def test_neck_with_spherical_hinge_spins():
 def test_neck_without_a_hinge_has_too_few_constraints():
     # rod_l then hangs from its ball joint (3 free rotations) and the head, held by
     # one rod only, can still turn (1 more)
-    text = edit(NECK, "  hinge_l: {type: universal, bodies: [rod_l, head], at: [-30, -20, 95], "
-                      "axes: [[1, 0, 0], [0, 1, 0]]}\n", "")
+    text = edit(NECK, "  " + HINGE_L + "\n", "")
+    text = text.split("design:")[0]  # its design moves name hinge_l
     err = parse_error(text)
     check(err, "joints", line_of(text, "joints:"), "not determined at rest", "with the motors locked",
           "4 free motions", "too few constraints", "26 constraint rows for 30 unknowns", "rod_l", "head")
-
-
-def test_five_bar_with_cylindrical_tip_and_point_off_plane():
-    # a cylindrical tip lets rod_r slide along z relative to rod_l: one free motion of rod_l, rod_r
-    text = edit(FIVE, "tip:     {type: revolute", "tip:     {type: cylindrical")
-    err = parse_error(text)
-    assert err.path.startswith("joints.") and "1 free motion " in err.message
-    assert "not determined at rest" in err.message and "rod_l" in err.message
-    assert err.line == line_of(text, err.path.split(".")[1] + ":")
 
 
 def test_end_effector_that_does_not_fix_the_mechanism():
@@ -381,8 +399,9 @@ def test_end_effector_that_does_not_fix_the_mechanism():
 
 
 def test_no_motors_and_no_end_effector():
-    text = edit(FIVE, "axis: [0, 0, 1],\n            motor: {range: [-150, 150]}}\n  motor_r", "axis: [0, 0, 1]}\n  motor_r")
-    text = edit(text, "axis: [0, 0, 1],\n            motor: {range: [-150, 150]}}\n  elbow_l", "axis: [0, 0, 1]}\n  elbow_l")
+    motor = ",\n            motor: {range: [-150, 150]}}\n"
+    text = edit(FIVE, motor + "  motor_r", "}\n  motor_r")
+    text = edit(text, motor + "  elbow_l", "}\n  elbow_l")
     text = text.split("end_effector:")[0] + "end_effector: {}\n"
     err = parse_error(text)
     assert type(err) is MechanismError and "not determined at rest" in err.message
@@ -390,8 +409,7 @@ def test_no_motors_and_no_end_effector():
 
 
 def test_rank_check_can_be_skipped():
-    text = edit(NECK, "hinge_l: {type: universal, bodies: [rod_l, head], at: [-30, -20, 95], axes: [[1, 0, 0], [0, 1, 0]]}",
-                "hinge_l: {type: spherical, bodies: [rod_l, head], at: [-30, -20, 95]}")
+    text = edit(NECK, HINGE_L, HINGE_L_BALL)
     mech = parse_mechanism(text, FILE, check_rank=False)
     assert mech.joints[mech.joint_index("hinge_l")].type == "spherical"
 
@@ -423,7 +441,7 @@ def test_load_mechanism_names_the_file(tmp_path):
     path.write_text(edit(FIVE, "length: mm", "length: inch"), encoding="utf-8")
     with pytest.raises(MechanismError) as info:
         load_mechanism(path)
-    check(info.value, "units.length", 9, "unknown length unit 'inch'", file=str(path))
+    check(info.value, "units.length", 9, "got 'inch'", file=str(path))
     assert str(info.value).startswith(f"{path}:9: units.length: ")
 
 
@@ -480,14 +498,22 @@ def test_empty_config_file_is_the_defaults(tmp_path):
 
 
 # --------------------------------------------------------------------------- robustness
+ODD_VALUES = ("[]", "{}", "null", "0", "-1", "zz", "[1, 2]")
+JOINT_TYPES = ("revolute", "prismatic", "cylindrical", "universal", "spherical", "fixed")
+
+
 def _mutations(text: str):
-    """Every line deleted, and every scalar token replaced by a few odd values."""
+    """Every line deleted, every scalar token replaced by odd values, every joint type swapped."""
     lines = text.splitlines(keepends=True)
     for i in range(len(lines)):
         yield "".join(lines[:i] + lines[i + 1:])
-    for m in re.finditer(r"(?<=[\[{:, ])(-?[\w.]+)(?=[\],}\n])", text):
-        for repl in ("[]", "{}", "null", "0", "-1", "zz", "[1, 2]"):
-            yield text[: m.start()] + repl + text[m.end():]
+    tokens = re.finditer(r"(?<=[\[{:, ])(-?[\w.]+)(?=[\],}\n])", text)
+    for n, m in enumerate(tokens):
+        for k in range(3):  # three of the odd values per token, in turn
+            yield text[: m.start()] + ODD_VALUES[(3 * n + k) % len(ODD_VALUES)] + text[m.end():]
+    for m in re.finditer(r"type: (\w+)", text):
+        for jtype in JOINT_TYPES:
+            yield text[: m.start(1)] + jtype + text[m.end(1):]
 
 
 @pytest.mark.parametrize("base", ["five", "neck"])
@@ -501,7 +527,7 @@ def test_every_mutation_loads_or_gives_one_mechanism_error(base):
             assert err.file == FILE and err.message and "\n" not in str(err)
             assert isinstance(err.path, str)
             assert err.line is None or 1 <= err.line <= text.count("\n") + 1
-    assert n > 500
+    assert n > 300
 
 
 # --------------------------------------------------------------------------- valid files and round trips

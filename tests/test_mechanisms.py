@@ -1,0 +1,81 @@
+"""Common checks over every shipped mechanism (like scikit-learn's estimator checks)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import linkopt as lo
+from linkopt.constraints import end_effector_values, evaluate, layout, motor_values
+from linkopt.io import dump_mechanism, parse_mechanism
+
+MECHANISMS = sorted((Path(__file__).parent.parent / "mechanisms").rglob("*.yaml"))
+
+
+def test_there_are_examples():
+    assert len(MECHANISMS) >= 2
+
+
+@pytest.fixture(params=MECHANISMS, ids=lambda p: str(p.relative_to(p.parents[1])))
+def mech(request):
+    return lo.load_mechanism(request.param)
+
+
+def test_rest_pose_is_assembled(mech):
+    s0 = lo.rest_state(mech)
+    targets = {"fk": np.zeros(mech.n_motors), "bk": end_effector_values(mech, s0)}
+    for kind in ("fk", "bk"):
+        C, J = evaluate(layout(mech, kind), s0, targets[kind])
+        assert np.max(np.abs(C)) < 1e-12
+        assert J.shape == (layout(mech, kind).m, mech.n_state)
+    np.testing.assert_allclose(motor_values(mech, s0), 0.0, atol=1e-12)
+
+
+def test_yaml_round_trip(mech):
+    again = parse_mechanism(dump_mechanism(mech), "round-trip")
+    assert again.name == mech.name and again.units == mech.units
+    assert [j.name for j in again.joints] == [j.name for j in mech.joints]
+    for a, b in zip(again.joints, mech.joints):
+        assert a.type == b.type and (a.body_a, a.body_b) == (b.body_a, b.body_b)
+        np.testing.assert_allclose(a.at, b.at, atol=1e-12)
+        np.testing.assert_allclose(a.axes, b.axes, atol=1e-12)
+    assert [m.name for m in again.motors] == [m.name for m in mech.motors]
+    for a, b in zip(again.motors, mech.motors):
+        assert (a.range is None) == (b.range is None)
+        if a.range is not None:
+            np.testing.assert_allclose(a.range, b.range, rtol=1e-12)
+    np.testing.assert_allclose(again.target_lower, mech.target_lower, rtol=1e-12)
+    np.testing.assert_allclose(again.target_upper, mech.target_upper, rtol=1e-12)
+    np.testing.assert_allclose(again.parameter_values, mech.parameter_values)
+    np.testing.assert_allclose(again.reference_length, mech.reference_length, rtol=1e-12)
+
+
+def test_solve_near_rest_and_finite_metric(mech):
+    s0 = lo.rest_state(mech)
+    fs = lo.f_sing(mech, s0)
+    assert np.isfinite(fs) and fs > 0
+    step = np.array([np.radians(2.0) if m.kind == "angle" else 0.02 * mech.reference_length for m in mech.motors])
+    res = lo.solve_forward_path(mech, step)
+    assert res.success, res.message
+    np.testing.assert_allclose(motor_values(mech, res.x), step, atol=1e-10)
+    b = end_effector_values(mech, res.x)
+    back = lo.solve_backward_path(mech, b)
+    assert back.success, back.message
+    np.testing.assert_allclose(motor_values(mech, back.x), step, atol=1e-8)
+    assert np.isfinite(lo.f_sing(mech, res.x))
+
+
+def test_design_parameters_move_the_model(mech):
+    assert mech.design, "every shipped example says which joints may move"
+    p0 = mech.parameter_values
+    lo_, hi = mech.parameter_bounds.T
+    p = p0 + 0.1 * (hi - p0)
+    other = mech.with_parameters(p)
+    assert other is not mech
+    moved = any(not np.allclose(a.at, b.at) or not np.allclose(a.axes, b.axes) for a, b in zip(other.joints, mech.joints))
+    assert moved
+    # the original is unchanged and the new rest pose is assembled by construction
+    np.testing.assert_allclose(mech.parameter_values, p0)
+    C, _ = evaluate(layout(other, "fk"), lo.rest_state(other), None)
+    assert np.max(np.abs(C)) < 1e-12
+    assert other.reference_length == mech.reference_length
