@@ -13,11 +13,21 @@ Paper §II-A/B, eq. (1)-(2).
 
       J δ_pred = −G Δv   (least squares; J = ∂C/∂δ, G = ∂C/∂v),          (K1)
 
-  corrects with LM, and is accepted only if the correction is small next to the
-  prediction, ‖δ_corr‖∞ ≤ κ‖δ_pred‖∞ (a jump to another assembly branch makes
-  the correction as large as the step), and the state moved less than
-  ``max_state_step``; otherwise the step is halved. Converging quickly doubles
-  it. A path that cannot be completed reports how far it got (``fraction``).
+  corrects with LM, and is accepted only if
+
+  - the correction is small next to the prediction, ‖δ_corr‖∞ ≤ κ‖δ_pred‖∞
+    (a jump to another assembly branch makes the correction as large as the step);
+  - the state moved less than ``max_state_step``;
+  - the step in the (homogenized) targets is at most ``branch_factor`` · σ_min(J)
+    at the previous state. Where a path passes near a singular point, the state
+    swings across to stay on its branch within a target interval of the order
+    of σ_min, and the other branch comes that close; a longer step would jump
+    over the swing onto the other branch unnoticed (correction small, step
+    accepted). The steps therefore shrink with σ_min near singular points, and
+    a path that runs *through* one stops there rather than switch branches.
+
+  Otherwise the step is halved; converging quickly doubles it. A path that
+  cannot be completed reports how far it got (``fraction``).
 * Sensitivities (eq. 2, with f = 0 so that ∂²f/∂s² = JᵀJ and
   ∂²f/∂a∂s = JᵀG):
 
@@ -36,7 +46,7 @@ import numpy as np
 
 from .constraints import evaluate, layout, measure, target_jacobian
 from .model import Mechanism
-from .solvers import SolveResult, levenberg_marquardt
+from .solvers import SolveResult, levenberg_marquardt, sigma_min
 from .state import State, difference, rest_state, retract
 
 __all__ = [
@@ -110,6 +120,7 @@ def _path(
     max_state_step: float = 0.1,
     min_step: float = 1e-6,
     kappa: float = 0.5,
+    branch_factor: float = 0.5,
     max_steps: int = 20000,
     tol: float = 1e-12,
     corrector_iterations: int = 8,
@@ -123,6 +134,7 @@ def _path(
     D = v1 - v0
     total = float(np.max(np.abs(vscale * D))) if D.size else 0.0
     _, J = evaluate(lay, s, v0)
+    sig = sigma_min(J)
     nit = nfev = steps = rejected = 0
     if total == 0.0:
         res = levenberg_marquardt(lambda x, jac: evaluate(lay, x, v1, jac), lambda x, d: retract(mech, x, d), s, tol=tol)
@@ -140,7 +152,18 @@ def _path(
         t1 = min(1.0, t + h)
         v = v0 + t1 * D
         dv = (t1 - t) * D
-        pred = -np.linalg.lstsq(J, G @ dv, rcond=None)[0]
+        if h * total > branch_factor * sig * (1.0 + 1e-9):
+            if branch_factor * sig < min_step:
+                status = 1
+                message = (f"stopped at {100 * t:.4g}% of the path, at a singular configuration "
+                           f"(σ_min = {sig:.2e}); going on could switch assembly branch")
+                break
+            h = branch_factor * sig / total  # (≤ the bound up to rounding, which the test allows)
+            continue
+        try:
+            pred = -np.linalg.solve(J.T @ J, J.T @ (G @ dv))
+        except np.linalg.LinAlgError:
+            pred = np.full(J.shape[1], np.inf)
         pred_norm = float(np.max(np.abs(pred)))
         accepted = False
         if pred_norm <= max_state_step or h * total <= min_step:
@@ -157,6 +180,7 @@ def _path(
                 if corr <= max(kappa * pred_norm, 1e-9) and moved <= 1.5 * max_state_step:
                     accepted = True
                     s, J, t = res.x, res.jac, t1
+                    sig = sigma_min(J)
                     steps += 1
                     if res.nit <= 3:
                         h = min(2.0 * h, h_max)

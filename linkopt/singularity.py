@@ -21,6 +21,7 @@ import numpy as np
 
 from .constraints import evaluate, layout
 from .model import Mechanism
+from .solvers import sigma_min
 from .state import State
 
 __all__ = ["SingularityMeasure", "sigma_min", "sigma_min_fk", "sigma_min_bk", "singularity_measure", "f_sing"]
@@ -38,14 +39,6 @@ class SingularityMeasure:
     def kind(self) -> str:
         """Which singularity is nearer: ``"forward"`` or ``"backward"``."""
         return "forward" if self.sigma_min_fk <= self.sigma_min_bk else "backward"
-
-
-def sigma_min(J: np.ndarray) -> float:
-    """Smallest of the n singular values of an m × n matrix (0 if m < n)."""
-    m, n = J.shape
-    if m < n:
-        return 0.0
-    return float(np.linalg.svd(J, compute_uv=False)[-1])
 
 
 def sigma_min_fk(mech: Mechanism, state: State) -> float:

@@ -12,8 +12,10 @@ updating λ as in Nielsen (1999): λ ← λ·max(1/3, 1 − (2ρ − 1)³) on su
 the step well defined at rank-deficient (singular) points.
 
 Stopping: ``success`` when ‖r‖∞ ≤ ``tol``. A *non-zero local minimum*
-(‖Jᵀr‖∞ ≤ ``gtol``·max(1, ‖r‖) with ‖r‖∞ > tol, or λ growing without a
-decrease) is a failure result, never an exception — like scipy's OptimizeResult.
+(‖Jᵀr‖∞ ≤ ``gtol``·‖r‖∞ with ‖r‖∞ > tol: r is orthogonal to the range of J,
+or λ growing without a decrease) is a failure result, never an exception —
+like scipy's OptimizeResult. The test is relative so that near a singularity,
+where ‖Jᵀr‖ ≈ σ_min‖r‖ is small but r still shrinks, LM keeps going.
 """
 
 from __future__ import annotations
@@ -23,7 +25,15 @@ from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["SolveResult", "levenberg_marquardt", "STATUS"]
+__all__ = ["SolveResult", "levenberg_marquardt", "STATUS", "sigma_min"]
+
+
+def sigma_min(J: np.ndarray) -> float:
+    """Smallest of the n singular values of an m × n matrix (0 if m < n)."""
+    m, n = J.shape
+    if m < n:
+        return 0.0
+    return float(np.linalg.svd(J, compute_uv=False)[-1])
 
 STATUS = {
     0: "converged",
@@ -61,7 +71,7 @@ def levenberg_marquardt(
     x0: Any,
     *,
     tol: float = 1e-12,
-    gtol: float = 1e-14,
+    gtol: float = 1e-10,
     max_iter: int = 100,
     lam0: float = 1e-8,
     max_step: float | None = None,
@@ -93,7 +103,7 @@ def levenberg_marquardt(
             status = 1
             break
         g = J.T @ r
-        if float(np.max(np.abs(g))) <= gtol * max(1.0, res):
+        if float(np.max(np.abs(g))) <= gtol * res:
             status = 2
             break
         A = J.T @ J

@@ -19,7 +19,7 @@ joints:
   tip:     {type: revolute, bodies: [rod_l, rod_r], at: [0, 100, 0], axis: [0, 0, 1]}
 end_effector:
   x: {point: {body: rod_l, joint: tip}, coordinate: x, range: [-30, 30]}
-  y: {point: {body: rod_l, joint: tip}, coordinate: y, range: [70, 110]}
+  y: {point: {body: rod_l, joint: tip}, coordinate: y, range: [50, 110]}
 design:
   half_base: {value: 40, bounds: [15, 80],
               moves: [{joint: motor_l, field: at.x, scale: -1}, {joint: motor_r, field: at.x}]}

@@ -32,7 +32,7 @@ from linkopt.kinematics import (
 )
 from linkopt.model import GROUND
 from linkopt.singularity import singularity_measure
-from linkopt.spatial import axis_angle_matrix, matrix_to_quat
+from linkopt.spatial import axis_angle_matrix, matrix_to_quat, quat_exp
 from linkopt.state import State, difference, retract
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -230,10 +230,9 @@ def draw_state(data, mech) -> State:
     n = mech.n_bodies
     L = mech.reference_length
     pos = np.array(data.draw(st.lists(st.floats(-1.5, 1.5), min_size=3 * n, max_size=3 * n))).reshape(n, 3) * L
-    q = np.array(data.draw(st.lists(st.floats(-1.0, 1.0), min_size=4 * n, max_size=4 * n))).reshape(n, 4)
-    norms = np.linalg.norm(q, axis=1)
-    assume(np.all(norms > 0.2))
-    return State(pos, q / norms[:, None])
+    # rotation vectors with components in [−3, 3] reach every rotation; no rejection needed
+    rv = np.array(data.draw(st.lists(st.floats(-3.0, 3.0), min_size=3 * n, max_size=3 * n))).reshape(n, 3)
+    return State(pos, quat_exp(rv))
 
 
 def draw_targets(data, lay):

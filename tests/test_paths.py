@@ -28,7 +28,7 @@ import five_bar_closed_form as cf  # noqa: E402
 import linkopt  # noqa: E402
 from linkopt.constraints import end_effector_values, motor_values  # noqa: E402
 from linkopt.solvers import STATUS  # noqa: E402
-from linkopt.state import difference, rest_state, retract  # noqa: E402
+from linkopt.state import State, difference, rest_state, retract  # noqa: E402
 
 YAML = ROOT / "mechanisms" / "five_bar.yaml"
 MM = 1e-3
@@ -189,13 +189,20 @@ def fk_measure_of_state(mech, g, s):
 
 def test_symmetric_path_meets_an_exact_forward_singularity(mech, geom):
     """Where the elbows coincide linkopt's own FK Jacobian is singular (the premise of the
-    "exact" cases below)."""
+    "exact" cases below). Continuation does not step onto the singular point itself (its
+    steps shrink with σ_min); it stops just short of it, where σ_min_fk is already tiny."""
     t = np.degrees(np.arcsin(2.0 / 3.0))
     res = linkopt.solve_forward_path(mech, np.radians([-t, t]))
-    assert res.success
+    assert not res.success and res.fraction > 0.999
     sf0 = linkopt.sigma_min_fk(mech, rest_state(mech))
-    assert linkopt.sigma_min_fk(mech, res.x) < 1e-9 * sf0
+    assert linkopt.sigma_min_fk(mech, res.x) < 1e-3 * sf0
     assert linkopt.sigma_min_bk(mech, res.x) > 0.1 * linkopt.sigma_min_bk(mech, rest_state(mech))
+    # the exact singular configuration itself, from the closed form
+    ref = cf.forward(geom, -t, t)
+    if ref is not None and np.all(np.isfinite(ref["tip"])):
+        s = State(np.array([ref["bodies"][b]["position"] for b in mech.bodies]) * MM,
+                  np.array([ref["bodies"][b]["quaternion"] for b in mech.bodies]))
+        assert linkopt.sigma_min_fk(mech, s) < 1e-9 * sf0
 
 
 @pytest.mark.parametrize("a_deg", list(BRANCH_CASES.values()), ids=list(BRANCH_CASES))
