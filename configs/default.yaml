@@ -19,3 +19,6 @@ optimizer:
   regularizer: 1.0          # weight of 1/2 |p - p0|^2 (p scaled by each parameter's bounds)
   seed: 0
   workers: 0                # 0: one worker per core
+  # linkopt's own additions:
+  patience: 5               # stop once the best design passes and has not improved for this many iterations
+  gradient_step: 0.05       # cap on a partial-gradient step, as a fraction of each parameter's bounds

@@ -33,6 +33,9 @@ DEFAULT_CONFIG: dict[str, Any] = {
         "regularizer": 1.0,
         "seed": 0,
         "workers": 0,
+        # linkopt's own additions (optional keys):
+        "patience": 5,  # stop once the best design passes and has not improved for this many iterations
+        "gradient_step": 0.05,  # cap on a partial-gradient step, as a fraction of each parameter's bounds
     },
 }
 

@@ -7,7 +7,7 @@ primitives (``R_X`` the rotation of body X, ``p_X = x_X + R_X r``):
     coincidence   (p_B − p_A) / L                                    3 rows  (P1)
     dot           (R_A v)·(R_B w) − c,  c = v·w                      1 row   (P2)
     slide         (R_A u)·(p_B − p_A) / L − t / L                    1 row   (P3)
-    angle         sign·atan2(y, x) − t  (wrapped to (−π, π]),        1 row   (P4)
+    angle         sign·atan2(y, x) − t  (wrapped to [−π, π)),        1 row   (P4)
                   y, x dot products as in (P2) (x may be √(x1²+x2²))
     point         (x_B + R_B r)_k / L − t / L                        1 row   (P5)
 

@@ -12,13 +12,13 @@ from __future__ import annotations
 import difflib
 import math
 import os
-import tempfile
 from pathlib import Path
 from typing import Any, Iterable
 
 import numpy as np
 import yaml
 
+from .atomic import write_atomic
 from .config import DEFAULT_CONFIG, merge_config
 from .errors import MechanismError
 from .model import (
@@ -794,23 +794,3 @@ def _wrap_text(text: str, width: int = 78) -> list[str]:
     import textwrap
 
     return textwrap.wrap(" ".join(text.split()), width) or [""]
-
-
-def write_atomic(path: str | os.PathLike, data: str | bytes) -> None:
-    """Write a file atomically: a temporary file in the same folder, then rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    mode = "wb" if isinstance(data, bytes) else "w"
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8"})) as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise

@@ -108,7 +108,13 @@ def quat_exp(v: np.ndarray) -> np.ndarray:
 
 
 def rotate_quat(q: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
-    """Left (world-frame) update (S1): ``normalize(exp(dθ) ⊗ q)`` for arrays ``(n, 4)``, ``(n, 3)``."""
+    """Left (world-frame) update (S1): ``normalize(exp(dθ) ⊗ q)`` for ``q (..., 4)``, ``dθ (..., 3)``."""
+    q, dtheta = np.asarray(q, dtype=float), np.asarray(dtheta, dtype=float)
+    if q.ndim != 2:
+        shape = np.broadcast_shapes(q.shape[:-1], dtheta.shape[:-1])
+        q2 = np.broadcast_to(q, shape + (4,)).reshape(-1, 4)
+        d2 = np.broadcast_to(dtheta, shape + (3,)).reshape(-1, 3)
+        return rotate_quat(q2, d2).reshape(shape + (4,))
     th2 = np.einsum("ij,ij->i", dtheta, dtheta)
     th = np.sqrt(th2)
     small = th < 1e-6

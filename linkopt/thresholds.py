@@ -20,6 +20,7 @@ Smooth barriers of the target box (Appendix B, eq. 9-10):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -61,6 +62,31 @@ class Thresholds:
         """f_c'(x) = φ(x) + x φ'(x)."""
         return self.phi(x) + np.asarray(x, dtype=float) * self.dphi(x)
 
+    def d2phi(self, x):
+        w = self.alpha_plus - self.alpha_minus
+        X = np.clip((np.asarray(x, dtype=float) - self.alpha_minus) / w, 0.0, 1.0)
+        return 60.0 * X * (1.0 - X) * (1.0 - 2.0 * X) / (w * w)
+
+    def d2culled(self, x):
+        """f_c''(x) = 2 φ'(x) + x φ''(x)."""
+        return 2.0 * self.dphi(x) + np.asarray(x, dtype=float) * self.d2phi(x)
+
+    def culled3(self, x: float) -> tuple[float, float, float]:
+        """(f_c, f_c', f_c'') at a scalar x, without numpy overhead (∞ gives (∞, 0, 0))."""
+        am = self.alpha_minus
+        if x <= am:
+            return 0.0, 0.0, 0.0
+        if not math.isfinite(x):
+            return math.inf, 0.0, 0.0
+        w = self.alpha_plus - am
+        X = (x - am) / w
+        if X >= 1.0:
+            return x, 1.0, 0.0
+        p = X * X * X * (10.0 + X * (-15.0 + 6.0 * X))
+        dp = 30.0 * X * X * (1.0 - X) ** 2 / w
+        d2p = 60.0 * X * (1.0 - X) * (1.0 - 2.0 * X) / (w * w)
+        return x * p, p + x * dp, 2.0 * dp + x * d2p
+
     # -- eq. 8 ---------------------------------------------------------------
     def psi(self, x):
         x = np.asarray(x, dtype=float)
@@ -73,6 +99,21 @@ class Thresholds:
         x = np.asarray(x, dtype=float)
         ap, D2 = self.alpha_plus, (self.alpha_plus - self.alpha_t) ** 2
         return np.where(x < ap, 1.0 - (x - ap) ** 2 / D2, 1.0)
+
+    def d2psi(self, x):
+        x = np.asarray(x, dtype=float)
+        ap, D2 = self.alpha_plus, (self.alpha_plus - self.alpha_t) ** 2
+        return np.where(x < ap, -2.0 * (x - ap) / D2, 0.0)
+
+    def psi3(self, x: float) -> tuple[float, float, float]:
+        """(ψ, ψ', ψ'') at a scalar x, without numpy overhead."""
+        ap = self.alpha_plus
+        if x >= ap:
+            return x, 1.0, 0.0
+        D2 = (ap - self.alpha_t) ** 2
+        e = x - ap
+        # ψ = α+ + e − e³/(3D²) is the cubic of eq. 8 written about α+ (same a, b, c, d)
+        return ap + e - e * e * e / (3.0 * D2), 1.0 - e * e / D2, -2.0 * e / D2
 
 
 def barrier(x, lo, hi, eps, m=0.1, M=5.0):

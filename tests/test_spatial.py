@@ -116,7 +116,7 @@ def test_quat_exp_small_angle_accuracy(axis, log_angle):
     # exact: [cos(θ/2), sin(θ/2) a]; sin(θ/2) ≈ θ/2 (1 − θ²/24), computed stably
     half = 0.5 * angle
     want_v = np.sin(half) * a
-    np.testing.assert_allclose(q[1:], want_v, rtol=1e-14, atol=0)
+    np.testing.assert_allclose(q[1:], want_v, rtol=1e-14, atol=1e-16 * half)  # atol: subnormal components
     assert abs(q[0] - np.cos(half)) < 1e-16
     assert abs(np.linalg.norm(q) - 1.0) < 1e-15
 

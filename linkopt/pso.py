@@ -1,0 +1,190 @@
+r"""Particle swarm optimization mixed with gradient steps (paper §V; Kennedy & Eberhart 1995).
+
+Generic: knows nothing of linkages. Minimizes F(x) over a box [lower, upper]
+(d-dimensional), in *scaled* coordinates u = (x − lower)/(upper − lower) ∈ [0, 1]^d.
+
+Per iteration k, each particle i either (probability ``gradient_probability``,
+when its last evaluation came with a gradient) takes a gradient step
+
+    u_i ← clip(u_i − η_g ∇_u F(u_i)),   ‖η_g ∇_u F‖ capped at ``gradient_step``     (P1)
+
+or a PSO step with inertia w_k decreasing linearly from w_0 to w_1 over
+``inertia_iterations``:
+
+    v_i ← w_k v_i + c1 r1 (p_i − u_i) + c2 r2 (g − u_i),   u_i ← clip(u_i + λ v_i)   (P2)
+
+(r1, r2 ~ U(0,1)^d, p_i the particle's best, g the swarm's best, λ the learning
+rate; a coordinate clipped at a bound has its velocity zeroed). Particle 0
+starts at x0, the others uniformly within ±``init_spread`` (scaled) around it.
+
+Ask/tell interface: `ask()` gives the positions to evaluate and, for each,
+whether a gradient is wanted (decided now, for the next step, from the same
+random stream), `tell(values, gradients)` updates the bests. All randomness
+comes from one `numpy.random.Generator`, drawn in the same order whatever
+evaluates the particles, so a seed reproduces a run; `state_dict()` /
+`from_state_dict()` capture everything for checkpoints.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+__all__ = ["PSOConfig", "PSO", "minimize"]
+
+
+@dataclass
+class PSOConfig:
+    particles: int = 20
+    iterations: int = 100
+    inertia: tuple[float, float] = (0.9, 0.4)
+    inertia_iterations: int = 100
+    c1: float = 2.0
+    c2: float = 2.0
+    learning_rate: float = 1.0
+    gradient_probability: float = 0.5
+    gradient_step: float = 0.05  # cap on ‖Δu‖ of a gradient step (scaled units)
+    gradient_rate: float = 1.0  # η_g
+    init_spread: float = 0.1
+    max_velocity: float = 0.5  # cap on |v| per coordinate (scaled units)
+
+
+class PSO:
+    """Ask/tell PSO with optional gradient steps (see module docstring)."""
+
+    def __init__(self, lower, upper, x0, config: PSOConfig, rng: np.random.Generator | int | None = None):
+        self.lower = np.asarray(lower, dtype=float)
+        self.upper = np.asarray(upper, dtype=float)
+        self.width = self.upper - self.lower
+        if np.any(self.width <= 0):
+            raise ValueError("every bound needs lower < upper")
+        self.cfg = config
+        self.rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+        P, d = config.particles, self.lower.size
+        u0 = np.clip((np.asarray(x0, dtype=float) - self.lower) / self.width, 0.0, 1.0)
+        U = u0 + self.rng.uniform(-config.init_spread, config.init_spread, size=(P, d))
+        U[0] = u0
+        self.u = np.clip(U, 0.0, 1.0)
+        self.v = np.zeros((P, d))
+        self.best_u = self.u.copy()
+        self.best_f = np.full(P, np.inf)
+        self.grad = np.full((P, d), np.nan)  # ∇_u F at the last evaluation (NaN: none)
+        self.iteration = 0  # completed iterations
+        self.evaluations = 0
+        self.want_grad = self.rng.uniform(size=P) < config.gradient_probability
+        self._pending = True  # the current positions await evaluation
+
+    # -- scaled <-> original ----------------------------------------------------
+    def to_x(self, u: np.ndarray) -> np.ndarray:
+        return self.lower + u * self.width
+
+    @property
+    def global_best(self) -> tuple[np.ndarray, float]:
+        i = int(np.argmin(self.best_f))
+        return self.to_x(self.best_u[i]), float(self.best_f[i])
+
+    def inertia(self) -> float:
+        w0, w1 = self.cfg.inertia
+        k = min(self.iteration, max(1, self.cfg.inertia_iterations))
+        return w0 + (w1 - w0) * k / max(1, self.cfg.inertia_iterations)
+
+    # -- ask / tell -----------------------------------------------------------
+    def ask(self) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (P, d) in original units to evaluate, and whether a gradient is wanted."""
+        if not self._pending:
+            self._move()
+            self._pending = True
+        return self.to_x(self.u), self.want_grad.copy()
+
+    def tell(self, values, gradients=None) -> None:
+        """Objective values (P,) at the asked positions and gradients ∇_x F (P, d) or NaN rows."""
+        f = np.asarray(values, dtype=float)
+        f = np.where(np.isfinite(f), f, np.inf)
+        better = f < self.best_f
+        self.best_f[better] = f[better]
+        self.best_u[better] = self.u[better]
+        g = np.full_like(self.u, np.nan) if gradients is None else np.asarray(gradients, dtype=float) * self.width
+        self.grad = g
+        self.evaluations += len(f)
+        self.iteration += 1
+        self._pending = False
+
+    def _move(self) -> None:
+        cfg = self.cfg
+        P, d = self.u.shape
+        gi = int(np.argmin(self.best_f))
+        r1 = self.rng.uniform(size=(P, d))
+        r2 = self.rng.uniform(size=(P, d))
+        w = self.inertia()
+        v_new = w * self.v + cfg.c1 * r1 * (self.best_u - self.u) + cfg.c2 * r2 * (self.best_u[gi] - self.u)
+        v_new = np.clip(v_new, -cfg.max_velocity, cfg.max_velocity)
+        use_grad = self.grad_step_mask()
+        step = np.where(use_grad[:, None], 0.0, cfg.learning_rate * v_new)
+        if use_grad.any():
+            g = np.nan_to_num(self.grad[use_grad])
+            dg = -cfg.gradient_rate * g
+            n = np.linalg.norm(dg, axis=1, keepdims=True)
+            dg = np.where(n > cfg.gradient_step, dg * cfg.gradient_step / np.where(n > 0, n, 1.0), dg)
+            step[use_grad] = dg
+        self.v = np.where(use_grad[:, None], self.v, v_new)
+        u_new = self.u + step
+        clipped = (u_new < 0.0) | (u_new > 1.0)
+        self.u = np.clip(u_new, 0.0, 1.0)
+        self.v[clipped] = 0.0
+        # decide now (same random stream, fixed order) which particles step by gradient next,
+        # so that their coming evaluation computes the gradient
+        self.want_grad = self.rng.uniform(size=P) < cfg.gradient_probability
+
+    def grad_step_mask(self) -> np.ndarray:
+        """Particles whose next move is a gradient step: chosen, and a gradient is known."""
+        return self.want_grad & np.all(np.isfinite(self.grad), axis=1)
+
+    # -- checkpoints ------------------------------------------------------------
+    def state_dict(self) -> dict:
+        return {
+            "lower": self.lower.tolist(), "upper": self.upper.tolist(), "config": asdict(self.cfg),
+            "rng": self.rng.bit_generator.state, "u": self.u.tolist(), "v": self.v.tolist(),
+            "best_u": self.best_u.tolist(), "best_f": [None if not np.isfinite(x) else float(x) for x in self.best_f],
+            "grad": [[None if not np.isfinite(x) else float(x) for x in row] for row in self.grad],
+            "iteration": self.iteration, "evaluations": self.evaluations,
+            "want_grad": self.want_grad.tolist(), "pending": self._pending,
+        }
+
+    @classmethod
+    def from_state_dict(cls, d: dict) -> "PSO":
+        cfg = PSOConfig(**{**d["config"], "inertia": tuple(d["config"]["inertia"])})
+        self = cls.__new__(cls)
+        self.lower, self.upper = np.array(d["lower"]), np.array(d["upper"])
+        self.width = self.upper - self.lower
+        self.cfg = cfg
+        self.rng = np.random.default_rng()
+        self.rng.bit_generator.state = d["rng"]
+        self.u, self.v = np.array(d["u"], dtype=float), np.array(d["v"], dtype=float)
+        self.best_u = np.array(d["best_u"], dtype=float)
+        self.best_f = np.array([np.inf if x is None else x for x in d["best_f"]], dtype=float)
+        self.grad = np.array([[np.nan if x is None else x for x in row] for row in d["grad"]], dtype=float)
+        self.iteration, self.evaluations = int(d["iteration"]), int(d["evaluations"])
+        self.want_grad = np.array(d["want_grad"], dtype=bool)
+        self._pending = bool(d["pending"])
+        return self
+
+
+def minimize(fun, lower, upper, x0, config: PSOConfig, seed=None, grad=None, callback=None):
+    """Serial driver: minimize ``fun(x)`` (and optional ``grad(x)``) for ``config.iterations``.
+
+    Returns ``(x_best, f_best, pso)``. ``callback(pso)`` after each iteration; returning
+    True stops.
+    """
+    pso = PSO(lower, upper, x0, config, seed)
+    for _ in range(config.iterations):
+        X, want = pso.ask()
+        F = np.array([fun(x) for x in X])
+        G = None
+        if grad is not None:
+            G = np.array([grad(x) if w else np.full(len(x), np.nan) for x, w in zip(X, want)])
+        pso.tell(F, G)
+        if callback is not None and callback(pso):
+            break
+    x, f = pso.global_best
+    return x, f, pso
