@@ -29,6 +29,8 @@ out = Console()
 if not out.is_terminal:  # CI logs: wide enough for the sample tables
     out = Console(width=140)
 err = Console(stderr=True)
+if not err.is_terminal:
+    err = Console(stderr=True, width=140)
 
 EXIT_FAIL, EXIT_USAGE, EXIT_INTERRUPT = 1, 2, 130
 
@@ -164,6 +166,141 @@ def _render_solve(mech, data) -> None:
                   "(the pose shown is the last one reached)")
 
 
+# --------------------------------------------------------------------------- optimize
+@app.command()
+@_guard
+def optimize(
+    file: Path = typer.Argument(..., help="Mechanism file (YAML) with a design: block."),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="Where to write the optimized design (default: NAME.optimized.yaml beside the input)."),
+    config: Optional[Path] = typer.Option(None, "--config", "-c", help="Run configuration (default: configs/default.yaml values)."),
+    workers: Optional[int] = typer.Option(None, "--workers", "-w", min=0, help="Worker processes (0: one per core)."),
+    seed: Optional[int] = typer.Option(None, "--seed", help="Random seed (same seed, same result, whatever --workers)."),
+    iterations: Optional[int] = typer.Option(None, "--iterations", min=1, help="Maximum PSO iterations."),
+    particles: Optional[int] = typer.Option(None, "--particles", min=2, help="Number of particles."),
+    run_dir: Optional[Path] = typer.Option(None, "--run-dir", help="Folder for the history and checkpoint (default: beside the output)."),
+    resume: bool = typer.Option(False, "--resume", help="Continue an interrupted run from its checkpoint."),
+    force: bool = typer.Option(False, "--force", help="Overwrite an existing output and start a new run over an old one."),
+    plots: bool = typer.Option(False, "--plots", help="Also write before/after maps and drawings into the run folder."),
+    executor: str = typer.Option("local", "--executor", help="local (processes on this machine) or dask."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (implies --executor dask)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the outcome as JSON."),
+):
+    """Optimize the design so the whole target range is reachable and free of singularities."""
+    import datetime
+    import shutil
+    from dataclasses import replace
+
+    from . import __version__
+    from .io import dump_mechanism, load_mechanism, resolve_config, write_atomic
+    from .optimizer import CHECKPOINT, optimize_design
+
+    mech = load_mechanism(file)
+    if not mech.design:
+        raise MechanismError("there is no design: block, so nothing may move; add design parameters (see the format spec)",
+                             file=str(file), path="design")
+    if executor not in ("local", "dask"):
+        raise MechanismError(f"unknown executor {executor!r}; expected local or dask", file="command line", path="--executor")
+    over: dict = {"optimizer": {}}
+    if particles is not None:
+        over["optimizer"]["particles"] = particles
+    cfg = resolve_config(mech, config, over)
+    out_path = output if output is not None else file.with_name(file.name.removesuffix(".yaml").removesuffix(".yml") + ".optimized.yaml")
+    if output is None and out_path.resolve() == file.resolve():
+        raise MechanismError("the default output would overwrite the input; name it with -o", file=str(file))
+    if out_path.exists() and not (force or resume or output is not None and out_path.resolve() == file.resolve()):
+        raise MechanismError(f"{out_path} exists; use --force to overwrite it (or -o to write elsewhere)", file=str(out_path))
+    rdir = run_dir if run_dir is not None else out_path.with_name(out_path.name.removesuffix(".yaml") + ".run")
+    ck = rdir / CHECKPOINT
+    if ck.exists() and not resume:
+        if not force:
+            raise MechanismError(f"{rdir} holds a checkpoint of an earlier run; use --resume to continue it or --force to start over",
+                                 file=str(rdir))
+        shutil.rmtree(rdir)
+    if resume and not ck.exists():
+        raise MechanismError(f"nothing to resume: no checkpoint in {rdir}", file=str(rdir))
+    rdir.mkdir(parents=True, exist_ok=True)
+    use_scheduler = scheduler if scheduler else None
+    if use_scheduler:
+        executor = "dask"
+
+    live = out.is_terminal and not as_json
+    progress = None
+    if live:
+        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+        progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+                            TextColumn("{task.fields[info]}"), TimeElapsedColumn(), TimeRemainingColumn(), console=out)
+        task = progress.add_task("optimizing", total=iterations or cfg["optimizer"]["iterations"], info="")
+        progress.start()
+
+    def on_iteration(info: dict) -> None:
+        line = (f"iteration {info['iteration']}/{info['iterations']}: best f_design {info['best_f_design']:.4g} "
+                f"(reach {info['best_reachability']:.3g}, singular {info['best_singularity']:.3g}), "
+                f"objective {info['best_objective']:.4g}, {info['evaluations_per_second']:.2f} evaluations/s, "
+                f"ETA {info['eta']:.0f} s")
+        if progress is not None:
+            progress.update(task, completed=info["iteration"], total=info["iterations"],
+                            info=f"f_design {info['best_f_design']:.4g}  objective {info['best_objective']:.4g}  "
+                                 f"{info['evaluations_per_second']:.2f} eval/s")
+        elif not as_json:
+            err.print(line, highlight=False)
+
+    try:
+        res = optimize_design(mech, cfg, workers=workers, iterations=iterations, seed=seed, run_dir=rdir,
+                              resume=resume, executor=executor, scheduler=use_scheduler, callback=on_iteration)
+    finally:
+        if progress is not None:
+            progress.stop()
+    used_seed = seed if seed is not None else cfg["optimizer"]["seed"]
+    header = (f"Optimized by linkopt {__version__} from {file} (seed {used_seed}) on "
+              f"{datetime.datetime.now().astimezone().isoformat(timespec='seconds')}.\n"
+              f"f_design {res.initial.get('f_design', float('nan')):.6g} -> {res.f_design:.6g} "
+              f"(reachability {res.reachability:.3g}, singularity {res.singularity:.3g}); "
+              f"{'passes' if res.success else 'does NOT pass'}; {res.iterations} iterations, {res.evaluations} evaluations.\n"
+              "singularity: holds the initial design's reference length and alpha_minus.")
+    best = replace(res.mech, source=str(out_path))
+    write_atomic(out_path, dump_mechanism(best, header))
+    if plots:
+        _optimize_plots(mech, best, cfg, rdir)
+    changed = {d.name: {"before": float(a), "after": float(b), "bounds": list(d.bounds)}
+               for d, a, b in zip(mech.design, mech.parameter_values, res.x)}
+    data = {"ok": bool(res.success), "status": res.status, "message": res.message, "output": str(out_path),
+            "run_dir": str(rdir), "before": res.initial,
+            "after": {"objective": res.objective, "f_design": res.f_design, "reachability": res.reachability,
+                      "singularity": res.singularity, "passes": res.success},
+            "parameters": changed, "iterations": res.iterations, "evaluations": res.evaluations,
+            "seconds": res.seconds}
+    if as_json:
+        _print_json(data)
+    else:
+        t = Table(title=f"{mech.name}: before / after", header_style="bold")
+        t.add_column("")
+        t.add_column("before", justify="right")
+        t.add_column("after", justify="right")
+        for key in ("f_design", "reachability", "singularity"):
+            t.add_row(key, _fmt(res.initial.get(key, float("nan")), 4), _fmt(data["after"][key], 4))
+        t.add_row("passes", "yes" if res.initial.get("passes") else "no", "yes" if res.success else "no")
+        for name, c in changed.items():
+            mark = "" if abs(c["after"] - c["before"]) < 1e-12 else " *"
+            t.add_row(f"{name}{mark}", _fmt(c["before"], 6), _fmt(c["after"], 6))
+        out.print(t)
+        out.print(f"{res.message}; {res.iterations} iterations, {res.evaluations} evaluations in {res.seconds:.1f} s")
+        out.print(f"wrote {out_path} (history and checkpoint in {rdir})")
+    if res.status == 2:
+        raise typer.Exit(EXIT_INTERRUPT)
+    raise typer.Exit(0 if res.success else EXIT_FAIL)
+
+
+def _optimize_plots(before, after, cfg, rdir: Path) -> None:
+    """Before/after maps and drawings into the run folder (needs linkopt.plots)."""
+    try:
+        from .plots import write_before_after
+    except ImportError:  # pragma: no cover - plots module missing
+        err.print("[yellow]plots are not available in this build[/]")
+        return
+    write_before_after(before, after, cfg, rdir)
+
+
 # --------------------------------------------------------------------------- check
 @app.command()
 def check(
@@ -260,6 +397,85 @@ def _render_check(mech, rep) -> None:
         out.print(f"[bold green]PASS[/] {rep['file']}")
     else:
         out.print(f"[bold red]FAIL[/] {rep['file']}: " + "; ".join(rep["verdict"]), soft_wrap=True)
+
+
+# --------------------------------------------------------------------------- plot
+@app.command()
+@_guard
+def plot(
+    file: Path = typer.Argument(..., help="Mechanism file (YAML): the design to plot (the optimized one with --before)."),
+    space: str = typer.Option("both", "--space", help="Maps: motor, ee, both, or none (only the drawing, with --draw)."),
+    samples: bool = typer.Option(False, "--samples", help="Mark the IK (white) and adversarial (magenta) samples."),
+    slice_: Optional[str] = typer.Option(None, "--slice", help="NAME=V,... fixed values (file units) of end-effector variables or motors not plotted (3 or more variables)."),
+    sections: Optional[int] = typer.Option(None, "--sections", min=1, help="A panel of N sections of the last variable not fixed (3 or more variables)."),
+    resolution: int = typer.Option(60, "--resolution", min=4, max=1000, help="Cells per axis of each map."),
+    workers: int = typer.Option(0, "--workers", "-w", min=0, help="Processes for the maps (0: one per core); the result does not depend on it."),
+    draw: bool = typer.Option(False, "--draw", help="Also draw the mechanism: at rest, at --motors and at the worst adversarial sample."),
+    motors: Optional[str] = typer.Option(None, "--motors", help="NAME=V,... a pose (file units, others at 0) to draw and to mark on the maps."),
+    before: Optional[Path] = typer.Option(None, "--before", help="The original design: a before/after figure, FILE being the result."),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="OUT.png, OUT.svg or OUT.pdf (default: NAME_plot.png here)."),
+    force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
+):
+    """Maps of f_sing over motor and end-effector space (paper Fig. 2, 4, 6, 8) and drawings of the mechanism."""
+    from .constraints import motor_values
+    from .io import load_mechanism, write_atomic
+    from .kinematics import solve_forward_path
+    from .plots import FORMATS, design_figure, render
+    from .report import parse_assignments
+    from .state import rest_state
+
+    spaces = {"motor": ("motor",), "ee": ("ee",), "both": ("motor", "ee"), "none": ()}.get(space)
+    if spaces is None:
+        raise MechanismError(f"unknown --space {space!r}; expected motor, ee, both or none", file="command line", path="--space")
+    if not spaces and not draw:
+        raise MechanismError("--space none leaves nothing to plot; add --draw", file="command line", path="--space")
+    out_path = output if output is not None else Path(file.name.removesuffix(".yaml").removesuffix(".yml") + "_plot.png")
+    fmt = out_path.suffix.lower().lstrip(".")
+    if fmt not in FORMATS:
+        raise MechanismError(f"cannot tell the figure format from {out_path.name!r}; name it .png, .svg or .pdf",
+                             file="command line", path="-o")
+    if out_path.exists() and not force:
+        raise MechanismError(f"{out_path} exists; use --force to overwrite it", file=str(out_path))
+    mech = load_mechanism(file)
+    orig = load_mechanism(before) if before is not None else None
+    ee_names, m_names = [v.name for v in mech.end_effector], [m.name for m in mech.motors]
+    sl = {}
+    if slice_:
+        try:
+            given = parse_assignments(slice_, list(dict.fromkeys(ee_names + m_names)), "variables")
+        except ValueError as e:
+            raise MechanismError(str(e), file="command line", path="--slice") from None
+        for k, v in given.items():  # file units -> SI
+            sl[k] = v / (mech.ee_scales()[ee_names.index(k)] if k in ee_names else mech.motor_scales()[m_names.index(k)])
+    poses = []
+    if motors is not None:
+        try:
+            given = parse_assignments(motors, m_names, "motors")
+        except ValueError as e:
+            raise MechanismError(str(e), file="command line", path="--motors") from None
+        target = motor_values(mech, rest_state(mech)).copy()
+        for i, n in enumerate(m_names):
+            if n in given:
+                target[i] = given[n] / mech.motor_scales()[i]
+        res = solve_forward_path(mech, target)
+        if not res.success:
+            err.print(f"[red]cannot draw --motors {motors}:[/] {res.message} (reached {100 * res.fraction:.4g}% of the way)",
+                      highlight=False)
+            raise typer.Exit(EXIT_FAIL)
+        poses.append(("--motors pose", res.x))
+    with err.status("computing the maps …") if err.is_terminal else _nullcontext():
+        fig, rasters = design_figure(mech, spaces, resolution, slice=sl, sections=sections, workers=workers,
+                                     samples=samples, draw=draw, poses=poses, before=orig)
+    write_atomic(out_path, render(fig, fmt))
+    for r in rasters:
+        feas = r.feasible
+        rng = (f", f_sing {_fmt(float(np.min(r.f_sing[feas])), 4)} … {_fmt(float(np.max(r.f_sing[feas])), 4)}"
+               if feas.any() else "")
+        fixed = "".join(f", {k} = {_fmt(v * r.fixed_scales[k], 4)}" for k, v in r.fixed.items())
+        out.print(f"{r.mechanism}: {'motor' if r.space == 'motor' else 'end-effector'} space "
+                  f"({r.names[0]}, {r.names[1]}{fixed}): {int(feas.sum())} of {feas.size} cells feasible{rng}",
+                  highlight=False)
+    out.print(f"wrote {out_path}", highlight=False)
 
 
 # --------------------------------------------------------------------------- bench

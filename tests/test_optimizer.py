@@ -1,0 +1,157 @@
+"""Design optimization: determinism across workers, resume, interrupt, outputs, Dask."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import linkopt as lo
+from linkopt.cli import app
+from linkopt.io import load_mechanism, resolve_config
+from linkopt.optimizer import CHECKPOINT, HISTORY, DesignProblem, optimize_design
+
+ROOT = Path(__file__).parent.parent
+FIVE_BAR = ROOT / "mechanisms" / "five_bar.yaml"
+# small and fast: 4 targets, 3 particles
+SMALL = {"sampling": {"per_dimension": 2}, "optimizer": {"particles": 3, "iterations": 2, "seed": 11}}
+
+
+@pytest.fixture(scope="module")
+def mech():
+    return load_mechanism(FIVE_BAR)
+
+
+@pytest.fixture(scope="module")
+def cfg(mech):
+    return resolve_config(mech, None, SMALL)
+
+
+def summary(res):
+    return (res.x.tolist(), res.objective, res.f_design, res.evaluations,
+            [(h["best_objective"], h["rejected_early"]) for h in res.history])
+
+
+@pytest.fixture(scope="module")
+def serial(mech, cfg):
+    return optimize_design(mech, cfg, workers=1)
+
+
+def test_objective_is_f_design_plus_regularizer(mech, cfg, serial):
+    prob = DesignProblem(mech, cfg, serial.thresholds)
+    p = mech.parameter_values + 0.1 * np.diff(mech.parameter_bounds, axis=1)[:, 0]
+    r = prob.evaluate(p)
+    d = (p - mech.parameter_values) / np.diff(mech.parameter_bounds, axis=1)[:, 0]
+    assert r.objective == pytest.approx(r.f_design + 0.5 * cfg["optimizer"]["regularizer"] * float(d @ d))
+    assert prob.evaluate(mech.parameter_values).objective == pytest.approx(serial.initial["f_design"])
+
+
+def test_optimizer_improves_and_stays_in_bounds(mech, serial):
+    assert serial.objective <= serial.initial["objective"]
+    lo_, hi = mech.parameter_bounds.T
+    assert np.all(serial.x >= lo_) and np.all(serial.x <= hi)
+    assert serial.iterations == 2 and serial.evaluations == 6
+    # the best design keeps the initial design's yardstick
+    assert serial.mech.reference_length == mech.reference_length
+    assert serial.mech.alpha_minus == pytest.approx(serial.thresholds.alpha_minus)
+
+
+def test_same_seed_same_result_whatever_the_workers(mech, cfg, serial):
+    parallel = optimize_design(mech, cfg, workers=2)
+    assert summary(parallel) == summary(serial)
+
+
+def test_other_seed_other_run(mech, cfg, serial):
+    other = optimize_design(mech, cfg, workers=1, seed=12)
+    assert summary(other) != summary(serial)
+
+
+def test_interrupt_then_resume_equals_uninterrupted(mech, cfg, tmp_path):
+    full = optimize_design(mech, cfg, workers=1, iterations=3, run_dir=tmp_path / "full")
+    calls = []
+
+    def stop_after_first(info):
+        calls.append(info["iteration"])
+        if info["iteration"] == 1:
+            raise KeyboardInterrupt
+
+    run = tmp_path / "cut"
+    cut = optimize_design(mech, cfg, workers=1, iterations=3, run_dir=run, callback=stop_after_first)
+    assert cut.status == 2 and cut.message == "interrupted"
+    assert cut.iterations == 1  # the checkpoint holds the last completed iteration
+    saved = json.loads((run / CHECKPOINT).read_text())
+    assert saved["pso"]["iteration"] == 1
+    assert (run / HISTORY).read_text().count("\n") == 2  # header + one iteration
+    resumed = optimize_design(mech, cfg, workers=2, iterations=3, run_dir=run, resume=True)
+    assert resumed.status != 2
+    assert summary(resumed) == summary(full)
+
+
+def test_dask_local_cluster_gives_the_local_result(mech, cfg, serial):
+    res = optimize_design(mech, cfg, workers=2, executor="dask")
+    assert summary(res) == summary(serial)
+
+
+# --------------------------------------------------------------------------- the command
+runner = CliRunner()
+
+
+def small_config(tmp_path):
+    p = tmp_path / "small.yaml"
+    p.write_text("sampling: {per_dimension: 2}\noptimizer: {particles: 3, iterations: 1, seed: 11, workers: 1}\n")
+    return p
+
+
+def test_cli_writes_a_loadable_optimized_file_and_keeps_the_input(tmp_path):
+    src = tmp_path / "five_bar.yaml"
+    text = FIVE_BAR.read_text()
+    src.write_text(text)
+    r = runner.invoke(app, ["optimize", str(src), "--config", str(small_config(tmp_path)), "--json"])
+    assert r.exit_code in (0, 1), r.output
+    data = json.loads(r.stdout)
+    out = tmp_path / "five_bar.optimized.yaml"
+    assert data["output"] == str(out) and out.exists()
+    assert src.read_text() == text  # the input is untouched
+    body = out.read_text()
+    assert body.startswith("# Optimized by linkopt") and "seed 11" in body
+    opt = lo.load_mechanism(out)
+    np.testing.assert_allclose(opt.parameter_values, [data["parameters"][d.name]["after"] for d in opt.design])
+    assert opt.reference_length_given and opt.alpha_minus == pytest.approx(data["before"]["alpha_minus"])
+    assert (tmp_path / "five_bar.optimized.run" / CHECKPOINT).exists()
+    # a second run neither overwrites the output nor the run folder unasked
+    r2 = runner.invoke(app, ["optimize", str(src), "--config", str(small_config(tmp_path))])
+    assert r2.exit_code == 2 and "--force" in r2.stderr
+    r3 = runner.invoke(app, ["optimize", str(src), "--config", str(small_config(tmp_path)), "--force", "--json"])
+    assert r3.exit_code in (0, 1), r3.output
+
+
+def test_cli_refuses_to_resume_nothing_and_reports_bad_input(tmp_path):
+    src = tmp_path / "five_bar.yaml"
+    src.write_text(FIVE_BAR.read_text())
+    r = runner.invoke(app, ["optimize", str(src), "--resume"])
+    assert r.exit_code == 2 and "nothing to resume" in r.stderr
+    r = runner.invoke(app, ["optimize", str(src), "--executor", "cloud"])
+    assert r.exit_code == 2 and "unknown executor" in r.stderr
+
+
+def test_cli_interrupt_exits_130_after_writing_the_best_so_far(tmp_path, monkeypatch):
+    import linkopt.optimizer as opt_mod
+
+    real = opt_mod.optimize_design
+
+    def interrupted(*args, **kwargs):
+        cb = kwargs.pop("callback")
+
+        def boom(info):
+            cb(info)
+            raise KeyboardInterrupt
+
+        return real(*args, callback=boom, **kwargs)
+
+    monkeypatch.setattr(opt_mod, "optimize_design", interrupted)
+    src = tmp_path / "five_bar.yaml"
+    src.write_text(FIVE_BAR.read_text())
+    r = runner.invoke(app, ["optimize", str(src), "--config", str(small_config(tmp_path)), "--iterations", "3"])
+    assert r.exit_code == 130
+    assert lo.load_mechanism(tmp_path / "five_bar.optimized.yaml").name == "five-bar"

@@ -1,0 +1,97 @@
+"""The generic PSO (linkopt.pso) on standard functions, and its reproducibility."""
+
+import json
+
+import numpy as np
+import pytest
+
+from linkopt.pso import PSO, PSOConfig, minimize
+
+
+def sphere(x):
+    return float(np.sum((x - 0.3) ** 2))
+
+
+def sphere_grad(x):
+    return 2.0 * (x - 0.3)
+
+
+def rastrigin(x):
+    return float(10 * len(x) + np.sum(x**2 - 10 * np.cos(2 * np.pi * x)))
+
+
+def rastrigin_grad(x):
+    return 2 * x + 20 * np.pi * np.sin(2 * np.pi * x)
+
+
+LO, HI = -5.12 * np.ones(3), 5.12 * np.ones(3)
+
+
+@pytest.mark.parametrize("gp", [0.0, 0.5])
+def test_sphere_converges(gp):
+    cfg = PSOConfig(particles=20, iterations=100, gradient_probability=gp, init_spread=0.5)
+    x, f, pso = minimize(sphere, LO, HI, np.full(3, 3.0), cfg, seed=1, grad=sphere_grad)
+    assert f < 1e-6
+    np.testing.assert_allclose(x, 0.3, atol=2e-3)
+    assert pso.evaluations == 20 * 100
+
+
+def test_rastrigin_finds_a_low_basin():
+    cfg = PSOConfig(particles=30, iterations=150, init_spread=0.5, gradient_probability=0.5)
+    x, f, _ = minimize(rastrigin, LO, HI, np.full(3, 2.5), cfg, seed=3, grad=rastrigin_grad)
+    # the start (2.5, 2.5, 2.5) has F = 3·(6.25 + 10) ≈ 48.8; a good basin is near 0
+    assert f < 3.0
+    assert np.all(np.abs(x) < 1.2)
+
+
+def test_gradient_steps_help_on_the_sphere():
+    cfg0 = PSOConfig(particles=6, iterations=15, gradient_probability=0.0, init_spread=0.3)
+    cfg1 = PSOConfig(particles=6, iterations=15, gradient_probability=1.0, init_spread=0.3, gradient_step=0.2)
+    _, f0, _ = minimize(sphere, LO, HI, np.full(3, 3.0), cfg0, seed=0, grad=sphere_grad)
+    _, f1, _ = minimize(sphere, LO, HI, np.full(3, 3.0), cfg1, seed=0, grad=sphere_grad)
+    assert f1 < f0
+
+
+def test_bounds_respected_and_first_particle_at_x0():
+    cfg = PSOConfig(particles=8, iterations=30, init_spread=1.0, learning_rate=1.0)
+    lo, hi = np.array([0.0, -1.0]), np.array([1.0, 1.0])
+    pso = PSO(lo, hi, np.array([0.9, 0.0]), cfg, 0)
+    X, _ = pso.ask()
+    np.testing.assert_allclose(X[0], [0.9, 0.0])
+    for _ in range(cfg.iterations):
+        X, _ = pso.ask()
+        assert np.all(X >= lo) and np.all(X <= hi)
+        pso.tell([float(np.sum((x - 2.0) ** 2)) for x in X])  # optimum outside the box
+    x, _ = pso.global_best
+    np.testing.assert_allclose(x, [1.0, 1.0], atol=1e-9)
+
+
+def test_inertia_decreases_linearly():
+    cfg = PSOConfig(particles=2, iterations=5, inertia=(0.9, 0.4), inertia_iterations=100)
+    pso = PSO(np.zeros(1), np.ones(1), np.array([0.5]), cfg, 0)
+    assert pso.inertia() == pytest.approx(0.9)
+    pso.iteration = 50
+    assert pso.inertia() == pytest.approx(0.65)
+    pso.iteration = 200
+    assert pso.inertia() == pytest.approx(0.4)
+
+
+def test_same_seed_same_run_and_checkpoint_resume_is_exact():
+    cfg = PSOConfig(particles=5, iterations=12, gradient_probability=0.5)
+
+    def run(stop_after=None, state=None):
+        pso = PSO.from_state_dict(state) if state else PSO(LO, HI, np.full(3, 1.0), cfg, 7)
+        while pso.iteration < cfg.iterations:
+            X, want = pso.ask()
+            G = np.array([sphere_grad(x) if w else np.full(3, np.nan) for x, w in zip(X, want)])
+            pso.tell([sphere(x) for x in X], G)
+            if stop_after is not None and pso.iteration == stop_after:
+                return json.loads(json.dumps(pso.state_dict()))  # through JSON, as a checkpoint
+        return pso
+
+    a, b = run(), run()
+    np.testing.assert_array_equal(a.best_f, b.best_f)
+    resumed = run(state=run(stop_after=5))
+    np.testing.assert_array_equal(resumed.best_f, a.best_f)
+    np.testing.assert_array_equal(resumed.u, a.u)
+    assert resumed.evaluations == a.evaluations
