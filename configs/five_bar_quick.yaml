@@ -1,0 +1,8 @@
+# A shortened run for the five-bar (CI and a first try): fewer particles, stop
+# as soon as the best design passes and one more iteration does not improve it.
+# The paper's settings are in default.yaml.
+optimizer:
+  particles: 8
+  iterations: 12
+  patience: 1
+  workers: 2

@@ -1,0 +1,74 @@
+"""The paper's examples (§VI, Table I) and the optimization benchmark behind ``linkopt bench``.
+
+`optimization_benchmark` runs one full `optimize_design` and reports time,
+iterations and evaluations; `table_one` does it for each shipped example that
+the paper also has, followed by the dense check of the result, beside the
+paper's figures (4-core i7-7700 at 4.2 GHz, C++).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from .design import evaluate_design
+from .optimizer import optimize_design
+from .sweep import dense_check
+
+__all__ = ["PAPER_TABLE_I", "optimization_benchmark", "table_one"]
+
+#: Table I of the paper: |s|, |p|, #targets, #iterations, optimization time (s)
+PAPER_TABLE_I = {
+    "five_bar.yaml": {"name": "Five-bar", "s": 35, "p": 3, "targets": 9, "iterations": 8, "seconds": 15 * 60},
+    "finger.yaml": {"name": "Finger", "s": 49, "p": 12, "targets": 9, "iterations": 21, "seconds": 65 * 60},
+    "neck_2dof.yaml": {"name": "Neck 2 DOF", "s": 42, "p": 6, "targets": 9, "iterations": 25, "seconds": 55 * 60},
+    "jansen_2motor.yaml": {"name": "Jansen leg", "s": 63, "p": 12, "targets": 16, "iterations": 38,
+                           "seconds": 13 * 3600},
+    "neck_3dof.yaml": {"name": "Neck 3 DOF", "s": 56, "p": 6, "targets": 27, "iterations": 52,
+                       "seconds": 18.5 * 3600},
+}
+
+
+def optimization_benchmark(mech, config, *, workers: int | None = None, dense: int | None = 60,
+                           callback=None) -> dict:
+    """One full optimization of ``mech`` (and the dense check of its result)."""
+    t0 = time.perf_counter()
+    before = evaluate_design(mech, config)
+    res = optimize_design(mech, config, workers=workers, callback=callback)
+    row = {
+        "mechanism": mech.name,
+        "s": 7 * (mech.n_bodies + 1),
+        "p": len(mech.design),
+        "targets": len(before.targets),
+        "iterations": res.iterations,
+        "evaluations": res.evaluations,
+        "seconds": res.seconds,
+        "f_design_before": before.f_design,
+        "passes_before": before.passes,
+        "f_design_after": res.f_design,
+        "passes_after": res.success,
+        "status": res.message,
+    }
+    if dense:
+        dn = dense_check(res.mech, res.thresholds.alpha_minus, dense)
+        row.update({"dense_n": dense, "dense_passes": dn.passes, "dense_max_f_sing": dn.max_f_sing,
+                    "dense_unreachable": dn.unreachable, "dense_seconds": dn.seconds})
+    row["total_seconds"] = time.perf_counter() - t0
+    return row
+
+
+def table_one(mechanisms_dir: Path, load, resolve_config, *, workers=None, dense: int = 30, only=None,
+              callback=None) -> list[dict]:
+    """Table I: optimize each shipped example the paper has (``load``/``resolve_config`` from io)."""
+    rows = []
+    for fname, paper in PAPER_TABLE_I.items():
+        path = Path(mechanisms_dir) / fname
+        if not path.exists() or (only and fname not in only):
+            continue
+        mech = load(path)
+        cfg = resolve_config(mech)
+        row = optimization_benchmark(mech, cfg, workers=workers, dense=dense, callback=callback)
+        row["file"] = fname
+        row["paper"] = paper
+        rows.append(row)
+    return rows
