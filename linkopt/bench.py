@@ -82,3 +82,69 @@ def kinematics_benchmark(mech: Mechanism, far_motors, repeat: int = 200) -> dict
 def shipped(name: str) -> Path:
     """Path of a shipped example in ``mechanisms/`` (repository checkout)."""
     return Path(__file__).resolve().parent.parent / "mechanisms" / name
+
+
+def plot_benchmark(resolution: int = 100, workers=(1, 2), mechanism: str = "five_bar.yaml") -> dict:
+    """Wall time (seconds, one run each) of the f_sing maps of a shipped example in both
+    spaces (``resolution`` × ``resolution`` each, `linkopt.raster`), per number of workers;
+    also the cells, the feasible cells and whether the arrays agree across worker counts."""
+    from .io import load_mechanism
+    from .raster import compute_rasters, ee_spec, motor_spec
+
+    mech = load_mechanism(shipped(mechanism))
+    specs = [motor_spec(mech, resolution), ee_spec(mech, resolution)]
+    out: dict = {"mechanism": mech.name, "resolution": resolution, "cells": 2 * resolution * resolution,
+                 "seconds": {}}
+    first = None
+    for w in workers:
+        t0 = time.perf_counter()
+        rs = compute_rasters(mech, specs, workers=w)
+        out["seconds"][int(w)] = time.perf_counter() - t0
+        if first is None:
+            first = rs
+            out["feasible"] = {r.space: int(r.feasible.sum()) for r in rs}
+            out["attempts"] = int(sum(r.attempts for r in rs))
+        else:
+            out.setdefault("identical", True)
+            out["identical"] &= all(np.array_equal(a.f_sing, b.f_sing, equal_nan=True) for a, b in zip(first, rs))
+    return out
+
+
+__all__ += ["plot_benchmark"]
+
+
+def sampling_benchmark(repeat: int = 3, dense_n: int = 50, per_dimension: int = 3) -> dict:
+    """Medians (seconds) of the sampling engine on the shipped examples: one `evaluate_design`
+    (``per_dimension``^d targets: 9 for both) of the five-bar and of the neck, and one
+    `dense_check` with ``dense_n``^d cells of the five-bar; with what each computed."""
+    import statistics
+
+    from .design import design_thresholds, evaluate_design
+    from .io import load_mechanism, resolve_config
+    from .sweep import dense_check
+
+    out: dict = {"repeat": int(repeat), "evaluate_design": {}}
+    for fname in ("five_bar.yaml", "neck_2dof.yaml"):
+        mech = load_mechanism(shipped(fname))
+        cfg = resolve_config(mech, None, {"sampling": {"per_dimension": per_dimension}})
+        th = design_thresholds(mech, cfg)
+        evs = []
+        t = time_median(lambda: evs.append(evaluate_design(mech, cfg, thresholds=th)), repeat)
+        ev = evs[-1]
+        out["evaluate_design"][mech.name] = {
+            "seconds": t, "targets": len(ev.targets), "f_design": float(ev.f_design), "passes": bool(ev.passes),
+            "fk_solves": int(sum(s.nfev for s in ev.ik) + sum(s.nfev for s in ev.adversarial)),
+        }
+    mech = load_mechanism(shipped("five_bar.yaml"))
+    am = design_thresholds(mech, resolve_config(mech, None)).alpha_minus
+    runs = [dense_check(mech, am, dense_n) for _ in range(max(1, repeat))]
+    d = runs[-1]
+    out["dense_check"] = {
+        "mechanism": mech.name, "n": int(dense_n), "cells": int(d.cells),
+        "seconds": statistics.median(r.seconds for r in runs), "unreachable": int(d.unreachable),
+        "over_alpha_minus": int(d.over_alpha), "two_way_failures": int(d.two_way_failures),
+    }
+    return out
+
+
+__all__ += ["sampling_benchmark"]

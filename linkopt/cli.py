@@ -413,14 +413,14 @@ def plot(
     draw: bool = typer.Option(False, "--draw", help="Also draw the mechanism: at rest, at --motors and at the worst adversarial sample."),
     motors: Optional[str] = typer.Option(None, "--motors", help="NAME=V,... a pose (file units, others at 0) to draw and to mark on the maps."),
     before: Optional[Path] = typer.Option(None, "--before", help="The original design: a before/after figure, FILE being the result."),
-    output: Optional[Path] = typer.Option(None, "-o", "--output", help="OUT.png, OUT.svg or OUT.pdf (default: NAME_plot.png here)."),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="OUT.png, OUT.svg or OUT.pdf (default: NAME_plot.png here); OUT.gif: an animation of the mechanism along the target box's boundary."),
     force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
 ):
     """Maps of f_sing over motor and end-effector space (paper Fig. 2, 4, 6, 8) and drawings of the mechanism."""
     from .constraints import motor_values
     from .io import load_mechanism, write_atomic
     from .kinematics import solve_forward_path
-    from .plots import FORMATS, design_figure, render
+    from .plots import FORMATS, boundary_motion_gif, design_figure, render
     from .report import parse_assignments
     from .state import rest_state
 
@@ -431,12 +431,22 @@ def plot(
         raise MechanismError("--space none leaves nothing to plot; add --draw", file="command line", path="--space")
     out_path = output if output is not None else Path(file.name.removesuffix(".yaml").removesuffix(".yml") + "_plot.png")
     fmt = out_path.suffix.lower().lstrip(".")
-    if fmt not in FORMATS:
-        raise MechanismError(f"cannot tell the figure format from {out_path.name!r}; name it .png, .svg or .pdf",
+    if fmt not in FORMATS + ("gif",):
+        raise MechanismError(f"cannot tell the figure format from {out_path.name!r}; name it .png, .svg, .pdf or .gif",
                              file="command line", path="-o")
     if out_path.exists() and not force:
         raise MechanismError(f"{out_path} exists; use --force to overwrite it", file=str(out_path))
     mech = load_mechanism(file)
+    if fmt == "gif":
+        with err.status("drawing the motion …") if err.is_terminal else _nullcontext():
+            try:
+                data = boundary_motion_gif(mech)
+            except ValueError as e:
+                err.print(f"[red]cannot animate:[/] {e}", highlight=False)
+                raise typer.Exit(EXIT_FAIL)
+        write_atomic(out_path, data)
+        out.print(f"wrote {out_path}", highlight=False)
+        return
     orig = load_mechanism(before) if before is not None else None
     ee_names, m_names = [v.name for v in mech.end_effector], [m.name for m in mech.motors]
     sl = {}

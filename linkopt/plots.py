@@ -119,39 +119,51 @@ def _fmt(v: float) -> str:
     return f"{v:.4g}"
 
 
+def _val(v: float, unit: str) -> str:
+    """A value with its unit: 20°, 35 mm."""
+    return f"{_fmt(v)}°" if unit == "deg" else f"{_fmt(v)} {unit}"
+
+
 def _panel_title(r) -> str:
     space = "end-effector space" if r.space == "ee" else "motor space"
     if not r.fixed:
         return space
     scales = _fixed_scales(r)
-    fixed = ", ".join(f"{k} = {_fmt(v * scales[k][0])} {scales[k][1]}" for k, v in r.fixed.items())
+    fixed = ", ".join(f"{k} = {_val(v * scales[k][0], scales[k][1])}" for k, v in r.fixed.items())
     return f"{space}, {fixed}"
 
 
 def _fixed_scales(r) -> dict:
-    return getattr(r, "_fixed_units", {}) or {k: (1.0, "SI") for k in r.fixed}
+    return {k: (r.fixed_scales.get(k, 1.0), r.fixed_units.get(k, "SI")) for k in r.fixed}
 
 
 # --------------------------------------------------------------------------- maps
-def _section_mask(r, values: np.ndarray, tol: dict | None) -> np.ndarray:
-    """Which samples lie on the section of raster r (for 3 or more variables)."""
+def _section_mask(r, values: np.ndarray, sets: dict | None) -> np.ndarray:
+    """Which samples to show on the section of raster r (3 or more variables): those
+    nearest to it among the sections of the figure; with a single section, all
+    (projected onto it)."""
     if not r.fixed or values.size == 0:
         return np.ones(len(values), bool)
     ok = np.ones(len(values), bool)
-    names = r._all_names
+    names = list(r.all_names)
     for k, v in r.fixed.items():
+        vals = np.asarray((sets or {}).get(k, [v]))
+        if len(vals) < 2:
+            continue
         i = names.index(k)
-        t = (tol or {}).get(k, np.inf)
-        ok &= np.abs(values[:, i] - v) <= t
+        nearest = vals[np.argmin(np.abs(values[:, i][:, None] - vals[None, :]), axis=1)]
+        ok &= nearest == v
     return ok
 
 
-def draw_map(ax, r, norm: LogNorm, samples: Samples | None = None, marks=None, section_tol: dict | None = None,
-             legend: bool = True, show_full_box: bool = True):
-    """Draw raster ``r`` on ``ax``; returns the image (for a colour bar).
+def draw_map(ax, r, norm: LogNorm, samples: Samples | None = None, marks=None, sections: dict | None = None,
+             legend: bool = False, show_full_box: bool = True):
+    """Draw raster ``r`` on ``ax``; returns ``(image, legend handles)`` (the image for a
+    colour bar; the handles for a figure legend, or drawn below the axes with ``legend``).
 
     ``marks``: list of (label, motors SI, end effector SI) to mark with cyan stars.
-    ``section_tol``: {fixed variable: SI tolerance} for the samples shown on a section.
+    ``sections``: {(space, fixed variable): the figure's section values}: samples are
+    shown on the nearest section.
     """
     im = ax.imshow(r.f_sing, origin="lower", extent=r.extent, cmap=f_sing_cmap(), norm=norm,
                    interpolation="nearest", aspect="auto")
@@ -164,23 +176,26 @@ def draw_map(ax, r, norm: LogNorm, samples: Samples | None = None, marks=None, s
         Y = np.linspace(r.extent[2], r.extent[3], len(r.y) + 1)
         ax.contourf(0.5 * (X[1:] + X[:-1]), 0.5 * (Y[1:] + Y[:-1]), out.astype(float), levels=[0.5, 1.5],
                     colors="none", hatches=["////"])
-        handles.append(Patch(facecolor="none", edgecolor="0.85", hatch="////", label="motor beyond its range"))
+        handles.append(Patch(facecolor="0.55", edgecolor="black", hatch="////", label="motor beyond its range"))
     if r.space == "ee" and show_full_box and np.all(np.isfinite(r.target_lower)):
         lo, hi = r.target_lower, r.target_upper
         ax.add_patch(Rectangle((lo[0] * sx, lo[1] * sy), (hi[0] - lo[0]) * sx, (hi[1] - lo[1]) * sy, fill=False,
                                edgecolor=MAGENTA, lw=1.0, ls=(0, (4, 3)), zorder=3))
+        handles.append(Line2D([], [], color=MAGENTA, lw=1.0, ls=(0, (4, 3)), label="target box"))
     if r.contour is not None:
         ax.plot(r.contour[:, 0] * sx, r.contour[:, 1] * sy, color=MAGENTA, lw=2.0, zorder=4,
                 path_effects=[patheffects.withStroke(linewidth=3.5, foreground="black")])
         handles.append(Line2D([], [], color=MAGENTA, lw=2.0,
-                              label="target box (feasible part)" if r.space == "ee" else "target box, BK image"))
+                              label="feasible part of the target box" if r.space == "ee"
+                              else "its image in motor space (BK)"))
     if samples is not None and len(samples.ik_a):
         if r.space == "ee":
             P, Q = samples.ik_b, samples.adv_b
         else:
             P, Q = samples.ik_a, samples.adv_a
         i, j = r.index
-        mp, mq = _section_mask(r, P, section_tol), _section_mask(r, Q, section_tol)
+        sets = {k: v for (sp, k), v in (sections or {}).items() if sp == r.space}
+        mp, mq = _section_mask(r, P, sets), _section_mask(r, Q, sets)
         for k in np.flatnonzero(mp & mq):
             ax.plot([P[k, i] * sx, Q[k, i] * sx], [P[k, j] * sy, Q[k, j] * sy], color="white", lw=0.8, alpha=0.6,
                     zorder=5)
@@ -203,38 +218,35 @@ def draw_map(ax, r, norm: LogNorm, samples: Samples | None = None, marks=None, s
     ax.set_ylim(r.extent[2], r.extent[3])
     ax.set_xlabel(f"{r.names[0]} ({r.units[0]})")
     ax.set_ylabel(f"{r.names[1]} ({r.units[1]})")
-    if r.units[0] == r.units[1]:
+    spans = (abs(r.extent[1] - r.extent[0]), abs(r.extent[3] - r.extent[2]))
+    if r.units[0] == r.units[1] and max(spans) <= 2.5 * min(spans):
         ax.set_aspect("equal", adjustable="box")
     ax.set_title(_panel_title(r), fontsize=10)
     if legend and handles:
         ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=7.5,
                   frameon=False, handlelength=1.6, columnspacing=1.0)
-    return im
+    return im, handles
 
 
-def prepare(rasters, mech: Mechanism) -> None:
-    """Attach what the drawing needs from the mechanism (names, units of fixed variables)."""
+def _figure_legend(fig: Figure, handles) -> None:
+    seen, hs = set(), []
+    order = ["target box", "feasible part of the target box", "its image in motor space (BK)", "IK samples",
+             "adversarial samples", "infeasible", "motor beyond its range"]
+    for h in sorted(handles, key=lambda h: order.index(h.get_label()) if h.get_label() in order else 99):
+        if h.get_label() not in seen:
+            seen.add(h.get_label())
+            hs.append(h)
+    if hs:
+        fig.legend(handles=hs, loc="outside lower center", ncol=min(len(hs), 4), fontsize=8.5, frameon=False)
+
+
+def _section_sets(rasters) -> dict:
+    """The section values of each fixed variable, per space: {(space, variable): values}."""
+    out: dict = {}
     for r in rasters:
-        if r.space == "ee":
-            names = [v.name for v in mech.end_effector]
-            sc = mech.ee_scales()
-            un = [mech.units.length if v.is_length else mech.units.angle for v in mech.end_effector]
-        else:
-            names = [m.name for m in mech.motors]
-            sc = mech.motor_scales()
-            un = [mech.units.angle if m.kind == "angle" else mech.units.length for m in mech.motors]
-        r._all_names = names
-        r._fixed_units = {n: (float(sc[i]), un[i]) for i, n in enumerate(names)}
-
-
-def _section_tolerances(rasters) -> dict:
-    """Half the spacing between sections, per fixed variable (∞ for a single section)."""
-    tol: dict = {}
-    keys = {k for r in rasters for k in r.fixed}
-    for k in keys:
-        vals = np.unique([r.fixed[k] for r in rasters if k in r.fixed])
-        tol[k] = 0.5 * float(np.min(np.diff(vals))) if len(vals) > 1 else np.inf
-    return tol
+        for k, v in r.fixed.items():
+            out.setdefault((r.space, k), set()).add(v)
+    return {key: np.array(sorted(v)) for key, v in out.items()}
 
 
 def _colourbar(fig: Figure, im, axes) -> None:
@@ -246,7 +258,6 @@ def maps_figure(mech: Mechanism, rasters, samples: Samples | None = None, marks=
                 norm: LogNorm | None = None, ncols: int | None = None) -> Figure:
     """The maps of ``rasters`` side by side (motor space first, as in the paper);
     several sections of one space fill a row each."""
-    prepare(rasters, mech)
     norm = norm or f_sing_norm(rasters)
     groups = [[r for r in rasters if r.space == s] for s in ("motor", "ee")]
     groups = [g for g in groups if g]
@@ -256,14 +267,16 @@ def maps_figure(mech: Mechanism, rasters, samples: Samples | None = None, marks=
     nr = len(groups)
     fig = Figure(figsize=(4.6 * nc + 1.2, 4.6 * nr + 0.8), layout="constrained")
     FigureCanvasAgg(fig)
-    tol = _section_tolerances(rasters)
-    axes, im = [], None
+    tol = _section_sets(rasters)
+    axes, im, handles = [], None, []
     for gi, g in enumerate(groups):
         for k, r in enumerate(g):
             ax = fig.add_subplot(nr, nc, gi * nc + k + 1)
-            im = draw_map(ax, r, norm, samples, marks, tol)
+            im, hs = draw_map(ax, r, norm, samples, marks, tol)
+            handles += hs
             axes.append(ax)
     _colourbar(fig, im, axes)
+    _figure_legend(fig, handles)
     fig.suptitle(title or f"{mech.name}: proximity to singularities", fontsize=12)
     return fig
 
@@ -370,18 +383,21 @@ def draw_mechanism(ax, mech: Mechanism, state: State | None = None, *, planar: b
             if len(P) == 2:
                 seq = P
             else:
-                seq = P[_order_polygon(P[:, :2] if planar else P)] if not planar else P[_order_polygon(
-                    np.c_[P[:, :2], np.zeros(len(P))])]
+                seq = P[_order_polygon(P)]
                 seq = np.vstack([seq, seq[:1]])
             ls = "--" if b == GROUND else "-"
+            if b == GROUND and lw > 2.5:
+                lw_b, a_b = 1.8, 0.8 * alpha
+            else:
+                lw_b, a_b = lw, alpha
             if planar:
-                ax.plot(seq[:, 0] * s, seq[:, 1] * s, color=col, lw=lw, alpha=alpha, ls=ls, zorder=z0,
+                ax.plot(seq[:, 0] * s, seq[:, 1] * s, color=col, lw=lw_b, alpha=a_b, ls=ls, zorder=z0,
                         solid_capstyle="round")
                 if fill and len(P) > 2 and b != GROUND:
                     ax.add_patch(Polygon(seq[:, :2] * s, closed=True, facecolor=col, alpha=0.18 * alpha,
                                          edgecolor="none", zorder=z0 - 0.5))
             else:
-                ax.plot(seq[:, 0] * s, seq[:, 1] * s, seq[:, 2] * s, color=col, lw=lw, alpha=alpha, ls=ls)
+                ax.plot(seq[:, 0] * s, seq[:, 1] * s, seq[:, 2] * s, color=col, lw=lw_b, alpha=a_b, ls=ls)
                 if fill and len(P) > 2 and b != GROUND:
                     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
@@ -429,7 +445,7 @@ def draw_mechanism(ax, mech: Mechanism, state: State | None = None, *, planar: b
         ax.grid(True, lw=0.3, alpha=0.5)
     else:
         ax.set_zlabel(f"z ({lu})")
-        ax.set_box_aspect((1, 1, 1))
+        ax.set_box_aspect((1, 1, 1), zoom=0.9)
     if title:
         ax.set_title(title, fontsize=10)
     if legend:
@@ -444,7 +460,7 @@ def draw_mechanism(ax, mech: Mechanism, state: State | None = None, *, planar: b
             hs.append(Line2D([], [], color="0.75", lw=2, label="rest pose"))
         if box and _box_in_view(mech, planar) is not None:
             hs.append(Line2D([], [], color=MAGENTA, lw=1.5, label="target box"))
-        ax.legend(handles=hs, fontsize=7.5, loc="upper left", framealpha=0.8, ncol=1)
+        ax.legend(handles=hs, fontsize=7.5, loc="upper left", framealpha=0.85, ncol=1)
 
 
 def _box_in_view(mech: Mechanism, planar: bool):
@@ -477,8 +493,7 @@ def _state_title(mech: Mechanism, state: State, label: str | None) -> str:
 
     a = motor_values(mech, state) * mech.motor_scales()
     u = mech.units
-    parts = [f"{m.name} = {_fmt(x)}{'°' if m.kind == 'angle' and u.angle == 'deg' else ' ' + (u.angle if m.kind == 'angle' else u.length)}"
-             for m, x in zip(mech.motors, a)]
+    parts = [f"{m.name} = {_val(x, u.angle if m.kind == 'angle' else u.length)}" for m, x in zip(mech.motors, a)]
     head = label or "pose"
     return f"{head}\n" + ", ".join(parts)
 
@@ -515,7 +530,6 @@ def mechanism_figure(mech: Mechanism, states=None, labels=None, title: str | Non
 def overview_figure(mech: Mechanism, rasters, samples: Samples | None = None, states=None, labels=None,
                     marks=None, title: str | None = None, norm: LogNorm | None = None) -> Figure:
     """Drawings (rest, then ``states``) in the first row, maps in the second."""
-    prepare(rasters, mech)
     return _design_rows(None, [(mech, rasters, samples, states, labels, marks, None)], title, norm)
 
 
@@ -524,8 +538,6 @@ def before_after_figure(before: Mechanism, after: Mechanism, rasters_before, ras
                         draw: bool = True, title: str | None = None, labels=("original", "optimized")) -> Figure:
     """Original (top row) and optimized (bottom row) design: drawing and maps, the same
     axes limits and colour scale in each column."""
-    prepare(rasters_before, before)
-    prepare(rasters_after, after)
     rows = [(before, rasters_before, samples_before, None, None, None, labels[0]),
             (after, rasters_after, samples_after, None, None, None, labels[1])]
     return _design_rows(draw, rows, title or f"{after.name}: {labels[0]} and {labels[1]} design", None,
@@ -537,7 +549,7 @@ def _design_rows(draw, rows, title, norm, one_row_each: bool = False) -> Figure:
     is one row; otherwise a single design's drawings and maps form two rows."""
     all_r = [r for row in rows for r in row[1]]
     norm = norm or (f_sing_norm(all_r) if all_r else None)
-    tol = _section_tolerances(all_r) if all_r else {}
+    tol = _section_sets(all_r) if all_r else {}
     # shared drawing limits
     pairs = []
     for mech, _, _, states, *_ in rows:
@@ -564,7 +576,7 @@ def _design_rows(draw, rows, title, norm, one_row_each: bool = False) -> Figure:
         nr = len(layout)
     fig = Figure(figsize=(4.9 * nc + 1.2, 4.9 * nr + 0.8), layout="constrained")
     FigureCanvasAgg(fig)
-    map_axes, im = [], None
+    map_axes, im, handles = [], None, []
     first_mech = True
     for ri, cells in enumerate(layout):
         for ci, cell in enumerate(cells):
@@ -579,12 +591,14 @@ def _design_rows(draw, rows, title, norm, one_row_each: bool = False) -> Figure:
             else:
                 _, r, samples, marks, lab = cell
                 ax = fig.add_subplot(nr, nc, k)
-                im = draw_map(ax, r, norm, samples, marks, tol)
+                im, hs = draw_map(ax, r, norm, samples, marks, tol)
+                handles += hs
                 if lab:
                     ax.set_title(f"{lab}: {_panel_title(r)}", fontsize=10)
                 map_axes.append(ax)
     if im is not None:
         _colourbar(fig, im, map_axes)
+    _figure_legend(fig, handles)
     if title is None:
         title = f"{rows[0][0].name}"
     fig.suptitle(title, fontsize=12)
@@ -633,3 +647,86 @@ def motion_gif(mech: Mechanism, states, fps: int = 12, title: str | None = None)
             return f.read()
     finally:
         os.unlink(tmp)
+
+
+# --------------------------------------------------------------------------- whole figures
+def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, slice: dict | None = None,
+                  sections: int | None = None, workers: int = 1, config: dict | None = None, samples: bool = False,
+                  draw: bool = False, poses=(), before: Mechanism | None = None, margin: float = 0.25):
+    """Compute what is needed and draw one figure; returns ``(figure, rasters)``.
+
+    ``spaces``: maps to draw ("motor", "ee"; empty: only the drawing). ``slice``
+    ({name: SI}), ``sections``: see `linkopt.raster.map_specs`. ``samples``: mark the
+    IK and adversarial samples of `linkopt.design.evaluate_design` (``config``: the run
+    configuration, default the mechanism's). ``draw``: the mechanism at rest, at
+    ``poses`` ([(label, State)], also marked on the maps) and, with samples, at the
+    adversarial sample nearest a singularity. ``before``: the original design — a
+    before/after figure (one row per design, the same axes and colour scale).
+    """
+    from .constraints import end_effector_values, motor_values
+    from .raster import compute_rasters, map_specs
+
+    def evaluate(m):
+        from .design import evaluate_design
+        from .io import resolve_config
+
+        return evaluate_design(m, config if config is not None else resolve_config(m, None))
+
+    spaces = tuple(spaces or ())
+    others = (before,) if before is not None else ()
+    rasters = compute_rasters(mech, map_specs(mech, spaces, resolution, margin, slice, sections, others),
+                              workers) if spaces else []
+    ev = evaluate(mech) if samples else None
+    smp = samples_from_evaluation(ev) if ev is not None else None
+    if before is not None:
+        rb = compute_rasters(before, map_specs(before, spaces, resolution, margin, slice, sections, (mech,)),
+                             workers) if spaces else []
+        evb = evaluate(before) if samples else None
+        fig = before_after_figure(before, mech, rb, rasters, samples_from_evaluation(evb) if evb else None, smp,
+                                  draw=draw or not spaces)
+        return fig, rb + rasters
+    marks = [(label, motor_values(mech, st), end_effector_values(mech, st)) for label, st in poses]
+    states = [st for _, st in poses]
+    labels = [label for label, _ in poses]
+    if ev is not None and draw and len(ev.adversarial):
+        k = int(np.nanargmax(np.where(np.isfinite(smp.adv_f_sing), smp.adv_f_sing, np.inf)))
+        states.append(ev.adversarial[k].state)
+        labels.append(f"adversarial sample, f_sing = {_fmt(smp.adv_f_sing[k])}")
+    if not rasters:
+        return mechanism_figure(mech, states, labels), []
+    if draw:
+        return overview_figure(mech, rasters, smp, states, labels, marks), rasters
+    return maps_figure(mech, rasters, smp, marks), rasters
+
+
+def write_before_after(before: Mechanism, after: Mechanism, config: dict, folder, resolution: int = 60,
+                       workers: int | None = None) -> list:
+    """Before/after maps (with samples) and drawings as PNG into ``folder``
+    (``before_after.png``); returns the paths written. For ``linkopt optimize --plots``."""
+    from pathlib import Path
+
+    from .atomic import write_atomic
+
+    if workers is None:
+        workers = int(config.get("optimizer", {}).get("workers", 1) or 0)
+    fig, _ = design_figure(after, ("motor", "ee"), resolution, workers=workers, config=config, samples=True,
+                           draw=True, before=before)
+    path = Path(folder) / "before_after.png"
+    write_atomic(path, render(fig, "png"))
+    return [path]
+
+
+__all__ += ["design_figure", "write_before_after", "is_planar"]
+
+
+def boundary_motion_gif(mech: Mechanism, n: int = 60, fps: int = 12) -> bytes:
+    """A GIF of the mechanism moving along the boundary of its target box."""
+    from .raster import boundary_states
+
+    states = boundary_states(mech, n)
+    if not states:
+        raise ValueError(f"{mech.name}: no point of the target box's boundary is reachable")
+    return motion_gif(mech, states, fps=fps, title=f"{mech.name}: along the target box's boundary")
+
+
+__all__ += ["boundary_motion_gif"]

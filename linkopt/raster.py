@@ -59,6 +59,7 @@ from .errors import MechanismError
 from .kinematics import solve_backward_path, solve_forward_path
 from .model import Mechanism
 from .sampling import snake_order
+from .sweep import sweep_backward
 from .singularity import sigma_min, sigma_min_bk, sigma_min_fk
 from .state import State, rest_state
 
@@ -147,6 +148,9 @@ class Raster:
     seconds: float = 0.0
     attempts: int = 0  # cell solves attempted
     mechanism: str = ""
+    all_names: tuple = ()  # every variable of this space (motors or end-effector variables), model order
+    fixed_scales: dict = field(default_factory=dict)  # name -> file units per SI unit, for ``fixed``
+    fixed_units: dict = field(default_factory=dict)  # name -> file unit
 
     @property
     def feasible(self) -> np.ndarray:
@@ -196,7 +200,7 @@ def _homog(mech: Mechanism, space: str) -> np.ndarray:
     return np.array([1.0 / L if m.kind == "displacement" else 1.0 for m in mech.motors])
 
 
-def _plotted(mech: Mechanism, space: str, slice: dict | None, plot: tuple[str, str] | None = None):
+def _plotted(mech: Mechanism, space: str, slice: dict | None):
     """(ix, iy, fixed values dict name->SI) for a section; unknown names -> MechanismError."""
     names = _names(mech, space)
     what = "end-effector variable" if space == "ee" else "motor"
@@ -207,15 +211,7 @@ def _plotted(mech: Mechanism, space: str, slice: dict | None, plot: tuple[str, s
         if k not in names:
             raise MechanismError(f"unknown {what} {k!r} in the slice; expected one of: {', '.join(names)}",
                                  file="command line", path="--slice")
-    if plot is not None:
-        for k in plot:
-            if k not in names:
-                raise MechanismError(f"unknown {what} {k!r}; expected one of: {', '.join(names)}", file="command line")
-            if k in slice:
-                raise MechanismError(f"{k!r} is both plotted and fixed by the slice", file="command line", path="--slice")
-        free = list(plot)
-    else:
-        free = [n for n in names if n not in slice]
+    free = [n for n in names if n not in slice]
     if len(free) < 2:
         raise MechanismError(f"the slice fixes {', '.join(slice)}, leaving fewer than 2 {what}s to plot "
                              f"({mech.name} has {', '.join(names)})", file="command line", path="--slice")
@@ -225,10 +221,6 @@ def _plotted(mech: Mechanism, space: str, slice: dict | None, plot: tuple[str, s
 
 def _mid(rng) -> float:
     return 0.5 * (rng[0] + rng[1])
-
-
-def _nearest(axis: np.ndarray, v: float) -> int:
-    return int(np.argmin(np.abs(axis - v)))
 
 
 # --------------------------------------------------------------------------- specs
@@ -260,10 +252,13 @@ def motor_span(mech: Mechanism, margin: float = 0.25, n: int = 5) -> np.ndarray:
     lo = hi = None
     if any(need):
         axes = [np.linspace(v.range[0], v.range[1], n) for v in mech.end_effector]
-        sw = _sweep_points(mech, "bk", snake_order(axes))
-        tr = trace_box(mech, None, n_points=16 * 4)
-        A = np.vstack([sw[sw[:, 0] == sw[:, 0]], tr.motors[np.all(np.isfinite(tr.motors), axis=1)]])
-        A = np.vstack([A, np.zeros((1, mech.n_motors))])  # rest
+        sw = sweep_backward(mech, snake_order(axes))
+        parts = [sw.motors[sw.reached], np.zeros((1, mech.n_motors))]  # (and the rest pose)
+        if len(mech.end_effector) >= 2:
+            tr = trace_box(mech, None, n_points=64)
+            if tr is not None:
+                parts.append(tr.motors[np.all(np.isfinite(tr.motors), axis=1)])
+        A = np.vstack(parts)
         lo, hi = A.min(axis=0), A.max(axis=0)
     for i, m in enumerate(mech.motors):
         if m.range is not None:
@@ -277,11 +272,11 @@ def motor_span(mech: Mechanism, margin: float = 0.25, n: int = 5) -> np.ndarray:
 
 
 def motor_spec(mech: Mechanism, resolution, margin: float = 0.25, slice: dict | None = None,
-               bounds=None, ee_slice: dict | None = None) -> RasterSpec:
-    """The spec of a motor map over the motor ranges (see `motor_span`); other motors
-    at ``slice`` values (SI) or the middle of their span. ``ee_slice``: the end-effector
-    section whose box trace is drawn (default: the middle of the other ranges; with 3 or
-    more motors the trace is a projection and not drawn)."""
+               bounds=None) -> RasterSpec:
+    """The spec of a motor map over the motor ranges (see `motor_span`, or ``bounds``
+    ((x0, x1), (y0, y1)) SI); other motors at ``slice`` values (SI) or the middle of
+    their span. The BK image of the target box is traced for two motors only (with
+    three or more, a section of motor space does not contain it)."""
     nx, ny = _res(resolution)
     ix, iy, sl = _plotted(mech, "motor", slice)
     span = motor_span(mech, margin) if (bounds is None or mech.n_motors > 2) else None
@@ -314,19 +309,6 @@ def _path(mech: Mechanism, kind: str, target: np.ndarray, start: State, start_va
 def _cell(mech: Mechanism, kind: str, target: np.ndarray, start: State, start_values) -> State | None:
     res = _path(mech, kind, target, start, start_values)
     return None if res is None else res.x
-
-
-def _sweep_points(mech: Mechanism, kind: str, points: np.ndarray) -> np.ndarray:
-    """Motor values (BK) of points continued one from the next (from rest); NaN where not reached."""
-    s, v = rest_state(mech), None
-    out = np.full((len(points), mech.n_motors), np.nan)
-    for i, p in enumerate(points):
-        x = _cell(mech, kind, p, s, v)
-        if x is None:
-            continue
-        s, v = x, p
-        out[i] = motor_values(mech, s)
-    return out
 
 
 class _Rows:
@@ -451,7 +433,6 @@ _WORKER_MECH: Mechanism | None = None
 
 def _init_worker(blob: bytes) -> None:
     global _WORKER_MECH
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
     _WORKER_MECH = pickle.loads(blob)
 
 
@@ -529,11 +510,16 @@ def trace_box(mech: Mechanism, ee_fixed: np.ndarray | None, pair: tuple[int, int
 
 
 # --------------------------------------------------------------------------- public
-def compute_rasters(mech: Mechanism, specs: list[RasterSpec], workers: int = 1, trace_points: int = 160,
-                    name: str | None = None) -> list[Raster]:
+def compute_rasters(mech: Mechanism, specs: list[RasterSpec], workers: int = 1,
+                    trace_points: int | None = None) -> list[Raster]:
     """Rasters for ``specs`` (see module docstring), the halves of all of them in parallel
-    when ``workers > 1`` (0: one per core). Results do not depend on ``workers``."""
+    when ``workers > 1`` (0: one per core). Results do not depend on ``workers``.
+    ``trace_points``: points on the box trace (default 4 per cell of the finest axis,
+    between 40 and 160)."""
     t0 = time.perf_counter()
+    if trace_points is None:
+        n = max([max(len(sp.x), len(sp.y)) for sp in specs] or [10])
+        trace_points = int(np.clip(4 * n, 40, 160))
     if workers is None or workers <= 0:
         workers = os.cpu_count() or 1
     rows = [_Rows(mech, sp) for sp in specs]
@@ -611,7 +597,9 @@ def _assemble(mech: Mechanism, rw: _Rows, r0: int, c0: int, split: int, tr: BoxT
         index=(sp.ix, sp.iy), fixed=fixed, f_sing=rw.f, sigma_fk=rw.sf, sigma_bk=rw.sb, motors=rw.a,
         end_effector=rw.b, motors_in_range=in_range, target_lower=tl, target_upper=tu, contour=contour,
         contour_reached=reached, seed=(r0, c0), split_row=split, seconds=dt, attempts=rw.attempts,
-        mechanism=mech.name,
+        mechanism=mech.name, all_names=tuple(names),
+        fixed_scales={k: float(scales[names.index(k)]) for k in fixed},
+        fixed_units={k: units[names.index(k)] for k in fixed},
     )
 
 
@@ -629,7 +617,35 @@ def motor_map(mech: Mechanism, resolution, margin: float = 0.25, slice: dict | N
     return compute_rasters(mech, [motor_spec(mech, resolution, margin, slice)], workers)[0]
 
 
-def _section_values(mech: Mechanism, space: str, n: int, variable: str | None, slice: dict | None):
+def _motor_for(mech: Mechanism, free: list[str], ee_variable: str | None) -> str:
+    """The free motor that, moved alone from rest, moves mostly end-effector variable
+    ``ee_variable`` (homogenized), so that motor sections match end-effector ones; else
+    the last free motor."""
+    names, m_names = _names(mech, "ee"), _names(mech, "motor")
+    if ee_variable not in names:
+        return free[-1]
+    k = names.index(ee_variable)
+    s0 = rest_state(mech)
+    b0 = end_effector_values(mech, s0)
+    h = _homog(mech, "ee")
+    best, score = free[-1], -1.0
+    for name in reversed(free):
+        i = m_names.index(name)
+        a = np.zeros(mech.n_motors)
+        a[i] = 0.01 if mech.motors[i].kind == "angle" else 0.01 * mech.reference_length
+        res = solve_forward_path(mech, a, min_step=_MIN_STEP)
+        if not res.success:
+            continue
+        db = (end_effector_values(mech, res.x) - b0) * h
+        n = float(np.linalg.norm(db))
+        sc = abs(db[k]) / n if n > 0 else 0.0
+        if sc > score + 1e-12:
+            best, score = name, sc
+    return best
+
+
+def _section_values(mech: Mechanism, space: str, n: int, variable: str | None, slice: dict | None,
+                    ee_variable: str | None = None):
     names = _names(mech, space)
     sl = dict(slice or {})
     if variable is None:
@@ -638,7 +654,7 @@ def _section_values(mech: Mechanism, space: str, n: int, variable: str | None, s
             raise MechanismError(f"sections need at least 3 {'end-effector variables' if space == 'ee' else 'motors'} "
                                  f"not fixed by the slice; {mech.name} has {', '.join(names)}",
                                  file="command line", path="--sections")
-        variable = free[-1]
+        variable = free[-1] if space == "ee" else _motor_for(mech, free, ee_variable)
     if variable not in names:
         raise MechanismError(f"unknown variable {variable!r}; expected one of: {', '.join(names)}", file="command line")
     i = names.index(variable)
@@ -665,3 +681,78 @@ def motor_sections(mech: Mechanism, resolution, n: int, variable: str | None = N
     var, vals, sl = _section_values(mech, "motor", n, variable, slice)
     specs = [motor_spec(mech, resolution, margin, {**sl, var: float(v)}) for v in vals]
     return compute_rasters(mech, specs, workers)
+
+
+def map_specs(mech: Mechanism, spaces=("motor", "ee"), resolution=60, margin: float = 0.25,
+              slice: dict | None = None, sections: int | None = None, others=()) -> list[RasterSpec]:
+    """Specs for the maps of ``spaces`` ("motor", "ee"), in that order.
+
+    ``slice``: {name: SI value} of end-effector variables and/or motors held fixed (each
+    applies to its own space; an unknown name is a `MechanismError`). ``sections``: that
+    many sections of the last variable not fixed (3 or more variables). ``others``:
+    further designs (e.g. the original of an optimized one) whose ranges the axes must
+    cover too, so that their maps can be compared on the same axes.
+    """
+    sl = dict(slice or {})
+    ee_names, m_names = _names(mech, "ee"), _names(mech, "motor")
+    for k in sl:
+        if k not in ee_names and k not in m_names:
+            raise MechanismError(f"unknown variable {k!r} in the slice; expected end-effector variables "
+                                 f"({', '.join(ee_names)}) or motors ({', '.join(m_names)})",
+                                 file="command line", path="--slice")
+    specs: list[RasterSpec] = []
+    spans = None
+    for space in spaces:
+        names = ee_names if space == "ee" else m_names
+        own = {k: v for k, v in sl.items() if k in names}
+        if sections:
+            ee_free = [k for k in ee_names if k not in sl]
+            var, vals, own = _section_values(mech, space, sections, None, own, ee_free[-1] if ee_free else None)
+            slices = [{**own, var: float(v)} for v in vals]
+        else:
+            slices = [own]
+        for one in slices:
+            ix, iy, _ = _plotted(mech, space, one)
+            if space == "ee":
+                bounds = _union([_ee_bounds(m, ix, iy, margin) for m in (mech, *others)])
+                specs.append(ee_spec(mech, resolution, margin, one, bounds=bounds))
+            else:
+                if spans is None:
+                    spans = [motor_span(m, margin) for m in (mech, *others)]
+                bounds = _union([[tuple(sp[ix]), tuple(sp[iy])] for sp in spans])
+                specs.append(motor_spec(mech, resolution, margin, one, bounds=bounds))
+    return specs
+
+
+def _ee_bounds(mech: Mechanism, ix: int, iy: int, margin: float):
+    out = []
+    for i in (ix, iy):
+        lo, hi = mech.end_effector[i].range
+        w = hi - lo
+        out.append((lo - margin * w, hi + margin * w))
+    return out
+
+
+def _union(bounds_list):
+    return [(min(b[k][0] for b in bounds_list), max(b[k][1] for b in bounds_list)) for k in range(2)]
+
+
+__all__ += ["map_specs"]
+
+
+def boundary_states(mech: Mechanism, n: int = 60, ee_fixed=None) -> list[State]:
+    """States along the boundary of the target box of the first two end-effector variables
+    (the others at ``ee_fixed`` or the middle of their range), by BK continuation from
+    rest (`linkopt.sweep.sweep_backward`), the unreachable points left out; for animations."""
+    if len(mech.end_effector) < 2:
+        raise MechanismError("a motion along the target box needs at least 2 end-effector variables", file=mech.source)
+    lo, hi = mech.target_lower, mech.target_upper
+    base = np.array([_mid(v.range) for v in mech.end_effector]) if ee_fixed is None else np.asarray(ee_fixed, float)
+    rect = _rect(lo[:2], hi[:2], n)
+    pts = np.repeat(base[None, :], len(rect), axis=0)
+    pts[:, :2] = rect
+    sw = sweep_backward(mech, pts)
+    return [s for s in sw.states if s is not None]
+
+
+__all__ += ["boundary_states"]
