@@ -24,7 +24,7 @@ __all__ = ["time_median", "kinematics_benchmark", "BENCH_CASES"]
 
 #: shipped example → far motor values (file units) for the cold path
 BENCH_CASES = {
-    "five_bar.yaml": (60.0, -60.0),
+    "five_bar.yaml": (90.0, 60.0),
     "neck_2dof.yaml": (35.0, -35.0),
 }
 
@@ -46,7 +46,7 @@ def kinematics_benchmark(mech: Mechanism, far_motors, repeat: int = 200) -> dict
     a0 = np.full(mech.n_motors, 5.0) * scale
     p0 = solve_forward_path(mech, a0)
     if not p0.success:
-        raise RuntimeError(f"{mech.name}: cannot assemble the benchmark pose")
+        raise RuntimeError(f"{mech.name}: cannot assemble the benchmark pose")  # pragma: no cover
     s0 = p0.x
     a1 = a0 + 1.0 * scale
     warm = solve_forward(mech, a1, start=s0)

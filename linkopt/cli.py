@@ -492,31 +492,110 @@ def plot(
 @app.command()
 @_guard
 def bench(
-    repeat: int = typer.Option(200, "--repeat", min=3, help="Repetitions per timing (medians are reported)."),
+    repeat: int = typer.Option(200, "--repeat", min=3, help="Repetitions per kinematics timing (medians are reported)."),
+    only: Optional[str] = typer.Option(None, "--only", help="Comma-separated parts: kinematics,sampling,plot,optimize (default: the first three)."),
+    optimize: bool = typer.Option(False, "--optimize", help="Also run the full optimization of mechanisms/five_bar.yaml (minutes)."),
+    table: bool = typer.Option(False, "--table", help="Reproduce the paper's Table I: optimize every shipped example it has (hours)."),
+    workers: Optional[int] = typer.Option(None, "--workers", min=0, help="Workers for the optimizations and maps (0: one per core)."),
     as_json: bool = typer.Option(False, "--json", help="Print the figures as JSON."),
 ):
-    """Benchmarks: medians of the kinematics core on the shipped examples."""
-    from .bench import BENCH_CASES, kinematics_benchmark, shipped
-    from .io import load_mechanism
+    """Benchmarks (medians) of the kinematics core, sampling, maps and optimization on the shipped examples."""
+    import os
+    import platform
 
-    rows = []
-    for fname, far in BENCH_CASES.items():
-        mech = load_mechanism(shipped(fname))
-        rows.append(kinematics_benchmark(mech, far, repeat=repeat))
-    if as_json:
-        _print_json({"kinematics": rows})
-        return
-    t = Table(title=f"kinematics (medians of {repeat} runs, microseconds)", header_style="bold")
-    for col in ["mechanism", "bodies", "rows×cols", "warm FK (1°)", "iters", "lstsq", "ratio", "C+J eval",
-                "cold path", "steps", "f_sing", "ds/da"]:
-        t.add_column(col, justify="right" if col != "mechanism" else "left")
+    from .bench import BENCH_CASES, kinematics_benchmark, plot_benchmark, sampling_benchmark, shipped
+    from .io import load_mechanism, resolve_config
+
+    parts = set((only or "kinematics,sampling,plot").split(","))
+    unknown = parts - {"kinematics", "sampling", "plot", "optimize"}
+    if unknown:
+        raise MechanismError(f"unknown part {sorted(unknown)[0]!r}; expected kinematics, sampling, plot or optimize",
+                             file="command line", path="--only")
+    if optimize:
+        parts.add("optimize")
+    result: dict = {"machine": {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(),
+                                "python": platform.python_version()}}
     us = lambda x: f"{1e6 * x:.1f}"  # noqa: E731
-    for r in rows:
-        t.add_row(r["mechanism"], str(r["bodies"]), f"{r['rows']}×{r['cols']}", us(r["warm_fk"]),
-                  str(r["warm_fk_iterations"]), us(r["lstsq"]), f"{r['warm_fk_over_linear_algebra']:.2f}",
-                  us(r["eval_c_j"]), us(r["cold_path"]), str(r["cold_path_steps"]), us(r["f_sing"]), us(r["ds_da"]))
-    out.print(t)
-    out.print("ratio = warm FK solve / (iterations × one m×n least-squares step with numpy.linalg.lstsq)")
+    if "kinematics" in parts:
+        rows = [kinematics_benchmark(load_mechanism(shipped(f)), far, repeat=repeat) for f, far in BENCH_CASES.items()]
+        result["kinematics"] = rows
+        if not as_json:
+            t = Table(title=f"kinematics (medians of {repeat} runs, µs)", header_style="bold")
+            t.add_column("")
+            for r in rows:
+                t.add_column(r["mechanism"], justify="right")
+            for label, key, f in [("bodies", "bodies", str), ("rows × cols", None, None),
+                                  ("warm FK solve, 1° step", "warm_fk", us), ("  its LM iterations", "warm_fk_iterations", str),
+                                  ("one m×n lstsq step", "lstsq", us),
+                                  ("ratio: warm FK / (iterations × lstsq)", "warm_fk_over_linear_algebra", lambda x: f"{x:.2f}"),
+                                  ("one C + J evaluation", "eval_c_j", us), ("cold FK path from rest", "cold_path", us),
+                                  ("  its steps", "cold_path_steps", str), ("one f_sing", "f_sing", us), ("one ds/da", "ds_da", us)]:
+                cells = [f"{r['rows']}×{r['cols']}" if key is None else f(r[key]) for r in rows]
+                t.add_row(label, *cells)
+            out.print(t)
+    if "sampling" in parts:
+        sb = sampling_benchmark()
+        result["sampling"] = sb
+        if not as_json:
+            t = Table(title=f"sampling (medians of {sb['repeat']} runs, s)", header_style="bold")
+            for c in ("what", "seconds", "detail"):
+                t.add_column(c, justify="left" if c != "seconds" else "right")
+            for name, r in sb["evaluate_design"].items():
+                t.add_row(f"evaluate_design, {name} ({r['targets']} targets)", f"{r['seconds']:.3f}",
+                          f"f_design {r['f_design']:.4g}, {r['fk_solves']} FK solves")
+            d = sb["dense_check"]
+            t.add_row(f"check --dense {d['n']}, {d['mechanism']} ({d['cells']} cells)", f"{d['seconds']:.2f}",
+                      f"{d['unreachable']} unreachable, {d['over_alpha_minus']} over α−")
+            out.print(t)
+    if "plot" in parts:
+        n_w = workers if workers else (os.cpu_count() or 1)
+        pb = plot_benchmark(workers=(1, n_w) if n_w > 1 else (1,))
+        result["plot"] = pb
+        if not as_json:
+            secs = ", ".join(f"{w} worker{'s' if w > 1 else ''}: {t_:.1f} s" for w, t_ in pb["seconds"].items())
+            out.print(f"maps: {pb['mechanism']} {pb['resolution']}×{pb['resolution']} in motor and end-effector space "
+                      f"({pb['cells']} cells): {secs}" + ("; identical across workers" if pb.get("identical") else ""))
+    if "optimize" in parts or table:
+        from .paper import PAPER_TABLE_I, optimization_benchmark, table_one
+
+        def progress(info):
+            if not as_json:
+                err.print(f"  iteration {info['iteration']}: f_design {info['best_f_design']:.4g}, "
+                          f"objective {info['best_objective']:.4g}, {info['seconds']:.0f} s", highlight=False)
+
+        if table:
+            rows = table_one(shipped(""), load_mechanism, resolve_config, workers=workers, callback=progress)
+        else:
+            mech = load_mechanism(shipped("five_bar.yaml"))
+            rows = [optimization_benchmark(mech, resolve_config(mech), workers=workers, callback=progress)]
+            rows[0]["file"], rows[0]["paper"] = "five_bar.yaml", PAPER_TABLE_I["five_bar.yaml"]
+        result["optimization"] = rows
+        if not as_json:
+            t = Table(title="optimization (this machine) beside the paper's Table I (4-core i7-7700, C++)",
+                      header_style="bold")
+            for c in ("example", "|s|", "|p|", "#targets", "#iter.", "evals", "time", "f_design before → after",
+                      "dense", "paper: #iter., time"):
+                t.add_column(c, justify="left" if c in ("example", "dense") else "right")
+            for r in rows:
+                pp = r["paper"]
+                dense_txt = "-" if "dense_passes" not in r else (
+                    f"{'pass' if r['dense_passes'] else 'FAIL'} ({r['dense_n']}², max f_sing {r['dense_max_f_sing']:.3g})")
+                t.add_row(r["file"], f"{r['s']} ({pp['s']})", f"{r['p']} ({pp['p']})", f"{r['targets']} ({pp['targets']})",
+                          str(r["iterations"]), str(r["evaluations"]), _duration(r["seconds"]),
+                          f"{r['f_design_before']:.3g} → {r['f_design_after']:.2g}", dense_txt,
+                          f"{pp['iterations']}, {_duration(pp['seconds'])}")
+            out.print(t)
+    if as_json:
+        _print_json(result)
+
+
+def _duration(seconds: float) -> str:
+    seconds = float(seconds)
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 3600:
+        return f"{seconds / 60:.1f} min"
+    return f"{int(seconds // 3600)} h {int(seconds % 3600 // 60):02d} min"
 
 
 def main() -> None:  # console script

@@ -62,13 +62,7 @@ def test_same_seed_same_result_whatever_the_workers(mech, cfg, serial):
     assert summary(parallel) == summary(serial)
 
 
-def test_other_seed_other_run(mech, cfg, serial):
-    other = optimize_design(mech, cfg, workers=1, seed=12)
-    assert summary(other) != summary(serial)
-
-
-def test_interrupt_then_resume_equals_uninterrupted(mech, cfg, tmp_path):
-    full = optimize_design(mech, cfg, workers=1, iterations=3, run_dir=tmp_path / "full")
+def test_interrupt_then_resume_equals_uninterrupted(mech, cfg, serial, tmp_path):
     calls = []
 
     def stop_after_first(info):
@@ -77,15 +71,15 @@ def test_interrupt_then_resume_equals_uninterrupted(mech, cfg, tmp_path):
             raise KeyboardInterrupt
 
     run = tmp_path / "cut"
-    cut = optimize_design(mech, cfg, workers=1, iterations=3, run_dir=run, callback=stop_after_first)
+    cut = optimize_design(mech, cfg, workers=1, run_dir=run, callback=stop_after_first)
     assert cut.status == 2 and cut.message == "interrupted"
     assert cut.iterations == 1  # the checkpoint holds the last completed iteration
     saved = json.loads((run / CHECKPOINT).read_text())
     assert saved["pso"]["iteration"] == 1
     assert (run / HISTORY).read_text().count("\n") == 2  # header + one iteration
-    resumed = optimize_design(mech, cfg, workers=2, iterations=3, run_dir=run, resume=True)
+    resumed = optimize_design(mech, cfg, workers=2, run_dir=run, resume=True)
     assert resumed.status != 2
-    assert summary(resumed) == summary(full)
+    assert summary(resumed) == summary(serial)  # the uninterrupted run
 
 
 def test_dask_local_cluster_gives_the_local_result(mech, cfg, serial):

@@ -95,3 +95,11 @@ def test_same_seed_same_run_and_checkpoint_resume_is_exact():
     np.testing.assert_array_equal(resumed.best_f, a.best_f)
     np.testing.assert_array_equal(resumed.u, a.u)
     assert resumed.evaluations == a.evaluations
+
+
+def test_another_seed_starts_elsewhere():
+    cfg = PSOConfig(particles=4, iterations=1)
+    a = PSO(LO, HI, np.zeros(3), cfg, 1).ask()[0]
+    b = PSO(LO, HI, np.zeros(3), cfg, 2).ask()[0]
+    np.testing.assert_array_equal(a[0], b[0])  # particle 0 is x0 for every seed
+    assert not np.array_equal(a[1:], b[1:])
