@@ -193,7 +193,7 @@ CASES = [
      "motor: yes", ["expected a mapping {} or {range: [lo, hi]}"]),
     ("motor-unknown-key", "five", "{range: [-150, 150]}}\n  motor_r", "{rang: [-150, 150]}}\n  motor_r",
      "joints.motor_l.motor.rang", "motor: {rang:", ["did you mean 'range'?"]),
-    ("too-few-ee", "five", "  y: {point: {body: rod_l, joint: tip}, coordinate: y, range: [70, 110]}\n", "",
+    ("too-few-ee", "five", "  y: {point: {body: rod_l, joint: tip}, coordinate: y, range: [50, 110]}\n", "",
      "end_effector", "end_effector:", ["as many end-effector variables as motors", "1 variable,", "2 motors",
                                        "motor_l, motor_r"]),
     ("too-few-motors", "neck", ",\n            motor: {range: [-90, 90]}}\n  ball_l", "}\n  ball_l",
@@ -392,7 +392,7 @@ def test_neck_without_a_hinge_has_too_few_constraints():
 
 def test_end_effector_that_does_not_fix_the_mechanism():
     # x and x: the backward kinematics (end effector held, motors free) is not determined
-    text = edit(FIVE, "coordinate: y, range: [70, 110]", "coordinate: x, range: [-30, 30]")
+    text = edit(FIVE, "coordinate: y, range: [50, 110]", "coordinate: x, range: [-30, 30]")
     err = parse_error(text)
     check(err, "end_effector", line_of(text, "end_effector:"),
           "not determined at rest with the end effector held", "1 free motion ")
@@ -546,7 +546,7 @@ joints:
   tip:     {type: revolute, bodies: [rod_l, rod_r], at: [0, 0.1, 0], axis: [0, 0, 1]}
 end_effector:
   x: {point: {body: rod_l, joint: tip}, coordinate: x, range: [-0.03, 0.03]}
-  y: {point: {body: rod_r, at: [0, 0.1, 0]}, coordinate: y, range: [0.07, 0.11]}
+  y: {point: {body: rod_r, at: [0, 0.1, 0]}, coordinate: y, range: [0.05, 0.11]}
 design:
   half_base: {value: 0.04, bounds: [0.015, 0.08],
               moves: [{joint: motor_l, field: at.x, scale: -1}, {joint: motor_r, field: at.x}]}
@@ -566,7 +566,7 @@ def test_example_files_load():
     assert [p.name for p in five.design] == ["half_base", "elbow_y", "tip_y"]
     np.testing.assert_allclose(five.joints[0].at, [-0.04, 0, 0])
     np.testing.assert_allclose(five.motors[0].range, np.radians([-150, 150]))
-    np.testing.assert_allclose(five.end_effector[1].range, [0.07, 0.11])
+    np.testing.assert_allclose(five.end_effector[1].range, [0.05, 0.11])
     neck = load_mechanism(ROOT / "mechanisms" / "neck_2dof.yaml")
     assert neck.name == "neck-2dof" and len(neck.joints) == 7
     assert [m.name for m in neck.motors] == ["motor_l", "motor_r"]
