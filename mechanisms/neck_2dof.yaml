@@ -5,7 +5,11 @@ description: >
   about y); two grounded motors turn cranks about x, and each crank pushes the
   head through a rod with a ball joint at the crank and a universal joint at the
   head (the universal joint stops the rod spinning about its own axis). Pitch and
-  roll of the neck joint are the end-effector variables.
+  roll of the neck joint are the end-effector variables. The initial design has a
+  forward singularity when tilting forward: towards pitch 45 deg with the head
+  rolled, the rods lose their lever on the head and the motors no longer hold it.
+  Six symmetric design parameters move the motors, the cranks' ball joints and the
+  rods' attachments on the head (the left and right legs stay mirrored).
 units: {length: mm, angle: deg}
 bodies: [ground, crank_l, crank_r, rod_l, rod_r, head]
 ground: ground
@@ -20,7 +24,7 @@ joints:
   hinge_l: {type: universal, bodies: [rod_l, head], at: [-30, -20, 95], axes: [[1, 0, 0], [0, 1, 0]]}
   hinge_r: {type: universal, bodies: [rod_r, head], at: [30, -20, 95], axes: [[1, 0, 0], [0, 1, 0]]}
 end_effector:
-  pitch: {joint: neck, angle: 0, range: [-25, 25]}
+  pitch: {joint: neck, angle: 0, range: [-20, 45]}
   roll:  {joint: neck, angle: 1, range: [-20, 20]}
 design:
   half_width: {value: 30, bounds: [15, 50],
