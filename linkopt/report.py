@@ -128,12 +128,14 @@ def verdict(mech: Mechanism, ev, dense=None) -> list[str]:
         pts = ", ".join(_pt(mech, t) for t, _ in unreached)
         out.append(f"{len(unreached)} of {len(ev.ik)} targets out of reach: {pts}")
     sing = [adv for adv in ev.adversarial if adv.f_sing_culled > 0]
-    if sing:
-        kinds = sorted({a.measure.kind for a in sing})
-        worst = max(sing, key=lambda a: a.measure.f_sing)
+    for kind, small in (("forward", "FK"), ("backward", "BK")):
+        ks = [a for a in sing if a.measure.kind == kind]
+        if not ks:
+            continue
+        worst = max(ks, key=lambda a: a.measure.f_sing)
         out.append(
-            f"{len(sing)} adversarial sample{'s' if len(sing) > 1 else ''} within α− of a "
-            f"{' and '.join(kinds)} singularity; the nearest at {_pt(mech, worst.b)} "
+            f"{len(ks)} adversarial sample{'s' if len(ks) > 1 else ''} within α− of a {kind} singularity "
+            f"(σ_min {small} small), the nearest at {_pt(mech, worst.b)} "
             f"(f_sing {worst.measure.f_sing:.4g} > α− {ev.thresholds.alpha_minus:.4g}; "
             f"σ_min FK {worst.measure.sigma_min_fk:.3g}, σ_min BK {worst.measure.sigma_min_bk:.3g})")
     if dense is not None and not dense.passes:

@@ -11,41 +11,39 @@ f = 1/σ_F + 1/σ_B (eq. 3), the derivative of a simple singular value is
 
     ∂σ/∂ã_i = uᵀ (∂J/∂ã_i) v,   ∂J/∂ã_i = D J(s)[ds/dã_i]                  (G1)
 
-(u, v its singular vectors); the directional derivative of the Jacobian along
-ds/dã_i is a central difference of J along that tangent direction — no extra
-FK solve.
+(u, v its singular vectors); the directional derivative of each Jacobian along
+ds/dã_i is a forward difference of J along that tangent direction, from the J
+already known at s (step 1e-7: relative error ~1e-7, checked against finite
+differences of f through FK in the tests) — no extra FK solve.
 
-Both problems are solved by one *model trust-region* method in ã, with the
-motor ranges as bounds and the step capped at ``max_step`` (‖δ‖∞, radians or
-L) so that one step cannot leap across a singularity. At the current sample
-the local model keeps every term of the objective exact as a function of a
-few linearized quantities:
+IK sample, eq. (4): a *model trust region* in ã, motor ranges as bounds, the
+step capped at ``max_step`` (‖δ‖∞, radians or L) so that one step cannot leap
+across a singularity. The objective is f_BK + f_c(f) = ½‖r‖² with
+r = [C_BK(b^t, s(a)); √(2 f_c)] (`ik_residual`); the model at the current
+sample keeps f_c exact as a function of linearized singular values,
 
-    σ_F(δ) ≈ σ_F + ∂σ_F/∂ã · δ,   σ_B(δ) ≈ σ_B + ∂σ_B/∂ã · δ,
-    F(δ) = 1/σ_F(δ) + 1/σ_B(δ)   (∞ where a linearized σ reaches 0),
-    C_BK(δ) ≈ C_BK + J_BK ds/dã δ,   b(δ) ≈ b + ∂b/∂ã δ.
+    m(δ) = ½‖C_BK + J_BK ds/dã δ‖² + f_c(F(δ)),   F(δ) = 1/σ_F(δ) + 1/σ_B(δ),
+    σ_F(δ)² = σ_F² + 2σ_F ∂σ_F/∂ã·δ,   σ_B(δ) = σ_B + ∂σ_B/∂ã·δ                 (4')
 
-IK sample, eq. (4) — least squares plus the culled metric:
+(F = ∞ where a modelled σ reaches 0; σ_F² is the linear one because a forward
+singularity is a fold of the FK in motor space, σ_F ∝ √distance). Where f_c is
+inactive this is Gauss–Newton (Levenberg–Marquardt) for f_BK; near the barrier
+the model knows where f_c switches on, whereas the Gauss–Newton model of the
+√(2 f_c) row is blind on the inactive side, so its steps run into the barrier
+and are rejected again and again. The model is minimized in the box by a few
+projected Newton steps (no FK solves), the trial motor values are solved by FK,
+and the step is accepted on the gain ratio ρ = actual / predicted decrease; the
+radius doubles on ρ > 0.75 at the boundary and halves on ρ < 0.25; a failed FK
+is a rejection with a quarter of the step as radius — a wall, never a constant
+objective. Stops when the target is reached (½‖C_BK‖² ≤ ``tol``), at a
+stationary point, or when a step inside the radius decreased the objective by
+at most 1e-9 relative (as predicted).
 
-    m(δ) = ½‖C_BK(δ)‖² + f_c(F(δ)),    objective ½‖C_BK‖² = f_BK, + f_c(f)      (4)
-
-Where f_c is inactive at the current point this is the Gauss–Newton model of
-f_BK, and the f_c term tells the step where the barrier switches on (the plain
-residual form [C_BK; √(2 f_c)] has a zero row there, so its steps run into the
-barrier and are rejected again and again). The model is minimized in the box
-by a few projected Newton steps (no FK solves), the trial motor values are
-solved by FK, and the step is accepted on the gain ratio ρ = actual / predicted
-decrease; the radius grows on ρ > 0.75 and shrinks on ρ < 0.25, a failed FK
-(or a trial beyond a singularity) is a rejection with a much smaller radius —
-a wall, never a constant objective. Stops when the target is reached
-(½‖C_BK‖² ≤ ``tol``), at a stationary point (projected gradient ≈ 0), or when
-neither the model nor the steps make progress any more.
-
-Adversarial sample, eq. (5), from a_IK, same method:
+Adversarial sample, eq. (5), from a_IK: projected BFGS (`solvers.minimize_bfgs`)
+with a step cap, the gradient by (G1) and eq. 2; an FK failure is f = ∞ (the line
+search backs off):
 
     F(ã) = ψ(f) + w1 α_t ½ Σ_i ((ã_i − ã_IK,i)/ρ_i)² + w2 (α_t/M) Σ_i β(b_i(s))   (5)
-
-with the model m(δ) = ψ(F(δ)) + R1(ã + δ) (exact) + R2(b(δ)).
 
 Scaling (the paper's R1 = ½‖a − a_IK‖² and R2 are in absolute units, which mean
 different things on different mechanisms; ψ ~ α_t is large): R1 is measured in
@@ -54,11 +52,11 @@ the IK samples in motor i over k − 1, at least 1° or 0.01 L), and both
 regularizers are scaled by α_t, so that moving one grid spacing away from its IK
 sample costs w1·α_t/2 and reaching the box's boundary costs w2·α_t.
 
-FK of a trial: a predictor–corrector continuation from the last accepted state
-that reuses its Jacobian, σ_min and ds/da (the same step rules as
-`kinematics.solve_forward_path`: steps ≤ ½σ_min(J_FK), corrections small next
-to the prediction), falling back to `solve_forward_path` itself whenever a
-step is refused.
+FK (and BK) of a trial: `Continuation`, a predictor–corrector continuation from
+the last accepted state that reuses its Jacobian, σ_min and ds/dv (the step rules
+of `kinematics.solve_forward_path`: steps ≤ ½σ_min, corrections small next to the
+prediction), falling back to the path function itself from the last state reached
+whenever a step is refused.
 """
 
 from __future__ import annotations
@@ -69,10 +67,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .constraints import evaluate, layout, target_jacobian
-from .kinematics import solve_forward_path
+from .constraints import motor_values as motor_values_of
+from .kinematics import solve_backward_path, solve_forward_path
 from .model import Mechanism
 from .singularity import SingularityMeasure
-from .solvers import levenberg_marquardt, sigma_min
+from .solvers import levenberg_marquardt, minimize_bfgs, sigma_min
 from .state import State, difference, rest_state, retract
 from .thresholds import Thresholds, barrier, barrier_grad
 
@@ -158,12 +157,13 @@ class AdversarialSample:
 
 # --------------------------------------------------------------------------- FK of trial motor values
 #: the step rules of kinematics._path (its defaults), for the reusing predictor-corrector
-_BRANCH = 0.5  # steps in ã at most _BRANCH · σ_min(J_FK)
+_BRANCH = 0.5  # steps (homogenized targets) at most _BRANCH · σ_min(J)
 _KAPPA = 0.5  # correction ≤ κ · prediction
 _MAX_STATE = 0.1  # ‖Δs‖∞ of a prediction
-_FAST_MAX = 0.1  # largest single step in ã
-_FAST_STEPS = 4  # more sub-steps than this: leave it to solve_forward_path
+_FAST_MAX = 0.1  # largest single step (the path's first step is 0.05; the rules above keep the branch)
+_FAST_STEPS = 32  # more sub-steps than this: leave it to the path function
 _CORRECTOR = 8
+_WALL_STEP = 1e-4  # min_step of the fallback path (coarse: an infeasible trial is a wall, found fast)
 
 
 def _sensitivity(J: np.ndarray, G: np.ndarray) -> np.ndarray:
@@ -174,32 +174,43 @@ def _sensitivity(J: np.ndarray, G: np.ndarray) -> np.ndarray:
         return -np.linalg.lstsq(J, G, rcond=None)[0]
 
 
-class _FK:
-    """FK at trial motor values, continued from the last accepted (a, s).
+class Continuation:
+    """FK (``kind="fk"``, values = motors) or BK (``"bk"``, values = end effector) at trial
+    values, continued from the last accepted (values, state).
 
-    `solve` returns ``(state, J_FK at it)`` or None (cannot be followed: a wall).
+    `solve` returns ``(state, J at it)`` or None (the path cannot be followed: a wall). Its
+    steps are those of `kinematics.solve_forward_path` / `solve_backward_path` (steps at
+    most ½σ_min(J) and ``_FAST_MAX`` in homogenized units, corrections small next to the
+    prediction), reusing the accepted state's Jacobian, σ_min and ds/dv; where a step is
+    refused the path function takes over from the last state reached. A trial further along
+    a ray on which a path from the same accepted state already stopped is a wall at once
+    (line searches shrink the step along one ray: the path would stop at the same place).
     """
 
-    def __init__(self, mech: Mechanism, a: np.ndarray, s: State, J: np.ndarray | None = None):
-        self.mech = mech
-        self.lay = layout(mech, "fk")
+    def __init__(self, mech: Mechanism, kind: str, values: np.ndarray, s: State, J: np.ndarray | None = None, *,
+                 min_step: float = _WALL_STEP, corrector_iterations: int = 6):
+        self.mech, self.kind = mech, kind
+        self.lay = layout(mech, kind)
         self.G = target_jacobian(self.lay)
-        self.v = -self.G.sum(axis=0)
+        self.v = -self.G.sum(axis=0)  # homogenized units per SI unit
+        self._path = solve_forward_path if kind == "fk" else solve_backward_path
+        self.min_step, self.corrector_iterations = min_step, corrector_iterations
         self.solves = 0
         self.paths = 0
-        self.accept(a, s, J)
+        self.accept(values, s, J)
 
-    def accept(self, a: np.ndarray, s: State, J: np.ndarray | None = None, dsda: np.ndarray | None = None,
+    def accept(self, values: np.ndarray, s: State, J: np.ndarray | None = None, dsdv: np.ndarray | None = None,
                sigma: float | None = None) -> None:
-        self.a, self.s = np.array(a, dtype=float), s
-        self.J = evaluate(self.lay, s, self.a)[1] if J is None else J
-        self._dsda, self._sigma = dsda, sigma
+        self.x, self.s = np.array(values, dtype=float), s
+        self.J = evaluate(self.lay, s, self.x)[1] if J is None else J
+        self._dsdv, self._sigma = dsdv, sigma
+        self._walls: list[tuple[np.ndarray, float]] = []  # (direction, distance) where paths from here stopped
 
     @property
-    def dsda(self) -> np.ndarray:
-        if self._dsda is None:
-            self._dsda = _sensitivity(self.J, self.G)
-        return self._dsda
+    def dsdv(self) -> np.ndarray:
+        if self._dsdv is None:
+            self._dsdv = _sensitivity(self.J, self.G)
+        return self._dsdv
 
     @property
     def sigma(self) -> float:
@@ -207,55 +218,79 @@ class _FK:
             self._sigma = sigma_min(self.J)
         return self._sigma
 
-    def solve(self, a: np.ndarray):
+    def solve(self, x: np.ndarray):
         self.solves += 1
-        a = np.asarray(a, dtype=float)
-        out = self._continue(a)
+        x = np.asarray(x, dtype=float)
+        D = (x - self.x) * self.v
+        total = float(np.max(np.abs(D))) if D.size else 0.0
+        if total == 0.0:
+            return self.s, self.J
+        u = D / total
+        for wu, wd in self._walls:  # beyond where a path along this ray already stopped: a wall
+            if total >= wd and float(np.max(np.abs(u - wu))) <= 1e-9:
+                return None
+        t, s_mid, out = self._continue(x, total)
         if out is None:
             self.paths += 1
-            # a coarse min_step: an infeasible trial is a wall to back away from, found fast
-            res = solve_forward_path(self.mech, a, start=self.s, start_motors=self.a, min_step=1e-4,
-                                     corrector_iterations=6)
+            x_mid = self.x + t * (x - self.x)
+            res = self._path(self.mech, x, s_mid, x_mid, min_step=self.min_step,
+                             corrector_iterations=self.corrector_iterations)
             if not res.success:
+                self._walls.append((u, (t + (1.0 - t) * res.fraction) * total))
                 return None
-            J = res.jac if res.jac is not None else evaluate(self.lay, res.x, a)[1]
+            J = res.jac if res.jac is not None else evaluate(self.lay, res.x, x)[1]
             out = (res.x, J)
         return out
 
-    def _continue(self, a: np.ndarray):
-        """The continuation steps of `solve_forward_path`, reusing J, σ_min, ds/da; None if one is refused."""
-        D = a - self.a
-        total = float(np.max(np.abs(D * self.v))) if D.size else 0.0
-        if total == 0.0:
-            return self.s, self.J
+    def _continue(self, x: np.ndarray, total: float):
+        """The continuation steps from the accepted state, reusing its J, σ_min and ds/dv.
+        Returns ``(t, state at t, None)`` where a step is refused (the path takes over from
+        there), or ``(1, state, (state, J))``."""
+        D = x - self.x
         mech, lay = self.mech, self.lay
-        s, sig, dsda = self.s, self.sigma, self.dsda
+        s, sig, dsdv = self.s, self.sigma, self.dsdv
         t = 0.0
         for _ in range(_FAST_STEPS):
+            if _BRANCH * sig < self.min_step:  # at a singular point: the path's own rules decide
+                break
             h = min(1.0 - t, _BRANCH * sig / total, _FAST_MAX / total)
-            if h * total < 1e-4:  # at a singular point: the path's own rules decide
-                return None
             t1 = 1.0 if t + h >= 1.0 - 1e-12 else t + h
-            pred = dsda @ ((t1 - t) * D)
+            pred = dsdv @ ((t1 - t) * D)
             pn = float(np.max(np.abs(pred)))
             if pn > _MAX_STATE:
-                return None
+                break
             s_pred = retract(mech, s, pred)
-            target = a if t1 == 1.0 else self.a + t1 * D
-            res = levenberg_marquardt(lambda x, jac: evaluate(lay, x, target, jac), lambda x, d: retract(mech, x, d),
-                                      s_pred, tol=1e-12, max_iter=_CORRECTOR, max_step=_MAX_STATE)
+            target = x if t1 == 1.0 else self.x + t1 * D
+            # intermediate states only carry the next prediction: a looser tolerance there
+            res = levenberg_marquardt(lambda y, jac: evaluate(lay, y, target, jac), lambda y, d: retract(mech, y, d),
+                                      s_pred, tol=1e-12 if t1 == 1.0 else 1e-9, max_iter=_CORRECTOR,
+                                      max_step=_MAX_STATE)
             if not res.success:
-                return None
+                break
             corr = float(np.max(np.abs(difference(mech, res.x, s_pred))))
             moved = float(np.max(np.abs(difference(mech, res.x, s))))
             if corr > max(_KAPPA * pn, 1e-9) or moved > 1.5 * _MAX_STATE:
-                return None
+                break
             s, t = res.x, t1
             if t1 == 1.0:
-                return s, res.jac
+                return t, s, (s, res.jac)
             sig = sigma_min(res.jac)
-            dsda = _sensitivity(res.jac, self.G)
-        return None
+            dsdv = _sensitivity(res.jac, self.G)
+        return t, s, None
+
+
+class _FK(Continuation):
+    """FK at trial motor values ``a``, continued from the last accepted (a, s) (see `Continuation`)."""
+
+    def __init__(self, mech: Mechanism, a: np.ndarray, s: State, J: np.ndarray | None = None):
+        super().__init__(mech, "fk", a, s, J)
+
+    @property
+    def a(self) -> np.ndarray:
+        return self.x
+
+    def accept(self, a, s, J=None, dsda=None, sigma=None) -> None:
+        super().accept(a, s, J, dsda, sigma)
 
 
 # --------------------------------------------------------------------------- f_sing and its gradient (G1)
@@ -267,33 +302,12 @@ def _svd_min(J: np.ndarray):
     return float(S[-1]), U[:, -1], Vt[-1]
 
 
-def _dsigma(mech: Mechanism, lay, state: State, u, w, directions: np.ndarray) -> np.ndarray:
-    """uᵀ (D J(s)[d]) w for each column d of ``directions`` (G1; central differences of J)."""
-    grad = np.zeros(directions.shape[1])
-    if u is None:
-        return grad
-    for i in range(directions.shape[1]):
-        d = directions[:, i]
-        nd = float(np.max(np.abs(d)))
-        if nd == 0.0:
-            continue
-        h = 1e-6 / nd
-        Jp = evaluate(lay, retract(mech, state, h * d), None)[1]
-        Jm = evaluate(lay, retract(mech, state, -h * d), None)[1]
-        grad[i] = float(u @ ((Jp - Jm) @ w)) / (2.0 * h)
-    return grad
-
-
-def _sigma_grad(mech: Mechanism, lay, state: State, J: np.ndarray, directions: np.ndarray, want_grad: bool):
-    """σ_min of J and its derivative along each column of ``directions`` (G1)."""
-    sigma, u, w = _svd_min(J)
-    if not want_grad:
-        return sigma, None
-    return sigma, _dsigma(mech, lay, state, u, w, directions)
-
-
 def _inv(x: float) -> float:
     return 1.0 / x if x > 0 else math.inf
+
+
+#: tangent step of the forward differences of J in (G1): truncation ~ h, rounding ~ 1e-16/h
+_FD_STEP = 1e-7
 
 
 class _Local:
@@ -309,8 +323,7 @@ class _Local:
         self.v = -G.sum(axis=0)
         self.dsda = _sensitivity(self.Jf, G)  # SI
         self.dsdat = self.dsda / self.v
-        self.sf, self._uf, self._wf = _svd_min(self.Jf)
-        self.sb, self._ub, self._wb = _svd_min(self.Jb)
+        self.sf, self.sb = sigma_min(self.Jf), sigma_min(self.Jb)  # the singular vectors: on demand
         self.f = _inv(self.sf) + _inv(self.sb)
         self._g = None
 
@@ -319,11 +332,26 @@ class _Local:
         return SingularityMeasure(self.f, self.sf, self.sb)
 
     def sigma_gradients(self) -> tuple[np.ndarray, np.ndarray]:
-        """(∂σ_F/∂ã, ∂σ_B/∂ã), (G1)."""
+        """(∂σ_F/∂ã, ∂σ_B/∂ã), (G1): forward differences of both Jacobians along each ds/dã_i."""
         if self._g is None:
-            mech = self.mech
-            self._g = (_dsigma(mech, layout(mech, "fk"), self.s, self._uf, self._wf, self.dsdat),
-                       _dsigma(mech, layout(mech, "bk"), self.s, self._ub, self._wb, self.dsdat))
+            mech, s = self.mech, self.s
+            lay_f, lay_b = layout(mech, "fk"), layout(mech, "bk")
+            _, uf, wf = _svd_min(self.Jf)
+            _, ub, wb = _svd_min(self.Jb)
+            n = self.dsdat.shape[1]
+            gf, gb = np.zeros(n), np.zeros(n)
+            for i in range(n):
+                d = self.dsdat[:, i]
+                nd = float(np.max(np.abs(d)))
+                if nd == 0.0:
+                    continue
+                h = _FD_STEP / nd
+                sp = retract(mech, s, h * d)
+                if uf is not None:
+                    gf[i] = float(uf @ ((evaluate(lay_f, sp, None)[1] - self.Jf) @ wf)) / h
+                if ub is not None:
+                    gb[i] = float(ub @ ((evaluate(lay_b, sp, None)[1] - self.Jb) @ wb)) / h
+            self._g = (gf, gb)
         return self._g
 
     def f_gradient(self) -> np.ndarray:
@@ -361,37 +389,48 @@ def ee_values(lay_b, s: State) -> np.ndarray:
 
 # --------------------------------------------------------------------------- the local models
 class _SingModel:
-    """F(δ) = 1/(σ_F + g_F·δ) + 1/(σ_B + g_B·δ) with its gradient and Hessian (∞ past a zero)."""
+    """F(δ) = 1/σ_F(δ) + 1/σ_B(δ), with σ_F(δ)² = σ_F² + 2σ_F g_F·δ and σ_B(δ) = σ_B + g_B·δ;
+    its gradient and Hessian (F = ∞ where a modelled σ reaches 0).
+
+    σ_F² is the linear one because a forward singularity is a fold of the FK in motor space,
+    where σ_F ∝ √(distance); a backward one is regular for the FK, σ_B ∝ distance. Both agree
+    with σ's gradient at δ = 0.
+    """
 
     def __init__(self, loc: _Local):
         self.sf, self.sb = loc.sf, loc.sb
         self.gf, self.gb = loc.sigma_gradients()
+        self.cf = 2.0 * self.sf * self.gf  # ∂(σ_F²)/∂δ
 
     def __call__(self, d: np.ndarray):
-        lf = self.sf + float(self.gf @ d)
+        qf = self.sf * self.sf + float(self.cf @ d)
         lb = self.sb + float(self.gb @ d)
-        if lf <= 0.0 or lb <= 0.0:
+        if qf <= 0.0 or lb <= 0.0:
             return math.inf, None, None, None
-        F = 1.0 / lf + 1.0 / lb
-        dF = -self.gf / (lf * lf) - self.gb / (lb * lb)
-        return F, dF, lf, lb
+        rf = 1.0 / math.sqrt(qf)
+        F = rf + 1.0 / lb
+        dF = -0.5 * rf / qf * self.cf - self.gb / (lb * lb)
+        return F, dF, qf, lb
 
-    def hess(self, lf: float, lb: float) -> np.ndarray:
-        return 2.0 * np.outer(self.gf, self.gf) / lf**3 + 2.0 * np.outer(self.gb, self.gb) / lb**3
+    def hess(self, qf: float, lb: float) -> np.ndarray:
+        return 0.75 * np.outer(self.cf, self.cf) / qf**2.5 + 2.0 * np.outer(self.gb, self.gb) / lb**3
 
 
 class _IKModel:
-    """m(δ) = ½‖C + J_r δ‖² + f_c(F(δ))  (see module docstring)."""
+    """m(δ) = ½‖C + J_r δ‖² + f_c(F(δ))  (see module docstring); without ``sing``, Gauss–Newton
+    for f_BK alone (where f_sing is far below α−)."""
 
-    def __init__(self, C: np.ndarray, Jr: np.ndarray, sing: _SingModel, th: Thresholds):
+    def __init__(self, C: np.ndarray, Jr: np.ndarray, sing: _SingModel | None, th: Thresholds):
         self.C, self.Jr, self.sing, self.th = C, Jr, sing, th
         self.JtJ = Jr.T @ Jr
 
     def __call__(self, d: np.ndarray):
+        r = self.C + self.Jr @ d
+        if self.sing is None:
+            return 0.5 * float(r @ r), self.Jr.T @ r, self.JtJ
         F, dF, lf, lb = self.sing(d)
         if not math.isfinite(F):
             return math.inf, None, None
-        r = self.C + self.Jr @ d
         fc, fc1, fc2 = self.th.culled3(F)
         val = 0.5 * float(r @ r) + fc
         g = self.Jr.T @ r
@@ -399,36 +438,6 @@ class _IKModel:
         if fc1 != 0.0 or fc2 != 0.0:
             g = g + fc1 * dF
             H = H + max(fc2, 0.0) * np.outer(dF, dF) + fc1 * self.sing.hess(lf, lb)
-        return val, g, H
-
-
-class _AdvModel:
-    """m(δ) = ψ(F(δ)) + R1(ã + δ) + R2(b + ∂b/∂ã δ)  (see module docstring)."""
-
-    def __init__(self, at: np.ndarray, b: np.ndarray, Db: np.ndarray, sing: _SingModel, th: Thresholds,
-                 weights: "AdversarialWeights", a_ik: np.ndarray):
-        self.at, self.b, self.Db, self.sing, self.th, self.w = at, b, Db, sing, th, weights
-        self.a_ik = a_ik
-        al = th.alpha_t
-        self.c1 = weights.w1 * al
-        self.c2 = weights.w2 * al / weights.M
-        self.k = np.log(weights.m / weights.M) / np.asarray(weights.eps, dtype=float)
-
-    def __call__(self, d: np.ndarray):
-        F, dF, lf, lb = self.sing(d)
-        if not math.isfinite(F):
-            return math.inf, None, None
-        w = self.w
-        p, p1, p2 = self.th.psi3(F)
-        e = (self.at + d - self.a_ik) / w.rho
-        x = self.b + self.Db @ d
-        k = self.k
-        em = w.M * np.exp(k * (x - w.lower))
-        ep = w.M * np.exp(k * (w.upper - x))
-        val = p + self.c1 * 0.5 * float(e @ e) + self.c2 * float(np.sum(em + ep))
-        g = p1 * dF + self.c1 * e / w.rho + self.c2 * (self.Db.T @ (k * (em - ep)))
-        H = (p2 * np.outer(dF, dF) + p1 * self.sing.hess(lf, lb) + np.diag(self.c1 / w.rho**2)
-             + self.c2 * (self.Db.T * (k * k * (em + ep))) @ self.Db)
         return val, g, H
 
 
@@ -478,12 +487,16 @@ def _minimize_model(model, lo: np.ndarray, hi: np.ndarray, max_iter: int = 30):
 
 
 def _trust_region(fk: _FK, a0: np.ndarray, point, model_at, *, lo: np.ndarray, hi: np.ndarray, max_step: float,
-                  max_iter: int, done=None, ftol: float = 1e-12, xtol: float = 1e-10):
+                  max_iter: int, done=None, barrier=None, rtol: float = 1e-9, xtol: float = 1e-10):
     """Minimize objective(ã) with s(a) by FK: the model trust region of the module docstring.
 
-    ``point(a, s, J)`` → (cost, data) evaluates the objective at an assembled state;
-    ``model_at(data, ã)`` → (model, exact gradient at δ = 0); ``done(cost)`` → message
-    or None (e.g. target reached). Returns ``(a, s, data, cost, nit, message)``.
+    ``point(a, s, J)`` → (cost, data) evaluates the objective at an assembled state (data[0]
+    its `_Local`); ``model_at(data, ã, full)`` → (model, exact gradient at δ = 0, whether it is
+    the full model); ``barrier(data)``: whether a rejected trial ran into a term the reduced
+    model leaves out (the model is then rebuilt in full); ``done(cost)`` → message or None
+    (e.g. target reached). Converged when a step that the radius did not limit
+    decreased the objective by at most ``rtol`` (relative; the model predicted as little), or
+    when no step of at least ``xtol`` can decrease it. Returns ``(a, s, data, cost, nit, message)``.
     """
     v = fk.v
     a = np.array(a0, dtype=float)
@@ -499,34 +512,41 @@ def _trust_region(fk: _FK, a0: np.ndarray, point, model_at, *, lo: np.ndarray, h
                 message = msg
                 break
         at = a * v
-        model, g = model_at(data, at)
+        model, g, full = model_at(data, at, False)
         blocked = ((at <= lo_t) & (g > 0)) | ((at >= hi_t) & (g < 0))
         if float(np.max(np.abs(np.where(blocked, 0.0, g)))) <= 1e-14 * max(1.0, abs(cost)):
             message = "stationary point"
             break
         nit += 1
+        scale = max(abs(cost), 1e-300)
         improved = False
         while radius > xtol:
             bl = np.maximum(-radius, lo_t - at)
             bu = np.minimum(radius, hi_t - at)
             d, pred = _minimize_model(model, bl, bu)
             step = float(np.max(np.abs(d))) if d.size else 0.0
-            if not (pred > ftol * max(abs(cost), 1e-300)) or step <= xtol:
+            if not pred > 1e-3 * rtol * scale or step <= xtol:
                 break  # the model cannot decrease the objective any further
             a_try = np.clip((at + d) / v, lo, hi)
             out = fk.solve(a_try)
-            if out is None:  # FK cannot follow: a wall
+            if out is None:  # FK cannot follow: a wall (beyond a fold, which the full model sees)
                 radius = 0.25 * step
+                if not full:
+                    model, g, full = model_at(data, at, True)
                 continue
             s_t, J_t = out
             cost_t, data_t = point(a_try, s_t, J_t)
             rho = (cost - cost_t) / pred
+            if not full and barrier is not None and cost_t >= cost and barrier(data_t):
+                model, g, full = model_at(data, at, True)  # try again with the full model
+                continue
             if cost_t < cost and rho > 1e-4:
-                if rho > 0.75 and step > 0.5 * radius:
+                interior = step < 0.99 * radius
+                if rho > 0.75 and not interior:
                     radius = min(max_step, 2.0 * radius)
                 elif rho < 0.25:
                     radius = 0.5 * step
-                rel = (cost - cost_t) / max(abs(cost), 1e-300)
+                rel = (cost - cost_t) / scale
                 a, cost, data = a_try, cost_t, data_t
                 loc = data_t[0]
                 fk.accept(a, s_t, J_t, dsda=loc.dsda, sigma=loc.sf)
@@ -536,13 +556,35 @@ def _trust_region(fk: _FK, a0: np.ndarray, point, model_at, *, lo: np.ndarray, h
         if not improved:
             message = "converged (no step decreases the objective)"
             break
-        if rel <= ftol and step <= 1e3 * xtol:
-            message = "converged (step and decrease below tolerance)"
+        if interior and rel <= rtol and pred <= 2.0 * rtol * scale:
+            message = "converged (decrease below tolerance)"
             break
     return a, fk.s, data, cost, nit, message
 
 
 # --------------------------------------------------------------------------- IK samples (eq. 4)
+#: below _FAR · α− the IK model leaves f_c out (plain Gauss–Newton, no ∂σ/∂ã needed) until a
+#: trial step runs into the barrier
+_FAR = 0.7
+
+
+def ik_residual(mech: Mechanism, state: State, a: np.ndarray, target: np.ndarray, th: Thresholds):
+    """Eq. (4) as least squares at an assembled state: ``(r, ∂r/∂ã)`` with
+    r = [C_BK(b^t, s); √(2 f_c(f_sing(s)))], so that ½‖r‖² = f_BK + f_c (module docstring).
+
+    The IK solver does not use the √ row (its model keeps f_c exact); this is the form to check
+    gradients against.
+    """
+    lay_b = layout(mech, "bk")
+    C, Jb = evaluate(lay_b, state, np.asarray(target, dtype=float))
+    loc = _Local(mech, state, a, None, Jb)
+    fc, fc1, _ = th.culled3(loc.f)
+    Jr = np.vstack([Jb @ loc.dsdat, np.zeros((1, len(loc.a)))])
+    if fc > 0.0 and math.isfinite(fc):
+        Jr[-1] = fc1 / math.sqrt(2.0 * fc) * loc.f_gradient()
+    return np.append(C, math.sqrt(2.0 * fc) if math.isfinite(fc) else math.inf), Jr
+
+
 def ik_sample(
     mech: Mechanism,
     target: np.ndarray,
@@ -554,9 +596,20 @@ def ik_sample(
     max_step: float = 0.1,
     tol: float = 1e-14,
 ) -> IKSample:
-    """Solve eq. (4) for one target ``b^t`` (SI), from ``start`` (default: rest)."""
-    s0 = rest_state(mech) if start_state is None else start_state
-    a0 = np.zeros(mech.n_motors) if start_a is None else np.asarray(start_a, dtype=float)
+    """Solve eq. (4) for one target ``b^t`` (SI), from ``start`` (default: rest).
+
+    ``start_a`` without ``start_state``: the start is the FK of ``start_a`` continued from
+    rest (rest itself if that path cannot be followed).
+    """
+    if start_state is None:
+        s0, a0 = rest_state(mech), np.zeros(mech.n_motors)
+        if start_a is not None and np.any(np.asarray(start_a, dtype=float) != 0.0):
+            path = solve_forward_path(mech, np.asarray(start_a, dtype=float))
+            if path.success:
+                s0, a0 = path.x, np.asarray(start_a, dtype=float)
+    else:
+        s0 = start_state
+        a0 = motor_values_of(mech, s0) if start_a is None else np.asarray(start_a, dtype=float)
     lo, hi = motor_bounds(mech)
     fk = _FK(mech, a0, s0)
     lay_b = layout(mech, "bk")
@@ -568,16 +621,18 @@ def ik_sample(
         fc = float(th.culled3(loc.f)[0])
         return 0.5 * float(C @ C) + fc, (loc, C, fc)
 
-    def model_at(data, at):
+    def model_at(data, at, full):
         loc, C, fc = data
-        m = _IKModel(C, loc.Jb @ loc.dsdat, _SingModel(loc), th)
-        return m, m(np.zeros(len(at)))[1]
+        full = full or loc.f >= _FAR * th.alpha_minus
+        m = _IKModel(C, loc.Jb @ loc.dsdat, _SingModel(loc) if full else None, th)
+        return m, m(np.zeros(len(at)))[1], full
 
     def done(cost):
         return "target reached" if cost <= tol else None
 
     a, s, (loc, C, fc), cost, nit, message = _trust_region(
-        fk, a0, point, model_at, lo=lo, hi=hi, max_step=max_step, max_iter=max_iter, done=done)
+        fk, a0, point, model_at, lo=lo, hi=hi, max_step=max_step, max_iter=max_iter, done=done,
+        barrier=lambda data: data[2] > 0.0)
     res = ee_residual(mech, s, target)
     return IKSample(
         target=target, a=a, state=s, b=target + res, f_bk=0.5 * float(C @ C), residual=res,
@@ -620,42 +675,74 @@ def adversarial_gradient(th: Thresholds, weights: AdversarialWeights, a_tilde: n
                                                     weights.M) @ db)
 
 
+def adversarial_value(mech: Mechanism, state: State, a: np.ndarray, a_ik: np.ndarray, th: Thresholds,
+                      weights: AdversarialWeights, *, J: np.ndarray | None = None, local: "_Local | None" = None,
+                      want_grad: bool = True):
+    """F of eq. (5) at an assembled state with motors ``a`` (SI) and its gradient in ã.
+
+    ``a_ik``: the IK sample's motors (SI). Returns ``(F, ∂F/∂ã or None, local, b)``; F = ∞ where
+    f_sing is (a σ_min is 0).
+    """
+    lay_b = layout(mech, "bk")
+    loc = _Local(mech, state, a, J) if local is None else local
+    v = loc.v
+    b = ee_values(lay_b, state)
+    x, x_ik = np.asarray(a, dtype=float) * v, np.asarray(a_ik, dtype=float) * v
+    F = adversarial_objective(th, weights, x, x_ik, loc.f, b)
+    g = None
+    if want_grad and math.isfinite(F):
+        g = adversarial_gradient(th, weights, x, x_ik, loc.f, loc.f_gradient(), b, loc.ee_jacobian(lay_b))
+    return F, g, loc, b
+
+
 def adversarial_sample(
-    mech: Mechanism, ik: IKSample, th: Thresholds, weights: AdversarialWeights, *, max_iter: int = 30,
+    mech: Mechanism, ik: IKSample, th: Thresholds, weights: AdversarialWeights, *, max_iter: int = 25,
     max_step: float = 0.1,
 ) -> AdversarialSample:
-    """Solve eq. (5) from an IK sample: look for a singularity nearby in the box."""
+    """Solve eq. (5) from an IK sample: look for a singularity nearby in the box (projected BFGS)."""
     lo, hi = motor_bounds(mech)
     loc0 = ik.local
     fk = _FK(mech, ik.a, ik.state, None if loc0 is None else loc0.Jf)
     lay_b = layout(mech, "bk")
     v = fk.v
     a_ik = ik.a * v
+    cache: dict[bytes, tuple] = {}
 
-    def point(a, s, Jf, loc=None):
-        if loc is None:
-            loc = _Local(mech, s, a, Jf)
+    def parts(x, s, J, loc=None):
+        a = x / v
+        F, g, loc, b = adversarial_value(mech, s, a, ik.a, th, weights, J=J, local=loc)
+        if not math.isfinite(F):
+            return None
+        cache[x.tobytes()] = (a, s, J, loc, b, F)
+        return F, g
+
+    def fun(x):
+        if np.array_equal(x, fk.a * v):
+            out = parts(x, fk.s, fk.J, loc0 if np.array_equal(fk.a, ik.a) else None)
+        else:
+            sol = fk.solve(x / v)
+            out = None if sol is None else parts(x, *sol)
+        return (np.inf, None) if out is None else out
+
+    last = {}
+
+    def accept(x):
+        a, s, J, loc, b, F = last["x"] = cache[x.tobytes()]
+        fk.accept(a, s, J, dsda=loc.dsda, sigma=loc.sf)
+        cache.clear()
+
+    res = minimize_bfgs(fun, a_ik, lower=lo * v, upper=hi * v, max_step=max_step, max_iter=max_iter,
+                        ftol=1e-8, gtol=1e-5 * max(1.0, th.alpha_t), on_accept=accept)
+    if "x" in last:
+        a, s, J, loc, b, F = last["x"]
+    else:  # no step was taken: the IK sample itself
+        a, s = fk.a, fk.s
+        loc = loc0 if loc0 is not None else _Local(mech, s, a, fk.J)
         b = ee_values(lay_b, s)
-        return adversarial_objective(th, weights, a * v, a_ik, loc.f, b), (loc, b)
-
-    def model_at(data, at):
-        loc, b = data
-        m = _AdvModel(at, b, loc.ee_jacobian(lay_b), _SingModel(loc), th, weights, a_ik)
-        return m, m(np.zeros(len(at)))[1]
-
-    first = point(ik.a, ik.state, fk.J, loc0)
-    cache = {"first": first}
-
-    def point_cached(a, s, J):
-        if "first" in cache:
-            return cache.pop("first")
-        return point(a, s, J)
-
-    a, s, (loc, b), F, nit, message = _trust_region(
-        fk, ik.a, point_cached, model_at, lo=lo, hi=hi, max_step=max_step, max_iter=max_iter)
+        F = res.cost
     return AdversarialSample(a=a, state=s, b=b, measure=loc.measure, f_sing_culled=float(th.culled3(loc.f)[0]),
-                             objective=float(F), nit=nit, nfev=fk.solves, message=message)
+                             objective=float(F), nit=res.nit, nfev=fk.solves, message=res.message)
 
 
-__all__ += ["AdversarialWeights", "ee_residual", "motor_bounds", "ee_values", "adversarial_objective",
+__all__ += ["Continuation", "ik_residual", "adversarial_value", "AdversarialWeights", "ee_residual", "motor_bounds", "ee_values", "adversarial_objective",
             "adversarial_gradient"]

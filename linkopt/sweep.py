@@ -6,14 +6,27 @@ by backward kinematics, continued from the rest pose in snake order so that
 neighbouring cells warm-start each other and every cell stays on the rest
 pose's assembly branch, and records per cell:
 
-* reached: the BK path from the previous cell (or the last reached one) got there;
+* reached: a BK path from a reached neighbouring cell got there. Cells are taken
+  in snake order, each continued from its predecessor (a grid neighbour) or, if
+  that one was not reached, from another reached neighbour; the first cells from
+  the rest pose; cells with no reached neighbour yet are retried, from reached
+  neighbours only, once the sweep is done, until nothing changes. Every reached
+  cell is so joined to the rest pose by a chain of short BK paths, and a cell
+  beyond the workspace costs a few short failing paths, not a long path from a
+  far cell;
 * σ_min(∂C_FK/∂s), σ_min(∂C_BK/∂s) and f_sing (eq. 3) at the cell's state;
-* the two-way mapping: FK, continued from the previous cell's FK state to this
-  cell's motor values, returns the same end effector (error in SI).
+* the two-way mapping: FK, continued in the same way from a neighbouring cell's
+  FK state (the first from rest) to this cell's motor values, returns the same
+  end effector (error in SI).
 
 A design fails the dense check if any cell is unreachable, has f_sing > α−,
 or breaks the two-way mapping. `sweep_backward` / `sweep_forward` are the
-building blocks (also used for the plots' rasters).
+building blocks (also used for the plots' rasters): each point continued from the
+last reached one, in the order given.
+
+The continuation steps reuse the last state's Jacobian (`sampling.Continuation`);
+a point further along a straight line on which a path from the same state
+already stopped is not reached (the path would stop at the same place).
 """
 
 from __future__ import annotations
@@ -23,14 +36,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constraints import end_effector_values, motor_values
-from .kinematics import solve_backward_path, solve_forward_path
+from .constraints import end_effector_values, evaluate, layout, motor_values, target_jacobian
 from .model import Mechanism
-from .sampling import snake_order
-from .singularity import singularity_measure
-from .state import State, rest_state
+from .sampling import _BRANCH, _FAST_MAX, _KAPPA, _MAX_STATE, Continuation, snake_order
+from .solvers import sigma_min
+from .state import State, difference, rest_state, retract
 
 __all__ = ["Sweep", "sweep_backward", "sweep_forward", "DenseResult", "dense_check", "grid_axes"]
+
+#: min_step of the dense check's paths (homogenized units; grid cells are typically 1e-2 apart):
+#: a path is given up when its step would drop below it. Near a singular point, where steps are
+#: bounded by ½σ_min, that happens at σ_min < 2e-3, f_sing > 500 ≫ α−: such a cell fails the
+#: check whether it counts as unreachable or as beyond α−.
+_MIN_STEP = 1e-3
 
 
 @dataclass
@@ -47,6 +65,18 @@ class Sweep:
     states: list
 
 
+def _sigmas(mech: Mechanism, s: State, J: np.ndarray, kind: str) -> tuple[float, float]:
+    """(σ_min FK, σ_min BK) at s, given the Jacobian ``J`` of ``kind``."""
+    other = "bk" if kind == "fk" else "fk"
+    Jo = evaluate(layout(mech, other), s, None)[1]
+    sj, so = sigma_min(J), sigma_min(Jo)
+    return (sj, so) if kind == "fk" else (so, sj)
+
+
+def _inv(x: float) -> float:
+    return 1.0 / x if x > 0 else np.inf
+
+
 def _sweep(mech: Mechanism, points: np.ndarray, kind: str, start: State | None, start_values,
            min_step: float = 1e-4) -> Sweep:
     points = np.asarray(points, dtype=float).reshape(len(points), -1)
@@ -54,21 +84,22 @@ def _sweep(mech: Mechanism, points: np.ndarray, kind: str, start: State | None, 
     s = rest_state(mech) if start is None else start
     read = end_effector_values if kind == "bk" else motor_values
     v = read(mech, s) if start_values is None else np.asarray(start_values, dtype=float)
-    solve = solve_backward_path if kind == "bk" else solve_forward_path
     out = Sweep(points, np.zeros(N, bool), np.full((N, mech.n_motors), np.nan),
                 np.full((N, len(mech.end_effector)), np.nan), np.full(N, np.nan), np.full(N, np.nan),
                 np.full(N, np.nan), [None] * N)
+    # a coarse min_step: an unreachable point is given up quickly (how far it got is not needed)
+    cont = Continuation(mech, kind, v, s, min_step=min_step, corrector_iterations=8)
     for i, p in enumerate(points):
-        # a coarse min_step: an unreachable cell is given up quickly (how far it got is not needed)
-        res = solve(mech, p, s, v, min_step=min_step)
-        if not res.success:
+        res = cont.solve(p)
+        if res is None:
             continue
-        s, v = res.x, p
-        sm = singularity_measure(mech, s)
+        s, J = res
+        sf, sb = _sigmas(mech, s, J, kind)
+        cont.accept(p, s, J, sigma=sf if kind == "fk" else sb)
         out.reached[i] = True
         out.motors[i] = motor_values(mech, s)
         out.end_effector[i] = end_effector_values(mech, s)
-        out.sigma_fk[i], out.sigma_bk[i], out.f_sing[i] = sm.sigma_min_fk, sm.sigma_min_bk, sm.f_sing
+        out.sigma_fk[i], out.sigma_bk[i], out.f_sing[i] = sf, sb, _inv(sf) + _inv(sb)
         out.states[i] = s
     return out
 
@@ -104,31 +135,157 @@ class DenseResult:
     seconds: float
     sweep: Sweep
     worst_point: np.ndarray  # the cell with the largest f_sing (or an unreachable one)
+    two_way_error: np.ndarray | None = None  # per cell (SI; NaN where not reached, ∞ where FK failed)
 
     @property
     def passes(self) -> bool:
         return self.unreachable == 0 and self.over_alpha == 0 and self.two_way_failures == 0
 
 
+def _grid(mech: Mechanism, n: int):
+    """Cell centres in snake order ``(n^d, d)`` and, per cell, its grid neighbours (indices)."""
+    d = len(mech.end_effector)
+    axes = grid_axes(mech.target_lower, mech.target_upper, n)
+    idx = snake_order([np.arange(n, dtype=float)] * d).astype(int)
+    pts = np.stack([axes[j][idx[:, j]] for j in range(d)], axis=1)
+    where = {tuple(r): k for k, r in enumerate(idx)}
+    nbrs = []
+    for r in idx:
+        nb = []
+        for j in range(d):
+            for step in (-1, 1):
+                q = r.copy()
+                q[j] += step
+                if 0 <= q[j] < n:
+                    nb.append(where[tuple(q)])
+        nbrs.append(nb)
+    return pts, nbrs
+
+
+def _flood(nbrs: list, eligible: np.ndarray, solve):
+    """Continuation over a grid (see module docstring): per cell ``(state, J)`` or None.
+
+    ``solve(k, j, got)``: the result at cell k continued from cell j (j = −1: from rest), or
+    None. Cells are taken in order, each from its predecessor if that was reached, else from
+    any reached neighbour (from rest while nothing is reached); the rest are retried from
+    reached neighbours not tried yet until nothing changes.
+    """
+    N = len(nbrs)
+    got: list = [None] * N
+    tried = [set() for _ in range(N)]
+    any_reached = False
+
+    def attempt(k: int, j: int) -> bool:
+        tried[k].add(j)
+        got[k] = solve(k, j, got)
+        return got[k] is not None
+
+    for k in range(N):
+        if not eligible[k]:
+            continue
+        cands = [j for j in nbrs[k] if got[j] is not None]
+        if k > 0 and got[k - 1] is not None and k - 1 in cands:
+            cands.remove(k - 1)
+            cands.insert(0, k - 1)
+        if not cands and not any_reached:
+            cands = [-1]
+        for j in cands:
+            if attempt(k, j):
+                any_reached = True
+                break
+    changed = True
+    while changed:
+        changed = False
+        for k in range(N):
+            if not eligible[k] or got[k] is not None:
+                continue
+            for j in [j for j in nbrs[k] if got[j] is not None and j not in tried[k]]:
+                if attempt(k, j):
+                    changed = True
+                    break
+    return got
+
+
+def _fk_step_lands_on(mech: Mechanism, s_j: State, J_j: np.ndarray, a_j, a_k, s_k: State) -> bool:
+    """Would the FK continuation step from (a_j, s_j) to a_k converge onto the known FK solution
+    s_k? Yes if the step is one the path takes in one go (≤ ½σ_min(J_FK), `sampling` step rules)
+    and s_k lies well inside its acceptance region (correction ≤ κ/4 · prediction): the corrector
+    converges to the solution next to the prediction, which is then s_k."""
+    lay = layout(mech, "fk")
+    G = target_jacobian(lay)
+    v = -G.sum(axis=0)
+    D = np.asarray(a_k) - np.asarray(a_j)
+    total = float(np.max(np.abs(D * v)))
+    if total == 0.0 or total > min(_FAST_MAX, _BRANCH * sigma_min(J_j)):
+        return False
+    pred = -np.linalg.solve(J_j.T @ J_j, J_j.T @ (G @ D))
+    pn = float(np.max(np.abs(pred)))
+    corr = float(np.max(np.abs(difference(mech, s_k, retract(mech, s_j, pred)))))
+    return pn <= _MAX_STATE and corr <= 0.25 * _KAPPA * pn
+
+
+def _same_pose(mech: Mechanism, s1: State, s2: State, tol: float = 1e-9) -> bool:
+    return float(np.max(np.abs(difference(mech, s1, s2)))) <= tol
+
+
 def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float | None = None) -> DenseResult:
     """Sweep an n^d grid of the target box (see module docstring)."""
     t0 = time.perf_counter()
-    pts = snake_order(grid_axes(mech.target_lower, mech.target_upper, n))
-    bk = sweep_backward(mech, pts)
-    tol = 1e-6 * mech.reference_length if two_way_tol is None else two_way_tol
-    # two-way: FK of each reached cell's motors, continued cell to cell
-    s, a = rest_state(mech), np.zeros(mech.n_motors)
-    err = np.full(len(pts), np.nan)
-    scales = np.where([v.is_length for v in mech.end_effector], 1.0, mech.reference_length)
-    for i in np.flatnonzero(bk.reached):
-        res = solve_forward_path(mech, bk.motors[i], s, a)
-        if not res.success:
-            err[i] = np.inf
+    pts, nbrs = _grid(mech, n)
+    N = len(pts)
+    s0 = rest_state(mech)
+    lay_f, lay_b = layout(mech, "fk"), layout(mech, "bk")
+    b0, a0 = end_effector_values(mech, s0), np.zeros(mech.n_motors)
+    kw = dict(min_step=_MIN_STEP, corrector_iterations=8)
+    # backward kinematics over the grid
+
+    def solve_bk(k, j, got):
+        cont = Continuation(mech, "bk", b0, s0, **kw) if j < 0 else Continuation(mech, "bk", pts[j], *got[j], **kw)
+        return cont.solve(pts[k])
+
+    got = _flood(nbrs, np.ones(N, bool), solve_bk)
+    bk = Sweep(pts, np.zeros(N, bool), np.full((N, mech.n_motors), np.nan),
+               np.full((N, len(mech.end_effector)), np.nan), np.full(N, np.nan), np.full(N, np.nan),
+               np.full(N, np.nan), [None] * N)
+    for k, res in enumerate(got):
+        if res is None:
             continue
-        s, a = res.x, bk.motors[i]
-        d = end_effector_values(mech, s) - bk.end_effector[i]
-        d = np.where([v.is_length for v in mech.end_effector], d, (d + np.pi) % (2 * np.pi) - np.pi)
-        err[i] = float(np.max(np.abs(d * scales)))  # lengths; angles × L
+        s, J = res
+        sf, sb = _sigmas(mech, s, J, "bk")
+        bk.reached[k] = True
+        bk.motors[k] = motor_values(mech, s)
+        bk.end_effector[k] = end_effector_values(mech, s)
+        bk.sigma_fk[k], bk.sigma_bk[k], bk.f_sing[k] = sf, sb, _inv(sf) + _inv(sb)
+        bk.states[k] = s
+    # two-way: FK of each reached cell's motors, continued from a neighbour's FK state
+    tol = 1e-6 * mech.reference_length if two_way_tol is None else two_way_tol
+    motors = np.where(bk.reached[:, None], bk.motors, 0.0)
+    Jf = [None] * N
+
+    def solve_fk(k, j, got):
+        s_j, J_j = (s0, evaluate(lay_f, s0, a0)[1]) if j < 0 else got[j]
+        a_j = a0 if j < 0 else motors[j]
+        if j >= 0 and got[j][0] is bk.states[j] and \
+                _fk_step_lands_on(mech, s_j, J_j, a_j, motors[k], bk.states[k]):
+            if Jf[k] is None:
+                Jf[k] = evaluate(lay_f, bk.states[k], motors[k])[1]
+            return bk.states[k], Jf[k]
+        res = Continuation(mech, "fk", a_j, s_j, J_j, **kw).solve(motors[k])
+        if res is not None and _same_pose(mech, res[0], bk.states[k]):
+            res = (bk.states[k], res[1])  # the same state: keep the identity (it marks a two-way match)
+        return res
+
+    fk = _flood(nbrs, bk.reached, solve_fk)
+    err = np.full(N, np.nan)
+    is_len = np.array([v.is_length for v in mech.end_effector])
+    scales = np.where(is_len, 1.0, mech.reference_length)
+    for k in np.flatnonzero(bk.reached):
+        if fk[k] is None:
+            err[k] = np.inf
+            continue
+        d = end_effector_values(mech, fk[k][0]) - bk.end_effector[k]
+        d = np.where(is_len, d, (d + np.pi) % (2 * np.pi) - np.pi)
+        err[k] = float(np.max(np.abs(d * scales)))  # lengths; angles × L
     reached = bk.reached
     over = reached & (bk.f_sing > alpha_minus)
     fails = reached & ~(err <= tol)
@@ -136,10 +293,11 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
     worst = pts[int(np.argmax(fs))] if reached.all() else pts[int(np.flatnonzero(~reached)[0])]
     fin = lambda x, f: float(f(x)) if np.size(x) else float("nan")  # noqa: E731
     return DenseResult(
-        n=n, cells=len(pts), unreachable=int((~reached).sum()), over_alpha=int(over.sum()),
+        n=n, cells=N, unreachable=int((~reached).sum()), over_alpha=int(over.sum()),
         two_way_failures=int(fails.sum()),
         min_sigma_fk=fin(bk.sigma_fk[reached], np.min), min_sigma_bk=fin(bk.sigma_bk[reached], np.min),
         max_f_sing=fin(bk.f_sing[reached], np.max),
         max_two_way_error=float(np.max(err[reached])) if reached.any() else float("nan"),
         alpha_minus=float(alpha_minus), seconds=time.perf_counter() - t0, sweep=bk, worst_point=worst,
+        two_way_error=err,
     )

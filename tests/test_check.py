@@ -193,6 +193,29 @@ def test_dense_unreachable_cells_are_the_closed_form_ones(request, name):
     assert (d.unreachable > 0) == (not truth.all())
 
 
+def test_dense_crossing_box_sees_the_forward_curve(crossing):
+    d, th = crossing.dense, crossing.th
+    assert not d.passes and d.over_alpha > 0 and d.two_way_failures > 0
+    sw = d.sweep
+    P = sw.points / MM
+    h = 60.0 / (DENSE - 1)
+    for p, reached, f, fs, bs in zip(P, sw.reached, sw.f_sing, sw.sigma_fk, sw.sigma_bk):
+        if not reached:
+            continue
+        if dist_to_curve(p) < 0.5 * h:  # f_sing is large right at the curve
+            assert f > th.alpha_minus and fs < bs
+        if f > 3 * th.alpha_minus:  # and very large only near the curve or the workspace border
+            assert dist_to_curve(p) < 2 * h or not clear_of(p, 2 * h, cf_reachable)
+    # cells beyond the curve are reached by BK on the other assembly mode: FK of their motors,
+    # continued from the rest side, does not come back to them
+    tw = sw.reached & ~(d.two_way_error <= 1e-6 * crossing.mech.reference_length)
+    assert tw.sum() == d.two_way_failures
+    for p, reached, fail in zip(P, sw.reached, tw):
+        if reached and clear_of(p, h, cf_reachable) and clear_of(p, h, lambda q: cf_reachable(q) and cf_side(q)):
+            assert fail == (cf_side(p) != REST_SIDE), p
+    assert crossing.report["dense"]["two_way_failures"] == d.two_way_failures
+
+
 def test_dense_beyond_and_safe(beyond, safe):
     assert not beyond.dense.passes and beyond.dense.unreachable > 0
     assert beyond.dense.two_way_failures == 0  # nothing beyond the forward curve there
