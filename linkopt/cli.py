@@ -89,7 +89,7 @@ def solve(
     from .constraints import end_effector_values, motor_values
     from .io import load_mechanism
     from .kinematics import solve_backward_path, solve_forward_path
-    from .report import parse_assignments, pose_report
+    from .report import pose_report
     from .state import rest_state
 
     if (motors is None) == (ee is None):
@@ -97,29 +97,13 @@ def solve(
     mech = load_mechanism(file)
     s0 = rest_state(mech)
     if motors is not None:
-        names = [m.name for m in mech.motors]
-        try:
-            given = parse_assignments(motors, names, "motors")
-        except ValueError as e:
-            raise MechanismError(str(e), file="command line", path="--motors") from None
-        scale = mech.motor_scales()
-        target = motor_values(mech, s0).copy()
-        for i, n in enumerate(names):
-            if n in given:
-                target[i] = given[n] / scale[i]
+        names, scale = [m.name for m in mech.motors], mech.motor_scales()
+        target = _assigned(motors, names, "motors", "--motors", scale, motor_values(mech, s0))
         res = solve_forward_path(mech, target, s0)
         kind = "forward"
     else:
-        names = [v.name for v in mech.end_effector]
-        try:
-            given = parse_assignments(ee, names, "end-effector variables")
-        except ValueError as e:
-            raise MechanismError(str(e), file="command line", path="--ee") from None
-        scale = mech.ee_scales()
-        target = end_effector_values(mech, s0).copy()
-        for i, n in enumerate(names):
-            if n in given:
-                target[i] = given[n] / scale[i]
+        names, scale = [v.name for v in mech.end_effector], mech.ee_scales()
+        target = _assigned(ee, names, "end-effector variables", "--ee", scale, end_effector_values(mech, s0))
         res = solve_backward_path(mech, target, s0)
         kind = "backward"
     rep = pose_report(mech, res.x)
@@ -134,6 +118,21 @@ def solve(
     else:
         _render_solve(mech, data)
     raise typer.Exit(0 if res.success else EXIT_FAIL)
+
+
+def _assigned(text: str, names: list, what: str, option: str, scale, current) -> np.ndarray:
+    """SI target values: ``current`` with the ``NAME=V`` (file units) of ``text`` replacing theirs."""
+    from .report import parse_assignments
+
+    try:
+        given = parse_assignments(text, names, what)
+    except ValueError as e:
+        raise MechanismError(str(e), file="command line", path=option) from None
+    target = np.array(current, dtype=float)
+    for i, n in enumerate(names):
+        if n in given:
+            target[i] = given[n] / scale[i]
+    return target
 
 
 def _render_solve(mech, data) -> None:
