@@ -8,6 +8,7 @@ The only module that prints or exits. Exit status (spec): 0 done / passes,
 from __future__ import annotations
 
 import functools
+from contextlib import nullcontext
 import json
 import sys
 from pathlib import Path
@@ -326,7 +327,7 @@ def check(
                 bad = True
                 continue
             th = design_thresholds(mech, cfg)
-            with err.status(f"checking {f} …") if err.is_terminal and not as_json else _nullcontext():
+            with err.status(f"checking {f} …") if err.is_terminal and not as_json else nullcontext():
                 ev = evaluate_design(mech, cfg, thresholds=th)
                 dn = dense_check(mech, th.alpha_minus, dense) if dense else None
             rep = check_report(mech, ev, dn)
@@ -352,14 +353,6 @@ def check(
     if bad:
         raise typer.Exit(EXIT_USAGE)
     raise typer.Exit(0 if all(r["ok"] for _, r in results) else EXIT_FAIL)
-
-
-class _nullcontext:
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *a):
-        return False
 
 
 def _render_check(mech, rep) -> None:
@@ -437,7 +430,7 @@ def plot(
         raise MechanismError(f"{out_path} exists; use --force to overwrite it", file=str(out_path))
     mech = load_mechanism(file)
     if fmt == "gif":
-        with err.status("drawing the motion …") if err.is_terminal else _nullcontext():
+        with err.status("drawing the motion …") if err.is_terminal else nullcontext():
             try:
                 data = boundary_motion_gif(mech)
             except ValueError as e:
@@ -472,7 +465,7 @@ def plot(
                       highlight=False)
             raise typer.Exit(EXIT_FAIL)
         poses.append(("--motors pose", res.x))
-    with err.status("computing the maps …") if err.is_terminal else _nullcontext():
+    with err.status("computing the maps …") if err.is_terminal else nullcontext():
         fig, rasters = design_figure(mech, spaces, resolution, slice=sl, sections=sections, workers=workers,
                                      samples=samples, draw=draw, poses=poses, before=orig)
     write_atomic(out_path, render(fig, fmt))

@@ -66,7 +66,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .constraints import evaluate, layout, target_jacobian
+from .constraints import evaluate, layout, measure, target_jacobian
 from .constraints import motor_values as motor_values_of
 from .kinematics import solve_backward_path, solve_forward_path
 from .model import Mechanism
@@ -382,11 +382,6 @@ def ee_residual(mech: Mechanism, state: State, target: np.ndarray) -> np.ndarray
     return C[lay_b.target_rows] / (-lay_b.target_scale)
 
 
-def ee_values(lay_b, s: State) -> np.ndarray:
-    C, _ = evaluate(lay_b, s, None, jac=False)
-    return C[lay_b.target_rows] / (-lay_b.target_scale)
-
-
 # --------------------------------------------------------------------------- the local models
 class _SingModel:
     """F(δ) = 1/σ_F(δ) + 1/σ_B(δ), with σ_F(δ)² = σ_F² + 2σ_F g_F·δ and σ_B(δ) = σ_B + g_B·δ;
@@ -686,7 +681,7 @@ def adversarial_value(mech: Mechanism, state: State, a: np.ndarray, a_ik: np.nda
     lay_b = layout(mech, "bk")
     loc = _Local(mech, state, a, J) if local is None else local
     v = loc.v
-    b = ee_values(lay_b, state)
+    b = measure(lay_b, state)
     x, x_ik = np.asarray(a, dtype=float) * v, np.asarray(a_ik, dtype=float) * v
     F = adversarial_objective(th, weights, x, x_ik, loc.f, b)
     g = None
@@ -738,11 +733,11 @@ def adversarial_sample(
     else:  # no step was taken: the IK sample itself
         a, s = fk.a, fk.s
         loc = loc0 if loc0 is not None else _Local(mech, s, a, fk.J)
-        b = ee_values(lay_b, s)
+        b = measure(lay_b, s)
         F = res.cost
     return AdversarialSample(a=a, state=s, b=b, measure=loc.measure, f_sing_culled=float(th.culled3(loc.f)[0]),
                              objective=float(F), nit=res.nit, nfev=fk.solves, message=res.message)
 
 
-__all__ += ["Continuation", "ik_residual", "adversarial_value", "AdversarialWeights", "ee_residual", "motor_bounds", "ee_values", "adversarial_objective",
+__all__ += ["Continuation", "ik_residual", "adversarial_value", "AdversarialWeights", "ee_residual", "motor_bounds", "adversarial_objective",
             "adversarial_gradient"]

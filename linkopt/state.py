@@ -67,10 +67,3 @@ def difference(mech: Mechanism, s1: State, s0: State) -> np.ndarray:
     out[:, :3] = (s1.positions - s0.positions) / mech.reference_length
     out[:, 3:] = dq[:, 1:] * k[:, None]
     return out.ravel()
-
-
-def _check_unit(state: State) -> None:  # pragma: no cover - debugging aid
-    assert np.allclose(np.linalg.norm(state.quaternions, axis=1), 1.0)
-
-
-__all__ += ["quat_to_matrix"]

@@ -10,7 +10,6 @@ Neck: a box reaching past the workspace (pitch down to −70°), and a safe one 
 
 import json
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +17,6 @@ import pytest
 from typer.testing import CliRunner
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE / "reference"))
 
 import five_bar_closed_form as cf  # noqa: E402
 

@@ -17,7 +17,6 @@ linkopt must succeed and agree to 1e-9 relative.
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -25,9 +24,6 @@ import pytest
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-sys.path.insert(0, str(HERE / "reference"))
-if str(ROOT) not in sys.path:
-    sys.path.append(str(ROOT))
 
 import five_bar_closed_form as cf  # noqa: E402
 

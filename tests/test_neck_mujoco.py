@@ -11,7 +11,6 @@ run into when both motors turn far negative (ml + mr ≲ -60°).
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import mujoco  # noqa: F401  (declared dev dependency: a missing install must fail loudly)
@@ -20,9 +19,6 @@ import pytest
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-sys.path.insert(0, str(HERE / "reference"))
-if str(ROOT) not in sys.path:
-    sys.path.append(str(ROOT))
 
 import mujoco_neck  # noqa: E402
 

@@ -11,7 +11,6 @@ branch.
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -19,9 +18,6 @@ import pytest
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-sys.path.insert(0, str(HERE / "reference"))
-if str(ROOT) not in sys.path:
-    sys.path.append(str(ROOT))
 
 import five_bar_closed_form as cf  # noqa: E402
 

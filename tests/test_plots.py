@@ -10,7 +10,6 @@ closed form must agree exactly (cells at the boundary may go either way).
 from __future__ import annotations
 
 import io
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -19,9 +18,6 @@ from typer.testing import CliRunner
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-sys.path.insert(0, str(HERE / "reference"))
-if str(ROOT) not in sys.path:
-    sys.path.append(str(ROOT))
 
 import five_bar_closed_form as cf  # noqa: E402
 

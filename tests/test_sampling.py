@@ -5,14 +5,12 @@ re-solved (warm-started at the state, on the same branch) at the perturbed motor
 """
 
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE / "reference"))
 
 import five_bar_closed_form as cf  # noqa: E402
 

@@ -1,0 +1,10 @@
+"""Shared test setup: the independent references (closed-form five-bar, MuJoCo neck)
+under tests/reference are importable as top-level modules from every test file."""
+
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE / "reference"))
+if str(HERE.parent) not in sys.path:
+    sys.path.append(str(HERE.parent))
