@@ -21,4 +21,5 @@ optimizer:
   workers: 0                # 0: one worker per core
   # linkopt's own additions:
   patience: 5               # stop once the best design passes and has not improved for this many iterations
+  tolerance: 1.0e-3         # "improved": the best objective fell by more than this fraction (or began to pass)
   gradient_step: 0.05       # cap on a partial-gradient step, as a fraction of each parameter's bounds

@@ -7,9 +7,19 @@ Layers, low to high: spatial → model/state → constraints → solvers →
 kinematics → singularity → (sampling → design → optimizer) → io / plots → cli.
 """
 
-from .errors import MechanismError
-from .io import dump_mechanism, load_mechanism, parse_mechanism
-from .kinematics import (
+import os as _os
+
+# One BLAS thread per process: linkopt's matrices are small (≤ a few hundred rows), where BLAS
+# threads only contend, and particles are evaluated in parallel processes already. Measured on
+# a loaded 2-core machine: a 63 × 54 SVD took 9.1 ms with OpenBLAS's default threads, 1.4 ms
+# with one. Set before numpy is first imported (the CLI, and every spawned worker, which inherits
+# the environment); a value the user set is kept.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    _os.environ.setdefault(_var, "1")
+
+from .errors import MechanismError  # noqa: E402
+from .io import dump_mechanism, load_mechanism, parse_mechanism  # noqa: E402
+from .kinematics import (  # noqa: E402
     PathResult,
     ds_da,
     ds_db,
@@ -18,9 +28,9 @@ from .kinematics import (
     solve_forward,
     solve_forward_path,
 )
-from .model import Mechanism
-from .singularity import f_sing, sigma_min_bk, sigma_min_fk, singularity_measure
-from .state import State, rest_state
+from .model import Mechanism  # noqa: E402
+from .singularity import f_sing, sigma_min_bk, sigma_min_fk, singularity_measure  # noqa: E402
+from .state import State, rest_state  # noqa: E402
 
 __version__ = "0.1.0"
 

@@ -245,10 +245,17 @@ def optimize(
         elif not as_json:
             err.print(line, highlight=False)
 
+    def on_term(signum, frame):  # a batch system's stop (SIGTERM) ends the run like Ctrl-C: best design kept
+        raise KeyboardInterrupt
+
+    import signal
+
+    old_term = signal.signal(signal.SIGTERM, on_term)
     try:
         res = optimize_design(mech, cfg, workers=workers, iterations=iterations, seed=seed, run_dir=rdir,
                               resume=resume, executor=executor, scheduler=use_scheduler, callback=on_iteration)
     finally:
+        signal.signal(signal.SIGTERM, old_term)
         if progress is not None:
             progress.stop()
     used_seed = seed if seed is not None else cfg["optimizer"]["seed"]
@@ -311,7 +318,7 @@ def check(
     dense: Optional[int] = typer.Option(None, "--dense", min=2, help="Also sweep an N^d grid of the target box by continuation."),
 ):
     """Check designs: is every target reachable, away from singularities? Exit 0 if all pass, 1 if any fails."""
-    from .design import design_thresholds, evaluate_design
+    from .design import design_thresholds, evaluate_design, locate_singularities
     from .io import load_mechanism, resolve_config
     from .report import check_report
     from .sweep import dense_check
@@ -330,7 +337,8 @@ def check(
             with err.status(f"checking {f} …") if err.is_terminal and not as_json else nullcontext():
                 ev = evaluate_design(mech, cfg, thresholds=th)
                 dn = dense_check(mech, th.alpha_minus, dense) if dense else None
-            rep = check_report(mech, ev, dn)
+                located = locate_singularities(mech, ev)
+            rep = check_report(mech, ev, dn, located)
             results.append((mech, rep))
             if not as_json:
                 _render_check(mech, rep)

@@ -35,6 +35,7 @@ DEFAULT_CONFIG: dict[str, Any] = {
         "workers": 0,
         # linkopt's own additions (optional keys):
         "patience": 5,  # stop once the best design passes and has not improved for this many iterations
+        "tolerance": 1e-3,  # ... improved: the best F fell by more than this fraction (or the best now passes)
         "gradient_step": 0.05,  # cap on a partial-gradient step, as a fraction of each parameter's bounds
     },
 }

@@ -31,8 +31,10 @@ from .sampling import (
     AdversarialSample,
     AdversarialWeights,
     IKSample,
+    SingularPoint,
     adversarial_sample,
     ik_sample,
+    locate_singularity,
     motor_space_scale,
     target_grid,
 )
@@ -40,7 +42,8 @@ from .singularity import f_sing
 from .state import State, rest_state, retract
 from .thresholds import Thresholds
 
-__all__ = ["DesignEvaluation", "design_thresholds", "evaluate_design", "partial_gradient", "REACH_TOL"]
+__all__ = ["DesignEvaluation", "design_thresholds", "evaluate_design", "partial_gradient", "REACH_TOL",
+           "locate_singularities"]
 
 #: an IK sample reaches its target when f_BK = ½‖C_BK‖² ≤ REACH_TOL (‖C‖ ≈ 1.4e-5 L)
 REACH_TOL = 1e-10
@@ -135,6 +138,19 @@ def evaluate_design(
     reach = float(np.mean([s.f_bk for s in ik]))
     sing = float(np.mean([s.f_sing_culled for s in adv]))
     return DesignEvaluation(reach + sing, reach, sing, th, targets, ik, adv, time.perf_counter() - t0)
+
+
+def locate_singularities(mech: Mechanism, ev: DesignEvaluation) -> list[SingularPoint]:
+    """For each kind of singularity an evaluation flagged, the singular point nearest its worst
+    adversarial sample (`sampling.locate_singularity`; forward ones kept in the target box)."""
+    out = []
+    for kind in ("forward", "backward"):
+        flagged = [a for a in ev.adversarial if a.f_sing_culled > 0 and a.measure.kind == kind]
+        if flagged:
+            worst = max(flagged, key=lambda a: a.measure.f_sing)
+            out.append(locate_singularity(mech, worst.state, kind, lower=mech.target_lower,
+                                          upper=mech.target_upper))
+    return out
 
 
 # --------------------------------------------------------------------------- partial gradient

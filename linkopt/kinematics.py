@@ -124,6 +124,7 @@ def _path(
     max_steps: int = 20000,
     tol: float = 1e-12,
     corrector_iterations: int = 8,
+    min_sigma: float = 0.0,
 ) -> PathResult:
     lay = layout(mech, kind)
     G = target_jacobian(lay)
@@ -146,6 +147,11 @@ def _path(
     t = 0.0
     status, message = 0, "done"
     while t < 1.0:
+        if sig < min_sigma:  # the caller's floor: this close to a singularity counts as a wall
+            status = 1
+            message = (f"stopped at {100 * t:.4g}% of the path: σ_min = {sig:.2e} fell below the floor "
+                       f"{min_sigma:.2e}")
+            break
         if steps + rejected >= max_steps:
             status, message = 2, f"step budget of {max_steps} exhausted"
             break

@@ -24,8 +24,16 @@ sample is solved; if its reachability term alone already puts F above the
 particle's best, the design cannot improve anything and the evaluation stops
 there (its F is then a lower bound, flagged ``partial``).
 
+Passing first: a design that passes beats any that fails, whatever their F
+(feasibility first, Deb 2000, in `linkopt.pso`); passing designs compare by F,
+which is then the regularizer alone. Without this, F's minimizer sits where
+the regularizer's pull balances a small leftover f_design, just short of
+passing, whenever the initial design fails (the paper stops "with f_design ≃ 0
+and a sufficiently low regularizer value": the same order of priorities).
+
 Stopping: when the best design passes (every target reached, no adversarial
-sample within α−) and F has not improved for ``patience`` iterations, or after
+sample within α−) and F has not improved (fallen by more than the fraction
+``tolerance``) for ``patience`` iterations, or after
 ``iterations``. A checkpoint (JSON, written atomically) after each iteration
 lets `optimize_design(..., resume=True)` continue with the same result as an
 uninterrupted run.
@@ -49,7 +57,7 @@ from typing import Callable
 import numpy as np
 
 from .atomic import write_atomic
-from .design import DesignEvaluation, design_thresholds, evaluate_design, partial_gradient
+from .design import REACH_TOL, DesignEvaluation, design_thresholds, evaluate_design, partial_gradient
 from .model import Mechanism
 from .pso import PSO, PSOConfig
 from .sampling import ik_sample, target_grid
@@ -101,7 +109,9 @@ class DesignProblem:
         d = (np.asarray(p) - self.p0) / self.width
         return 0.5 * self.regularizer * float(d @ d)
 
-    def evaluate(self, p, warm=None, want_gradient=False, cutoff=np.inf) -> ParticleResult:
+    def evaluate(self, p, warm=None, want_gradient=False, cutoff=np.inf, cutoff_passes=False) -> ParticleResult:
+        """F(p) (O1) and what the driver needs; ``cutoff``: the particle's best F (and whether
+        that design passes), below which a design must come to matter (early rejection)."""
         t0 = time.perf_counter()
         p = np.asarray(p, dtype=float)
         try:
@@ -113,7 +123,8 @@ class DesignProblem:
                 first = ik_sample(mech, targets[0], self.thresholds,
                                   start_a=None if not warm else np.asarray(warm[0]))
                 bound = first.f_bk / len(targets) + pen
-                if bound > cutoff:
+                # worse for sure: F ≥ bound > cutoff, and it cannot pass where the best did not
+                if bound > cutoff and (cutoff_passes or first.f_bk > REACH_TOL):
                     return ParticleResult(bound, bound - pen, bound - pen, 0.0, False, True, None, warm,
                                           time.perf_counter() - t0, "rejected early: the first target alone is worse")
             w = None if not warm else SimpleNamespace(ik=[SimpleNamespace(a=np.asarray(a)) for a in warm])
@@ -214,6 +225,12 @@ def _pso_config(cfg: dict, iterations: int | None) -> PSOConfig:
     )
 
 
+def _rank(pso: PSO) -> tuple[bool, float]:
+    """The swarm's best as (passes, F), for telling whether an iteration improved it."""
+    i = pso.best_index()
+    return bool(pso.best_feasible[i]), float(pso.best_f[i])
+
+
 def _history_csv(rows: list[dict]) -> str:
     buf = _io.StringIO()
     if rows:
@@ -277,6 +294,7 @@ def optimize_design(
     if iterations is not None and not (resume and ckpt is not None and ckpt.exists() and saved.get("done")):
         pso.cfg.iterations = int(iterations)
     patience = int(o.get("patience", 5))
+    tolerance = float(o.get("tolerance", 1e-3))
     ev_pool = _Evaluator(problem, n_workers if n_workers > 1 else 1, executor, scheduler)
     status, message = 1, "iteration limit reached"
     try:
@@ -288,22 +306,27 @@ def optimize_design(
         while pso.iteration < pso.cfg.iterations:
             t_it = time.perf_counter()
             X, want = pso.ask()
-            tasks = [(X[i], warm[i], bool(want[i]), float(pso.best_f[i])) for i in range(len(X))]
+            tasks = [(X[i], warm[i], bool(want[i]), float(pso.best_f[i]), bool(pso.best_feasible[i]))
+                     for i in range(len(X))]
             results = ev_pool.map(tasks)
             F = np.array([r.objective for r in results])
             G = np.array([r.gradient if r.gradient is not None else [np.nan] * X.shape[1] for r in results])
-            prev_best = float(np.min(pso.best_f)) if np.isfinite(pso.best_f).any() else np.inf
-            pso.tell(F, G)
+            passes = np.array([r.passes and not r.partial for r in results])
+            prev_best = _rank(pso)
+            pso.tell(F, G, passes)
             for i, r in enumerate(results):
                 if r.warm is not None and not r.partial:
                     warm[i] = r.warm
             # the best design so far (full evaluations only can be best: partial ones lose by construction)
-            i_best = int(np.argmin(F))
-            if best_info is None or F[i_best] < best_info["objective"]:
+            i_best = int(np.lexsort((F, ~passes))[0])
+            if best_info is None or (bool(passes[i_best]), -F[i_best]) > (bool(best_info["passes"]),
+                                                                           -best_info["objective"]):
                 r = results[i_best]
                 best_info = {"x": X[i_best].tolist(), "objective": r.objective, "f_design": r.f_design,
                              "reachability": r.reachability, "singularity": r.singularity, "passes": r.passes}
-            improved = float(np.min(pso.best_f)) < prev_best - 1e-12 * max(1.0, abs(prev_best))
+            now = _rank(pso)
+            improved = now[0] > prev_best[0] or (now[0] == prev_best[0]
+                                                 and now[1] < prev_best[1] - tolerance * abs(prev_best[1]))
             stale = 0 if improved else stale + 1
             secs = elapsed0 + time.perf_counter() - t_start
             row = {"iteration": pso.iteration, "best_objective": best_info["objective"],

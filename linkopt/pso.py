@@ -17,6 +17,11 @@ or a PSO step with inertia w_k decreasing linearly from w_0 to w_1 over
 rate; a coordinate clipped at a bound has its velocity zeroed). Particle 0
 starts at x0, the others uniformly within ±``init_spread`` (scaled) around it.
 
+Constraints, feasibility first (Deb 2000): `tell` may flag each value as
+*feasible*. A feasible point beats an infeasible one whatever their values;
+two points of the same kind compare by value. Without flags every point is
+feasible and this is plain minimization.
+
 Ask/tell interface: `ask()` gives the positions to evaluate and, for each,
 whether a gradient is wanted (decided now, for the next step, from the same
 random stream), `tell(values, gradients)` updates the bests. All randomness
@@ -69,6 +74,7 @@ class PSO:
         self.v = np.zeros((P, d))
         self.best_u = self.u.copy()
         self.best_f = np.full(P, np.inf)
+        self.best_feasible = np.zeros(P, dtype=bool)
         self.grad = np.full((P, d), np.nan)  # ∇_u F at the last evaluation (NaN: none)
         self.iteration = 0  # completed iterations
         self.evaluations = 0
@@ -79,9 +85,13 @@ class PSO:
     def to_x(self, u: np.ndarray) -> np.ndarray:
         return self.lower + u * self.width
 
+    def best_index(self) -> int:
+        """The swarm's best particle: feasible first, then the lowest value."""
+        return int(np.lexsort((self.best_f, ~self.best_feasible))[0])
+
     @property
     def global_best(self) -> tuple[np.ndarray, float]:
-        i = int(np.argmin(self.best_f))
+        i = self.best_index()
         return self.to_x(self.best_u[i]), float(self.best_f[i])
 
     def inertia(self) -> float:
@@ -97,12 +107,15 @@ class PSO:
             self._pending = True
         return self.to_x(self.u), self.want_grad.copy()
 
-    def tell(self, values, gradients=None) -> None:
-        """Objective values (P,) at the asked positions and gradients ∇_x F (P, d) or NaN rows."""
+    def tell(self, values, gradients=None, feasible=None) -> None:
+        """Objective values (P,) at the asked positions, gradients ∇_x F (P, d) or NaN rows,
+        and whether each point is feasible (P,) bool (default: all are)."""
         f = np.asarray(values, dtype=float)
         f = np.where(np.isfinite(f), f, np.inf)
-        better = f < self.best_f
+        feas = np.ones(f.shape, dtype=bool) if feasible is None else np.asarray(feasible, dtype=bool)
+        better = (feas & ~self.best_feasible) | ((feas == self.best_feasible) & (f < self.best_f))
         self.best_f[better] = f[better]
+        self.best_feasible[better] = feas[better]
         self.best_u[better] = self.u[better]
         g = np.full_like(self.u, np.nan) if gradients is None else np.asarray(gradients, dtype=float) * self.width
         self.grad = g
@@ -113,7 +126,7 @@ class PSO:
     def _move(self) -> None:
         cfg = self.cfg
         P, d = self.u.shape
-        gi = int(np.argmin(self.best_f))
+        gi = self.best_index()
         r1 = self.rng.uniform(size=(P, d))
         r2 = self.rng.uniform(size=(P, d))
         w = self.inertia()
@@ -146,6 +159,7 @@ class PSO:
             "lower": self.lower.tolist(), "upper": self.upper.tolist(), "config": asdict(self.cfg),
             "rng": self.rng.bit_generator.state, "u": self.u.tolist(), "v": self.v.tolist(),
             "best_u": self.best_u.tolist(), "best_f": [None if not np.isfinite(x) else float(x) for x in self.best_f],
+            "best_feasible": self.best_feasible.tolist(),
             "grad": [[None if not np.isfinite(x) else float(x) for x in row] for row in self.grad],
             "iteration": self.iteration, "evaluations": self.evaluations,
             "want_grad": self.want_grad.tolist(), "pending": self._pending,
@@ -163,6 +177,7 @@ class PSO:
         self.u, self.v = np.array(d["u"], dtype=float), np.array(d["v"], dtype=float)
         self.best_u = np.array(d["best_u"], dtype=float)
         self.best_f = np.array([np.inf if x is None else x for x in d["best_f"]], dtype=float)
+        self.best_feasible = np.array(d.get("best_feasible", [True] * len(self.best_f)), dtype=bool)
         self.grad = np.array([[np.nan if x is None else x for x in row] for row in d["grad"]], dtype=float)
         self.iteration, self.evaluations = int(d["iteration"]), int(d["evaluations"])
         self.want_grad = np.array(d["want_grad"], dtype=bool)

@@ -73,8 +73,10 @@ def _f(x: float) -> float | None:
     return float(x) if np.isfinite(x) else None
 
 
-def check_report(mech: Mechanism, ev, dense=None) -> dict:
-    """``linkopt check --json`` for one design (format spec keys, file units)."""
+def check_report(mech: Mechanism, ev, dense=None, located=()) -> dict:
+    """``linkopt check --json`` for one design (format spec keys, file units).
+
+    ``located``: singular points found from the flagged samples (`design.locate_singularities`)."""
     sc = mech.ee_scales()
     samples = []
     for t, ik, adv in zip(ev.targets, ev.ik, ev.adversarial):
@@ -97,7 +99,9 @@ def check_report(mech: Mechanism, ev, dense=None) -> dict:
         "singularity": float(ev.singularity), "alpha_minus": float(ev.thresholds.alpha_minus),
         "alpha_plus": float(ev.thresholds.alpha_plus),
         "reference_length": float(mech.reference_length / mech.units.length_scale),
-        "seconds": float(ev.seconds), "samples": samples, "verdict": verdict(mech, ev, dense),
+        "seconds": float(ev.seconds), "samples": samples, "verdict": verdict(mech, ev, dense, located),
+        "singular_points": [{"kind": p.kind, "end_effector": _ee(mech, p.b), "motors": _motors(mech, p.a),
+                             "sigma_min": float(p.sigma), "located": bool(p.success)} for p in located],
     }
     if dense is not None:
         out["dense"] = {
@@ -120,7 +124,7 @@ def _pt(mech: Mechanism, b) -> str:
     return "(" + ", ".join(f"{k}={v:.4g}" for k, v in _ee(mech, b).items()) + ")"
 
 
-def verdict(mech: Mechanism, ev, dense=None) -> list[str]:
+def verdict(mech: Mechanism, ev, dense=None, located=()) -> list[str]:
     """Why a design fails, in sentences (empty if it passes)."""
     out = []
     unreached = [(t, ik) for t, ik in zip(ev.targets, ev.ik) if ik.f_bk > _reach_tol()]
@@ -137,7 +141,9 @@ def verdict(mech: Mechanism, ev, dense=None) -> list[str]:
             f"{len(ks)} adversarial sample{'s' if len(ks) > 1 else ''} within α− of a {kind} singularity "
             f"(σ_min {small} small), the nearest at {_pt(mech, worst.b)} "
             f"(f_sing {worst.measure.f_sing:.4g} > α− {ev.thresholds.alpha_minus:.4g}; "
-            f"σ_min FK {worst.measure.sigma_min_fk:.3g}, σ_min BK {worst.measure.sigma_min_bk:.3g})")
+            f"σ_min FK {worst.measure.sigma_min_fk:.3g}, σ_min BK {worst.measure.sigma_min_bk:.3g})"
+            + "".join(f"; {'singular' if p.success else 'σ_min ' + small + ' smallest'} at {_pt(mech, p.b)} "
+                      f"(σ_min {small} {p.sigma:.2g})" for p in located if p.kind == kind))
     if dense is not None and not dense.passes:
         parts = []
         if dense.unreachable:

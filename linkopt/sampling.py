@@ -52,6 +52,18 @@ the IK samples in motor i over k − 1, at least 1° or 0.01 L), and both
 regularizers are scaled by α_t, so that moving one grid spacing away from its IK
 sample costs w1·α_t/2 and reaching the box's boundary costs w2·α_t.
 
+Locating a singularity (`locate_singularity`, beyond the paper): an adversarial
+sample settles where f_sing ≈ α_t (ψ's minimum), some way off the singular set.
+To say where the singularity itself is, σ of the flagged Jacobian is driven to
+zero by Newton steps on the other side's coordinates, where that Jacobian's
+singular set is a regular hypersurface (σ ∝ distance): a forward singularity
+(J_FK) is followed in end-effector space by BK, a backward one (J_BK) in motor
+space by FK,
+
+    Δṽ = −σ g / ‖g‖²,   g = ∂σ/∂ṽ = uᵀ DJ[ds/dṽ] w   (G1 with ds/dṽ of eq. 2)      (L1)
+
+(ṽ homogenized, ‖Δṽ‖∞ ≤ 0.05, end-effector steps kept in the target box).
+
 FK (and BK) of a trial: `Continuation`, a predictor–corrector continuation from
 the last accepted state that reuses its Jacobian, σ_min and ds/dv (the step rules
 of `kinematics.solve_forward_path`: steps ≤ ½σ_min, corrections small next to the
@@ -162,7 +174,10 @@ _KAPPA = 0.5  # correction ≤ κ · prediction
 _MAX_STATE = 0.1  # ‖Δs‖∞ of a prediction
 _FAST_MAX = 0.1  # largest single step (the path's first step is 0.05; the rules above keep the branch)
 _FAST_STEPS = 32  # more sub-steps than this: leave it to the path function
+ADV_FTOL = 1e-8  # adversarial BFGS stops when F decreases by less than this (relative), twice
 _CORRECTOR = 8
+WALL_FACTOR = 4.0  # FK paths of the samplers stop where f_sing would exceed WALL_FACTOR·α+
+_WALL_CORRECTOR = 3  # corrector iterations per step of the fallback path
 _WALL_STEP = 1e-4  # min_step of the fallback path (coarse: an infeasible trial is a wall, found fast)
 
 
@@ -188,13 +203,14 @@ class Continuation:
     """
 
     def __init__(self, mech: Mechanism, kind: str, values: np.ndarray, s: State, J: np.ndarray | None = None, *,
-                 min_step: float = _WALL_STEP, corrector_iterations: int = 6):
+                 min_step: float = _WALL_STEP, corrector_iterations: int = 6, sigma_floor: float = 0.0):
         self.mech, self.kind = mech, kind
         self.lay = layout(mech, kind)
         self.G = target_jacobian(self.lay)
         self.v = -self.G.sum(axis=0)  # homogenized units per SI unit
         self._path = solve_forward_path if kind == "fk" else solve_backward_path
         self.min_step, self.corrector_iterations = min_step, corrector_iterations
+        self.sigma_floor = sigma_floor
         self.solves = 0
         self.paths = 0
         self.accept(values, s, J)
@@ -211,6 +227,12 @@ class Continuation:
         if self._dsdv is None:
             self._dsdv = _sensitivity(self.J, self.G)
         return self._dsdv
+
+    @property
+    def floor(self) -> float:
+        """σ_min below which a path is a wall: ``sigma_floor``, or half the accepted state's σ_min
+        if that is lower already (a path may always leave a near-singular start)."""
+        return min(self.sigma_floor, 0.5 * self.sigma) if self.sigma_floor > 0.0 else 0.0
 
     @property
     def sigma(self) -> float:
@@ -234,7 +256,7 @@ class Continuation:
             self.paths += 1
             x_mid = self.x + t * (x - self.x)
             res = self._path(self.mech, x, s_mid, x_mid, min_step=self.min_step,
-                             corrector_iterations=self.corrector_iterations)
+                             corrector_iterations=self.corrector_iterations, min_sigma=self.floor)
             if not res.success:
                 self._walls.append((u, (t + (1.0 - t) * res.fraction) * total))
                 return None
@@ -282,8 +304,12 @@ class Continuation:
 class _FK(Continuation):
     """FK at trial motor values ``a``, continued from the last accepted (a, s) (see `Continuation`)."""
 
-    def __init__(self, mech: Mechanism, a: np.ndarray, s: State, J: np.ndarray | None = None):
-        super().__init__(mech, "fk", a, s, J)
+    def __init__(self, mech: Mechanism, a: np.ndarray, s: State, J: np.ndarray | None = None,
+                 th: Thresholds | None = None):
+        # f_sing ≥ 1/σ_min(J_FK): past WALL_FACTOR·α+ no sample of eq. 4-5 can gain, so paths
+        # that come that close to a forward singularity are walls (found in a few steps, not dozens)
+        floor = 0.0 if th is None else 1.0 / (WALL_FACTOR * th.alpha_plus)
+        super().__init__(mech, "fk", a, s, J, sigma_floor=floor, corrector_iterations=_WALL_CORRECTOR)
 
     @property
     def a(self) -> np.ndarray:
@@ -606,7 +632,7 @@ def ik_sample(
         s0 = start_state
         a0 = motor_values_of(mech, s0) if start_a is None else np.asarray(start_a, dtype=float)
     lo, hi = motor_bounds(mech)
-    fk = _FK(mech, a0, s0)
+    fk = _FK(mech, a0, s0, th=th)
     lay_b = layout(mech, "bk")
     target = np.asarray(target, dtype=float)
 
@@ -697,7 +723,7 @@ def adversarial_sample(
     """Solve eq. (5) from an IK sample: look for a singularity nearby in the box (projected BFGS)."""
     lo, hi = motor_bounds(mech)
     loc0 = ik.local
-    fk = _FK(mech, ik.a, ik.state, None if loc0 is None else loc0.Jf)
+    fk = _FK(mech, ik.a, ik.state, None if loc0 is None else loc0.Jf, th=th)
     lay_b = layout(mech, "bk")
     v = fk.v
     a_ik = ik.a * v
@@ -727,7 +753,7 @@ def adversarial_sample(
         cache.clear()
 
     res = minimize_bfgs(fun, a_ik, lower=lo * v, upper=hi * v, max_step=max_step, max_iter=max_iter,
-                        ftol=1e-8, gtol=1e-5 * max(1.0, th.alpha_t), on_accept=accept)
+                        ftol=ADV_FTOL, gtol=1e-5 * max(1.0, th.alpha_t), on_accept=accept)
     if "x" in last:
         a, s, J, loc, b, F = last["x"]
     else:  # no step was taken: the IK sample itself
@@ -741,3 +767,92 @@ def adversarial_sample(
 
 __all__ += ["Continuation", "ik_residual", "adversarial_value", "AdversarialWeights", "ee_residual", "motor_bounds", "adversarial_objective",
             "adversarial_gradient"]
+
+
+# --------------------------------------------------------------------------- locating a singularity (L1)
+@dataclass
+class SingularPoint:
+    """Where a singularity was located from a sample (`locate_singularity`)."""
+
+    kind: str  # "forward" (σ_min of J_FK → 0) or "backward" (J_BK)
+    a: np.ndarray  # motors (SI)
+    b: np.ndarray  # end effector (SI)
+    state: State
+    sigma: float  # σ_min of the flagged Jacobian there
+    sigma_start: float
+    success: bool  # σ fell below ``rtol`` × its start value
+    nit: int
+    message: str
+
+
+def locate_singularity(mech: Mechanism, state: State, kind: str, *, lower: np.ndarray | None = None,
+                       upper: np.ndarray | None = None, rtol: float = 1e-6, max_iter: int = 40,
+                       max_step: float = 0.05) -> SingularPoint:
+    """Newton steps (L1) from an assembled ``state`` to the nearest point where the
+    ``kind`` ("forward"/"backward") Jacobian is singular. ``lower``/``upper``: a box
+    (SI) for the walked coordinates (the target box for a forward singularity)."""
+    if kind not in ("forward", "backward"):
+        raise ValueError(f"kind must be 'forward' or 'backward', not {kind!r}")
+    sing_lay = layout(mech, "fk" if kind == "forward" else "bk")
+    walk = "bk" if kind == "forward" else "fk"
+    lo_b, hi_b = (None, None) if kind == "backward" else (lower, upper)
+    if kind == "backward":
+        lo_b, hi_b = motor_bounds(mech)
+    cont = Continuation(mech, walk, measure(layout(mech, walk), state), state)
+    v = cont.v
+
+    def sigma_and_grad(s, dsdv):
+        _, J = evaluate(sing_lay, s, None)
+        sig, u, w = _svd_min(J)
+        if u is None:
+            return 0.0, np.zeros(dsdv.shape[1])
+        g = np.zeros(dsdv.shape[1])
+        for i in range(dsdv.shape[1]):
+            d = dsdv[:, i] / v[i]  # per homogenized unit
+            nd = float(np.max(np.abs(d)))
+            if nd > 0.0:
+                h = _FD_STEP / nd
+                g[i] = float(u @ ((evaluate(sing_lay, retract(mech, s, h * d), None)[1] - J) @ w)) / h
+        return sig, g
+
+    sig, g = sigma_and_grad(cont.s, cont.dsdv)
+    sig0, nit, message = sig, 0, "iteration limit reached"
+    while nit < max_iter:
+        if sig <= rtol * sig0:
+            message = "σ_min fell below its tolerance"
+            break
+        gg = float(g @ g)
+        if gg == 0.0:
+            message = "σ_min is stationary"
+            break
+        step = -sig * g / gg  # homogenized
+        big = float(np.max(np.abs(step)))
+        if big > max_step:
+            step *= max_step / big
+        accepted = False
+        for _ in range(12):
+            x = cont.x + step / v
+            if lo_b is not None:
+                x = np.clip(x, lo_b, hi_b)
+            if np.array_equal(x, cont.x):
+                break
+            sol = cont.solve(x)
+            if sol is not None:
+                s_new, J_new = sol
+                dsdv = _sensitivity(J_new, cont.G)
+                sig_new, g_new = sigma_and_grad(s_new, dsdv)
+                if sig_new < sig:
+                    cont.accept(x, s_new, J_new, dsdv=dsdv)
+                    sig, g, accepted = sig_new, g_new, True
+                    break
+            step *= 0.5
+        nit += 1
+        if not accepted:
+            message = "no step decreases σ_min (the box's edge, or a minimum of σ_min above 0)"
+            break
+    s = cont.s
+    return SingularPoint(kind, motor_values_of(mech, s), measure(layout(mech, "bk"), s), s, float(sig),
+                         float(sig0), bool(sig <= rtol * sig0), nit, message)
+
+
+__all__ += ["SingularPoint", "locate_singularity"]

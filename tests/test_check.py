@@ -140,6 +140,59 @@ def test_crossing_box_default_thresholds(crossing):
     assert sum(ik.f_bk <= REACH_TOL for ik in ev.ik) == 3  # (−30, 80), (0, 80), (30, 80)
 
 
+def test_located_forward_singularity_is_on_the_closed_form_curve(crossing):
+    """From the worst forward-flagged adversarial sample (default α−, some 7 mm off the curve),
+    locate_singularity walks by BK onto the curve: the closed form's forward-singularity measure
+    vanishes there (to 1e-6 of its value at the sample) and the point is on the sampled curve."""
+    from linkopt.design import locate_singularities
+
+    pts = locate_singularities(crossing.mech, crossing.ev)
+    fwd = [p for p in pts if p.kind == "forward"]
+    assert len(fwd) == 1 and fwd[0].success and fwd[0].nit <= 10
+    worst = max((a for a in crossing.ev.adversarial if a.f_sing_culled > 0 and a.measure.kind == "forward"),
+                key=lambda a: a.measure.f_sing)
+
+    def cf_measure(p_mm):
+        bk = cf.backward(GEOM, float(p_mm[0]), float(p_mm[1]))
+        return cf.forward_singularity_measure(GEOM, np.asarray(p_mm, float), bk["elbow_l"], bk["elbow_r"])
+
+    p = fwd[0].b / MM
+    assert abs(cf_measure(p)) < 1e-6 * abs(cf_measure(worst.b / MM))
+    assert dist_to_curve(p) < 0.01 * np.hypot(60, 60)  # the sampled curve's own spacing is ~1 mm
+    assert dist_to_curve(worst.b / MM) > dist_to_curve(p)
+    assert np.all(p >= [-30 - 1e-9, 50 - 1e-9]) and np.all(p <= [30 + 1e-9, 110 + 1e-9])
+    # and check reports it, in the verdict and the JSON
+    rep = check_report(crossing.mech, crossing.ev, None, pts)
+    assert any("singular at" in line and "forward" in line for line in rep["verdict"])
+    sp = [q for q in rep["singular_points"] if q["kind"] == "forward"][0]
+    assert sp["located"] and sp["end_effector"]["x"] == pytest.approx(p[0])
+
+
+def test_locate_backward_singularity_and_a_box_edge(crossing):
+    """Five-bar, backward (a leg stretched straight, at the workspace's edge): located in motor
+    space, σ_min BK falls by 1e-6 while σ_min FK stays. Neck: the forward singularity lies beyond
+    the box's corner, so the search stops there, not located, with σ_min FK lower than at the sample."""
+    from linkopt.constraints import evaluate, layout
+    from linkopt.design import locate_singularities
+    from linkopt.solvers import sigma_min
+
+    bwd = [p for p in locate_singularities(crossing.mech, crossing.ev) if p.kind == "backward"]
+    assert len(bwd) == 1 and bwd[0].success, bwd[0].message
+    p = bwd[0]
+    assert sigma_min(evaluate(layout(crossing.mech, "bk"), p.state, None)[1]) <= 1e-6 * p.sigma_start
+    assert sigma_min(evaluate(layout(crossing.mech, "fk"), p.state, None)[1]) > 1e-2
+    # the closed form agrees: one leg is stretched straight (or folded) there
+    gap = min(abs(np.linalg.norm(p.b / MM - M) - ln)
+              for M, l1, l2 in ((GEOM.M_l, GEOM.l1_l, GEOM.l2_l), (GEOM.M_r, GEOM.l1_r, GEOM.l2_r))
+              for ln in (l1 + l2, abs(l1 - l2)))
+    assert gap < 1e-6
+
+    neck = Case(neck_text((-20, 45), (-20, 20)), "neck.yaml", dense=None)
+    (q,) = locate_singularities(neck.mech, neck.ev)
+    assert q.kind == "forward" and not q.success and q.sigma < q.sigma_start
+    assert np.allclose(np.degrees(q.b), [45, 20])  # the box's corner
+
+
 def test_box_beyond_the_workspace_fails_on_reachability_exactly_where_unreachable(beyond):
     ev = beyond.ev
     assert not ev.passes and ev.reachability > 0

@@ -149,3 +149,57 @@ def test_cli_interrupt_exits_130_after_writing_the_best_so_far(tmp_path, monkeyp
     r = runner.invoke(app, ["optimize", str(src), "--config", str(small_config(tmp_path)), "--iterations", "3"])
     assert r.exit_code == 130
     assert lo.load_mechanism(tmp_path / "five_bar.optimized.yaml").name == "five-bar"
+
+
+def test_cli_sigterm_stops_like_ctrl_c(tmp_path, monkeypatch):
+    """A batch system's SIGTERM ends the run after writing the best design so far (exit 130)."""
+    import os
+    import signal
+
+    import linkopt.optimizer as opt_mod
+
+    real = opt_mod.optimize_design
+
+    def terminated(*args, **kwargs):
+        cb = kwargs.pop("callback")
+
+        def term(info):
+            cb(info)
+            os.kill(os.getpid(), signal.SIGTERM)
+
+        return real(*args, callback=term, **kwargs)
+
+    monkeypatch.setattr(opt_mod, "optimize_design", terminated)
+    src = tmp_path / "five_bar.yaml"
+    src.write_text(FIVE_BAR.read_text())
+    before = signal.getsignal(signal.SIGTERM)
+    r = runner.invoke(app, ["optimize", str(src), "--config", str(small_config(tmp_path)), "--iterations", "3"])
+    assert r.exit_code == 130
+    assert signal.getsignal(signal.SIGTERM) is before  # the handler is put back
+    assert lo.load_mechanism(tmp_path / "five_bar.optimized.yaml").name == "five-bar"
+    ck = json.loads((tmp_path / "five_bar.optimized.run" / CHECKPOINT).read_text())
+    assert ck["pso"]["iteration"] == 1
+
+
+def test_a_passing_design_beats_a_failing_one_whatever_the_regularizer(mech, cfg, serial):
+    """Passing first: the driver tells the PSO which designs pass, and the best design is a
+    passing one as soon as any particle passes, even with a larger F."""
+    from linkopt.pso import PSO, PSOConfig
+
+    pso = PSO([0.0], [1.0], [0.5], PSOConfig(particles=2, iterations=1), 0)
+    pso.ask()
+    pso.tell([0.1, 0.3], None, [False, True])
+    assert pso.best_index() == 1 and pso.global_best[1] == 0.3
+    # early rejection never throws away a design that might pass where the particle's best did not:
+    # against a failing best, only a design whose first target is out of reach is rejected ...
+    from linkopt.design import REACH_TOL
+    from linkopt.sampling import ik_sample, target_grid
+
+    prob = DesignProblem(mech, cfg, serial.thresholds)
+    for p in (mech.parameter_values, serial.x):
+        m = mech.with_parameters(p)
+        first = ik_sample(m, target_grid(m, 2)[0], serial.thresholds)
+        assert prob.evaluate(p, cutoff=-1.0, cutoff_passes=False).partial == (first.f_bk > REACH_TOL)
+    p0 = mech.parameter_values
+    # ... while against a best that passes, a worse lower bound is rejected at once
+    assert prob.evaluate(p0, cutoff=-1.0, cutoff_passes=True).partial

@@ -103,3 +103,19 @@ def test_another_seed_starts_elsewhere():
     b = PSO(LO, HI, np.zeros(3), cfg, 2).ask()[0]
     np.testing.assert_array_equal(a[0], b[0])  # particle 0 is x0 for every seed
     assert not np.array_equal(a[1:], b[1:])
+
+
+def test_feasibility_first_finds_the_constrained_minimum():
+    """min x² subject to x ≥ 0.6 (scaled box [0, 1]): feasible points beat infeasible ones,
+    whatever their values (Deb's rule), so the swarm ends at the constraint, not at 0."""
+    cfg = PSOConfig(particles=12, iterations=60, gradient_probability=0.0)
+    pso = PSO([-1.0], [1.0], [-0.5], cfg, 3)
+    for _ in range(cfg.iterations):
+        X, _ = pso.ask()
+        pso.tell((X[:, 0] ** 2), None, X[:, 0] >= 0.6)
+    x, f = pso.global_best
+    assert pso.best_feasible[pso.best_index()]
+    assert 0.6 <= x[0] < 0.62 and f == pytest.approx(x[0] ** 2)
+    # and the state round-trips with the flags
+    again = PSO.from_state_dict(pso.state_dict())
+    np.testing.assert_array_equal(again.best_feasible, pso.best_feasible)
