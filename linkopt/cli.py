@@ -186,11 +186,9 @@ def optimize(
     as_json: bool = typer.Option(False, "--json", help="Print the outcome as JSON."),
 ):
     """Optimize the design so the whole target range is reachable and free of singularities."""
-    import datetime
     import shutil
     from dataclasses import replace
 
-    from . import __version__
     from .io import dump_mechanism, load_mechanism, resolve_config, write_atomic
     from .optimizer import CHECKPOINT, optimize_design
 
@@ -258,13 +256,7 @@ def optimize(
         signal.signal(signal.SIGTERM, old_term)
         if progress is not None:
             progress.stop()
-    used_seed = seed if seed is not None else cfg["optimizer"]["seed"]
-    header = (f"Optimized by linkopt {__version__} from {file} (seed {used_seed}) on "
-              f"{datetime.datetime.now().astimezone().isoformat(timespec='seconds')}.\n"
-              f"f_design {res.initial.get('f_design', float('nan')):.6g} -> {res.f_design:.6g} "
-              f"(reachability {res.reachability:.3g}, singularity {res.singularity:.3g}); "
-              f"{'passes' if res.success else 'does NOT pass'}; {res.iterations} iterations, {res.evaluations} evaluations.\n"
-              "singularity: holds the initial design's reference length and alpha_minus.")
+    header = _optimized_header(file, res)
     best = replace(res.mech, source=str(out_path))
     write_atomic(out_path, dump_mechanism(best, header))
     if plots:
@@ -296,6 +288,21 @@ def optimize(
     if res.status == 2:
         raise typer.Exit(EXIT_INTERRUPT)
     raise typer.Exit(0 if res.success else EXIT_FAIL)
+
+
+def _optimized_header(file: Path, res) -> str:
+    """The comment block at the top of an optimized design."""
+    import datetime
+
+    from . import __version__
+
+    return (f"Optimized by linkopt {__version__} from {file} (seed {res.seed}) on "
+            f"{datetime.datetime.now().astimezone().isoformat(timespec='seconds')}.\n"
+            f"f_design {res.initial.get('f_design', float('nan')):.6g} -> {res.f_design:.6g} "
+            f"(reachability {res.reachability:.3g}, singularity {res.singularity:.3g}); "
+            f"{'passes' if res.success else 'does NOT pass'}; {res.iterations} iterations, {res.evaluations} evaluations, "
+            f"{res.seconds:.0f} s.\n"
+            "singularity: holds the initial design's reference length and alpha_minus.")
 
 
 def _optimize_plots(before, after, cfg, rdir: Path) -> None:
@@ -496,6 +503,9 @@ def bench(
     only: Optional[str] = typer.Option(None, "--only", help="Comma-separated parts: kinematics,sampling,plot,optimize (default: the first three)."),
     optimize: bool = typer.Option(False, "--optimize", help="Also run the full optimization of mechanisms/five_bar.yaml (minutes)."),
     table: bool = typer.Option(False, "--table", help="Reproduce the paper's Table I: optimize every shipped example it has (hours)."),
+    examples: Optional[str] = typer.Option(None, "--examples", help="With --table: only these examples, comma-separated (e.g. five_bar,neck_2dof)."),
+    write: Optional[Path] = typer.Option(None, "--write", help="With --table: write each optimized design to DIR/NAME.yaml (and its run to DIR/runs/NAME)."),
+    force: bool = typer.Option(False, "--force", help="With --write: overwrite designs already there."),
     workers: Optional[int] = typer.Option(None, "--workers", min=0, help="Workers for the optimizations and maps (0: one per core)."),
     as_json: bool = typer.Option(False, "--json", help="Print the figures as JSON."),
 ):
@@ -564,7 +574,33 @@ def bench(
                           f"objective {info['best_objective']:.4g}, {info['seconds']:.0f} s", highlight=False)
 
         if table:
-            rows = table_one(shipped(""), load_mechanism, resolve_config, workers=workers, callback=progress)
+            only_set = None if not examples else {e.strip().removesuffix(".yaml") for e in examples.split(",") if e.strip()}
+            if only_set:
+                known = {f.removesuffix(".yaml") for f in PAPER_TABLE_I}
+                if only_set - known:
+                    raise MechanismError(f"unknown example {sorted(only_set - known)[0]!r}; expected one of "
+                                         + ", ".join(sorted(known)), file="command line", path="--examples")
+            on_result = None
+            if write is not None:
+                for f in PAPER_TABLE_I:
+                    target = write / f
+                    if (only_set is None or f.removesuffix(".yaml") in only_set) and target.exists() and not force:
+                        raise MechanismError(f"{target} exists; use --force to overwrite it", file=str(target))
+                write.mkdir(parents=True, exist_ok=True)
+
+                def on_result(fname, res):
+                    from dataclasses import replace
+
+                    from .io import dump_mechanism, write_atomic
+
+                    target = write / fname
+                    header = _optimized_header(Path("mechanisms") / fname, res) + "\nWritten by linkopt bench --table."
+                    write_atomic(target, dump_mechanism(replace(res.mech, source=str(target)), header))
+                    err.print(f"wrote {target}", highlight=False)
+
+            rows = table_one(shipped(""), load_mechanism, resolve_config, configs_dir=shipped("").parent / "configs",
+                             workers=workers, callback=progress, only=only_set, on_result=on_result,
+                             run_root=None if write is None else write / "runs")
         else:
             mech = load_mechanism(shipped("five_bar.yaml"))
             rows = [optimization_benchmark(mech, resolve_config(mech), workers=workers, callback=progress)]

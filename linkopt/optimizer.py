@@ -213,6 +213,7 @@ class OptimizeResult:
     history: list = field(default_factory=list)
     initial: dict = field(default_factory=dict)
     thresholds: Thresholds | None = None
+    seed: int | None = None
 
 
 def _pso_config(cfg: dict, iterations: int | None) -> PSOConfig:
@@ -372,7 +373,7 @@ def optimize_design(
         reachability=float(best_info["reachability"]), singularity=float(best_info["singularity"]),
         success=bool(best_info["passes"]), status=status, message=message, iterations=pso.iteration,
         evaluations=pso.evaluations, seconds=elapsed0 + time.perf_counter() - t_start, history=history,
-        initial=initial or {}, thresholds=th,
+        initial=initial or {}, thresholds=th, seed=seed,
     )
 
 

@@ -30,11 +30,15 @@ PAPER_TABLE_I = {
 
 
 def optimization_benchmark(mech, config, *, workers: int | None = None, dense: int | None = 60,
-                           callback=None) -> dict:
-    """One full optimization of ``mech`` (and the dense check of its result)."""
+                           callback=None, on_result=None, run_dir=None) -> dict:
+    """One full optimization of ``mech`` (and the dense check of its result).
+
+    ``on_result(res)``: called with the `OptimizeResult` (e.g. to write the design)."""
     t0 = time.perf_counter()
     before = evaluate_design(mech, config)
-    res = optimize_design(mech, config, workers=workers, callback=callback)
+    res = optimize_design(mech, config, workers=workers, callback=callback, run_dir=run_dir)
+    if on_result is not None:
+        on_result(res)
     row = {
         "mechanism": mech.name,
         "s": 7 * (mech.n_bodies + 1),
@@ -48,6 +52,8 @@ def optimization_benchmark(mech, config, *, workers: int | None = None, dense: i
         "f_design_after": res.f_design,
         "passes_after": res.success,
         "status": res.message,
+        "particles": int(config["optimizer"]["particles"]),
+        "workers": workers,
     }
     if dense:
         dn = dense_check(res.mech, res.thresholds.alpha_minus, dense)
@@ -57,18 +63,29 @@ def optimization_benchmark(mech, config, *, workers: int | None = None, dense: i
     return row
 
 
-def table_one(mechanisms_dir: Path, load, resolve_config, *, workers=None, dense: int = 30, only=None,
-              callback=None) -> list[dict]:
-    """Table I: optimize each shipped example the paper has (``load``/``resolve_config`` from io)."""
+def table_one(mechanisms_dir: Path, load, resolve_config, *, configs_dir: Path | None = None, workers=None,
+              dense: int = 30, only=None, callback=None, on_result=None, run_root: Path | None = None) -> list[dict]:
+    """Table I: optimize each shipped example the paper has (``load``/``resolve_config`` from io).
+
+    Each example runs with ``configs_dir/<name>.yaml`` when there is one (the shipped run
+    configurations), else the defaults; ``on_result(fname, res)`` gets each `OptimizeResult`;
+    ``run_root/<name>`` holds each run's checkpoint and history.
+    """
     rows = []
     for fname, paper in PAPER_TABLE_I.items():
         path = Path(mechanisms_dir) / fname
-        if not path.exists() or (only and fname not in only):
+        stem = fname.removesuffix(".yaml")
+        if not path.exists() or (only and stem not in only and fname not in only):
             continue
         mech = load(path)
-        cfg = resolve_config(mech)
-        row = optimization_benchmark(mech, cfg, workers=workers, dense=dense, callback=callback)
+        cfg_path = None if configs_dir is None else Path(configs_dir) / fname
+        cfg = resolve_config(mech, cfg_path if cfg_path is not None and cfg_path.exists() else None)
+        row = optimization_benchmark(
+            mech, cfg, workers=workers, dense=dense, callback=callback,
+            on_result=None if on_result is None else (lambda res, f=fname: on_result(f, res)),
+            run_dir=None if run_root is None else Path(run_root) / stem)
         row["file"] = fname
+        row["config"] = str(cfg_path) if cfg_path is not None and cfg_path.exists() else "defaults"
         row["paper"] = paper
         rows.append(row)
     return rows

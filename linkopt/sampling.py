@@ -83,7 +83,7 @@ from .constraints import motor_values as motor_values_of
 from .kinematics import solve_backward_path, solve_forward_path
 from .model import Mechanism
 from .singularity import SingularityMeasure
-from .solvers import levenberg_marquardt, minimize_bfgs, sigma_min
+from .solvers import levenberg_marquardt, min_singular_triplet, minimize_bfgs, sigma_min
 from .state import State, difference, rest_state, retract
 from .thresholds import Thresholds, barrier, barrier_grad
 
@@ -324,8 +324,7 @@ def _svd_min(J: np.ndarray):
     """σ_min of an m × n matrix with its singular vectors (σ = 0, no vectors, if m < n)."""
     if J.shape[0] < J.shape[1]:
         return 0.0, None, None
-    U, S, Vt = np.linalg.svd(J, full_matrices=False)
-    return float(S[-1]), U[:, -1], Vt[-1]
+    return min_singular_triplet(J)
 
 
 def _inv(x: float) -> float:

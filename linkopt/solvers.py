@@ -25,7 +25,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["SolveResult", "levenberg_marquardt", "STATUS", "sigma_min"]
+__all__ = ["SolveResult", "levenberg_marquardt", "STATUS", "sigma_min", "min_singular_triplet"]
 
 
 def sigma_min(J: np.ndarray) -> float:
@@ -34,6 +34,30 @@ def sigma_min(J: np.ndarray) -> float:
     if m < n:
         return 0.0
     return float(np.linalg.svd(J, compute_uv=False)[-1])
+
+
+
+def min_singular_triplet(J: np.ndarray) -> tuple[float, np.ndarray | None, np.ndarray | None]:
+    """``(σ_min, u, v)`` of an m × n matrix (m ≥ n; ``(0, None, None)`` if m < n): J v = σ u.
+
+    The smallest eigenpair of JᵀJ alone (LAPACK's subset eigensolver: 4× faster than a full
+    SVD at 63 × 54), with u = J v / σ. Squaring costs precision only where σ_min is tiny next
+    to ‖J‖ (σ_min² below 1e-10 ‖J‖², i.e. σ_min/‖J‖ < 1e-5): there the full SVD is used.
+    """
+    m, n = J.shape
+    if m < n:
+        return 0.0, None, None
+    from scipy.linalg import eigh
+
+    A = J.T @ J
+    w, V = eigh(A, subset_by_index=[0, 0], driver="evx")
+    lam, v = float(w[0]), V[:, 0]
+    if lam > 1e-10 * float(np.trace(A)):
+        sig = float(np.sqrt(lam))
+        return sig, (J @ v) / sig, v
+    U, S, Vt = np.linalg.svd(J, full_matrices=False)
+    return float(S[-1]), U[:, -1], Vt[-1]
+
 
 STATUS = {
     0: "converged",

@@ -582,3 +582,21 @@ def test_ds_da_ds_db_consistent_five_bar():
     scale = -layout(mech, "bk").target_scale
     db_da = (Jb @ Sa)[rows] / scale
     np.testing.assert_allclose(Sb @ db_da, Sa, atol=1e-8 * max(1.0, np.abs(Sa).max()))
+
+
+@pytest.mark.parametrize("shape,scale", [((27, 24), 1.0), ((63, 54), 1.0), ((63, 54), 1e-3), ((30, 30), 1e-9)])
+def test_min_singular_triplet_matches_the_svd(shape, scale):
+    """σ_min and its vectors from JᵀJ's smallest eigenpair (or the SVD where σ_min is tiny)."""
+    from linkopt.solvers import min_singular_triplet
+
+    rng = np.random.default_rng(7)
+    U, _ = np.linalg.qr(rng.standard_normal((shape[0], shape[1])))
+    V, _ = np.linalg.qr(rng.standard_normal((shape[1], shape[1])))
+    S = np.linspace(3.0, 0.5, shape[1])
+    S[-1] = scale * 0.5
+    J = (U * S) @ V.T
+    sig, u, v = min_singular_triplet(J)
+    assert sig == pytest.approx(S[-1], rel=1e-7)
+    np.testing.assert_allclose(J @ v, sig * u, atol=1e-12 * S[0])
+    assert abs(abs(v @ V[:, -1]) - 1.0) < 1e-8 and abs(np.linalg.norm(u) - 1.0) < 1e-8
+    assert min_singular_triplet(J[:10]) == (0.0, None, None)
