@@ -223,7 +223,8 @@ def minimize_bfgs(
             x_new = np.clip(x + alpha * p, lo, hi)
             f_new, g_new = fun(x_new)
             nfev += 1
-            if np.isfinite(f_new) and f_new <= f + 1e-4 * float(pg @ (x_new - x)):
+            if (np.isfinite(f_new) and f_new <= f + 1e-4 * float(pg @ (x_new - x))
+                    and g_new is not None and np.all(np.isfinite(g_new))):
                 accepted = True
                 break
             alpha *= 0.5
@@ -236,7 +237,8 @@ def minimize_bfgs(
         if on_accept is not None:
             on_accept(x)
         sy = float(s @ y)
-        if sy > 1e-16:
+        # curvature condition, relative: a tiny yᵀs would blow H up (ρ = 1/yᵀs)
+        if sy > 1e-10 * float(np.linalg.norm(s) * np.linalg.norm(y)) and np.all(np.isfinite(y)):
             rho = 1.0 / sy
             V = np.eye(n) - rho * np.outer(s, y)
             H = V @ H @ V.T + rho * np.outer(s, s)

@@ -79,3 +79,20 @@ def test_design_parameters_move_the_model(mech):
     C, _ = evaluate(layout(other, "fk"), lo.rest_state(other), None)
     assert np.max(np.abs(C)) < 1e-12
     assert other.reference_length == mech.reference_length
+
+
+def test_check_runs(mech):
+    """`linkopt check`'s evaluation on a coarse grid (2 targets per variable): finite parts,
+    one IK and one adversarial sample per target, each with a state on the mechanism."""
+    from linkopt.design import evaluate_design
+    from linkopt.io import resolve_config
+
+    cfg = resolve_config(mech, None, {"sampling": {"per_dimension": 2}})
+    ev = evaluate_design(mech, cfg)
+    assert len(ev.targets) == len(ev.ik) == len(ev.adversarial) == 2 ** len(mech.end_effector)
+    assert np.isfinite(ev.f_design) and ev.reachability >= 0 and ev.singularity >= 0
+    assert ev.f_design == pytest.approx(ev.reachability + ev.singularity)
+    for s in ev.ik + ev.adversarial:
+        C, _ = evaluate(layout(mech, "fk"), s.state, s.a, jac=False)
+        assert np.max(np.abs(C)) < 1e-9  # assembled, at its motor values
+        assert np.isfinite(s.measure.f_sing)
