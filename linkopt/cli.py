@@ -516,7 +516,8 @@ def bench(
     from .bench import BENCH_CASES, kinematics_benchmark, plot_benchmark, sampling_benchmark, shipped
     from .io import load_mechanism, resolve_config
 
-    parts = set((only or "kinematics,sampling,plot").split(","))
+    # --table / --optimize alone run only the optimizations (hours); --only adds other parts
+    parts = set(only.split(",")) if only else (set() if (table or optimize) else {"kinematics", "sampling", "plot"})
     unknown = parts - {"kinematics", "sampling", "plot", "optimize"}
     if unknown:
         raise MechanismError(f"unknown part {sorted(unknown)[0]!r}; expected kinematics, sampling, plot or optimize",
