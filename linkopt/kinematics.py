@@ -133,7 +133,7 @@ def _path(
     v0 = measure(lay, s) if start_values is None else np.asarray(start_values, dtype=float)
     v1 = np.asarray(target, dtype=float)
     D = v1 - v0
-    total = float(np.max(np.abs(vscale * D))) if D.size else 0.0
+    total = float(np.abs(vscale * D).max()) if D.size else 0.0
     _, J = evaluate(lay, s, v0)
     sig = sigma_min(J)
     nit = nfev = steps = rejected = 0
@@ -170,7 +170,7 @@ def _path(
             pred = -np.linalg.solve(J.T @ J, J.T @ (G @ dv))
         except np.linalg.LinAlgError:
             pred = np.full(J.shape[1], np.inf)
-        pred_norm = float(np.max(np.abs(pred)))
+        pred_norm = float(np.abs(pred).max())
         accepted = False
         if pred_norm <= max_state_step or h * total <= min_step:
             s_pred = retract(mech, s, pred)
@@ -181,8 +181,8 @@ def _path(
             nit += res.nit
             nfev += res.nfev
             if res.success:
-                corr = float(np.max(np.abs(difference(mech, res.x, s_pred))))
-                moved = float(np.max(np.abs(difference(mech, res.x, s))))
+                corr = float(np.abs(difference(mech, res.x, s_pred)).max())
+                moved = float(np.abs(difference(mech, res.x, s)).max())
                 if corr <= max(kappa * pred_norm, 1e-9) and moved <= 1.5 * max_state_step:
                     accepted = True
                     s, J, t = res.x, res.jac, t1

@@ -244,12 +244,12 @@ class Continuation:
         self.solves += 1
         x = np.asarray(x, dtype=float)
         D = (x - self.x) * self.v
-        total = float(np.max(np.abs(D))) if D.size else 0.0
+        total = float(np.abs(D).max()) if D.size else 0.0
         if total == 0.0:
             return self.s, self.J
         u = D / total
         for wu, wd in self._walls:  # beyond where a path along this ray already stopped: a wall
-            if total >= wd and float(np.max(np.abs(u - wu))) <= 1e-9:
+            if total >= wd and float(np.abs(u - wu).max()) <= 1e-9:
                 return None
         t, s_mid, out = self._continue(x, total)
         if out is None:
@@ -278,7 +278,7 @@ class Continuation:
             h = min(1.0 - t, _BRANCH * sig / total, _FAST_MAX / total)
             t1 = 1.0 if t + h >= 1.0 - 1e-12 else t + h
             pred = dsdv @ ((t1 - t) * D)
-            pn = float(np.max(np.abs(pred)))
+            pn = float(np.abs(pred).max())
             if pn > _MAX_STATE:
                 break
             s_pred = retract(mech, s, pred)
@@ -289,8 +289,8 @@ class Continuation:
                                       max_step=_MAX_STATE)
             if not res.success:
                 break
-            corr = float(np.max(np.abs(difference(mech, res.x, s_pred))))
-            moved = float(np.max(np.abs(difference(mech, res.x, s))))
+            corr = float(np.abs(difference(mech, res.x, s_pred)).max())
+            moved = float(np.abs(difference(mech, res.x, s)).max())
             if corr > max(_KAPPA * pn, 1e-9) or moved > 1.5 * _MAX_STATE:
                 break
             s, t = res.x, t1
@@ -367,7 +367,7 @@ class _Local:
             gf, gb = np.zeros(n), np.zeros(n)
             for i in range(n):
                 d = self.dsdat[:, i]
-                nd = float(np.max(np.abs(d)))
+                nd = float(np.abs(d).max())
                 if nd == 0.0:
                     continue
                 h = _FD_STEP / nd
@@ -477,11 +477,11 @@ def _minimize_model(model, lo: np.ndarray, hi: np.ndarray, max_iter: int = 30):
         if not free.any():
             break
         gf = g[free]
-        if float(np.max(np.abs(gf))) == 0.0:
+        if float(np.abs(gf).max()) == 0.0:
             break
         Hf = H[np.ix_(free, free)]
         ev, V = np.linalg.eigh(Hf)
-        ev = np.maximum(np.abs(ev), 1e-12 * max(1.0, float(np.max(np.abs(ev)))))
+        ev = np.maximum(np.abs(ev), 1e-12 * max(1.0, float(np.abs(ev).max())))
         p = np.zeros(n)
         p[free] = -(V @ ((V.T @ gf) / ev))
         slope = float(g @ p)
@@ -499,7 +499,7 @@ def _minimize_model(model, lo: np.ndarray, hi: np.ndarray, max_iter: int = 30):
             t *= 0.5
         if not accepted:
             break
-        step = float(np.max(np.abs(xn - x)))
+        step = float(np.abs(xn - x).max())
         x, f, g, H = xn, fn, gn, Hn
         if step <= 1e-12 * max(1e-3, float(np.max(hi - lo))):
             break
@@ -534,7 +534,7 @@ def _trust_region(fk: _FK, a0: np.ndarray, point, model_at, *, lo: np.ndarray, h
         at = a * v
         model, g, full = model_at(data, at, False)
         blocked = ((at <= lo_t) & (g > 0)) | ((at >= hi_t) & (g < 0))
-        if float(np.max(np.abs(np.where(blocked, 0.0, g)))) <= 1e-14 * max(1.0, abs(cost)):
+        if float(np.abs(np.where(blocked, 0.0, g)).max()) <= 1e-14 * max(1.0, abs(cost)):
             message = "stationary point"
             break
         nit += 1
@@ -544,7 +544,7 @@ def _trust_region(fk: _FK, a0: np.ndarray, point, model_at, *, lo: np.ndarray, h
             bl = np.maximum(-radius, lo_t - at)
             bu = np.minimum(radius, hi_t - at)
             d, pred = _minimize_model(model, bl, bu)
-            step = float(np.max(np.abs(d))) if d.size else 0.0
+            step = float(np.abs(d).max()) if d.size else 0.0
             if not pred > 1e-3 * rtol * scale or step <= xtol:
                 break  # the model cannot decrease the objective any further
             a_try = np.clip((at + d) / v, lo, hi)
@@ -808,7 +808,7 @@ def locate_singularity(mech: Mechanism, state: State, kind: str, *, lower: np.nd
         g = np.zeros(dsdv.shape[1])
         for i in range(dsdv.shape[1]):
             d = dsdv[:, i] / v[i]  # per homogenized unit
-            nd = float(np.max(np.abs(d)))
+            nd = float(np.abs(d).max())
             if nd > 0.0:
                 h = _FD_STEP / nd
                 g[i] = float(u @ ((evaluate(sing_lay, retract(mech, s, h * d), None)[1] - J) @ w)) / h
@@ -825,7 +825,7 @@ def locate_singularity(mech: Mechanism, state: State, kind: str, *, lower: np.nd
             message = "σ_min is stationary"
             break
         step = -sig * g / gg  # homogenized
-        big = float(np.max(np.abs(step)))
+        big = float(np.abs(step).max())
         if big > max_step:
             step *= max_step / big
         accepted = False

@@ -119,7 +119,7 @@ def levenberg_marquardt(
     it = 0
     status = 1
     while True:
-        res = float(np.max(np.abs(r))) if r.size else 0.0
+        res = float(np.abs(r).max()) if r.size else 0.0
         if res <= tol:
             status = 0
             break
@@ -127,7 +127,7 @@ def levenberg_marquardt(
             status = 1
             break
         g = J.T @ r
-        if float(np.max(np.abs(g))) <= gtol * res:
+        if float(np.abs(g).max()) <= gtol * res:
             status = 2
             break
         A = J.T @ J
@@ -140,7 +140,7 @@ def levenberg_marquardt(
             except np.linalg.LinAlgError:
                 delta = None
             if delta is not None and max_step is not None:
-                big = float(np.max(np.abs(delta)))
+                big = float(np.abs(delta).max())
                 if big > max_step:
                     delta *= max_step / big
             if delta is not None:
@@ -160,9 +160,9 @@ def levenberg_marquardt(
             lam *= nu
             nu *= 2.0
             if lam > 1e16 * max(1.0, float(np.max(np.diag(A)))):
-                status = 2 if float(np.max(np.abs(g))) <= 1e-8 else 3
+                status = 2 if float(np.abs(g).max()) <= 1e-8 else 3
                 return SolveResult(x, False, status, STATUS[status], res, cost, it, nfev, r, J)
-    res = float(np.max(np.abs(r))) if r.size else 0.0
+    res = float(np.abs(r).max()) if r.size else 0.0
     return SolveResult(x, status == 0, status, STATUS[status], res, cost, it, nfev, r, J)
 
 
@@ -205,7 +205,7 @@ def minimize_bfgs(
         # projected gradient: components pushing out of an active bound do not count
         active = ((x <= lo) & (g > 0)) | ((x >= hi) & (g < 0))
         pg = np.where(active, 0.0, g)
-        if float(np.max(np.abs(pg))) <= gtol:
+        if float(np.abs(pg).max()) <= gtol:
             status, message = 0, "gradient below tolerance"
             break
         free = ~active
@@ -214,7 +214,7 @@ def minimize_bfgs(
         if float(p @ pg) >= 0:  # not a descent direction: restart from steepest descent
             H = np.eye(n)
             p = -pg
-        big = float(np.max(np.abs(p)))
+        big = float(np.abs(p).max())
         if big > max_step:
             p *= max_step / big
         it += 1
@@ -242,14 +242,14 @@ def minimize_bfgs(
             rho = 1.0 / sy
             V = np.eye(n) - rho * np.outer(s, y)
             H = V @ H @ V.T + rho * np.outer(s, s)
-        if df <= ftol * max(1.0, abs(f)) or float(np.max(np.abs(s))) <= 1e-12:
+        if df <= ftol * max(1.0, abs(f)) or float(np.abs(s).max()) <= 1e-12:
             small += 1
             if small >= 2:
                 status, message = 0, "objective no longer decreases"
                 break
         else:
             small = 0
-    return SolveResult(x, status == 0, status, message, float(np.max(np.abs(g))), float(f), it, nfev, None, g)
+    return SolveResult(x, status == 0, status, message, float(np.abs(g).max()), float(f), it, nfev, None, g)
 
 
 __all__ += ["minimize_bfgs"]

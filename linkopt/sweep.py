@@ -215,17 +215,17 @@ def _fk_step_lands_on(mech: Mechanism, s_j: State, J_j: np.ndarray, a_j, a_k, s_
     G = target_jacobian(lay)
     v = -G.sum(axis=0)
     D = np.asarray(a_k) - np.asarray(a_j)
-    total = float(np.max(np.abs(D * v)))
+    total = float(np.abs(D * v).max())
     if total == 0.0 or total > min(_FAST_MAX, _BRANCH * sigma_min(J_j)):
         return False
     pred = -np.linalg.solve(J_j.T @ J_j, J_j.T @ (G @ D))
-    pn = float(np.max(np.abs(pred)))
-    corr = float(np.max(np.abs(difference(mech, s_k, retract(mech, s_j, pred)))))
+    pn = float(np.abs(pred).max())
+    corr = float(np.abs(difference(mech, s_k, retract(mech, s_j, pred))).max())
     return pn <= _MAX_STATE and corr <= 0.25 * _KAPPA * pn
 
 
 def _same_pose(mech: Mechanism, s1: State, s2: State, tol: float = 1e-9) -> bool:
-    return float(np.max(np.abs(difference(mech, s1, s2)))) <= tol
+    return float(np.abs(difference(mech, s1, s2)).max()) <= tol
 
 
 def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float | None = None) -> DenseResult:
@@ -285,7 +285,7 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
             continue
         d = end_effector_values(mech, fk[k][0]) - bk.end_effector[k]
         d = np.where(is_len, d, (d + np.pi) % (2 * np.pi) - np.pi)
-        err[k] = float(np.max(np.abs(d * scales)))  # lengths; angles × L
+        err[k] = float(np.abs(d * scales).max())  # lengths; angles × L
     reached = bk.reached
     over = reached & (bk.f_sing > alpha_minus)
     fails = reached & ~(err <= tol)

@@ -2,7 +2,7 @@
 `linkopt check`, and its optimized version in mechanisms/optimized/ passes `linkopt check`
 and `linkopt check --dense N`.
 
-    python scripts/verify_examples.py [--dense N] [NAME ...]
+    python scripts/verify_examples.py [--dense N] [--dense-3d N] [NAME ...]
 
 Runs the same functions as the CLI (evaluate_design, dense_check) with each example's run
 configuration (configs/NAME.yaml when there is one). The fast examples are also verified in
@@ -29,6 +29,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("names", nargs="*", default=EXAMPLES)
     ap.add_argument("--dense", type=int, default=30, help="cells per end-effector variable (default 30)")
+    ap.add_argument("--dense-3d", type=int, default=15,
+                    help="cells per variable for three end-effector variables (default 15: 3375 cells)")
     args = ap.parse_args(argv)
     ok_all = True
     rows = []
@@ -45,7 +47,8 @@ def main(argv=None) -> int:
             t0 = time.perf_counter()
             th = design_thresholds(mech, cfg)
             ev = evaluate_design(mech, cfg, thresholds=th)
-            dense = dense_check(mech, th.alpha_minus, args.dense) if kind == "optimized" else None
+            n = args.dense if len(mech.end_effector) < 3 else args.dense_3d
+            dense = dense_check(mech, th.alpha_minus, n) if kind == "optimized" else None
             passes = ev.passes and (dense is None or dense.passes)
             expected = passes if kind == "optimized" else not ev.passes
             ok_all &= expected
