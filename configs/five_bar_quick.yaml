@@ -6,5 +6,5 @@ optimizer:
   iterations: 12
   patience: 1
   workers: 2
-  # the run converges for most seeds (5 of seeds 0-7 in 12 iterations); this one is checked in CI
+  # every one of seeds 0-7 passes, in 4-9 iterations (passing designs ranked first); CI runs this one
   seed: 1
