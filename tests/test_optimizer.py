@@ -129,24 +129,32 @@ def test_cli_refuses_to_resume_nothing_and_reports_bad_input(tmp_path):
     assert r.exit_code == 2 and "unknown executor" in r.stderr
 
 
-def test_cli_interrupt_exits_130_after_writing_the_best_so_far(tmp_path, monkeypatch):
+def _optimize_stopped_after_one_iteration(tmp_path, monkeypatch, stop):
+    """`linkopt optimize` on the five-bar with ``stop()`` called after the first iteration."""
     import linkopt.optimizer as opt_mod
 
     real = opt_mod.optimize_design
 
-    def interrupted(*args, **kwargs):
+    def stopped(*args, **kwargs):
         cb = kwargs.pop("callback")
 
-        def boom(info):
+        def after(info):
             cb(info)
-            raise KeyboardInterrupt
+            stop()
 
-        return real(*args, callback=boom, **kwargs)
+        return real(*args, callback=after, **kwargs)
 
-    monkeypatch.setattr(opt_mod, "optimize_design", interrupted)
+    monkeypatch.setattr(opt_mod, "optimize_design", stopped)
     src = tmp_path / "five_bar.yaml"
     src.write_text(FIVE_BAR.read_text())
-    r = runner.invoke(app, ["optimize", str(src), "--config", str(small_config(tmp_path)), "--iterations", "3"])
+    return runner.invoke(app, ["optimize", str(src), "--config", str(small_config(tmp_path)), "--iterations", "3"])
+
+
+def test_cli_interrupt_exits_130_after_writing_the_best_so_far(tmp_path, monkeypatch):
+    def ctrl_c():
+        raise KeyboardInterrupt
+
+    r = _optimize_stopped_after_one_iteration(tmp_path, monkeypatch, ctrl_c)
     assert r.exit_code == 130
     assert lo.load_mechanism(tmp_path / "five_bar.optimized.yaml").name == "five-bar"
 
@@ -156,24 +164,8 @@ def test_cli_sigterm_stops_like_ctrl_c(tmp_path, monkeypatch):
     import os
     import signal
 
-    import linkopt.optimizer as opt_mod
-
-    real = opt_mod.optimize_design
-
-    def terminated(*args, **kwargs):
-        cb = kwargs.pop("callback")
-
-        def term(info):
-            cb(info)
-            os.kill(os.getpid(), signal.SIGTERM)
-
-        return real(*args, callback=term, **kwargs)
-
-    monkeypatch.setattr(opt_mod, "optimize_design", terminated)
-    src = tmp_path / "five_bar.yaml"
-    src.write_text(FIVE_BAR.read_text())
     before = signal.getsignal(signal.SIGTERM)
-    r = runner.invoke(app, ["optimize", str(src), "--config", str(small_config(tmp_path)), "--iterations", "3"])
+    r = _optimize_stopped_after_one_iteration(tmp_path, monkeypatch, lambda: os.kill(os.getpid(), signal.SIGTERM))
     assert r.exit_code == 130
     assert signal.getsignal(signal.SIGTERM) is before  # the handler is put back
     assert lo.load_mechanism(tmp_path / "five_bar.optimized.yaml").name == "five-bar"
