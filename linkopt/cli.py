@@ -257,7 +257,7 @@ def optimize(
         if progress is not None:
             progress.stop()
     header = _optimized_header(file, res)
-    best = replace(res.mech, source=str(out_path))
+    best = replace(res.mech, source=str(out_path), description=_optimized_description(file, res))
     write_atomic(out_path, dump_mechanism(best, header))
     if plots:
         _optimize_plots(mech, best, cfg, rdir)
@@ -303,6 +303,14 @@ def _optimized_header(file: Path, res) -> str:
             f"{'passes' if res.success else 'does NOT pass'}; {res.iterations} iterations, {res.evaluations} evaluations, "
             f"{res.seconds:.0f} s.\n"
             "singularity: holds the initial design's reference length and alpha_minus.")
+
+
+def _optimized_description(file: Path, res) -> str:
+    """The optimized file's description: what it is, then the initial design's own words."""
+    verdict = "passes linkopt check" if res.success else "does NOT pass linkopt check yet"
+    first = (f"The design of {file}, optimized by linkopt ({res.iterations} iterations); it {verdict}. "
+             "What follows describes the initial design.")
+    return first + ("\n" + res.mech.description if res.mech.description else "")
 
 
 def _optimize_plots(before, after, cfg, rdir: Path) -> None:
@@ -596,7 +604,9 @@ def bench(
 
                     target = write / fname
                     header = _optimized_header(Path("mechanisms") / fname, res) + "\nWritten by linkopt bench --table."
-                    write_atomic(target, dump_mechanism(replace(res.mech, source=str(target)), header))
+                    write_atomic(target, dump_mechanism(replace(
+                        res.mech, source=str(target),
+                        description=_optimized_description(Path("mechanisms") / fname, res)), header))
                     err.print(f"wrote {target}", highlight=False)
 
             rows = table_one(shipped(""), load_mechanism, resolve_config, configs_dir=shipped("").parent / "configs",

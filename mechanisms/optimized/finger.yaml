@@ -4,26 +4,28 @@
 linkopt: 1
 name: finger-mcp
 description: >
-  Two-motor drive of a finger's metacarpophalangeal (MCP) joint. The palm is the
-  ground (x across the hand, y along the fingers, z out of the back of the
-  hand); the proximal phalanx sits on a universal joint at the MCP, flexion
-  (angle 0, about -x, positive curls the finger towards the palm) then abduction
-  (angle 1, about the phalanx's z). Two motors in the back of the palm turn 12
-  mm cranks about x; each crank pushes the phalanx through a rod with a ball
-  joint at the crank and a universal joint on the phalanx (the universal joint
-  keeps the rod from spinning about its own axis). Pulling both rods extends the
-  finger, pushing both flexes it, pushing one and pulling the other abducts it.
-  The two sides are not mirror images (the right motor sits further forward and
-  higher, its rod is shorter). What the initial design gets wrong: the rods
-  attach low on the phalanx (6-7 mm above the joint axis) and run level from
-  cranks at the height of the joint, so as the finger flexes the rod lines swing
-  through the flexion axis (the left one at about 32 deg, the right one at about
-  43 deg) and lose their lever arm: a forward singularity (the locked motors no
-  longer hold the finger) that stops the flexion at about 25 deg; targets from
-  35 deg on are out of reach and the adversarial samples find the singularity.
-  Design parameters (12, independent, no symmetry): x, y, z of each motor (the
-  motor and its crank's ball move together, so the crank stays 12 mm long) and
-  x, y, z of each rod's attachment on the phalanx. Raising the motors and the
+  The design of mechanisms/finger.yaml, optimized by linkopt (23 iterations); it
+  passes linkopt check. What follows describes the initial design. Two-motor
+  drive of a finger's metacarpophalangeal (MCP) joint. The palm is the ground (x
+  across the hand, y along the fingers, z out of the back of the hand); the
+  proximal phalanx sits on a universal joint at the MCP, flexion (angle 0, about
+  -x, positive curls the finger towards the palm) then abduction (angle 1, about
+  the phalanx's z). Two motors in the back of the palm turn 12 mm cranks about
+  x; each crank pushes the phalanx through a rod with a ball joint at the crank
+  and a universal joint on the phalanx (the universal joint keeps the rod from
+  spinning about its own axis). Pulling both rods extends the finger, pushing
+  both flexes it, pushing one and pulling the other abducts it. The two sides
+  are not mirror images (the right motor sits further forward and higher, its
+  rod is shorter). What the initial design gets wrong: the rods attach low on
+  the phalanx (6-7 mm above the joint axis) and run level from cranks at the
+  height of the joint, so as the finger flexes the rod lines swing through the
+  flexion axis (the left one at about 32 deg, the right one at about 43 deg) and
+  lose their lever arm: a forward singularity (the locked motors no longer hold
+  the finger) that stops the flexion at about 25 deg; targets from 35 deg on are
+  out of reach and the adversarial samples find the singularity. Design
+  parameters (12, independent, no symmetry): x, y, z of each motor (the motor
+  and its crank's ball move together, so the crank stays 12 mm long) and x, y, z
+  of each rod's attachment on the phalanx. Raising the motors and the
   attachments moves the singularity out of the range. Sizes: |s| = 42 (five
   moving bodies and the palm) where the paper's finger has 49; we model only the
   two crank-and-rod legs and the phalanx and invent no sixth body.

@@ -5,11 +5,13 @@
 linkopt: 1
 name: five-bar
 description: >
-  Symmetric planar five-bar. Two grounded motors drive cranks; two rods meet at
-  the tip, whose x and y are the end-effector variables. The initial design has
-  a forward singularity (the rods become collinear) crossing the target box, and
-  the top corners of the box are out of reach. Three symmetric design parameters
-  move the motors, the elbows and the tip.
+  The design of mechanisms/five_bar.yaml, optimized by linkopt (15 iterations);
+  it passes linkopt check. What follows describes the initial design. Symmetric
+  planar five-bar. Two grounded motors drive cranks; two rods meet at the tip,
+  whose x and y are the end-effector variables. The initial design has a forward
+  singularity (the rods become collinear) crossing the target box, and the top
+  corners of the box are out of reach. Three symmetric design parameters move
+  the motors, the elbows and the tip.
 units: {length: mm, angle: deg}
 bodies: [ground, crank_l, crank_r, rod_l, rod_r]
 ground: ground

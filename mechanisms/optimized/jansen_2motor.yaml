@@ -4,28 +4,31 @@
 linkopt: 1
 name: jansen-2motor
 description: >
-  Theo Jansen's leg with a second motor. Planar, every joint revolute about z.
-  Jansen's link lengths ("holy numbers", mm): crank m = 15 about O (origin),
-  main pivot A at (-a, -l) = (-38, -7.8) from O; j = 50 (crank tip M to B), k =
-  61.9 (M to C), b = 41.5 (A to B), c = 39.3 (A to C), rocker triangle A-B-D
-  with BD = e = 55.8, AD = d = 40.1; f = 39.4 (D to E); foot triangle C-E-F with
-  CE = g = 36.7, EF = h = 65.7, CF = i = 49. The rest pose is Jansen's standard
-  assembly at crank angle 0 (M at (15, 0)), computed by circle intersections in
-  scripts/jansen_geometry.py. In the 1-DOF leg A is grounded; here it is moved,
-  naively, onto a second crank: motor2 sits 15 mm straight above A. The foot
-  point F (x, y) is the end effector, with a 33 x 18 mm box around its rest
-  position (-43.2, -91.8). What the initial design gets wrong: at rest both
-  motors move the foot along the ground line (near rest motor2 swings A
-  sideways), and that line, the flat bottom of Jansen's foot path, is the bottom
-  edge of the foot's workspace, so a backward singularity runs across the box at
-  y = -93 and the targets below it are out of reach; turning motor2 clockwise
-  swings A away from the crank (towards -x) and straightens link f against the
-  foot triangle's side CE (D, E, C nearly in line), a forward singularity along
-  the top left of the box (y = -81, x = -57 to -51); the upper right corner is
-  out of reach too. Design parameters (12): x and y of motor2's pivot P, of A
-  (both joints there), B, C (both joints there), D and E; the crank O-M and the
-  foot point stay. Sizes match the paper: |s| = 63 (eight moving bodies and the
-  ground), |p| = 12, 16 targets (4 per dimension).
+  The design of mechanisms/jansen_2motor.yaml, optimized by linkopt (16
+  iterations); it passes linkopt check. What follows describes the initial
+  design. Theo Jansen's leg with a second motor. Planar, every joint revolute
+  about z. Jansen's link lengths ("holy numbers", mm): crank m = 15 about O
+  (origin), main pivot A at (-a, -l) = (-38, -7.8) from O; j = 50 (crank tip M
+  to B), k = 61.9 (M to C), b = 41.5 (A to B), c = 39.3 (A to C), rocker
+  triangle A-B-D with BD = e = 55.8, AD = d = 40.1; f = 39.4 (D to E); foot
+  triangle C-E-F with CE = g = 36.7, EF = h = 65.7, CF = i = 49. The rest pose
+  is Jansen's standard assembly at crank angle 0 (M at (15, 0)), computed by
+  circle intersections in scripts/jansen_geometry.py. In the 1-DOF leg A is
+  grounded; here it is moved, naively, onto a second crank: motor2 sits 15 mm
+  straight above A. The foot point F (x, y) is the end effector, with a 33 x 18
+  mm box around its rest position (-43.2, -91.8). What the initial design gets
+  wrong: at rest both motors move the foot along the ground line (near rest
+  motor2 swings A sideways), and that line, the flat bottom of Jansen's foot
+  path, is the bottom edge of the foot's workspace, so a backward singularity
+  runs across the box at y = -93 and the targets below it are out of reach;
+  turning motor2 clockwise swings A away from the crank (towards -x) and
+  straightens link f against the foot triangle's side CE (D, E, C nearly in
+  line), a forward singularity along the top left of the box (y = -81, x = -57
+  to -51); the upper right corner is out of reach too. Design parameters (12): x
+  and y of motor2's pivot P, of A (both joints there), B, C (both joints there),
+  D and E; the crank O-M and the foot point stay. Sizes match the paper: |s| =
+  63 (eight moving bodies and the ground), |p| = 12, 16 targets (4 per
+  dimension).
 units: {length: mm, angle: deg}
 bodies: [ground, crank, crank2, link_j, link_k, link_c, rocker, link_f, foot]
 ground: ground

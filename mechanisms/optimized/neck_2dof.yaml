@@ -5,16 +5,17 @@
 linkopt: 1
 name: neck-2dof
 description: >
-  Two-motor neck. The head sits on a universal joint (pitch about x, then roll
-  about y); two grounded motors turn cranks about x, and each crank pushes the
-  head through a rod with a ball joint at the crank and a universal joint at the
-  head (the universal joint stops the rod spinning about its own axis). Pitch
-  and roll of the neck joint are the end-effector variables. The initial design
-  has a forward singularity when tilting forward: towards pitch 45 deg with the
-  head rolled, the rods lose their lever on the head and the motors no longer
-  hold it. Six symmetric design parameters move the motors, the cranks' ball
-  joints and the rods' attachments on the head (the left and right legs stay
-  mirrored).
+  The design of mechanisms/neck_2dof.yaml, optimized by linkopt (11 iterations);
+  it passes linkopt check. What follows describes the initial design. Two-motor
+  neck. The head sits on a universal joint (pitch about x, then roll about y);
+  two grounded motors turn cranks about x, and each crank pushes the head
+  through a rod with a ball joint at the crank and a universal joint at the head
+  (the universal joint stops the rod spinning about its own axis). Pitch and
+  roll of the neck joint are the end-effector variables. The initial design has
+  a forward singularity when tilting forward: towards pitch 45 deg with the head
+  rolled, the rods lose their lever on the head and the motors no longer hold
+  it. Six symmetric design parameters move the motors, the cranks' ball joints
+  and the rods' attachments on the head (the left and right legs stay mirrored).
 units: {length: mm, angle: deg}
 bodies: [ground, crank_l, crank_r, rod_l, rod_r, head]
 ground: ground

@@ -4,10 +4,12 @@
 linkopt: 1
 name: neck-3dof
 description: >
-  Three-motor neck: the two-motor neck (neck_2dof.yaml) with a third motor for
-  yaw. The head sits on a spherical joint at (0, 0, 100) with the default axes,
-  so its angles are pitch (0, about x), roll (1, about y) and yaw (2, about z),
-  in that intrinsic order. Each motor turns a crank; each crank pushes the head
+  The design of mechanisms/neck_3dof.yaml, optimized by linkopt (11 iterations);
+  it passes linkopt check. What follows describes the initial design. Three-
+  motor neck: the two-motor neck (neck_2dof.yaml) with a third motor for yaw.
+  The head sits on a spherical joint at (0, 0, 100) with the default axes, so
+  its angles are pitch (0, about x), roll (1, about y) and yaw (2, about z), in
+  that intrinsic order. Each motor turns a crank; each crank pushes the head
   through a rod with a ball joint at the crank and a universal joint at the head
   (which stops the rod spinning about its own axis). The two front legs are
   those of the two-motor neck: cranks about x under the head, vertical rods to
