@@ -78,10 +78,13 @@ class Samples:
     adv_a: np.ndarray
     adv_b: np.ndarray
     adv_f_sing: np.ndarray  # (k,)
+    targets: np.ndarray | None = None  # (k, n_b): each sample's target on the grid
+    ee_names: tuple = ()
 
 
-def samples_from_evaluation(ev) -> Samples:
-    """From a `linkopt.design.DesignEvaluation`."""
+def samples_from_evaluation(ev, mech: Mechanism | None = None) -> Samples:
+    """From a `linkopt.design.DesignEvaluation` (of ``mech``, whose variable names let single
+    sections show only their layer of targets)."""
     k = len(ev.ik)
     st = lambda xs, n: np.array(xs, dtype=float).reshape(k, n)  # noqa: E731
     n_m = len(ev.ik[0].a) if k else 0
@@ -90,7 +93,22 @@ def samples_from_evaluation(ev) -> Samples:
         ik_a=st([s.a for s in ev.ik], n_m), ik_b=st([s.b for s in ev.ik], n_b),
         adv_a=st([s.a for s in ev.adversarial], n_m), adv_b=st([s.b for s in ev.adversarial], n_b),
         adv_f_sing=np.array([s.measure.f_sing for s in ev.adversarial], dtype=float),
+        targets=np.asarray(ev.targets, dtype=float).reshape(k, n_b),
+        ee_names=tuple(v.name for v in mech.end_effector) if mech is not None else (),
     )
+
+
+def _target_layer_mask(samples: Samples, fixed_ee: dict) -> np.ndarray:
+    """Samples whose target lies on the grid layer nearest to each fixed end-effector value
+    (a single section shows the samples of its layer of the target grid, not all projected)."""
+    ok = np.ones(len(samples.targets), bool)
+    for name, v in fixed_ee.items():
+        if name not in samples.ee_names:
+            continue
+        col = samples.targets[:, samples.ee_names.index(name)]
+        layers = np.unique(col)
+        ok &= np.isclose(col, layers[np.argmin(np.abs(layers - v))])
+    return ok
 
 
 # --------------------------------------------------------------------------- colour
@@ -196,6 +214,14 @@ def draw_map(ax, r, norm: LogNorm, samples: Samples | None = None, marks=None, s
         i, j = r.index
         sets = {k: v for (sp, k), v in (sections or {}).items() if sp == r.space}
         mp, mq = _section_mask(r, P, sets), _section_mask(r, Q, sets)
+        if samples.targets is not None and samples.ee_names:
+            # single sections: the samples of the target layer at the end-effector slice
+            single = {k: float(v[0]) for (sp, k), v in (sections or {}).items() if sp == "ee" and len(v) == 1}
+            if r.space == "ee":
+                single = {k: v for k, v in r.fixed.items() if len(sets.get(k, [v])) < 2}
+            if single:
+                layer = _target_layer_mask(samples, single)
+                mp, mq = mp & layer, mq & layer
         for k in np.flatnonzero(mp & mq):
             ax.plot([P[k, i] * sx, Q[k, i] * sx], [P[k, j] * sy, Q[k, j] * sy], color="white", lw=0.8, alpha=0.6,
                     zorder=5)
@@ -677,12 +703,12 @@ def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, sli
     rasters = compute_rasters(mech, map_specs(mech, spaces, resolution, margin, slice, sections, others),
                               workers) if spaces else []
     ev = evaluate(mech) if samples else None
-    smp = samples_from_evaluation(ev) if ev is not None else None
+    smp = samples_from_evaluation(ev, mech) if ev is not None else None
     if before is not None:
         rb = compute_rasters(before, map_specs(before, spaces, resolution, margin, slice, sections, (mech,)),
                              workers) if spaces else []
         evb = evaluate(before) if samples else None
-        fig = before_after_figure(before, mech, rb, rasters, samples_from_evaluation(evb) if evb else None, smp,
+        fig = before_after_figure(before, mech, rb, rasters, samples_from_evaluation(evb, before) if evb else None, smp,
                                   draw=draw or not spaces)
         return fig, rb + rasters
     marks = [(label, motor_values(mech, st), end_effector_values(mech, st)) for label, st in poses]

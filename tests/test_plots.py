@@ -302,3 +302,16 @@ def test_cli_bad_input_exits_2(tmp_path, args, words):
 def test_cli_bad_output_name_and_missing_file_exit_2(tmp_path):
     assert run("plot", FIVE_BAR, "-o", tmp_path / "x.jpg").exit_code == 2
     assert run("plot", tmp_path / "missing.yaml", "-o", tmp_path / "x.png").exit_code == 2
+
+
+def test_a_single_section_shows_only_its_layer_of_targets():
+    """With one section (--slice yaw=0) a map shows the samples whose target lies on the grid
+    layer nearest the slice, not every sample projected onto it."""
+    from linkopt.plots import Samples, _target_layer_mask
+
+    g = np.array([[p, r, y] for p in (-1, 0, 1) for r in (-1, 0, 1) for y in (-0.5, 0.0, 0.5)], float)
+    smp = Samples(g, g, g, g, np.zeros(len(g)), targets=g, ee_names=("pitch", "roll", "yaw"))
+    on = _target_layer_mask(smp, {"yaw": 0.1})
+    assert on.sum() == 9 and np.all(g[on, 2] == 0.0)
+    assert _target_layer_mask(smp, {"yaw": 0.4, "roll": -2.0}).sum() == 3
+    assert _target_layer_mask(smp, {"motor_yaw": 0.0}).all()  # not an end-effector variable: all shown
