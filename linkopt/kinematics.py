@@ -203,7 +203,12 @@ def _path(
 
 
 def solve_forward_path(mech: Mechanism, a, start: State | None = None, start_motors=None, **kw) -> PathResult:
-    """FK by continuation from ``start`` (default: rest) to motor values ``a`` (SI)."""
+    """FK by continuation from ``start`` (default: rest) to motor values ``a`` (SI).
+
+    Keywords (see `_path`): ``max_step``, ``min_step``, ``branch_factor``, ``kappa``,
+    ``corrector_iterations``, and ``min_sigma``: stop (a failure) once σ_min of the Jacobian
+    falls below it, as the samplers do where no sample could gain by going on.
+    """
     return _path(mech, "fk", a, start, start_motors, **kw)
 
 

@@ -155,6 +155,21 @@ def test_fk_path_leaving_rest_branch_stops_at_the_fold(mech, geom, a_deg):
     assert linkopt.sigma_min_fk(mech, res.x) < 1e-2 * linkopt.sigma_min_fk(mech, rest_state(mech))
 
 
+def test_a_sigma_floor_stops_the_path_early_and_cheaply(mech, geom):
+    """``min_sigma`` (the samplers' wall, f_sing > WALL_FACTOR·α+): the path towards the fold
+    stops where σ_min FK first falls below the floor, before the fold, in fewer steps."""
+    a = np.radians([40.0, -40.0])
+    full = linkopt.solve_forward_path(mech, a)
+    sig0 = linkopt.sigma_min_fk(mech, rest_state(mech))
+    floored = linkopt.solve_forward_path(mech, a, min_sigma=0.1 * sig0)
+    assert not floored.success and "floor" in floored.message
+    assert floored.fraction < full.fraction
+    assert floored.steps + floored.rejected < full.steps + full.rejected
+    s_end = linkopt.sigma_min_fk(mech, floored.x)
+    assert s_end < 0.1 * sig0  # it stopped at the first accepted state below the floor ...
+    assert_on_rest_branch_or_failed(mech, floored, lambda v: fk_ref(geom, v), "floored FK")  # ... on its branch
+
+
 # Motors (-t, t) bring the elbows together: at sin t = 2/3 (t = 41.81°) they coincide, the
 # rods overlap and the tip can turn freely about the common elbow (sigma_min_fk = 0).
 # Past it the rods' signed angle (closed-form forward measure) of the "tip stays up"
