@@ -617,6 +617,13 @@ def bench(
             rows = [optimization_benchmark(mech, resolve_config(mech), workers=workers, callback=progress)]
             rows[0]["file"], rows[0]["paper"] = "five_bar.yaml", PAPER_TABLE_I["five_bar.yaml"]
         result["optimization"] = rows
+        if table and write is not None:
+            import json as _json
+
+            from .io import write_atomic
+
+            write_atomic(write / "table.json", _json.dumps({"machine": result["machine"], "rows": rows}, indent=1,
+                                                           default=str))
         if not as_json:
             t = Table(title="optimization (this machine) beside the paper's Table I (4-core i7-7700, C++)",
                       header_style="bold")
@@ -626,7 +633,8 @@ def bench(
             for r in rows:
                 pp = r["paper"]
                 dense_txt = "-" if "dense_passes" not in r else (
-                    f"{'pass' if r['dense_passes'] else 'FAIL'} ({r['dense_n']}², max f_sing {r['dense_max_f_sing']:.3g})")
+                    f"{'pass' if r['dense_passes'] else 'FAIL'} ({r['dense_cells']} cells, max f_sing "
+                    f"{r['dense_max_f_sing']:.4g} vs α− {r['alpha_minus']:.4g})")
                 t.add_row(r["file"], f"{r['s']} ({pp['s']})", f"{r['p']} ({pp['p']})", f"{r['targets']} ({pp['targets']})",
                           str(r["iterations"]), str(r["evaluations"]), _duration(r["seconds"]),
                           f"{r['f_design_before']:.3g} → {r['f_design_after']:.2g}", dense_txt,

@@ -57,18 +57,22 @@ def optimization_benchmark(mech, config, *, workers: int | None = None, dense: i
     }
     if dense:
         dn = dense_check(res.mech, res.thresholds.alpha_minus, dense)
-        row.update({"dense_n": dense, "dense_passes": dn.passes, "dense_max_f_sing": dn.max_f_sing,
+        row.update({"dense_n": dense, "dense_cells": dn.cells, "dense_passes": dn.passes,
+                    "dense_max_f_sing": dn.max_f_sing, "alpha_minus": res.thresholds.alpha_minus,
                     "dense_unreachable": dn.unreachable, "dense_seconds": dn.seconds})
     row["total_seconds"] = time.perf_counter() - t0
     return row
 
 
 def table_one(mechanisms_dir: Path, load, resolve_config, *, configs_dir: Path | None = None, workers=None,
-              dense: int = 30, only=None, callback=None, on_result=None, run_root: Path | None = None) -> list[dict]:
+              dense: int = 30, dense_3d: int = 15, only=None, callback=None, on_result=None,
+              run_root: Path | None = None) -> list[dict]:
     """Table I: optimize each shipped example the paper has (``load``/``resolve_config`` from io).
 
     Each example runs with ``configs_dir/<name>.yaml`` when there is one (the shipped run
-    configurations), else the defaults; ``on_result(fname, res)`` gets each `OptimizeResult`;
+    configurations), else the defaults; the result's dense check has ``dense`` cells per variable
+    (``dense_3d`` for three or more end-effector variables); ``on_result(fname, res)`` gets each
+    `OptimizeResult`;
     ``run_root/<name>`` holds each run's checkpoint and history.
     """
     rows = []
@@ -81,7 +85,7 @@ def table_one(mechanisms_dir: Path, load, resolve_config, *, configs_dir: Path |
         cfg_path = None if configs_dir is None else Path(configs_dir) / fname
         cfg = resolve_config(mech, cfg_path if cfg_path is not None and cfg_path.exists() else None)
         row = optimization_benchmark(
-            mech, cfg, workers=workers, dense=dense, callback=callback,
+            mech, cfg, workers=workers, dense=dense if len(mech.end_effector) < 3 else dense_3d, callback=callback,
             on_result=None if on_result is None else (lambda res, f=fname: on_result(f, res)),
             run_dir=None if run_root is None else Path(run_root) / stem)
         row["file"] = fname
