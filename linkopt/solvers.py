@@ -195,8 +195,14 @@ def minimize_bfgs(
     x = np.clip(x, lo, hi)
     f, g = fun(x)
     nfev = 1
-    if not np.isfinite(f):
+    if not np.isfinite(f) or g is None or not np.all(np.isfinite(g)):
         return SolveResult(x, False, 4, "the start point cannot be evaluated", np.inf, np.inf, 0, nfev)
+    with np.errstate(over="ignore", invalid="ignore"):  # huge gradients near a singularity: checked below
+        return _bfgs_loop(fun, x, f, g, lo, hi, max_step, max_iter, gtol, ftol, on_accept, nfev)
+
+
+def _bfgs_loop(fun, x, f, g, lo, hi, max_step, max_iter, gtol, ftol, on_accept, nfev) -> SolveResult:
+    n = x.size
     H = np.eye(n)
     it = 0
     status, message = 1, STATUS[1]
@@ -211,7 +217,8 @@ def minimize_bfgs(
         free = ~active
         p = np.zeros(n)
         p[free] = -H[np.ix_(free, free)] @ pg[free]
-        if float(p @ pg) >= 0:  # not a descent direction: restart from steepest descent
+        descent = float(p @ pg)
+        if not (np.isfinite(descent) and descent < 0):  # not a descent direction: steepest descent
             H = np.eye(n)
             p = -pg
         big = float(np.abs(p).max())
@@ -223,7 +230,7 @@ def minimize_bfgs(
             x_new = np.clip(x + alpha * p, lo, hi)
             f_new, g_new = fun(x_new)
             nfev += 1
-            if (np.isfinite(f_new) and f_new <= f + 1e-4 * float(pg @ (x_new - x))
+            if (np.isfinite(f_new) and f_new <= f + 1e-4 * float(np.nan_to_num(pg @ (x_new - x), nan=0.0))
                     and g_new is not None and np.all(np.isfinite(g_new))):
                 accepted = True
                 break
