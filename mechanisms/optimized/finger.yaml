@@ -1,10 +1,11 @@
-# Optimized by linkopt 0.1.0 from mechanisms/finger.yaml (seed 0) on 2026-12-13T03:51:18+00:00.
-# f_design 28.9247 -> 3.67985e-16 (reachability 3.68e-16, singularity 0); passes; 23 iterations, 460 evaluations.
+# Optimized by linkopt 0.1.0 from mechanisms/finger.yaml (seed 0) on 2026-12-13T04:52:21+00:00.
+# f_design 28.9247 -> 1.45341e-15 (reachability 1.45e-15, singularity 0); passes; 38 iterations, 760 evaluations, 344 s.
 # singularity: holds the initial design's reference length and alpha_minus.
+# Written by linkopt bench --table.
 linkopt: 1
 name: finger-mcp
 description: >
-  The design of mechanisms/finger.yaml, optimized by linkopt (23 iterations); it
+  The design of mechanisms/finger.yaml, optimized by linkopt (38 iterations); it
   passes linkopt check. What follows describes the initial design. Two-motor
   drive of a finger's metacarpophalangeal (MCP) joint. The palm is the ground (x
   across the hand, y along the fingers, z out of the back of the hand); the
@@ -34,26 +35,26 @@ bodies: [ground, phalanx, crank_l, crank_r, rod_l, rod_r]
 ground: ground
 joints:
   mcp: {type: universal, bodies: [ground, phalanx], at: [0, 0, 0], axes: [[-1, 0, 0], [0, 0, 1]]}
-  motor_l: {type: revolute, bodies: [ground, crank_l], at: [-5.48589906043, -30.9623310961, 15.3344529846], axis: [1, 0, 0], motor: {range: [-90, 90]}}
-  motor_r: {type: revolute, bodies: [ground, crank_r], at: [8.86235285167, -27.0433026559, 19.7331493864], axis: [1, 0, 0], motor: {range: [-90, 90]}}
-  ball_l: {type: spherical, bodies: [crank_l, rod_l], at: [-5.48589906043, -30.9623310961, 27.3344529846]}
-  ball_r: {type: spherical, bodies: [crank_r, rod_r], at: [8.86235285167, -27.0433026559, 31.7331493864]}
-  tip_l: {type: universal, bodies: [rod_l, phalanx], at: [-7.1261563492, 11.2733409291, 12.2158131777], axes: [[1, 0, 0], [0, 0, 1]]}
-  tip_r: {type: universal, bodies: [rod_r, phalanx], at: [7.10862340134, 15.1239993439, 7.20804035974], axes: [[1, 0, 0], [0, 0, 1]]}
+  motor_l: {type: revolute, bodies: [ground, crank_l], at: [-6.28036109329, -31.1642857221, 8.920080743], axis: [1, 0, 0], motor: {range: [-90, 90]}}
+  motor_r: {type: revolute, bodies: [ground, crank_r], at: [6.49340073748, -29.7574500629, 9.57403473944], axis: [1, 0, 0], motor: {range: [-90, 90]}}
+  ball_l: {type: spherical, bodies: [crank_l, rod_l], at: [-6.28036109329, -31.1642857221, 20.920080743]}
+  ball_r: {type: spherical, bodies: [crank_r, rod_r], at: [6.49340073748, -29.7574500629, 21.5740347394]}
+  tip_l: {type: universal, bodies: [rod_l, phalanx], at: [-8.49419285278, 6.48383982996, 11.7804569596], axes: [[1, 0, 0], [0, 0, 1]]}
+  tip_r: {type: universal, bodies: [rod_r, phalanx], at: [7.15402286955, 10.6762690449, 9.46300845725], axes: [[1, 0, 0], [0, 0, 1]]}
 end_effector:
   flexion: {joint: mcp, angle: 0, range: [0, 70]}
   abduction: {joint: mcp, angle: 1, range: [-15, 15]}
 design:
-  motor_l_x: {value: -5.48589906043, bounds: [-14, -2], moves: [{joint: motor_l, field: at.x}, {joint: ball_l, field: at.x}]}
-  motor_l_y: {value: -30.9623310961, bounds: [-50, -20], moves: [{joint: motor_l, field: at.y}, {joint: ball_l, field: at.y}]}
-  motor_l_z: {value: 15.3344529846, bounds: [-30, 20], moves: [{joint: motor_l, field: at.z}, {joint: ball_l, field: at.z}]}
-  motor_r_x: {value: 8.86235285167, bounds: [2, 14], moves: [{joint: motor_r, field: at.x}, {joint: ball_r, field: at.x}]}
-  motor_r_y: {value: -27.0433026559, bounds: [-46, -16], moves: [{joint: motor_r, field: at.y}, {joint: ball_r, field: at.y}]}
-  motor_r_z: {value: 19.7331493864, bounds: [-28, 22], moves: [{joint: motor_r, field: at.z}, {joint: ball_r, field: at.z}]}
-  tip_l_x: {value: -7.1261563492, bounds: [-13, -3], moves: [{joint: tip_l, field: at.x}]}
-  tip_l_y: {value: 11.2733409291, bounds: [3, 27], moves: [{joint: tip_l, field: at.y}]}
-  tip_l_z: {value: 12.2158131777, bounds: [-6, 20], moves: [{joint: tip_l, field: at.z}]}
-  tip_r_x: {value: 7.10862340134, bounds: [3, 13], moves: [{joint: tip_r, field: at.x}]}
-  tip_r_y: {value: 15.1239993439, bounds: [1, 25], moves: [{joint: tip_r, field: at.y}]}
-  tip_r_z: {value: 7.20804035974, bounds: [-5, 21], moves: [{joint: tip_r, field: at.z}]}
+  motor_l_x: {value: -6.28036109329, bounds: [-14, -2], moves: [{joint: motor_l, field: at.x}, {joint: ball_l, field: at.x}]}
+  motor_l_y: {value: -31.1642857221, bounds: [-50, -20], moves: [{joint: motor_l, field: at.y}, {joint: ball_l, field: at.y}]}
+  motor_l_z: {value: 8.920080743, bounds: [-30, 20], moves: [{joint: motor_l, field: at.z}, {joint: ball_l, field: at.z}]}
+  motor_r_x: {value: 6.49340073748, bounds: [2, 14], moves: [{joint: motor_r, field: at.x}, {joint: ball_r, field: at.x}]}
+  motor_r_y: {value: -29.7574500629, bounds: [-46, -16], moves: [{joint: motor_r, field: at.y}, {joint: ball_r, field: at.y}]}
+  motor_r_z: {value: 9.57403473944, bounds: [-28, 22], moves: [{joint: motor_r, field: at.z}, {joint: ball_r, field: at.z}]}
+  tip_l_x: {value: -8.49419285278, bounds: [-13, -3], moves: [{joint: tip_l, field: at.x}]}
+  tip_l_y: {value: 6.48383982996, bounds: [3, 27], moves: [{joint: tip_l, field: at.y}]}
+  tip_l_z: {value: 11.7804569596, bounds: [-6, 20], moves: [{joint: tip_l, field: at.z}]}
+  tip_r_x: {value: 7.15402286955, bounds: [3, 13], moves: [{joint: tip_r, field: at.x}]}
+  tip_r_y: {value: 10.6762690449, bounds: [1, 25], moves: [{joint: tip_r, field: at.y}]}
+  tip_r_z: {value: 9.46300845725, bounds: [-5, 21], moves: [{joint: tip_r, field: at.z}]}
 singularity: {reference_length: 52.2398315464, alpha_minus: 51.5626574455}

@@ -1,5 +1,5 @@
-# Optimized by linkopt 0.1.0 from mechanisms/five_bar.yaml (seed 0) on 2026-12-13T04:15:38+00:00.
-# f_design 19.6467 -> 2.35588e-19 (reachability 2.36e-19, singularity 0); passes; 15 iterations, 300 evaluations, 186 s.
+# Optimized by linkopt 0.1.0 from mechanisms/five_bar.yaml (seed 0) on 2026-12-13T04:46:34+00:00.
+# f_design 19.6467 -> 2.35588e-19 (reachability 2.36e-19, singularity 0); passes; 15 iterations, 300 evaluations, 125 s.
 # singularity: holds the initial design's reference length and alpha_minus.
 # Written by linkopt bench --table.
 linkopt: 1

@@ -1,10 +1,11 @@
-# Optimized by linkopt 0.1.0 from mechanisms/jansen_2motor.yaml (seed 0) on 2026-12-13T04:10:19+00:00.
-# f_design 68.3416 -> 8.13234e-17 (reachability 8.13e-17, singularity 0); passes; 16 iterations, 320 evaluations.
+# Optimized by linkopt 0.1.0 from mechanisms/jansen_2motor.yaml (seed 0) on 2026-12-13T05:01:35+00:00.
+# f_design 68.3416 -> 8.76241e-16 (reachability 8.76e-16, singularity 0); passes; 13 iterations, 260 evaluations, 451 s.
 # singularity: holds the initial design's reference length and alpha_minus.
+# Written by linkopt bench --table.
 linkopt: 1
 name: jansen-2motor
 description: >
-  The design of mechanisms/jansen_2motor.yaml, optimized by linkopt (16
+  The design of mechanisms/jansen_2motor.yaml, optimized by linkopt (13
   iterations); it passes linkopt check. What follows describes the initial
   design. Theo Jansen's leg with a second motor. Planar, every joint revolute
   about z. Jansen's link lengths ("holy numbers", mm): crank m = 15 about O
@@ -34,31 +35,31 @@ bodies: [ground, crank, crank2, link_j, link_k, link_c, rocker, link_f, foot]
 ground: ground
 joints:
   motor: {type: revolute, bodies: [ground, crank], at: [0, 0, 0], axis: [0, 0, 1], motor: {range: [-180, 180]}}
-  motor2: {type: revolute, bodies: [ground, crank2], at: [-19.2528120269, 0.487745477464, 0], axis: [0, 0, 1], motor: {range: [-120, 120]}}
+  motor2: {type: revolute, bodies: [ground, crank2], at: [-22.5953099958, 5.19377194502, 0], axis: [0, 0, 1], motor: {range: [-120, 120]}}
   crank_j: {type: revolute, bodies: [crank, link_j], at: [15, 0, 0], axis: [0, 0, 1]}
   crank_k: {type: revolute, bodies: [crank, link_k], at: [15, 0, 0], axis: [0, 0, 1]}
-  pivot_rocker: {type: revolute, bodies: [crank2, rocker], at: [-38, 0.2, 0], axis: [0, 0, 1]}
-  pivot_c: {type: revolute, bodies: [crank2, link_c], at: [-38, 0.2, 0], axis: [0, 0, 1]}
-  top: {type: revolute, bodies: [link_j, rocker], at: [-25.2387704369, 29.97986498, 0], axis: [0, 0, 1]}
-  knee: {type: revolute, bodies: [link_k, link_c], at: [-23.3508207275, -44.8642087039, 0], axis: [0, 0, 1]}
-  knee_foot: {type: revolute, bodies: [link_c, foot], at: [-23.3508207275, -44.8642087039, 0], axis: [0, 0, 1]}
-  hip: {type: revolute, bodies: [rocker, link_f], at: [-74.5029233819, 7.9847480639, 0], axis: [0, 0, 1]}
-  ankle: {type: revolute, bodies: [link_f, foot], at: [-57.0903760026, -27.3029924324, 0], axis: [0, 0, 1]}
+  pivot_rocker: {type: revolute, bodies: [crank2, rocker], at: [-35.8082533051, -0.0466834690827, 0], axis: [0, 0, 1]}
+  pivot_c: {type: revolute, bodies: [crank2, link_c], at: [-35.8082533051, -0.0466834690827, 0], axis: [0, 0, 1]}
+  top: {type: revolute, bodies: [link_j, rocker], at: [-25.0614214969, 30.0882862941, 0], axis: [0, 0, 1]}
+  knee: {type: revolute, bodies: [link_k, link_c], at: [-20.2453685637, -45.3380198422, 0], axis: [0, 0, 1]}
+  knee_foot: {type: revolute, bodies: [link_c, foot], at: [-20.2453685637, -45.3380198422, 0], axis: [0, 0, 1]}
+  hip: {type: revolute, bodies: [rocker, link_f], at: [-74.5889175761, 8.50692464843, 0], axis: [0, 0, 1]}
+  ankle: {type: revolute, bodies: [link_f, foot], at: [-53.6385779182, -27.7175076557, 0], axis: [0, 0, 1]}
 end_effector:
   x: {point: {body: foot, at: [-43.1601, -91.7569, 0]}, coordinate: x, range: [-58, -25]}
   y: {point: {body: foot, at: [-43.1601, -91.7569, 0]}, coordinate: y, range: [-98, -80]}
 design:
-  P_x: {value: -19.2528120269, bounds: [-58, -18], moves: [{joint: motor2, field: at.x}]}
-  P_y: {value: 0.487745477464, bounds: [-12.8, 27.2], moves: [{joint: motor2, field: at.y}]}
-  A_x: {value: -38, bounds: [-46, -30], moves: [{joint: pivot_rocker, field: at.x}, {joint: pivot_c, field: at.x}]}
-  A_y: {value: 0.2, bounds: [-15.8, 0.2], moves: [{joint: pivot_rocker, field: at.y}, {joint: pivot_c, field: at.y}]}
-  B_x: {value: -25.2387704369, bounds: [-32.0135, -16.0135], moves: [{joint: top, field: at.x}]}
-  B_y: {value: 29.97986498, bounds: [23.2721, 39.2721], moves: [{joint: top, field: at.y}]}
-  C_x: {value: -23.3508207275, bounds: [-34.9521, -18.9521], moves: [{joint: knee, field: at.x}, {joint: knee_foot, field: at.x}]}
-  C_y: {value: -44.8642087039, bounds: [-53.5152, -37.5152], moves: [{joint: knee, field: at.y}, {joint: knee_foot, field: at.y}]}
-  D_x: {value: -74.5029233819, bounds: [-82.7944, -66.7944], moves: [{joint: hip, field: at.x}]}
-  D_y: {value: 7.9847480639, bounds: [0.1432, 16.1432], moves: [{joint: hip, field: at.y}]}
-  E_x: {value: -57.0903760026, bounds: [-67.2315, -51.2315], moves: [{joint: ankle, field: at.x}]}
-  E_y: {value: -27.3029924324, bounds: [-36.0529, -20.0529], moves: [{joint: ankle, field: at.y}]}
+  P_x: {value: -22.5953099958, bounds: [-58, -18], moves: [{joint: motor2, field: at.x}]}
+  P_y: {value: 5.19377194502, bounds: [-12.8, 27.2], moves: [{joint: motor2, field: at.y}]}
+  A_x: {value: -35.8082533051, bounds: [-46, -30], moves: [{joint: pivot_rocker, field: at.x}, {joint: pivot_c, field: at.x}]}
+  A_y: {value: -0.0466834690827, bounds: [-15.8, 0.2], moves: [{joint: pivot_rocker, field: at.y}, {joint: pivot_c, field: at.y}]}
+  B_x: {value: -25.0614214969, bounds: [-32.0135, -16.0135], moves: [{joint: top, field: at.x}]}
+  B_y: {value: 30.0882862941, bounds: [23.2721, 39.2721], moves: [{joint: top, field: at.y}]}
+  C_x: {value: -20.2453685637, bounds: [-34.9521, -18.9521], moves: [{joint: knee, field: at.x}, {joint: knee_foot, field: at.x}]}
+  C_y: {value: -45.3380198422, bounds: [-53.5152, -37.5152], moves: [{joint: knee, field: at.y}, {joint: knee_foot, field: at.y}]}
+  D_x: {value: -74.5889175761, bounds: [-82.7944, -66.7944], moves: [{joint: hip, field: at.x}]}
+  D_y: {value: 8.50692464843, bounds: [0.1432, 16.1432], moves: [{joint: hip, field: at.y}]}
+  E_x: {value: -53.6385779182, bounds: [-67.2315, -51.2315], moves: [{joint: ankle, field: at.x}]}
+  E_y: {value: -27.7175076557, bounds: [-36.0529, -20.0529], moves: [{joint: ankle, field: at.y}]}
 singularity: {reference_length: 124.509947926, alpha_minus: 136.42967502}
 config: {sampling: {per_dimension: 4}}

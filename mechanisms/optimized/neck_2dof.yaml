@@ -1,5 +1,5 @@
-# Optimized by linkopt 0.1.0 from mechanisms/neck_2dof.yaml (seed 0) on 2026-12-13T04:17:04+00:00.
-# f_design 15.1497 -> 4.43791e-18 (reachability 4.44e-18, singularity 0); passes; 11 iterations, 220 evaluations, 85 s.
+# Optimized by linkopt 0.1.0 from mechanisms/neck_2dof.yaml (seed 0) on 2026-12-13T04:53:59+00:00.
+# f_design 15.1497 -> 4.43791e-18 (reachability 4.44e-18, singularity 0); passes; 11 iterations, 220 evaluations, 96 s.
 # singularity: holds the initial design's reference length and alpha_minus.
 # Written by linkopt bench --table.
 linkopt: 1

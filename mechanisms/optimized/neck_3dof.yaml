@@ -1,6 +1,7 @@
-# Optimized by linkopt 0.1.0 from mechanisms/neck_3dof.yaml (seed 0) on 2026-12-13T04:09:05+00:00.
-# f_design 13.7009 -> 7.21128e-16 (reachability 7.21e-16, singularity 0); passes; 11 iterations, 110 evaluations.
+# Optimized by linkopt 0.1.0 from mechanisms/neck_3dof.yaml (seed 0) on 2026-12-13T05:07:39+00:00.
+# f_design 13.7008 -> 7.20895e-16 (reachability 7.21e-16, singularity 0); passes; 11 iterations, 110 evaluations, 351 s.
 # singularity: holds the initial design's reference length and alpha_minus.
+# Written by linkopt bench --table.
 linkopt: 1
 name: neck-3dof
 description: >
@@ -34,24 +35,24 @@ bodies: [ground, head, crank_l, crank_r, crank_yaw, rod_l, rod_r, rod_yaw]
 ground: ground
 joints:
   neck: {type: spherical, bodies: [ground, head], at: [0, 0, 100]}
-  motor_l: {type: revolute, bodies: [ground, crank_l], at: [-24.0464041871, -45, 20], axis: [1, 0, 0], motor: {range: [-90, 90]}}
-  motor_r: {type: revolute, bodies: [ground, crank_r], at: [24.0464041871, -45, 20], axis: [1, 0, 0], motor: {range: [-90, 90]}}
-  motor_yaw: {type: revolute, bodies: [ground, crank_yaw], at: [-45, 43.7085282907, 95], axis: [0, 0, 1], motor: {range: [-90, 90]}}
-  ball_l: {type: spherical, bodies: [crank_l, rod_l], at: [-24.0464041871, -12.6066289558, 20]}
-  ball_r: {type: spherical, bodies: [crank_r, rod_r], at: [24.0464041871, -12.6066289558, 20]}
-  ball_yaw: {type: spherical, bodies: [crank_yaw, rod_yaw], at: [-45, 21.3215113116, 95]}
-  hinge_l: {type: universal, bodies: [rod_l, head], at: [-24.0464041871, -29.5713413678, 103.229960812], axes: [[1, 0, 0], [0, 1, 0]]}
-  hinge_r: {type: universal, bodies: [rod_r, head], at: [24.0464041871, -29.5713413678, 103.229960812], axes: [[1, 0, 0], [0, 1, 0]]}
-  hinge_yaw: {type: universal, bodies: [rod_yaw, head], at: [0, 21.3215113116, 95], axes: [[0, 1, 0], [0, 0, 1]]}
+  motor_l: {type: revolute, bodies: [ground, crank_l], at: [-24.0406102829, -45, 20], axis: [1, 0, 0], motor: {range: [-90, 90]}}
+  motor_r: {type: revolute, bodies: [ground, crank_r], at: [24.0406102829, -45, 20], axis: [1, 0, 0], motor: {range: [-90, 90]}}
+  motor_yaw: {type: revolute, bodies: [ground, crank_yaw], at: [-45, 43.7172216442, 95], axis: [0, 0, 1], motor: {range: [-90, 90]}}
+  ball_l: {type: spherical, bodies: [crank_l, rod_l], at: [-24.0406102829, -12.6034109244, 20]}
+  ball_r: {type: spherical, bodies: [crank_r, rod_r], at: [24.0406102829, -12.6034109244, 20]}
+  ball_yaw: {type: spherical, bodies: [crank_yaw, rod_yaw], at: [-45, 21.3377960821, 95]}
+  hinge_l: {type: universal, bodies: [rod_l, head], at: [-24.0406102829, -29.565249674, 103.229749117], axes: [[1, 0, 0], [0, 1, 0]]}
+  hinge_r: {type: universal, bodies: [rod_r, head], at: [24.0406102829, -29.565249674, 103.229749117], axes: [[1, 0, 0], [0, 1, 0]]}
+  hinge_yaw: {type: universal, bodies: [rod_yaw, head], at: [0, 21.3377960821, 95], axes: [[0, 1, 0], [0, 0, 1]]}
 end_effector:
   pitch: {joint: neck, angle: 0, range: [-25, 25]}
   roll: {joint: neck, angle: 1, range: [-20, 20]}
   yaw: {joint: neck, angle: 2, range: [-30, 30]}
 design:
-  half_width: {value: 24.0464041871, bounds: [15, 50], moves: [{joint: motor_l, field: at.x, scale: -1}, {joint: motor_r, field: at.x}, {joint: ball_l, field: at.x, scale: -1}, {joint: ball_r, field: at.x}, {joint: hinge_l, field: at.x, scale: -1}, {joint: hinge_r, field: at.x}]}
-  crank_y: {value: -12.6066289558, bounds: [-35, -5], moves: [{joint: ball_l, field: at.y}, {joint: ball_r, field: at.y}]}
-  hinge_y: {value: -29.5713413678, bounds: [-40, -5], moves: [{joint: hinge_l, field: at.y}, {joint: hinge_r, field: at.y}]}
-  hinge_z: {value: 103.229960812, bounds: [80, 110], moves: [{joint: hinge_l, field: at.z}, {joint: hinge_r, field: at.z}]}
-  yaw_lever: {value: 21.3215113116, bounds: [10, 45], moves: [{joint: hinge_yaw, field: at.y}, {joint: ball_yaw, field: at.y}, {joint: motor_yaw, field: at.y}]}
-  yaw_crank: {value: 22.3870169791, bounds: [8, 35], moves: [{joint: motor_yaw, field: at.y}]}
+  half_width: {value: 24.0406102829, bounds: [15, 50], moves: [{joint: motor_l, field: at.x, scale: -1}, {joint: motor_r, field: at.x}, {joint: ball_l, field: at.x, scale: -1}, {joint: ball_r, field: at.x}, {joint: hinge_l, field: at.x, scale: -1}, {joint: hinge_r, field: at.x}]}
+  crank_y: {value: -12.6034109244, bounds: [-35, -5], moves: [{joint: ball_l, field: at.y}, {joint: ball_r, field: at.y}]}
+  hinge_y: {value: -29.565249674, bounds: [-40, -5], moves: [{joint: hinge_l, field: at.y}, {joint: hinge_r, field: at.y}]}
+  hinge_z: {value: 103.229749117, bounds: [80, 110], moves: [{joint: hinge_l, field: at.z}, {joint: hinge_r, field: at.z}]}
+  yaw_lever: {value: 21.3377960821, bounds: [10, 45], moves: [{joint: hinge_yaw, field: at.y}, {joint: ball_yaw, field: at.y}, {joint: motor_yaw, field: at.y}]}
+  yaw_crank: {value: 22.3794255621, bounds: [8, 35], moves: [{joint: motor_yaw, field: at.y}]}
 singularity: {reference_length: 139.104277432, alpha_minus: 75.030134475}
