@@ -794,9 +794,8 @@ def locate_singularity(mech: Mechanism, state: State, kind: str, *, lower: np.nd
         raise ValueError(f"kind must be 'forward' or 'backward', not {kind!r}")
     sing_lay = layout(mech, "fk" if kind == "forward" else "bk")
     walk = "bk" if kind == "forward" else "fk"
-    lo_b, hi_b = (None, None) if kind == "backward" else (lower, upper)
-    if kind == "backward":
-        lo_b, hi_b = motor_bounds(mech)
+    # the walked coordinates' box: the target box (or none) for end-effector values, motor ranges for motors
+    lo_b, hi_b = motor_bounds(mech) if kind == "backward" else (lower, upper)
     cont = Continuation(mech, walk, measure(layout(mech, walk), state), state)
     v = cont.v
 
