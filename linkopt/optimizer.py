@@ -59,7 +59,7 @@ import numpy as np
 from .atomic import write_atomic
 from .design import REACH_TOL, DesignEvaluation, design_thresholds, evaluate_design, partial_gradient
 from .model import Mechanism
-from .pso import PSO, PSOConfig
+from .pso import PSO, PSOConfig, best_of, better
 from .sampling import ik_sample, target_grid
 from .thresholds import Thresholds
 
@@ -319,9 +319,8 @@ def optimize_design(
                 if r.warm is not None and not r.partial:
                     warm[i] = r.warm
             # the best design so far (full evaluations only can be best: partial ones lose by construction)
-            i_best = int(np.lexsort((F, ~passes))[0])
-            if best_info is None or (bool(passes[i_best]), -F[i_best]) > (bool(best_info["passes"]),
-                                                                           -best_info["objective"]):
+            i_best = best_of(F, passes)
+            if best_info is None or better(F[i_best], passes[i_best], best_info["objective"], best_info["passes"]):
                 r = results[i_best]
                 best_info = {"x": X[i_best].tolist(), "objective": r.objective, "f_design": r.f_design,
                              "reachability": r.reachability, "singularity": r.singularity, "passes": r.passes}

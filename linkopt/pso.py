@@ -36,7 +36,20 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-__all__ = ["PSOConfig", "PSO", "minimize"]
+__all__ = ["PSOConfig", "PSO", "minimize", "better", "best_of"]
+
+
+def better(f, feasible, f_ref, feasible_ref):
+    """Deb's rule, elementwise: is (f, feasible) better than (f_ref, feasible_ref)? A feasible
+    point beats an infeasible one; two of the same kind compare by value."""
+    f, feasible = np.asarray(f), np.asarray(feasible, dtype=bool)
+    feasible_ref = np.asarray(feasible_ref, dtype=bool)
+    return (feasible & ~feasible_ref) | ((feasible == feasible_ref) & (f < np.asarray(f_ref)))
+
+
+def best_of(f, feasible) -> int:
+    """Index of the best point by Deb's rule (feasible first, then the lowest value)."""
+    return int(np.lexsort((np.asarray(f), ~np.asarray(feasible, dtype=bool)))[0])
 
 
 @dataclass
@@ -87,7 +100,7 @@ class PSO:
 
     def best_index(self) -> int:
         """The swarm's best particle: feasible first, then the lowest value."""
-        return int(np.lexsort((self.best_f, ~self.best_feasible))[0])
+        return best_of(self.best_f, self.best_feasible)
 
     @property
     def global_best(self) -> tuple[np.ndarray, float]:
@@ -113,10 +126,10 @@ class PSO:
         f = np.asarray(values, dtype=float)
         f = np.where(np.isfinite(f), f, np.inf)
         feas = np.ones(f.shape, dtype=bool) if feasible is None else np.asarray(feasible, dtype=bool)
-        better = (feas & ~self.best_feasible) | ((feas == self.best_feasible) & (f < self.best_f))
-        self.best_f[better] = f[better]
-        self.best_feasible[better] = feas[better]
-        self.best_u[better] = self.u[better]
+        up = better(f, feas, self.best_f, self.best_feasible)
+        self.best_f[up] = f[up]
+        self.best_feasible[up] = feas[up]
+        self.best_u[up] = self.u[up]
         g = np.full_like(self.u, np.nan) if gradients is None else np.asarray(gradients, dtype=float) * self.width
         self.grad = g
         self.evaluations += len(f)
