@@ -335,6 +335,24 @@ def _inv(x: float) -> float:
 _FD_STEP = 1e-7
 
 
+def _sigma_derivatives(mech: Mechanism, s: State, D: np.ndarray, pairs) -> list[np.ndarray]:
+    """(G1) along each column D_i (6n,) of D: ∂σ/∂t_i = uᵀ (J(retract(s, h D_i)) − J) w / h, a
+    forward difference with h = _FD_STEP/‖D_i‖∞, for each ``(layout, J, u, w)`` in ``pairs``
+    (J at s, u and w σ_min's singular vectors, None: a zero derivative); one retraction per column."""
+    out = [np.zeros(D.shape[1]) for _ in pairs]
+    for i in range(D.shape[1]):
+        d = D[:, i]
+        nd = float(np.abs(d).max())
+        if nd == 0.0:
+            continue
+        h = _FD_STEP / nd
+        sp = retract(mech, s, h * d)
+        for g, (lay, J, u, w) in zip(out, pairs):
+            if u is not None:
+                g[i] = float(u @ ((evaluate(lay, sp, None)[1] - J) @ w)) / h
+    return out
+
+
 class _Local:
     """What the models need at one assembled state: both Jacobians, σ's, ds/dã, and ∂σ/∂ã on demand."""
 
@@ -359,23 +377,11 @@ class _Local:
     def sigma_gradients(self) -> tuple[np.ndarray, np.ndarray]:
         """(∂σ_F/∂ã, ∂σ_B/∂ã), (G1): forward differences of both Jacobians along each ds/dã_i."""
         if self._g is None:
-            mech, s = self.mech, self.s
-            lay_f, lay_b = layout(mech, "fk"), layout(mech, "bk")
+            mech = self.mech
             _, uf, wf = _svd_min(self.Jf)
             _, ub, wb = _svd_min(self.Jb)
-            n = self.dsdat.shape[1]
-            gf, gb = np.zeros(n), np.zeros(n)
-            for i in range(n):
-                d = self.dsdat[:, i]
-                nd = float(np.abs(d).max())
-                if nd == 0.0:
-                    continue
-                h = _FD_STEP / nd
-                sp = retract(mech, s, h * d)
-                if uf is not None:
-                    gf[i] = float(uf @ ((evaluate(lay_f, sp, None)[1] - self.Jf) @ wf)) / h
-                if ub is not None:
-                    gb[i] = float(ub @ ((evaluate(lay_b, sp, None)[1] - self.Jb) @ wb)) / h
+            gf, gb = _sigma_derivatives(mech, self.s, self.dsdat, [(layout(mech, "fk"), self.Jf, uf, wf),
+                                                                    (layout(mech, "bk"), self.Jb, ub, wb)])
             self._g = (gf, gb)
         return self._g
 
@@ -804,13 +810,7 @@ def locate_singularity(mech: Mechanism, state: State, kind: str, *, lower: np.nd
         sig, u, w = _svd_min(J)
         if u is None:
             return 0.0, np.zeros(dsdv.shape[1])
-        g = np.zeros(dsdv.shape[1])
-        for i in range(dsdv.shape[1]):
-            d = dsdv[:, i] / v[i]  # per homogenized unit
-            nd = float(np.abs(d).max())
-            if nd > 0.0:
-                h = _FD_STEP / nd
-                g[i] = float(u @ ((evaluate(sing_lay, retract(mech, s, h * d), None)[1] - J) @ w)) / h
+        (g,) = _sigma_derivatives(mech, s, dsdv / v, [(sing_lay, J, u, w)])  # per homogenized unit
         return sig, g
 
     sig, g = sigma_and_grad(cont.s, cont.dsdv)
