@@ -15,7 +15,13 @@ from .design import evaluate_design
 from .optimizer import optimize_design
 from .sweep import dense_check
 
-__all__ = ["PAPER_TABLE_I", "optimization_benchmark", "table_one"]
+__all__ = ["PAPER_TABLE_I", "optimization_benchmark", "table_one", "example_config"]
+
+
+def example_config(configs_dir: Path, name: str) -> Path | None:
+    """An example's shipped run configuration, ``configs_dir/NAME.yaml``, or None (the defaults)."""
+    path = Path(configs_dir) / f"{name.removesuffix('.yaml')}.yaml"
+    return path if path.exists() else None
 
 #: Table I of the paper: |s|, |p|, #targets, #iterations, optimization time (s)
 PAPER_TABLE_I = {
@@ -82,14 +88,14 @@ def table_one(mechanisms_dir: Path, load, resolve_config, *, configs_dir: Path |
         if not path.exists() or (only and stem not in only and fname not in only):
             continue
         mech = load(path)
-        cfg_path = None if configs_dir is None else Path(configs_dir) / fname
-        cfg = resolve_config(mech, cfg_path if cfg_path is not None and cfg_path.exists() else None)
+        cfg_path = None if configs_dir is None else example_config(configs_dir, fname)
+        cfg = resolve_config(mech, cfg_path)
         row = optimization_benchmark(
             mech, cfg, workers=workers, dense=dense if len(mech.end_effector) < 3 else dense_3d, callback=callback,
             on_result=None if on_result is None else (lambda res, f=fname: on_result(f, res)),
             run_dir=None if run_root is None else Path(run_root) / stem)
         row["file"] = fname
-        row["config"] = str(cfg_path) if cfg_path is not None and cfg_path.exists() else "defaults"
+        row["config"] = str(cfg_path) if cfg_path is not None else "defaults"
         row["paper"] = paper
         rows.append(row)
     return rows

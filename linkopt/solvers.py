@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 import numpy as np
+from scipy.linalg import eigh
 
 __all__ = ["SolveResult", "levenberg_marquardt", "STATUS", "sigma_min", "min_singular_triplet"]
 
@@ -47,8 +48,6 @@ def min_singular_triplet(J: np.ndarray) -> tuple[float, np.ndarray | None, np.nd
     m, n = J.shape
     if m < n:
         return 0.0, None, None
-    from scipy.linalg import eigh
-
     A = J.T @ J
     w, V = eigh(A, subset_by_index=[0, 0], driver="evx")
     lam, v = float(w[0]), V[:, 0]

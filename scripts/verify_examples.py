@@ -24,6 +24,7 @@ EXAMPLES = ["five_bar", "finger", "neck_2dof", "jansen_2motor", "neck_3dof"]
 def main(argv=None) -> int:
     from linkopt.design import design_thresholds, evaluate_design
     from linkopt.io import load_mechanism, resolve_config
+    from linkopt.paper import example_config
     from linkopt.sweep import dense_check
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -35,7 +36,7 @@ def main(argv=None) -> int:
     ok_all = True
     rows = []
     for name in args.names:
-        cfg_path = ROOT / "configs" / f"{name}.yaml"
+        cfg_path = example_config(ROOT / "configs", name)
         for kind, path in (("initial", ROOT / "mechanisms" / f"{name}.yaml"),
                            ("optimized", ROOT / "mechanisms" / "optimized" / f"{name}.yaml")):
             if not path.exists():
@@ -43,7 +44,7 @@ def main(argv=None) -> int:
                 ok_all = False
                 continue
             mech = load_mechanism(path)
-            cfg = resolve_config(mech, cfg_path if cfg_path.exists() else None)
+            cfg = resolve_config(mech, cfg_path)
             t0 = time.perf_counter()
             th = design_thresholds(mech, cfg)
             ev = evaluate_design(mech, cfg, thresholds=th)

@@ -9,6 +9,7 @@ import pytest
 
 from linkopt.design import design_thresholds, evaluate_design
 from linkopt.io import load_mechanism, resolve_config
+from linkopt.paper import example_config
 from linkopt.report import check_report
 from linkopt.sweep import dense_check
 
@@ -26,8 +27,7 @@ DENSE = 20
 
 
 def _config(name, mech):
-    path = ROOT / "configs" / f"{name}.yaml"
-    return resolve_config(mech, path if path.exists() else None)
+    return resolve_config(mech, example_config(ROOT / "configs", name))
 
 
 def _evaluate(path, name):
