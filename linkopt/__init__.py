@@ -17,20 +17,21 @@ import os as _os
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     _os.environ.setdefault(_var, "1")
 
+from .analysis import f_sing, sigma_min_bk, sigma_min_fk, singularity_measure  # noqa: E402
 from .errors import MechanismError  # noqa: E402
 from .io import dump_mechanism, load_mechanism, parse_mechanism  # noqa: E402
 from .kinematics import (  # noqa: E402
     PathResult,
+    State,
     ds_da,
     ds_db,
+    rest_state,
     solve_backward,
     solve_backward_path,
     solve_forward,
     solve_forward_path,
 )
 from .model import Mechanism  # noqa: E402
-from .singularity import f_sing, sigma_min_bk, sigma_min_fk, singularity_measure  # noqa: E402
-from .state import State, rest_state  # noqa: E402
 
 __version__ = "0.1.0"
 

@@ -7,7 +7,7 @@ exceptions (see `linkopt.solvers.SolveResult`).
 
 from __future__ import annotations
 
-__all__ = ["MechanismError"]
+__all__ = ["MechanismError", "ParameterError"]
 
 
 class MechanismError(ValueError):
@@ -25,3 +25,15 @@ class MechanismError(ValueError):
         if self.line is not None:
             where += f":{self.line}"
         return f"{where}: {self.path + ': ' if self.path else ''}{self.message}"
+
+
+class ParameterError(ValueError):
+    """A bad value of a named parameter of a library function (``resolution``, ``samples``, ...).
+
+    The library names the parameter, never a flag: the CLI maps ``parameter`` to its option.
+    """
+
+    def __init__(self, parameter: str, message: str):
+        self.parameter = parameter
+        self.message = message
+        super().__init__(f"{parameter}: {message}")

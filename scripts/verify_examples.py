@@ -22,10 +22,9 @@ EXAMPLES = ["five_bar", "finger", "neck_2dof", "jansen_2motor", "neck_3dof"]
 
 
 def main(argv=None) -> int:
-    from linkopt.design import design_thresholds, evaluate_design
+    from linkopt.analysis import dense_check, design_thresholds, evaluate_design
+    from linkopt.bench import example_config
     from linkopt.io import load_mechanism, resolve_config
-    from linkopt.paper import example_config
-    from linkopt.sweep import dense_check
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("names", nargs="*", default=EXAMPLES)

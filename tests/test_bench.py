@@ -4,9 +4,9 @@ from pathlib import Path
 
 from typer.testing import CliRunner
 
+from linkopt.bench import PAPER_TABLE_I, table_one
 from linkopt.cli import app
 from linkopt.io import load_mechanism, resolve_config
-from linkopt.paper import PAPER_TABLE_I, table_one
 
 ROOT = Path(__file__).parent.parent
 runner = CliRunner()

@@ -20,11 +20,19 @@ HERE = Path(__file__).resolve().parent
 
 import five_bar_closed_form as cf  # noqa: E402
 
+from linkopt.analysis import (  # noqa: E402
+    REACH_TOL,
+    dense_check,  # noqa: E402
+    design_thresholds,
+    evaluate_design,
+)
 from linkopt.cli import app  # noqa: E402
-from linkopt.design import REACH_TOL, design_thresholds, evaluate_design  # noqa: E402
-from linkopt.io import load_mechanism, parse_mechanism, resolve_config  # noqa: E402
-from linkopt.report import check_report  # noqa: E402
-from linkopt.sweep import dense_check  # noqa: E402
+from linkopt.io import (  # noqa: E402
+    check_report,  # noqa: E402
+    load_mechanism,
+    parse_mechanism,
+    resolve_config,
+)
 
 ROOT = HERE.parent
 FIVE_BAR = ROOT / "mechanisms" / "five_bar.yaml"
@@ -144,7 +152,7 @@ def test_located_forward_singularity_is_on_the_closed_form_curve(crossing):
     """From the worst forward-flagged adversarial sample (default α−, some 7 mm off the curve),
     locate_singularity walks by BK onto the curve: the closed form's forward-singularity measure
     vanishes there (to 1e-6 of its value at the sample) and the point is on the sampled curve."""
-    from linkopt.design import locate_singularities
+    from linkopt.analysis import locate_singularities
 
     pts = locate_singularities(crossing.mech, crossing.ev)
     fwd = [p for p in pts if p.kind == "forward"]
@@ -172,8 +180,8 @@ def test_locate_backward_singularity_and_a_box_edge(crossing):
     """Five-bar, backward (a leg stretched straight, at the workspace's edge): located in motor
     space, σ_min BK falls by 1e-6 while σ_min FK stays. Neck: the forward singularity lies beyond
     the box's corner, so the search stops there, not located, with σ_min FK lower than at the sample."""
-    from linkopt.constraints import evaluate, layout
-    from linkopt.design import locate_singularities
+    from linkopt.analysis import locate_singularities
+    from linkopt.kinematics import evaluate, layout
     from linkopt.solvers import sigma_min
 
     bwd = [p for p in locate_singularities(crossing.mech, crossing.ev) if p.kind == "backward"]

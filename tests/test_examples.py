@@ -7,11 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from linkopt.design import design_thresholds, evaluate_design
-from linkopt.io import load_mechanism, resolve_config
-from linkopt.paper import example_config
-from linkopt.report import check_report
-from linkopt.sweep import dense_check
+from linkopt.analysis import dense_check, design_thresholds, evaluate_design
+from linkopt.bench import example_config
+from linkopt.io import check_report, load_mechanism, resolve_config
 
 ROOT = Path(__file__).parent.parent
 #: what each initial design's description says is wrong: kinds of singularity, and unreachable targets

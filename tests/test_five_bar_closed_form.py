@@ -28,8 +28,14 @@ ROOT = HERE.parent
 import five_bar_closed_form as cf  # noqa: E402
 
 import linkopt  # noqa: E402
-from linkopt.constraints import end_effector_values, evaluate, layout, motor_values  # noqa: E402
-from linkopt.state import State, rest_state  # noqa: E402
+from linkopt.kinematics import (  # noqa: E402  # noqa: E402
+    State,
+    end_effector_values,
+    evaluate,
+    layout,
+    motor_values,
+    rest_state,
+)
 
 YAML = ROOT / "mechanisms" / "five_bar.yaml"
 MM = 1e-3

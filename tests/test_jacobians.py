@@ -21,19 +21,23 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import linkopt
-from linkopt.constraints import evaluate, layout, measure, target_jacobian
+from linkopt.analysis import singularity_measure
 from linkopt.kinematics import (
+    State,
+    difference,
     ds_da,
     ds_db,
+    evaluate,
+    layout,
+    measure,
+    retract,
     solve_backward,
     solve_backward_path,
     solve_forward,
     solve_forward_path,
+    target_jacobian,
 )
-from linkopt.model import GROUND
-from linkopt.singularity import singularity_measure
-from linkopt.spatial import axis_angle_matrix, matrix_to_quat, quat_exp
-from linkopt.state import State, difference, retract
+from linkopt.model.spatial import axis_angle_matrix, matrix_to_quat, quat_exp
 
 ROOT = Path(__file__).resolve().parents[1]
 MECH_DIR = ROOT / "mechanisms"
@@ -386,7 +390,7 @@ def _pose_pair(mech, A, B, R_A, x_A, R_rel, disp_axis=None, disp=0.0):
 def _random_rotation(rng):
     q = rng.normal(size=4)
     q /= np.linalg.norm(q)
-    return linkopt.spatial.quat_to_matrix(q)
+    return linkopt.model.spatial.quat_to_matrix(q)
 
 
 BODY_PAIRS = [("p", "q"), ("ground", "q"), ("p", "ground")]
@@ -496,7 +500,7 @@ def test_motor_values_read_fk_angles():
         R = axis_angle_matrix(j.axis, th[i])
         q[b] = matrix_to_quat(R)
         pos[b] = j.at - R @ j.at  # rotate about the motor pivot
-    got = linkopt.constraints.motor_values(mech, State(pos, q))
+    got = linkopt.kinematics.motor_values(mech, State(pos, q))
     np.testing.assert_allclose(got, th, atol=1e-12)
 
 

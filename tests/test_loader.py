@@ -14,9 +14,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from linkopt.config import DEFAULT_CONFIG
 from linkopt.errors import MechanismError
-from linkopt.io import dump_mechanism, load_config, load_mechanism, parse_mechanism
+from linkopt.io import (
+    DEFAULT_CONFIG,
+    dump_mechanism,
+    load_config,
+    load_mechanism,
+    parse_mechanism,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 FIVE = (ROOT / "mechanisms" / "five_bar.yaml").read_text(encoding="utf-8")

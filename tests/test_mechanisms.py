@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import linkopt as lo
-from linkopt.constraints import end_effector_values, evaluate, layout, motor_values
 from linkopt.io import dump_mechanism, parse_mechanism
+from linkopt.kinematics import end_effector_values, evaluate, layout, motor_values
 
 MECHANISMS = sorted((Path(__file__).parent.parent / "mechanisms").rglob("*.yaml"))
 
@@ -84,7 +84,7 @@ def test_design_parameters_move_the_model(mech):
 def test_check_runs(mech):
     """`linkopt check`'s evaluation on a coarse grid (2 targets per variable): finite parts,
     one IK and one adversarial sample per target, each with a state on the mechanism."""
-    from linkopt.design import evaluate_design
+    from linkopt.analysis import evaluate_design
     from linkopt.io import resolve_config
 
     cfg = resolve_config(mech, None, {"sampling": {"per_dimension": 2}})

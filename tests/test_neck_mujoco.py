@@ -23,7 +23,7 @@ ROOT = HERE.parent
 import mujoco_neck  # noqa: E402
 
 import linkopt  # noqa: E402
-from linkopt.constraints import end_effector_values, motor_values  # noqa: E402
+from linkopt.kinematics import end_effector_values, motor_values  # noqa: E402
 
 YAML = ROOT / "mechanisms" / "neck_2dof.yaml"
 MM = 1e-3

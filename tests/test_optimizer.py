@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 import linkopt as lo
 from linkopt.cli import app
 from linkopt.io import load_mechanism, resolve_config
-from linkopt.optimizer import CHECKPOINT, HISTORY, DesignProblem, optimize_design
+from linkopt.optimize import CHECKPOINT, HISTORY, DesignProblem, optimize_design
 
 ROOT = Path(__file__).parent.parent
 FIVE_BAR = ROOT / "mechanisms" / "five_bar.yaml"
@@ -131,7 +131,7 @@ def test_cli_refuses_to_resume_nothing_and_reports_bad_input(tmp_path):
 
 def _optimize_stopped_after_one_iteration(tmp_path, monkeypatch, stop):
     """`linkopt optimize` on the five-bar with ``stop()`` called after the first iteration."""
-    import linkopt.optimizer as opt_mod
+    import linkopt.optimize as opt_mod
 
     real = opt_mod.optimize_design
 
@@ -176,7 +176,7 @@ def test_cli_sigterm_stops_like_ctrl_c(tmp_path, monkeypatch):
 def test_a_passing_design_beats_a_failing_one_whatever_the_regularizer(mech, cfg, serial):
     """Passing first: the driver tells the PSO which designs pass, and the best design is a
     passing one as soon as any particle passes, even with a larger F."""
-    from linkopt.pso import PSO, PSOConfig
+    from linkopt.optimize import PSO, PSOConfig
 
     pso = PSO([0.0], [1.0], [0.5], PSOConfig(particles=2, iterations=1), 0)
     pso.ask()
@@ -184,8 +184,7 @@ def test_a_passing_design_beats_a_failing_one_whatever_the_regularizer(mech, cfg
     assert pso.best_index() == 1 and pso.global_best[1] == 0.3
     # early rejection never throws away a design that might pass where the particle's best did not:
     # against a failing best, only a design whose first target is out of reach is rejected ...
-    from linkopt.design import REACH_TOL
-    from linkopt.sampling import ik_sample, target_grid
+    from linkopt.analysis import REACH_TOL, ik_sample, target_grid
 
     prob = DesignProblem(mech, cfg, serial.thresholds)
     for p in (mech.parameter_values, serial.x):

@@ -22,9 +22,15 @@ ROOT = HERE.parent
 import five_bar_closed_form as cf  # noqa: E402
 
 import linkopt  # noqa: E402
-from linkopt.constraints import end_effector_values, motor_values  # noqa: E402
+from linkopt.kinematics import (  # noqa: E402  # noqa: E402
+    State,
+    difference,
+    end_effector_values,
+    motor_values,
+    rest_state,
+    retract,
+)
 from linkopt.solvers import STATUS  # noqa: E402
-from linkopt.state import State, difference, rest_state, retract  # noqa: E402
 
 YAML = ROOT / "mechanisms" / "five_bar.yaml"
 MM = 1e-3

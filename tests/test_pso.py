@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from linkopt.pso import PSO, PSOConfig, minimize
+from linkopt.optimize import PSO, PSOConfig, minimize
 
 
 def sphere(x):

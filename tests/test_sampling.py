@@ -14,23 +14,29 @@ HERE = Path(__file__).resolve().parent
 
 import five_bar_closed_form as cf  # noqa: E402
 
-from linkopt.config import DEFAULT_CONFIG, merge_config  # noqa: E402
-from linkopt.constraints import end_effector_values, evaluate, layout  # noqa: E402
-from linkopt.design import design_thresholds, evaluate_design, partial_gradient  # noqa: E402
-from linkopt.io import load_mechanism, parse_mechanism  # noqa: E402
-from linkopt.kinematics import solve_forward, solve_forward_path  # noqa: E402
-from linkopt.sampling import (  # noqa: E402
+from linkopt.analysis import (  # noqa: E402
     AdversarialWeights,
+    Thresholds,  # noqa: E402
     adversarial_value,
+    design_thresholds,
+    evaluate_design,
+    f_sing,  # noqa: E402
     ik_residual,
     ik_sample,
     measure_with_gradient,
     motor_space_scale,
+    partial_gradient,
     snake_order,
     target_grid,
 )
-from linkopt.singularity import f_sing  # noqa: E402
-from linkopt.thresholds import Thresholds  # noqa: E402
+from linkopt.io import DEFAULT_CONFIG, load_mechanism, merge_config, parse_mechanism  # noqa: E402  # noqa: E402
+from linkopt.kinematics import (  # noqa: E402  # noqa: E402
+    end_effector_values,
+    evaluate,
+    layout,
+    solve_forward,
+    solve_forward_path,
+)
 
 ROOT = HERE.parent
 FIVE_BAR = ROOT / "mechanisms" / "five_bar.yaml"

@@ -1,4 +1,4 @@
-"""Spatial math (linkopt.spatial) and the tangent-space retraction (linkopt.state)."""
+"""Spatial math (linkopt.model.spatial) and the tangent-space retraction (linkopt.kinematics.state)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import linkopt
-from linkopt.spatial import (
+from linkopt.kinematics import State, difference, rest_state, retract
+from linkopt.model.spatial import (
     axis_angle_matrix,
     matrix_to_quat,
     perpendicular_basis,
@@ -18,7 +19,6 @@ from linkopt.spatial import (
     rotate_quat,
     skew,
 )
-from linkopt.state import State, difference, rest_state, retract
 
 SETTINGS = settings(deadline=None, max_examples=40)
 
@@ -159,7 +159,7 @@ def test_rotate_quat_single_quaternion():
         got = rotate_quat(q, d)
     except Exception as e:  # noqa: BLE001 - report what happened as an assertion
         pytest.fail(f"rotate_quat(q (4,), dθ (3,)) raised {type(e).__name__}: {e}; "
-                    "linkopt.spatial promises single vectors and (..., 4) batches")
+                    "linkopt.model.spatial promises single vectors and (..., 4) batches")
     np.testing.assert_allclose(got, want, atol=1e-15)
 
 

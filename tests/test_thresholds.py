@@ -5,12 +5,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from linkopt.config import DEFAULT_CONFIG, merge_config
-from linkopt.design import design_thresholds
-from linkopt.io import load_mechanism, parse_mechanism
-from linkopt.singularity import f_sing
-from linkopt.state import rest_state
-from linkopt.thresholds import Thresholds, barrier, barrier_grad
+from linkopt.analysis import (
+    Thresholds,
+    barrier,
+    barrier_grad,
+    design_thresholds,
+    f_sing,
+)
+from linkopt.io import DEFAULT_CONFIG, load_mechanism, merge_config, parse_mechanism
+from linkopt.kinematics import rest_state
 
 ROOT = Path(__file__).resolve().parent.parent
 FIVE_BAR = ROOT / "mechanisms" / "five_bar.yaml"

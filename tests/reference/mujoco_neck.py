@@ -374,9 +374,9 @@ def _main():
         for b, v in res["bodies"].items():
             print(f"    {b:8s} x=[{', '.join(f'{c:+.6f}' for c in v['position'])}] "
                   f"q=[{', '.join(f'{c:+.9f}' for c in v['quaternion'])}]")
-        check(f"  loop closure residual < 1e-9 mm", res["residual"] < 1e-9 and efc < 1e-9)
+        check("  loop closure residual < 1e-9 mm", res["residual"] < 1e-9 and efc < 1e-9)
         g = _geometric_check(spec, res)
-        check(f"  geometric checks < 1e-9", g < 1e-9)
+        check("  geometric checks < 1e-9", g < 1e-9)
         # crank orientation = Rot(axis, motor)
         for jn, side, val in (("motor_l", "crank_l", ml), ("motor_r", "crank_r", mr)):
             Rc = _quat_to_mat(res["bodies"][side]["quaternion"])

@@ -44,9 +44,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constraints import evaluate, layout, measure, target_jacobian
-from .model import Mechanism
-from .solvers import SolveResult, levenberg_marquardt, sigma_min
+from ..model import Mechanism
+from ..numerics import sensitivity_matrix
+from ..solvers import SolveResult, levenberg_marquardt, sigma_min
+from .constraints import evaluate, homogenization, layout, measure, target_jacobian
 from .state import State, difference, rest_state, retract
 
 __all__ = [
@@ -128,7 +129,7 @@ def _path(
 ) -> PathResult:
     lay = layout(mech, kind)
     G = target_jacobian(lay)
-    vscale = -lay.target_scale  # homogenized units per SI unit
+    vscale = homogenization(lay)  # homogenized units per SI unit
     s = rest_state(mech) if start is None else start
     v0 = measure(lay, s) if start_values is None else np.asarray(start_values, dtype=float)
     v1 = np.asarray(target, dtype=float)
@@ -222,11 +223,7 @@ def sensitivity(mech: Mechanism, state: State, kind: str = "fk") -> np.ndarray:
     lay = layout(mech, kind)
     _, J = evaluate(lay, state, None)
     G = target_jacobian(lay)
-    H = J.T @ J
-    try:
-        return -np.linalg.solve(H, J.T @ G)
-    except np.linalg.LinAlgError:
-        return -np.linalg.lstsq(J, G, rcond=None)[0]
+    return sensitivity_matrix(J, G)
 
 
 def ds_da(mech: Mechanism, state: State) -> np.ndarray:

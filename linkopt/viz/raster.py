@@ -54,14 +54,25 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .constraints import end_effector_values, motor_values
-from .errors import MechanismError
-from .kinematics import solve_backward_path, solve_forward_path
-from .model import Mechanism
-from .sampling import snake_order
-from .sweep import sweep_backward
-from .singularity import sigma_min, sigma_min_bk, sigma_min_fk
-from .state import State, rest_state
+from ..analysis import (
+    sigma_min,
+    sigma_min_bk,
+    sigma_min_fk,
+    snake_order,
+    sweep_backward,
+)
+from ..errors import MechanismError
+from ..kinematics import (
+    State,
+    end_effector_values,
+    homogenization,
+    layout,
+    motor_values,
+    rest_state,
+    solve_backward_path,
+    solve_forward_path,
+)
+from ..model import Mechanism
 
 __all__ = [
     "Raster",
@@ -194,10 +205,7 @@ def _scales(mech: Mechanism, space: str) -> np.ndarray:
 
 def _homog(mech: Mechanism, space: str) -> np.ndarray:
     """Homogenized units per SI unit: 1 for angles, 1/L for lengths."""
-    L = mech.reference_length
-    if space == "ee":
-        return np.array([1.0 / L if v.is_length else 1.0 for v in mech.end_effector])
-    return np.array([1.0 / L if m.kind == "displacement" else 1.0 for m in mech.motors])
+    return homogenization(layout(mech, _kind(space)))
 
 
 def _plotted(mech: Mechanism, space: str, slice: dict | None):
@@ -576,8 +584,7 @@ def _assemble(mech: Mechanism, rw: _Rows, r0: int, c0: int, split: int, tr: BoxT
     sp = rw.spec
     names, units, scales = _names(mech, sp.space), _units(mech, sp.space), _scales(mech, sp.space)
     fixed = {names[i]: float(sp.base[i]) for i in range(len(names)) if i not in (sp.ix, sp.iy)}
-    lo = np.array([m.range[0] if m.range else -np.inf for m in mech.motors])
-    hi = np.array([m.range[1] if m.range else np.inf for m in mech.motors])
+    lo, hi = mech.motor_bounds()
     tol = 1e-9
     with np.errstate(invalid="ignore"):
         in_range = np.all((rw.a >= lo - tol) & (rw.a <= hi + tol), axis=-1)

@@ -36,11 +36,28 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constraints import end_effector_values, evaluate, layout, motor_values, target_jacobian
-from .model import Mechanism
-from .sampling import _BRANCH, _FAST_MAX, _KAPPA, _MAX_STATE, Continuation, snake_order
-from .solvers import sigma_min
-from .state import State, difference, rest_state, retract
+from ..kinematics import (
+    State,
+    difference,
+    end_effector_values,
+    evaluate,
+    layout,
+    motor_values,
+    rest_state,
+    retract,
+    target_jacobian,
+)
+from ..kinematics.continuation import (
+    _BRANCH,
+    _FAST_MAX,
+    _KAPPA,
+    _MAX_STATE,
+    Continuation,
+)
+from ..model import Mechanism
+from ..numerics import reciprocal
+from ..solvers import sigma_min
+from .grid import snake_order
 
 __all__ = ["Sweep", "sweep_backward", "sweep_forward", "DenseResult", "dense_check", "grid_axes"]
 
@@ -73,10 +90,6 @@ def _sigmas(mech: Mechanism, s: State, J: np.ndarray, kind: str) -> tuple[float,
     return (sj, so) if kind == "fk" else (so, sj)
 
 
-def _inv(x: float) -> float:
-    return 1.0 / x if x > 0 else np.inf
-
-
 def _sweep(mech: Mechanism, points: np.ndarray, kind: str, start: State | None, start_values,
            min_step: float = 1e-4) -> Sweep:
     points = np.asarray(points, dtype=float).reshape(len(points), -1)
@@ -99,7 +112,7 @@ def _sweep(mech: Mechanism, points: np.ndarray, kind: str, start: State | None, 
         out.reached[i] = True
         out.motors[i] = motor_values(mech, s)
         out.end_effector[i] = end_effector_values(mech, s)
-        out.sigma_fk[i], out.sigma_bk[i], out.f_sing[i] = sf, sb, _inv(sf) + _inv(sb)
+        out.sigma_fk[i], out.sigma_bk[i], out.f_sing[i] = sf, sb, reciprocal(sf) + reciprocal(sb)
         out.states[i] = s
     return out
 
@@ -255,7 +268,7 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
         bk.reached[k] = True
         bk.motors[k] = motor_values(mech, s)
         bk.end_effector[k] = end_effector_values(mech, s)
-        bk.sigma_fk[k], bk.sigma_bk[k], bk.f_sing[k] = sf, sb, _inv(sf) + _inv(sb)
+        bk.sigma_fk[k], bk.sigma_bk[k], bk.f_sing[k] = sf, sb, reciprocal(sf) + reciprocal(sb)
         bk.states[k] = s
     # two-way: FK of each reached cell's motors, continued from a neighbour's FK state
     tol = 1e-6 * mech.reference_length if two_way_tol is None else two_way_tol

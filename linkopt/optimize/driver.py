@@ -56,12 +56,19 @@ from typing import Callable
 
 import numpy as np
 
-from .atomic import write_atomic
-from .design import REACH_TOL, DesignEvaluation, design_thresholds, evaluate_design, partial_gradient
-from .model import Mechanism
+from ..analysis import (
+    REACH_TOL,
+    DesignEvaluation,
+    Thresholds,
+    design_thresholds,
+    evaluate_design,
+    ik_sample,
+    partial_gradient,
+    target_grid,
+)
+from ..atomic import write_atomic
+from ..model import Mechanism
 from .pso import PSO, PSOConfig, best_of, better
-from .sampling import ik_sample, target_grid
-from .thresholds import Thresholds
 
 __all__ = ["DesignProblem", "ParticleResult", "OptimizeResult", "optimize_design", "CHECKPOINT", "HISTORY"]
 

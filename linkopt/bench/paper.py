@@ -11,9 +11,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from .design import evaluate_design
-from .optimizer import optimize_design
-from .sweep import dense_check
+from ..analysis import dense_check, evaluate_design
+from ..optimize import optimize_design
 
 __all__ = ["PAPER_TABLE_I", "optimization_benchmark", "table_one", "example_config"]
 

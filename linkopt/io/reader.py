@@ -18,10 +18,8 @@ from typing import Any, Iterable
 import numpy as np
 import yaml
 
-from .atomic import write_atomic
-from .config import DEFAULT_CONFIG, merge_config
-from .errors import MechanismError
-from .model import (
+from ..errors import MechanismError
+from ..model.mechanism import (
     ANGLE_UNITS,
     GROUND,
     JOINT_TYPES,
@@ -35,6 +33,7 @@ from .model import (
     Units,
     _frozen,
 )
+from .config import DEFAULT_CONFIG, merge_config
 
 __all__ = [
     "load_mechanism",
@@ -42,7 +41,6 @@ __all__ = [
     "dump_mechanism",
     "load_config",
     "resolve_config",
-    "write_atomic",
 ]
 
 
@@ -587,8 +585,7 @@ def _check_determined(mech: Mechanism, root: _Ctx, doc: dict) -> None:
     A rank deficit means free motions at rest: the error names how many, the
     bodies that take part, and points at the joint (or block) to change.
     """
-    from .constraints import evaluate, layout
-    from .state import rest_state
+    from ..kinematics import evaluate, layout, rest_state
 
     s0 = rest_state(mech)
     cj = root.child(doc, "joints")

@@ -7,10 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .constraints import end_effector_values, motor_values
-from .model import Mechanism
-from .singularity import singularity_measure
-from .state import State
+from ..analysis import singularity_measure
+from ..kinematics import State, end_effector_values, motor_values
+from ..model import Mechanism
 
 __all__ = ["pose_report", "named", "parse_assignments"]
 
@@ -115,7 +114,7 @@ def check_report(mech: Mechanism, ev, dense=None, located=()) -> dict:
 
 
 def _reach_tol() -> float:
-    from .design import REACH_TOL
+    from ..analysis import REACH_TOL
 
     return REACH_TOL
 

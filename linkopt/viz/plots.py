@@ -23,16 +23,15 @@ import io
 from dataclasses import dataclass
 
 import numpy as np
-from matplotlib import colormaps
-from matplotlib import patheffects
+from matplotlib import colormaps, patheffects
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import ListedColormap, LogNorm
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon, Rectangle
 
-from .model import GROUND, Mechanism
-from .state import State, rest_state
+from ..kinematics import State, rest_state
+from ..model import GROUND, Mechanism
 
 __all__ = [
     "Samples",
@@ -515,7 +514,7 @@ def _draw_target_box(ax, mech: Mechanism, planar: bool, s: float) -> None:
 
 
 def _state_title(mech: Mechanism, state: State, label: str | None) -> str:
-    from .constraints import end_effector_values, motor_values
+    from ..kinematics import motor_values
 
     a = motor_values(mech, state) * mech.motor_scales()
     u = mech.units
@@ -689,12 +688,12 @@ def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, sli
     adversarial sample nearest a singularity. ``before``: the original design — a
     before/after figure (one row per design, the same axes and colour scale).
     """
-    from .constraints import end_effector_values, motor_values
+    from ..kinematics import end_effector_values, motor_values
     from .raster import compute_rasters, map_specs
 
     def evaluate(m):
-        from .design import evaluate_design
-        from .io import resolve_config
+        from ..analysis import evaluate_design
+        from ..io import resolve_config
 
         return evaluate_design(m, config if config is not None else resolve_config(m, None))
 
@@ -731,7 +730,7 @@ def write_before_after(before: Mechanism, after: Mechanism, config: dict, folder
     (``before_after.png``); returns the paths written. For ``linkopt optimize --plots``."""
     from pathlib import Path
 
-    from .atomic import write_atomic
+    from ..atomic import write_atomic
 
     if workers is None:
         workers = int(config.get("optimizer", {}).get("workers", 1) or 0)

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .model import Mechanism
-from .spatial import quat_multiply, quat_to_matrix, rotate_quat
+from ..model import Mechanism
+from ..model.spatial import quat_multiply, quat_to_matrix, rotate_quat
 
 __all__ = ["State", "rest_state", "retract", "difference"]
 

@@ -8,9 +8,9 @@ The only module that prints or exits. Exit status (spec): 0 done / passes,
 from __future__ import annotations
 
 import functools
-from contextlib import nullcontext
 import json
 import sys
+from contextlib import nullcontext
 from pathlib import Path
 from typing import List, Optional
 
@@ -19,7 +19,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from .errors import MechanismError
+from ..errors import MechanismError
 
 app = typer.Typer(
     add_completion=False,
@@ -87,11 +87,14 @@ def solve(
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON (format spec)."),
 ):
     """Solve the pose for motor values (FK) or end-effector values (BK), following a path from rest."""
-    from .constraints import end_effector_values, motor_values
-    from .io import load_mechanism
-    from .kinematics import solve_backward_path, solve_forward_path
-    from .report import pose_report
-    from .state import rest_state
+    from ..io import load_mechanism, pose_report
+    from ..kinematics import (
+        end_effector_values,
+        motor_values,
+        rest_state,
+        solve_backward_path,
+        solve_forward_path,
+    )
 
     if (motors is None) == (ee is None):
         raise MechanismError("give exactly one of --motors NAME=V,... or --ee NAME=V,...", file="command line")
@@ -123,7 +126,7 @@ def solve(
 
 def _assigned(text: str, names: list, what: str, option: str, scale, current) -> np.ndarray:
     """SI target values: ``current`` with the ``NAME=V`` (file units) of ``text`` replacing theirs."""
-    from .report import parse_assignments
+    from ..io import parse_assignments
 
     try:
         given = parse_assignments(text, names, what)
@@ -189,8 +192,9 @@ def optimize(
     import shutil
     from dataclasses import replace
 
-    from .io import dump_mechanism, load_mechanism, resolve_config, write_atomic
-    from .optimizer import CHECKPOINT, optimize_design
+    from ..atomic import write_atomic
+    from ..io import dump_mechanism, load_mechanism, resolve_config
+    from ..optimize import CHECKPOINT, optimize_design
 
     mech = load_mechanism(file)
     if not mech.design:
@@ -224,7 +228,13 @@ def optimize(
     live = out.is_terminal and not as_json
     progress = None
     if live:
-        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+        from rich.progress import (
+            BarColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
 
         progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
                             TextColumn("{task.fields[info]}"), TimeElapsedColumn(), TimeRemainingColumn(), console=out)
@@ -294,7 +304,7 @@ def _optimized_header(file: Path, res) -> str:
     """The comment block at the top of an optimized design."""
     import datetime
 
-    from . import __version__
+    from .. import __version__
 
     return (f"Optimized by linkopt {__version__} from {file} (seed {res.seed}) on "
             f"{datetime.datetime.now().astimezone().isoformat(timespec='seconds')}.\n"
@@ -316,7 +326,7 @@ def _optimized_description(file: Path, res) -> str:
 def _optimize_plots(before, after, cfg, rdir: Path) -> None:
     """Before/after maps and drawings into the run folder (needs linkopt.plots)."""
     try:
-        from .plots import write_before_after
+        from ..viz import write_before_after
     except ImportError:  # pragma: no cover - plots module missing
         err.print("[yellow]plots are not available in this build[/]")
         return
@@ -333,10 +343,13 @@ def check(
     dense: Optional[int] = typer.Option(None, "--dense", min=2, help="Also sweep an N^d grid of the target box by continuation."),
 ):
     """Check designs: is every target reachable, away from singularities? Exit 0 if all pass, 1 if any fails."""
-    from .design import design_thresholds, evaluate_design, locate_singularities
-    from .io import load_mechanism, resolve_config
-    from .report import check_report
-    from .sweep import dense_check
+    from ..analysis import (
+        dense_check,
+        design_thresholds,
+        evaluate_design,
+        locate_singularities,
+    )
+    from ..io import check_report, load_mechanism, resolve_config
 
     results, bad = [], False
     try:
@@ -432,12 +445,10 @@ def plot(
     force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
 ):
     """Maps of f_sing over motor and end-effector space (paper Fig. 2, 4, 6, 8) and drawings of the mechanism."""
-    from .constraints import motor_values
-    from .io import load_mechanism, write_atomic
-    from .kinematics import solve_forward_path
-    from .plots import FORMATS, boundary_motion_gif, design_figure, render
-    from .report import parse_assignments
-    from .state import rest_state
+    from ..atomic import write_atomic
+    from ..io import load_mechanism, parse_assignments
+    from ..kinematics import motor_values, rest_state, solve_forward_path
+    from ..viz import FORMATS, boundary_motion_gif, design_figure, render
 
     spaces = {"motor": ("motor",), "ee": ("ee",), "both": ("motor", "ee"), "none": ()}.get(space)
     if spaces is None:
@@ -521,8 +532,14 @@ def bench(
     import os
     import platform
 
-    from .bench import BENCH_CASES, kinematics_benchmark, plot_benchmark, sampling_benchmark, shipped
-    from .io import load_mechanism, resolve_config
+    from ..bench import (
+        BENCH_CASES,
+        kinematics_benchmark,
+        plot_benchmark,
+        sampling_benchmark,
+        shipped,
+    )
+    from ..io import load_mechanism, resolve_config
 
     # --table / --optimize alone run only the optimizations (hours); --only adds other parts
     parts = set(only.split(",")) if only else (set() if (table or optimize) else {"kinematics", "sampling", "plot"})
@@ -575,7 +592,7 @@ def bench(
             out.print(f"maps: {pb['mechanism']} {pb['resolution']}×{pb['resolution']} in motor and end-effector space "
                       f"({pb['cells']} cells): {secs}" + ("; identical across workers" if pb.get("identical") else ""))
     if "optimize" in parts or table:
-        from .paper import PAPER_TABLE_I, optimization_benchmark, table_one
+        from ..bench import PAPER_TABLE_I, optimization_benchmark, table_one
 
         def progress(info):
             if not as_json:
@@ -600,7 +617,8 @@ def bench(
                 def on_result(fname, res):
                     from dataclasses import replace
 
-                    from .io import dump_mechanism, write_atomic
+                    from ..atomic import write_atomic
+                    from ..io import dump_mechanism
 
                     target = write / fname
                     header = _optimized_header(Path("mechanisms") / fname, res) + "\nWritten by linkopt bench --table."
@@ -620,7 +638,7 @@ def bench(
         if table and write is not None:
             import json as _json
 
-            from .io import write_atomic
+            from ..atomic import write_atomic
 
             write_atomic(write / "table.json", _json.dumps({"machine": result["machine"], "rows": rows}, indent=1,
                                                            default=str))

@@ -25,21 +25,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constraints import evaluate, layout
-from .model import Mechanism
-from .sampling import (
+from ..kinematics import State, evaluate, layout, rest_state, retract
+from ..model import Mechanism
+from ..numerics import sensitivity_matrix
+from .grid import motor_space_scale, target_grid
+from .locate import SingularPoint, locate_singularity
+from .samples import (
     AdversarialSample,
     AdversarialWeights,
     IKSample,
-    SingularPoint,
     adversarial_sample,
     ik_sample,
-    locate_singularity,
-    motor_space_scale,
-    target_grid,
 )
 from .singularity import f_sing
-from .state import State, rest_state, retract
 from .thresholds import Thresholds
 
 __all__ = ["DesignEvaluation", "design_thresholds", "evaluate_design", "partial_gradient", "REACH_TOL",
@@ -127,7 +125,7 @@ def evaluate_design(
     for i, bt in enumerate(targets):
         start_a = start_s = None
         if warm is not None and i < len(warm.ik):
-            from .kinematics import solve_forward_path
+            from ..kinematics import solve_forward_path
 
             path = solve_forward_path(mech, warm.ik[i].a)
             if path.success:
@@ -184,11 +182,7 @@ def partial_gradient(mech: Mechanism, ev: DesignEvaluation, h: float | None = No
         dCf = np.stack([(evaluate(layout(plus[i], "fk"), s, a, jac=False)[0]
                          - evaluate(layout(minus[i], "fk"), s, a, jac=False)[0]) / (2 * hs[i])
                         for i in range(n_p)], axis=1)
-        H = Jf.T @ Jf
-        try:
-            dsdp = -np.linalg.solve(H, Jf.T @ dCf)
-        except np.linalg.LinAlgError:
-            dsdp = -np.linalg.lstsq(Jf, dCf, rcond=None)[0]
+        dsdp = sensitivity_matrix(Jf, dCf)
         if kind == "bk":
             Cb, Jb = evaluate(lay_b, s, target)
             dCb = np.stack([(evaluate(layout(plus[i], "bk"), s, target, jac=False)[0]

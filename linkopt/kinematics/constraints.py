@@ -53,11 +53,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .model import GROUND, Mechanism
-from .spatial import perpendicular_basis
+from ..model import GROUND, Mechanism
+from ..model.spatial import perpendicular_basis
 from .state import State
 
 __all__ = [
+    "homogenization",
     "Layout",
     "layout",
     "evaluate",
@@ -440,6 +441,11 @@ def motor_values(mech: Mechanism, state: State) -> np.ndarray:
 def end_effector_values(mech: Mechanism, state: State) -> np.ndarray:
     """b(s): end-effector values read off a state (rad or m)."""
     return measure(layout(mech, "bk"), state)
+
+
+def homogenization(lay: Layout) -> np.ndarray:
+    """Homogenized units per SI unit of each target, ``(n_targets,)``: 1 for angles, 1/L for lengths."""
+    return -lay.target_scale
 
 
 def target_jacobian(lay: Layout) -> np.ndarray:

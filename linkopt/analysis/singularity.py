@@ -17,12 +17,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
-from .constraints import evaluate, layout
-from .model import Mechanism
-from .solvers import sigma_min
-from .state import State
+from ..kinematics import State, evaluate, layout
+from ..model import Mechanism
+from ..numerics import reciprocal
+from ..solvers import sigma_min
 
 __all__ = ["SingularityMeasure", "sigma_min", "sigma_min_fk", "sigma_min_bk", "singularity_measure", "f_sing"]
 
@@ -51,14 +49,10 @@ def sigma_min_bk(mech: Mechanism, state: State) -> float:
     return sigma_min(evaluate(layout(mech, "bk"), state, None)[1])
 
 
-def _inv(x: float) -> float:
-    return 1.0 / x if x > 0 else np.inf
-
-
 def singularity_measure(mech: Mechanism, state: State) -> SingularityMeasure:
     """f_sing and both σ_min at ``state`` (eq. 3)."""
     sf, sb = sigma_min_fk(mech, state), sigma_min_bk(mech, state)
-    return SingularityMeasure(_inv(sf) + _inv(sb), sf, sb)
+    return SingularityMeasure(reciprocal(sf) + reciprocal(sb), sf, sb)
 
 
 def f_sing(mech: Mechanism, state: State) -> float:

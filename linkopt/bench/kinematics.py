@@ -15,12 +15,11 @@ from typing import Callable
 
 import numpy as np
 
-from .constraints import evaluate, layout
-from .kinematics import ds_da, solve_forward, solve_forward_path
-from .model import Mechanism
-from .singularity import f_sing
+from ..analysis import f_sing
+from ..kinematics import ds_da, evaluate, layout, solve_forward, solve_forward_path
+from ..model import Mechanism
 
-__all__ = ["time_median", "kinematics_benchmark", "BENCH_CASES"]
+__all__ = ["time_median", "kinematics_benchmark", "BENCH_CASES", "shipped"]
 
 #: shipped example → far motor values (file units) for the cold path
 BENCH_CASES = {
@@ -81,15 +80,15 @@ def kinematics_benchmark(mech: Mechanism, far_motors, repeat: int = 200) -> dict
 
 def shipped(name: str) -> Path:
     """Path of a shipped example in ``mechanisms/`` (repository checkout)."""
-    return Path(__file__).resolve().parent.parent / "mechanisms" / name
+    return Path(__file__).resolve().parents[2] / "mechanisms" / name
 
 
 def plot_benchmark(resolution: int = 100, workers=(1, 2), mechanism: str = "five_bar.yaml") -> dict:
     """Wall time (seconds, one run each) of the f_sing maps of a shipped example in both
     spaces (``resolution`` × ``resolution`` each, `linkopt.raster`), per number of workers;
     also the cells, the feasible cells and whether the arrays agree across worker counts."""
-    from .io import load_mechanism
-    from .raster import compute_rasters, ee_spec, motor_spec
+    from ..io import load_mechanism
+    from ..viz import compute_rasters, ee_spec, motor_spec
 
     mech = load_mechanism(shipped(mechanism))
     specs = [motor_spec(mech, resolution), ee_spec(mech, resolution)]
@@ -119,9 +118,8 @@ def sampling_benchmark(repeat: int = 3, dense_n: int = 50, per_dimension: int = 
     `dense_check` with ``dense_n``^d cells of the five-bar; with what each computed."""
     import statistics
 
-    from .design import design_thresholds, evaluate_design
-    from .io import load_mechanism, resolve_config
-    from .sweep import dense_check
+    from ..analysis import dense_check, design_thresholds, evaluate_design
+    from ..io import load_mechanism, resolve_config
 
     out: dict = {"repeat": int(repeat), "evaluate_design": {}}
     for fname in ("five_bar.yaml", "neck_2dof.yaml"):

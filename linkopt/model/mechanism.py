@@ -199,6 +199,12 @@ class Mechanism:
     def target_upper(self) -> np.ndarray:
         return np.array([v.range[1] for v in self.end_effector])
 
+    def motor_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each motor's range (SI), ±∞ where it has none: ``(lower, upper)``, each ``(n_motors,)``."""
+        lo = np.array([m.range[0] if m.range else -np.inf for m in self.motors])
+        hi = np.array([m.range[1] if m.range else np.inf for m in self.motors])
+        return lo, hi
+
     # -- unit conversion (SI <-> file) ----------------------------------------
     def motor_scales(self) -> np.ndarray:
         """File units per SI unit, for each motor."""

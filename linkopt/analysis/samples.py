@@ -1,0 +1,405 @@
+r"""IK samples (eq. 4) and adversarial samples (eq. 5) in the target range.
+
+Paper §IV. Motor values are optimized in *homogenized* motor coordinates
+ã = a · v (v = 1 for angles, 1/L for prismatic motors); the state follows
+by forward kinematics s(a), continued from the last accepted state so that it
+stays on the rest pose's assembly branch (never restarted from rest).
+
+Gradients through FK use the implicit function theorem (eq. 2):
+ds/da = −(J_FKᵀ J_FK)⁻¹ J_FKᵀ G_FK. For the singularity measure
+f = 1/σ_F + 1/σ_B (eq. 3), the derivative of a simple singular value is
+
+    ∂σ/∂ã_i = uᵀ (∂J/∂ã_i) v,   ∂J/∂ã_i = D J(s)[ds/dã_i]                  (G1)
+
+(u, v its singular vectors); the directional derivative of each Jacobian along
+ds/dã_i is a forward difference of J along that tangent direction, from the J
+already known at s (step 1e-7: relative error ~1e-7, checked against finite
+differences of f through FK in the tests) — no extra FK solve.
+
+IK sample, eq. (4): a *model trust region* in ã, motor ranges as bounds, the
+step capped at ``max_step`` (‖δ‖∞, radians or L) so that one step cannot leap
+across a singularity. The objective is f_BK + f_c(f) = ½‖r‖² with
+r = [C_BK(b^t, s(a)); √(2 f_c)] (`ik_residual`); the model at the current
+sample keeps f_c exact as a function of linearized singular values,
+
+    m(δ) = ½‖C_BK + J_BK ds/dã δ‖² + f_c(F(δ)),   F(δ) = 1/σ_F(δ) + 1/σ_B(δ),
+    σ_F(δ)² = σ_F² + 2σ_F ∂σ_F/∂ã·δ,   σ_B(δ) = σ_B + ∂σ_B/∂ã·δ                 (4')
+
+(F = ∞ where a modelled σ reaches 0; σ_F² is the linear one because a forward
+singularity is a fold of the FK in motor space, σ_F ∝ √distance). Where f_c is
+inactive this is Gauss–Newton (Levenberg–Marquardt) for f_BK; near the barrier
+the model knows where f_c switches on, whereas the Gauss–Newton model of the
+√(2 f_c) row is blind on the inactive side, so its steps run into the barrier
+and are rejected again and again. The model is minimized in the box by a few
+projected Newton steps (no FK solves), the trial motor values are solved by FK,
+and the step is accepted on the gain ratio ρ = actual / predicted decrease; the
+radius doubles on ρ > 0.75 at the boundary and halves on ρ < 0.25; a failed FK
+is a rejection with a quarter of the step as radius — a wall, never a constant
+objective. Stops when the target is reached (½‖C_BK‖² ≤ ``tol``), at a
+stationary point, or when a step inside the radius decreased the objective by
+at most 1e-9 relative (as predicted).
+
+Adversarial sample, eq. (5), from a_IK: projected BFGS (`solvers.minimize_bfgs`)
+with a step cap, the gradient by (G1) and eq. 2; an FK failure is f = ∞ (the line
+search backs off):
+
+    F(ã) = ψ(f) + w1 α_t ½ Σ_i ((ã_i − ã_IK,i)/ρ_i)² + w2 (α_t/M) Σ_i β(b_i(s))   (5)
+
+Scaling (the paper's R1 = ½‖a − a_IK‖² and R2 are in absolute units, which mean
+different things on different mechanisms; ψ ~ α_t is large): R1 is measured in
+units of ρ_i, the spacing of the target grid mapped to motor i (the spread of
+the IK samples in motor i over k − 1, at least 1° or 0.01 L), and both
+regularizers are scaled by α_t, so that moving one grid spacing away from its IK
+sample costs w1·α_t/2 and reaching the box's boundary costs w2·α_t.
+
+Locating a singularity (`locate_singularity`, beyond the paper): an adversarial
+sample settles where f_sing ≈ α_t (ψ's minimum), some way off the singular set.
+To say where the singularity itself is, σ of the flagged Jacobian is driven to
+zero by Newton steps on the other side's coordinates, where that Jacobian's
+singular set is a regular hypersurface (σ ∝ distance): a forward singularity
+(J_FK) is followed in end-effector space by BK, a backward one (J_BK) in motor
+space by FK,
+
+    Δṽ = −σ g / ‖g‖²,   g = ∂σ/∂ṽ = uᵀ DJ[ds/dṽ] w   (G1 with ds/dṽ of eq. 2)      (L1)
+
+(ṽ homogenized, ‖Δṽ‖∞ ≤ 0.05, end-effector steps kept in the target box).
+
+FK (and BK) of a trial: `Continuation`, a predictor–corrector continuation from
+the last accepted state that reuses its Jacobian, σ_min and ds/dv (the step rules
+of `kinematics.solve_forward_path`: steps ≤ ½σ_min, corrections small next to the
+prediction), falling back to the path function itself from the last state reached
+whenever a step is refused.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..kinematics import (
+    Continuation,
+    State,
+    evaluate,
+    layout,
+    measure,
+    rest_state,
+    solve_forward_path,
+)
+from ..kinematics import motor_values as motor_values_of
+from ..model import Mechanism
+from ..solvers import minimize_bfgs
+from ..solvers.trust_region import _trust_region
+from .local import _Local, ee_residual
+from .singularity import SingularityMeasure
+from .thresholds import Thresholds, barrier, barrier_grad
+
+__all__ = [
+    "IKSample",
+    "AdversarialSample",
+    "AdversarialWeights",
+    "ik_sample",
+    "ik_residual",
+    "adversarial_sample",
+    "adversarial_value",
+    "adversarial_objective",
+    "adversarial_gradient",
+    "WALL_FACTOR",
+    "ADV_FTOL",
+]
+
+
+@dataclass
+class IKSample:
+    """One IK sample (eq. 4): motors ``a`` (SI), its state, and what it achieves."""
+
+    target: np.ndarray
+    a: np.ndarray
+    state: State
+    b: np.ndarray
+    f_bk: float  # ½‖C_BK(b^t, s)‖² (homogenized)
+    residual: np.ndarray  # b(s) − b^t (SI, angles wrapped)
+    measure: SingularityMeasure
+    f_sing_culled: float
+    success: bool  # the FK of the start could be followed
+    nit: int = 0
+    nfev: int = 0
+    message: str = ""
+    #: the local quantities at the sample (Jacobians, σ's, ds/dã), reused by the adversarial sample
+    local: "_Local | None" = field(default=None, repr=False, compare=False)
+
+
+@dataclass
+class AdversarialSample:
+    """One adversarial sample (eq. 5)."""
+
+    a: np.ndarray
+    state: State
+    b: np.ndarray
+    measure: SingularityMeasure
+    f_sing_culled: float
+    objective: float
+    nit: int = 0
+    nfev: int = 0
+    message: str = ""
+
+
+ADV_FTOL = 1e-8  # adversarial BFGS stops when F decreases by less than this (relative), twice
+WALL_FACTOR = 4.0  # FK paths of the samplers stop where f_sing would exceed WALL_FACTOR·α+
+_WALL_CORRECTOR = 3  # corrector iterations per step of the fallback path
+
+
+class _FK(Continuation):
+    """FK at trial motor values ``a``, continued from the last accepted (a, s) (see `Continuation`)."""
+
+    def __init__(self, mech: Mechanism, a: np.ndarray, s: State, J: np.ndarray | None = None,
+                 th: Thresholds | None = None):
+        # f_sing ≥ 1/σ_min(J_FK): past WALL_FACTOR·α+ no sample of eq. 4-5 can gain, so paths
+        # that come that close to a forward singularity are walls (found in a few steps, not dozens)
+        floor = 0.0 if th is None else 1.0 / (WALL_FACTOR * th.alpha_plus)
+        super().__init__(mech, "fk", a, s, J, sigma_floor=floor, corrector_iterations=_WALL_CORRECTOR)
+
+    @property
+    def a(self) -> np.ndarray:
+        return self.x
+
+    def accept(self, a, s, J=None, dsda=None, sigma=None) -> None:
+        super().accept(a, s, J, dsda, sigma)
+
+
+# --------------------------------------------------------------------------- the local models
+class _SingModel:
+    """F(δ) = 1/σ_F(δ) + 1/σ_B(δ), with σ_F(δ)² = σ_F² + 2σ_F g_F·δ and σ_B(δ) = σ_B + g_B·δ;
+    its gradient and Hessian (F = ∞ where a modelled σ reaches 0).
+
+    σ_F² is the linear one because a forward singularity is a fold of the FK in motor space,
+    where σ_F ∝ √(distance); a backward one is regular for the FK, σ_B ∝ distance. Both agree
+    with σ's gradient at δ = 0.
+    """
+
+    def __init__(self, loc: _Local):
+        self.sf, self.sb = loc.sf, loc.sb
+        self.gf, self.gb = loc.sigma_gradients()
+        self.cf = 2.0 * self.sf * self.gf  # ∂(σ_F²)/∂δ
+
+    def __call__(self, d: np.ndarray):
+        qf = self.sf * self.sf + float(self.cf @ d)
+        lb = self.sb + float(self.gb @ d)
+        if qf <= 0.0 or lb <= 0.0:
+            return math.inf, None, None, None
+        rf = 1.0 / math.sqrt(qf)
+        F = rf + 1.0 / lb
+        dF = -0.5 * rf / qf * self.cf - self.gb / (lb * lb)
+        return F, dF, qf, lb
+
+    def hess(self, qf: float, lb: float) -> np.ndarray:
+        return 0.75 * np.outer(self.cf, self.cf) / qf**2.5 + 2.0 * np.outer(self.gb, self.gb) / lb**3
+
+
+class _IKModel:
+    """m(δ) = ½‖C + J_r δ‖² + f_c(F(δ))  (see module docstring); without ``sing``, Gauss–Newton
+    for f_BK alone (where f_sing is far below α−)."""
+
+    def __init__(self, C: np.ndarray, Jr: np.ndarray, sing: _SingModel | None, th: Thresholds):
+        self.C, self.Jr, self.sing, self.th = C, Jr, sing, th
+        self.JtJ = Jr.T @ Jr
+
+    def __call__(self, d: np.ndarray):
+        r = self.C + self.Jr @ d
+        if self.sing is None:
+            return 0.5 * float(r @ r), self.Jr.T @ r, self.JtJ
+        F, dF, lf, lb = self.sing(d)
+        if not math.isfinite(F):
+            return math.inf, None, None
+        fc, fc1, fc2 = self.th.culled3(F)
+        val = 0.5 * float(r @ r) + fc
+        g = self.Jr.T @ r
+        H = self.JtJ
+        if fc1 != 0.0 or fc2 != 0.0:
+            g = g + fc1 * dF
+            H = H + max(fc2, 0.0) * np.outer(dF, dF) + fc1 * self.sing.hess(lf, lb)
+        return val, g, H
+
+
+# --------------------------------------------------------------------------- IK samples (eq. 4)
+#: below _FAR · α− the IK model leaves f_c out (plain Gauss–Newton, no ∂σ/∂ã needed) until a
+#: trial step runs into the barrier
+_FAR = 0.7
+
+
+def ik_residual(mech: Mechanism, state: State, a: np.ndarray, target: np.ndarray, th: Thresholds):
+    """Eq. (4) as least squares at an assembled state: ``(r, ∂r/∂ã)`` with
+    r = [C_BK(b^t, s); √(2 f_c(f_sing(s)))], so that ½‖r‖² = f_BK + f_c (module docstring).
+
+    The IK solver does not use the √ row (its model keeps f_c exact); this is the form to check
+    gradients against.
+    """
+    lay_b = layout(mech, "bk")
+    C, Jb = evaluate(lay_b, state, np.asarray(target, dtype=float))
+    loc = _Local(mech, state, a, None, Jb)
+    fc, fc1, _ = th.culled3(loc.f)
+    Jr = np.vstack([Jb @ loc.dsdat, np.zeros((1, len(loc.a)))])
+    if fc > 0.0 and math.isfinite(fc):
+        Jr[-1] = fc1 / math.sqrt(2.0 * fc) * loc.f_gradient()
+    return np.append(C, math.sqrt(2.0 * fc) if math.isfinite(fc) else math.inf), Jr
+
+
+def ik_sample(
+    mech: Mechanism,
+    target: np.ndarray,
+    th: Thresholds,
+    *,
+    start_a: np.ndarray | None = None,
+    start_state: State | None = None,
+    max_iter: int = 60,
+    max_step: float = 0.1,
+    tol: float = 1e-14,
+) -> IKSample:
+    """Solve eq. (4) for one target ``b^t`` (SI), from ``start`` (default: rest).
+
+    ``start_a`` without ``start_state``: the start is the FK of ``start_a`` continued from
+    rest (rest itself if that path cannot be followed).
+    """
+    if start_state is None:
+        s0, a0 = rest_state(mech), np.zeros(mech.n_motors)
+        if start_a is not None and np.any(np.asarray(start_a, dtype=float) != 0.0):
+            path = solve_forward_path(mech, np.asarray(start_a, dtype=float))
+            if path.success:
+                s0, a0 = path.x, np.asarray(start_a, dtype=float)
+    else:
+        s0 = start_state
+        a0 = motor_values_of(mech, s0) if start_a is None else np.asarray(start_a, dtype=float)
+    lo, hi = mech.motor_bounds()
+    fk = _FK(mech, a0, s0, th=th)
+    lay_b = layout(mech, "bk")
+    target = np.asarray(target, dtype=float)
+
+    def point(a, s, Jf):
+        C, Jb = evaluate(lay_b, s, target)
+        loc = _Local(mech, s, a, Jf, Jb)
+        fc = float(th.culled3(loc.f)[0])
+        return 0.5 * float(C @ C) + fc, (loc, C, fc)
+
+    def model_at(data, at, full):
+        loc, C, fc = data
+        full = full or loc.f >= _FAR * th.alpha_minus
+        m = _IKModel(C, loc.Jb @ loc.dsdat, _SingModel(loc) if full else None, th)
+        return m, m(np.zeros(len(at)))[1], full
+
+    def done(cost):
+        return "target reached" if cost <= tol else None
+
+    a, s, (loc, C, fc), cost, nit, message = _trust_region(
+        fk, a0, point, model_at, lo=lo, hi=hi, max_step=max_step, max_iter=max_iter, done=done,
+        barrier=lambda data: data[2] > 0.0)
+    res = ee_residual(mech, s, target)
+    return IKSample(
+        target=target, a=a, state=s, b=target + res, f_bk=0.5 * float(C @ C), residual=res,
+        measure=loc.measure, f_sing_culled=float(fc), success=True, nit=nit, nfev=fk.solves, message=message,
+        local=loc,
+    )
+
+
+# --------------------------------------------------------------------------- adversarial samples (eq. 5)
+@dataclass
+class AdversarialWeights:
+    """The regularizer scales of eq. (5) (see module docstring)."""
+
+    w1: float
+    w2: float
+    rho: np.ndarray  # per motor, homogenized units
+    eps: np.ndarray  # per end-effector variable, SI
+    m: float = 0.1
+    M: float = 5.0
+    lower: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    upper: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+def adversarial_objective(th: Thresholds, weights: AdversarialWeights, a_tilde: np.ndarray, a_ik_tilde: np.ndarray,
+                          f: float, b: np.ndarray) -> float:
+    """F of eq. (5) (scaled as in the module docstring) at ã with f_sing = f and end effector b (SI)."""
+    d = (np.asarray(a_tilde) - a_ik_tilde) / weights.rho
+    at = th.alpha_t
+    return float(th.psi3(f)[0]) + weights.w1 * at * 0.5 * float(d @ d) + \
+        weights.w2 * at / weights.M * barrier(b, weights.lower, weights.upper, weights.eps, weights.m, weights.M)
+
+
+def adversarial_gradient(th: Thresholds, weights: AdversarialWeights, a_tilde: np.ndarray, a_ik_tilde: np.ndarray,
+                         f: float, df: np.ndarray, b: np.ndarray, db: np.ndarray) -> np.ndarray:
+    """∂F/∂ã of eq. (5) given ∂f/∂ã and ∂b/∂ã."""
+    at = th.alpha_t
+    d = (np.asarray(a_tilde) - a_ik_tilde) / weights.rho
+    return float(th.psi3(f)[1]) * df + weights.w1 * at * d / weights.rho + \
+        weights.w2 * at / weights.M * (barrier_grad(b, weights.lower, weights.upper, weights.eps, weights.m,
+                                                    weights.M) @ db)
+
+
+def adversarial_value(mech: Mechanism, state: State, a: np.ndarray, a_ik: np.ndarray, th: Thresholds,
+                      weights: AdversarialWeights, *, J: np.ndarray | None = None, local: "_Local | None" = None,
+                      want_grad: bool = True):
+    """F of eq. (5) at an assembled state with motors ``a`` (SI) and its gradient in ã.
+
+    ``a_ik``: the IK sample's motors (SI). Returns ``(F, ∂F/∂ã or None, local, b)``; F = ∞ where
+    f_sing is (a σ_min is 0).
+    """
+    lay_b = layout(mech, "bk")
+    loc = _Local(mech, state, a, J) if local is None else local
+    v = loc.v
+    b = measure(lay_b, state)
+    x, x_ik = np.asarray(a, dtype=float) * v, np.asarray(a_ik, dtype=float) * v
+    F = adversarial_objective(th, weights, x, x_ik, loc.f, b)
+    g = None
+    if want_grad and math.isfinite(F):
+        g = adversarial_gradient(th, weights, x, x_ik, loc.f, loc.f_gradient(), b, loc.ee_jacobian(lay_b))
+    return F, g, loc, b
+
+
+def adversarial_sample(
+    mech: Mechanism, ik: IKSample, th: Thresholds, weights: AdversarialWeights, *, max_iter: int = 25,
+    max_step: float = 0.1,
+) -> AdversarialSample:
+    """Solve eq. (5) from an IK sample: look for a singularity nearby in the box (projected BFGS)."""
+    lo, hi = mech.motor_bounds()
+    loc0 = ik.local
+    fk = _FK(mech, ik.a, ik.state, None if loc0 is None else loc0.Jf, th=th)
+    lay_b = layout(mech, "bk")
+    v = fk.v
+    a_ik = ik.a * v
+    cache: dict[bytes, tuple] = {}
+
+    def parts(x, s, J, loc=None):
+        a = x / v
+        F, g, loc, b = adversarial_value(mech, s, a, ik.a, th, weights, J=J, local=loc)
+        if not math.isfinite(F):
+            return None
+        cache[x.tobytes()] = (a, s, J, loc, b, F)
+        return F, g
+
+    def fun(x):
+        if np.array_equal(x, fk.a * v):
+            out = parts(x, fk.s, fk.J, loc0 if np.array_equal(fk.a, ik.a) else None)
+        else:
+            sol = fk.solve(x / v)
+            out = None if sol is None else parts(x, *sol)
+        return (np.inf, None) if out is None else out
+
+    last = {}
+
+    def accept(x):
+        a, s, J, loc, b, F = last["x"] = cache[x.tobytes()]
+        fk.accept(a, s, J, dsda=loc.dsda, sigma=loc.sf)
+        cache.clear()
+
+    res = minimize_bfgs(fun, a_ik, lower=lo * v, upper=hi * v, max_step=max_step, max_iter=max_iter,
+                        ftol=ADV_FTOL, gtol=1e-5 * max(1.0, th.alpha_t), on_accept=accept)
+    if "x" in last:
+        a, s, J, loc, b, F = last["x"]
+    else:  # no step was taken: the IK sample itself
+        a, s = fk.a, fk.s
+        loc = loc0 if loc0 is not None else _Local(mech, s, a, fk.J)
+        b = measure(lay_b, s)
+        F = res.cost
+    return AdversarialSample(a=a, state=s, b=b, measure=loc.measure, f_sing_culled=float(th.culled3(loc.f)[0]),
+                             objective=float(F), nit=res.nit, nfev=fk.solves, message=res.message)
+
