@@ -3,7 +3,7 @@
 The closed form (``tests/reference/five_bar_closed_form.py``, mm/deg) gives the
 rest assembly branch at every point; along a straight path that stays
 assemblable it is the continuous continuation of the rest pose. The guard in
-``linkopt.kinematics._path`` must never *silently* move the mechanism to another
+``linkopt.kinematics.follow_path`` must never *silently* move the mechanism to another
 branch: a path either ends on the closed-form rest branch, or reports
 ``success=False`` with ``fraction < 1`` and a state that is still on the rest
 branch.

@@ -24,7 +24,7 @@ or breaks the two-way mapping. `sweep_backward` / `sweep_forward` are the
 building blocks (also used for the plots' rasters): each point continued from the
 last reached one, in the order given.
 
-The continuation steps reuse the last state's Jacobian (`sampling.Continuation`);
+The continuation steps reuse the last state's Jacobian (`kinematics.Continuation`);
 a point further along a straight line on which a path from the same state
 already stopped is not reached (the path would stop at the same place).
 """
@@ -37,22 +37,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..kinematics import (
+    CONTINUATION_RULES,
+    Continuation,
     State,
     difference,
     end_effector_values,
     evaluate,
+    homogenization,
     layout,
     motor_values,
     rest_state,
     retract,
+    tangent_prediction,
     target_jacobian,
-)
-from ..kinematics.continuation import (
-    _BRANCH,
-    _FAST_MAX,
-    _KAPPA,
-    _MAX_STATE,
-    Continuation,
 )
 from ..model import Mechanism
 from ..numerics import reciprocal
@@ -221,20 +218,22 @@ def _flood(nbrs: list, eligible: np.ndarray, solve):
 
 def _fk_step_lands_on(mech: Mechanism, s_j: State, J_j: np.ndarray, a_j, a_k, s_k: State) -> bool:
     """Would the FK continuation step from (a_j, s_j) to a_k converge onto the known FK solution
-    s_k? Yes if the step is one the path takes in one go (≤ ½σ_min(J_FK), `sampling` step rules)
-    and s_k lies well inside its acceptance region (correction ≤ κ/4 · prediction): the corrector
-    converges to the solution next to the prediction, which is then s_k."""
+    s_k? Yes if the step is one `Continuation` takes in one go (`CONTINUATION_RULES`: ℓ ≤
+    min(ℓ_max, β σ_min(J_FK)), ‖δ_pred‖∞ ≤ Δ_s) and s_k lies well inside its acceptance region
+    (correction ≤ κ/4 · prediction): the corrector converges to the solution next to the
+    prediction, which is then s_k."""
+    rules = CONTINUATION_RULES
     lay = layout(mech, "fk")
     G = target_jacobian(lay)
-    v = -G.sum(axis=0)
+    v = homogenization(lay)
     D = np.asarray(a_k) - np.asarray(a_j)
     total = float(np.abs(D * v).max())
-    if total == 0.0 or total > min(_FAST_MAX, _BRANCH * sigma_min(J_j)):
+    if total == 0.0 or total > min(rules.max_step, rules.branch_factor * sigma_min(J_j)):
         return False
-    pred = -np.linalg.solve(J_j.T @ J_j, J_j.T @ (G @ D))
+    pred = tangent_prediction(J_j, G, D)
     pn = float(np.abs(pred).max())
     corr = float(np.abs(difference(mech, s_k, retract(mech, s_j, pred))).max())
-    return pn <= _MAX_STATE and corr <= 0.25 * _KAPPA * pn
+    return pn <= rules.max_state_step and corr <= 0.25 * rules.kappa * pn
 
 
 def _same_pose(mech: Mechanism, s1: State, s2: State, tol: float = 1e-9) -> bool:
@@ -247,7 +246,7 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
     pts, nbrs = _grid(mech, n)
     N = len(pts)
     s0 = rest_state(mech)
-    lay_f, lay_b = layout(mech, "fk"), layout(mech, "bk")
+    lay_f = layout(mech, "fk")
     b0, a0 = end_effector_values(mech, s0), np.zeros(mech.n_motors)
     kw = dict(min_step=_MIN_STEP, corrector_iterations=8)
     # backward kinematics over the grid

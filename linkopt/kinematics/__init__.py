@@ -1,4 +1,5 @@
-"""Maximal-coordinate kinematics: states, constraints, FK/BK solves and continuation."""
+"""Maximal-coordinate kinematics: states, constraints, FK/BK solves, continuation (one
+predictor–corrector step, `StepRules`) and sensitivities."""
 
 from .constraints import (
     Layout,
@@ -12,13 +13,22 @@ from .constraints import (
     target_jacobian,
 )
 from .continuation import (
+    CONTINUATION_RULES,
+    PATH_RULES,
     Continuation,
-)
-from .solve import (
     PathResult,
+    StepResult,
+    StepRules,
+    continuation_step,
+    follow_path,
+    tangent_prediction,
+)
+from .sensitivity import (
     ds_da,
     ds_db,
     sensitivity,
+)
+from .solve import (
     solve_backward,
     solve_backward_path,
     solve_forward,
@@ -54,4 +64,11 @@ __all__ = [
     "ds_da",
     "ds_db",
     "Continuation",
+    "StepRules",
+    "PATH_RULES",
+    "CONTINUATION_RULES",
+    "StepResult",
+    "tangent_prediction",
+    "continuation_step",
+    "follow_path",
 ]
