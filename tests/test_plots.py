@@ -191,7 +191,7 @@ def _png_pixels(data: bytes) -> np.ndarray:
 
 
 def test_figures_render_in_each_format_and_are_not_blank(maps, five_bar):
-    from linkopt.viz import plots
+    from linkopt import viz as plots
 
     smp = plots.Samples(ik_a=np.zeros((1, 2)), ik_b=np.array([[0.0, 0.1]]), adv_a=np.array([[0.1, -0.1]]),
                         adv_b=np.array([[0.01, 0.09]]), adv_f_sing=np.array([40.0]))
@@ -213,7 +213,7 @@ def test_figures_render_in_each_format_and_are_not_blank(maps, five_bar):
 
 
 def test_mechanism_drawings_2d_for_planar_3d_otherwise(five_bar):
-    from linkopt.viz import plots
+    from linkopt import viz as plots
     from linkopt.kinematics import solve_forward_path
 
     assert plots.is_planar(five_bar)
@@ -232,7 +232,7 @@ def test_mechanism_drawings_2d_for_planar_3d_otherwise(five_bar):
 
 
 def test_motion_gif(five_bar):
-    from linkopt.viz import plots
+    from linkopt import viz as plots
     from linkopt.kinematics import solve_forward_path
 
     states = [solve_forward_path(five_bar, np.radians([t, -t])).x for t in (0.0, 10.0, 20.0)]
@@ -244,7 +244,7 @@ def test_motion_gif(five_bar):
 
 
 def test_before_after_shares_axes_and_colour_scale(five_bar):
-    from linkopt.viz import plots
+    from linkopt import viz as plots
 
     after = five_bar.with_parameters([40.0, 50.0, 125.0])
     fig, rasters = plots.design_figure(after, ("ee",), 8, before=five_bar, draw=True)
@@ -307,7 +307,7 @@ def test_cli_bad_output_name_and_missing_file_exit_2(tmp_path):
 def test_a_single_section_shows_only_its_layer_of_targets():
     """With one section (--slice yaw=0) a map shows the samples whose target lies on the grid
     layer nearest the slice, not every sample projected onto it."""
-    from linkopt.viz.plots import Samples, _target_layer_mask
+    from linkopt.viz.samples import Samples, _target_layer_mask
 
     g = np.array([[p, r, y] for p in (-1, 0, 1) for r in (-1, 0, 1) for y in (-0.5, 0.0, 0.5)], float)
     smp = Samples(g, g, g, g, np.zeros(len(g)), targets=g, ee_names=("pitch", "roll", "yaw"))

@@ -1,40 +1,24 @@
-"""Maps and drawings (matplotlib): rasters of f_sing, figures, animations."""
+"""Maps and drawings (matplotlib): rasters of f_sing, figures, animations.
 
-from .plots import (
-    FORMATS,
-    Samples,
-    before_after_figure,
-    boundary_motion_gif,
-    design_figure,
-    draw_map,
-    draw_mechanism,
-    f_sing_cmap,
-    f_sing_norm,
-    is_planar,
-    maps_figure,
-    mechanism_figure,
-    motion_gif,
-    overview_figure,
-    render,
-    samples_from_evaluation,
-    write_before_after,
-)
-from .raster import (
-    BoxTrace,
-    Raster,
-    RasterSpec,
-    boundary_states,
-    compute_rasters,
-    ee_map,
-    ee_sections,
-    ee_spec,
-    map_specs,
-    motor_map,
-    motor_sections,
-    motor_span,
-    motor_spec,
-    trace_box,
-)
+Map data: `data` (Raster, RasterSpec, BoxTrace), `raster` (specs, compute_rasters),
+`rows` (continuation row by row, worker processes), `trace` (the target box's
+boundary), `sections` (sections, a figure's map specs). Drawing only: `style`,
+`samples`, `maps` (map panels), `draw` (mechanism drawings), `figures` (whole
+figures, render), `animation` (GIFs). `compose` computes rasters and evaluates
+designs to draw them (design_figure, write_before_after, boundary_motion_gif).
+"""
+
+from .animation import motion_gif
+from .compose import boundary_motion_gif, design_figure, write_before_after
+from .data import BoxTrace, Raster, RasterSpec
+from .draw import draw_mechanism, is_planar, mechanism_figure
+from .figures import FORMATS, before_after_figure, overview_figure, render
+from .maps import draw_map, maps_figure
+from .raster import compute_rasters, ee_map, ee_spec, motor_map, motor_span, motor_spec
+from .samples import Samples, samples_from_evaluation
+from .sections import ee_sections, map_specs, motor_sections
+from .style import f_sing_cmap, f_sing_norm
+from .trace import boundary_states, trace_box
 
 __all__ = [
     "Raster",

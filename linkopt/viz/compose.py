@@ -1,0 +1,107 @@
+r"""Figures computed from a design: this module **computes** (unlike the drawing modules).
+
+`design_figure` computes the rasters of f_sing (eq. 3, `linkopt.viz.raster`)
+of a design (and of its original), **evaluates the design**
+(`linkopt.analysis.evaluate_design`: IK samples, eq. 4, and adversarial
+samples, eq. 5, under the run configuration it is given) and draws them
+(`linkopt.viz.figures`). `write_before_after` writes such a before/after
+figure into a run folder; `boundary_motion_gif` solves the motion along the
+target box's boundary (BK, `linkopt.viz.trace`) and animates it.
+
+The run configuration is an argument (a resolved config dict, e.g. from
+`linkopt.io.resolve_config`): viz does not read configuration files.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis import evaluate_design
+from ..atomic import write_atomic
+from ..errors import ParameterError
+from ..kinematics import end_effector_values, motor_values
+from ..model import Mechanism
+from .animation import motion_gif
+from .draw import mechanism_figure
+from .figures import before_after_figure, overview_figure, render
+from .maps import maps_figure
+from .raster import compute_rasters
+from .samples import samples_from_evaluation
+from .sections import map_specs
+from .style import fmt
+from .trace import boundary_states
+
+__all__ = ["design_figure", "write_before_after", "boundary_motion_gif"]
+
+
+def _samples(mech: Mechanism, config: dict | None):
+    """``(evaluation, Samples)`` of ``mech`` under ``config``."""
+    if config is None:
+        raise ParameterError("config", "marking the samples needs the run configuration "
+                                       "(e.g. linkopt.io.resolve_config(mechanism))")
+    ev = evaluate_design(mech, config)
+    return ev, samples_from_evaluation(ev, mech)
+
+
+def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, slice: dict | None = None,
+                  sections: int | None = None, workers: int = 1, config: dict | None = None, samples: bool = False,
+                  draw: bool = False, poses=(), before: Mechanism | None = None, margin: float = 0.25,
+                  before_config: dict | None = None):
+    """Compute what is needed and draw one figure; returns ``(figure, rasters)``.
+
+    ``spaces``: maps to draw ("motor", "ee"; empty: only the drawing). ``slice``
+    ({name: SI}), ``sections``: see `linkopt.viz.sections.map_specs`. ``samples``: mark the
+    IK and adversarial samples of `linkopt.analysis.evaluate_design` under ``config``
+    (the resolved run configuration; required with ``samples``). ``draw``: the mechanism
+    at rest, at ``poses`` ([(label, State)], also marked on the maps) and, with samples,
+    at the adversarial sample nearest a singularity. ``before``: the original design — a
+    before/after figure (one row per design, the same axes and colour scale), its samples
+    under ``before_config`` (default ``config``).
+    """
+    spaces = tuple(spaces or ())
+    others = (before,) if before is not None else ()
+    rasters = compute_rasters(mech, map_specs(mech, spaces, resolution, margin, slice, sections, others),
+                              workers) if spaces else []
+    ev, smp = _samples(mech, config) if samples else (None, None)
+    if before is not None:
+        rb = compute_rasters(before, map_specs(before, spaces, resolution, margin, slice, sections, (mech,)),
+                             workers) if spaces else []
+        _, smp_b = _samples(before, config if before_config is None else before_config) if samples else (None, None)
+        fig = before_after_figure(before, mech, rb, rasters, smp_b, smp, draw=draw or not spaces)
+        return fig, rb + rasters
+    marks = [(label, motor_values(mech, st), end_effector_values(mech, st)) for label, st in poses]
+    states = [st for _, st in poses]
+    labels = [label for label, _ in poses]
+    if ev is not None and draw and len(ev.adversarial):
+        k = int(np.nanargmax(np.where(np.isfinite(smp.adv_f_sing), smp.adv_f_sing, np.inf)))
+        states.append(ev.adversarial[k].state)
+        labels.append(f"adversarial sample, f_sing = {fmt(smp.adv_f_sing[k])}")
+    if not rasters:
+        return mechanism_figure(mech, states, labels), []
+    if draw:
+        return overview_figure(mech, rasters, smp, states, labels, marks), rasters
+    return maps_figure(mech, rasters, smp, marks), rasters
+
+
+def write_before_after(before: Mechanism, after: Mechanism, config: dict, folder, resolution: int = 60,
+                       workers: int | None = None) -> list:
+    """Before/after maps (with samples) and drawings as PNG into ``folder``
+    (``before_after.png``); returns the paths written. For ``linkopt optimize --plots``."""
+    if workers is None:
+        workers = int(config.get("optimizer", {}).get("workers", 1) or 0)
+    fig, _ = design_figure(after, ("motor", "ee"), resolution, workers=workers, config=config, samples=True,
+                           draw=True, before=before)
+    path = Path(folder) / "before_after.png"
+    write_atomic(path, render(fig, "png"))
+    return [path]
+
+
+def boundary_motion_gif(mech: Mechanism, n: int = 60, fps: int = 12) -> bytes:
+    """A GIF of the mechanism moving along the boundary of its target box."""
+    states = boundary_states(mech, n)
+    if not states:
+        raise ValueError(f"{mech.name}: no point of the target box's boundary is reachable")
+    return motion_gif(mech, states, fps=fps, title=f"{mech.name}: along the target box's boundary")
+

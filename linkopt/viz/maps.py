@@ -1,0 +1,187 @@
+r"""f_sing maps drawn (paper Fig. 2(f)(g), 4, 6, 8): one panel per `Raster`, and a figure of them.
+
+Pure drawing on `matplotlib.figure.Figure` objects with the Agg canvas (no
+pyplot, no global state); the rasters come from `linkopt.viz.raster`. A panel
+shows f_sing = 1/σ_min(FK) + 1/σ_min(BK) (eq. 3) of its ``(ny, nx)`` cells on
+the log colour scale of `linkopt.viz.style` (black: infeasible), motors beyond
+their range hatched, the target box as a **magenta** contour in end-effector
+space (solid: the boundary of its feasible part; dashed: the whole box) and
+its BK image in motor space, IK samples as **white** markers and adversarial
+samples as **magenta** markers. Axes are in the file's units (SI × scale).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib import patheffects
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import LogNorm
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch, Rectangle
+
+from ..model import Mechanism
+from .samples import Samples, samples_on
+from .style import MAGENTA, f_sing_cmap, f_sing_norm, with_unit
+
+__all__ = ["draw_map", "maps_figure", "panel_title", "section_sets", "colourbar", "figure_legend"]
+
+
+def panel_title(r) -> str:
+    """The space of raster ``r`` and its section's fixed values (file units)."""
+    space = "end-effector space" if r.space == "ee" else "motor space"
+    if not r.fixed:
+        return space
+    scales = _fixed_scales(r)
+    fixed = ", ".join(f"{k} = {with_unit(v * scales[k][0], scales[k][1])}" for k, v in r.fixed.items())
+    return f"{space}, {fixed}"
+
+
+def _fixed_scales(r) -> dict:
+    return {k: (r.fixed_scales.get(k, 1.0), r.fixed_units.get(k, "SI")) for k in r.fixed}
+
+
+def _draw_out_of_range(ax, r, handles: list) -> None:
+    """Motor values outside their ranges (EE maps): hatched."""
+    out = (~r.motors_in_range) & r.feasible
+    if out.any():
+        X = np.linspace(r.extent[0], r.extent[1], len(r.x) + 1)
+        Y = np.linspace(r.extent[2], r.extent[3], len(r.y) + 1)
+        ax.contourf(0.5 * (X[1:] + X[:-1]), 0.5 * (Y[1:] + Y[:-1]), out.astype(float), levels=[0.5, 1.5],
+                    colors="none", hatches=["////"])
+        handles.append(Patch(facecolor="0.55", edgecolor="black", hatch="////", label="motor beyond its range"))
+
+
+def _draw_box(ax, r, show_full_box: bool, handles: list) -> None:
+    """The target box (dashed) and the box trace (solid)."""
+    sx, sy = r.x_scale, r.y_scale
+    if r.space == "ee" and show_full_box and np.all(np.isfinite(r.target_lower)):
+        lo, hi = r.target_lower, r.target_upper
+        ax.add_patch(Rectangle((lo[0] * sx, lo[1] * sy), (hi[0] - lo[0]) * sx, (hi[1] - lo[1]) * sy, fill=False,
+                               edgecolor=MAGENTA, lw=1.0, ls=(0, (4, 3)), zorder=3))
+        handles.append(Line2D([], [], color=MAGENTA, lw=1.0, ls=(0, (4, 3)), label="target box"))
+    if r.contour is not None:
+        ax.plot(r.contour[:, 0] * sx, r.contour[:, 1] * sy, color=MAGENTA, lw=2.0, zorder=4,
+                path_effects=[patheffects.withStroke(linewidth=3.5, foreground="black")])
+        handles.append(Line2D([], [], color=MAGENTA, lw=2.0,
+                              label="feasible part of the target box" if r.space == "ee"
+                              else "its image in motor space (BK)"))
+
+
+def _draw_samples(ax, r, samples: Samples, sections: dict | None, handles: list) -> None:
+    """IK samples (white), adversarial samples (magenta), a line between each pair shown."""
+    sx, sy = r.x_scale, r.y_scale
+    P, Q, mp, mq = samples_on(r, samples, sections)
+    i, j = r.index
+    for k in np.flatnonzero(mp & mq):
+        ax.plot([P[k, i] * sx, Q[k, i] * sx], [P[k, j] * sy, Q[k, j] * sy], color="white", lw=0.8, alpha=0.6,
+                zorder=5)
+    ax.scatter(P[mp, i] * sx, P[mp, j] * sy, s=36, c="white", edgecolors="black", linewidths=0.8, zorder=6)
+    ax.scatter(Q[mq, i] * sx, Q[mq, j] * sy, s=42, marker="D", c=MAGENTA, edgecolors="black", linewidths=0.8,
+               zorder=7)
+    handles.append(Line2D([], [], ls="", marker="o", mfc="white", mec="black", label="IK samples"))
+    handles.append(Line2D([], [], ls="", marker="D", mfc=MAGENTA, mec="black", label="adversarial samples"))
+
+
+def _draw_marks(ax, r, marks, handles: list) -> None:
+    sx, sy = r.x_scale, r.y_scale
+    for label, a, b in marks or []:
+        v = b if r.space == "ee" else a
+        if v is None:
+            continue
+        i, j = r.index
+        ax.scatter([v[i] * sx], [v[j] * sy], s=160, marker="*", c="cyan", edgecolors="black", linewidths=0.8,
+                   zorder=8)
+        handles.append(Line2D([], [], ls="", marker="*", ms=11, mfc="cyan", mec="black", label=label))
+
+
+def _finish_axes(ax, r, handles: list, legend: bool) -> None:
+    """Limits, labels, aspect, title and (with ``legend``) the legend below the axes."""
+    ax.set_xlim(r.extent[0], r.extent[1])
+    ax.set_ylim(r.extent[2], r.extent[3])
+    ax.set_xlabel(f"{r.names[0]} ({r.units[0]})")
+    ax.set_ylabel(f"{r.names[1]} ({r.units[1]})")
+    spans = (abs(r.extent[1] - r.extent[0]), abs(r.extent[3] - r.extent[2]))
+    if r.units[0] == r.units[1] and max(spans) <= 2.5 * min(spans):
+        ax.set_aspect("equal", adjustable="box")
+    ax.set_title(panel_title(r), fontsize=10)
+    if legend and handles:
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=7.5,
+                  frameon=False, handlelength=1.6, columnspacing=1.0)
+
+
+def draw_map(ax, r, norm: LogNorm, samples: Samples | None = None, marks=None, sections: dict | None = None,
+             legend: bool = False, show_full_box: bool = True):
+    """Draw raster ``r`` on ``ax``; returns ``(image, legend handles)`` (the image for a
+    colour bar; the handles for a figure legend, or drawn below the axes with ``legend``).
+
+    ``marks``: list of (label, motors SI, end effector SI) to mark with cyan stars.
+    ``sections``: {(space, fixed variable): the figure's section values}: samples are
+    shown on the nearest section.
+    """
+    im = ax.imshow(r.f_sing, origin="lower", extent=r.extent, cmap=f_sing_cmap(), norm=norm,
+                   interpolation="nearest", aspect="auto")
+    handles: list = []
+    _draw_out_of_range(ax, r, handles)
+    _draw_box(ax, r, show_full_box, handles)
+    if samples is not None and len(samples.ik_a):
+        _draw_samples(ax, r, samples, sections, handles)
+    _draw_marks(ax, r, marks, handles)
+    if not r.feasible.all():
+        handles.append(Patch(facecolor="black", edgecolor="0.6", label="infeasible"))
+    _finish_axes(ax, r, handles, legend)
+    return im, handles
+
+
+def figure_legend(fig: Figure, handles) -> None:
+    """One legend below the figure: each label once, in a fixed order."""
+    seen, hs = set(), []
+    order = ["target box", "feasible part of the target box", "its image in motor space (BK)", "IK samples",
+             "adversarial samples", "infeasible", "motor beyond its range"]
+    for h in sorted(handles, key=lambda h: order.index(h.get_label()) if h.get_label() in order else 99):
+        if h.get_label() not in seen:
+            seen.add(h.get_label())
+            hs.append(h)
+    if hs:
+        fig.legend(handles=hs, loc="outside lower center", ncol=min(len(hs), 4), fontsize=8.5, frameon=False)
+
+
+def section_sets(rasters) -> dict:
+    """The section values of each fixed variable, per space: {(space, variable): values}."""
+    out: dict = {}
+    for r in rasters:
+        for k, v in r.fixed.items():
+            out.setdefault((r.space, k), set()).add(v)
+    return {key: np.array(sorted(v)) for key, v in out.items()}
+
+
+def colourbar(fig: Figure, im, axes) -> None:
+    cb = fig.colorbar(im, ax=axes, extend="max", shrink=0.9, pad=0.02, fraction=0.04)
+    cb.set_label("f_sing = 1/σ_min(FK) + 1/σ_min(BK)   (log scale)")
+
+
+def maps_figure(mech: Mechanism, rasters, samples: Samples | None = None, marks=None, title: str | None = None,
+                norm: LogNorm | None = None, ncols: int | None = None) -> Figure:
+    """The maps of ``rasters`` side by side (motor space first, as in the paper);
+    several sections of one space fill a row each."""
+    norm = norm or f_sing_norm(rasters)
+    groups = [[r for r in rasters if r.space == s] for s in ("motor", "ee")]
+    groups = [g for g in groups if g]
+    if all(len(g) == 1 for g in groups):
+        groups = [[g[0] for g in groups]]
+    nc = ncols or max(len(g) for g in groups)
+    nr = len(groups)
+    fig = Figure(figsize=(4.6 * nc + 1.2, 4.6 * nr + 0.8), layout="constrained")
+    FigureCanvasAgg(fig)
+    tol = section_sets(rasters)
+    axes, im, handles = [], None, []
+    for gi, g in enumerate(groups):
+        for k, r in enumerate(g):
+            ax = fig.add_subplot(nr, nc, gi * nc + k + 1)
+            im, hs = draw_map(ax, r, norm, samples, marks, tol)
+            handles += hs
+            axes.append(ax)
+    colourbar(fig, im, axes)
+    figure_legend(fig, handles)
+    fig.suptitle(title or f"{mech.name}: proximity to singularities", fontsize=12)
+    return fig
