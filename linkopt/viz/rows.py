@@ -47,7 +47,7 @@ __all__ = [
     "run_half",
 ]
 
-#: continuation settings of a cell step (as `linkopt.sweep`: an unreachable cell is given up quickly)
+#: continuation settings of a cell step (as `linkopt.analysis.sweep_backward`: an unreachable cell is given up quickly)
 MIN_STEP = 1e-4
 
 

@@ -100,7 +100,7 @@ def trace_box(mech: Mechanism, ee_fixed: np.ndarray | None, pair: tuple[int, int
 def boundary_states(mech: Mechanism, n: int = 60, ee_fixed=None) -> list[State]:
     """States along the boundary of the target box of the first two end-effector variables
     (the others at ``ee_fixed`` or the middle of their range), by BK continuation from
-    rest (`linkopt.sweep.sweep_backward`), the unreachable points left out; for animations."""
+    rest (`linkopt.analysis.sweep_backward`), the unreachable points left out; for animations."""
     if len(mech.end_effector) < 2:
         raise MechanismError("a motion along the target box needs at least 2 end-effector variables", file=mech.source)
     lo, hi = mech.target_lower, mech.target_upper
