@@ -114,7 +114,7 @@ def test_crossing_box_fails_with_adversarial_samples_at_the_forward_curve():
     case = Case(five_bar_text(extra="config: {sampling: {alpha_factor: 4}}\n"), "crossing4.yaml", dense=None)
     ev = case.ev
     assert not ev.passes and ev.singularity > 0
-    forward = [s for s in ev.adversarial if s.f_sing_culled > 0 and s.measure.kind == "forward"]
+    forward = [s for s in ev.adversarial if s.f_sing_culled > 0 and s.measure.kind == "fk"]
     assert len(forward) >= 4
     diag = float(np.hypot(60.0, 60.0))
     nearest = min(dist_to_curve(s.b / MM) for s in forward)
@@ -132,7 +132,7 @@ def test_crossing_box_default_thresholds(crossing):
     assert not ev.passes
     assert ev.singularity > 0 and ev.reachability > 0
     for t, ik, adv in zip(ev.targets, ev.ik, ev.adversarial):
-        if adv.f_sing_culled > 0 and adv.measure.kind == "forward":
+        if adv.f_sing_culled > 0 and adv.measure.kind == "fk":
             # the adversarial sample moved towards the singularity, inside the box, on the rest side
             assert dist_to_curve(adv.b / MM) < dist_to_curve(ik.b / MM) or dist_to_curve(ik.b / MM) < 1.0
             assert dist_to_curve(adv.b / MM) < 0.1 * np.hypot(60, 60)
@@ -155,9 +155,9 @@ def test_located_forward_singularity_is_on_the_closed_form_curve(crossing):
     from linkopt.analysis import locate_singularities
 
     pts = locate_singularities(crossing.mech, crossing.ev)
-    fwd = [p for p in pts if p.kind == "forward"]
+    fwd = [p for p in pts if p.kind == "fk"]
     assert len(fwd) == 1 and fwd[0].success and fwd[0].nit <= 10
-    worst = max((a for a in crossing.ev.adversarial if a.f_sing_culled > 0 and a.measure.kind == "forward"),
+    worst = max((a for a in crossing.ev.adversarial if a.f_sing_culled > 0 and a.measure.kind == "fk"),
                 key=lambda a: a.measure.f_sing)
 
     def cf_measure(p_mm):
@@ -184,7 +184,7 @@ def test_locate_backward_singularity_and_a_box_edge(crossing):
     from linkopt.kinematics import evaluate, layout
     from linkopt.solvers import sigma_min
 
-    bwd = [p for p in locate_singularities(crossing.mech, crossing.ev) if p.kind == "backward"]
+    bwd = [p for p in locate_singularities(crossing.mech, crossing.ev) if p.kind == "bk"]
     assert len(bwd) == 1 and bwd[0].success, bwd[0].message
     p = bwd[0]
     assert sigma_min(evaluate(layout(crossing.mech, "bk"), p.state, None)[1]) <= 1e-6 * p.sigma_start
@@ -197,7 +197,7 @@ def test_locate_backward_singularity_and_a_box_edge(crossing):
 
     neck = Case(neck_text((-20, 45), (-20, 20)), "neck.yaml", dense=None)
     (q,) = locate_singularities(neck.mech, neck.ev)
-    assert q.kind == "forward" and not q.success and q.sigma < q.sigma_start
+    assert q.kind == "fk" and not q.success and q.sigma < q.sigma_start
     assert np.allclose(np.degrees(q.b), [45, 20])  # the box's corner
 
 

@@ -10,6 +10,7 @@ import pytest
 from linkopt.analysis import dense_check, design_thresholds, evaluate_design
 from linkopt.bench import example_config
 from linkopt.io import check_report, load_mechanism, resolve_config
+from linkopt.model import SINGULARITY_WORD
 
 ROOT = Path(__file__).parent.parent
 #: what each initial design's description says is wrong: kinds of singularity, and unreachable targets
@@ -39,7 +40,7 @@ def _evaluate(path, name):
 def test_initial_design_fails_for_the_stated_reason(name):
     mech, th, ev = _evaluate(ROOT / "mechanisms" / f"{name}.yaml", name)
     assert not ev.passes
-    found = {a.measure.kind for a in ev.adversarial if a.f_sing_culled > 0}
+    found = {SINGULARITY_WORD[a.measure.kind] for a in ev.adversarial if a.f_sing_culled > 0}
     if not ev.reached.all():
         found.add("unreachable")
     assert EXPECTED[name] <= found, f"{name}: expected {EXPECTED[name]}, check found {found}"

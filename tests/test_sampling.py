@@ -274,7 +274,7 @@ def test_ik_blocked_by_a_forward_singularity_stops_before_it(five_bar):
     assert smp.f_bk > 1e-6  # not reached
     # stopped where the culled metric switches on: just beyond α−, far below α+
     assert th.alpha_minus < smp.measure.f_sing < th.alpha_minus + 0.05 * (th.alpha_plus - th.alpha_minus)
-    assert smp.measure.kind == "forward"
+    assert smp.measure.kind == "fk"
     # on the rest side of the closed-form singular curve (the FK never crossed it)
     fk = cf.forward(g, *np.degrees(smp.a))
     sign = np.sign(cf.forward_singularity_measure(g, fk["tip"], fk["elbow_l"], fk["elbow_r"]))
@@ -295,7 +295,7 @@ def test_ik_beyond_the_workspace_stops_at_a_backward_singularity(five_bar):
     assert cf.backward(g, *target) is None
     smp = ik_sample(five_bar, target * MM, th)
     assert smp.f_bk > 1e-4
-    assert smp.measure.kind == "backward"
+    assert smp.measure.kind == "bk"
     assert th.alpha_minus < smp.measure.f_sing < th.alpha_plus
 
 

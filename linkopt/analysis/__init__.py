@@ -1,4 +1,7 @@
-"""The paper's analysis: thresholds, f_sing, the target grid, IK and adversarial samples, f_design, the dense sweep."""
+"""The paper's analysis: thresholds, f_sing, the target grid, IK and adversarial samples, f_design, the dense sweep.
+
+Singularity kinds are the systems' names, "fk" (forward) and "bk" (backward) (`linkopt.model.kinds`).
+"""
 
 from .design import (
     REACH_TOL,
@@ -7,6 +10,7 @@ from .design import (
     evaluate_design,
     locate_singularities,
     partial_gradient,
+    worst_flagged,
 )
 from .grid import (
     motor_space_scale,
@@ -14,8 +18,10 @@ from .grid import (
     target_grid,
 )
 from .local import (
+    LocalQuantities,
     ee_residual,
     measure_with_gradient,
+    sigma_derivatives,
 )
 from .locate import (
     SingularPoint,
@@ -26,6 +32,7 @@ from .samples import (
     WALL_FACTOR,
     AdversarialSample,
     AdversarialWeights,
+    FKContinuation,
     IKSample,
     adversarial_gradient,
     adversarial_objective,
@@ -69,8 +76,11 @@ __all__ = [
     "target_grid",
     "snake_order",
     "motor_space_scale",
+    "LocalQuantities",
+    "sigma_derivatives",
     "measure_with_gradient",
     "ee_residual",
+    "FKContinuation",
     "IKSample",
     "AdversarialSample",
     "AdversarialWeights",
@@ -89,6 +99,7 @@ __all__ = [
     "evaluate_design",
     "partial_gradient",
     "REACH_TOL",
+    "worst_flagged",
     "locate_singularities",
     "Sweep",
     "sweep_backward",

@@ -22,11 +22,19 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
-from ..kinematics import State, evaluate, layout, rest_state, retract
-from ..model import Mechanism
+from ..kinematics import (
+    State,
+    evaluate,
+    layout,
+    rest_state,
+    retract,
+    solve_forward_path,
+)
+from ..model import SYSTEMS, Mechanism, System
 from ..numerics import sensitivity_matrix
 from .grid import motor_space_scale, target_grid
 from .locate import SingularPoint, locate_singularity
@@ -41,7 +49,7 @@ from .singularity import f_sing
 from .thresholds import Thresholds
 
 __all__ = ["DesignEvaluation", "design_thresholds", "evaluate_design", "partial_gradient", "REACH_TOL",
-           "locate_singularities"]
+           "worst_flagged", "locate_singularities", "Term"]
 
 #: an IK sample reaches its target when f_BK = ½‖C_BK‖² ≤ REACH_TOL (‖C‖ ≈ 1.4e-5 L)
 REACH_TOL = 1e-10
@@ -73,6 +81,11 @@ class DesignEvaluation:
     def passes(self) -> bool:
         """Every target reached and no adversarial sample beyond α−."""
         return bool(self.reached.all() and not self.singular.any())
+
+    def flagged(self, kind: System) -> list[AdversarialSample]:
+        """The adversarial samples within α− of a singularity, nearer to one of ``kind``
+        ("fk": forward, "bk": backward), in sample order."""
+        return [a for a in self.adversarial if a.f_sing_culled > 0 and a.measure.kind == kind]
 
 
 def design_thresholds(mech: Mechanism, config: dict, reference: Mechanism | None = None) -> Thresholds:
@@ -125,8 +138,6 @@ def evaluate_design(
     for i, bt in enumerate(targets):
         start_a = start_s = None
         if warm is not None and i < len(warm.ik):
-            from ..kinematics import solve_forward_path
-
             path = solve_forward_path(mech, warm.ik[i].a)
             if path.success:
                 start_a, start_s = warm.ik[i].a, path.x
@@ -138,27 +149,37 @@ def evaluate_design(
     return DesignEvaluation(reach + sing, reach, sing, th, targets, ik, adv, time.perf_counter() - t0)
 
 
+def worst_flagged(ev: DesignEvaluation, kind: System) -> AdversarialSample | None:
+    """The flagged adversarial sample of ``kind`` with the largest f_sing (the first of equals),
+    None if none is flagged (`DesignEvaluation.flagged`)."""
+    flagged = ev.flagged(kind)
+    return max(flagged, key=lambda a: a.measure.f_sing) if flagged else None
+
+
 def locate_singularities(mech: Mechanism, ev: DesignEvaluation) -> list[SingularPoint]:
-    """For each kind of singularity an evaluation flagged, the singular point nearest its worst
-    adversarial sample (`sampling.locate_singularity`; forward ones kept in the target box)."""
+    """For each kind of singularity an evaluation flagged ("fk", then "bk"), the singular point
+    nearest its worst adversarial sample (`locate_singularity`; forward ones kept in the target box)."""
     out = []
-    for kind in ("forward", "backward"):
-        flagged = [a for a in ev.adversarial if a.f_sing_culled > 0 and a.measure.kind == kind]
-        if flagged:
-            worst = max(flagged, key=lambda a: a.measure.f_sing)
+    for kind in SYSTEMS:
+        worst = worst_flagged(ev, kind)
+        if worst is not None:
             out.append(locate_singularity(mech, worst.state, kind, lower=mech.target_lower,
                                           upper=mech.target_upper))
     return out
 
 
 # --------------------------------------------------------------------------- partial gradient
-def _frozen_terms(ev: DesignEvaluation):
-    """Per sample: (kind, a, state, target) for the terms of eq. 6 with frozen motors."""
-    out = []
+#: the two kinds of term of eq. 6: f_BK at an IK sample, culled f_sing at an adversarial one
+Term = Literal["reach", "singularity"]
+
+
+def _frozen_terms(ev: DesignEvaluation) -> list[tuple[Term, np.ndarray, State, np.ndarray | None]]:
+    """Per sample: (term, a, state, target) for the terms of eq. 6 with frozen motors."""
+    out: list[tuple[Term, np.ndarray, State, np.ndarray | None]] = []
     for s in ev.ik:
-        out.append(("bk", s.a, s.state, s.target))
+        out.append(("reach", s.a, s.state, s.target))
     for s in ev.adversarial:
-        out.append(("sing", s.a, s.state, None))
+        out.append(("singularity", s.a, s.state, None))
     return out
 
 
@@ -176,14 +197,14 @@ def partial_gradient(mech: Mechanism, ev: DesignEvaluation, h: float | None = No
     lay_f, lay_b = layout(mech, "fk"), layout(mech, "bk")
     grad = np.zeros(n_p)
     T = len(ev.ik)
-    for kind, a, s, target in _frozen_terms(ev):
+    for term, a, s, target in _frozen_terms(ev):
         Cf, Jf = evaluate(lay_f, s, a)
         # ∂C_FK/∂p by central differences of the constraint function at the same state
         dCf = np.stack([(evaluate(layout(plus[i], "fk"), s, a, jac=False)[0]
                          - evaluate(layout(minus[i], "fk"), s, a, jac=False)[0]) / (2 * hs[i])
                         for i in range(n_p)], axis=1)
         dsdp = sensitivity_matrix(Jf, dCf)
-        if kind == "bk":
+        if term == "reach":
             Cb, Jb = evaluate(lay_b, s, target)
             dCb = np.stack([(evaluate(layout(plus[i], "bk"), s, target, jac=False)[0]
                              - evaluate(layout(minus[i], "bk"), s, target, jac=False)[0]) / (2 * hs[i])
@@ -199,7 +220,7 @@ def _fsing_design_derivative(mech, plus, minus, hs, s: State, a, dsdp):
     """f_sing at s and its total derivative in p (frozen motors), (G1) with dJ/dp by differences."""
     out_f = 0.0
     df = np.zeros(len(hs))
-    for kind in ("fk", "bk"):
+    for kind in SYSTEMS:
         tgt = a if kind == "fk" else None
         _, J = evaluate(layout(mech, kind), s, tgt)
         U, S, Vt = np.linalg.svd(J, full_matrices=False)

@@ -1,12 +1,13 @@
 r"""Local quantities at an assembled state: both Jacobians, σ_min's, ds/dã, and ∂σ/∂ã (G1).
 
-For the singularity measure f = 1/σ_F + 1/σ_B (eq. 3), the derivative of a simple
-singular value is
+    ∂σ/∂ã_i = uᵀ (∂J/∂ã_i) w,   ∂J/∂ã_i = D J(s)[ds/dã_i]                  (G1)
 
-    ∂σ/∂ã_i = uᵀ (∂J/∂ã_i) v,   ∂J/∂ã_i = D J(s)[ds/dã_i]                  (G1)
-
-(u, v its singular vectors; ds/dã by eq. 2); the directional derivative of each Jacobian
-along ds/dã_i is a forward difference of J along that tangent direction (step 1e-7).
+for a simple singular value σ of J (u ``(m,)``, w ``(6n,)`` its singular vectors), with
+ds/dã ``(6n, n_m)`` by eq. 2 and ã = a · v the homogenized motors. This is what the models of
+eq. 4' and 5 need for f = 1/σ_F + 1/σ_B (eq. 3): ∂f/∂ã = −σ_F⁻² ∂σ_F/∂ã − σ_B⁻² ∂σ_B/∂ã. The
+directional derivative of each Jacobian along ds/dã_i is a forward difference of J along that
+tangent direction, from the J already known at s (step 1e-7: relative error ~1e-7, checked
+against finite differences of f through FK in the tests) — no extra FK solve.
 """
 
 from __future__ import annotations
@@ -26,22 +27,14 @@ from ..numerics import reciprocal, sensitivity_matrix
 from ..solvers import min_singular_triplet, sigma_min
 from .singularity import SingularityMeasure
 
-__all__ = ["measure_with_gradient", "ee_residual"]
-
-
-def _svd_min(J: np.ndarray):
-    """σ_min of an m × n matrix with its singular vectors (σ = 0, no vectors, if m < n)."""
-    if J.shape[0] < J.shape[1]:
-        return 0.0, None, None
-    return min_singular_triplet(J)
-
+__all__ = ["LocalQuantities", "sigma_derivatives", "measure_with_gradient", "ee_residual"]
 
 
 #: tangent step of the forward differences of J in (G1): truncation ~ h, rounding ~ 1e-16/h
 _FD_STEP = 1e-7
 
 
-def _sigma_derivatives(mech: Mechanism, s: State, D: np.ndarray, pairs) -> list[np.ndarray]:
+def sigma_derivatives(mech: Mechanism, s: State, D: np.ndarray, pairs) -> list[np.ndarray]:
     """(G1) along each column D_i (6n,) of D: ∂σ/∂t_i = uᵀ (J(retract(s, h D_i)) − J) w / h, a
     forward difference with h = _FD_STEP/‖D_i‖∞, for each ``(layout, J, u, w)`` in ``pairs``
     (J at s, u and w σ_min's singular vectors, None: a zero derivative); one retraction per column."""
@@ -59,8 +52,13 @@ def _sigma_derivatives(mech: Mechanism, s: State, D: np.ndarray, pairs) -> list[
     return out
 
 
-class _Local:
-    """What the models need at one assembled state: both Jacobians, σ's, ds/dã, and ∂σ/∂ã on demand."""
+class LocalQuantities:
+    """What the models need at one assembled state: both Jacobians, σ's, ds/dã, and ∂σ/∂ã on demand.
+
+    ``Jf``, ``Jb``: ∂C_FK/∂s, ∂C_BK/∂s (computed unless given); ``v`` (n_m,): homogenization;
+    ``dsda`` (6n, n_m): ds/da (SI, eq. 2), ``dsdat`` = ds/dã; ``sf``, ``sb``: σ_min of Jf, Jb;
+    ``f``: f_sing (eq. 3).
+    """
 
     def __init__(self, mech: Mechanism, s: State, a: np.ndarray, Jf: np.ndarray | None = None,
                  Jb: np.ndarray | None = None):
@@ -84,9 +82,9 @@ class _Local:
         """(∂σ_F/∂ã, ∂σ_B/∂ã), (G1): forward differences of both Jacobians along each ds/dã_i."""
         if self._g is None:
             mech = self.mech
-            _, uf, wf = _svd_min(self.Jf)
-            _, ub, wb = _svd_min(self.Jb)
-            gf, gb = _sigma_derivatives(mech, self.s, self.dsdat, [(layout(mech, "fk"), self.Jf, uf, wf),
+            _, uf, wf = min_singular_triplet(self.Jf)
+            _, ub, wb = min_singular_triplet(self.Jb)
+            gf, gb = sigma_derivatives(mech, self.s, self.dsdat, [(layout(mech, "fk"), self.Jf, uf, wf),
                                                                     (layout(mech, "bk"), self.Jb, ub, wb)])
             self._g = (gf, gb)
         return self._g
@@ -108,7 +106,7 @@ def measure_with_gradient(mech: Mechanism, state: State, a: np.ndarray, want_gra
     ``Jf``/``Jb``: the FK/BK Jacobians at ``state`` if already known.
     Returns ``(SingularityMeasure, grad (n_m,) or None, ds_da_tilde (6n, n_m), J_BK)``.
     """
-    loc = _Local(mech, state, a, Jf, Jb)
+    loc = LocalQuantities(mech, state, a, Jf, Jb)
     return loc.measure, (loc.f_gradient() if want_grad else None), loc.dsdat, loc.Jb
 
 

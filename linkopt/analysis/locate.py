@@ -1,14 +1,14 @@
 r"""Locating a singularity from a sample (beyond the paper), eq. (L1).
 
-An adversarial sample settles where f_sing ≈ α_t (ψ's minimum), some way off the singular
-set. To say where the singularity itself is, σ of the flagged Jacobian is driven to zero by
-Newton steps on the other side's coordinates, where that Jacobian's singular set is a regular
-hypersurface (σ ∝ distance): a forward singularity (J_FK) is followed in end-effector space by
-BK, a backward one (J_BK) in motor space by FK,
-
     Δṽ = −σ g / ‖g‖²,   g = ∂σ/∂ṽ = uᵀ DJ[ds/dṽ] w   (G1 with ds/dṽ of eq. 2)      (L1)
 
-(ṽ homogenized, ‖Δṽ‖∞ ≤ 0.05, end-effector steps kept in the target box).
+Newton steps that drive σ = σ_min of the flagged Jacobian J ``(m, 6n)`` to zero (u, w its
+singular vectors; ṽ ``(k,)`` the walked coordinates, homogenized; ‖Δṽ‖∞ ≤ 0.05, end-effector
+steps kept in the target box). An adversarial sample settles where f_sing ≈ α_t (ψ's minimum),
+some way off the singular set; to say where the singularity itself is, the walk goes along the
+other system's coordinates, where that Jacobian's singular set is a regular hypersurface
+(σ ∝ distance): an ``"fk"`` (forward) singularity, J_FK, is followed in end-effector space by
+BK; a ``"bk"`` (backward) one, J_BK, in motor space by FK (`linkopt.model.kinds`).
 """
 
 from __future__ import annotations
@@ -18,9 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..kinematics import Continuation, State, evaluate, layout, measure, motor_values
-from ..model import Mechanism
+from ..model import SYSTEMS, Mechanism, System
 from ..numerics import sensitivity_matrix
-from .local import _sigma_derivatives, _svd_min
+from ..solvers import min_singular_triplet
+from .local import sigma_derivatives
 
 __all__ = ["SingularPoint", "locate_singularity"]
 
@@ -29,7 +30,7 @@ __all__ = ["SingularPoint", "locate_singularity"]
 class SingularPoint:
     """Where a singularity was located from a sample (`locate_singularity`)."""
 
-    kind: str  # "forward" (σ_min of J_FK → 0) or "backward" (J_BK)
+    kind: System  # "fk": forward (σ_min of J_FK → 0); "bk": backward (J_BK)
     a: np.ndarray  # motors (SI)
     b: np.ndarray  # end effector (SI)
     state: State
@@ -40,27 +41,27 @@ class SingularPoint:
     message: str
 
 
-def locate_singularity(mech: Mechanism, state: State, kind: str, *, lower: np.ndarray | None = None,
+def locate_singularity(mech: Mechanism, state: State, kind: System, *, lower: np.ndarray | None = None,
                        upper: np.ndarray | None = None, rtol: float = 1e-6, max_iter: int = 40,
                        max_step: float = 0.05) -> SingularPoint:
     """Newton steps (L1) from an assembled ``state`` to the nearest point where the
-    ``kind`` ("forward"/"backward") Jacobian is singular. ``lower``/``upper``: a box
-    (SI) for the walked coordinates (the target box for a forward singularity)."""
-    if kind not in ("forward", "backward"):
-        raise ValueError(f"kind must be 'forward' or 'backward', not {kind!r}")
-    sing_lay = layout(mech, "fk" if kind == "forward" else "bk")
-    walk = "bk" if kind == "forward" else "fk"
+    ``kind`` system's Jacobian is singular ("fk": forward, "bk": backward). ``lower``/``upper``:
+    a box (SI) for the walked coordinates (the target box for a forward singularity)."""
+    if kind not in SYSTEMS:
+        raise ValueError(f"kind must be 'fk' (forward) or 'bk' (backward), not {kind!r}")
+    sing_lay = layout(mech, kind)
+    walk = "bk" if kind == "fk" else "fk"
     # the walked coordinates' box: the target box (or none) for end-effector values, motor ranges for motors
-    lo_b, hi_b = mech.motor_bounds() if kind == "backward" else (lower, upper)
+    lo_b, hi_b = mech.motor_bounds() if kind == "bk" else (lower, upper)
     cont = Continuation(mech, walk, measure(layout(mech, walk), state), state)
     v = cont.v
 
     def sigma_and_grad(s, dsdv):
         _, J = evaluate(sing_lay, s, None)
-        sig, u, w = _svd_min(J)
+        sig, u, w = min_singular_triplet(J)
         if u is None:
             return 0.0, np.zeros(dsdv.shape[1])
-        (g,) = _sigma_derivatives(mech, s, dsdv / v, [(sing_lay, J, u, w)])  # per homogenized unit
+        (g,) = sigma_derivatives(mech, s, dsdv / v, [(sing_lay, J, u, w)])  # per homogenized unit
         return sig, g
 
     sig, g = sigma_and_grad(cont.s, cont.dsdv)

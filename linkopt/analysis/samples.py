@@ -1,74 +1,40 @@
-r"""IK samples (eq. 4) and adversarial samples (eq. 5) in the target range.
+r"""IK samples (eq. 4) and adversarial samples (eq. 5) in the target range (paper §IV).
 
-Paper §IV. Motor values are optimized in *homogenized* motor coordinates
-ã = a · v (v = 1 for angles, 1/L for prismatic motors); the state follows
-by forward kinematics s(a), continued from the last accepted state so that it
-stays on the rest pose's assembly branch (never restarted from rest).
-
-Gradients through FK use the implicit function theorem (eq. 2):
-ds/da = −(J_FKᵀ J_FK)⁻¹ J_FKᵀ G_FK. For the singularity measure
-f = 1/σ_F + 1/σ_B (eq. 3), the derivative of a simple singular value is
-
-    ∂σ/∂ã_i = uᵀ (∂J/∂ã_i) v,   ∂J/∂ã_i = D J(s)[ds/dã_i]                  (G1)
-
-(u, v its singular vectors); the directional derivative of each Jacobian along
-ds/dã_i is a forward difference of J along that tangent direction, from the J
-already known at s (step 1e-7: relative error ~1e-7, checked against finite
-differences of f through FK in the tests) — no extra FK solve.
-
-IK sample, eq. (4): a *model trust region* in ã, motor ranges as bounds, the
-step capped at ``max_step`` (‖δ‖∞, radians or L) so that one step cannot leap
-across a singularity. The objective is f_BK + f_c(f) = ½‖r‖² with
-r = [C_BK(b^t, s(a)); √(2 f_c)] (`ik_residual`); the model at the current
-sample keeps f_c exact as a function of linearized singular values,
+    a_IK^t = argmin_{a ∈ [a_min, a_max]}  f_BK(b^t, s(a)) + f_c(f_sing(s(a))),
+    f_BK = ½‖C_BK(b^t, s)‖²                                                          (4)
 
     m(δ) = ½‖C_BK + J_BK ds/dã δ‖² + f_c(F(δ)),   F(δ) = 1/σ_F(δ) + 1/σ_B(δ),
-    σ_F(δ)² = σ_F² + 2σ_F ∂σ_F/∂ã·δ,   σ_B(δ) = σ_B + ∂σ_B/∂ã·δ                 (4')
+    σ_F(δ)² = σ_F² + 2σ_F ∂σ_F/∂ã·δ,   σ_B(δ) = σ_B + ∂σ_B/∂ã·δ                     (4')
 
-(F = ∞ where a modelled σ reaches 0; σ_F² is the linear one because a forward
-singularity is a fold of the FK in motor space, σ_F ∝ √distance). Where f_c is
-inactive this is Gauss–Newton (Levenberg–Marquardt) for f_BK; near the barrier
-the model knows where f_c switches on, whereas the Gauss–Newton model of the
-√(2 f_c) row is blind on the inactive side, so its steps run into the barrier
-and are rejected again and again. The model is minimized in the box by a few
-projected Newton steps (no FK solves), the trial motor values are solved by FK,
-and the step is accepted on the gain ratio ρ = actual / predicted decrease; the
-radius doubles on ρ > 0.75 at the boundary and halves on ρ < 0.25; a failed FK
-is a rejection with a quarter of the step as radius — a wall, never a constant
-objective. Stops when the target is reached (½‖C_BK‖² ≤ ``tol``), at a
-stationary point, or when a step inside the radius decreased the objective by
-at most 1e-9 relative (as predicted).
+    F(ã) = ψ(f) + w1 α_t ½ Σ_i ((ã_i − ã_IK,i)/ρ_i)² + w2 (α_t/M) Σ_i β(b_i(s))     (5)
 
-Adversarial sample, eq. (5), from a_IK: projected BFGS (`solvers.minimize_bfgs`)
-with a step cap, the gradient by (G1) and eq. 2; an FK failure is f = ∞ (the line
-search backs off):
+Symbols: b^t ``(d,)`` a target of the grid (SI); a ``(n_m,)`` motors, ã = a · v homogenized
+(v = 1 for angles, 1/L for prismatic motors); s(a) the FK state (6n,), continued from the last
+accepted state (`FKContinuation`) so that it stays on the rest pose's assembly branch (never
+restarted from rest); f = f_sing (eq. 3), σ_F, σ_B its two σ_min; f_c, ψ the culled and
+attractive metrics (eq. 7-8), β the box barriers (eq. 9-10). ds/dã by the implicit function
+theorem (eq. 2), ∂σ/∂ã by (G1) (`LocalQuantities` of `local`), no extra FK solve.
 
-    F(ã) = ψ(f) + w1 α_t ½ Σ_i ((ã_i − ã_IK,i)/ρ_i)² + w2 (α_t/M) Σ_i β(b_i(s))   (5)
+IK sample, eq. (4): the model trust region of `linkopt.solvers.trust_region` (T1-T2) in ã,
+motor ranges as bounds, the step capped at ``max_step`` (‖δ‖∞, radians or L) so that one step
+cannot leap across a singularity, on the model (4'), which keeps f_c exact as a function of
+linearized singular values (F = ∞ where a modelled σ reaches 0; σ_F² is the linear one because
+a forward singularity is a fold of the FK in motor space, σ_F ∝ √distance). As least squares
+the objective is ½‖r‖², r = [C_BK(b^t, s(a)); √(2 f_c)] (`ik_residual`). Where f_c is inactive
+(4') is Gauss–Newton (Levenberg–Marquardt) for f_BK; near the barrier the model knows where f_c
+switches on, whereas the Gauss–Newton model of the √(2 f_c) row is blind on the inactive side,
+so its steps run into the barrier and are rejected again and again. A failed FK is a wall.
+Stops when the target is reached (½‖C_BK‖² ≤ ``tol``), at a stationary point, or when a step
+inside the radius decreased the objective by at most 1e-9 relative (as predicted).
 
-Scaling (the paper's R1 = ½‖a − a_IK‖² and R2 are in absolute units, which mean
-different things on different mechanisms; ψ ~ α_t is large): R1 is measured in
-units of ρ_i, the spacing of the target grid mapped to motor i (the spread of
-the IK samples in motor i over k − 1, at least 1° or 0.01 L), and both
-regularizers are scaled by α_t, so that moving one grid spacing away from its IK
-sample costs w1·α_t/2 and reaching the box's boundary costs w2·α_t.
-
-Locating a singularity (`locate_singularity`, beyond the paper): an adversarial
-sample settles where f_sing ≈ α_t (ψ's minimum), some way off the singular set.
-To say where the singularity itself is, σ of the flagged Jacobian is driven to
-zero by Newton steps on the other side's coordinates, where that Jacobian's
-singular set is a regular hypersurface (σ ∝ distance): a forward singularity
-(J_FK) is followed in end-effector space by BK, a backward one (J_BK) in motor
-space by FK,
-
-    Δṽ = −σ g / ‖g‖²,   g = ∂σ/∂ṽ = uᵀ DJ[ds/dṽ] w   (G1 with ds/dṽ of eq. 2)      (L1)
-
-(ṽ homogenized, ‖Δṽ‖∞ ≤ 0.05, end-effector steps kept in the target box).
-
-FK (and BK) of a trial: `Continuation`, a predictor–corrector continuation from
-the last accepted state that reuses its Jacobian, σ_min and ds/dv (the step rules
-of `kinematics.solve_forward_path`: steps ≤ ½σ_min, corrections small next to the
-prediction), falling back to the path function itself from the last state reached
-whenever a step is refused.
+Adversarial sample, eq. (5), from a_IK: projected BFGS (`solvers.minimize_bfgs`) with a step
+cap, the gradient by (G1) and eq. 2; an FK failure is F = ∞ (the line search backs off).
+Scaling (the paper's R1 = ½‖a − a_IK‖² and R2 are in absolute units, which mean different
+things on different mechanisms; ψ ~ α_t is large): R1 is measured in units of ρ_i, the spacing
+of the target grid mapped to motor i (the spread of the IK samples in motor i over k − 1, at
+least 1° or 0.01 L), and both regularizers are scaled by α_t, so that moving one grid spacing
+away from its IK sample costs w1·α_t/2 and reaching the box's boundary costs w2·α_t.
+Where a flagged sample's singularity itself lies: `locate` (L1).
 """
 
 from __future__ import annotations
@@ -89,13 +55,13 @@ from ..kinematics import (
 )
 from ..kinematics import motor_values as motor_values_of
 from ..model import Mechanism
-from ..solvers import minimize_bfgs
-from ..solvers.trust_region import _trust_region
-from .local import _Local, ee_residual
+from ..solvers import minimize_bfgs, trust_region
+from .local import LocalQuantities, ee_residual
 from .singularity import SingularityMeasure
 from .thresholds import Thresholds, barrier, barrier_grad
 
 __all__ = [
+    "FKContinuation",
     "IKSample",
     "AdversarialSample",
     "AdversarialWeights",
@@ -127,7 +93,7 @@ class IKSample:
     nfev: int = 0
     message: str = ""
     #: the local quantities at the sample (Jacobians, σ's, ds/dã), reused by the adversarial sample
-    local: "_Local | None" = field(default=None, repr=False, compare=False)
+    local: LocalQuantities | None = field(default=None, repr=False, compare=False)
 
 
 @dataclass
@@ -150,8 +116,9 @@ WALL_FACTOR = 4.0  # FK paths of the samplers stop where f_sing would exceed WAL
 _WALL_CORRECTOR = 3  # corrector iterations per step of the fallback path
 
 
-class _FK(Continuation):
-    """FK at trial motor values ``a``, continued from the last accepted (a, s) (see `Continuation`)."""
+class FKContinuation(Continuation):
+    """FK at trial motor values ``a``, continued from the last accepted (a, s) (see `Continuation`),
+    with the samplers' wall: a path on which σ_min(J_FK) falls below 1/(WALL_FACTOR·α+) is a wall."""
 
     def __init__(self, mech: Mechanism, a: np.ndarray, s: State, J: np.ndarray | None = None,
                  th: Thresholds | None = None):
@@ -162,10 +129,8 @@ class _FK(Continuation):
 
     @property
     def a(self) -> np.ndarray:
+        """The accepted motor values (SI)."""
         return self.x
-
-    def accept(self, a, s, J=None, dsda=None, sigma=None) -> None:
-        super().accept(a, s, J, dsda, sigma)
 
 
 # --------------------------------------------------------------------------- the local models
@@ -178,7 +143,7 @@ class _SingModel:
     with σ's gradient at δ = 0.
     """
 
-    def __init__(self, loc: _Local):
+    def __init__(self, loc: LocalQuantities):
         self.sf, self.sb = loc.sf, loc.sb
         self.gf, self.gb = loc.sigma_gradients()
         self.cf = 2.0 * self.sf * self.gf  # ∂(σ_F²)/∂δ
@@ -223,6 +188,24 @@ class _IKModel:
 
 
 # --------------------------------------------------------------------------- IK samples (eq. 4)
+@dataclass
+class _IKPoint:
+    """The IK objective's data at a solved point: its local quantities, C_BK and f_c
+    (`solvers.PointData`: ds/da and σ_F for the continuation to reuse)."""
+
+    local: LocalQuantities
+    C: np.ndarray
+    fc: float
+
+    @property
+    def dsdv(self) -> np.ndarray:
+        return self.local.dsda
+
+    @property
+    def sigma(self) -> float:
+        return self.local.sf
+
+
 #: below _FAR · α− the IK model leaves f_c out (plain Gauss–Newton, no ∂σ/∂ã needed) until a
 #: trial step runs into the barrier
 _FAR = 0.7
@@ -237,7 +220,7 @@ def ik_residual(mech: Mechanism, state: State, a: np.ndarray, target: np.ndarray
     """
     lay_b = layout(mech, "bk")
     C, Jb = evaluate(lay_b, state, np.asarray(target, dtype=float))
-    loc = _Local(mech, state, a, None, Jb)
+    loc = LocalQuantities(mech, state, a, None, Jb)
     fc, fc1, _ = th.culled3(loc.f)
     Jr = np.vstack([Jb @ loc.dsdat, np.zeros((1, len(loc.a)))])
     if fc > 0.0 and math.isfinite(fc):
@@ -271,33 +254,33 @@ def ik_sample(
         s0 = start_state
         a0 = motor_values_of(mech, s0) if start_a is None else np.asarray(start_a, dtype=float)
     lo, hi = mech.motor_bounds()
-    fk = _FK(mech, a0, s0, th=th)
+    fk = FKContinuation(mech, a0, s0, th=th)
     lay_b = layout(mech, "bk")
     target = np.asarray(target, dtype=float)
 
     def point(a, s, Jf):
         C, Jb = evaluate(lay_b, s, target)
-        loc = _Local(mech, s, a, Jf, Jb)
+        loc = LocalQuantities(mech, s, a, Jf, Jb)
         fc = float(th.culled3(loc.f)[0])
-        return 0.5 * float(C @ C) + fc, (loc, C, fc)
+        return 0.5 * float(C @ C) + fc, _IKPoint(loc, C, fc)
 
-    def model_at(data, at, full):
-        loc, C, fc = data
+    def model_at(data: _IKPoint, at, full):
+        loc = data.local
         full = full or loc.f >= _FAR * th.alpha_minus
-        m = _IKModel(C, loc.Jb @ loc.dsdat, _SingModel(loc) if full else None, th)
+        m = _IKModel(data.C, loc.Jb @ loc.dsdat, _SingModel(loc) if full else None, th)
         return m, m(np.zeros(len(at)))[1], full
 
     def done(cost):
         return "target reached" if cost <= tol else None
 
-    a, s, (loc, C, fc), cost, nit, message = _trust_region(
-        fk, a0, point, model_at, lo=lo, hi=hi, max_step=max_step, max_iter=max_iter, done=done,
-        barrier=lambda data: data[2] > 0.0)
+    out = trust_region(fk, a0, point, model_at, lo=lo, hi=hi, max_step=max_step, max_iter=max_iter, done=done,
+                       barrier=lambda data: data.fc > 0.0)
+    p, s = out.data, out.state
     res = ee_residual(mech, s, target)
     return IKSample(
-        target=target, a=a, state=s, b=target + res, f_bk=0.5 * float(C @ C), residual=res,
-        measure=loc.measure, f_sing_culled=float(fc), success=True, nit=nit, nfev=fk.solves, message=message,
-        local=loc,
+        target=target, a=out.x, state=s, b=target + res, f_bk=0.5 * float(p.C @ p.C), residual=res,
+        measure=p.local.measure, f_sing_culled=float(p.fc), success=True, nit=out.nit, nfev=fk.solves,
+        message=out.message, local=p.local,
     )
 
 
@@ -336,7 +319,7 @@ def adversarial_gradient(th: Thresholds, weights: AdversarialWeights, a_tilde: n
 
 
 def adversarial_value(mech: Mechanism, state: State, a: np.ndarray, a_ik: np.ndarray, th: Thresholds,
-                      weights: AdversarialWeights, *, J: np.ndarray | None = None, local: "_Local | None" = None,
+                      weights: AdversarialWeights, *, J: np.ndarray | None = None, local: LocalQuantities | None = None,
                       want_grad: bool = True):
     """F of eq. (5) at an assembled state with motors ``a`` (SI) and its gradient in ã.
 
@@ -344,7 +327,7 @@ def adversarial_value(mech: Mechanism, state: State, a: np.ndarray, a_ik: np.nda
     f_sing is (a σ_min is 0).
     """
     lay_b = layout(mech, "bk")
-    loc = _Local(mech, state, a, J) if local is None else local
+    loc = LocalQuantities(mech, state, a, J) if local is None else local
     v = loc.v
     b = measure(lay_b, state)
     x, x_ik = np.asarray(a, dtype=float) * v, np.asarray(a_ik, dtype=float) * v
@@ -362,7 +345,7 @@ def adversarial_sample(
     """Solve eq. (5) from an IK sample: look for a singularity nearby in the box (projected BFGS)."""
     lo, hi = mech.motor_bounds()
     loc0 = ik.local
-    fk = _FK(mech, ik.a, ik.state, None if loc0 is None else loc0.Jf, th=th)
+    fk = FKContinuation(mech, ik.a, ik.state, None if loc0 is None else loc0.Jf, th=th)
     lay_b = layout(mech, "bk")
     v = fk.v
     a_ik = ik.a * v
@@ -388,7 +371,7 @@ def adversarial_sample(
 
     def accept(x):
         a, s, J, loc, b, F = last["x"] = cache[x.tobytes()]
-        fk.accept(a, s, J, dsda=loc.dsda, sigma=loc.sf)
+        fk.accept(a, s, J, dsdv=loc.dsda, sigma=loc.sf)
         cache.clear()
 
     res = minimize_bfgs(fun, a_ik, lower=lo * v, upper=hi * v, max_step=max_step, max_iter=max_iter,
@@ -397,7 +380,7 @@ def adversarial_sample(
         a, s, J, loc, b, F = last["x"]
     else:  # no step was taken: the IK sample itself
         a, s = fk.a, fk.s
-        loc = loc0 if loc0 is not None else _Local(mech, s, a, fk.J)
+        loc = loc0 if loc0 is not None else LocalQuantities(mech, s, a, fk.J)
         b = measure(lay_b, s)
         F = res.cost
     return AdversarialSample(a=a, state=s, b=b, measure=loc.measure, f_sing_culled=float(th.culled3(loc.f)[0]),

@@ -18,7 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..kinematics import State, evaluate, layout
-from ..model import Mechanism
+from ..model import Mechanism, System
 from ..numerics import reciprocal
 from ..solvers import sigma_min
 
@@ -34,9 +34,10 @@ class SingularityMeasure:
     sigma_min_bk: float
 
     @property
-    def kind(self) -> str:
-        """Which singularity is nearer: ``"forward"`` or ``"backward"``."""
-        return "forward" if self.sigma_min_fk <= self.sigma_min_bk else "backward"
+    def kind(self) -> System:
+        """Which singularity is nearer, named by the system whose Jacobian loses rank:
+        ``"fk"`` (forward) or ``"bk"`` (backward); see `linkopt.model.kinds`."""
+        return "fk" if self.sigma_min_fk <= self.sigma_min_bk else "bk"
 
 
 def sigma_min_fk(mech: Mechanism, state: State) -> float:

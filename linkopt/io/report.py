@@ -7,11 +7,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis import singularity_measure
+from ..analysis import REACH_TOL, singularity_measure, worst_flagged
 from ..kinematics import State, end_effector_values, motor_values
-from ..model import Mechanism
+from ..model import SINGULARITY_WORD, SYSTEMS, Mechanism
 
-__all__ = ["pose_report", "named", "parse_assignments"]
+__all__ = ["pose_report", "named", "parse_assignments", "check_report", "verdict"]
 
 
 def named(names, values) -> dict[str, float]:
@@ -75,14 +75,15 @@ def _f(x: float) -> float | None:
 def check_report(mech: Mechanism, ev, dense=None, located=()) -> dict:
     """``linkopt check --json`` for one design (format spec keys, file units).
 
-    ``located``: singular points found from the flagged samples (`design.locate_singularities`)."""
+    ``located``: singular points found from the flagged samples (`analysis.locate_singularities`).
+    Kinds are written as words here ("forward"/"backward", `SINGULARITY_WORD`)."""
     sc = mech.ee_scales()
     samples = []
     for t, ik, adv in zip(ev.targets, ev.ik, ev.adversarial):
         res = np.asarray(ik.residual) * sc
         samples.append({
             "target": _ee(mech, t),
-            "reached": bool(ik.f_bk <= _reach_tol()),
+            "reached": bool(ik.f_bk <= REACH_TOL),
             "ik": {"motors": _motors(mech, ik.a), "end_effector": _ee(mech, ik.b), "residual": float(np.linalg.norm(res)),
                    "residual_by_variable": named([v.name for v in mech.end_effector], res),
                    "f_bk": float(ik.f_bk), "f_sing": _f(ik.measure.f_sing),
@@ -90,7 +91,8 @@ def check_report(mech: Mechanism, ev, dense=None, located=()) -> dict:
             "adversarial": {"motors": _motors(mech, adv.a), "end_effector": _ee(mech, adv.b),
                             "f_sing": _f(adv.measure.f_sing), "f_sing_culled": _f(adv.f_sing_culled),
                             "sigma_min_fk": float(adv.measure.sigma_min_fk),
-                            "sigma_min_bk": float(adv.measure.sigma_min_bk), "kind": adv.measure.kind},
+                            "sigma_min_bk": float(adv.measure.sigma_min_bk),
+                            "kind": SINGULARITY_WORD[adv.measure.kind]},
         })
     ok = bool(ev.passes and (dense is None or dense.passes))
     out = {
@@ -99,8 +101,9 @@ def check_report(mech: Mechanism, ev, dense=None, located=()) -> dict:
         "alpha_plus": float(ev.thresholds.alpha_plus),
         "reference_length": float(mech.reference_length / mech.units.length_scale),
         "seconds": float(ev.seconds), "samples": samples, "verdict": verdict(mech, ev, dense, located),
-        "singular_points": [{"kind": p.kind, "end_effector": _ee(mech, p.b), "motors": _motors(mech, p.a),
-                             "sigma_min": float(p.sigma), "located": bool(p.success)} for p in located],
+        "singular_points": [{"kind": SINGULARITY_WORD[p.kind], "end_effector": _ee(mech, p.b),
+                             "motors": _motors(mech, p.a), "sigma_min": float(p.sigma), "located": bool(p.success)}
+                            for p in located],
     }
     if dense is not None:
         out["dense"] = {
@@ -113,12 +116,6 @@ def check_report(mech: Mechanism, ev, dense=None, located=()) -> dict:
     return out
 
 
-def _reach_tol() -> float:
-    from ..analysis import REACH_TOL
-
-    return REACH_TOL
-
-
 def _pt(mech: Mechanism, b) -> str:
     return "(" + ", ".join(f"{k}={v:.4g}" for k, v in _ee(mech, b).items()) + ")"
 
@@ -126,18 +123,17 @@ def _pt(mech: Mechanism, b) -> str:
 def verdict(mech: Mechanism, ev, dense=None, located=()) -> list[str]:
     """Why a design fails, in sentences (empty if it passes)."""
     out = []
-    unreached = [(t, ik) for t, ik in zip(ev.targets, ev.ik) if ik.f_bk > _reach_tol()]
+    unreached = [(t, ik) for t, ik in zip(ev.targets, ev.ik) if ik.f_bk > REACH_TOL]
     if unreached:
         pts = ", ".join(_pt(mech, t) for t, _ in unreached)
         out.append(f"{len(unreached)} of {len(ev.ik)} targets out of reach: {pts}")
-    sing = [adv for adv in ev.adversarial if adv.f_sing_culled > 0]
-    for kind, small in (("forward", "FK"), ("backward", "BK")):
-        ks = [a for a in sing if a.measure.kind == kind]
-        if not ks:
+    for kind in SYSTEMS:
+        worst = worst_flagged(ev, kind)
+        if worst is None:
             continue
-        worst = max(ks, key=lambda a: a.measure.f_sing)
+        n, small = len(ev.flagged(kind)), kind.upper()
         out.append(
-            f"{len(ks)} adversarial sample{'s' if len(ks) > 1 else ''} within α− of a {kind} singularity "
+            f"{n} adversarial sample{'s' if n > 1 else ''} within α− of a {SINGULARITY_WORD[kind]} singularity "
             f"(σ_min {small} small), the nearest at {_pt(mech, worst.b)} "
             f"(f_sing {worst.measure.f_sing:.4g} > α− {ev.thresholds.alpha_minus:.4g}; "
             f"σ_min FK {worst.measure.sigma_min_fk:.3g}, σ_min BK {worst.measure.sigma_min_bk:.3g})"
@@ -155,5 +151,3 @@ def verdict(mech: Mechanism, ev, dense=None, located=()) -> list[str]:
                    + f"; e.g. at {_pt(mech, dense.worst_point)}")
     return out
 
-
-__all__ += ["check_report", "verdict"]

@@ -1,12 +1,19 @@
-"""Generic numerical solvers (no mechanism knowledge): Levenberg–Marquardt, projected BFGS, a model trust region, σ_min."""
+"""Generic numerical solvers (no mechanism knowledge, nothing imported from linkopt): σ_min,
+Levenberg–Marquardt, projected BFGS, a model trust region."""
 
-from .core import (
-    STATUS,
-    SolveResult,
-    levenberg_marquardt,
-    min_singular_triplet,
-    minimize_bfgs,
-    sigma_min,
+from .bfgs import minimize_bfgs
+from .least_squares import STATUS, SolveResult, levenberg_marquardt
+from .linalg import min_singular_triplet, sigma_min
+from .trust_region import (
+    TRUST_REGION_STATUS,
+    Model,
+    ModelFunction,
+    PointData,
+    PointFunction,
+    TrialSolver,
+    TrustRegionResult,
+    minimize_model,
+    trust_region,
 )
 
 __all__ = [
@@ -16,4 +23,13 @@ __all__ = [
     "sigma_min",
     "min_singular_triplet",
     "minimize_bfgs",
+    "TrialSolver",
+    "PointData",
+    "PointFunction",
+    "Model",
+    "ModelFunction",
+    "TrustRegionResult",
+    "TRUST_REGION_STATUS",
+    "trust_region",
+    "minimize_model",
 ]

@@ -1,0 +1,118 @@
+r"""Projected BFGS in a box with a step cap (the adversarial samples' solver, eq. 5).
+
+Minimizes f(x) over the box [lower, upper] from x0 (x (n,)): search direction p = −H ∇f on the
+free variables (those not pushing out of an active bound), ‖p‖∞ ≤ ``max_step``, an Armijo
+backtracking line search on the projected path x(α) = clip(x + α p),
+
+    f(x(α)) ≤ f(x) + 10⁻⁴ ∇fᵀ(x(α) − x),   α = 1, ½, ¼, …                   (B1)
+
+and the inverse-Hessian update (Nocedal & Wright eq. 6.17)
+
+    H ← (I − ρ s yᵀ) H (I − ρ y sᵀ) + ρ s sᵀ,   ρ = 1/(yᵀs),   s = Δx, y = Δ∇f   (B2)
+
+skipped unless yᵀs > 10⁻¹⁰‖s‖‖y‖. f = ∞ marks a point that cannot be evaluated (a wall the
+line search backs away from).
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from .least_squares import STATUS, SolveResult
+
+__all__ = ["minimize_bfgs"]
+
+
+def minimize_bfgs(
+    fun: Callable[[np.ndarray], tuple[float, np.ndarray | None]],
+    x0: np.ndarray,
+    *,
+    lower: np.ndarray | None = None,
+    upper: np.ndarray | None = None,
+    max_step: float = 0.1,
+    max_iter: int = 50,
+    gtol: float = 1e-9,
+    ftol: float = 1e-12,
+    on_accept: Callable[[np.ndarray], None] | None = None,
+) -> SolveResult:
+    r"""Projected BFGS with a step cap and a backtracking (Armijo) line search.
+
+    ``fun(x)`` returns ``(f, g)``; ``f = inf`` marks a point where the model
+    cannot be evaluated (e.g. FK failed), which the line search treats as a
+    wall and backs away from. Steps are capped to ‖p‖∞ ≤ ``max_step`` so that
+    one step cannot leap across the space, and projected onto the box
+    [lower, upper]. ``on_accept(x)`` is called at every accepted point (to
+    move warm starts along). Inverse-Hessian update (Nocedal & Wright eq. 6.17):
+    H ← (I − ρ s yᵀ) H (I − ρ y sᵀ) + ρ s sᵀ, ρ = 1/(yᵀs), skipped if yᵀs ≤ 0.
+    """
+    x = np.array(x0, dtype=float)
+    n = x.size
+    lo = np.full(n, -np.inf) if lower is None else np.asarray(lower, dtype=float)
+    hi = np.full(n, np.inf) if upper is None else np.asarray(upper, dtype=float)
+    x = np.clip(x, lo, hi)
+    f, g = fun(x)
+    nfev = 1
+    if not np.isfinite(f) or g is None or not np.all(np.isfinite(g)):
+        return SolveResult(x, False, 4, "the start point cannot be evaluated", np.inf, np.inf, 0, nfev)
+    with np.errstate(over="ignore", invalid="ignore"):  # huge gradients near a singularity: checked below
+        return _bfgs_loop(fun, x, f, g, lo, hi, max_step, max_iter, gtol, ftol, on_accept, nfev)
+
+
+def _bfgs_loop(fun, x, f, g, lo, hi, max_step, max_iter, gtol, ftol, on_accept, nfev) -> SolveResult:
+    n = x.size
+    H = np.eye(n)
+    it = 0
+    status, message = 1, STATUS[1]
+    small = 0
+    while it < max_iter:
+        # projected gradient: components pushing out of an active bound do not count
+        active = ((x <= lo) & (g > 0)) | ((x >= hi) & (g < 0))
+        pg = np.where(active, 0.0, g)
+        if float(np.abs(pg).max()) <= gtol:
+            status, message = 0, "gradient below tolerance"
+            break
+        free = ~active
+        p = np.zeros(n)
+        p[free] = -H[np.ix_(free, free)] @ pg[free]
+        descent = float(p @ pg)
+        if not (np.isfinite(descent) and descent < 0):  # not a descent direction: steepest descent
+            H = np.eye(n)
+            p = -pg
+        big = float(np.abs(p).max())
+        if big > max_step:
+            p *= max_step / big
+        it += 1
+        alpha, accepted = 1.0, False
+        for _ in range(30):
+            x_new = np.clip(x + alpha * p, lo, hi)
+            f_new, g_new = fun(x_new)
+            nfev += 1
+            if (np.isfinite(f_new) and f_new <= f + 1e-4 * float(np.nan_to_num(pg @ (x_new - x), nan=0.0))
+                    and g_new is not None and np.all(np.isfinite(g_new))):
+                accepted = True
+                break
+            alpha *= 0.5
+        if not accepted:
+            status, message = 0, "no further decrease along the search direction"
+            break
+        s, y = x_new - x, g_new - g
+        df = f - f_new
+        x, f, g = x_new, f_new, g_new
+        if on_accept is not None:
+            on_accept(x)
+        sy = float(s @ y)
+        # curvature condition, relative: a tiny yᵀs would blow H up (ρ = 1/yᵀs)
+        if sy > 1e-10 * float(np.linalg.norm(s) * np.linalg.norm(y)) and np.all(np.isfinite(y)):
+            rho = 1.0 / sy
+            V = np.eye(n) - rho * np.outer(s, y)
+            H = V @ H @ V.T + rho * np.outer(s, s)
+        if df <= ftol * max(1.0, abs(f)) or float(np.abs(s).max()) <= 1e-12:
+            small += 1
+            if small >= 2:
+                status, message = 0, "objective no longer decreases"
+                break
+        else:
+            small = 0
+    return SolveResult(x, status == 0, status, message, float(np.abs(g).max()), float(f), it, nfev, None, g)
