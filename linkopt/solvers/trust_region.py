@@ -36,15 +36,15 @@ from typing import Any, Callable, Protocol
 import numpy as np
 
 __all__ = [
+    "trust_region",
+    "minimize_model",
+    "TrustRegionResult",
+    "TRUST_REGION_STATUS",
     "TrialSolver",
     "PointData",
     "PointFunction",
     "Model",
     "ModelFunction",
-    "TrustRegionResult",
-    "TRUST_REGION_STATUS",
-    "trust_region",
-    "minimize_model",
 ]
 
 
