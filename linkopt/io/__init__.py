@@ -2,14 +2,13 @@
 
 from .config import (
     DEFAULT_CONFIG,
+    load_config,
     merge_config,
+    resolve_config,
 )
 from .reader import (
-    dump_mechanism,
-    load_config,
     load_mechanism,
     parse_mechanism,
-    resolve_config,
 )
 from .report import (
     check_report,
@@ -17,6 +16,9 @@ from .report import (
     parse_assignments,
     pose_report,
     verdict,
+)
+from .writer import (
+    dump_mechanism,
 )
 
 __all__ = [

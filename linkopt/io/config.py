@@ -2,15 +2,24 @@
 
 Precedence, low to high: these defaults (mirrored by ``configs/default.yaml``),
 a configuration file, the mechanism file's ``config:`` block, command-line flags.
-Values are plain Python data; validation and YAML live in `linkopt.io`.
+Values are plain Python data; `load_config` reads and checks a file against
+the defaults' shape (every key known, every value of the default's type).
 """
 
 from __future__ import annotations
 
 import copy
+import os
+from pathlib import Path
 from typing import Any, Mapping
 
-__all__ = ["DEFAULT_CONFIG", "merge_config"]
+from ..errors import MechanismError
+from ..model import Mechanism
+from .checks import _Ctx, _keys, _mapping, _number, _vector
+from .messages import _describe
+from .yaml_source import _read_yaml
+
+__all__ = ["DEFAULT_CONFIG", "merge_config", "load_config", "resolve_config"]
 
 DEFAULT_CONFIG: dict[str, Any] = {
     "sampling": {
@@ -50,3 +59,51 @@ def merge_config(base: Mapping[str, Any], override: Mapping[str, Any] | None) ->
         else:
             out[k] = copy.deepcopy(v)
     return out
+
+
+def _check_config(ctx: _Ctx, d, template=DEFAULT_CONFIG) -> dict:
+    d = _mapping(ctx, d, "a configuration mapping")
+    _keys(ctx, d, list(template))
+    out = {}
+    for k, v in d.items():
+        c = ctx.child(d, k)
+        t = template[k]
+        if isinstance(t, dict):
+            out[k] = _check_config(c, v, t)
+        elif isinstance(t, list):
+            out[k] = list(_vector(c, v, len(t), f"a list of {len(t)} numbers"))
+        elif isinstance(t, bool):
+            if not isinstance(v, bool):
+                raise c.error(f"expected true or false, got {_describe(v)}")
+            out[k] = v
+        elif isinstance(t, int):
+            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+                raise c.error(f"expected a whole number ≥ 0, got {_describe(v)}")
+            out[k] = v
+        else:
+            out[k] = _number(c, v)
+    return out
+
+
+def load_config(path: str | os.PathLike | None) -> dict:
+    """A run configuration file merged over the defaults (None: the defaults)."""
+    if path is None:
+        return merge_config(DEFAULT_CONFIG, None)
+    file = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as e:
+        raise MechanismError(f"cannot read the configuration: {e.strerror or e}", file=file) from None
+    except UnicodeDecodeError as e:
+        raise MechanismError(f"cannot read the configuration: not UTF-8 text ({e.reason})", file=file) from None
+    doc = _read_yaml(text, file)
+    if doc is None:
+        doc = {}
+    return merge_config(DEFAULT_CONFIG, _check_config(_Ctx(file, "", 1), doc))
+
+
+def resolve_config(mech: Mechanism, config_path=None, overrides: dict | None = None) -> dict:
+    """Defaults ← config file ← the mechanism's ``config:`` ← ``overrides``."""
+    cfg = load_config(config_path)
+    cfg = merge_config(cfg, mech.config)
+    return merge_config(cfg, overrides)

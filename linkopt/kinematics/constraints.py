@@ -53,8 +53,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import GROUND, Mechanism
-from ..model.spatial import perpendicular_basis
+from ..model import GROUND, Mechanism, joint_angle, joint_vector
 from .state import State
 
 __all__ = [
@@ -69,41 +68,16 @@ __all__ = [
     "angle_specs",
 ]
 
+
 def _wrap(x: np.ndarray) -> np.ndarray:
     return (x + np.pi) % (2.0 * np.pi) - np.pi
 
 
 def angle_specs(mech: Mechanism, joint_index: int, angle: int):
-    """How to read angle ``angle`` of a joint: ``(kind, data)``.
-
-    kind "atan2": data = (vy, wy, vx, wx, x2, sign) meaning
-    ``sign · atan2((R_A vy)·(R_B wy), X)`` with ``X = (R_A vx)·(R_B wx)`` or, if
-    ``x2 = (vx2, wx2)`` is given, ``X = √(x² + ((R_A vx2)·(R_B wx2))²)``.
-    kind "slide": data = u, the displacement along axis u (fixed in A).
-    """
-    j = mech.joints[joint_index]
-    t = j.type
-    if t in ("revolute", "cylindrical") and (t == "revolute" or angle == 1):
-        u, w = perpendicular_basis(j.axis)
-        return "atan2", (w, u, u, u, None, 1.0)
-    if t in ("prismatic", "cylindrical"):
-        return "slide", j.axis
-    if t == "universal":
-        a0, a1 = j.axes
-        n = np.cross(a0, a1)
-        if angle == 0:
-            return "atan2", (n, a1, a1, a1, None, 1.0)
-        return "atan2", (a0, n, a0, a0, None, 1.0)
-    if t == "spherical":
-        a0, a1, a2 = j.axes
-        a2r = np.cross(a0, a1)
-        handed = 1.0 if np.dot(a2r, a2) > 0 else -1.0
-        if angle == 0:
-            return "atan2", (-a1, a2r, a2r, a2r, None, 1.0)
-        if angle == 1:
-            return "atan2", (a0, a2r, a0, a0, (a0, a1), 1.0)
-        return "atan2", (-a0, a1, a0, a0, None, handed)
-    raise ValueError(f"joint {j.name!r} of type {t} has no angle {angle}")
+    """How to read angle ``angle`` of a joint: ``("atan2", (vy, wy, vx, wx, x2, sign))`` meaning (P4)
+    ``sign · atan2((R_A vy)·(R_B wy), (R_A vx)·(R_B wx))`` (x2: see `linkopt.model.joint_angle`), or
+    ``("slide", u)``, the displacement along u fixed in A (P3)."""
+    return joint_angle(mech.joints[joint_index], angle)
 
 
 @dataclass(eq=False)
@@ -202,32 +176,16 @@ class _Builder:
         return len(self.angles) - 1
 
     def joint(self, j):
+        """The joint's rows, in its type's order (`JointSpec.constraints`)."""
         A, B, r = j.body_a, j.body_b, j.at
-        t = j.type
-        if t in ("revolute", "universal", "spherical", "fixed"):
-            self.coincidence(A, B, r)
-        if t == "revolute":
-            u, w = perpendicular_basis(j.axis)
-            self.dot_row(A, B, u, j.axis)
-            self.dot_row(A, B, w, j.axis)
-        elif t in ("prismatic", "cylindrical"):
-            u, w = perpendicular_basis(j.axis)
-            self.slide_row(A, B, u, r)
-            self.slide_row(A, B, w, r)
-            if t == "prismatic":
-                self.dot_row(A, B, j.axis, u)
-                self.dot_row(A, B, j.axis, w)
-                self.dot_row(A, B, u, w)
+        for term, *symbols in j.spec.constraints:
+            v = [joint_vector(j, s) for s in symbols]
+            if term == "coincide":
+                self.coincidence(A, B, r)
+            elif term == "slide":
+                self.slide_row(A, B, v[0], r)
             else:
-                self.dot_row(A, B, u, j.axis)
-                self.dot_row(A, B, w, j.axis)
-        elif t == "universal":
-            self.dot_row(A, B, j.axes[0], j.axes[1])
-        elif t == "fixed":
-            e = np.eye(3)
-            self.dot_row(A, B, e[2], e[0])
-            self.dot_row(A, B, e[2], e[1])
-            self.dot_row(A, B, e[0], e[1])
+                self.dot_row(A, B, v[0], v[1])
 
     def joint_variable(self, ji: int, angle: int, target: int):
         j = self.mech.joints[ji]
@@ -345,11 +303,7 @@ def _linear_map(nb, F, A, B, u, rA, rB, gamma) -> np.ndarray:
 
 def layout(mech: Mechanism, kind: str) -> Layout:
     """The compiled FK (``"fk"``) or BK (``"bk"``) system of ``mech`` (cached on the model)."""
-    key = ("layout", kind)
-    lay = mech._cache.get(key)
-    if lay is None:
-        lay = mech._cache[key] = _build(mech, kind)
-    return lay
+    return mech.derived(("layout", kind), lambda: _build(mech, kind))
 
 
 # quaternion → rotation matrix as one linear map of the products q_i q_j (unit q)

@@ -1,10 +1,22 @@
 """Spatial algebra (rotations, quaternions) and the immutable mechanism model (parsed once, never changed; a new design is `Mechanism.with_parameters`)."""
 
+from .joints import (
+    AT_FIELDS,
+    AXIS_FIELDS,
+    JOINT_ROWS,
+    JOINT_SPECS,
+    JOINT_TYPES,
+    AngleReading,
+    JointSpec,
+    is_planar_joint,
+    joint_angle,
+    joint_vector,
+)
 from .kinds import SINGULARITY_WORD, SYSTEMS, System
 from .mechanism import (
+    ANGLE_UNITS,
     GROUND,
-    JOINT_ROWS,
-    JOINT_TYPES,
+    LENGTH_UNITS,
     DesignParameter,
     EndEffectorVar,
     Joint,
@@ -12,6 +24,7 @@ from .mechanism import (
     Motor,
     Move,
     Units,
+    frozen_array,
 )
 from .spatial import (
     axis_angle_matrix,
@@ -39,6 +52,17 @@ __all__ = [
     "GROUND",
     "JOINT_TYPES",
     "JOINT_ROWS",
+    "JOINT_SPECS",
+    "JointSpec",
+    "AngleReading",
+    "AT_FIELDS",
+    "AXIS_FIELDS",
+    "joint_vector",
+    "joint_angle",
+    "is_planar_joint",
+    "LENGTH_UNITS",
+    "ANGLE_UNITS",
+    "frozen_array",
     "Units",
     "Joint",
     "Motor",

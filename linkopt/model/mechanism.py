@@ -19,16 +19,20 @@ Body indices: the moving bodies are numbered ``0 … n_bodies−1`` in file orde
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any, Mapping
+from typing import Any, Callable, Hashable, Mapping, TypeVar
 
 import numpy as np
 
+from .joints import JOINT_SPECS, JointSpec
 from .spatial import axis_angle_matrix
+
+_T = TypeVar("_T")
 
 __all__ = [
     "GROUND",
-    "JOINT_TYPES",
-    "JOINT_ROWS",
+    "LENGTH_UNITS",
+    "ANGLE_UNITS",
+    "frozen_array",
     "Units",
     "Joint",
     "Motor",
@@ -40,15 +44,12 @@ __all__ = [
 
 GROUND = -1
 
-#: joint type -> number of constraint rows (format spec, "Joints")
-JOINT_ROWS = {"revolute": 5, "prismatic": 5, "cylindrical": 4, "universal": 4, "spherical": 3, "fixed": 6}
-JOINT_TYPES = tuple(JOINT_ROWS)
-
 LENGTH_UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 ANGLE_UNITS = {"rad": 1.0, "deg": np.pi / 180.0}
 
 
-def _frozen(a: Any) -> np.ndarray:
+def frozen_array(a: Any) -> np.ndarray:
+    """A read-only float copy of ``a`` (the model's arrays are never written)."""
     arr = np.array(a, dtype=float)
     arr.setflags(write=False)
     return arr
@@ -91,6 +92,11 @@ class Joint:
     @property
     def axis(self) -> np.ndarray:
         return self.axes[0]
+
+    @property
+    def spec(self) -> JointSpec:
+        """What its type allows and implies (`linkopt.model.joints`)."""
+        return JOINT_SPECS[self.type]
 
 
 @dataclass(frozen=True)
@@ -164,8 +170,31 @@ class Mechanism:
     description: str = ""
     config: Mapping[str, Any] = field(default_factory=dict)
     source: str = "<memory>"
-    #: private, derived: compiled constraint layouts (see linkopt.constraints)
+    #: derived per-model data (`derived`), e.g. compiled constraint layouts; every new model, copy
+    #: or unpickled model starts empty (a value passed here is ignored)
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_cache", {})
+
+    def __getstate__(self) -> dict:
+        return {k: v for k, v in self.__dict__.items() if k != "_cache"}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        object.__setattr__(self, "_cache", {})
+
+    def derived(self, key: Hashable, build: Callable[[], _T]) -> _T:
+        """The derived data ``key`` of this model, made by ``build()`` on first use and kept.
+
+        The model is immutable, so data computed from it stays valid; a new design
+        (`with_parameters`, `dataclasses.replace`) or a pickled copy starts without any.
+        """
+        try:
+            return self._cache[key]
+        except KeyError:
+            value = self._cache[key] = build()
+            return value
 
     # -- sizes -------------------------------------------------------------
     @property
@@ -254,10 +283,10 @@ class Mechanism:
                     axis = np.eye(3)["xyz".index(comp[1])]
                     Rm = axis_angle_matrix(axis, mv.scale * delta * an)
                     axes[mv.index] = axes[mv.index] @ Rm.T
-        joints = tuple(replace(j, at=_frozen(a), axes=_frozen(x)) for j, a, x in zip(self.joints, at, axes))
-        ee = tuple(v if pt is None else replace(v, at=_frozen(pt)) for v, pt in zip(self.end_effector, points))
+        joints = tuple(replace(j, at=frozen_array(a), axes=frozen_array(x)) for j, a, x in zip(self.joints, at, axes))
+        ee = tuple(v if pt is None else replace(v, at=frozen_array(pt)) for v, pt in zip(self.end_effector, points))
         design = tuple(replace(d, value=float(pi)) for d, pi in zip(self.design, p))
-        return replace(self, joints=joints, end_effector=ee, design=design, _cache={})
+        return replace(self, joints=joints, end_effector=ee, design=design)
 
     # -- geometry helpers -----------------------------------------------------
     def rest_points(self) -> np.ndarray:

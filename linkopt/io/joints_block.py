@@ -1,0 +1,121 @@
+"""The ``joints`` block: each joint's type, bodies, location, axes and motor.
+
+What a type allows (keys, axes, motor) is read from its `JointSpec`
+(`linkopt.model.JOINT_SPECS`). Axes are unit vectors: a universal joint's two
+axes must be perpendicular (a1 is then made exactly perpendicular to a0,
+a1 ← (a1 − (a1·a0) a0)/‖·‖); a spherical joint's three axes must be
+orthonormal (made exact by QR, keeping a0 and the handedness), default the
+world axes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..model import JOINT_SPECS, JOINT_TYPES, Joint, JointSpec, Motor, frozen_array
+from .checks import _axis, _Ctx, _keys, _mapping, _name, _range, _vector
+from .messages import _describe, _unknown
+from .scope import _Scope
+
+__all__: list[str] = []  # helpers of linkopt.io's modules only
+
+_MOTOR_TYPES = " or ".join(t for t, s in JOINT_SPECS.items() if s.motor)
+
+
+def _parse_joints(sc: _Scope) -> None:
+    """Every joint (and its motor) into ``sc.joints``, ``sc.jindex``, ``sc.motors``."""
+    cj = sc.root.child(sc.doc, "joints")
+    sc.jdoc = jdoc = _mapping(cj, sc.doc["joints"], "a mapping of joint names to joints")
+    if not jdoc:
+        raise cj.error("expected at least one joint")
+    for jname, jd in jdoc.items():
+        _parse_joint(sc, cj.child(jdoc, jname), jname, jd)
+
+
+def _parse_joint(sc: _Scope, cjj: _Ctx, jname, jd) -> None:
+    if not isinstance(jname, str):
+        raise cjj.error(f"expected a joint name (text), got {_describe(jname)}")
+    jd = _mapping(cjj, jd, "a joint mapping {type: ..., bodies: [A, B], at: [x, y, z], ...}")
+    if "type" not in jd:
+        raise cjj.error(f"missing required key 'type' (one of {', '.join(JOINT_TYPES)})")
+    jtype = jd["type"]
+    if jtype not in JOINT_TYPES:
+        raise cjj.child(jd, "type").error(_unknown("joint type", jtype, JOINT_TYPES))
+    spec = JOINT_SPECS[jtype]
+    if "motor" in jd and not spec.motor:
+        raise cjj.child(jd, "motor").error(f"a motor can only be a {_MOTOR_TYPES} joint, not {jtype}")
+    _keys(cjj, jd, spec.keys, spec.required)
+    cbod = cjj.child(jd, "bodies")
+    jb = jd["bodies"]
+    if not isinstance(jb, list) or len(jb) != 2:
+        raise cbod.error(f"expected two bodies [A, B], got {_describe(jb)}")
+    A = _name(cbod.child(jb, 0), jb[0], sc.blist, "body")
+    B = _name(cbod.child(jb, 1), jb[1], sc.blist, "body")
+    if A == B:
+        raise cbod.child(jb, 1).error(f"a joint must connect two distinct bodies; both are {A!r}")
+    at = _vector(cjj.child(jd, "at"), jd["at"]) * sc.ls
+    axes = _parse_axes(cjj, jd, spec)
+    ji = len(sc.joints)
+    sc.jindex[jname] = ji
+    sc.joints.append(Joint(jname, jtype, sc.bindex[A], sc.bindex[B], frozen_array(at), frozen_array(axes)))
+    if "motor" in jd:
+        sc.motors.append(_parse_motor(sc, cjj, jd, spec, ji))
+
+
+def _parse_axes(cjj: _Ctx, jd: dict, spec: JointSpec) -> np.ndarray:
+    """The joint's axes ``(n_axes, 3)``; the world axes where optional and not given."""
+    if spec.axes_key is None or spec.axes_key not in jd:
+        return np.eye(3)[: spec.n_axes]
+    read = _AXES_READERS[spec.axes_key, spec.n_axes]
+    return read(cjj.child(jd, spec.axes_key), jd[spec.axes_key], spec.name)
+
+
+def _one_axis(ca: _Ctx, v, jtype: str) -> np.ndarray:
+    return _axis(ca, v)[None, :]
+
+
+def _perpendicular_axes(ca: _Ctx, av, jtype: str) -> np.ndarray:
+    if not isinstance(av, list) or len(av) != 2:
+        raise ca.error(f"expected two axes [a0, a1], got {_describe(av)}")
+    a0, a1 = (_axis(ca.child(av, i), av[i]) for i in range(2))
+    if abs(float(a0 @ a1)) > 1e-6:
+        ang = math.degrees(math.acos(max(-1.0, min(1.0, float(a0 @ a1)))))
+        raise ca.error(f"{jtype} axes must be perpendicular; they are {ang:.6g} degrees apart")
+    a1 = a1 - (a1 @ a0) * a0
+    return np.array([a0, a1 / np.linalg.norm(a1)])
+
+
+def _orthonormal_axes(ca: _Ctx, av, jtype: str) -> np.ndarray:
+    if not isinstance(av, list) or len(av) != 3:
+        raise ca.error(f"expected three axes [a0, a1, a2], got {_describe(av)}")
+    ax = np.array([_axis(ca.child(av, i), av[i]) for i in range(3)])
+    for i, k in ((0, 1), (0, 2), (1, 2)):
+        if abs(float(ax[i] @ ax[k])) > 1e-6:
+            ang = math.degrees(math.acos(max(-1.0, min(1.0, float(ax[i] @ ax[k])))))
+            raise ca.error(f"{jtype} axes must be orthonormal; axes {i} and {k} are "
+                           f"{ang:.6g} degrees apart")
+    # re-orthonormalize exactly, keeping a0 and the handedness
+    q, r = np.linalg.qr(ax.T)
+    return (q * np.sign(np.diag(r))).T
+
+
+#: (file key, number of axes) -> reader of the axes' value
+_AXES_READERS = {("axis", 1): _one_axis, ("axes", 2): _perpendicular_axes, ("axes", 3): _orthonormal_axes}
+
+
+def _parse_motor(sc: _Scope, cjj: _Ctx, jd: dict, spec: JointSpec, ji: int) -> Motor:
+    cm = cjj.child(jd, "motor")
+    md = jd["motor"]
+    if md is None:
+        md = {}
+    md = _mapping(cm, md, "a mapping {} or {range: [lo, hi]}")
+    _keys(cm, md, ["range"])
+    kind = spec.motor_kind
+    rng = None
+    if "range" in md:
+        lo, hi = _range(cm.child(md, "range"), md["range"])
+        s = sc.an if kind == "angle" else sc.ls
+        rng = (lo * s, hi * s)
+    return Motor(sc.joints[ji].name, ji, kind, rng)

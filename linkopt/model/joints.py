@@ -1,0 +1,200 @@
+r"""Joint types: one `JointSpec` per type in the registry `JOINT_SPECS`.
+
+Everything that depends on a joint's type is read from here: the loader (keys,
+axes, motor, angles, movable fields), the constraint builder (rows, angle
+readings) and the drawings (planarity, drawn axes). Adding a joint type means
+adding one entry.
+
+Vectors of a joint are named by symbols (`joint_vector`): ``a`` its axis
+(``axes[0]``), ``a0 a1 a2`` its axes, ``u w`` the basis perpendicular to ``a``
+(``(u, w, a)`` right-handed, `perpendicular_basis`), ``n = a0 × a1``, ``x y z``
+the world axes; a leading ``-`` negates.
+
+Constraint rows (format spec, table "Joints"; see `linkopt.kinematics` for the
+primitives): ``("coincide",)`` is P1 (3 rows), ``("dot", v, w)`` P2
+``(R_A v)·(R_B w) − v·w``, ``("slide", u)`` P3 along ``u`` (target 0).
+
+Angles of R = R_Aᵀ R_B (`AngleReading`): ``slide`` is the displacement along a
+vector fixed in A (a length); ``atan2`` is ``sign · atan2((R_A vy)·(R_B wy), X)``
+with ``X = (R_A vx)·(R_B wx)``, or ``X = √(X² + ((R_A vx2)·(R_B wx2))²)`` when six
+vectors are given; ``sign = "handed"`` is +1 if ``a0 × a1 · a2 > 0`` else −1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .spatial import perpendicular_basis
+
+__all__ = [
+    "AngleReading",
+    "JointSpec",
+    "JOINT_SPECS",
+    "JOINT_ROWS",
+    "JOINT_TYPES",
+    "AT_FIELDS",
+    "AXIS_FIELDS",
+    "joint_vector",
+    "joint_angle",
+    "is_planar_joint",
+]
+
+#: design fields that move a joint's (or a point's) location, and that rotate a joint's axes
+AT_FIELDS = ("at.x", "at.y", "at.z")
+AXIS_FIELDS = ("axis.rx", "axis.ry", "axis.rz")
+
+_ROW_COUNTS = {"coincide": 3, "dot": 1, "slide": 1}
+_WORLD = {"x": 0, "y": 1, "z": 2}
+
+
+@dataclass(frozen=True)
+class AngleReading:
+    """How one angle (or displacement) of a joint is read (see module docstring)."""
+
+    kind: str  # "atan2" | "slide"
+    vectors: tuple[str, ...]  # slide: (u,); atan2: (vy, wy, vx, wx) or (vy, wy, vx, wx, vx2, wx2)
+    sign: float | str = 1.0  # or "handed"
+
+    @property
+    def is_length(self) -> bool:
+        return self.kind == "slide"
+
+
+@dataclass(frozen=True)
+class JointSpec:
+    """One joint type.
+
+    ``constraints``: its rows, in order (module docstring). ``axes_key``: the
+    file key giving its axes (``axis``: one vector, ``axes``: a list, ``None``:
+    none), ``n_axes`` the number of axes in the model and ``axes_required``
+    whether the file must give them (else the world axes). ``motor``: whether it
+    may carry a motor (which drives angle 0). ``angles``: its angles in order.
+    ``planar``: when it keeps a drawing in the z plane: ``"normal"`` (axis ±z),
+    ``"in_plane"`` (axis ⟂ z), ``"any"`` or ``"never"``. ``drawn_axes``: the axes
+    drawn in 3-D views, ``"a"``/``"b"`` for the body each turns with (axis i).
+    """
+
+    name: str
+    constraints: tuple[tuple[str, ...], ...]
+    axes_key: str | None
+    n_axes: int
+    axes_required: bool
+    motor: bool
+    angles: tuple[AngleReading, ...]
+    planar: str
+    drawn_axes: tuple[str, ...]
+
+    @property
+    def rows(self) -> int:
+        """Number of constraint rows."""
+        return sum(_ROW_COUNTS[c[0]] for c in self.constraints)
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        """The keys a joint of this type may have in a file, in the order messages list them."""
+        return ("type", "bodies", "at") + ((self.axes_key,) if self.axes_key else ()) + (
+            ("motor",) if self.motor else ())
+
+    @property
+    def required(self) -> tuple[str, ...]:
+        """The keys a joint of this type must have in a file."""
+        return ("type", "bodies", "at") + ((self.axes_key,) if self.axes_required else ())
+
+    @property
+    def fields(self) -> tuple[str, ...]:
+        """The design fields that may move it (its axes turn only if it has some)."""
+        return AT_FIELDS + (AXIS_FIELDS if self.n_axes else ())
+
+    @property
+    def n_angles(self) -> int:
+        return len(self.angles)
+
+    @property
+    def motor_kind(self) -> str | None:
+        """``"angle"`` or ``"displacement"`` (what angle 0 measures) if it may carry a motor."""
+        if not self.motor:
+            return None
+        return "displacement" if self.angles[0].is_length else "angle"
+
+    def is_length(self, angle: int) -> bool:
+        """Whether angle ``angle`` is a length (a displacement)."""
+        return self.angles[angle].is_length
+
+
+def _spec(name, constraints, axes_key, n_axes, angles, planar, drawn_axes, *, axes_required=True, motor=False):
+    return JointSpec(name, constraints, axes_key, n_axes, axes_required, motor, angles, planar, drawn_axes)
+
+
+_HINGE = AngleReading("atan2", ("w", "u", "u", "u"))
+_SLIDE = AngleReading("slide", ("a",))
+
+JOINT_SPECS: dict[str, JointSpec] = {s.name: s for s in (
+    _spec("revolute", (("coincide",), ("dot", "u", "a"), ("dot", "w", "a")), "axis", 1,
+          (_HINGE,), "normal", ("a",), motor=True),
+    _spec("prismatic", (("slide", "u"), ("slide", "w"), ("dot", "a", "u"), ("dot", "a", "w"), ("dot", "u", "w")),
+          "axis", 1, (_SLIDE,), "in_plane", ("a",), motor=True),
+    _spec("cylindrical", (("slide", "u"), ("slide", "w"), ("dot", "u", "a"), ("dot", "w", "a")), "axis", 1,
+          (_SLIDE, _HINGE), "normal", ("a",)),
+    _spec("universal", (("coincide",), ("dot", "a0", "a1")), "axes", 2,
+          (AngleReading("atan2", ("n", "a1", "a1", "a1")), AngleReading("atan2", ("a0", "n", "a0", "a0"))),
+          "never", ("a", "b")),
+    _spec("spherical", (("coincide",),), "axes", 3,
+          (AngleReading("atan2", ("-a1", "n", "n", "n")),
+           AngleReading("atan2", ("a0", "n", "a0", "a0", "a0", "a1")),
+           AngleReading("atan2", ("-a0", "a1", "a0", "a0"), "handed")),
+          "never", (), axes_required=False),
+    _spec("fixed", (("coincide",), ("dot", "z", "x"), ("dot", "z", "y"), ("dot", "x", "y")), None, 0,
+          (), "any", (), axes_required=False),
+)}
+
+#: joint type -> number of constraint rows (format spec, "Joints")
+JOINT_ROWS = {name: s.rows for name, s in JOINT_SPECS.items()}
+JOINT_TYPES = tuple(JOINT_SPECS)
+
+
+def joint_vector(joint: Any, symbol: str) -> np.ndarray:
+    """The vector named ``symbol`` (module docstring) of ``joint`` (a `Joint`), world coordinates at rest."""
+    if symbol.startswith("-"):
+        return -joint_vector(joint, symbol[1:])
+    if symbol in ("u", "w"):
+        u, w = perpendicular_basis(joint.axis)
+        return u if symbol == "u" else w
+    if symbol == "a":
+        return joint.axis
+    if symbol == "n":
+        a0, a1 = joint.axes[0], joint.axes[1]
+        return np.cross(a0, a1)
+    if symbol in _WORLD:
+        return np.eye(3)[_WORLD[symbol]]
+    return joint.axes[int(symbol[1:])]
+
+
+def joint_angle(joint: Any, angle: int):
+    """Angle ``angle`` of ``joint`` resolved to vectors: ``("slide", u)`` or ``("atan2", (vy, wy, vx, wx, x2, sign))``.
+
+    ``x2`` is ``(vx2, wx2)`` or None; ``sign`` is ±1.0 (see `AngleReading`).
+    """
+    readings = JOINT_SPECS[joint.type].angles
+    if not 0 <= angle < len(readings):
+        raise ValueError(f"joint {joint.name!r} of type {joint.type} has no angle {angle}")
+    reading = readings[angle]
+    v = [joint_vector(joint, s) for s in reading.vectors]
+    if reading.kind == "slide":
+        return "slide", v[0]
+    sign = reading.sign
+    if sign == "handed":
+        sign = 1.0 if np.dot(np.cross(joint.axes[0], joint.axes[1]), joint.axes[2]) > 0 else -1.0
+    return "atan2", (v[0], v[1], v[2], v[3], None if len(v) == 4 else (v[4], v[5]), sign)
+
+
+def is_planar_joint(joint: Any, tol: float = 1e-9) -> bool:
+    """Whether ``joint`` keeps motion in planes z = const (its type's ``planar`` rule, axis within ``tol``)."""
+    rule = JOINT_SPECS[joint.type].planar
+    if rule == "normal":
+        return abs(abs(joint.axis[2]) - 1.0) <= tol
+    if rule == "in_plane":
+        return abs(joint.axis[2]) <= tol
+    return rule == "any"
