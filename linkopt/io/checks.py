@@ -1,4 +1,4 @@
-"""Checking values read from a file: where we are (`_Ctx`) and one checker per kind of value.
+"""Checking values read from a file: where we are (`Context`) and one checker per kind of value.
 
 Each checker returns the value (converted, e.g. to float or a unit vector) or
 raises one `MechanismError` naming the file, YAML path, line and what was expected.
@@ -12,13 +12,23 @@ from typing import Iterable
 import numpy as np
 
 from ..errors import MechanismError
-from .messages import _describe, _join, _unknown
-from .yaml_source import _Map, _Seq
+from .messages import describe, join_path, unknown
+from .yaml_source import YamlMap, YamlSeq
 
-__all__: list[str] = []  # helpers of linkopt.io's modules only
+__all__ = [
+    "Context",
+    "expect_mapping",
+    "expect_keys",
+    "expect_number",
+    "expect_positive",
+    "expect_vector",
+    "expect_range",
+    "expect_name",
+    "expect_axis",
+]
 
 
-class _Ctx:
+class Context:
     """Where we are: file, YAML path, and the nearest known line."""
 
     def __init__(self, file: str, path: str = "", line: int | None = None):
@@ -29,74 +39,74 @@ class _Ctx:
         return MechanismError(message, file=self.file, path=path, line=line or self.line)
 
     def join(self, sub) -> str:
-        return _join(self.path, sub)
+        return join_path(self.path, sub)
 
-    def child(self, container, key) -> "_Ctx":
+    def child(self, container, key) -> "Context":
         line = self.line
-        if isinstance(container, _Map) and key in container.key_lines:
+        if isinstance(container, YamlMap) and key in container.key_lines:
             line = container.key_lines[key]
-        elif isinstance(container, _Seq) and isinstance(key, int) and key < len(container.item_lines):
+        elif isinstance(container, YamlSeq) and isinstance(key, int) and key < len(container.item_lines):
             line = container.item_lines[key]
-        return _Ctx(self.file, self.join(str(key) if isinstance(container, dict) else key), line)
+        return Context(self.file, self.join(str(key) if isinstance(container, dict) else key), line)
 
 
-def _mapping(ctx: _Ctx, v, what="a mapping") -> dict:
+def expect_mapping(ctx: Context, v, what="a mapping") -> dict:
     if not isinstance(v, dict):
-        raise ctx.error(f"expected {what}, got {_describe(v)}")
+        raise ctx.error(f"expected {what}, got {describe(v)}")
     return v
 
 
-def _keys(ctx: _Ctx, m: dict, allowed: Iterable[str], required: Iterable[str] = ()):
+def expect_keys(ctx: Context, m: dict, allowed: Iterable[str], required: Iterable[str] = ()):
     allowed = list(allowed)
     for k in m:
         if k not in allowed:
-            raise ctx.child(m, k).error(_unknown("key", k, allowed))
+            raise ctx.child(m, k).error(unknown("key", k, allowed))
     for k in required:
         if k not in m:
             raise ctx.error(f"missing required key {k!r}")
 
 
-def _number(ctx: _Ctx, v, what="a number") -> float:
+def expect_number(ctx: Context, v, what="a number") -> float:
     try:
         ok = not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(float(v))
     except OverflowError:  # an integer too large for a float
         ok = False
     if not ok:
-        raise ctx.error(f"expected {what}, got {_describe(v)}")
+        raise ctx.error(f"expected {what}, got {describe(v)}")
     return float(v)
 
 
-def _positive(ctx: _Ctx, v, what="a positive number") -> float:
-    x = _number(ctx, v, what)
+def expect_positive(ctx: Context, v, what="a positive number") -> float:
+    x = expect_number(ctx, v, what)
     if x <= 0:
-        raise ctx.error(f"expected {what}, got {_describe(v)}")
+        raise ctx.error(f"expected {what}, got {describe(v)}")
     return x
 
 
-def _vector(ctx: _Ctx, v, n=3, what=None) -> np.ndarray:
+def expect_vector(ctx: Context, v, n=3, what=None) -> np.ndarray:
     if what is None:
         what = "a list of 3 numbers [x, y, z]" if n == 3 else f"a list of {n} numbers"
     if not isinstance(v, list) or len(v) != n:
-        raise ctx.error(f"expected {what}, got {_describe(v)}")
-    return np.array([_number(ctx.child(v, i), x) for i, x in enumerate(v)])
+        raise ctx.error(f"expected {what}, got {describe(v)}")
+    return np.array([expect_number(ctx.child(v, i), x) for i, x in enumerate(v)])
 
 
-def _range(ctx: _Ctx, v, what="[lo, hi]") -> tuple[float, float]:
-    lo, hi = _vector(ctx, v, 2, f"a range {what}")
+def expect_range(ctx: Context, v, what="[lo, hi]") -> tuple[float, float]:
+    lo, hi = expect_vector(ctx, v, 2, f"a range {what}")
     if not lo < hi:
         raise ctx.error(f"expected lo < hi, got [{lo:g}, {hi:g}]")
     return lo, hi
 
 
-def _name(ctx: _Ctx, v, known: Iterable[str], what: str) -> str:
+def expect_name(ctx: Context, v, known: Iterable[str], what: str) -> str:
     known = list(known)
     if not isinstance(v, str) or v not in known:
-        raise ctx.error(_unknown(what, v, known))
+        raise ctx.error(unknown(what, v, known))
     return v
 
 
-def _axis(ctx: _Ctx, v) -> np.ndarray:
-    a = _vector(ctx, v, 3, "an axis [x, y, z]")
+def expect_axis(ctx: Context, v) -> np.ndarray:
+    a = expect_vector(ctx, v, 3, "an axis [x, y, z]")
     n = float(np.linalg.norm(a))
     if n < 1e-12:
         raise ctx.error("expected a nonzero axis vector, got [0, 0, 0]")

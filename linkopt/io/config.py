@@ -15,11 +15,11 @@ from typing import Any, Mapping
 
 from ..errors import MechanismError
 from ..model import Mechanism
-from .checks import _Ctx, _keys, _mapping, _number, _vector
-from .messages import _describe
-from .yaml_source import _read_yaml
+from .checks import Context, expect_keys, expect_mapping, expect_number, expect_vector
+from .messages import describe
+from .yaml_source import read_yaml
 
-__all__ = ["DEFAULT_CONFIG", "merge_config", "load_config", "resolve_config"]
+__all__ = ["DEFAULT_CONFIG", "merge_config", "check_config", "load_config", "resolve_config"]
 
 DEFAULT_CONFIG: dict[str, Any] = {
     "sampling": {
@@ -61,27 +61,27 @@ def merge_config(base: Mapping[str, Any], override: Mapping[str, Any] | None) ->
     return out
 
 
-def _check_config(ctx: _Ctx, d, template=DEFAULT_CONFIG) -> dict:
-    d = _mapping(ctx, d, "a configuration mapping")
-    _keys(ctx, d, list(template))
+def check_config(ctx: Context, d, template=DEFAULT_CONFIG) -> dict:
+    d = expect_mapping(ctx, d, "a configuration mapping")
+    expect_keys(ctx, d, list(template))
     out = {}
     for k, v in d.items():
         c = ctx.child(d, k)
         t = template[k]
         if isinstance(t, dict):
-            out[k] = _check_config(c, v, t)
+            out[k] = check_config(c, v, t)
         elif isinstance(t, list):
-            out[k] = list(_vector(c, v, len(t), f"a list of {len(t)} numbers"))
+            out[k] = list(expect_vector(c, v, len(t), f"a list of {len(t)} numbers"))
         elif isinstance(t, bool):
             if not isinstance(v, bool):
-                raise c.error(f"expected true or false, got {_describe(v)}")
+                raise c.error(f"expected true or false, got {describe(v)}")
             out[k] = v
         elif isinstance(t, int):
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
-                raise c.error(f"expected a whole number ≥ 0, got {_describe(v)}")
+                raise c.error(f"expected a whole number ≥ 0, got {describe(v)}")
             out[k] = v
         else:
-            out[k] = _number(c, v)
+            out[k] = expect_number(c, v)
     return out
 
 
@@ -96,10 +96,10 @@ def load_config(path: str | os.PathLike | None) -> dict:
         raise MechanismError(f"cannot read the configuration: {e.strerror or e}", file=file) from None
     except UnicodeDecodeError as e:
         raise MechanismError(f"cannot read the configuration: not UTF-8 text ({e.reason})", file=file) from None
-    doc = _read_yaml(text, file)
+    doc = read_yaml(text, file)
     if doc is None:
         doc = {}
-    return merge_config(DEFAULT_CONFIG, _check_config(_Ctx(file, "", 1), doc))
+    return merge_config(DEFAULT_CONFIG, check_config(Context(file, "", 1), doc))
 
 
 def resolve_config(mech: Mechanism, config_path=None, overrides: dict | None = None) -> dict:

@@ -9,56 +9,63 @@ or of an end-effector point given with ``at`` by ``scale · (p_i − value)``
 from __future__ import annotations
 
 from ..model import AT_FIELDS, DesignParameter, Move
-from .checks import _Ctx, _keys, _mapping, _name, _number, _range
-from .messages import _describe
-from .scope import _Scope
+from .checks import (
+    Context,
+    expect_keys,
+    expect_mapping,
+    expect_name,
+    expect_number,
+    expect_range,
+)
+from .messages import describe
+from .scope import Scope
 
-__all__: list[str] = []  # helpers of linkopt.io's modules only
+__all__ = ["parse_design"]
 
 
-def _parse_design(sc: _Scope) -> list[DesignParameter]:
+def parse_design(sc: Scope) -> list[DesignParameter]:
     """The design parameters, in file order (none without a ``design`` block)."""
     design: list[DesignParameter] = []
     if sc.doc.get("design") is None:
         return design
     cd = sc.root.child(sc.doc, "design")
-    ddoc = _mapping(cd, sc.doc["design"], "a mapping of design parameter names to parameters")
+    ddoc = expect_mapping(cd, sc.doc["design"], "a mapping of design parameter names to parameters")
     eindex = {v.name: i for i, v in enumerate(sc.ee)}
     for pname, pd in ddoc.items():
         cpp = cd.child(ddoc, pname)
         if not isinstance(pname, str):
-            raise cpp.error(f"expected a parameter name (text), got {_describe(pname)}")
-        pd = _mapping(cpp, pd, "{value: v, bounds: [lo, hi], moves: [...]}")
-        _keys(cpp, pd, ["value", "bounds", "moves"], ["bounds", "moves"])
-        value = _number(cpp.child(pd, "value"), pd.get("value", 0.0))
+            raise cpp.error(f"expected a parameter name (text), got {describe(pname)}")
+        pd = expect_mapping(cpp, pd, "{value: v, bounds: [lo, hi], moves: [...]}")
+        expect_keys(cpp, pd, ["value", "bounds", "moves"], ["bounds", "moves"])
+        value = expect_number(cpp.child(pd, "value"), pd.get("value", 0.0))
         cbd = cpp.child(pd, "bounds")
-        lo, hi = _range(cbd, pd["bounds"])
+        lo, hi = expect_range(cbd, pd["bounds"])
         if not lo <= value <= hi:
             raise cbd.error(f"bounds [{lo:g}, {hi:g}] must contain the value {value:g}")
         cmv = cpp.child(pd, "moves")
         mv = pd["moves"]
         if not isinstance(mv, list) or not mv:
-            raise cmv.error(f"expected a non-empty list of moves, got {_describe(mv)}")
+            raise cmv.error(f"expected a non-empty list of moves, got {describe(mv)}")
         moves = tuple(_parse_move(sc, cmv.child(mv, k), md, eindex) for k, md in enumerate(mv))
         design.append(DesignParameter(pname, value, (lo, hi), moves))
     return design
 
 
-def _parse_move(sc: _Scope, ck: _Ctx, md, eindex: dict[str, int]) -> Move:
-    md = _mapping(ck, md, "{joint: J, field: at.x, scale: 1} or {point: NAME, field: at.x}")
-    _keys(ck, md, ["joint", "point", "field", "scale"], ["field"])
+def _parse_move(sc: Scope, ck: Context, md, eindex: dict[str, int]) -> Move:
+    md = expect_mapping(ck, md, "{joint: J, field: at.x, scale: 1} or {point: NAME, field: at.x}")
+    expect_keys(ck, md, ["joint", "point", "field", "scale"], ["field"])
     if ("joint" in md) == ("point" in md):
         raise ck.error("expected exactly one of 'joint' or 'point'")
     fld = md["field"]
-    scale = _number(ck.child(md, "scale"), md.get("scale", 1.0))
+    scale = expect_number(ck.child(md, "scale"), md.get("scale", 1.0))
     if "joint" in md:
-        jn = _name(ck.child(md, "joint"), md["joint"], sc.jindex, "joint")
+        jn = expect_name(ck.child(md, "joint"), md["joint"], sc.jindex, "joint")
         allowed = sc.joints[sc.jindex[jn]].spec.fields
         if fld not in allowed:
             raise ck.child(md, "field").error(
                 f"unknown field {fld!r} for joint {jn!r}; expected one of {', '.join(allowed)}")
         return Move("joint", jn, sc.jindex[jn], fld, scale)
-    pn = _name(ck.child(md, "point"), md["point"], eindex, "end-effector variable")
+    pn = expect_name(ck.child(md, "point"), md["point"], eindex, "end-effector variable")
     if sc.ee[eindex[pn]].kind == "angle":
         raise ck.child(md, "point").error(
             f"end-effector variable {pn!r} is a joint angle, not a point; "

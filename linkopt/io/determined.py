@@ -12,13 +12,13 @@ import numpy as np
 
 from ..kinematics import evaluate, layout, rest_state
 from ..model import Mechanism
-from .checks import _Ctx
-from .messages import _count
+from .checks import Context
+from .messages import count_noun
 
-__all__: list[str] = []  # helpers of linkopt.io's modules only
+__all__ = ["check_determined"]
 
 
-def _check_determined(mech: Mechanism, root: _Ctx, doc: dict) -> None:
+def check_determined(mech: Mechanism, root: Context, doc: dict) -> None:
     """The FK and BK Jacobians at rest must have full column rank.
 
     A rank deficit means free motions at rest: the error names how many, the
@@ -40,7 +40,7 @@ def _check_determined(mech: Mechanism, root: _Ctx, doc: dict) -> None:
         share = np.sqrt((null.reshape(free, -1, 6) ** 2).sum(axis=(0, 2)))
         involved = [mech.bodies[i] for i in np.flatnonzero(share > 1e-6)]
         rows = f"{m} constraint rows for {n} unknowns, 6 per moving body"
-        msg = (f"the mechanism is not determined at rest {what}: {_count(free, 'free motion')} "
+        msg = (f"the mechanism is not determined at rest {what}: {count_noun(free, 'free motion')} "
                f"involving {', '.join(involved)} "
                f"({'too few constraints: ' + rows if m < n else rows + f', rank {n - free}'})")
         where = cj if kind == "fk" else root.child(doc, "end_effector")

@@ -8,22 +8,29 @@ angles, `JointSpec.angles`; a length where the angle is a displacement).
 from __future__ import annotations
 
 from ..model import GROUND, EndEffectorVar, frozen_array
-from .checks import _Ctx, _keys, _mapping, _name, _range, _vector
-from .messages import _describe
-from .scope import _Scope
+from .checks import (
+    Context,
+    expect_keys,
+    expect_mapping,
+    expect_name,
+    expect_range,
+    expect_vector,
+)
+from .messages import describe
+from .scope import Scope
 
-__all__: list[str] = []  # helpers of linkopt.io's modules only
+__all__ = ["parse_end_effector"]
 
 
-def _parse_end_effector(sc: _Scope) -> None:
+def parse_end_effector(sc: Scope) -> None:
     """Every variable into ``sc.ee``, in file order."""
     ce = sc.root.child(sc.doc, "end_effector")
-    edoc = _mapping(ce, sc.doc["end_effector"], "a mapping of end-effector variable names to variables")
+    edoc = expect_mapping(ce, sc.doc["end_effector"], "a mapping of end-effector variable names to variables")
     for vname, vd in edoc.items():
         cv = ce.child(edoc, vname)
         if not isinstance(vname, str):
-            raise cv.error(f"expected a variable name (text), got {_describe(vname)}")
-        vd = _mapping(cv, vd, "a variable {point: ..., coordinate: x, range: [lo, hi]} or {joint: J, range: ...}")
+            raise cv.error(f"expected a variable name (text), got {describe(vname)}")
+        vd = expect_mapping(cv, vd, "a variable {point: ..., coordinate: x, range: [lo, hi]} or {joint: J, range: ...}")
         if "point" in vd:
             sc.ee.append(_point_variable(sc, cv, vname, vd))
         elif "joint" in vd:
@@ -32,25 +39,25 @@ def _parse_end_effector(sc: _Scope) -> None:
             raise cv.error("expected 'point' (a point coordinate) or 'joint' (a joint angle)")
 
 
-def _point_variable(sc: _Scope, cv: _Ctx, vname: str, vd: dict) -> EndEffectorVar:
+def _point_variable(sc: Scope, cv: Context, vname: str, vd: dict) -> EndEffectorVar:
     ls = sc.ls
-    _keys(cv, vd, ["point", "coordinate", "range"], ["point", "coordinate", "range"])
+    expect_keys(cv, vd, ["point", "coordinate", "range"], ["point", "coordinate", "range"])
     cp = cv.child(vd, "point")
-    pd = _mapping(cp, vd["point"], "{body: B, at: [x, y, z]} or {body: B, joint: J}")
-    _keys(cp, pd, ["body", "at", "joint"], ["body"])
-    body = _name(cp.child(pd, "body"), pd["body"], sc.blist, "body")
+    pd = expect_mapping(cp, vd["point"], "{body: B, at: [x, y, z]} or {body: B, joint: J}")
+    expect_keys(cp, pd, ["body", "at", "joint"], ["body"])
+    body = expect_name(cp.child(pd, "body"), pd["body"], sc.blist, "body")
     if ("at" in pd) == ("joint" in pd):
         raise cp.error("expected exactly one of 'at' or 'joint'")
     coord = vd["coordinate"]
     if coord not in ("x", "y", "z"):
-        raise cv.child(vd, "coordinate").error(f"expected x, y or z, got {_describe(coord)}")
-    lo, hi = _range(cv.child(vd, "range"), vd["range"])
+        raise cv.child(vd, "coordinate").error(f"expected x, y or z, got {describe(coord)}")
+    lo, hi = expect_range(cv.child(vd, "range"), vd["range"])
     if "at" in pd:
-        at = frozen_array(_vector(cp.child(pd, "at"), pd["at"]) * ls)
+        at = frozen_array(expect_vector(cp.child(pd, "at"), pd["at"]) * ls)
         var = EndEffectorVar(vname, "point", (lo * ls, hi * ls), body=sc.bindex[body], at=at,
                              coordinate="xyz".index(coord), is_length=True)
     else:
-        jn = _name(cp.child(pd, "joint"), pd["joint"], sc.jindex, "joint")
+        jn = expect_name(cp.child(pd, "joint"), pd["joint"], sc.jindex, "joint")
         jj = sc.joints[sc.jindex[jn]]
         if sc.bindex[body] not in (jj.body_a, jj.body_b):
             raise cp.child(pd, "joint").error(
@@ -64,9 +71,9 @@ def _point_variable(sc: _Scope, cv: _Ctx, vname: str, vd: dict) -> EndEffectorVa
     return var
 
 
-def _joint_variable(sc: _Scope, cv: _Ctx, vname: str, vd: dict) -> EndEffectorVar:
-    _keys(cv, vd, ["joint", "angle", "range"], ["joint", "range"])
-    jn = _name(cv.child(vd, "joint"), vd["joint"], sc.jindex, "joint")
+def _joint_variable(sc: Scope, cv: Context, vname: str, vd: dict) -> EndEffectorVar:
+    expect_keys(cv, vd, ["joint", "angle", "range"], ["joint", "range"])
+    jn = expect_name(cv.child(vd, "joint"), vd["joint"], sc.jindex, "joint")
     jj = sc.joints[sc.jindex[jn]]
     n_angles = jj.spec.n_angles
     if n_angles == 0:
@@ -75,8 +82,8 @@ def _joint_variable(sc: _Scope, cv: _Ctx, vname: str, vd: dict) -> EndEffectorVa
     if isinstance(ang, bool) or ang not in range(n_angles):
         raise cv.child(vd, "angle").error(
             f"a {jj.type} joint has angle{'s' if n_angles > 1 else ''} "
-            f"{', '.join(map(str, range(n_angles)))}; got {_describe(ang)}")
+            f"{', '.join(map(str, range(n_angles)))}; got {describe(ang)}")
     is_len = jj.spec.is_length(int(ang))
-    lo, hi = _range(cv.child(vd, "range"), vd["range"])
+    lo, hi = expect_range(cv.child(vd, "range"), vd["range"])
     s = sc.ls if is_len else sc.an
     return EndEffectorVar(vname, "angle", (lo * s, hi * s), joint=sc.jindex[jn], angle=int(ang), is_length=is_len)

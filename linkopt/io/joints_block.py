@@ -15,47 +15,55 @@ import math
 import numpy as np
 
 from ..model import JOINT_SPECS, JOINT_TYPES, Joint, JointSpec, Motor, frozen_array
-from .checks import _axis, _Ctx, _keys, _mapping, _name, _range, _vector
-from .messages import _describe, _unknown
-from .scope import _Scope
+from .checks import (
+    Context,
+    expect_axis,
+    expect_keys,
+    expect_mapping,
+    expect_name,
+    expect_range,
+    expect_vector,
+)
+from .messages import describe, unknown
+from .scope import Scope
 
-__all__: list[str] = []  # helpers of linkopt.io's modules only
+__all__ = ["parse_joints"]
 
 _MOTOR_TYPES = " or ".join(t for t, s in JOINT_SPECS.items() if s.motor)
 
 
-def _parse_joints(sc: _Scope) -> None:
+def parse_joints(sc: Scope) -> None:
     """Every joint (and its motor) into ``sc.joints``, ``sc.jindex``, ``sc.motors``."""
     cj = sc.root.child(sc.doc, "joints")
-    sc.jdoc = jdoc = _mapping(cj, sc.doc["joints"], "a mapping of joint names to joints")
+    sc.jdoc = jdoc = expect_mapping(cj, sc.doc["joints"], "a mapping of joint names to joints")
     if not jdoc:
         raise cj.error("expected at least one joint")
     for jname, jd in jdoc.items():
         _parse_joint(sc, cj.child(jdoc, jname), jname, jd)
 
 
-def _parse_joint(sc: _Scope, cjj: _Ctx, jname, jd) -> None:
+def _parse_joint(sc: Scope, cjj: Context, jname, jd) -> None:
     if not isinstance(jname, str):
-        raise cjj.error(f"expected a joint name (text), got {_describe(jname)}")
-    jd = _mapping(cjj, jd, "a joint mapping {type: ..., bodies: [A, B], at: [x, y, z], ...}")
+        raise cjj.error(f"expected a joint name (text), got {describe(jname)}")
+    jd = expect_mapping(cjj, jd, "a joint mapping {type: ..., bodies: [A, B], at: [x, y, z], ...}")
     if "type" not in jd:
         raise cjj.error(f"missing required key 'type' (one of {', '.join(JOINT_TYPES)})")
     jtype = jd["type"]
     if jtype not in JOINT_TYPES:
-        raise cjj.child(jd, "type").error(_unknown("joint type", jtype, JOINT_TYPES))
+        raise cjj.child(jd, "type").error(unknown("joint type", jtype, JOINT_TYPES))
     spec = JOINT_SPECS[jtype]
     if "motor" in jd and not spec.motor:
         raise cjj.child(jd, "motor").error(f"a motor can only be a {_MOTOR_TYPES} joint, not {jtype}")
-    _keys(cjj, jd, spec.keys, spec.required)
+    expect_keys(cjj, jd, spec.keys, spec.required)
     cbod = cjj.child(jd, "bodies")
     jb = jd["bodies"]
     if not isinstance(jb, list) or len(jb) != 2:
-        raise cbod.error(f"expected two bodies [A, B], got {_describe(jb)}")
-    A = _name(cbod.child(jb, 0), jb[0], sc.blist, "body")
-    B = _name(cbod.child(jb, 1), jb[1], sc.blist, "body")
+        raise cbod.error(f"expected two bodies [A, B], got {describe(jb)}")
+    A = expect_name(cbod.child(jb, 0), jb[0], sc.blist, "body")
+    B = expect_name(cbod.child(jb, 1), jb[1], sc.blist, "body")
     if A == B:
         raise cbod.child(jb, 1).error(f"a joint must connect two distinct bodies; both are {A!r}")
-    at = _vector(cjj.child(jd, "at"), jd["at"]) * sc.ls
+    at = expect_vector(cjj.child(jd, "at"), jd["at"]) * sc.ls
     axes = _parse_axes(cjj, jd, spec)
     ji = len(sc.joints)
     sc.jindex[jname] = ji
@@ -64,7 +72,7 @@ def _parse_joint(sc: _Scope, cjj: _Ctx, jname, jd) -> None:
         sc.motors.append(_parse_motor(sc, cjj, jd, spec, ji))
 
 
-def _parse_axes(cjj: _Ctx, jd: dict, spec: JointSpec) -> np.ndarray:
+def _parse_axes(cjj: Context, jd: dict, spec: JointSpec) -> np.ndarray:
     """The joint's axes ``(n_axes, 3)``; the world axes where optional and not given."""
     if spec.axes_key is None or spec.axes_key not in jd:
         return np.eye(3)[: spec.n_axes]
@@ -72,14 +80,14 @@ def _parse_axes(cjj: _Ctx, jd: dict, spec: JointSpec) -> np.ndarray:
     return read(cjj.child(jd, spec.axes_key), jd[spec.axes_key], spec.name)
 
 
-def _one_axis(ca: _Ctx, v, jtype: str) -> np.ndarray:
-    return _axis(ca, v)[None, :]
+def _one_axis(ca: Context, v, jtype: str) -> np.ndarray:
+    return expect_axis(ca, v)[None, :]
 
 
-def _perpendicular_axes(ca: _Ctx, av, jtype: str) -> np.ndarray:
+def _perpendicular_axes(ca: Context, av, jtype: str) -> np.ndarray:
     if not isinstance(av, list) or len(av) != 2:
-        raise ca.error(f"expected two axes [a0, a1], got {_describe(av)}")
-    a0, a1 = (_axis(ca.child(av, i), av[i]) for i in range(2))
+        raise ca.error(f"expected two axes [a0, a1], got {describe(av)}")
+    a0, a1 = (expect_axis(ca.child(av, i), av[i]) for i in range(2))
     if abs(float(a0 @ a1)) > 1e-6:
         ang = math.degrees(math.acos(max(-1.0, min(1.0, float(a0 @ a1)))))
         raise ca.error(f"{jtype} axes must be perpendicular; they are {ang:.6g} degrees apart")
@@ -87,10 +95,10 @@ def _perpendicular_axes(ca: _Ctx, av, jtype: str) -> np.ndarray:
     return np.array([a0, a1 / np.linalg.norm(a1)])
 
 
-def _orthonormal_axes(ca: _Ctx, av, jtype: str) -> np.ndarray:
+def _orthonormal_axes(ca: Context, av, jtype: str) -> np.ndarray:
     if not isinstance(av, list) or len(av) != 3:
-        raise ca.error(f"expected three axes [a0, a1, a2], got {_describe(av)}")
-    ax = np.array([_axis(ca.child(av, i), av[i]) for i in range(3)])
+        raise ca.error(f"expected three axes [a0, a1, a2], got {describe(av)}")
+    ax = np.array([expect_axis(ca.child(av, i), av[i]) for i in range(3)])
     for i, k in ((0, 1), (0, 2), (1, 2)):
         if abs(float(ax[i] @ ax[k])) > 1e-6:
             ang = math.degrees(math.acos(max(-1.0, min(1.0, float(ax[i] @ ax[k])))))
@@ -105,17 +113,17 @@ def _orthonormal_axes(ca: _Ctx, av, jtype: str) -> np.ndarray:
 _AXES_READERS = {("axis", 1): _one_axis, ("axes", 2): _perpendicular_axes, ("axes", 3): _orthonormal_axes}
 
 
-def _parse_motor(sc: _Scope, cjj: _Ctx, jd: dict, spec: JointSpec, ji: int) -> Motor:
+def _parse_motor(sc: Scope, cjj: Context, jd: dict, spec: JointSpec, ji: int) -> Motor:
     cm = cjj.child(jd, "motor")
     md = jd["motor"]
     if md is None:
         md = {}
-    md = _mapping(cm, md, "a mapping {} or {range: [lo, hi]}")
-    _keys(cm, md, ["range"])
+    md = expect_mapping(cm, md, "a mapping {} or {range: [lo, hi]}")
+    expect_keys(cm, md, ["range"])
     kind = spec.motor_kind
     rng = None
     if "range" in md:
-        lo, hi = _range(cm.child(md, "range"), md["range"])
+        lo, hi = expect_range(cm.child(md, "range"), md["range"])
         s = sc.an if kind == "angle" else sc.ls
         rng = (lo * s, hi * s)
     return Motor(sc.joints[ji].name, ji, kind, rng)

@@ -5,17 +5,23 @@ from __future__ import annotations
 import difflib
 from typing import Iterable
 
-__all__: list[str] = []  # helpers of linkopt.io's modules only
+__all__ = [
+    "join_path",
+    "describe",
+    "suggest",
+    "unknown",
+    "count_noun",
+]
 
 
-def _join(path: str, sub) -> str:
+def join_path(path: str, sub) -> str:
     """``path`` extended by a mapping key (``a.b``) or a list index (``a[1]``)."""
     if isinstance(sub, int) and not isinstance(sub, bool):
         return f"{path}[{sub}]"
     return f"{path}.{sub}" if path else str(sub)
 
 
-def _describe(v) -> str:
+def describe(v) -> str:
     if isinstance(v, dict):
         return "a mapping"
     if isinstance(v, list):
@@ -28,7 +34,7 @@ def _describe(v) -> str:
     return r if len(r) <= 60 else r[:57] + "..."
 
 
-def _suggest(word, options: Iterable) -> str | None:
+def suggest(word, options: Iterable) -> str | None:
     """The option ``word`` was probably meant to be, if any."""
     word, options = str(word), [str(o) for o in options]
     for o in options:  # swapped letters or another case: the likeliest slip
@@ -38,15 +44,15 @@ def _suggest(word, options: Iterable) -> str | None:
     return hint[0] if hint else None
 
 
-def _unknown(what: str, v, options: Iterable) -> str:
+def unknown(what: str, v, options: Iterable) -> str:
     """``unknown key 'axsi'; did you mean 'axis'?`` (or the list of options)."""
     options = [str(o) for o in options]
-    hint = _suggest(v, options)
+    hint = suggest(v, options)
     msg = f"unknown {what} {v!r}"
     if hint:
         return msg + f"; did you mean {hint!r}?"
     return msg + (f"; expected one of: {', '.join(options)}" if options else "")
 
 
-def _count(n: int, noun: str) -> str:
+def count_noun(n: int, noun: str) -> str:
     return f"{n} {noun}{'' if n == 1 else 's'}"

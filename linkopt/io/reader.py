@@ -9,7 +9,7 @@ converts back to the file's units.
 `parse_mechanism` is a pipeline, one step per top-level block in file order
 (header, units, bodies, joints with their motors, end effector, design,
 singularity, config), then the rank check (`linkopt.io.determined`). The steps
-share a `_Scope` (`linkopt.io.scope`): what later blocks refer to.
+share a `Scope` (`linkopt.io.scope`): what later blocks refer to.
 """
 
 from __future__ import annotations
@@ -26,15 +26,15 @@ from ..model import (
     Mechanism,
     Units,
 )
-from .checks import _Ctx, _keys, _mapping, _name, _positive
-from .config import _check_config
-from .design_block import _parse_design
-from .determined import _check_determined
-from .end_effector_block import _parse_end_effector
-from .joints_block import _parse_joints
-from .messages import _count, _describe
-from .scope import _Scope
-from .yaml_source import _read_yaml
+from .checks import Context, expect_keys, expect_mapping, expect_name, expect_positive
+from .config import check_config
+from .design_block import parse_design
+from .determined import check_determined
+from .end_effector_block import parse_end_effector
+from .joints_block import parse_joints
+from .messages import count_noun, describe
+from .scope import Scope
+from .yaml_source import read_yaml
 
 __all__ = [
     "load_mechanism",
@@ -60,24 +60,24 @@ def load_mechanism(path: str | os.PathLike, *, check_rank: bool = True) -> Mecha
 
 def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = True) -> Mechanism:
     """Parse mechanism YAML text (see `load_mechanism`)."""
-    doc = _read_yaml(text, file)
-    root = _Ctx(file, "", getattr(doc, "line", 1))
-    doc = _mapping(root, doc, "a mapping at the top level (linkopt: 1, name: ..., bodies: ..., joints: ...)")
-    _keys(root, doc, _TOP, _TOP_REQUIRED)
+    doc = read_yaml(text, file)
+    root = Context(file, "", getattr(doc, "line", 1))
+    doc = expect_mapping(root, doc, "a mapping at the top level (linkopt: 1, name: ..., bodies: ..., joints: ...)")
+    expect_keys(root, doc, _TOP, _TOP_REQUIRED)
     name, description = _parse_header(root, doc)
     sc = _parse_bodies(root, doc, _parse_units(root, doc))
-    _parse_joints(sc)
+    parse_joints(sc)
     _check_connected(sc)
-    _parse_end_effector(sc)
+    parse_end_effector(sc)
     if len(sc.ee) != len(sc.motors):
         raise root.child(doc, "end_effector").error(
-            f"there must be as many end-effector variables as motors: {_count(len(sc.ee), 'variable')}, "
-            f"{_count(len(sc.motors), 'motor')} ({', '.join(m.name for m in sc.motors) or 'none'})")
-    design = _parse_design(sc)
+            f"there must be as many end-effector variables as motors: {count_noun(len(sc.ee), 'variable')}, "
+            f"{count_noun(len(sc.motors), 'motor')} ({', '.join(m.name for m in sc.motors) or 'none'})")
+    design = parse_design(sc)
     ref, alpha = _parse_singularity(root, doc, sc.ls)
     config = {}
     if doc.get("config") is not None:
-        config = _check_config(root.child(doc, "config"), doc["config"])
+        config = check_config(root.child(doc, "config"), doc["config"])
     mech = Mechanism(
         name=name, bodies=tuple(sc.moving), ground=sc.ground, joints=tuple(sc.joints), motors=tuple(sc.motors),
         end_effector=tuple(sc.ee), design=tuple(design), units=sc.units, description=description.strip(),
@@ -86,60 +86,60 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
     ref_given = ref is not None
     mech = replace(mech, reference_length=ref if ref_given else mech.rest_diameter(), reference_length_given=ref_given)
     if check_rank:
-        _check_determined(mech, root, doc)
+        check_determined(mech, root, doc)
     return mech
 
 
-def _parse_header(root: _Ctx, doc: dict) -> tuple[str, str]:
+def _parse_header(root: Context, doc: dict) -> tuple[str, str]:
     """The format version, ``name`` and ``description``: ``(name, description)``."""
     if doc["linkopt"] != 1 or isinstance(doc["linkopt"], bool):
-        raise root.child(doc, "linkopt").error(f"expected format version 1, got {_describe(doc['linkopt'])}")
+        raise root.child(doc, "linkopt").error(f"expected format version 1, got {describe(doc['linkopt'])}")
     name = doc["name"]
     if not isinstance(name, str) or not name:
-        raise root.child(doc, "name").error(f"expected a non-empty name, got {_describe(name)}")
+        raise root.child(doc, "name").error(f"expected a non-empty name, got {describe(name)}")
     description = doc.get("description") or ""
     if not isinstance(description, str):
-        raise root.child(doc, "description").error(f"expected text, got {_describe(description)}")
+        raise root.child(doc, "description").error(f"expected text, got {describe(description)}")
     return name, description
 
 
-def _parse_units(root: _Ctx, doc: dict) -> Units:
+def _parse_units(root: Context, doc: dict) -> Units:
     if "units" not in doc:
         return Units()
     cu = root.child(doc, "units")
-    um = _mapping(cu, doc["units"], "a mapping {length: mm, angle: deg}")
-    _keys(cu, um, ["length", "angle"])
+    um = expect_mapping(cu, doc["units"], "a mapping {length: mm, angle: deg}")
+    expect_keys(cu, um, ["length", "angle"])
     length = um.get("length", "mm")
     angle = um.get("angle", "deg")
     if not isinstance(length, str) or length not in LENGTH_UNITS:
-        raise cu.child(um, "length").error(f"expected a length unit m, cm or mm, got {_describe(length)}")
+        raise cu.child(um, "length").error(f"expected a length unit m, cm or mm, got {describe(length)}")
     if not isinstance(angle, str) or angle not in ANGLE_UNITS:
-        raise cu.child(um, "angle").error(f"expected an angle unit deg or rad, got {_describe(angle)}")
+        raise cu.child(um, "angle").error(f"expected an angle unit deg or rad, got {describe(angle)}")
     return Units(length, angle)
 
 
-def _parse_bodies(root: _Ctx, doc: dict, units: Units) -> _Scope:
+def _parse_bodies(root: Context, doc: dict, units: Units) -> Scope:
     """The body names and the ground: the scope every later step works in."""
     cb = root.child(doc, "bodies")
     blist = doc["bodies"]
     if not isinstance(blist, list) or not blist:
-        raise cb.error(f"expected a list of body names, got {_describe(blist)}")
+        raise cb.error(f"expected a list of body names, got {describe(blist)}")
     seen: dict[str, int] = {}
     for i, b in enumerate(blist):
         ci = cb.child(blist, i)
         if not isinstance(b, str) or not b:
-            raise ci.error(f"expected a body name, got {_describe(b)}")
+            raise ci.error(f"expected a body name, got {describe(b)}")
         if b in seen:
             raise ci.error(f"duplicate body name {b!r} (also bodies[{seen[b]}])")
         seen[b] = i
-    ground = _name(root.child(doc, "ground"), doc["ground"], blist, "body")
+    ground = expect_name(root.child(doc, "ground"), doc["ground"], blist, "body")
     moving = [b for b in blist if b != ground]
     bindex = {b: i for i, b in enumerate(moving)}
     bindex[ground] = GROUND
-    return _Scope(root, doc, units, blist, ground, bindex)
+    return Scope(root, doc, units, blist, ground, bindex)
 
 
-def _check_connected(sc: _Scope) -> None:
+def _check_connected(sc: Scope) -> None:
     """Every body reaches the ground through joints, and there is a moving body."""
     adj: dict[int, set[int]] = {i: set() for i in sc.bindex.values()}
     for j in sc.joints:
@@ -160,15 +160,15 @@ def _check_connected(sc: _Scope) -> None:
         raise cb.error("expected at least one moving body besides the ground")
 
 
-def _parse_singularity(root: _Ctx, doc: dict, ls: float) -> tuple[float | None, float | None]:
+def _parse_singularity(root: Context, doc: dict, ls: float) -> tuple[float | None, float | None]:
     """The ``singularity`` block: ``(reference_length (m) or None, alpha_minus or None)``."""
     ref, alpha = None, None
     if doc.get("singularity") is not None:
         cs = root.child(doc, "singularity")
-        sd = _mapping(cs, doc["singularity"], "{reference_length: L, alpha_minus: a}")
-        _keys(cs, sd, ["reference_length", "alpha_minus"])
+        sd = expect_mapping(cs, doc["singularity"], "{reference_length: L, alpha_minus: a}")
+        expect_keys(cs, sd, ["reference_length", "alpha_minus"])
         if "reference_length" in sd:
-            ref = _positive(cs.child(sd, "reference_length"), sd["reference_length"], "a positive length") * ls
+            ref = expect_positive(cs.child(sd, "reference_length"), sd["reference_length"], "a positive length") * ls
         if "alpha_minus" in sd:
-            alpha = _positive(cs.child(sd, "alpha_minus"), sd["alpha_minus"])
+            alpha = expect_positive(cs.child(sd, "alpha_minus"), sd["alpha_minus"])
     return ref, alpha

@@ -5,16 +5,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..model import EndEffectorVar, Joint, Motor, Units
-from .checks import _Ctx
+from .checks import Context
 
-__all__: list[str] = []  # helpers of linkopt.io's modules only
+__all__ = ["Scope"]
 
 
 @dataclass
-class _Scope:
+class Scope:
     """What the steps of `parse_mechanism` share; filled in file order."""
 
-    root: _Ctx
+    root: Context
     doc: dict
     units: Units
     blist: list  # the file's bodies, ground included

@@ -1,6 +1,6 @@
 """YAML with line numbers: the only place that builds documents from YAML text.
 
-`_read_yaml` returns plain data whose mappings (`_Map`) and lists (`_Seq`) also
+`read_yaml` returns plain data whose mappings (`YamlMap`) and lists (`YamlSeq`) also
 record the line of every key and item, rejects duplicate keys, and turns every
 YAML failure into one `MechanismError` with the file and line.
 """
@@ -10,17 +10,21 @@ from __future__ import annotations
 import yaml
 
 from ..errors import MechanismError
-from .messages import _describe, _join
+from .messages import describe, join_path
 
-__all__: list[str] = []  # helpers of linkopt.io's modules only
+__all__ = [
+    "YamlMap",
+    "YamlSeq",
+    "read_yaml",
+]
 
 
-class _Map(dict):
+class YamlMap(dict):
     line: int = 0
     key_lines: dict
 
 
-class _Seq(list):
+class YamlSeq(list):
     line: int = 0
     item_lines: list
 
@@ -39,7 +43,7 @@ class _Loader(yaml.SafeLoader):
     def error(self, message: str, node: yaml.Node, sub=None) -> MechanismError:
         path = ""
         for k in self.path + ([] if sub is None else [sub]):
-            path = _join(path, k)
+            path = join_path(path, k)
         return MechanismError(message, file=self.name, path=path, line=node.start_mark.line + 1)
 
     def construct_child(self, key, node: yaml.Node):
@@ -51,14 +55,14 @@ class _Loader(yaml.SafeLoader):
 
 
 def _construct_mapping(loader: _Loader, node: yaml.MappingNode):
-    out = _Map()
+    out = YamlMap()
     out.line = node.start_mark.line + 1
     out.key_lines = {}
     loader.flatten_mapping(node)
     for key_node, value_node in node.value:
         key = loader.construct_object(key_node, deep=True)
         if not isinstance(key, (str, int, float, bool)):
-            raise loader.error(f"mapping keys must be plain names, got {_describe(key)}", key_node)
+            raise loader.error(f"mapping keys must be plain names, got {describe(key)}", key_node)
         if key in out:
             raise loader.error(f"duplicate key {key!r} (first given on line {out.key_lines[key]})", key_node,
                                str(key))
@@ -68,7 +72,7 @@ def _construct_mapping(loader: _Loader, node: yaml.MappingNode):
 
 
 def _construct_sequence(loader: _Loader, node: yaml.SequenceNode):
-    out = _Seq(loader.construct_child(i, c) for i, c in enumerate(node.value))
+    out = YamlSeq(loader.construct_child(i, c) for i, c in enumerate(node.value))
     out.line = node.start_mark.line + 1
     out.item_lines = [c.start_mark.line + 1 for c in node.value]
     return out
@@ -78,7 +82,7 @@ _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _constru
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
 
 
-def _read_yaml(text: str, file: str):
+def read_yaml(text: str, file: str):
     loader = _Loader(text, file)
     try:
         return loader.get_single_data()

@@ -194,7 +194,7 @@ def is_planar_joint(joint: Any, tol: float = 1e-9) -> bool:
     """Whether ``joint`` keeps motion in planes z = const (its type's ``planar`` rule, axis within ``tol``)."""
     rule = JOINT_SPECS[joint.type].planar
     if rule == "normal":
-        return abs(abs(joint.axis[2]) - 1.0) <= tol
+        return bool(abs(abs(joint.axis[2]) - 1.0) <= tol)
     if rule == "in_plane":
-        return abs(joint.axis[2]) <= tol
+        return bool(abs(joint.axis[2]) <= tol)
     return rule == "any"
