@@ -23,11 +23,14 @@ vectors are given; ``sign = "handed"`` is +1 if ``a0 × a1 · a2 > 0`` else −1
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .spatial import perpendicular_basis
+
+if TYPE_CHECKING:
+    from .mechanism import Joint
 
 __all__ = [
     "AngleReading",
@@ -155,8 +158,8 @@ JOINT_ROWS = {name: s.rows for name, s in JOINT_SPECS.items()}
 JOINT_TYPES = tuple(JOINT_SPECS)
 
 
-def joint_vector(joint: Any, symbol: str) -> np.ndarray:
-    """The vector named ``symbol`` (module docstring) of ``joint`` (a `Joint`), world coordinates at rest."""
+def joint_vector(joint: Joint, symbol: str) -> np.ndarray:
+    """The vector named ``symbol`` (module docstring) of ``joint``, world coordinates at rest, ``(3,)``."""
     if symbol.startswith("-"):
         return -joint_vector(joint, symbol[1:])
     if symbol in ("u", "w"):
@@ -172,7 +175,7 @@ def joint_vector(joint: Any, symbol: str) -> np.ndarray:
     return joint.axes[int(symbol[1:])]
 
 
-def joint_angle(joint: Any, angle: int):
+def joint_angle(joint: Joint, angle: int):
     """Angle ``angle`` of ``joint`` resolved to vectors: ``("slide", u)`` or ``("atan2", (vy, wy, vx, wx, x2, sign))``.
 
     ``x2`` is ``(vx2, wx2)`` or None; ``sign`` is ±1.0 (see `AngleReading`).
@@ -190,7 +193,7 @@ def joint_angle(joint: Any, angle: int):
     return "atan2", (v[0], v[1], v[2], v[3], None if len(v) == 4 else (v[4], v[5]), sign)
 
 
-def is_planar_joint(joint: Any, tol: float = 1e-9) -> bool:
+def is_planar_joint(joint: Joint, tol: float = 1e-9) -> bool:
     """Whether ``joint`` keeps motion in planes z = const (its type's ``planar`` rule, axis within ``tol``)."""
     rule = JOINT_SPECS[joint.type].planar
     if rule == "normal":
