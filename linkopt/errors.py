@@ -27,13 +27,13 @@ class MechanismError(ValueError):
         return f"{where}: {self.path + ': ' if self.path else ''}{self.message}"
 
 
-class ParameterError(ValueError):
-    """A bad value of a named parameter of a library function (``resolution``, ``samples``, ...).
+class ParameterError(MechanismError):
+    """A bad value of a named parameter of a library function (``resolution``, ``slice``, ...).
 
-    The library names the parameter, never a flag: the CLI maps ``parameter`` to its option.
+    The library names the parameter, never a flag: the CLI maps ``parameter`` to its option
+    (`MechanismError` with ``path="--flag"``).
     """
 
     def __init__(self, parameter: str, message: str):
         self.parameter = parameter
-        self.message = message
-        super().__init__(f"{parameter}: {message}")
+        super().__init__(message, path=parameter)

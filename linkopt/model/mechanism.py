@@ -171,8 +171,8 @@ class Mechanism:
     config: Mapping[str, Any] = field(default_factory=dict)
     source: str = "<memory>"
     #: derived per-model data (`derived`), e.g. compiled constraint layouts; every new model, copy
-    #: or unpickled model starts empty (a value passed here is ignored)
-    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+    #: or unpickled model starts empty
+    _cache: dict = field(init=False, default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "_cache", {})

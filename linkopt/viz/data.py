@@ -168,12 +168,11 @@ def plotted(mech: Mechanism, space: str, slice: dict | None):
     slice = dict(slice or {})
     for k in slice:
         if k not in names:
-            raise MechanismError(f"unknown {what} {k!r} in the slice; expected one of: {', '.join(names)}",
-                                 file="command line", path="--slice")
+            raise ParameterError("slice", f"unknown {what} {k!r} in the slice; expected one of: {', '.join(names)}")
     free = [n for n in names if n not in slice]
     if len(free) < 2:
-        raise MechanismError(f"the slice fixes {', '.join(slice)}, leaving fewer than 2 {what}s to plot "
-                             f"({mech.name} has {', '.join(names)})", file="command line", path="--slice")
+        raise ParameterError("slice", f"the slice fixes {', '.join(slice)}, leaving fewer than 2 {what}s to plot "
+                             f"({mech.name} has {', '.join(names)})")
     ix, iy = names.index(free[0]), names.index(free[1])
     return ix, iy, slice
 

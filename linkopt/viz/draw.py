@@ -19,7 +19,7 @@ from matplotlib.patches import Polygon, Rectangle
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from ..kinematics import State, motor_values, rest_state
-from ..model import GROUND, Mechanism
+from ..model import GROUND, Mechanism, is_planar_joint
 from .style import BODY_COLOURS, GROUND_COLOUR, JOINT_STYLE, MAGENTA, with_unit
 
 __all__ = ["is_planar", "draw_mechanism", "mechanism_figure", "limits_of", "state_title", "add_mech_axes"]
@@ -57,14 +57,7 @@ def is_planar(mech: Mechanism, tol: float = 1e-9) -> bool:
     P = mech.rest_points()
     if np.ptp(P[:, 2]) > tol * max(1.0, mech.reference_length):
         return False
-    for j in mech.joints:
-        if j.type in ("revolute", "cylindrical") and abs(abs(j.axis[2]) - 1.0) > 1e-9:
-            return False
-        if j.type == "prismatic" and abs(j.axis[2]) > 1e-9:
-            return False
-        if j.type in ("universal", "spherical"):
-            return False
-    return True
+    return all(is_planar_joint(j) for j in mech.joints)
 
 
 def _order_polygon(P: np.ndarray) -> np.ndarray:
@@ -153,9 +146,9 @@ def _draw_joints(ax, mech: Mechanism, state: State, planar: bool, s: float, moto
         if ji in motor_joints:
             ax.plot(*[[c] for c in _coords(p, s, planar)], marker="o", ms=ms + 8, mfc="none", mec="black", mew=1.6,
                     ls="", zorder=5)
-        if not planar and j.type in ("revolute", "prismatic", "cylindrical", "universal"):
+        if not planar and j.spec.drawn_axes:
             Ra, Rb = _rotation(state, j.body_a), _rotation(state, j.body_b)
-            axes = [Ra @ j.axes[0]] if j.type != "universal" else [Ra @ j.axes[0], Rb @ j.axes[1]]
+            axes = [(Ra if b == "a" else Rb) @ j.axes[i] for i, b in enumerate(j.spec.drawn_axes)]
             half = 0.08 * mech.reference_length
             for ax_dir in axes:
                 q0, q1 = p - half * ax_dir, p + half * ax_dir

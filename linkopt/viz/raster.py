@@ -50,7 +50,6 @@ box trace in `linkopt.viz.trace`, sections and figure specs in
 
 from __future__ import annotations
 
-import dataclasses
 import multiprocessing
 import os
 import pickle
@@ -153,10 +152,6 @@ def motor_spec(mech: Mechanism, resolution, margin: float = 0.25, slice: dict | 
 
 
 # --------------------------------------------------------------------------- computing
-def _portable(mech: Mechanism) -> Mechanism:
-    return dataclasses.replace(mech, _cache={})
-
-
 def _solve_halves(mech: Mechanism, tasks: list[HalfTask], workers: int, specs: list[RasterSpec],
                   trace_points: int) -> tuple[list, list]:
     """Step 3 of every raster (the halves in ``workers`` processes if more than one) and
@@ -164,7 +159,7 @@ def _solve_halves(mech: Mechanism, tasks: list[HalfTask], workers: int, specs: l
     n_work = min(workers, len(tasks))
     if n_work > 1:
         ctx = multiprocessing.get_context("spawn")
-        blob = pickle.dumps(_portable(mech))
+        blob = pickle.dumps(mech)
         # the longest halves first, so that the pool stays busy
         order = sorted(range(len(tasks)), key=lambda i: -tasks[i].rows_left())
         with ctx.Pool(n_work, initializer=init_worker, initargs=(blob,)) as pool:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import MechanismError, ParameterError
+from ..errors import ParameterError
 from ..kinematics import end_effector_values, rest_state, solve_forward_path
 from ..model import Mechanism
 from .data import Raster, RasterSpec, homogenized, mid, plotted, space_names
@@ -103,9 +103,8 @@ def map_specs(mech: Mechanism, spaces=("motor", "ee"), resolution=60, margin: fl
     ee_names, m_names = space_names(mech, "ee"), space_names(mech, "motor")
     for k in sl:
         if k not in ee_names and k not in m_names:
-            raise MechanismError(f"unknown variable {k!r} in the slice; expected end-effector variables "
-                                 f"({', '.join(ee_names)}) or motors ({', '.join(m_names)})",
-                                 file="command line", path="--slice")
+            raise ParameterError("slice", f"unknown variable {k!r} in the slice; expected end-effector variables "
+                                 f"({', '.join(ee_names)}) or motors ({', '.join(m_names)})")
     specs: list[RasterSpec] = []
     spans = None
     for space in spaces:
