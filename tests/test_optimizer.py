@@ -131,7 +131,7 @@ def test_cli_refuses_to_resume_nothing_and_reports_bad_input(tmp_path):
 
 def _optimize_stopped_after_one_iteration(tmp_path, monkeypatch, stop):
     """`linkopt optimize` on the five-bar with ``stop()`` called after the first iteration."""
-    import linkopt.optimize as opt_mod
+    import linkopt.cli.optimize as opt_mod  # where the command looks optimize_design up
 
     real = opt_mod.optimize_design
 

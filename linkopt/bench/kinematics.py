@@ -15,11 +15,13 @@ from typing import Callable
 
 import numpy as np
 
-from ..analysis import f_sing
+from ..analysis import dense_check, design_thresholds, evaluate_design, f_sing
+from ..io import load_mechanism, resolve_config
 from ..kinematics import ds_da, evaluate, layout, solve_forward, solve_forward_path
 from ..model import Mechanism
+from ..viz import compute_rasters, ee_spec, motor_spec
 
-__all__ = ["time_median", "kinematics_benchmark", "BENCH_CASES", "shipped"]
+__all__ = ["time_median", "kinematics_benchmark", "BENCH_CASES", "shipped", "plot_benchmark", "sampling_benchmark"]
 
 #: shipped example → far motor values (file units) for the cold path
 BENCH_CASES = {
@@ -87,9 +89,6 @@ def plot_benchmark(resolution: int = 100, workers=(1, 2), mechanism: str = "five
     """Wall time (seconds, one run each) of the f_sing maps of a shipped example in both
     spaces (``resolution`` × ``resolution`` each, `linkopt.raster`), per number of workers;
     also the cells, the feasible cells and whether the arrays agree across worker counts."""
-    from ..io import load_mechanism
-    from ..viz import compute_rasters, ee_spec, motor_spec
-
     mech = load_mechanism(shipped(mechanism))
     specs = [motor_spec(mech, resolution), ee_spec(mech, resolution)]
     out: dict = {"mechanism": mech.name, "resolution": resolution, "cells": 2 * resolution * resolution,
@@ -109,18 +108,10 @@ def plot_benchmark(resolution: int = 100, workers=(1, 2), mechanism: str = "five
     return out
 
 
-__all__ += ["plot_benchmark"]
-
-
 def sampling_benchmark(repeat: int = 3, dense_n: int = 50, per_dimension: int = 3) -> dict:
     """Medians (seconds) of the sampling engine on the shipped examples: one `evaluate_design`
     (``per_dimension``^d targets: 9 for both) of the five-bar and of the neck, and one
     `dense_check` with ``dense_n``^d cells of the five-bar; with what each computed."""
-    import statistics
-
-    from ..analysis import dense_check, design_thresholds, evaluate_design
-    from ..io import load_mechanism, resolve_config
-
     out: dict = {"repeat": int(repeat), "evaluate_design": {}}
     for fname in ("five_bar.yaml", "neck_2dof.yaml"):
         mech = load_mechanism(shipped(fname))
@@ -143,6 +134,3 @@ def sampling_benchmark(repeat: int = 3, dense_n: int = 50, per_dimension: int = 
         "over_alpha_minus": int(d.over_alpha), "two_way_failures": int(d.two_way_failures),
     }
     return out
-
-
-__all__ += ["sampling_benchmark"]

@@ -22,6 +22,7 @@ def example_config(configs_dir: Path, name: str) -> Path | None:
     path = Path(configs_dir) / f"{name.removesuffix('.yaml')}.yaml"
     return path if path.exists() else None
 
+
 #: Table I of the paper: |s|, |p|, #targets, #iterations, optimization time (s)
 PAPER_TABLE_I = {
     "five_bar.yaml": {"name": "Five-bar", "s": 35, "p": 3, "targets": 9, "iterations": 8, "seconds": 15 * 60},

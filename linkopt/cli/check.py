@@ -1,0 +1,111 @@
+"""``linkopt check``: is every target reachable, away from singularities? (the sampled check, optionally dense)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import List, Optional
+
+import numpy as np
+import typer
+from rich.table import Table
+
+from ..analysis import (
+    dense_check,
+    design_thresholds,
+    evaluate_design,
+    locate_singularities,
+)
+from ..errors import MechanismError
+from ..io import check_report, load_mechanism, resolve_config
+from .app import EXIT_FAIL, EXIT_INTERRUPT, EXIT_USAGE, app
+from .render import busy, err, fmt, out, print_error, print_json
+
+__all__ = ["check"]
+
+@app.command()  # not guarded: a file's bad input is reported and the next file checked
+def check(
+    files: List[Path] = typer.Argument(..., help="Mechanism files (YAML)."),
+    config: Optional[Path] = typer.Option(None, "--config", "-c", help="Run configuration (default: built-in defaults = configs/default.yaml)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the results as JSON (one object per file; a list for several)."),
+    samples: Optional[int] = typer.Option(None, "--samples", min=2, help="Targets per end-effector variable (overrides sampling.per_dimension)."),
+    dense: Optional[int] = typer.Option(None, "--dense", min=2, help="Also sweep an N^d grid of the target box by continuation."),
+):
+    """Check designs: is every target reachable, away from singularities? Exit 0 if all pass, 1 if any fails."""
+    results, bad = [], False
+    try:
+        for f in files:
+            try:
+                mech = load_mechanism(f)
+                cfg = resolve_config(mech, config, {"sampling": {"per_dimension": samples}} if samples else None)
+            except MechanismError as e:
+                print_error(e)
+                bad = True
+                continue
+            th = design_thresholds(mech, cfg)
+            with busy(f"checking {f} …", not as_json):
+                ev = evaluate_design(mech, cfg, thresholds=th)
+                dn = dense_check(mech, th.alpha_minus, dense) if dense else None
+                located = locate_singularities(mech, ev)
+            rep = check_report(mech, ev, dn, located)
+            results.append((mech, rep))
+            if not as_json:
+                _render_check(mech, rep)
+    except KeyboardInterrupt:
+        err.print("[yellow]interrupted[/]")
+        raise typer.Exit(EXIT_INTERRUPT)
+    if as_json:
+        reps = [r for _, r in results]
+        print_json(reps[0] if len(files) == 1 and len(reps) == 1 else reps)
+    elif len(files) > 1:
+        _render_summary(results)
+    if bad:
+        raise typer.Exit(EXIT_USAGE)
+    raise typer.Exit(0 if all(r["ok"] for _, r in results) else EXIT_FAIL)
+
+
+def _render_summary(results) -> None:
+    t = Table(title="summary", header_style="bold")
+    for c in ("file", "verdict", "f_design", "reachability", "singularity", "dense"):
+        t.add_column(c)
+    for mech, r in results:
+        d = r.get("dense")
+        t.add_row(str(r["file"]), "[green]pass[/]" if r["ok"] else "[red]FAIL[/]", fmt(r["f_design"], 4),
+                  fmt(r["reachability"], 4), fmt(r["singularity"], 4),
+                  "-" if d is None else ("pass" if d["ok"] else "FAIL"))
+    out.print(t)
+
+
+def _render_check(mech, rep) -> None:
+    names = [v.name for v in mech.end_effector]
+    units = [mech.units.length if v.is_length else mech.units.angle for v in mech.end_effector]
+    t = Table(title=f"{mech.name} ({rep['file']}): {len(rep['samples'])} samples, α− = {rep['alpha_minus']:.4g}",
+              header_style="bold")
+    t.add_column("target (" + ", ".join(f"{n} {u}" for n, u in zip(names, units)) + ")")
+    t.add_column("reached")
+    t.add_column("residual", justify="right")
+    t.add_column("f_sing IK", justify="right")
+    t.add_column("adversarial at", justify="right")
+    t.add_column("f_sing adv", justify="right")
+    t.add_column("culled", justify="right")
+    for smp in rep["samples"]:
+        tgt = ", ".join(f"{smp['target'][n]:.4g}" for n in names)
+        ik, adv = smp["ik"], smp["adversarial"]
+        where = ", ".join(f"{adv['end_effector'][n]:.4g}" for n in names)
+        culled = adv["f_sing_culled"]
+        t.add_row(tgt, "[green]yes[/]" if smp["reached"] else "[red]no[/]", fmt(ik["residual"], 3),
+                  fmt(ik["f_sing"] if ik["f_sing"] is not None else np.inf, 4), where,
+                  fmt(adv["f_sing"] if adv["f_sing"] is not None else np.inf, 4),
+                  "[red]" + fmt(culled if culled is not None else np.inf, 3) + f" ({adv['kind']})[/]" if (culled is None or culled > 0) else "0")
+    out.print(t)
+    d = rep.get("dense")
+    if d is not None:
+        out.print(f"dense check: {d['cells']} cells in {d['seconds']:.1f} s; unreachable {d['unreachable']}, "
+                  f"f_sing > α− {d['over_alpha_minus']}, two-way failures {d['two_way_failures']}; "
+                  f"min σ_min FK {fmt(d['min_sigma_fk'] or 0, 3)}, min σ_min BK {fmt(d['min_sigma_bk'] or 0, 3)}, "
+                  f"max f_sing {fmt(d['max_f_sing'] if d['max_f_sing'] is not None else np.inf, 4)}")
+    out.print(f"f_design = {rep['f_design']:.4g} (reachability {rep['reachability']:.4g}, singularity {rep['singularity']:.4g}); "
+              f"{rep['seconds']:.2f} s")
+    if rep["ok"]:
+        out.print(f"[bold green]PASS[/] {rep['file']}")
+    else:
+        out.print(f"[bold red]FAIL[/] {rep['file']}: " + "; ".join(rep["verdict"]), soft_wrap=True)

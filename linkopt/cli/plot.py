@@ -1,0 +1,113 @@
+"""``linkopt plot``: maps of f_sing (paper Fig. 2, 4, 6, 8), drawings and animations of a mechanism.
+
+`linkopt.viz` (matplotlib, ≈0.3 s to import) is imported when the command runs, not at start-up.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import typer
+
+from ..atomic import write_atomic
+from ..errors import MechanismError
+from ..io import load_mechanism
+from ..kinematics import motor_values, rest_state, solve_forward_path
+from .app import EXIT_FAIL, _guard, app, assigned, flag_error, parsed
+from .render import busy, err, fmt, out
+
+__all__ = ["plot", "FLAGS"]
+
+#: library parameter → flag
+FLAGS = {"resolution": "--resolution", "slice": "--slice", "sections": "--sections", "workers": "--workers",
+         "space": "--space", "spaces": "--space", "samples": "--samples", "motors": "--motors", "before": "--before"}
+
+_SPACES = {"motor": ("motor",), "ee": ("ee",), "both": ("motor", "ee"), "none": ()}
+
+
+@app.command()
+@_guard(flags=FLAGS)
+def plot(
+    file: Path = typer.Argument(..., help="Mechanism file (YAML): the design to plot (the optimized one with --before)."),
+    space: str = typer.Option("both", "--space", help="Maps: motor, ee, both, or none (only the drawing, with --draw)."),
+    samples: bool = typer.Option(False, "--samples", help="Mark the IK (white) and adversarial (magenta) samples."),
+    slice_: Optional[str] = typer.Option(None, "--slice", help="NAME=V,... fixed values (file units) of end-effector variables or motors not plotted (3 or more variables)."),
+    sections: Optional[int] = typer.Option(None, "--sections", min=1, help="A panel of N sections of the last variable not fixed (3 or more variables)."),
+    resolution: int = typer.Option(60, "--resolution", min=4, max=1000, help="Cells per axis of each map."),
+    workers: int = typer.Option(0, "--workers", "-w", min=0, help="Processes for the maps (0: one per core); the result does not depend on it."),
+    draw: bool = typer.Option(False, "--draw", help="Also draw the mechanism: at rest, at --motors and at the worst adversarial sample."),
+    motors: Optional[str] = typer.Option(None, "--motors", help="NAME=V,... a pose (file units, others at 0) to draw and to mark on the maps."),
+    before: Optional[Path] = typer.Option(None, "--before", help="The original design: a before/after figure, FILE being the result."),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="OUT.png, OUT.svg or OUT.pdf (default: NAME_plot.png here); OUT.gif: an animation of the mechanism along the target box's boundary."),
+    force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
+):
+    """Maps of f_sing over motor and end-effector space (paper Fig. 2, 4, 6, 8) and drawings of the mechanism."""
+    # matplotlib: see the module docstring
+    from ..viz import FORMATS, boundary_motion_gif, design_figure, render
+
+    spaces = _SPACES.get(space)
+    if spaces is None:
+        raise flag_error(f"unknown --space {space!r}; expected motor, ee, both or none", "--space")
+    if not spaces and not draw:
+        raise flag_error("--space none leaves nothing to plot; add --draw", "--space")
+    out_path = output if output is not None else Path(file.name.removesuffix(".yaml").removesuffix(".yml") + "_plot.png")
+    fmt_ = out_path.suffix.lower().lstrip(".")
+    if fmt_ not in FORMATS + ("gif",):
+        raise flag_error(f"cannot tell the figure format from {out_path.name!r}; name it .png, .svg, .pdf or .gif", "-o")
+    if out_path.exists() and not force:
+        raise MechanismError(f"{out_path} exists; use --force to overwrite it", file=str(out_path))
+    mech = load_mechanism(file)
+    if fmt_ == "gif":
+        with busy("drawing the motion …"):
+            try:
+                data = boundary_motion_gif(mech)
+            except ValueError as e:
+                err.print(f"[red]cannot animate:[/] {e}", highlight=False)
+                raise typer.Exit(EXIT_FAIL)
+        write_atomic(out_path, data)
+        out.print(f"wrote {out_path}", highlight=False)
+        return
+    orig = load_mechanism(before) if before is not None else None
+    sl = _slice(mech, slice_) if slice_ else {}
+    poses = [("--motors pose", _pose(mech, motors))] if motors is not None else []
+    with busy("computing the maps …"):
+        fig, rasters = design_figure(mech, spaces, resolution, slice=sl, sections=sections, workers=workers,
+                                     samples=samples, draw=draw, poses=poses, before=orig)
+    write_atomic(out_path, render(fig, fmt_))
+    for r in rasters:
+        _print_raster(r)
+    out.print(f"wrote {out_path}", highlight=False)
+
+
+def _slice(mech, text: str) -> dict:
+    """``--slice NAME=V,...`` in SI, for end-effector variables or motors."""
+    ee_names, m_names = [v.name for v in mech.end_effector], [m.name for m in mech.motors]
+    given = parsed(text, list(dict.fromkeys(ee_names + m_names)), "variables", "--slice")
+    sl = {}
+    for k, v in given.items():  # file units -> SI
+        sl[k] = v / (mech.ee_scales()[ee_names.index(k)] if k in ee_names else mech.motor_scales()[m_names.index(k)])
+    return sl
+
+
+def _pose(mech, motors: str):
+    """The state at ``--motors`` (by a path from rest); exit 1 if it cannot be reached."""
+    m_names = [m.name for m in mech.motors]
+    target = assigned(motors, m_names, "motors", "--motors", mech.motor_scales(), motor_values(mech, rest_state(mech)))
+    res = solve_forward_path(mech, target)
+    if not res.success:
+        err.print(f"[red]cannot draw --motors {motors}:[/] {res.message} (reached {100 * res.fraction:.4g}% of the way)",
+                  highlight=False)
+        raise typer.Exit(EXIT_FAIL)
+    return res.x
+
+
+def _print_raster(r) -> None:
+    feas = r.feasible
+    rng = (f", f_sing {fmt(float(np.min(r.f_sing[feas])), 4)} … {fmt(float(np.max(r.f_sing[feas])), 4)}"
+           if feas.any() else "")
+    fixed = "".join(f", {k} = {fmt(v * r.fixed_scales[k], 4)}" for k, v in r.fixed.items())
+    out.print(f"{r.mechanism}: {'motor' if r.space == 'motor' else 'end-effector'} space "
+              f"({r.names[0]}, {r.names[1]}{fixed}): {int(feas.sum())} of {feas.size} cells feasible{rng}",
+              highlight=False)
