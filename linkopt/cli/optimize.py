@@ -6,13 +6,6 @@ from pathlib import Path
 from typing import Optional
 
 import typer
-from rich.progress import (
-    BarColumn,
-    Progress,
-    TextColumn,
-    TimeElapsedColumn,
-    TimeRemainingColumn,
-)
 from rich.table import Table
 
 from ..errors import MechanismError
@@ -96,8 +89,17 @@ def optimize(
     raise typer.Exit(0 if res.success else EXIT_FAIL)
 
 
-def _progress(total: int) -> Progress:
+def _progress(total: int):
     """A started live progress bar (terminal only)."""
+    # rich.progress (with rich.live) adds ≈7-9 ms to every command's start-up: imported only for a live bar
+    from rich.progress import (
+        BarColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
     progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
                         TextColumn("{task.fields[info]}"), TimeElapsedColumn(), TimeRemainingColumn(), console=out)
     progress.add_task("optimizing", total=total, info="")
@@ -105,7 +107,7 @@ def _progress(total: int) -> Progress:
     return progress
 
 
-def _on_iteration(info: dict, progress: Progress | None, as_json: bool) -> None:
+def _on_iteration(info: dict, progress, as_json: bool) -> None:
     line = (f"iteration {info['iteration']}/{info['iterations']}: best f_design {info['best_f_design']:.4g} "
             f"(reach {info['best_reachability']:.3g}, singular {info['best_singularity']:.3g}), "
             f"objective {info['best_objective']:.4g}, {info['evaluations_per_second']:.2f} evaluations/s, "

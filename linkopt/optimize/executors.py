@@ -9,8 +9,8 @@ same run whatever the executor and the number of workers.
 
 from __future__ import annotations
 
+import concurrent.futures  # its .process (the pool, ≈5 ms to import) loads on first use, not at start-up
 import signal
-from concurrent.futures import Executor, ProcessPoolExecutor
 from multiprocessing import get_context
 
 from ..errors import ParameterError
@@ -49,7 +49,7 @@ class Evaluator:
 
     def __init__(self, problem: DesignProblem, workers: int, executor: str = "local", scheduler: str | None = None):
         self.problem = problem
-        self.pool: Executor | None = None
+        self.pool: concurrent.futures.Executor | None = None
         self.client = None
         if executor == "dask" or scheduler:
             # optional extra linkopt[dask], heavy: imported only when asked for
@@ -58,7 +58,7 @@ class Evaluator:
             self.client = Client(scheduler) if scheduler else Client(processes=True, n_workers=max(1, workers))
             self._remote = self.client.scatter(problem, broadcast=True)
         elif workers > 1:
-            self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
+            self.pool = concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
                                             initializer=_init_worker, initargs=(problem,))
 
     def map(self, tasks: list[tuple]) -> list[ParticleResult]:

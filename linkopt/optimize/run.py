@@ -28,22 +28,9 @@ from ..atomic import write_atomic
 from ..errors import MechanismError
 from ..model import Mechanism
 
-__all__ = [
-    "CHECKPOINT",
-    "HISTORY",
-    "RunFolder",
-    "RunFolderError",
-    "default_output",
-    "default_run_dir",
-    "prepare_run",
-    "read_checkpoint",
-    "write_run_files",
-    "history_csv",
-    "sigterm_as_interrupt",
-    "optimized_header",
-    "optimized_description",
-    "write_optimized",
-]
+__all__ = ["CHECKPOINT", "HISTORY", "RunFolder", "RunFolderError", "default_output", "default_run_dir",
+           "prepare_run", "read_checkpoint", "write_run_files", "history_csv", "sigterm_as_interrupt",
+           "optimized_header", "optimized_description", "write_optimized"]
 
 CHECKPOINT = "checkpoint.json"
 HISTORY = "history.csv"
