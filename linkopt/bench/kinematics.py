@@ -4,6 +4,8 @@ Kinematics (per mechanism): a warm-started FK solve (each motor +1° from an
 assembled state), the dense linear algebra it needs (one m×n least-squares step,
 ``numpy.linalg.lstsq``, times the solve's iterations) and their ratio, a cold
 FK path from rest to a far motor value, one f_sing evaluation, one ds/da.
+Sampling: one `evaluate_design` per shipped example and one `dense_check`.
+Maps: the f_sing rasters of `linkopt.viz` per number of workers.
 """
 
 from __future__ import annotations
