@@ -35,7 +35,8 @@ def flag_error(message: str, flag: str) -> MechanismError:
 def _guard(fn=None, *, flags: dict[str, str] | None = None):
     """Bad input → one message and exit 2; Ctrl-C → exit 130; never a traceback for those.
 
-    ``flags``: library parameter → this command's flag, for a `ParameterError` (default ``--NAME``)."""
+    ``flags``: library parameter → this command's flag, for a `ParameterError` (default ``--NAME``;
+    ``""``: no flag)."""
 
     def decorate(fn):
         @functools.wraps(fn)

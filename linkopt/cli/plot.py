@@ -20,9 +20,10 @@ from .render import busy, err, fmt, out
 
 __all__ = ["plot", "FLAGS"]
 
-#: library parameter → flag
+#: library parameter → flag ("": none, the message alone after ``command line:``)
 FLAGS = {"resolution": "--resolution", "slice": "--slice", "sections": "--sections", "workers": "--workers",
-         "space": "--space", "spaces": "--space", "samples": "--samples", "motors": "--motors", "before": "--before"}
+         "space": "--space", "spaces": "--space", "samples": "--samples", "motors": "--motors", "before": "--before",
+         "variable": ""}
 
 _SPACES = {"motor": ("motor",), "ee": ("ee",), "both": ("motor", "ee"), "none": ()}
 
