@@ -59,7 +59,11 @@ def _rel(path: Path) -> str:
     return str(path.relative_to(PKG.parent))
 
 
-@pytest.mark.parametrize("path", [p for p in MODULES if p.name != "__init__.py" or p.parent != PKG], ids=_rel)
+#: the package's entry points (``import linkopt``, ``python -m linkopt``) sit above every layer
+ENTRY_POINTS = {PKG / "__init__.py", PKG / "__main__.py"}
+
+
+@pytest.mark.parametrize("path", [p for p in MODULES if p not in ENTRY_POINTS], ids=_rel)
 def test_imports_go_down_the_layers_through_public_seams(path):
     tree = ast.parse(path.read_text())
     unit = _unit(path)
@@ -108,3 +112,26 @@ def test_all_is_declared_once(path):
     augmented = [n.lineno for n in ast.walk(tree) if isinstance(n, ast.AugAssign)
                  and isinstance(n.target, ast.Name) and n.target.id == "__all__"]
     assert not augmented, f"{_rel(path)}: __all__ extended at lines {augmented}; declare it once"
+
+
+#: imports that may wait until a function needs them: heavy optional libraries (matplotlib, through
+#: viz and bench, costs ~0.3 s of start-up; distributed is an extra; rich.progress only for a live bar)
+LAZY = {"viz", "bench", "matplotlib", "distributed", "dask", "mujoco", "rich.progress"}
+
+
+@pytest.mark.parametrize("path", MODULES, ids=_rel)
+def test_imports_are_at_module_top_unless_heavy_and_optional(path):
+    tree = ast.parse(path.read_text())
+    for fn in ast.walk(tree):
+        if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            continue
+        for node in ast.walk(fn):
+            if isinstance(node, ast.Import):
+                mods = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                mods = [node.module or node.names[0].name]
+            else:
+                continue
+            for m in mods:
+                assert m in LAZY or m.split(".")[0] in LAZY, \
+                    f"{_rel(path)}:{node.lineno} imports {m} inside {fn.name}; import it at the module top"

@@ -283,6 +283,15 @@ def test_cli_writes_each_format_and_refuses_to_overwrite(tmp_path):
     assert not list(tmp_path.glob(".*.tmp"))  # written atomically, nothing left behind
 
 
+def test_cli_marks_the_samples_of_both_designs(tmp_path):
+    """--samples evaluates each design under its own resolved configuration (the CLI passes it)."""
+    png = tmp_path / "samples.png"
+    r = run("plot", FIVE_BAR, "--space", "ee", "--resolution", "8", "--workers", "1", "--samples",
+            "--before", FIVE_BAR, "-o", png)
+    assert r.exit_code == 0, r.output
+    assert _png_pixels(png.read_bytes()).std() > 10
+
+
 @pytest.mark.parametrize("args, words", [
     (["--slice", "yaw=3"], "unknown variable 'yaw'"),
     (["--slice", "x=3"], "fewer than 2"),

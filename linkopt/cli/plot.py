@@ -13,7 +13,7 @@ import typer
 
 from ..atomic import write_atomic
 from ..errors import MechanismError
-from ..io import load_mechanism
+from ..io import load_mechanism, resolve_config
 from ..kinematics import motor_values, rest_state, solve_forward_path
 from .app import EXIT_FAIL, _guard, app, assigned, flag_error, parsed
 from .render import busy, err, fmt, out
@@ -75,7 +75,9 @@ def plot(
     poses = [("--motors pose", _pose(mech, motors))] if motors is not None else []
     with busy("computing the maps …"):
         fig, rasters = design_figure(mech, spaces, resolution, slice=sl, sections=sections, workers=workers,
-                                     samples=samples, draw=draw, poses=poses, before=orig)
+                                     samples=samples, draw=draw, poses=poses, before=orig,
+                                     config=resolve_config(mech, None) if samples else None,
+                                     before_config=resolve_config(orig, None) if samples and orig is not None else None)
     write_atomic(out_path, render(fig, fmt_))
     for r in rasters:
         _print_raster(r)
