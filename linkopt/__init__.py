@@ -3,8 +3,8 @@
 Implements Maloisel, Knoop, Thomaszewski, Bächer and Coros, *Singularity-Aware
 Design Optimization for Multi-Degree-of-Freedom Spatial Linkages*, IEEE RA-L 2021.
 
-Layers, low to high: spatial → model/state → constraints → solvers →
-kinematics → singularity → (sampling → design → optimizer) → io / plots → cli.
+Subpackages by layer, low to high (docs/architecture.md): solvers (generic) → model →
+kinematics → analysis → optimize → io / viz → bench → cli.
 """
 
 import os as _os

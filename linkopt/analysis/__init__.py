@@ -3,108 +3,17 @@
 Singularity kinds are the systems' names, "fk" (forward) and "bk" (backward) (`linkopt.model.kinds`).
 """
 
-from .design import (
-    REACH_TOL,
-    DesignEvaluation,
-    design_thresholds,
-    evaluate_design,
-    locate_singularities,
-    partial_gradient,
-    worst_flagged,
-)
-from .grid import (
-    motor_space_scale,
-    snake_order,
-    target_grid,
-)
-from .local import (
-    LocalQuantities,
-    ee_residual,
-    measure_with_gradient,
-    sigma_derivatives,
-)
-from .locate import (
-    SingularPoint,
-    locate_singularity,
-)
-from .samples import (
-    ADV_FTOL,
-    WALL_FACTOR,
-    AdversarialSample,
-    AdversarialWeights,
-    FKContinuation,
-    IKSample,
-    adversarial_gradient,
-    adversarial_objective,
-    adversarial_sample,
-    adversarial_value,
-    ik_residual,
-    ik_sample,
-)
-from .singularity import (
-    SingularityMeasure,
-    f_sing,
-    sigma_min,
-    sigma_min_bk,
-    sigma_min_fk,
-    singularity_measure,
-)
-from .sweep import (
-    DenseResult,
-    Sweep,
-    dense_check,
-    grid_axes,
-    sweep_backward,
-    sweep_forward,
-)
-from .thresholds import (
-    Thresholds,
-    barrier,
-    barrier_grad,
-)
+from . import design, grid, local, locate, samples, singularity, sweep, thresholds
 
-__all__ = [
-    "Thresholds",
-    "barrier",
-    "barrier_grad",
-    "SingularityMeasure",
-    "sigma_min",
-    "sigma_min_fk",
-    "sigma_min_bk",
-    "singularity_measure",
-    "f_sing",
-    "target_grid",
-    "snake_order",
-    "motor_space_scale",
-    "LocalQuantities",
-    "sigma_derivatives",
-    "measure_with_gradient",
-    "ee_residual",
-    "FKContinuation",
-    "IKSample",
-    "AdversarialSample",
-    "AdversarialWeights",
-    "ik_sample",
-    "ik_residual",
-    "adversarial_sample",
-    "adversarial_value",
-    "adversarial_objective",
-    "adversarial_gradient",
-    "WALL_FACTOR",
-    "ADV_FTOL",
-    "SingularPoint",
-    "locate_singularity",
-    "DesignEvaluation",
-    "design_thresholds",
-    "evaluate_design",
-    "partial_gradient",
-    "REACH_TOL",
-    "worst_flagged",
-    "locate_singularities",
-    "Sweep",
-    "sweep_backward",
-    "sweep_forward",
-    "DenseResult",
-    "dense_check",
-    "grid_axes",
-]
+# the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
+__all__ = [*design.__all__, *grid.__all__, *local.__all__, *locate.__all__, *samples.__all__, *singularity.__all__,
+           *sweep.__all__, *thresholds.__all__]
+
+from .design import *  # noqa: E402,F401,F403
+from .grid import *  # noqa: E402,F401,F403
+from .local import *  # noqa: E402,F401,F403
+from .locate import *  # noqa: E402,F401,F403
+from .samples import *  # noqa: E402,F401,F403
+from .singularity import *  # noqa: E402,F401,F403
+from .sweep import *  # noqa: E402,F401,F403
+from .thresholds import *  # noqa: E402,F401,F403

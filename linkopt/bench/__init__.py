@@ -1,29 +1,9 @@
 """`linkopt bench`: kinematics, sampling and map benchmarks, and the paper's Table I."""
 
-from .kinematics import (
-    BENCH_CASES,
-    kinematics_benchmark,
-    plot_benchmark,
-    sampling_benchmark,
-    shipped,
-    time_median,
-)
-from .paper import (
-    PAPER_TABLE_I,
-    example_config,
-    optimization_benchmark,
-    table_one,
-)
+from . import kinematics, paper
 
-__all__ = [
-    "time_median",
-    "kinematics_benchmark",
-    "BENCH_CASES",
-    "shipped",
-    "plot_benchmark",
-    "sampling_benchmark",
-    "PAPER_TABLE_I",
-    "optimization_benchmark",
-    "table_one",
-    "example_config",
-]
+# the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
+__all__ = [*kinematics.__all__, *paper.__all__]
+
+from .kinematics import *  # noqa: E402,F401,F403
+from .paper import *  # noqa: E402,F401,F403

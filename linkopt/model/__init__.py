@@ -1,73 +1,11 @@
 """Spatial algebra (rotations, quaternions) and the immutable mechanism model (parsed once, never changed; a new design is `Mechanism.with_parameters`)."""
 
-from .joints import (
-    AT_FIELDS,
-    AXIS_FIELDS,
-    JOINT_ROWS,
-    JOINT_SPECS,
-    JOINT_TYPES,
-    AngleReading,
-    JointSpec,
-    is_planar_joint,
-    joint_angle,
-    joint_vector,
-)
-from .kinds import SINGULARITY_WORD, SYSTEMS, System
-from .mechanism import (
-    ANGLE_UNITS,
-    GROUND,
-    LENGTH_UNITS,
-    DesignParameter,
-    EndEffectorVar,
-    Joint,
-    Mechanism,
-    Motor,
-    Move,
-    Units,
-    frozen_array,
-)
-from .spatial import (
-    axis_angle_matrix,
-    matrix_to_quat,
-    perpendicular_basis,
-    quat_exp,
-    quat_multiply,
-    quat_to_matrix,
-    rotate_quat,
-    skew,
-)
+from . import joints, kinds, mechanism, spatial
 
-__all__ = [
-    "System",
-    "SYSTEMS",
-    "SINGULARITY_WORD",
-    "quat_to_matrix",
-    "matrix_to_quat",
-    "quat_multiply",
-    "quat_exp",
-    "rotate_quat",
-    "axis_angle_matrix",
-    "skew",
-    "perpendicular_basis",
-    "GROUND",
-    "JOINT_TYPES",
-    "JOINT_ROWS",
-    "JOINT_SPECS",
-    "JointSpec",
-    "AngleReading",
-    "AT_FIELDS",
-    "AXIS_FIELDS",
-    "joint_vector",
-    "joint_angle",
-    "is_planar_joint",
-    "LENGTH_UNITS",
-    "ANGLE_UNITS",
-    "frozen_array",
-    "Units",
-    "Joint",
-    "Motor",
-    "EndEffectorVar",
-    "Move",
-    "DesignParameter",
-    "Mechanism",
-]
+# the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
+__all__ = [*joints.__all__, *kinds.__all__, *mechanism.__all__, *spatial.__all__]
+
+from .joints import *  # noqa: E402,F401,F403
+from .kinds import *  # noqa: E402,F401,F403
+from .mechanism import *  # noqa: E402,F401,F403
+from .spatial import *  # noqa: E402,F401,F403
