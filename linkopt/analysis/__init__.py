@@ -1,14 +1,26 @@
-"""The paper's analysis: thresholds, f_sing, the target grid, IK and adversarial samples, f_design, the dense sweep.
+"""The paper's analysis: thresholds, f_sing, the target grid, IK and adversarial samples, f_design, the dense sweep;
+the time and memory estimates that bound a request (budget).
 
 Singularity kinds are the systems' names, "fk" (forward) and "bk" (backward) (`linkopt.model.kinds`).
 """
 
-from . import design, grid, local, locate, samples, singularity, sweep, thresholds
+from . import (
+    budget,
+    design,
+    grid,
+    local,
+    locate,
+    samples,
+    singularity,
+    sweep,
+    thresholds,
+)
 
 # the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
-__all__ = [*design.__all__, *grid.__all__, *local.__all__, *locate.__all__, *samples.__all__, *singularity.__all__,
-           *sweep.__all__, *thresholds.__all__]
+__all__ = [*budget.__all__, *design.__all__, *grid.__all__, *local.__all__, *locate.__all__, *samples.__all__,
+           *singularity.__all__, *sweep.__all__, *thresholds.__all__]
 
+from .budget import *  # noqa: E402,F401,F403
 from .design import *  # noqa: E402,F401,F403
 from .grid import *  # noqa: E402,F401,F403
 from .local import *  # noqa: E402,F401,F403

@@ -14,11 +14,11 @@ from typing import Optional
 import typer
 from rich.table import Table
 
-from ..atomic import write_atomic
 from ..errors import MechanismError
 from ..io import dump_mechanism, load_mechanism, resolve_config
 from ..optimize import write_optimized
 from .app import _guard, app, flag_error
+from .outputs import check_folder, write_output
 from .render import duration, err, out, print_json
 
 __all__ = ["bench"]
@@ -62,8 +62,8 @@ def bench(
         rows = _table(lb, examples, write, force, workers, as_json) if table else _five_bar(lb, workers, as_json)
         result["optimization"] = rows
         if table and write is not None:
-            write_atomic(write / "table.json", json.dumps({"machine": result["machine"], "rows": rows}, indent=1,
-                                                          default=str))
+            write_output(write / "table.json", json.dumps({"machine": result["machine"], "rows": rows}, indent=1,
+                                                          default=str), "--write")
         if not as_json:
             _render_optimization(rows)
     if as_json:
@@ -144,6 +144,7 @@ def _table(lb, examples: str | None, write: Path | None, force: bool, workers: i
                              + ", ".join(sorted(known)), "--examples")
     on_result = None
     if write is not None:
+        check_folder(write, "--write")  # before hours of work: a folder, writable, space left
         for f in lb.PAPER_TABLE_I:
             target = write / f
             if (only_set is None or f.removesuffix(".yaml") in only_set) and target.exists() and not force:

@@ -12,31 +12,44 @@ from rich.table import Table
 from ..analysis import (
     dense_check,
     design_thresholds,
+    estimate,
     evaluate_design,
     locate_singularities,
 )
 from ..errors import MechanismError
 from ..io import check_report, load_mechanism, resolve_config
-from .app import EXIT_FAIL, EXIT_INTERRUPT, EXIT_USAGE, app
-from .render import busy, err, fmt, out, print_error, print_json
+from .app import EXIT_FAIL, EXIT_INTERRUPT, EXIT_USAGE, _guard, app, flag_error
+from .render import NO_LIMIT, busy, err, fmt, out, print_error, print_json
 
 __all__ = ["check"]
 
-@app.command()  # not guarded: a file's bad input is reported and the next file checked
+
+@app.command()
+@_guard  # a file's bad input is reported and the next file checked; this guards the rest (exit 2, Ctrl-C 130)
 def check(
     files: List[Path] = typer.Argument(..., help="Mechanism files (YAML)."),
     config: Optional[Path] = typer.Option(None, "--config", "-c", help="Run configuration (default: built-in defaults = configs/default.yaml)."),
     as_json: bool = typer.Option(False, "--json", help="Print the results as JSON (one object per file; a list for several)."),
     samples: Optional[int] = typer.Option(None, "--samples", min=2, help="Targets per end-effector variable (overrides sampling.per_dimension)."),
     dense: Optional[int] = typer.Option(None, "--dense", min=2, help="Also sweep an N^d grid of the target box by continuation."),
+    no_limit: bool = typer.Option(False, "--no-limit", help="Run even a check estimated to take over 1 h or 4 GB (refused by default)."),
 ):
-    """Check designs: is every target reachable, away from singularities? Exit 0 if all pass, 1 if any fails."""
+    """Check designs: is every target reachable, away from singularities? Exit 0 if all pass, 1 if any fails,
+    2 on bad input (a file that cannot be read is reported and the others checked; with --json nothing
+    is printed for it), 130 interrupted.
+
+    The number of targets (samples^d) and of dense cells (dense^d, d end-effector variables) is
+    bounded: a request estimated to take over 1 h or 4 GB (`linkopt.analysis.estimate`) is refused
+    with the estimate and the largest value within the limits, unless --no-limit.
+    """
     results, bad = [], False
     try:
         for f in files:
             try:
                 mech = load_mechanism(f)
                 cfg = resolve_config(mech, config, {"sampling": {"per_dimension": samples}} if samples else None)
+                if not no_limit:
+                    _within_limits(mech, cfg, samples, dense, config)
             except MechanismError as e:
                 print_error(e)
                 bad = True
@@ -53,7 +66,7 @@ def check(
     except KeyboardInterrupt:
         err.print("[yellow]interrupted[/]")
         raise typer.Exit(EXIT_INTERRUPT)
-    if as_json:
+    if as_json and results:  # nothing on stdout when no file could be checked
         reps = [r for _, r in results]
         print_json(reps[0] if len(files) == 1 and len(reps) == 1 else reps)
     elif len(files) > 1:
@@ -61,6 +74,23 @@ def check(
     if bad:
         raise typer.Exit(EXIT_USAGE)
     raise typer.Exit(0 if all(r["ok"] for _, r in results) else EXIT_FAIL)
+
+
+def _within_limits(mech, cfg, samples: int | None, dense: int | None, config: Path | None) -> None:
+    """Refuse (`MechanismError`) a number of targets or dense cells estimated beyond the limits."""
+    d, bodies = len(mech.end_effector), mech.n_bodies
+    k = int(cfg["sampling"]["per_dimension"])
+    e = estimate("targets", k, d, bodies)
+    if not e.within:
+        message = f"{k} per variable gives, on {mech.name}, {e.describe()}; {NO_LIMIT}"
+        if samples:
+            raise flag_error(message, "--samples")
+        raise MechanismError(message, file=str(config) if config is not None else mech.source,
+                             path="sampling.per_dimension")
+    if dense:
+        e = estimate("cells", dense, d, bodies)
+        if not e.within:
+            raise flag_error(f"{dense} per variable gives, on {mech.name}, {e.describe()}; {NO_LIMIT}", "--dense")
 
 
 def _render_summary(results) -> None:

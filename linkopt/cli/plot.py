@@ -5,18 +5,20 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Optional
 
 import numpy as np
 import typer
 
-from ..atomic import write_atomic
+from ..analysis import estimate
 from ..errors import MechanismError
 from ..io import load_mechanism, resolve_config
 from ..kinematics import motor_values, rest_state, solve_forward_path
 from .app import EXIT_FAIL, _guard, app, assigned, flag_error, parsed
-from .render import busy, err, fmt, out
+from .outputs import check_output, write_output
+from .render import NO_LIMIT, busy, err, fmt, out
 
 __all__ = ["plot", "FLAGS"]
 
@@ -36,15 +38,22 @@ def plot(
     samples: bool = typer.Option(False, "--samples", help="Mark the IK (white) and adversarial (magenta) samples."),
     slice_: Optional[str] = typer.Option(None, "--slice", help="NAME=V,... fixed values (file units) of end-effector variables or motors not plotted (3 or more variables)."),
     sections: Optional[int] = typer.Option(None, "--sections", min=1, help="A panel of N sections of the last variable not fixed (3 or more variables)."),
-    resolution: int = typer.Option(60, "--resolution", min=4, max=1000, help="Cells per axis of each map."),
+    resolution: int = typer.Option(60, "--resolution", min=4, help="Cells per axis of each map."),
     workers: int = typer.Option(0, "--workers", "-w", min=0, help="Processes for the maps (0: one per core); the result does not depend on it."),
     draw: bool = typer.Option(False, "--draw", help="Also draw the mechanism: at rest, at --motors and at the worst adversarial sample."),
     motors: Optional[str] = typer.Option(None, "--motors", help="NAME=V,... a pose (file units, others at 0) to draw and to mark on the maps."),
     before: Optional[Path] = typer.Option(None, "--before", help="The original design: a before/after figure, FILE being the result."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="OUT.png, OUT.svg or OUT.pdf (default: NAME_plot.png here); OUT.gif: an animation of the mechanism along the target box's boundary."),
     force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
+    no_limit: bool = typer.Option(False, "--no-limit", help="Draw even maps estimated to take over 1 h or 4 GB (refused by default)."),
 ):
-    """Maps of f_sing over motor and end-effector space (paper Fig. 2, 4, 6, 8) and drawings of the mechanism."""
+    """Maps of f_sing over motor and end-effector space (paper Fig. 2, 4, 6, 8) and drawings of the mechanism.
+
+    The map cells (resolution² × maps × sections) are bounded: maps estimated to take over 1 h or
+    4 GB (`linkopt.analysis.estimate`) are refused with the estimate and the largest --resolution or
+    --sections within the limits, unless --no-limit. -o is checked before any work: a folder, a
+    read-only or full disk is refused (exit 2); a write that still fails is one line, exit 2.
+    """
     # matplotlib: see the module docstring
     from ..viz import FORMATS, boundary_motion_gif, design_figure, render
 
@@ -54,6 +63,7 @@ def plot(
     if not spaces and not draw:
         raise flag_error("--space none leaves nothing to plot; add --draw", "--space")
     out_path = output if output is not None else Path(file.name.removesuffix(".yaml").removesuffix(".yml") + "_plot.png")
+    check_output(out_path, "-o")  # before any work: not a folder, writable, space left
     fmt_ = out_path.suffix.lower().lstrip(".")
     if fmt_ not in FORMATS + ("gif",):
         raise flag_error(f"cannot tell the figure format from {out_path.name!r}; name it .png, .svg, .pdf or .gif", "-o")
@@ -67,10 +77,12 @@ def plot(
             except ValueError as e:
                 err.print(f"[red]cannot animate:[/] {e}", highlight=False)
                 raise typer.Exit(EXIT_FAIL)
-        write_atomic(out_path, data)
+        write_output(out_path, data, "-o")
         out.print(f"wrote {out_path}", highlight=False)
         return
     orig = load_mechanism(before) if before is not None else None
+    if spaces and not no_limit:
+        _within_limits(mech, orig, len(spaces), resolution, sections, workers)
     sl = _slice(mech, slice_) if slice_ else {}
     poses = [("--motors pose", _pose(mech, motors))] if motors is not None else []
     with busy("computing the maps …"):
@@ -78,10 +90,28 @@ def plot(
                                      samples=samples, draw=draw, poses=poses, before=orig,
                                      config=resolve_config(mech, None) if samples else None,
                                      before_config=resolve_config(orig, None) if samples and orig is not None else None)
-    write_atomic(out_path, render(fig, fmt_))
+    write_output(out_path, render(fig, fmt_), "-o")
     for r in rasters:
         _print_raster(r)
     out.print(f"wrote {out_path}", highlight=False)
+
+
+def _within_limits(mech, orig, spaces: int, resolution: int, sections: int | None, workers: int) -> None:
+    """Refuse (`MechanismError`) maps estimated beyond the limits (`linkopt.analysis.estimate`)."""
+    maps = spaces * (2 if orig is not None else 1)
+    bodies = max(m.n_bodies for m in (mech, orig) if m is not None)
+    w = workers or (os.cpu_count() or 1)
+    n_maps = maps * (sections or 1)
+    e = estimate("raster cells", resolution, 2, bodies, multiplier=n_maps, workers=w, over="")
+    if e.within:
+        return
+    if sections:  # name the flag whose reduction helps most: the sections, unless the maps are too large alone
+        es = estimate("raster cells", sections, 1, bodies, multiplier=maps * resolution ** 2, workers=w)
+        if es.largest >= 1:
+            raise flag_error(f"{sections} sections of {maps} map{'s' if maps > 1 else ''} at --resolution {resolution} "
+                             f"give {es.describe()}; {NO_LIMIT}", "--sections")
+    raise flag_error(f"{resolution} cells per axis of {n_maps} map{'s' if n_maps > 1 else ''} give {e.describe()}; "
+                     f"{NO_LIMIT}", "--resolution")
 
 
 def _slice(mech, text: str) -> dict:

@@ -9,7 +9,10 @@ from contextlib import nullcontext
 import numpy as np
 from rich.console import Console
 
-__all__ = ["out", "err", "fmt", "finite", "print_json", "print_error", "duration", "busy"]
+__all__ = ["out", "err", "fmt", "finite", "print_json", "print_error", "duration", "busy", "NO_LIMIT"]
+
+#: how to run a request refused for its estimated time or memory (`linkopt.analysis.estimate`)
+NO_LIMIT = "add --no-limit if you mean it"
 
 out = Console()
 if not out.is_terminal:  # CI logs: wide enough for the sample tables

@@ -18,8 +18,8 @@ from ..kinematics import (
     solve_backward_path,
     solve_forward_path,
 )
-from .app import EXIT_FAIL, _guard, app, assigned
-from .render import finite, fmt, out, print_json
+from .app import EXIT_FAIL, _guard, app, assigned, flag_error, parsed
+from .render import err, finite, fmt, out, print_json
 
 __all__ = ["solve"]
 
@@ -31,8 +31,14 @@ def solve(
     motors: Optional[str] = typer.Option(None, "--motors", help="Forward kinematics: NAME=V,... in the file's units (others stay at 0)."),
     ee: Optional[str] = typer.Option(None, "--ee", help="Backward kinematics: NAME=V,... in the file's units (others stay at rest)."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON (format spec)."),
+    allow_out_of_range: bool = typer.Option(False, "--allow-out-of-range", help="Solve for --motors beyond a motor's range (refused by default)."),
 ):
-    """Solve the pose for motor values (FK) or end-effector values (BK), following a path from rest."""
+    """Solve the pose for motor values (FK) or end-effector values (BK), following a path from rest.
+
+    A --motors value beyond the motor's range (joints.NAME.motor.range) is refused (exit 2) unless
+    --allow-out-of-range. An --ee value outside the target box (end_effector.NAME.range) is solved,
+    with a warning on stderr: the box is what the design should reach, not a limit of the mechanism.
+    """
     if (motors is None) == (ee is None):
         raise MechanismError("give exactly one of --motors NAME=V,... or --ee NAME=V,...", file="command line")
     mech = load_mechanism(file)
@@ -40,11 +46,14 @@ def solve(
     if motors is not None:
         names, scale = [m.name for m in mech.motors], mech.motor_scales()
         target = assigned(motors, names, "motors", "--motors", scale, motor_values(mech, s0))
+        if not allow_out_of_range:
+            _motors_in_range(mech, parsed(motors, names, "motors", "--motors"))
         res = solve_forward_path(mech, target, s0)
         kind = "forward"
     else:
         names, scale = [v.name for v in mech.end_effector], mech.ee_scales()
         target = assigned(ee, names, "end-effector variables", "--ee", scale, end_effector_values(mech, s0))
+        _warn_outside_box(mech, parsed(ee, names, "end-effector variables", "--ee"))
         res = solve_backward_path(mech, target, s0)
         kind = "backward"
     rep = pose_report(mech, res.x)
@@ -59,6 +68,37 @@ def solve(
     else:
         _render_solve(mech, data)
     raise typer.Exit(0 if res.success else EXIT_FAIL)
+
+
+def _outside(value: float, lo: float, hi: float) -> bool:
+    tol = 1e-9 * max(1.0, abs(lo), abs(hi))
+    return not (lo - tol <= value <= hi + tol)
+
+
+def _motors_in_range(mech, given: dict) -> None:
+    """Refuse (exit 2) a given motor value (file units) beyond its motor's range."""
+    scale = mech.motor_scales()
+    for i, m in enumerate(mech.motors):
+        if m.name not in given or m.range is None:
+            continue
+        lo, hi = m.range[0] * scale[i], m.range[1] * scale[i]
+        if _outside(given[m.name], lo, hi):
+            unit = mech.units.angle if m.kind == "angle" else mech.units.length
+            raise flag_error(f"{m.name}={given[m.name]:g} is beyond the motor's range [{lo:g}, {hi:g}] {unit} "
+                             f"(joints.{mech.joints[m.joint].name}.motor.range in {mech.source}); "
+                             "add --allow-out-of-range to solve there anyway", "--motors")
+
+
+def _warn_outside_box(mech, given: dict) -> None:
+    """A warning on stderr for a given end-effector value (file units) outside the target box."""
+    scale = mech.ee_scales()
+    for i, v in enumerate(mech.end_effector):
+        lo, hi = v.range[0] * scale[i], v.range[1] * scale[i]
+        if v.name in given and _outside(given[v.name], lo, hi):
+            unit = mech.units.length if v.is_length else mech.units.angle
+            err.print(f"[yellow]warning:[/] --ee {v.name}={given[v.name]:g} is outside the target box "
+                      f"[{lo:g}, {hi:g}] {unit} (end_effector.{v.name}.range); solving anyway", highlight=False,
+                      soft_wrap=True)
 
 
 def _render_solve(mech, data) -> None:
