@@ -100,8 +100,8 @@ def _within_limits(mech, orig, spaces: int, resolution: int, sections: int | Non
     """Refuse (`MechanismError`) maps estimated beyond the limits (`linkopt.analysis.estimate`)."""
     maps = spaces * (2 if orig is not None else 1)
     bodies = max(m.n_bodies for m in (mech, orig) if m is not None)
-    w = workers or (os.cpu_count() or 1)
     n_maps = maps * (sections or 1)
+    w = min(workers or (os.cpu_count() or 1), 2 * n_maps)  # compute_rasters shares out the halves of the maps
     e = estimate("raster cells", resolution, 2, bodies, multiplier=n_maps, workers=w, over="")
     if e.within:
         return
