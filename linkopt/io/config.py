@@ -3,23 +3,26 @@
 Precedence, low to high: these defaults (mirrored by ``configs/default.yaml``),
 a configuration file, the mechanism file's ``config:`` block, command-line flags.
 Values are plain Python data; `load_config` reads and checks a file against
-the defaults' shape (every key known, every value of the default's type).
+the defaults' shape (every key known, every value of the default's type) and
+each numeric key against its range (`CONFIG_RANGES`: what the sampling and the
+optimizer can use, e.g. ``per_dimension`` ≥ 2 like ``--samples``, ``alpha_plus_ratio``
+> 1 so that α+ > α−, ``gradient_probability`` in [0, 1]; a list's range holds for
+each item); ``barrier.m`` must be below ``barrier.M`` where one mapping gives either.
 """
 
 from __future__ import annotations
 
 import copy
 import os
-from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import MechanismError
 from ..model import Mechanism
 from .checks import Context, expect_keys, expect_mapping, expect_number, expect_vector
 from .messages import describe
-from .yaml_source import read_yaml
+from .yaml_source import read_text_file, read_yaml
 
-__all__ = ["DEFAULT_CONFIG", "merge_config", "check_config", "load_config", "resolve_config"]
+__all__ = ["DEFAULT_CONFIG", "CONFIG_RANGES", "merge_config", "check_config", "load_config", "resolve_config"]
 
 DEFAULT_CONFIG: dict[str, Any] = {
     "sampling": {
@@ -50,6 +53,33 @@ DEFAULT_CONFIG: dict[str, Any] = {
 }
 
 
+#: the valid range of every numeric key: (low, low included, high, high included); None: unbounded
+CONFIG_RANGES: dict[str, tuple[float, bool, float | None, bool]] = {
+    "sampling.per_dimension": (2, True, 1000, True),
+    "sampling.alpha_factor": (0, False, 1e6, True),
+    "sampling.alpha_plus_ratio": (1, False, 1e6, True),
+    "sampling.r1_weight": (0, True, 1e6, True),
+    "sampling.r2_weight": (0, True, 1e6, True),
+    "sampling.barrier.m": (0, False, 1e6, True),
+    "sampling.barrier.M": (0, False, 1e6, True),
+    "sampling.barrier.epsilon": (0, False, 1, True),
+    "optimizer.particles": (2, True, 100_000, True),
+    "optimizer.iterations": (1, True, 1_000_000, True),
+    "optimizer.inertia": (0, True, 1, True),
+    "optimizer.inertia_iterations": (0, True, 1_000_000, True),
+    "optimizer.c1": (0, True, 10, True),
+    "optimizer.c2": (0, True, 10, True),
+    "optimizer.learning_rate": (0, False, 10, True),
+    "optimizer.gradient_probability": (0, True, 1, True),
+    "optimizer.regularizer": (0, True, 1e6, True),
+    "optimizer.seed": (0, True, None, True),
+    "optimizer.workers": (0, True, 4096, True),
+    "optimizer.patience": (0, True, 1_000_000, True),
+    "optimizer.tolerance": (0, True, 1, False),
+    "optimizer.gradient_step": (0, False, 1, True),
+}
+
+
 def merge_config(base: Mapping[str, Any], override: Mapping[str, Any] | None) -> dict[str, Any]:
     """A deep copy of ``base`` with ``override``'s leaves replacing its own."""
     out = copy.deepcopy(dict(base))
@@ -61,28 +91,70 @@ def merge_config(base: Mapping[str, Any], override: Mapping[str, Any] | None) ->
     return out
 
 
-def check_config(ctx: Context, d, template=DEFAULT_CONFIG) -> dict:
+def check_config(ctx: Context, d, template=DEFAULT_CONFIG, _key: str = "") -> dict:
     d = expect_mapping(ctx, d, "a configuration mapping")
     expect_keys(ctx, d, list(template))
     out = {}
     for k, v in d.items():
         c = ctx.child(d, k)
-        t = template[k]
+        t, key = template[k], f"{_key}{k}"
         if isinstance(t, dict):
-            out[k] = check_config(c, v, t)
+            out[k] = check_config(c, v, t, key + ".")
         elif isinstance(t, list):
             out[k] = list(expect_vector(c, v, len(t), f"a list of {len(t)} numbers"))
+            for i, x in enumerate(out[k]):
+                _check_range(c.child(v, i), key, x, "a number", v[i])
         elif isinstance(t, bool):
             if not isinstance(v, bool):
                 raise c.error(f"expected true or false, got {describe(v)}")
             out[k] = v
         elif isinstance(t, int):
-            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
-                raise c.error(f"expected a whole number ≥ 0, got {describe(v)}")
-            out[k] = v
+            if isinstance(v, bool) or not isinstance(v, int):
+                raise c.error(f"expected {_range_text(key, 'a whole number')}, got {describe(v)}")
+            out[k] = _check_range(c, key, v, "a whole number")
         else:
-            out[k] = expect_number(c, v)
+            out[k] = _check_range(c, key, expect_number(c, v), "a number", v)
+    if _key == "sampling.barrier.":
+        _check_barrier(ctx, d, out, template)
     return out
+
+
+def _range_text(key: str, what: str) -> str:
+    """``a whole number ≥ 0``, ``a whole number from 2 to 1000``, ``a number in (0, 1]``."""
+    if key not in CONFIG_RANGES:
+        return f"{what} ≥ 0" if what == "a whole number" else what
+    lo, lo_in, hi, hi_in = (_num(x) if isinstance(x, (int, float)) and not isinstance(x, bool) else x
+                            for x in CONFIG_RANGES[key])
+    if what == "a whole number":
+        return f"{what} ≥ {lo}" if hi is None else f"{what} from {lo} to {hi}"
+    if hi is None:
+        return f"{what} {'≥' if lo_in else '>'} {lo}"
+    return f"{what} in {'[' if lo_in else '('}{lo}, {hi}{']' if hi_in else ')'}"
+
+
+def _num(x) -> str:
+    return str(x) if isinstance(x, int) else f"{x:g}"
+
+
+def _check_range(c: Context, key: str, x, what: str, given=None):
+    """``x`` if it lies in the range of ``key`` (`CONFIG_RANGES`), else one error naming the range."""
+    if key in CONFIG_RANGES:
+        lo, lo_in, hi, hi_in = CONFIG_RANGES[key]
+        ok = (x >= lo if lo_in else x > lo) and (hi is None or (x <= hi if hi_in else x < hi))
+        if not ok:
+            raise c.error(f"expected {_range_text(key, what)}, got {describe(x if given is None else given)}")
+    elif what == "a whole number" and x < 0:
+        raise c.error(f"expected a whole number ≥ 0, got {describe(x)}")
+    return x
+
+
+def _check_barrier(ctx: Context, d: dict, out: dict, template: dict) -> None:
+    """The barrier falls from M at a range's end to m at ε inside: m < M."""
+    m, M = out.get("m", template["m"]), out.get("M", template["M"])
+    if "m" in out or "M" in out:
+        if not m < M:
+            raise ctx.child(d, "m" if "m" in out else "M").error(
+                f"expected m < M (the barrier falls from M at a range's end to m inside it), got m = {m:g}, M = {M:g}")
 
 
 def load_config(path: str | os.PathLike | None) -> dict:
@@ -91,7 +163,7 @@ def load_config(path: str | os.PathLike | None) -> dict:
         return merge_config(DEFAULT_CONFIG, None)
     file = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = read_text_file(path, "the configuration")
     except OSError as e:
         raise MechanismError(f"cannot read the configuration: {e.strerror or e}", file=file) from None
     except UnicodeDecodeError as e:

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from ..model import AT_FIELDS, DesignParameter, Move
 from .checks import (
+    MAX_ANGLE_RAD,
+    MAX_LENGTH_M,
     Context,
     expect_keys,
     expect_mapping,
@@ -47,8 +49,24 @@ def parse_design(sc: Scope) -> list[DesignParameter]:
         if not isinstance(mv, list) or not mv:
             raise cmv.error(f"expected a non-empty list of moves, got {describe(mv)}")
         moves = tuple(_parse_move(sc, cmv.child(mv, k), md, eindex) for k, md in enumerate(mv))
+        reach = max(abs(lo - value), abs(hi - value))
+        for k, m in enumerate(moves):
+            _check_reach(sc, cmv.child(mv, k), m, reach)
         design.append(DesignParameter(pname, value, (lo, hi), moves))
     return design
+
+
+def _check_reach(sc: Scope, ck: Context, m: Move, reach: float) -> None:
+    """A move's largest change over the bounds, |scale| · max|bound − value|, must be within the
+    bound of a length (an ``at.*`` field, `MAX_LENGTH_M`) or an angle (an axis rotation, `MAX_ANGLE_RAD`)."""
+    if m.field in AT_FIELDS:
+        kind, scale, unit, bound, si = "length", sc.ls, sc.units.length, MAX_LENGTH_M, "m"
+    else:
+        kind, scale, unit, bound, si = "angle", sc.an, sc.units.angle, MAX_ANGLE_RAD, "rad"
+    d = abs(m.scale) * reach
+    if not d * scale <= bound:
+        raise ck.error(f"this move changes {m.field} by up to {d:g} {unit} over the bounds (|scale| × the "
+                       f"bounds' distance from the value); expected a {kind} of at most {bound:g} {si}")
 
 
 def _parse_move(sc: Scope, ck: Context, md, eindex: dict[str, int]) -> Move:

@@ -3,7 +3,8 @@
 With J (m, 6n) the constraint Jacobian at the rest state (`linkopt.kinematics`),
 the free motions are the right singular vectors of singular values below
 1e-9 · max(1, σ_max); a body takes part where their share of its 6 columns
-exceeds 1e-6.
+exceeds 1e-6. A Jacobian that is not finite (or whose SVD does not converge) is
+reported as a `MechanismError`, never raised as a numerical exception.
 """
 
 from __future__ import annotations
@@ -27,9 +28,17 @@ def check_determined(mech: Mechanism, root: Context, doc: dict) -> None:
     s0 = rest_state(mech)
     cj = root.child(doc, "joints")
     for kind, what in (("fk", "with the motors locked"), ("bk", "with the end effector held")):
-        _, J = evaluate(layout(mech, kind), s0, None)
+        with np.errstate(all="ignore"):
+            _, J = evaluate(layout(mech, kind), s0, None)
         m, n = J.shape
-        sv, V = np.linalg.svd(J)[1:]
+        try:
+            if not np.all(np.isfinite(J)):
+                raise np.linalg.LinAlgError("not finite")
+            sv, V = np.linalg.svd(J)[1:]
+        except np.linalg.LinAlgError:
+            raise cj.error(f"cannot check that the mechanism is determined at rest {what}: its constraint "
+                           "Jacobian is not finite or its SVD did not converge; check the joints' coordinates "
+                           "and axes for extreme values") from None
         sv_full = np.zeros(n)
         sv_full[: len(sv)] = sv
         tol = 1e-9 * max(1.0, float(sv_full[0]))

@@ -10,11 +10,10 @@ from __future__ import annotations
 from ..model import GROUND, EndEffectorVar, frozen_array
 from .checks import (
     Context,
+    expect_bounded,
     expect_keys,
     expect_mapping,
     expect_name,
-    expect_range,
-    expect_vector,
 )
 from .messages import describe
 from .scope import Scope
@@ -51,9 +50,9 @@ def _point_variable(sc: Scope, cv: Context, vname: str, vd: dict) -> EndEffector
     coord = vd["coordinate"]
     if coord not in ("x", "y", "z"):
         raise cv.child(vd, "coordinate").error(f"expected x, y or z, got {describe(coord)}")
-    lo, hi = expect_range(cv.child(vd, "range"), vd["range"])
+    lo, hi = expect_bounded(cv.child(vd, "range"), vd["range"], ls, sc.units.length, n=2)
     if "at" in pd:
-        at = frozen_array(expect_vector(cp.child(pd, "at"), pd["at"]) * ls)
+        at = frozen_array(expect_bounded(cp.child(pd, "at"), pd["at"], ls, sc.units.length) * ls)
         var = EndEffectorVar(vname, "point", (lo * ls, hi * ls), body=sc.bindex[body], at=at,
                              coordinate="xyz".index(coord), is_length=True)
     else:
@@ -84,6 +83,7 @@ def _joint_variable(sc: Scope, cv: Context, vname: str, vd: dict) -> EndEffector
             f"a {jj.type} joint has angle{'s' if n_angles > 1 else ''} "
             f"{', '.join(map(str, range(n_angles)))}; got {describe(ang)}")
     is_len = jj.spec.is_length(int(ang))
-    lo, hi = expect_range(cv.child(vd, "range"), vd["range"])
     s = sc.ls if is_len else sc.an
+    unit, what = (sc.units.length, "length") if is_len else (sc.units.angle, "angle")
+    lo, hi = expect_bounded(cv.child(vd, "range"), vd["range"], s, unit, what, n=2)
     return EndEffectorVar(vname, "angle", (lo * s, hi * s), joint=sc.jindex[jn], angle=int(ang), is_length=is_len)

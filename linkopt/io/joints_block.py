@@ -18,11 +18,10 @@ from ..model import JOINT_SPECS, JOINT_TYPES, Joint, JointSpec, Motor, frozen_ar
 from .checks import (
     Context,
     expect_axis,
+    expect_bounded,
     expect_keys,
     expect_mapping,
     expect_name,
-    expect_range,
-    expect_vector,
 )
 from .messages import describe, unknown
 from .scope import Scope
@@ -63,7 +62,7 @@ def _parse_joint(sc: Scope, cjj: Context, jname, jd) -> None:
     B = expect_name(cbod.child(jb, 1), jb[1], sc.blist, "body")
     if A == B:
         raise cbod.child(jb, 1).error(f"a joint must connect two distinct bodies; both are {A!r}")
-    at = expect_vector(cjj.child(jd, "at"), jd["at"]) * sc.ls
+    at = expect_bounded(cjj.child(jd, "at"), jd["at"], sc.ls, sc.units.length) * sc.ls
     axes = _parse_axes(cjj, jd, spec)
     ji = len(sc.joints)
     sc.jindex[jname] = ji
@@ -123,7 +122,8 @@ def _parse_motor(sc: Scope, cjj: Context, jd: dict, spec: JointSpec, ji: int) ->
     kind = spec.motor_kind
     rng = None
     if "range" in md:
-        lo, hi = expect_range(cm.child(md, "range"), md["range"])
         s = sc.an if kind == "angle" else sc.ls
+        unit, what = (sc.units.angle, "angle") if kind == "angle" else (sc.units.length, "length")
+        lo, hi = expect_bounded(cm.child(md, "range"), md["range"], s, unit, what, n=2)
         rng = (lo * s, hi * s)
     return Motor(sc.joints[ji].name, ji, kind, rng)

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import os
 from dataclasses import replace
-from pathlib import Path
 
 from ..errors import MechanismError
 from ..model import (
@@ -26,7 +25,14 @@ from ..model import (
     Mechanism,
     Units,
 )
-from .checks import Context, expect_keys, expect_mapping, expect_name, expect_positive
+from .checks import (
+    Context,
+    expect_keys,
+    expect_magnitude,
+    expect_mapping,
+    expect_name,
+    expect_positive,
+)
 from .config import check_config
 from .design_block import parse_design
 from .determined import check_determined
@@ -34,7 +40,7 @@ from .end_effector_block import parse_end_effector
 from .joints_block import parse_joints
 from .messages import count_noun, describe
 from .scope import Scope
-from .yaml_source import read_yaml
+from .yaml_source import read_text_file, read_yaml
 
 __all__ = [
     "load_mechanism",
@@ -50,7 +56,7 @@ def load_mechanism(path: str | os.PathLike, *, check_rank: bool = True) -> Mecha
     """Load and check a mechanism file; raises `MechanismError` on any bad input."""
     file = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = read_text_file(path)
     except FileNotFoundError:
         raise MechanismError("no such file", file=file) from None
     except (OSError, UnicodeDecodeError) as e:
@@ -74,7 +80,7 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
             f"there must be as many end-effector variables as motors: {count_noun(len(sc.ee), 'variable')}, "
             f"{count_noun(len(sc.motors), 'motor')} ({', '.join(m.name for m in sc.motors) or 'none'})")
     design = parse_design(sc)
-    ref, alpha = _parse_singularity(root, doc, sc.ls)
+    ref, alpha = _parse_singularity(root, doc, sc.ls, sc.units.length)
     config = {}
     if doc.get("config") is not None:
         config = check_config(root.child(doc, "config"), doc["config"])
@@ -160,7 +166,7 @@ def _check_connected(sc: Scope) -> None:
         raise cb.error("expected at least one moving body besides the ground")
 
 
-def _parse_singularity(root: Context, doc: dict, ls: float) -> tuple[float | None, float | None]:
+def _parse_singularity(root: Context, doc: dict, ls: float, unit: str) -> tuple[float | None, float | None]:
     """The ``singularity`` block: ``(reference_length (m) or None, alpha_minus or None)``."""
     ref, alpha = None, None
     if doc.get("singularity") is not None:
@@ -168,7 +174,8 @@ def _parse_singularity(root: Context, doc: dict, ls: float) -> tuple[float | Non
         sd = expect_mapping(cs, doc["singularity"], "{reference_length: L, alpha_minus: a}")
         expect_keys(cs, sd, ["reference_length", "alpha_minus"])
         if "reference_length" in sd:
-            ref = expect_positive(cs.child(sd, "reference_length"), sd["reference_length"], "a positive length") * ls
+            cr = cs.child(sd, "reference_length")
+            ref = expect_magnitude(cr, expect_positive(cr, sd["reference_length"], "a positive length"), ls, unit) * ls
         if "alpha_minus" in sd:
             alpha = expect_positive(cs.child(sd, "alpha_minus"), sd["alpha_minus"])
     return ref, alpha
