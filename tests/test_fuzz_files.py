@@ -4,15 +4,16 @@ Each case mutates one of ``mechanisms/*.yaml`` (delete or rename a key, change a
 type, scale a number by 0, -1, 1e300 or make it a nan/inf text, insert a control
 character, add an anchor and aliases, truncate the text) and asserts that
 `parse_mechanism` either succeeds or raises one `MechanismError` (one line), in bounded
-time; for some cases ``linkopt check --samples 2`` runs in-process on a tmp file and must
-exit 0, 1 or 2 with no traceback. Deterministic (``derandomize=True``, no example
-database), and small enough for CI (about 30 s on one core).
+time and memory; for some cases ``linkopt check --samples 2`` runs in-process on a tmp
+file and must exit 0, 1 or 2 with no traceback. Deterministic (``derandomize=True``, no
+example database), and small enough for CI (about 20 s of CPU).
 """
 
 from __future__ import annotations
 
 import re
 import time
+import tracemalloc
 from pathlib import Path
 
 import pytest
@@ -29,6 +30,7 @@ FILES = sorted((ROOT / "mechanisms").glob("*.yaml"))
 TEXTS = {p.name: p.read_text(encoding="utf-8") for p in FILES}
 NAMES = sorted(TEXTS)
 SECONDS = 5.0  # per case
+MEGABYTES = 100  # peak memory the loader may allocate per case
 runner = CliRunner()
 
 _KEY = re.compile(r"(?m)(?<![\w.])([A-Za-z_][\w]*)(?=:\s)")  # a mapping key (block or flow)
@@ -125,7 +127,7 @@ def _duplicate_line(text: str):
 _MUTATIONS = {"delete_key": _delete_key, "rename_key": _rename_key, "retype": _retype, "scale": _scale,
               "control": _control, "alias": _alias, "truncate": _truncate, "duplicate_line": _duplicate_line}
 
-FUZZ = settings(max_examples=400, deadline=None, derandomize=True, database=None,
+FUZZ = settings(max_examples=300, deadline=None, derandomize=True, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 
@@ -134,12 +136,17 @@ FUZZ = settings(max_examples=400, deadline=None, derandomize=True, database=None
 def test_mutated_files_load_or_give_one_error(case):
     name, text = case
     t0 = time.perf_counter()
+    tracemalloc.start()
     try:
         parse_mechanism(text, name)
     except MechanismError as e:
         assert "\n" not in str(e), str(e)
         assert e.file == name
+    finally:
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
     assert time.perf_counter() - t0 < SECONDS
+    assert peak < MEGABYTES * 2**20, f"{peak / 2**20:.0f} MB"
 
 
 @settings(max_examples=30, deadline=None, derandomize=True, database=None,

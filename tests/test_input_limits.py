@@ -17,8 +17,8 @@ from typer.testing import CliRunner
 
 from linkopt.cli import app
 from linkopt.errors import MechanismError
-from linkopt.io import load_config, load_mechanism, parse_mechanism
 from linkopt.io import determined as determined_module
+from linkopt.io import load_config, load_mechanism, parse_mechanism, resolve_config
 from linkopt.io.checks import Context
 from linkopt.io.messages import describe, short_repr, unknown
 
@@ -325,3 +325,26 @@ def test_huge_axis_is_normalised_without_overflow():
 
 def test_context_error_is_a_mechanism_error():
     assert isinstance(Context(FILE, "a", 1).error("x"), MechanismError)
+
+
+def test_barrier_m_and_m_from_two_files_must_agree(tmp_path):
+    config = tmp_path / "low_M.yaml"
+    config.write_text("sampling: {barrier: {M: 0.5}}\n", encoding="utf-8")  # fine with the default m = 0.1
+    mech = parse_mechanism(edit(FIVE, "design:\n", "config: {sampling: {barrier: {m: 1}}}\ndesign:\n"), FILE)
+    with pytest.raises(MechanismError) as info:
+        resolve_config(mech, config)
+    assert info.value.path == "sampling.barrier" and info.value.file == str(config)
+    assert "expected m < M" in info.value.message and "m = 1, M = 0.5" in info.value.message
+    assert resolve_config(mech, None)["sampling"]["barrier"]["M"] == 5.0
+
+
+def test_an_odd_field_value_is_shown_short():
+    big = "[" + ", ".join(["'" + "x" * 50 + "'"] * 1000) + "]"
+    err = error_of(edit(FIVE, "{joint: tip, field: at.y}", "{joint: tip, field: " + big + "}"))
+    assert err.path == "design.tip_y.moves[0].field" and len(err.message) < 200
+
+
+def test_a_long_duplicate_key_is_shown_short():
+    key = "k" * 1000  # YAML's longest plain key
+    err = error_of(edit(FIVE, "design:\n", f"{key}: 1\n{key}: 2\ndesign:\n"))
+    assert "duplicate key" in err.message and len(err.message) < 200

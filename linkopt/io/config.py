@@ -176,6 +176,11 @@ def load_config(path: str | os.PathLike | None) -> dict:
 
 def resolve_config(mech: Mechanism, config_path=None, overrides: dict | None = None) -> dict:
     """Defaults ← config file ← the mechanism's ``config:`` ← ``overrides``."""
-    cfg = load_config(config_path)
-    cfg = merge_config(cfg, mech.config)
+    cfg = merge_config(load_config(config_path), mech.config)
+    bar = cfg["sampling"]["barrier"]
+    if not bar["m"] < bar["M"]:  # each file was checked alone; together they may still disagree
+        raise MechanismError(
+            f"expected m < M (the barrier falls from M at a range's end to m inside it), got m = {bar['m']:g}, "
+            f"M = {bar['M']:g} from the configuration file and the mechanism's config block together",
+            file=mech.source if config_path is None else str(config_path), path="sampling.barrier")
     return merge_config(cfg, overrides)

@@ -19,7 +19,7 @@ from .checks import (
     expect_number,
     expect_range,
 )
-from .messages import describe
+from .messages import describe, short_repr
 from .scope import Scope
 
 __all__ = ["parse_design"]
@@ -81,7 +81,7 @@ def _parse_move(sc: Scope, ck: Context, md, eindex: dict[str, int]) -> Move:
         allowed = sc.joints[sc.jindex[jn]].spec.fields
         if fld not in allowed:
             raise ck.child(md, "field").error(
-                f"unknown field {fld!r} for joint {jn!r}; expected one of {', '.join(allowed)}")
+                f"unknown field {short_repr(fld, 80)} for joint {jn!r}; expected one of {', '.join(allowed)}")
         return Move("joint", jn, sc.jindex[jn], fld, scale)
     pn = expect_name(ck.child(md, "point"), md["point"], eindex, "end-effector variable")
     if sc.ee[eindex[pn]].kind == "angle":
@@ -94,5 +94,5 @@ def _parse_move(sc: Scope, ck: Context, md, eindex: dict[str, int]) -> Move:
             "(a point given by a joint moves with that joint; move the joint instead)")
     if fld not in AT_FIELDS:
         raise ck.child(md, "field").error(
-            f"unknown field {fld!r} for a point; expected at.x, at.y or at.z")
+            f"unknown field {short_repr(fld, 80)} for a point; expected at.x, at.y or at.z")
     return Move("point", pn, eindex[pn], fld, scale)

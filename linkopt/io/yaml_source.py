@@ -22,7 +22,7 @@ import os
 import yaml
 
 from ..errors import MechanismError
-from .messages import describe, join_path
+from .messages import describe, join_path, short_repr
 
 __all__ = [
     "YamlMap",
@@ -84,7 +84,7 @@ def _construct_mapping(loader: _Loader, node: yaml.MappingNode):
         if not isinstance(key, (str, int, float, bool)):
             raise loader.error(f"mapping keys must be plain names, got {describe(key)}", key_node)
         if key in out:
-            raise loader.error(f"duplicate key {key!r} (first given on line {out.key_lines[key]})", key_node,
+            raise loader.error(f"duplicate key {short_repr(key, 80)} (first given on line {out.key_lines[key]})", key_node,
                                str(key))
         out.key_lines[key] = key_node.start_mark.line + 1
         out[key] = loader.construct_child(str(key), value_node)
