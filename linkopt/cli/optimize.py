@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+import shlex
 from pathlib import Path
 from typing import Optional
 
 import typer
+from rich.markup import escape
 from rich.table import Table
 
 from ..errors import MechanismError
 from ..io import dump_mechanism, load_mechanism, resolve_config
 from ..optimize import (
+    CheckpointError,
     RunFolderError,
     check_executor,
     optimize_design,
@@ -18,7 +21,7 @@ from ..optimize import (
     sigterm_as_interrupt,
     write_optimized,
 )
-from .app import EXIT_FAIL, EXIT_INTERRUPT, _guard, app
+from .app import EXIT_FAIL, EXIT_INTERRUPT, _guard, app, flag_error
 from .render import err, fmt, out, print_json
 
 __all__ = ["optimize", "FLAGS", "RUN_HINTS"]
@@ -31,8 +34,21 @@ FLAGS = {"executor": "--executor", "scheduler": "--scheduler", "workers": "--wor
 RUN_HINTS = {
     "output_is_input": "; name it with -o",
     "output_exists": "; use --force to overwrite it (or -o to write elsewhere)",
+    "output_is_folder": "; name a file with -o",
+    "run_dir_is_file": "; name a folder with --run-dir",
     "checkpoint_exists": "; use --resume to continue it or --force to start over",
+    "checkpoint_corrupt": "; start over with --force",
+    "checkpoint_old": "; start over with --force",
+    "checkpoint_changed": "; start over with --force (or undo the change)",
 }
+
+
+def _run_error(e: RunFolderError) -> MechanismError:
+    """A library run-folder error in this command's terms (its flags, how to resolve it)."""
+    message = e.message
+    if isinstance(e, CheckpointError) and e.parameter and e.argument:
+        message = f"cannot resume: {FLAGS[e.parameter]} {e.given} {e.rest}"
+    return MechanismError(message + RUN_HINTS.get(e.reason, ""), file=e.file)
 
 
 @app.command("optimize")
@@ -42,18 +58,39 @@ def optimize(
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="Where to write the optimized design (default: NAME.optimized.yaml beside the input)."),
     config: Optional[Path] = typer.Option(None, "--config", "-c", help="Run configuration (default: configs/default.yaml values)."),
     workers: Optional[int] = typer.Option(None, "--workers", "-w", min=0, help="Worker processes (0: one per core)."),
-    seed: Optional[int] = typer.Option(None, "--seed", help="Random seed (same seed, same result, whatever --workers)."),
-    iterations: Optional[int] = typer.Option(None, "--iterations", min=1, help="Maximum PSO iterations."),
+    seed: Optional[int] = typer.Option(None, "--seed", help="Random seed, a non-negative integer (same seed, same result, whatever --workers)."),
+    iterations: Optional[int] = typer.Option(None, "--iterations", min=1, help="Maximum PSO iterations (with --resume: a new limit, at least the iterations done)."),
     particles: Optional[int] = typer.Option(None, "--particles", min=2, help="Number of particles."),
     run_dir: Optional[Path] = typer.Option(None, "--run-dir", help="Folder for the history and checkpoint (default: beside the output)."),
-    resume: bool = typer.Option(False, "--resume", help="Continue an interrupted run from its checkpoint."),
-    force: bool = typer.Option(False, "--force", help="Overwrite an existing output and start a new run over an old one."),
+    resume: bool = typer.Option(False, "--resume", help="Continue an interrupted run from its checkpoint (same mechanism, config and seed)."),
+    force: bool = typer.Option(False, "--force", help="Overwrite an existing output and start a new run over an old one (removing only linkopt's own files)."),
     plots: bool = typer.Option(False, "--plots", help="Also write before/after maps and drawings into the run folder."),
     executor: str = typer.Option("local", "--executor", help="local (processes on this machine) or dask."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (implies --executor dask)."),
     as_json: bool = typer.Option(False, "--json", help="Print the outcome as JSON."),
 ):
-    """Optimize the design so the whole target range is reachable and free of singularities."""
+    """Optimize the design so the whole target range is reachable and free of singularities.
+
+    The run folder (default NAME.optimized.run/ beside the output) holds history.csv, checkpoint.json,
+    config.json (the resolved configuration), command.txt (the command lines that ran it) and the manifest
+    linkopt-run.json (the files linkopt wrote there). --force removes only the files the manifest lists,
+    never the folder: a folder that also holds other files is refused, naming them. While a run is alive,
+    a .lock in its folder (and .NAME.lock beside the output) makes a second run on the same folder or output
+    stop with the first one's PID; a lock whose process is gone is taken over.
+
+    Before any work the output's folder and the run folder are checked writable, -o must not be a folder and
+    --run-dir not a file. If the design cannot be written at the end (disk full), it is written into the run
+    folder instead and the command exits 1 with one line; the checkpoint is kept.
+
+    --resume refuses (exit 2, naming what changed) a mechanism, config or seed other than the checkpoint's,
+    and a corrupt checkpoint or one written by an older linkopt. What cannot change the result may differ:
+    --workers, --executor, --scheduler (the same seed gives the same run whatever the workers). --iterations
+    on resume sets a new limit (larger: the run goes on to it, ending where an uninterrupted run with that
+    limit ends; smaller than the iterations done: refused); a run that had stopped by patience stays stopped.
+    The last line says why the run stopped: patience, the iteration limit, or interrupted.
+    """
+    if seed is not None and seed < 0:
+        raise flag_error("expected a non-negative integer", "--seed")
     mech = load_mechanism(file)
     if not mech.design:
         raise MechanismError("there is no design: block, so nothing may move; add design parameters (see the format spec)",
@@ -61,9 +98,31 @@ def optimize(
     check_executor(executor)
     cfg = resolve_config(mech, config, {"optimizer": {} if particles is None else {"particles": particles}})
     try:
-        run = prepare_run(file, output, run_dir, resume=resume, force=force)
+        run = prepare_run(file, output, run_dir, resume=resume, force=force,
+                          command=_command_line(file, {"-o": output, "--config": config, "--workers": workers,
+                                                       "--seed": seed, "--iterations": iterations,
+                                                       "--particles": particles, "--run-dir": run_dir,
+                                                       "--resume": resume, "--force": force, "--plots": plots,
+                                                       "--executor": None if executor == "local" else executor,
+                                                       "--scheduler": scheduler, "--json": as_json}))
     except RunFolderError as e:
-        raise MechanismError(e.message + RUN_HINTS.get(e.reason, ""), file=e.file) from None
+        raise _run_error(e) from None
+    with run:
+        _run_and_write(run, mech, cfg, file, workers=workers, iterations=iterations, seed=seed, resume=resume,
+                       executor=executor, scheduler=scheduler, plots=plots, as_json=as_json)
+
+
+def _command_line(file: Path, options: dict) -> str:
+    """The command as given (its options that are not at their defaults), for the run folder's command.txt."""
+    parts = ["linkopt", "optimize", str(file)]
+    for flag, value in options.items():
+        parts += [flag] if value is True else [] if value in (None, False) else [flag, str(value)]
+    return shlex.join(parts)
+
+
+def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, resume, executor, scheduler, plots,
+                   as_json) -> None:
+    """Optimize in ``run`` (locked), write the design (into the run folder if the output cannot be written), report."""
     use_scheduler = scheduler if scheduler else None
     if use_scheduler:
         executor = "dask"
@@ -73,20 +132,51 @@ def optimize(
             res = optimize_design(mech, cfg, workers=workers, iterations=iterations, seed=seed, run_dir=run.run_dir,
                                   resume=resume, executor=executor, scheduler=use_scheduler,
                                   callback=lambda info: _on_iteration(info, progress, as_json))
+        except RunFolderError as e:
+            raise _run_error(e) from None
+        except OSError as e:
+            if e.filename is None and e.errno is None:
+                raise
+            _fail(f"{e.filename or run.run_dir}: cannot write the run's files ({e.strerror or e}); the checkpoint "
+                  f"of the last completed iteration is kept in {run.run_dir}: make room and run again with --resume")
         finally:
             if progress is not None:
                 progress.stop()
-    best = write_optimized(run.output, res, file, dump_mechanism)
+    best, written, problem = _write_design(run, res, file)
     if plots:
-        _optimize_plots(mech, best, cfg, run.run_dir)
-    data = _outcome(mech, res, run)
+        _optimize_plots(mech, best, cfg, run)
+    data = _outcome(mech, res, run, written)
     if as_json:
         print_json(data)
     else:
         _render_outcome(mech, res, data)
+    if problem:
+        _fail(problem)
     if res.status == 2:
         raise typer.Exit(EXIT_INTERRUPT)
     raise typer.Exit(0 if res.success else EXIT_FAIL)
+
+
+def _fail(text: str):
+    """One line ``error: text`` on stderr, exit 1 (the run's outcome, not bad input)."""
+    err.print(f"[bold red]error:[/] {escape(text)}", highlight=False, soft_wrap=True)
+    raise typer.Exit(EXIT_FAIL)
+
+
+def _write_design(run, res, file: Path):
+    """(design, path written, a one-line problem or ""): the output, else the run folder, else none."""
+    try:
+        return write_optimized(run.output, res, file, dump_mechanism), run.output, ""
+    except OSError as e:
+        first = f"{run.output}: cannot write the design ({e.strerror or e})"
+    fallback = run.run_dir / run.output.name
+    try:
+        best = write_optimized(fallback, res, file, dump_mechanism)
+        run.record(fallback)
+        return best, fallback, f"{first}; wrote it to {fallback} instead (the checkpoint is kept in {run.run_dir})"
+    except OSError as e:
+        return res.mech, None, (f"{first}, nor into {run.run_dir} ({e.strerror or e}); the checkpoint is kept: "
+                                "make room and run again with --resume to write it")
 
 
 def _progress(total: int):
@@ -120,20 +210,21 @@ def _on_iteration(info: dict, progress, as_json: bool) -> None:
         err.print(line, highlight=False)
 
 
-def _optimize_plots(before, after, cfg, rdir: Path) -> None:
-    """Before/after maps and drawings into the run folder (needs linkopt.viz)."""
+def _optimize_plots(before, after, cfg, run) -> None:
+    """Before/after maps and drawings into the run folder (needs linkopt.viz), listed in its manifest."""
     try:  # matplotlib: imported only when asked for (≈0.3 s of start-up otherwise)
         from ..viz import write_before_after
     except ImportError:  # pragma: no cover - plots module missing
         err.print("[yellow]plots are not available in this build[/]")
         return
-    write_before_after(before, after, cfg, rdir)
+    run.record(*write_before_after(before, after, cfg, run.run_dir))
 
 
-def _outcome(mech, res, run) -> dict:
+def _outcome(mech, res, run, written) -> dict:
     changed = {d.name: {"before": float(a), "after": float(b), "bounds": list(d.bounds)}
                for d, a, b in zip(mech.design, mech.parameter_values, res.x)}
-    return {"ok": bool(res.success), "status": res.status, "message": res.message, "output": str(run.output),
+    return {"ok": bool(res.success), "status": res.status, "message": res.message,
+            "output": None if written is None else str(written),
             "run_dir": str(run.run_dir), "before": res.initial,
             "after": {"objective": res.objective, "f_design": res.f_design, "reachability": res.reachability,
                       "singularity": res.singularity, "passes": res.success},
@@ -154,4 +245,5 @@ def _render_outcome(mech, res, data: dict) -> None:
         t.add_row(f"{name}{mark}", fmt(c["before"], 6), fmt(c["after"], 6))
     out.print(t)
     out.print(f"{res.message}; {res.iterations} iterations, {res.evaluations} evaluations in {res.seconds:.1f} s")
-    out.print(f"wrote {data['output']} (history and checkpoint in {data['run_dir']})")
+    if data["output"] is not None:
+        out.print(f"wrote {data['output']} (history and checkpoint in {data['run_dir']})")

@@ -1,12 +1,23 @@
 """The design optimizer: a generic PSO and the driver that runs it on a mechanism (paper §V).
 
 `problem` (F(p) of one particle), `executors` (where particles are evaluated), `run` (the run
-folder: checkpoint, history, the optimized file), `driver` (`optimize_design`), `pso`.
+folder: checkpoint, history, the optimized file), `folder` (the run folder's manifest and locks),
+`checkpoint` (what a checkpoint records of its problem; the checks before resuming), `driver`
+(`optimize_design`), `pso`.
 """
 
 from ..analysis import DesignEvaluation
+from .checkpoint import (
+    FORMAT,
+    CheckpointError,
+    check_resume,
+    load_checkpoint,
+    mechanism_record,
+    problem_record,
+)
 from .driver import OptimizeResult, optimize_design
 from .executors import EXECUTORS, check_executor
+from .folder import LOCK, MANIFEST, RUN_FILES, RunFolderError, output_lock_path
 from .problem import DesignProblem, MotorStart, ParticleResult, WarmStart
 from .pso import (
     PSO,
@@ -17,9 +28,10 @@ from .pso import (
 )
 from .run import (
     CHECKPOINT,
+    COMMAND,
+    CONFIG,
     HISTORY,
     RunFolder,
-    RunFolderError,
     default_output,
     default_run_dir,
     history_csv,
@@ -61,4 +73,16 @@ __all__ = [
     "optimized_description",
     "write_optimized",
     "DesignEvaluation",
+    "CONFIG",
+    "COMMAND",
+    "MANIFEST",
+    "LOCK",
+    "RUN_FILES",
+    "output_lock_path",
+    "FORMAT",
+    "CheckpointError",
+    "load_checkpoint",
+    "check_resume",
+    "mechanism_record",
+    "problem_record",
 ]

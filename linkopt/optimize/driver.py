@@ -36,11 +36,13 @@ from typing import Callable
 import numpy as np
 
 from ..analysis import Thresholds, design_thresholds
+from ..errors import ParameterError
 from ..model import Mechanism
+from .checkpoint import FORMAT, check_resume, load_checkpoint, problem_record
 from .executors import Evaluator
 from .problem import DesignProblem, ParticleResult
 from .pso import PSO, PSOConfig, best_of, better
-from .run import CHECKPOINT, read_checkpoint, write_run_files
+from .run import CHECKPOINT, write_run_files
 
 __all__ = ["OptimizeResult", "optimize_design"]
 
@@ -80,6 +82,9 @@ class _Run:
     best: dict | None  # the best design so far: x and its F and parts
     stale: int  # iterations since the swarm's best last improved
     elapsed0: float  # seconds spent before this (resumed) call
+    seed: int = 0
+    converged: bool = False  # the saved run had stopped by patience
+    record: dict = field(default_factory=dict)  # the problem (`problem_record`), saved with the state
 
 
 def _pso_config(cfg: dict, iterations: int | None) -> PSOConfig:
@@ -98,22 +103,46 @@ def _rank(pso: PSO) -> tuple[bool, float]:
     return bool(pso.best_feasible[i]), float(pso.best_f[i])
 
 
-def _start(mech: Mechanism, config: dict, seed: int, iterations: int | None, ckpt: Path | None) -> _Run:
-    """A new run, or the one saved in ``ckpt`` (None: start anew)."""
+def _start(mech: Mechanism, config: dict, seed: int | None, iterations: int | None, ckpt: Path | None) -> _Run:
+    """A new run, or the one saved in ``ckpt`` (None: start anew), checked to be the same problem
+    (`linkopt.optimize.checkpoint`: mechanism, configuration, seed; a new iteration limit is kept)."""
     if ckpt is not None and ckpt.exists():
-        saved = read_checkpoint(ckpt)
+        saved = load_checkpoint(ckpt)
+        seed, limit = check_resume(saved, mech, config, seed, iterations, ckpt)
         run = _Run(PSO.from_state_dict(saved["pso"]), saved["warm"], saved["history"], saved["initial"],
-                   saved["best"], int(saved["stale"]), float(saved["seconds"]))
-        if saved.get("done"):
-            run.pso.cfg.iterations = run.pso.iteration  # the saved run had converged: nothing left to do
-            return run
+                   saved["best"], int(saved["stale"]), float(saved["seconds"]), seed, converged=saved["done"])
     else:
+        seed = _valid_seed(config["optimizer"]["seed"] if seed is None else seed)
         bounds = mech.parameter_bounds
-        pso = PSO(bounds[:, 0], bounds[:, 1], mech.parameter_values, _pso_config(config, iterations), seed)
-        run = _Run(pso, [None] * pso.cfg.particles, [], None, None, 0, 0.0)
-    if iterations is not None:
-        run.pso.cfg.iterations = int(iterations)
+        pso = PSO(bounds[:, 0], bounds[:, 1], mech.parameter_values, _pso_config(config, iterations), int(seed))
+        run = _Run(pso, [None] * pso.cfg.particles, [], None, None, 0, 0.0, int(seed))
+        limit = pso.cfg.iterations
+    # a converged run has nothing left to do (patience does not depend on the limit)
+    run.pso.cfg.iterations = run.pso.iteration if run.converged else int(limit)
+    run.record = problem_record(mech, config, run.seed, run.pso.cfg.particles, int(limit))
     return run
+
+
+def _valid_seed(seed) -> int:
+    """``seed`` as numpy takes it (a non-negative integer), else `ParameterError`."""
+    try:
+        ok = not isinstance(seed, bool) and int(seed) == seed and int(seed) >= 0
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
+        raise ParameterError("seed", "expected a non-negative integer")
+    return int(seed)
+
+
+def _stop_reason(run: _Run, patience: int) -> tuple[int, str]:
+    """The status and message of a run that is not interrupted, before its loop."""
+    if run.converged:
+        return 0, _converged(patience)
+    return 1, "iteration limit reached"
+
+
+def _converged(patience: int) -> str:
+    return f"the best design passes and has not improved for {patience} iterations"
 
 
 def _initial(problem: DesignProblem, th: Thresholds) -> dict:
@@ -163,7 +192,8 @@ def _history_row(run: _Run, mech: Mechanism, want, results, secs: float, t_it: f
 
 
 def _checkpoint(run: _Run, mech: Mechanism, seed: int, secs: float, done: bool) -> dict:
-    return {"version": 1, "name": mech.name, "source": mech.source, "seed": seed, "pso": run.pso.state_dict(),
+    return {"version": FORMAT, "name": mech.name, "source": mech.source, **run.record, "seed": seed,
+            "pso": run.pso.state_dict(),
             "warm": run.warm, "history": run.history, "initial": run.initial, "best": run.best, "stale": run.stale,
             "seconds": secs, "done": done}
 
@@ -210,17 +240,17 @@ def optimize_design(
     if not mech.design:
         raise ValueError("the mechanism has no design parameters to optimize")
     o = config["optimizer"]
-    seed = int(o["seed"] if seed is None else seed)
     n_workers = int(o["workers"] if workers is None else workers) or (os.cpu_count() or 1)
     th = design_thresholds(mech, config)
     problem = DesignProblem(mech, config, th)
     run_dir = Path(run_dir) if run_dir is not None else None
     ckpt = run_dir / CHECKPOINT if run_dir is not None else None
     run = _start(mech, config, seed, iterations, ckpt if resume else None)
+    seed = run.seed
     patience = int(o.get("patience", 5))
     tolerance = float(o.get("tolerance", 1e-3))
     ev_pool = Evaluator(problem, n_workers if n_workers > 1 else 1, executor, scheduler)
-    status, message = 1, "iteration limit reached"
+    status, message = _stop_reason(run, patience)
     try:
         if run.initial is None:
             run.initial = _initial(problem, th)

@@ -4,7 +4,12 @@ and the optimized design file (its header and description), all written atomical
 ``NAME.yaml`` is optimized into ``NAME.optimized.yaml`` with its run in ``NAME.optimized.run/``:
 ``history.csv`` (one row per iteration) and ``checkpoint.json`` (JSON of the PSO state, warm
 starts, history, initial and best designs; written after each iteration) from which
-`optimize_design(..., resume=True)` continues with the same result as an uninterrupted run.
+`optimize_design(..., resume=True)` continues with the same result as an uninterrupted run
+(after `linkopt.optimize.checkpoint` has checked it is the same problem). Beside them:
+``config.json`` (the resolved configuration), ``command.txt`` (the command lines that started
+and resumed it, as a front end passes them), the manifest ``linkopt-run.json`` and, while a run
+is alive, its ``.lock`` (`linkopt.optimize.folder`: starting over removes only what the
+manifest lists; a second run on the same folder or output is refused).
 
 Conflicts raise `RunFolderError` (a `MechanismError`); its ``reason`` says which, so a front end
 can add how to resolve it in its own terms.
@@ -15,46 +20,63 @@ from __future__ import annotations
 import csv
 import datetime
 import json
-import shutil
 import signal
 from contextlib import contextmanager
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from io import StringIO
 from pathlib import Path
 from typing import Callable, Iterator
 
 from .. import __version__
 from ..atomic import write_atomic
-from ..errors import MechanismError
 from ..model import Mechanism
+from .folder import (
+    LOCK,
+    RUN_FILES,
+    Lock,
+    RunFolderError,
+    acquire_lock,
+    add_to_manifest,
+    clear_run_folder,
+    output_lock_path,
+    probe_writable,
+    write_manifest,
+)
 
-__all__ = ["CHECKPOINT", "HISTORY", "RunFolder", "RunFolderError", "default_output", "default_run_dir",
+__all__ = ["CHECKPOINT", "HISTORY", "CONFIG", "COMMAND", "RunFolder", "default_output", "default_run_dir",
            "prepare_run", "read_checkpoint", "write_run_files", "history_csv", "sigterm_as_interrupt",
            "optimized_header", "optimized_description", "write_optimized"]
 
-CHECKPOINT = "checkpoint.json"
-HISTORY = "history.csv"
-
-
-class RunFolderError(MechanismError):
-    """The output or run folder conflicts with the request. ``reason``: ``"output_is_input"``,
-    ``"output_exists"``, ``"checkpoint_exists"`` or ``"nothing_to_resume"``."""
-
-    def __init__(self, reason: str, message: str, *, file: str):
-        self.reason = reason
-        super().__init__(message, file=file)
+CHECKPOINT, HISTORY, CONFIG, COMMAND = RUN_FILES
 
 
 @dataclass(frozen=True)
 class RunFolder:
-    """Where one optimization writes: the optimized design and the folder of its run."""
+    """Where one optimization writes: the optimized design and the folder of its run, with the
+    locks this process holds on both until `release` (or the end of a ``with`` block)."""
 
     output: Path
     run_dir: Path
+    locks: tuple[Lock, ...] = field(default=(), compare=False, repr=False)
 
     @property
     def checkpoint(self) -> Path:
         return self.run_dir / CHECKPOINT
+
+    def release(self) -> None:
+        """Give up the locks (every exit path of a run must)."""
+        for lock in self.locks:
+            lock.release()
+
+    def record(self, *paths: Path) -> None:
+        """Add files written into the run folder (plots, a design) to its manifest."""
+        add_to_manifest(self.run_dir, *paths)
+
+    def __enter__(self) -> RunFolder:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
 
 
 def default_output(file: Path) -> Path:
@@ -67,26 +89,64 @@ def default_run_dir(output: Path) -> Path:
     return output.with_name(output.name.removesuffix(".yaml") + ".run")
 
 
-def prepare_run(file: Path, output: Path | None = None, run_dir: Path | None = None, *,
-                resume: bool = False, force: bool = False) -> RunFolder:
-    """The run of optimizing ``file``, its folder created. An existing output is kept unless
-    ``force`` or ``resume`` (or it is the input, named explicitly); a folder holding a checkpoint
-    is continued with ``resume`` or removed first with ``force``."""
+def _check_paths(file: Path, output: Path | None, run_dir: Path | None, resume: bool, force: bool) -> RunFolder:
+    """The paths of the run, checked before anything is created."""
     out_path = output if output is not None else default_output(file)
     if output is None and out_path.resolve() == file.resolve():
         raise RunFolderError("output_is_input", "the default output would overwrite the input", file=str(file))
+    if out_path.is_dir():
+        raise RunFolderError("output_is_folder", "is a folder, not a file to write the design to",
+                             file=str(out_path))
+    run = RunFolder(out_path, run_dir if run_dir is not None else default_run_dir(out_path))
+    if run.run_dir.exists() and not run.run_dir.is_dir():
+        raise RunFolderError("run_dir_is_file", "is a file, not a folder for the run",
+                             file=str(run.run_dir))
     if out_path.exists() and not (force or resume or output is not None and out_path.resolve() == file.resolve()):
         raise RunFolderError("output_exists", f"{out_path} exists", file=str(out_path))
-    run = RunFolder(out_path, run_dir if run_dir is not None else default_run_dir(out_path))
-    rdir, ck = run.run_dir, run.checkpoint
-    if ck.exists() and not resume:
-        if not force:
-            raise RunFolderError("checkpoint_exists", f"{rdir} holds a checkpoint of an earlier run", file=str(rdir))
-        shutil.rmtree(rdir)
-    if resume and not ck.exists():
-        raise RunFolderError("nothing_to_resume", f"nothing to resume: no checkpoint in {rdir}", file=str(rdir))
-    rdir.mkdir(parents=True, exist_ok=True)
+    if resume and not run.checkpoint.exists():
+        raise RunFolderError("nothing_to_resume", f"nothing to resume: no checkpoint in {run.run_dir}",
+                             file=str(run.run_dir))
     return run
+
+
+def prepare_run(file: Path, output: Path | None = None, run_dir: Path | None = None, *,
+                resume: bool = False, force: bool = False, command: str | None = None) -> RunFolder:
+    """The run of optimizing ``file``: its paths checked, the output's folder and the run folder
+    checked writable, both locked (see `linkopt.optimize.folder`), the run folder created or
+    started over, its manifest written (and ``command``, the command line, appended to
+    ``command.txt``). An existing output is kept unless ``force`` or ``resume`` (or it is the
+    input, named explicitly); a folder holding a checkpoint is continued with ``resume`` or
+    started over with ``force`` (only linkopt's own files removed). Release the returned run's
+    locks when done (``with prepare_run(...) as run:``)."""
+    run = _check_paths(Path(file), output, run_dir, resume, force)
+    rdir = run.run_dir
+    probe_writable(run.output.parent)
+    created = not rdir.exists()
+    try:
+        rdir.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise RunFolderError("not_writable", f"cannot create {rdir}: {e.strerror or e}", file=str(rdir)) from None
+    locks: list[Lock] = []
+    try:
+        probe_writable(rdir)
+        locks.append(acquire_lock(rdir / LOCK, f"the run folder {rdir}"))
+        locks.append(acquire_lock(output_lock_path(run.output), f"the output {run.output}"))
+        if run.checkpoint.exists() and not resume:
+            if not force:
+                raise RunFolderError("checkpoint_exists", f"{rdir} holds a checkpoint of an earlier run", file=str(rdir))
+            created = clear_run_folder(rdir, keep=tuple(lock.path.name for lock in locks
+                                                        if lock.path.parent.resolve() == rdir.resolve())) or created
+        write_manifest(rdir, created)
+        if command is not None:
+            old = (rdir / COMMAND).read_text(encoding="utf-8") if (rdir / COMMAND).exists() else ""
+            write_atomic(rdir / COMMAND, old + command.replace("\n", " ") + "\n")
+    except BaseException:
+        for lock in locks:
+            lock.release()
+        if created and rdir.is_dir() and not any(rdir.iterdir()):
+            rdir.rmdir()
+        raise
+    return replace(run, locks=tuple(locks))
 
 
 def read_checkpoint(path: Path) -> dict:
@@ -105,8 +165,11 @@ def history_csv(rows: list[dict]) -> str:
 
 
 def write_run_files(run_dir: Path, history: list[dict], state: dict) -> None:
-    """``history.csv``, then ``checkpoint.json`` holding ``state``, each written atomically."""
+    """``history.csv``, ``config.json`` (the resolved configuration, if ``state`` holds it), then
+    ``checkpoint.json`` holding ``state``, each written atomically."""
     write_atomic(run_dir / HISTORY, history_csv(history))
+    if "config" in state:
+        write_atomic(run_dir / CONFIG, json.dumps(state["config"], indent=1) + "\n")
     write_atomic(run_dir / CHECKPOINT, json.dumps(state))
 
 
