@@ -114,9 +114,10 @@ def test_force_removes_only_the_files_the_manifest_lists(tmp_path):
     args = ["optimize", str(src), "-c", str(conf)]
     assert runner.invoke(app, args).exit_code in (0, 1)
     rdir = tmp_path / "five_bar.optimized.run"
-    assert {p.name for p in rdir.iterdir()} == {CHECKPOINT, HISTORY, "config.json", "command.txt", MANIFEST}
-    assert json.loads((rdir / "config.json").read_text())["optimizer"]["particles"] == 3
-    assert "linkopt optimize" in (rdir / "command.txt").read_text()
+    assert {p.name for p in rdir.iterdir()} == {CHECKPOINT, HISTORY, MANIFEST}
+    manifest = json.loads((rdir / MANIFEST).read_text())
+    assert manifest["config"]["optimizer"]["particles"] == 3  # the resolved configuration
+    assert manifest["commands"] == [f"linkopt optimize {src} --config {conf}"]
     (rdir / "my_notes.txt").write_text("keep me")
     r = runner.invoke(app, [*args, "--force"])
     assert r.exit_code == 2 and "my_notes.txt" in r.stderr
@@ -124,7 +125,7 @@ def test_force_removes_only_the_files_the_manifest_lists(tmp_path):
     (rdir / "my_notes.txt").unlink()
     r = runner.invoke(app, [*args, "--force"])  # only linkopt's files: started over
     assert r.exit_code in (0, 1), r.output
-    assert (rdir / "command.txt").read_text().count("linkopt optimize") == 1  # the old run's files went
+    assert len(json.loads((rdir / MANIFEST).read_text())["commands"]) == 1  # the old run's files went
 
 
 def test_force_on_a_run_folder_of_an_older_linkopt(tmp_path):

@@ -71,9 +71,9 @@ def optimize(
 ):
     """Optimize the design so the whole target range is reachable and free of singularities.
 
-    The run folder (default NAME.optimized.run/ beside the output) holds history.csv, checkpoint.json,
-    config.json (the resolved configuration), command.txt (the command lines that ran it) and the manifest
-    linkopt-run.json (the files linkopt wrote there). --force removes only the files the manifest lists,
+    The run folder (default NAME.optimized.run/ beside the output) holds history.csv, checkpoint.json and
+    the manifest .linkopt-run.json (the files linkopt wrote there, the resolved configuration, the command
+    lines that started and resumed the run). --force removes only the files the manifest lists,
     never the folder: a folder that also holds other files is refused, naming them. While a run is alive,
     a .lock in its folder (and .NAME.lock beside the output) makes a second run on the same folder or output
     stop with the first one's PID; a lock whose process is gone is taken over.
@@ -98,7 +98,7 @@ def optimize(
     check_executor(executor)
     cfg = resolve_config(mech, config, {"optimizer": {} if particles is None else {"particles": particles}})
     try:
-        run = prepare_run(file, output, run_dir, resume=resume, force=force,
+        run = prepare_run(file, output, run_dir, resume=resume, force=force, config=cfg,
                           command=_command_line(file, {"-o": output, "--config": config, "--workers": workers,
                                                        "--seed": seed, "--iterations": iterations,
                                                        "--particles": particles, "--run-dir": run_dir,
@@ -113,7 +113,7 @@ def optimize(
 
 
 def _command_line(file: Path, options: dict) -> str:
-    """The command as given (its options that are not at their defaults), for the run folder's command.txt."""
+    """The command as given (its options that are not at their defaults), for the run folder's manifest."""
     parts = ["linkopt", "optimize", str(file)]
     for flag, value in options.items():
         parts += [flag] if value is True else [] if value in (None, False) else [flag, str(value)]

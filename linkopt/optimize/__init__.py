@@ -28,8 +28,6 @@ from .pso import (
 )
 from .run import (
     CHECKPOINT,
-    COMMAND,
-    CONFIG,
     HISTORY,
     RunFolder,
     default_output,
@@ -73,8 +71,6 @@ __all__ = [
     "optimized_description",
     "write_optimized",
     "DesignEvaluation",
-    "CONFIG",
-    "COMMAND",
     "MANIFEST",
     "LOCK",
     "RUN_FILES",

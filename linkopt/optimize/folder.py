@@ -1,8 +1,9 @@
 """What keeps a run folder safe: its manifest (the files linkopt wrote there), its lock, and the
 writability probe made before any work starts.
 
-``linkopt-run.json`` (the manifest) names the linkopt version, when the folder was first used,
-whether linkopt created the folder, and every file a run wrote into it. Starting over
+``.linkopt-run.json`` (the manifest) names the linkopt version, when the folder was first used,
+whether linkopt created the folder, every file a run wrote into it, the resolved configuration
+of the run and the command lines that started and resumed it (as a front end passes them). Starting over
 (``force``) removes only those files (and the manifest), never the folder and never a file it
 does not list: a folder holding anything else is refused, naming the unknown files. A run
 folder of an older linkopt (no manifest) may be started over only when it holds nothing but
@@ -30,11 +31,11 @@ from ..errors import MechanismError
 __all__ = ["MANIFEST", "LOCK", "RUN_FILES", "RunFolderError", "Lock", "acquire_lock", "probe_writable",
            "clear_run_folder", "write_manifest", "add_to_manifest", "output_lock_path"]
 
-MANIFEST = "linkopt-run.json"
+MANIFEST = ".linkopt-run.json"
 LOCK = ".lock"
 #: the files every run writes into its folder (in the manifest from the start)
-RUN_FILES = ("checkpoint.json", "history.csv", "config.json", "command.txt")
-_LEGACY = frozenset(RUN_FILES[:2])  # all that a run folder of linkopt < 0.x held
+RUN_FILES = ("checkpoint.json", "history.csv")
+_LEGACY = frozenset(RUN_FILES)  # all that a run folder of an older linkopt held
 _FRESH_SECONDS = 5.0  # an unreadable lock younger than this is being written, not stale
 
 
@@ -185,15 +186,19 @@ def clear_run_folder(folder: Path, keep: tuple[str, ...] = ()) -> bool:
     return bool(manifest.get("created_folder")) if manifest else False
 
 
-def write_manifest(folder: Path, created_folder: bool, extra: tuple[str, ...] = ()) -> None:
-    """The manifest of a run starting (or resuming) in ``folder``; an existing one keeps its files."""
+def write_manifest(folder: Path, created_folder: bool, extra: tuple[str, ...] = (), *, config: dict | None = None,
+                   command: str | None = None) -> None:
+    """The manifest of a run starting (or resuming) in ``folder``; an existing one keeps its files and
+    configuration (a resumed run has the checkpoint's), ``command`` is added to its commands."""
     old = _manifest(folder) or {}
+    commands = [c for c in old.get("commands", []) if isinstance(c, str)] if isinstance(old.get("commands"), list) else []
     files = [n for n in old.get("files", []) if isinstance(n, str)] if isinstance(old.get("files"), list) else []
     for n in (*RUN_FILES, *extra):
         if n not in files:
             files.append(n)
     data = {"linkopt": __version__, "created": old.get("created", _now()), "updated": _now(),
-            "created_folder": bool(old.get("created_folder", created_folder)), "files": files}
+            "created_folder": bool(old.get("created_folder", created_folder)), "files": files,
+            "config": old.get("config", config), "commands": commands + ([command] if command is not None else [])}
     write_atomic(folder / MANIFEST, json.dumps(data, indent=1) + "\n")
 
 

@@ -5,11 +5,10 @@ and the optimized design file (its header and description), all written atomical
 ``history.csv`` (one row per iteration) and ``checkpoint.json`` (JSON of the PSO state, warm
 starts, history, initial and best designs; written after each iteration) from which
 `optimize_design(..., resume=True)` continues with the same result as an uninterrupted run
-(after `linkopt.optimize.checkpoint` has checked it is the same problem). Beside them:
-``config.json`` (the resolved configuration), ``command.txt`` (the command lines that started
-and resumed it, as a front end passes them), the manifest ``linkopt-run.json`` and, while a run
-is alive, its ``.lock`` (`linkopt.optimize.folder`: starting over removes only what the
-manifest lists; a second run on the same folder or output is refused).
+(after `linkopt.optimize.checkpoint` has checked it is the same problem). Beside them the
+manifest ``.linkopt-run.json`` (the files linkopt wrote there, the resolved configuration, the
+command lines) and, while a run is alive, its ``.lock`` (`linkopt.optimize.folder`: starting
+over removes only what the manifest lists; a second run on the same folder or output is refused).
 
 Conflicts raise `RunFolderError` (a `MechanismError`); its ``reason`` says which, so a front end
 can add how to resolve it in its own terms.
@@ -43,11 +42,11 @@ from .folder import (
     write_manifest,
 )
 
-__all__ = ["CHECKPOINT", "HISTORY", "CONFIG", "COMMAND", "RunFolder", "default_output", "default_run_dir",
+__all__ = ["CHECKPOINT", "HISTORY", "RunFolder", "default_output", "default_run_dir",
            "prepare_run", "read_checkpoint", "write_run_files", "history_csv", "sigterm_as_interrupt",
            "optimized_header", "optimized_description", "write_optimized"]
 
-CHECKPOINT, HISTORY, CONFIG, COMMAND = RUN_FILES
+CHECKPOINT, HISTORY = RUN_FILES
 
 
 @dataclass(frozen=True)
@@ -110,11 +109,12 @@ def _check_paths(file: Path, output: Path | None, run_dir: Path | None, resume: 
 
 
 def prepare_run(file: Path, output: Path | None = None, run_dir: Path | None = None, *,
-                resume: bool = False, force: bool = False, command: str | None = None) -> RunFolder:
+                resume: bool = False, force: bool = False, config: dict | None = None,
+                command: str | None = None) -> RunFolder:
     """The run of optimizing ``file``: its paths checked, the output's folder and the run folder
     checked writable, both locked (see `linkopt.optimize.folder`), the run folder created or
-    started over, its manifest written (and ``command``, the command line, appended to
-    ``command.txt``). An existing output is kept unless ``force`` or ``resume`` (or it is the
+    started over, its manifest written (with ``config``, the resolved configuration, and
+    ``command``, the command line). An existing output is kept unless ``force`` or ``resume`` (or it is the
     input, named explicitly); a folder holding a checkpoint is continued with ``resume`` or
     started over with ``force`` (only linkopt's own files removed). Release the returned run's
     locks when done (``with prepare_run(...) as run:``)."""
@@ -136,10 +136,7 @@ def prepare_run(file: Path, output: Path | None = None, run_dir: Path | None = N
                 raise RunFolderError("checkpoint_exists", f"{rdir} holds a checkpoint of an earlier run", file=str(rdir))
             created = clear_run_folder(rdir, keep=tuple(lock.path.name for lock in locks
                                                         if lock.path.parent.resolve() == rdir.resolve())) or created
-        write_manifest(rdir, created)
-        if command is not None:
-            old = (rdir / COMMAND).read_text(encoding="utf-8") if (rdir / COMMAND).exists() else ""
-            write_atomic(rdir / COMMAND, old + command.replace("\n", " ") + "\n")
+        write_manifest(rdir, created, config=config, command=command)
     except BaseException:
         for lock in locks:
             lock.release()
@@ -165,11 +162,8 @@ def history_csv(rows: list[dict]) -> str:
 
 
 def write_run_files(run_dir: Path, history: list[dict], state: dict) -> None:
-    """``history.csv``, ``config.json`` (the resolved configuration, if ``state`` holds it), then
-    ``checkpoint.json`` holding ``state``, each written atomically."""
+    """``history.csv``, then ``checkpoint.json`` holding ``state``, each written atomically."""
     write_atomic(run_dir / HISTORY, history_csv(history))
-    if "config" in state:
-        write_atomic(run_dir / CONFIG, json.dumps(state["config"], indent=1) + "\n")
     write_atomic(run_dir / CHECKPOINT, json.dumps(state))
 
 
