@@ -314,13 +314,22 @@ def test_a_full_disk_everywhere_keeps_the_checkpoint_and_says_so(tmp_path, monke
 
 
 def test_a_checkpoint_that_cannot_be_written_mid_run_is_one_line(tmp_path, monkeypatch):
-    def full(path, *a, **k):
-        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+    import linkopt.optimize.run as run_mod
 
-    monkeypatch.setattr("linkopt.optimize.driver.write_run_files", full)
+    real = run_mod.write_atomic
+
+    def full(path, data):
+        if Path(path).name == CHECKPOINT:
+            raise OSError(errno.ENOSPC, "No space left on device")  # as a failing write() says it: no file name
+        return real(path, data)
+
+    monkeypatch.setattr(run_mod, "write_atomic", full)
     src, conf = workdir(tmp_path)
     r = runner.invoke(app, ["optimize", str(src), "-c", str(conf)])
-    assert r.exit_code == 1 and "No space left on device" in r.stderr and "Traceback" not in r.output
+    assert r.exit_code == 1 and "Traceback" not in r.output
+    line = " ".join(r.stderr.split())
+    assert f"{tmp_path / 'five_bar.optimized.run' / CHECKPOINT}: cannot write the run's files (No space left" in line
+    assert "no checkpoint was written" in line
 
 
 # --------------------------------------------------------------------------- item 4: resume refuses to mix
@@ -376,6 +385,8 @@ def test_resume_refuses_another_seed_and_the_header_keeps_the_checkpoints(tmp_pa
     r = runner.invoke(app, ["optimize", str(src), "-c", str(conf), "--resume", "--iterations", "2"])
     assert r.exit_code in (0, 1), r.output
     assert "(seed 3)" in (tmp_path / "five_bar.optimized.yaml").read_text()  # not the config's 11
+    commands = json.loads((tmp_path / "five_bar.optimized.run" / MANIFEST).read_text())["commands"]
+    assert len(commands) == 3 and commands[0].endswith("--seed 3") and commands[2].endswith("--iterations 2 --resume")
 
 
 def test_resume_with_other_workers_or_config_workers_is_the_uninterrupted_run(saved, mech, cfg):

@@ -15,6 +15,7 @@ from ..io import dump_mechanism, load_mechanism, resolve_config
 from ..optimize import (
     CheckpointError,
     RunFolderError,
+    RunWriteError,
     check_executor,
     optimize_design,
     prepare_run,
@@ -134,11 +135,11 @@ def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, res
                                   callback=lambda info: _on_iteration(info, progress, as_json))
         except RunFolderError as e:
             raise _run_error(e) from None
-        except OSError as e:
-            if e.filename is None and e.errno is None:
-                raise
-            _fail(f"{e.filename or run.run_dir}: cannot write the run's files ({e.strerror or e}); the checkpoint "
-                  f"of the last completed iteration is kept in {run.run_dir}: make room and run again with --resume")
+        except RunWriteError as e:
+            kept = (f"the checkpoint of the last completed iteration is kept in {run.run_dir}: make room and run "
+                    "again with --resume" if run.checkpoint.exists() else "no checkpoint was written: make room and "
+                    "run again")
+            _fail(f"{e.filename}: cannot write the run's files ({e.strerror}); {kept}")
         finally:
             if progress is not None:
                 progress.stop()

@@ -42,7 +42,7 @@ from .folder import (
     write_manifest,
 )
 
-__all__ = ["CHECKPOINT", "HISTORY", "RunFolder", "default_output", "default_run_dir",
+__all__ = ["CHECKPOINT", "HISTORY", "RunFolder", "RunWriteError", "default_output", "default_run_dir",
            "prepare_run", "read_checkpoint", "write_run_files", "history_csv", "sigterm_as_interrupt",
            "optimized_header", "optimized_description", "write_optimized"]
 
@@ -161,10 +161,18 @@ def history_csv(rows: list[dict]) -> str:
     return buf.getvalue()
 
 
+class RunWriteError(OSError):
+    """A run file could not be written (disk full, folder gone); ``filename`` names it."""
+
+
 def write_run_files(run_dir: Path, history: list[dict], state: dict) -> None:
-    """``history.csv``, then ``checkpoint.json`` holding ``state``, each written atomically."""
-    write_atomic(run_dir / HISTORY, history_csv(history))
-    write_atomic(run_dir / CHECKPOINT, json.dumps(state))
+    """``history.csv``, then ``checkpoint.json`` holding ``state``, each written atomically
+    (`RunWriteError` naming the file if that fails: the previous checkpoint is then intact)."""
+    for path, text in ((run_dir / HISTORY, history_csv(history)), (run_dir / CHECKPOINT, json.dumps(state))):
+        try:
+            write_atomic(path, text)
+        except OSError as e:
+            raise RunWriteError(e.errno, e.strerror or str(e), str(path)) from e
 
 
 def _raise_interrupt(signum, frame):
