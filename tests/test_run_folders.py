@@ -271,9 +271,9 @@ def test_a_read_only_output_folder_is_refused_before_any_work(tmp_path, monkeypa
     monkeypatch.setattr("linkopt.optimize.folder.os.open", read_only)
     r = runner.invoke(app, ["optimize", str(src), "-c", str(conf), "-o", str(ro / "out.yaml"),
                             "--run-dir", str(tmp_path / "run")])
-    assert r.exit_code == 2 and "cannot write in" in r.stderr and "Permission denied" in r.stderr
+    assert r.exit_code == 2 and f"{ro}: is not writable (Permission denied)" in r.stderr
     r = runner.invoke(app, ["optimize", str(src), "-c", str(conf), "--run-dir", str(ro)])
-    assert r.exit_code == 2 and "cannot write in" in r.stderr
+    assert r.exit_code == 2 and "is not writable" in r.stderr
     assert not (tmp_path / "run").exists()
 
 

@@ -37,6 +37,7 @@ RUN_HINTS = {
     "output_exists": "; use --force to overwrite it (or -o to write elsewhere)",
     "output_is_folder": "; name a file with -o",
     "run_dir_is_file": "; name a folder with --run-dir",
+    "not_writable": "; make it writable or write elsewhere (-o, --run-dir)",
     "checkpoint_exists": "; use --resume to continue it or --force to start over",
     "checkpoint_corrupt": "; start over with --force",
     "checkpoint_old": "; start over with --force",

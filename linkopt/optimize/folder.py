@@ -136,7 +136,7 @@ def probe_writable(folder: Path) -> None:
         os.close(fd)
         os.unlink(probe)
     except OSError as e:
-        raise RunFolderError("not_writable", f"cannot write in {here}: {e.strerror or e}", file=str(here)) from None
+        raise RunFolderError("not_writable", f"is not writable ({e.strerror or e})", file=str(here)) from None
 
 
 def _manifest(folder: Path) -> dict | None:

@@ -125,7 +125,8 @@ def prepare_run(file: Path, output: Path | None = None, run_dir: Path | None = N
     try:
         rdir.mkdir(parents=True, exist_ok=True)
     except OSError as e:
-        raise RunFolderError("not_writable", f"cannot create {rdir}: {e.strerror or e}", file=str(rdir)) from None
+        raise RunFolderError("not_writable", f"cannot create the run folder ({e.strerror or e})",
+                             file=str(rdir)) from None
     locks: list[Lock] = []
     try:
         probe_writable(rdir)
