@@ -37,7 +37,7 @@ import numpy as np
 
 from ..analysis import Thresholds, design_thresholds
 from ..model import Mechanism
-from .executors import Evaluator
+from .executors import Evaluator, ExecutorLost
 from .problem import DesignProblem, ParticleResult
 from .pso import PSO, PSOConfig, best_of, better
 from .run import CHECKPOINT, read_checkpoint, write_run_files
@@ -58,7 +58,10 @@ class OptimizeResult:
     reachability: float
     singularity: float
     success: bool  # the best design passes
-    status: int  # 0 converged, 1 iteration limit, 2 interrupted
+    # 0 converged, 1 iteration limit, 2 interrupted (Ctrl-C, SIGTERM), 3 executor lost (the Dask scheduler
+    # or a worker process went away): with 2 and 3, the best design of the completed iterations, and the
+    # checkpoint of the last one is kept (resume=True continues it)
+    status: int
     message: str
     iterations: int
     evaluations: int
@@ -204,7 +207,10 @@ def optimize_design(
     ``callback(info)`` is called after every iteration with a dict (iteration,
     best objective and f_design with its parts, evaluations, seconds, eta).
     Ctrl-C (KeyboardInterrupt) stops after the last completed iteration and
-    returns the best design so far with ``status = 2``.
+    returns the best design so far with ``status = 2``; the worker processes are killed
+    at once (a second Ctrl-C while they stop changes nothing). A lost executor (the Dask
+    scheduler, a worker process killed from outside) returns the same with ``status = 3``
+    and a message naming the iteration that was lost.
     """
     t_start = time.perf_counter()
     if not mech.design:
@@ -221,6 +227,7 @@ def optimize_design(
     tolerance = float(o.get("tolerance", 1e-3))
     ev_pool = Evaluator(problem, n_workers if n_workers > 1 else 1, executor, scheduler)
     status, message = 1, "iteration limit reached"
+    stop = True  # kill the workers, unless the loop ends by itself
     try:
         if run.initial is None:
             run.initial = _initial(problem, th)
@@ -241,9 +248,19 @@ def optimize_design(
             if done:
                 status, message = 0, (f"the best design passes and has not improved for {patience} iterations")
                 break
+        stop = False
+    except KeyboardInterrupt:
+        status, message = 2, "interrupted"
+    except ExecutorLost as e:
+        status, message = 3, f"lost {e.what} at iteration {run.pso.iteration + 1} ({e.cause})"
+    finally:
+        _close(ev_pool, stop)
+    return _result(mech, run, th, status, message, seed, run.elapsed0 + time.perf_counter() - t_start)
+
+
+def _close(ev_pool: Evaluator, cancel: bool) -> None:
+    """Stop the evaluator (``cancel``: kill its workers at once); a Ctrl-C meanwhile only makes it quicker."""
+    try:
+        ev_pool.close(cancel=cancel)
     except KeyboardInterrupt:
         ev_pool.close(cancel=True)
-        status, message = 2, "interrupted"
-    finally:
-        ev_pool.close()
-    return _result(mech, run, th, status, message, seed, run.elapsed0 + time.perf_counter() - t_start)

@@ -5,35 +5,126 @@ each task is one particle's ``DesignProblem.evaluate`` arguments. Every random d
 is made by the driver, in a fixed order, and a particle's evaluation depends only on
 its position and its own previous samples (the warm start), so one seed gives the
 same run whatever the executor and the number of workers.
+
+Local workers belong to the process that started them: they are started with SIGINT and
+SIGTERM blocked (a Ctrl-C or a batch system's stop is the parent's to handle, even while a
+worker is still unpickling the problem), they exit by themselves within a second when that
+process is gone (``kill -9``: no orphans), and an interrupted run kills them at once rather
+than waiting for their evaluations. A lost executor (the Dask scheduler gone, a worker
+process killed from outside) raises `ExecutorLost`, so the driver can keep the best design.
 """
 
 from __future__ import annotations
 
 import concurrent.futures  # its .process (the pool, ≈5 ms to import) loads on first use, not at start-up
+import logging
+import os
 import signal
+import socket
+import threading
+import time
+from contextlib import contextmanager, suppress
 from multiprocessing import get_context
+from typing import Iterator
 
 from ..errors import ParameterError
 from .problem import DesignProblem, ParticleResult
 
-__all__ = ["EXECUTORS", "Evaluator", "check_executor"]
+__all__ = ["EXECUTORS", "SCHEDULER_SCHEMES", "CONNECT_TIMEOUT", "ExecutorLost", "Evaluator", "check_executor"]
 
 #: the executors `Evaluator` knows
 EXECUTORS = ("local", "dask")
 
+#: the address schemes of Dask's communication backends
+SCHEDULER_SCHEMES = ("tcp", "tls", "inproc", "ucx", "ws", "wss")
+
+#: seconds to wait for a Dask scheduler to answer
+CONNECT_TIMEOUT = 5.0
+
+_POLL = 0.5  # seconds between a worker's checks that its parent is alive
+_STOPS = {signal.SIGINT, signal.SIGTERM}
 _PROBLEM: DesignProblem | None = None
+_DASK_LOG = logging.getLogger("distributed")
 
 
-def check_executor(executor: str) -> None:
-    """``executor`` must be one of `EXECUTORS` (``ParameterError("executor", ...)`` otherwise)."""
+def _quiet_dask(record: logging.LogRecord) -> bool:
+    return record.levelno >= logging.CRITICAL
+
+
+class ExecutorLost(Exception):
+    """The executor went away mid-run (``what``: "the Dask scheduler" or "a worker process")."""
+
+    def __init__(self, what: str, cause: BaseException):
+        self.what = what
+        self.cause = type(cause).__name__
+        super().__init__(f"lost {what} ({self.cause}: {cause})")
+
+
+def check_executor(executor: str, scheduler: str | None = None) -> None:
+    """Before any work: ``executor`` is one of `EXECUTORS`; Dask (asked for, or implied by a
+    ``scheduler`` address) is installed; the address is well formed (``SCHEME://HOST:PORT``,
+    a scheme of `SCHEDULER_SCHEMES`) and, for a TCP-based scheme, something listens there
+    (within `CONNECT_TIMEOUT`). ``ParameterError("executor" | "scheduler", ...)`` otherwise."""
     if executor not in EXECUTORS:
         raise ParameterError("executor", f"unknown executor {executor!r}; expected local or dask")
+    if executor == "dask" or scheduler is not None:
+        try:
+            import distributed  # noqa: F401  (the optional extra linkopt[dask])
+        except ImportError:
+            raise ParameterError("executor" if executor == "dask" else "scheduler",
+                                 "dask needs the dask extra: pip install 'linkopt[dask]'") from None
+    if scheduler is not None:
+        _probe(*_parse_address(scheduler))
 
 
-def _init_worker(problem: DesignProblem) -> None:
+def _parse_address(address: str) -> tuple[str, str, str, int | None]:
+    """``(address, scheme, host, port)`` of a scheduler address (``HOST:PORT`` is ``tcp://HOST:PORT``)."""
+    text = address.strip()
+    if not text:
+        raise ParameterError("scheduler", "empty address; give the scheduler's, e.g. tcp://127.0.0.1:8786")
+    scheme, sep, rest = text.partition("://")
+    if not sep:
+        scheme, rest = "tcp", text
+    if scheme not in SCHEDULER_SCHEMES:
+        raise ParameterError("scheduler", f"{address!r}: unknown scheme {scheme!r}; expected one of "
+                                          f"{', '.join(SCHEDULER_SCHEMES)} (e.g. tcp://127.0.0.1:8786)")
+    if scheme == "inproc":
+        return text, scheme, rest, None
+    host, colon, port = rest.rpartition(":")
+    if not colon or not port.isdigit() or not 0 < int(port) < 65536 or not host.strip("[]"):
+        raise ParameterError("scheduler", f"{address!r}: expected {scheme}://HOST:PORT with PORT a number "
+                                          f"from 1 to 65535 (e.g. {scheme}://127.0.0.1:8786)")
+    return text, scheme, host.strip("[]"), int(port)
+
+
+def _probe(address: str, scheme: str, host: str, port: int | None) -> None:
+    """A TCP connection to a tcp/tls/ws scheduler, so a dead one is found in seconds."""
+    if scheme not in ("tcp", "tls", "ws", "wss"):
+        return
+    try:
+        socket.create_connection((host, port), timeout=CONNECT_TIMEOUT).close()
+    except OSError as e:
+        raise _unreachable(address, e) from None
+
+
+def _unreachable(address: str, e: BaseException) -> ParameterError:
+    why = getattr(e, "strerror", None) or str(e) or type(e).__name__
+    return ParameterError("scheduler", f"cannot reach {address}: {why}; is the scheduler running there?")
+
+
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(_POLL)
+    os._exit(1)  # the parent is gone (kill -9): no orphan
+
+
+def _init_worker(problem: DesignProblem, parent: int) -> None:
     global _PROBLEM
+    # started with SIGINT/SIGTERM blocked (`_stops_blocked`); ignored too, should anything unblock them
+    for s in _STOPS:
+        signal.signal(s, signal.SIG_IGN)
+    threading.Thread(target=_watch_parent, args=(parent,), name="linkopt-parent-watch", daemon=True).start()
     _PROBLEM = problem
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
 
 
 def _work(args) -> ParticleResult:
@@ -44,35 +135,95 @@ def _dask_work(problem, args) -> ParticleResult:
     return problem.evaluate(*args)
 
 
+@contextmanager
+def _stops_blocked() -> Iterator[None]:
+    """SIGINT and SIGTERM held back (not lost) in this thread; the processes it starts inherit the mask."""
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _STOPS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def _dask_errors() -> tuple[type[BaseException], ...]:
+    from distributed.comm.core import CommClosedError
+
+    return (concurrent.futures.CancelledError, CommClosedError, OSError, TimeoutError)
+
+
 class Evaluator:
     """Evaluates a batch of particles serially, in local processes or on Dask."""
 
     def __init__(self, problem: DesignProblem, workers: int, executor: str = "local", scheduler: str | None = None):
         self.problem = problem
-        self.pool: concurrent.futures.Executor | None = None
+        self.pool: concurrent.futures.ProcessPoolExecutor | None = None
         self.client = None
-        if executor == "dask" or scheduler:
-            # optional extra linkopt[dask], heavy: imported only when asked for
-            from distributed import Client
-
-            self.client = Client(scheduler) if scheduler else Client(processes=True, n_workers=max(1, workers))
-            self._remote = self.client.scatter(problem, broadcast=True)
-        elif workers > 1:
+        if executor == "dask" or scheduler is not None:
+            self._connect(problem, workers, scheduler)
+        elif workers > 1:  # the processes start with the first tasks (`map`)
             self.pool = concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
-                                            initializer=_init_worker, initargs=(problem,))
+                                                               initializer=_init_worker,
+                                                               initargs=(problem, os.getpid()))
+
+    def _connect(self, problem: DesignProblem, workers: int, scheduler: str | None) -> None:
+        # optional extra linkopt[dask], heavy: imported only when asked for
+        from distributed import Client
+
+        if scheduler is None:
+            self.client = Client(processes=True, n_workers=max(1, workers))
+        else:
+            parsed = _parse_address(scheduler)
+            _probe(*parsed)  # a dead scheduler: refused at once, not after Client's timeout
+            address = parsed[0]
+            try:
+                self.client = Client(address, timeout=CONNECT_TIMEOUT)
+            except (OSError, TimeoutError) as e:
+                raise _unreachable(address, e) from None
+        # a lost scheduler is `ExecutorLost`, one message: not also Dask's own error log lines
+        self._quiet = list(_DASK_LOG.handlers)
+        for h in self._quiet:
+            h.addFilter(_quiet_dask)
+        self._remote = self.client.scatter(problem, broadcast=True)
 
     def map(self, tasks: list[tuple]) -> list[ParticleResult]:
+        """The tasks' results, in order; `ExecutorLost` if the executor went away."""
         if self.client is not None:
-            futs = [self.client.submit(_dask_work, self._remote, t, pure=False) for t in tasks]
-            return self.client.gather(futs)
+            try:
+                futs = [self.client.submit(_dask_work, self._remote, t, pure=False) for t in tasks]
+                return self.client.gather(futs)
+            except _dask_errors() as e:
+                raise ExecutorLost("the Dask scheduler", e) from e
         if self.pool is not None:
-            return list(self.pool.map(_work, tasks))
+            # submit, not pool.map: an interrupted map cancels its futures, and a cancelled future
+            # breaks the pool's shutdown (InvalidStateError: CANCELLED) once the workers are killed
+            with _stops_blocked():  # submit starts the worker processes
+                futs = [self.pool.submit(_work, t) for t in tasks]
+            try:
+                return [f.result() for f in futs]
+            except concurrent.futures.BrokenExecutor as e:  # a worker killed from outside
+                raise ExecutorLost("a worker process", e) from e
         return [self.problem.evaluate(*t) for t in tasks]
 
     def close(self, cancel: bool = False) -> None:
+        """Stop the workers: after their current tasks, or (``cancel``) at once, killing them."""
         if self.pool is not None:
-            self.pool.shutdown(wait=not cancel, cancel_futures=cancel)
+            if cancel:
+                _kill_workers(self.pool)
+            self.pool.shutdown(wait=True)
             self.pool = None
         if self.client is not None:
-            self.client.close()
-            self.client = None
+            client, self.client = self.client, None
+            with suppress(Exception):  # a lost scheduler cannot be told goodbye
+                client.close(timeout=CONNECT_TIMEOUT)
+            for h in self._quiet:
+                h.removeFilter(_quiet_dask)
+
+
+def _kill_workers(pool: concurrent.futures.ProcessPoolExecutor) -> None:
+    kill = getattr(pool, "kill_workers", None)  # Python 3.14
+    if kill is not None:
+        kill()
+        return
+    for p in list((getattr(pool, "_processes", None) or {}).values()):
+        with suppress(Exception):
+            p.kill()
