@@ -217,6 +217,26 @@ def test_closing_an_interrupted_batch_kills_the_workers_at_once(monkeypatch):
     assert all(not p.is_alive() for p in workers), [(p.pid, p.is_alive(), p.exitcode, _stat(p.pid)) for p in workers]
 
 
+def test_a_ctrl_c_during_close_waits_until_the_executor_is_closed():
+    """Ctrl-C twice with ``--executor dask`` hung for good: the second one interrupted the client's
+    close, and the half-closed client's ``__del__`` waited on its stopped loop at exit."""
+
+    class Client:
+        closed = False
+
+        def close(self, timeout=None):
+            os.kill(os.getpid(), signal.SIGINT)  # the second Ctrl-C, in the middle of the close
+            time.sleep(0.2)
+            self.closed = True
+
+    ev = Evaluator.__new__(Evaluator)
+    ev.pool, ev.client, ev._quiet = None, Client(), []
+    client = ev.client
+    with pytest.raises(KeyboardInterrupt):  # held back, then raised once the close is done
+        ev.close(cancel=True)
+    assert client.closed and ev.client is None
+
+
 # --------------------------------------------------------------------------- Dask: checks before any work
 def _free_port() -> int:
     with socket.socket() as s:

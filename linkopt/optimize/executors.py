@@ -205,7 +205,13 @@ class Evaluator:
         return [self.problem.evaluate(*t) for t in tasks]
 
     def close(self, cancel: bool = False) -> None:
-        """Stop the workers: after their current tasks, or (``cancel``) at once, killing them."""
+        """Stop the workers: after their current tasks, or (``cancel``) at once, killing them. A Ctrl-C
+        meanwhile waits until they are stopped (an interrupted close would leave a Dask client that
+        hangs the interpreter's exit)."""
+        with _stops_blocked():
+            self._close(cancel)
+
+    def _close(self, cancel: bool) -> None:
         if self.pool is not None:
             if cancel:
                 _kill_workers(self.pool)
