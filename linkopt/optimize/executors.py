@@ -145,6 +145,24 @@ def _stops_blocked() -> Iterator[None]:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
+@contextmanager
+def _stops_deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM recorded, then handled as usual once the block is done (main thread only;
+    the signal mask alone does not hold back a signal the kernel gives to another thread)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    got: list[int] = []
+    old = {s: signal.signal(s, lambda signum, frame: got.append(signum)) for s in _STOPS}
+    try:
+        yield
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, signal.SIG_DFL if handler is None else handler)
+        for s in dict.fromkeys(got):
+            signal.raise_signal(s)
+
+
 def _dask_errors() -> tuple[type[BaseException], ...]:
     from distributed.comm.core import CommClosedError
 
@@ -196,7 +214,7 @@ class Evaluator:
         if self.pool is not None:
             # submit, not pool.map: an interrupted map cancels its futures, and a cancelled future
             # breaks the pool's shutdown (InvalidStateError: CANCELLED) once the workers are killed
-            with _stops_blocked():  # submit starts the worker processes
+            with _stops_blocked(), _stops_deferred():  # submit starts the worker processes: they inherit the mask
                 futs = [self.pool.submit(_work, t) for t in tasks]
             try:
                 return [f.result() for f in futs]
@@ -208,7 +226,7 @@ class Evaluator:
         """Stop the workers: after their current tasks, or (``cancel``) at once, killing them. A Ctrl-C
         meanwhile waits until they are stopped (an interrupted close would leave a Dask client that
         hangs the interpreter's exit)."""
-        with _stops_blocked():
+        with _stops_deferred():
             self._close(cancel)
 
     def _close(self, cancel: bool) -> None:
