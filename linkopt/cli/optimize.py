@@ -68,7 +68,7 @@ def optimize(
     force: bool = typer.Option(False, "--force", help="Overwrite an existing output and start a new run over an old one (removing only linkopt's own files)."),
     plots: bool = typer.Option(False, "--plots", help="Also write before/after maps and drawings into the run folder."),
     executor: str = typer.Option("local", "--executor", help="local (processes on this machine) or dask."),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (implies --executor dask)."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (implies --executor dask). An empty or malformed address, or one where nothing answers within 5 s, is refused before any work; a scheduler lost mid-run keeps the best design so far and the checkpoint (exit 1; continue with --resume)."),
     as_json: bool = typer.Option(False, "--json", help="Print the outcome as JSON."),
 ):
     """Optimize the design so the whole target range is reachable and free of singularities.
@@ -97,7 +97,7 @@ def optimize(
     if not mech.design:
         raise MechanismError("there is no design: block, so nothing may move; add design parameters (see the format spec)",
                              file=str(file), path="design")
-    check_executor(executor)
+    check_executor(executor, scheduler)  # before the run folder: nothing is made for a bad or dead executor
     cfg = resolve_config(mech, config, {"optimizer": {} if particles is None else {"particles": particles}})
     try:
         run = prepare_run(file, output, run_dir, resume=resume, force=force, config=cfg,
@@ -125,8 +125,8 @@ def _command_line(file: Path, options: dict) -> str:
 def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, resume, executor, scheduler, plots,
                    as_json) -> None:
     """Optimize in ``run`` (locked), write the design (into the run folder if the output cannot be written), report."""
-    use_scheduler = scheduler if scheduler else None
-    if use_scheduler:
+    use_scheduler = scheduler  # check_executor refused an empty one
+    if use_scheduler is not None:
         executor = "dask"
     progress = _progress(iterations or cfg["optimizer"]["iterations"]) if out.is_terminal and not as_json else None
     with sigterm_as_interrupt():
@@ -156,6 +156,9 @@ def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, res
         _fail(problem)
     if res.status == 2:
         raise typer.Exit(EXIT_INTERRUPT)
+    if res.status == 3:  # the executor was lost: the best design so far and the checkpoint are kept
+        _fail(f"command line: {'--scheduler' if use_scheduler else '--executor'}: {res.message}; the best design "
+              "so far is written; resume with --resume")
     raise typer.Exit(0 if res.success else EXIT_FAIL)
 
 

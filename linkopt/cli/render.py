@@ -8,6 +8,7 @@ from contextlib import nullcontext
 
 import numpy as np
 from rich.console import Console
+from rich.markup import escape
 
 __all__ = ["out", "err", "fmt", "finite", "print_json", "print_error", "duration", "busy", "NO_LIMIT"]
 
@@ -48,7 +49,7 @@ def print_json(data) -> None:
 
 def print_error(e: Exception) -> None:
     """One line ``error: ...`` on stderr."""
-    err.print(f"[bold red]error:[/] {e}", highlight=False, markup=True, soft_wrap=True)
+    err.print(f"[bold red]error:[/] {escape(str(e))}", highlight=False, markup=True, soft_wrap=True)
 
 
 def duration(seconds: float) -> str:
