@@ -76,9 +76,10 @@ def test_check_refuses_a_request_beyond_the_limits_before_any_work(args, flag, w
 
 def test_check_limits_the_configured_targets_too(tmp_path):
     cfg = tmp_path / "big.yaml"
-    cfg.write_text("sampling:\n  per_dimension: 5000\n")
+    # within the configuration's own range (2-1000), beyond the work bound for the five-bar (~244)
+    cfg.write_text("sampling:\n  per_dimension: 900\n")
     r = run("check", FIVE_BAR, "-c", cfg)
-    one_line_error(r, "big.yaml", "sampling.per_dimension", "5000 per variable", "--no-limit")
+    one_line_error(r, "big.yaml", "sampling.per_dimension", "900 per variable", "--no-limit")
 
 
 def test_check_no_limit_goes_past_the_limit_and_ctrl_c_exits_130(monkeypatch):
