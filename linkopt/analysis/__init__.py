@@ -14,11 +14,12 @@ from . import (
     singularity,
     sweep,
     thresholds,
+    trace,
 )
 
 # the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
 __all__ = [*budget.__all__, *design.__all__, *grid.__all__, *local.__all__, *locate.__all__, *samples.__all__,
-           *singularity.__all__, *sweep.__all__, *thresholds.__all__]
+           *singularity.__all__, *sweep.__all__, *thresholds.__all__, *trace.__all__]
 
 from .budget import *  # noqa: E402,F401,F403
 from .design import *  # noqa: E402,F401,F403
@@ -29,3 +30,4 @@ from .samples import *  # noqa: E402,F401,F403
 from .singularity import *  # noqa: E402,F401,F403
 from .sweep import *  # noqa: E402,F401,F403
 from .thresholds import *  # noqa: E402,F401,F403
+from .trace import *  # noqa: E402,F401,F403

@@ -17,6 +17,14 @@ from .report import (
     pose_report,
     verdict,
 )
+from .table import (
+    TIME_COLUMNS,
+    Table,
+    format_table,
+    parse_table,
+    read_table,
+    write_table,
+)
 from .writer import (
     dump_mechanism,
 )
@@ -34,4 +42,10 @@ __all__ = [
     "parse_assignments",
     "check_report",
     "verdict",
+    "Table",
+    "TIME_COLUMNS",
+    "read_table",
+    "parse_table",
+    "format_table",
+    "write_table",
 ]

@@ -1,0 +1,139 @@
+"""``linkopt trace``: a trajectory of end-effector values turned into motor commands (or back).
+
+`linkopt.viz` (matplotlib) is imported only with ``--plot``.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import typer
+
+from ..analysis import design_thresholds, trace_path
+from ..errors import MechanismError
+from ..io import format_table, load_mechanism, read_table, resolve_config
+from .app import EXIT_FAIL, _guard, app
+from .outputs import check_output, write_output
+from .render import busy, err, fmt, out
+
+__all__ = ["trace"]
+
+
+@app.command()
+@_guard(flags={"resolution": "--resolution"})
+def trace(
+    file: Path = typer.Argument(..., help="Mechanism file (YAML)."),
+    ee: Optional[Path] = typer.Option(None, "--ee", help="PATH.csv of end-effector values (file units; optional t or time column): find the motor commands."),
+    motors: Optional[Path] = typer.Option(None, "--motors", help="PATH.csv of motor values (file units; optional t or time column): find the end effector."),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="OUT.csv to write (default: the CSV on stdout)."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="OUT.png: the path over the end-effector map of f_sing."),
+    partial: bool = typer.Option(False, "--partial", help="On a refused path, still write the rows before the failing one."),
+    resolution: int = typer.Option(40, "--resolution", min=4, help="Cells per axis of the --plot map."),
+    force: bool = typer.Option(False, "--force", help="Overwrite existing output files."),
+):
+    """Map a trajectory to motor commands (--ee) or motor commands to the end effector (--motors).
+
+    Each row is continued from the previous row's state (the first from the rest pose), so the
+    whole path stays on the rest pose's assembly branch. The input CSV has a header naming the
+    columns: every end-effector variable (--ee) or motor (--motors) of FILE, in the file's units,
+    and optionally a time column t or time; blank lines and lines starting with # are skipped.
+    The output CSV has the time column when the input had one, then one column per motor (or
+    end-effector variable) named as in FILE, in its units, one row per input row.
+
+    Exit 0: every row went through. Exit 1: the path was refused at a row that cannot be reached
+    from the previous one (it leaves the reachable set or runs into a singularity), whose pose is
+    within α− of a singularity (f_sing > α−, the design's pass/fail threshold), or that needs a
+    motor beyond its range; the message names the row, its line, time and values. Nothing is
+    written then, unless --partial: the rows before the failing one. Exit 2: bad input (a CSV
+    error names file:line).
+    """
+    if (ee is None) == (motors is None):
+        raise MechanismError("give exactly one of --ee PATH.csv or --motors PATH.csv", file="command line")
+    for path, flag, example in ((output, "-o", "OUT.csv"), (plot, "--plot", "OUT.png")):
+        if path is not None:
+            if path.exists() and not force:
+                raise MechanismError(f"{path} exists; use --force to overwrite it", file=str(path))
+            check_output(path, flag, example)
+    mech = load_mechanism(file)
+    kind = "bk" if ee is not None else "fk"
+    ins, outs = _columns(mech, kind), _columns(mech, "fk" if kind == "bk" else "bk")
+    table = read_table(ee if ee is not None else motors, ins[0],
+                       "end-effector variables" if kind == "bk" else "motors")
+    am = design_thresholds(mech, resolve_config(mech)).alpha_minus
+    with busy(f"tracing {len(table.values)} rows"):
+        res = trace_path(mech, table.values / ins[1], am, kind)
+    rows = len(table.values) if res.ok else (res.done if partial else 0)
+    if rows and (res.ok or partial):
+        text = format_table(outs[0], res.outputs[:rows] * outs[1],
+                            None if table.time is None else table.time[:rows], table.time_name or "t")
+        if output is None:
+            sys.stdout.write(text)
+        else:
+            write_output(output, text, "-o")
+    if plot is not None:
+        _plot(mech, table, ins, res, plot, resolution)
+    if not res.ok:
+        err.print(f"[red]refused:[/] {_refusal(mech, table, ins, outs, res)}", highlight=False, soft_wrap=True,
+                  markup=True)
+        raise typer.Exit(EXIT_FAIL)
+    if output is not None:
+        fmax = float(np.max(res.f_sing)) if len(res.f_sing) else 0.0
+        out.print(f"[green]traced[/] {len(table.values)} rows to {output}: f_sing ≤ {fmt(fmax)} (α− = {fmt(am)})",
+                  highlight=False, soft_wrap=True)
+
+
+def _columns(mech, kind: str) -> tuple[list, np.ndarray, list]:
+    """(names, SI → file scale, units) of the end-effector variables ("bk") or motors ("fk")."""
+    lu, au = mech.units.length, mech.units.angle
+    if kind == "bk":
+        return ([v.name for v in mech.end_effector], mech.ee_scales(),
+                [lu if v.is_length else au for v in mech.end_effector])
+    return [m.name for m in mech.motors], mech.motor_scales(), [au if m.kind == "angle" else lu for m in mech.motors]
+
+
+def _values(names, values, units) -> str:
+    return ", ".join(f"{n}={v:.6g}{'' if u == 'deg' else ' '}{u}" for n, v, u in zip(names, values, units))
+
+
+def _refusal(mech, table, ins, outs, res) -> str:
+    """One line: the row, its line and time, its values, and why it was refused."""
+    i = res.done
+    where = f"row {i + 1} ({table.file}:{table.lines[i]}"
+    where += f", {table.time_name}={table.time[i]:g})" if table.time is not None else ")"
+    where += f" {_values(ins[0], table.values[i], ins[2])}"
+    before = "the rows before it went through" if i else "it is the first row"
+    m = res.measure
+    near = "a forward (FK)" if m.kind == "fk" else "a backward (BK)"
+    if res.failure == "unreachable":
+        prev = "the previous row" if i else "the rest pose"
+        return (f"{where} cannot be reached from {prev}: the continuation stopped {100 * res.fraction:.3g}% of the "
+                f"way ({res.message}; f_sing = {fmt(m.f_sing)} there); the path leaves the reachable set or runs "
+                f"into {near[2:]} singularity; {before}")
+    if res.failure == "singular":
+        return (f"{where} is within α− of {near} singularity: f_sing = {fmt(m.f_sing)} > α− = "
+                f"{fmt(res.alpha_minus)}; {before}")
+    motor = mech.motors[res.motor]
+    scale = mech.motor_scales()[res.motor]
+    lo, hi = (x * scale for x in motor.range)
+    return (f"{where} needs motor {motor.name} beyond its range [{lo:g}, {hi:g}] "
+            f"(joints.{mech.joints[motor.joint].name}.motor.range); {before}")
+
+
+def _plot(mech, table, ins, res, path: Path, resolution: int) -> None:
+    """The path (end-effector values) over the end-effector map(s) of f_sing, as PNG."""
+    from ..viz import design_figure, render
+
+    ee = table.values / ins[1] if res.kind == "bk" else res.outputs  # SI, NaN where FK did not get
+    with busy("drawing the map"):
+        fig, rasters = design_figure(mech, ("ee",), resolution)
+    for ax, r in zip(fig.axes, rasters):
+        i, j = r.index
+        ax.plot(ee[:, i] * r.x_scale, ee[:, j] * r.y_scale, "-", color="cyan", lw=2.0, label="path")
+        if not res.ok and res.kind == "bk":
+            ax.plot([ee[res.done, i] * r.x_scale], [ee[res.done, j] * r.y_scale], "x", color="red", ms=12, mew=3,
+                    label="refused here")
+        ax.legend(loc="upper right", fontsize=8)
+    write_output(path, render(fig, path.suffix or ".png"), "--plot")

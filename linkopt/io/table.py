@@ -1,0 +1,148 @@
+"""CSV tables of named columns (trajectories, motor commands): reading with file:line errors, writing.
+
+Format (read): UTF-8, comma-separated (the `csv` module's quoting), a header row naming the
+columns, then one row per sample. Every name of ``names`` (the mechanism's variables) must be a
+column; a time column (``t`` or ``time``) is optional; other columns are refused. Values are
+numbers in the file's units (finite floats). Blank lines and lines starting with ``#`` are
+skipped. Column order is free; the values come back in the order of ``names``.
+
+Write: the header, then one row per sample, the time column first when there is one; numbers
+as Python's shortest round-trip repr, so that reading back gives the same floats.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..atomic import write_atomic
+from ..errors import MechanismError
+from .messages import suggest
+
+__all__ = ["Table", "TIME_COLUMNS", "read_table", "parse_table", "format_table", "write_table"]
+
+#: the names a time column may have
+TIME_COLUMNS = ("t", "time")
+
+
+@dataclass(frozen=True)
+class Table:
+    """Rows of a CSV table: ``values`` ``(N, len(names))`` in the order of ``names`` (file units),
+    ``time`` ``(N,)`` or None, ``time_name`` as the header spelt it, ``lines`` the file line of
+    each row (1-based), ``file`` for messages."""
+
+    names: tuple
+    values: np.ndarray
+    time: np.ndarray | None
+    time_name: str | None
+    lines: tuple
+    file: str
+
+
+def read_table(path: str | os.PathLike, names, what: str = "variables") -> Table:
+    """Read a CSV table of the columns ``names`` (+ optional time); `MechanismError` (file:line) on bad input."""
+    file = str(path)
+    try:
+        with open(path, encoding="utf-8", newline="") as f:
+            text = f.read()
+    except FileNotFoundError:
+        raise MechanismError("no such file", file=file) from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise MechanismError(f"cannot read the file: {e}", file=file) from None
+    return parse_table(text, names, file, what)
+
+
+def _rows(text: str, file: str):
+    """(line number, cells) of the non-blank, non-comment rows."""
+    reader = csv.reader(io.StringIO(text))
+    try:
+        for cells in reader:
+            line = reader.line_num
+            if not cells or all(not c.strip() for c in cells) or cells[0].lstrip().startswith("#"):
+                continue
+            yield line, [c.strip() for c in cells]
+    except csv.Error as e:
+        raise MechanismError(f"not a CSV row: {e}", file=file, line=reader.line_num) from None
+
+
+def _header(cells: list, names: list, line: int, file: str, what: str) -> tuple[list, int | None]:
+    """The column of each name and of the time (None if absent)."""
+    expected = ", ".join(names) + f" and optionally {' or '.join(TIME_COLUMNS)}"
+    seen: dict = {}
+    for j, c in enumerate(cells):
+        if c in seen:
+            raise MechanismError(f"column {c!r} is named twice (columns {seen[c] + 1} and {j + 1})", file=file,
+                                 line=line)
+        if c not in names and c not in TIME_COLUMNS:
+            hint = suggest(c, [*names, *TIME_COLUMNS])
+            try:
+                float(c)
+                why = "the first row must be a header naming the columns"
+            except ValueError:
+                why = f"unknown column {c!r}" + (f"; did you mean {hint!r}?" if hint else "")
+            raise MechanismError(f"{why} (expected the columns {expected})", file=file, line=line)
+        seen[c] = j
+    times = [t for t in TIME_COLUMNS if t in seen]
+    if len(times) > 1:
+        raise MechanismError("give one time column, t or time, not both", file=file, line=line)
+    missing = [n for n in names if n not in seen]
+    if missing:
+        raise MechanismError(f"missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)}: every one "
+                             f"of the {what} ({', '.join(names)}) must be given", file=file, line=line)
+    return [seen[n] for n in names], (seen[times[0]] if times else None)
+
+
+def _number(cell: str, column: str, line: int, file: str) -> float:
+    try:
+        v = float(cell)
+    except ValueError:
+        v = None
+    if v is None or not math.isfinite(v):
+        raise MechanismError(f"column {column}: {cell!r} is not a finite number", file=file, line=line)
+    return v
+
+
+def parse_table(text: str, names, file: str = "<string>", what: str = "variables") -> Table:
+    """Parse CSV text (see the module docstring); ``what`` names the variables in messages."""
+    names = [str(n) for n in names]
+    rows = _rows(text, file)
+    first = next(rows, None)
+    if first is None:
+        raise MechanismError(f"empty file; expected a header row naming the columns ({', '.join(names)}, "
+                             f"optionally {' or '.join(TIME_COLUMNS)}) and one row per sample", file=file, line=1)
+    hline, header = first
+    cols, tcol = _header(header, names, hline, file, what)
+    values, times, lines = [], [], []
+    for line, cells in rows:
+        if len(cells) != len(header):
+            raise MechanismError(f"{len(cells)} cell{'s' if len(cells) != 1 else ''}, expected {len(header)} "
+                                 f"(the header's {', '.join(header)})", file=file, line=line)
+        values.append([_number(cells[j], header[j], line, file) for j in cols])
+        if tcol is not None:
+            times.append(_number(cells[tcol], header[tcol], line, file))
+        lines.append(line)
+    if not values:
+        raise MechanismError("no rows after the header; give one row of values per sample", file=file, line=hline)
+    return Table(tuple(names), np.array(values, dtype=float), np.array(times) if tcol is not None else None,
+                 header[tcol] if tcol is not None else None, tuple(lines), file)
+
+
+def format_table(names, values, time=None, time_name: str = "t") -> str:
+    """CSV text: the header (time first when given), then one row per sample (shortest repr)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(([time_name] if time is not None else []) + [str(n) for n in names])
+    values = np.asarray(values, dtype=float).reshape(len(values), len(names))
+    for i, row in enumerate(values):
+        w.writerow(([repr(float(time[i]))] if time is not None else []) + [repr(float(x)) for x in row])
+    return buf.getvalue()
+
+
+def write_table(path: str | os.PathLike, names, values, time=None, time_name: str = "t") -> None:
+    """`format_table` written atomically to ``path``."""
+    write_atomic(path, format_table(names, values, time, time_name))
