@@ -54,9 +54,9 @@ def trace(
         raise MechanismError("give exactly one of --ee PATH.csv or --motors PATH.csv", file="command line")
     for path, flag, example in ((output, "-o", "OUT.csv"), (plot, "--plot", "OUT.png")):
         if path is not None:
+            check_output(path, flag, example)
             if path.exists() and not force:
                 raise MechanismError(f"{path} exists; use --force to overwrite it", file=str(path))
-            check_output(path, flag, example)
     mech = load_mechanism(file)
     kind = "bk" if ee is not None else "fk"
     ins, outs = _columns(mech, kind), _columns(mech, "fk" if kind == "bk" else "bk")
@@ -95,7 +95,7 @@ def _columns(mech, kind: str) -> tuple[list, np.ndarray, list]:
 
 
 def _values(names, values, units) -> str:
-    return ", ".join(f"{n}={v:.6g}{'' if u == 'deg' else ' '}{u}" for n, v, u in zip(names, values, units))
+    return ", ".join(f"{n}={v:.6g}{'°' if u == 'deg' else ' ' + u}" for n, v, u in zip(names, values, units))
 
 
 def _refusal(mech, table, ins, outs, res) -> str:
@@ -136,4 +136,5 @@ def _plot(mech, table, ins, res, path: Path, resolution: int) -> None:
             ax.plot([ee[res.done, i] * r.x_scale], [ee[res.done, j] * r.y_scale], "x", color="red", ms=12, mew=3,
                     label="refused here")
         ax.legend(loc="upper right", fontsize=8)
+    fig.suptitle(f"{mech.name}: the path of {Path(table.file).name} over the end-effector map of f_sing", fontsize=12)
     write_output(path, render(fig, path.suffix or ".png"), "--plot")
