@@ -146,6 +146,13 @@ class DenseResult:
     sweep: Sweep
     worst_point: np.ndarray  # the cell with the largest f_sing (or an unreachable one)
     two_way_error: np.ndarray | None = None  # per cell (SI; NaN where not reached, ∞ where FK failed)
+    two_way_tol: float = float("nan")  # a reached cell passes the two-way check if two_way_error ≤ this (SI)
+
+    @property
+    def two_way_ok(self) -> np.ndarray:
+        """Per cell: reached and FK of its motors returns its end effector (within ``two_way_tol``)."""
+        err = np.full(self.cells, np.nan) if self.two_way_error is None else self.two_way_error
+        return self.sweep.reached & (err <= self.two_way_tol)
 
     @property
     def passes(self) -> bool:
@@ -311,5 +318,5 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
         max_f_sing=fin(bk.f_sing[reached], np.max),
         max_two_way_error=float(np.max(err[reached])) if reached.any() else float("nan"),
         alpha_minus=float(alpha_minus), seconds=time.perf_counter() - t0, sweep=bk, worst_point=worst,
-        two_way_error=err,
+        two_way_error=err, two_way_tol=float(tol),
     )

@@ -1,17 +1,22 @@
 """Plain-data reports of results, in the mechanism file's units (spec, "JSON").
 
-No printing here: the CLI renders these dictionaries as tables or JSON.
+No printing here: the CLI renders these dictionaries as tables or JSON, and the dense check's
+cells as CSV rows (`dense_rows`, `csv_text`).
 """
 
 from __future__ import annotations
 
+import csv
+import io
+
 import numpy as np
 
-from ..analysis import REACH_TOL, singularity_measure, worst_flagged
-from ..kinematics import State, end_effector_values, motor_values
+from ..analysis import REACH_TOL, design_thresholds, singularity_measure, worst_flagged
+from ..kinematics import State, end_effector_values, evaluate, layout, motor_values, rest_state
 from ..model import SINGULARITY_WORD, SYSTEMS, Mechanism
 
-__all__ = ["pose_report", "named", "parse_assignments", "check_report", "verdict"]
+__all__ = ["pose_report", "named", "parse_assignments", "check_report", "verdict", "info_report", "free_motions",
+           "dense_rows", "csv_text"]
 
 
 def named(names, values) -> dict[str, float]:
@@ -151,3 +156,91 @@ def verdict(mech: Mechanism, ev, dense=None, located=()) -> list[str]:
                    + f"; e.g. at {_pt(mech, dense.worst_point)}")
     return out
 
+
+
+def free_motions(J: np.ndarray) -> int:
+    """Columns − rank of ``J``, the rank as in the loader's check (σ < 1e-9 · max(1, σ_max) is zero)."""
+    n = J.shape[1]
+    if J.shape[0] == 0:
+        return n
+    sv = np.linalg.svd(J, compute_uv=False)
+    return n - int(np.sum(sv >= 1e-9 * max(1.0, float(sv[0]))))
+
+
+def _summary(description: str) -> str:
+    """The description's first line, cut after its first sentence (a folded ``>`` block is one line)."""
+    line = (description.strip().splitlines() or [""])[0].strip()
+    end = line.find(". ")
+    return line[: end + 1] if end >= 0 else line
+
+
+def _range(r, scale: float):
+    return None if r is None else [float(r[0] * scale), float(r[1] * scale)]
+
+
+def info_report(mech: Mechanism, config: dict) -> dict:
+    """``linkopt info --json``: what the file declares and its rest pose's measures, no sampling (file units).
+
+    ``dof``: free motions at rest (columns − rank of the rest Jacobian) with the motors free (the
+    joints' rows only) and locked (C_FK). ``alpha_minus``/``alpha_plus``: `design_thresholds` with
+    ``config``; ``reference_length`` in the file's length unit."""
+    s0 = rest_state(mech)
+    lay = layout(mech, "fk")
+    J = evaluate(lay, s0, None)[1]
+    joints_only = np.delete(J, lay.target_rows, axis=0)
+    sm = singularity_measure(mech, s0)
+    th = design_thresholds(mech, config)
+    driven = {m.joint: m.name for m in mech.motors}
+    ms, es = mech.motor_scales(), mech.ee_scales()
+    return {
+        "file": mech.source, "name": mech.name, "description": _summary(mech.description),
+        "units": {"length": mech.units.length, "angle": mech.units.angle},
+        "ground": mech.ground, "bodies": list(mech.bodies),
+        "joints": [{"name": j.name, "type": j.type, "bodies": [mech.body_name(j.body_a), mech.body_name(j.body_b)],
+                    "motor": driven.get(i)} for i, j in enumerate(mech.joints)],
+        "motors": [{"name": m.name, "joint": mech.joints[m.joint].name, "kind": m.kind, "range": _range(m.range, sc)}
+                   for m, sc in zip(mech.motors, ms)],
+        "end_effector": [{"name": v.name, "kind": v.kind, "unit": mech.units.length if v.is_length else mech.units.angle,
+                          "range": _range(v.range, sc)} for v, sc in zip(mech.end_effector, es)],
+        "design": [{"name": d.name, "value": float(d.value), "bounds": [float(d.bounds[0]), float(d.bounds[1])]}
+                   for d in mech.design],
+        "dof": {"motors_free": free_motions(joints_only), "motors_locked": free_motions(J)},
+        "rest": {"f_sing": _f(sm.f_sing), "sigma_min_fk": float(sm.sigma_min_fk),
+                 "sigma_min_bk": float(sm.sigma_min_bk)},
+        "alpha_minus": float(th.alpha_minus), "alpha_plus": float(th.alpha_plus),
+        "alpha_minus_given": mech.alpha_minus is not None,
+        "reference_length": float(mech.reference_length / mech.units.length_scale),
+    }
+
+
+def dense_rows(mech: Mechanism, dense) -> tuple[list[str], list[list]]:
+    """The dense check's cells as ``(header, rows)``, one row per cell in grid order (file units).
+
+    Columns: each end-effector variable (``NAME``, the cell's target), ``reached`` (0/1), each
+    motor (``NAME``; empty where not reached), ``f_sing``, ``sigma_min_fk``, ``sigma_min_bk``,
+    ``two_way_error`` (file length units; ``inf`` where FK failed) and ``two_way_ok`` (0/1)."""
+    sw = dense.sweep
+    ee = [v.name for v in mech.end_effector]
+    motors = [m.name for m in mech.motors]
+    header = ee + ["reached"] + motors + ["f_sing", "sigma_min_fk", "sigma_min_bk", "two_way_error", "two_way_ok"]
+    b = sw.points * mech.ee_scales()
+    a = sw.motors * mech.motor_scales()
+    err = dense.two_way_error / mech.units.length_scale
+    ok = dense.two_way_ok
+    order = np.lexsort(sw.points.T[::-1])  # the first variable slowest
+    num = lambda x: "" if np.isnan(x) else float(x)  # noqa: E731
+    rows = []
+    for k in order:
+        reached = bool(sw.reached[k])
+        rows.append([float(x) for x in b[k]] + [int(reached)] + [num(x) for x in a[k]]
+                    + [num(sw.f_sing[k]), num(sw.sigma_fk[k]), num(sw.sigma_bk[k]), num(err[k]), int(ok[k])])
+    return header, rows
+
+
+def csv_text(header: list[str], rows: list[list]) -> str:
+    """A header row and rows as CSV text (``,``-separated, ``\\n`` line ends; floats as ``repr``)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    w.writerows([[repr(x) if isinstance(x, float) else x for x in r] for r in rows])
+    return buf.getvalue()
