@@ -18,7 +18,9 @@ from ..analysis import (
 )
 from ..errors import MechanismError
 from ..io import check_report, load_mechanism, resolve_config
+from ..io.report import csv_text, dense_rows
 from .app import EXIT_FAIL, EXIT_INTERRUPT, EXIT_USAGE, _guard, app, flag_error
+from .outputs import check_output, write_output
 from .render import NO_LIMIT, busy, err, fmt, out, print_error, print_json
 
 __all__ = ["check"]
@@ -33,6 +35,7 @@ def check(
     samples: Optional[int] = typer.Option(None, "--samples", min=2, help="Targets per end-effector variable (overrides sampling.per_dimension)."),
     dense: Optional[int] = typer.Option(None, "--dense", min=2, help="Also sweep an N^d grid of the target box by continuation."),
     no_limit: bool = typer.Option(False, "--no-limit", help="Run even a check estimated to take over 1 h or 4 GB (refused by default)."),
+    csv_out: Optional[Path] = typer.Option(None, "--csv", help="With --dense and one file: write one row per dense cell to this CSV file (a new file)."),
 ):
     """Check designs: is every target reachable, away from singularities? Exit 0 if all pass, 1 if any fails,
     2 on bad input (a file that cannot be read is reported and the others checked; with --json nothing
@@ -41,7 +44,15 @@ def check(
     The number of targets (samples^d) and of dense cells (dense^d, d end-effector variables) is
     bounded: a request estimated to take over 1 h or 4 GB (`linkopt.analysis.estimate`) is refused
     with the estimate and the largest value within the limits, unless --no-limit.
+
+    --csv OUT.csv (with --dense, one file) writes the dense cells, one row each in grid order (the first
+    end-effector variable slowest), after a header row: each end-effector variable (the cell's target),
+    reached (1/0), each motor (empty where not reached), f_sing, sigma_min_fk, sigma_min_bk, two_way_error
+    (length unit; inf where FK failed) and two_way_ok (1/0), in the file's units. It is written atomically
+    and only if the file loads; an existing OUT.csv is refused (check has no --force).
     """
+    if csv_out is not None:
+        _check_csv(csv_out, files, dense)
     results, bad = [], False
     try:
         for f in files:
@@ -60,6 +71,10 @@ def check(
                 dn = dense_check(mech, th.alpha_minus, dense) if dense else None
                 located = locate_singularities(mech, ev)
             rep = check_report(mech, ev, dn, located)
+            if csv_out is not None:
+                write_output(csv_out, csv_text(*dense_rows(mech, dn)).encode("utf-8"), "--csv")
+                if not as_json:
+                    out.print(f"dense cells written to {csv_out}", highlight=False, markup=False, soft_wrap=True)
             results.append((mech, rep))
             if not as_json:
                 _render_check(mech, rep)
@@ -74,6 +89,17 @@ def check(
     if bad:
         raise typer.Exit(EXIT_USAGE)
     raise typer.Exit(0 if all(r["ok"] for _, r in results) else EXIT_FAIL)
+
+
+def _check_csv(path: Path, files: list, dense: int | None) -> None:
+    """Before any work: --csv needs --dense and one file, and names a new, writable file."""
+    if not dense:
+        raise flag_error("the CSV holds the dense check's cells: add --dense N (e.g. --dense 30)", "--csv")
+    if len(files) != 1:
+        raise flag_error(f"one CSV per check: give one mechanism file, got {len(files)}", "--csv")
+    if path.exists() and not path.is_dir():
+        raise flag_error(f"{path} exists and check has no --force: remove it or name another file", "--csv")
+    check_output(path, "--csv", example="cells.csv")
 
 
 def _within_limits(mech, cfg, samples: int | None, dense: int | None, config: Path | None) -> None:

@@ -12,7 +12,14 @@ import io
 import numpy as np
 
 from ..analysis import REACH_TOL, design_thresholds, singularity_measure, worst_flagged
-from ..kinematics import State, end_effector_values, evaluate, layout, motor_values, rest_state
+from ..kinematics import (
+    State,
+    end_effector_values,
+    evaluate,
+    layout,
+    motor_values,
+    rest_state,
+)
 from ..model import SINGULARITY_WORD, SYSTEMS, Mechanism
 
 __all__ = ["pose_report", "named", "parse_assignments", "check_report", "verdict", "info_report", "free_motions",
