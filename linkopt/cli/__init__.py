@@ -5,7 +5,7 @@
 """
 
 # isort: off
-from . import solve, optimize, check, plot, bench, trace  # noqa: F401
+from . import solve, optimize, check, plot, bench, trace, info, new  # noqa: F401
 # isort: on
 from .app import app, main
 

@@ -17,8 +17,7 @@ from ..analysis import (
     locate_singularities,
 )
 from ..errors import MechanismError
-from ..io import check_report, load_mechanism, resolve_config
-from ..io.report import csv_text, dense_rows
+from ..io import check_report, csv_text, dense_rows, load_mechanism, resolve_config
 from .app import EXIT_FAIL, EXIT_INTERRUPT, EXIT_USAGE, _guard, app, flag_error
 from .outputs import check_output, write_output
 from .render import NO_LIMIT, busy, err, fmt, out, print_error, print_json

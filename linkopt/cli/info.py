@@ -9,8 +9,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from ..io import load_mechanism, resolve_config
-from ..io.report import info_report
+from ..io import info_report, load_mechanism, resolve_config
 from .app import _guard, app
 from .render import fmt, out, print_json
 

@@ -12,6 +12,10 @@ from .reader import (
 )
 from .report import (
     check_report,
+    csv_text,
+    dense_rows,
+    free_motions,
+    info_report,
     named,
     parse_assignments,
     pose_report,
@@ -41,6 +45,10 @@ __all__ = [
     "named",
     "parse_assignments",
     "check_report",
+    "csv_text",
+    "dense_rows",
+    "free_motions",
+    "info_report",
     "verdict",
     "Table",
     "TIME_COLUMNS",
