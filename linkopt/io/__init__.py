@@ -20,6 +20,13 @@ from .report import (
 from .writer import (
     dump_mechanism,
 )
+from .mjcf import (
+    mjcf_document,
+    spanning_tree,
+)
+from .urdf import (
+    urdf_document,
+)
 
 __all__ = [
     "DEFAULT_CONFIG",
@@ -34,4 +41,7 @@ __all__ = [
     "parse_assignments",
     "check_report",
     "verdict",
+    "mjcf_document",
+    "spanning_tree",
+    "urdf_document",
 ]

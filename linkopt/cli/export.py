@@ -1,0 +1,66 @@
+"""``linkopt export``: a design as a simulator model (MJCF for MuJoCo; URDF for the tree only)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.markup import escape
+
+from ..errors import MechanismError
+from ..io import load_mechanism, mjcf_document, urdf_document
+from .app import _guard, app, flag_error
+from .outputs import check_output, write_output
+from .render import out
+
+__all__ = ["export"]
+
+_SUFFIXES = {"--mjcf": (".xml", ".mjcf"), "--urdf": (".urdf", ".xml")}
+
+
+@app.command()
+@_guard
+def export(
+    file: Path = typer.Argument(..., help="Mechanism file (YAML): the initial or an optimized design."),
+    mjcf: Optional[Path] = typer.Option(None, "--mjcf", help="OUT.xml (or .mjcf): an MJCF model MuJoCo loads and simulates."),
+    urdf: Optional[Path] = typer.Option(None, "--urdf", help="OUT.urdf: the kinematic tree only (URDF cannot close loops; the cut joints are listed)."),
+    force: bool = typer.Option(False, "--force", help="Overwrite existing output files."),
+):
+    """Export the design to a simulator: --mjcf OUT.xml (MuJoCo), --urdf OUT.urdf (tree only), or both.
+
+    The model is in metres and radians, every body at the world origin with the identity rotation at
+    qpos = 0 (the file's rest pose). A spanning tree of the joints from the ground becomes MuJoCo
+    joints (revolute → hinge, prismatic → slide, cylindrical → slide + hinge, universal → two hinges
+    through a small body, spherical → ball, fixed → none); the joints it leaves out (one per loop,
+    spherical where possible) close the loops exactly: spherical → one connect, revolute → two
+    connects on its axis, fixed → weld, others → their joints on a small body welded to the other
+    body. Bodies are capsules between their joint points; sites ee_NAMES mark the end-effector
+    points; motors are position actuators (ctrl = the motor value in rad or m) with the file's
+    ranges as ctrlrange and joint range. URDF has no loops: it gets the tree, and the joints it
+    must leave out are listed in an XML comment and here (add them as constraints in your simulator).
+    An existing output is refused unless --force; exit 2 for bad input.
+    """
+    outputs = [(flag, path) for flag, path in (("--mjcf", mjcf), ("--urdf", urdf)) if path is not None]
+    if not outputs:
+        raise MechanismError("nothing to export: give --mjcf OUT.xml and/or --urdf OUT.urdf", file="command line")
+    for flag, path in outputs:
+        if path.suffix.lower() not in _SUFFIXES[flag]:
+            raise flag_error(f"cannot tell the format from {path.name!r}; name it "
+                             f"{' or '.join('OUT' + s for s in _SUFFIXES[flag])}", flag)
+        check_output(path, flag, "OUT" + _SUFFIXES[flag][0])
+        if path.exists() and not force:
+            raise flag_error(f"{path} exists; use --force to overwrite it", flag)
+    if mjcf is not None and urdf is not None and mjcf.absolute() == urdf.absolute():
+        raise flag_error("--mjcf and --urdf name the same file; name two files", "--urdf")
+    mech = load_mechanism(file)
+    for flag, path in outputs:
+        text, closures = (mjcf_document if flag == "--mjcf" else urdf_document)(mech)  # and one line per loop closure
+        write_output(path, text, flag)
+        out.print(f"wrote {escape(str(path))} ({'MJCF, MuJoCo' if flag == '--mjcf' else 'URDF, tree only'})",
+                  highlight=False)
+        if closures:
+            head = "loop closures" if flag == "--mjcf" else "joints left out of the URDF (add these loop closures)"
+            out.print(f"  {head}:", highlight=False)
+            for line in closures:
+                out.print(f"    {escape(line)}", highlight=False, soft_wrap=True)

@@ -1,0 +1,316 @@
+"""A mechanism as an MJCF model (MuJoCo): a kinematic tree, loop closures as equalities, position motors.
+
+Conventions (MuJoCo's units: metres, radians). Every body frame sits at the world origin with the
+identity rotation at ``qpos = 0``, as in linkopt's rest pose, so MuJoCo's ``xpos``/``xquat`` of a
+body are linkopt's state of it, joint positions are the file's ``at`` and ``qpos = 0`` is the
+assembled rest pose.
+
+The tree (`spanning_tree`): a spanning tree of the joint graph grown from the ground, taking
+motors first, then fixed, prismatic, cylindrical and universal joints, then revolute, and
+spherical joints last, so that the joints left out (the *cuts*, one per loop) are spherical
+where possible. A tree joint becomes MuJoCo joints whose ``qpos`` equals the file's angles
+(axes negated when the tree runs from B to A): revolute → hinge, prismatic → slide,
+cylindrical → slide + hinge (``NAME_0``, ``NAME_1``), universal → two hinges through a small
+intermediate body (``NAME_0``, ``NAME_1``), spherical → ball, fixed → none (the body nests
+rigidly). A cut closes its loop exactly:
+
+* spherical → one ``connect`` between sites at its centre on both bodies;
+* revolute → two ``connect`` on its axis (at ``at`` and ``at + ℓ·axis``);
+* fixed → ``weld`` of the two bodies;
+* prismatic, cylindrical, universal (and a cut motor) → its MuJoCo joints on a small body
+  ``NAME_closure`` hanging from body A, ``weld`` ed to body B.
+
+Geometry: capsules between a body's joint points (and end-effector points), a sphere for a body
+with one point. Sites ``ee_NAMES`` at the end-effector points (an angle variable: at its joint on
+body B; its value is the ``qpos`` of the MuJoCo joint named in the comment). Motors: ``position``
+actuators named as the motors with ``ctrlrange`` and the joint ``range`` from the file's motor
+range. Gravity is off and contacts disabled (a linkage drawn with no ``up``).
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import MechanismError
+from ..model import GROUND, Mechanism
+
+__all__ = ["TreeEdge", "Closure", "spanning_tree", "mjcf_document", "closure_text"]
+
+# the order in which joints join the tree: lower first (spherical last, so they are the cuts)
+_PRIORITY = {"fixed": 1, "prismatic": 1, "cylindrical": 1, "universal": 1, "revolute": 2, "spherical": 3}
+_OMEGA = 2 * np.pi * 20.0  # rad/s: the motors' bandwidth (position gains)
+_CLOSURE = {"spherical": "connect", "revolute": "2 connect", "fixed": "weld"}  # else "closure body + weld"
+
+
+@dataclass(frozen=True)
+class TreeEdge:
+    """Joint ``joint`` (index) in the tree, from body ``parent`` to ``child``; ``forward``: parent is body A."""
+
+    joint: int
+    parent: int
+    child: int
+    forward: bool
+
+
+@dataclass(frozen=True)
+class Closure:
+    """A cut joint and how it closes its loop: ``"connect"``, ``"2 connect"``, ``"weld"`` or ``"closure body + weld"``."""
+
+    joint: str
+    type: str
+    equality: str
+
+
+def spanning_tree(mech: Mechanism) -> tuple[list[TreeEdge], list[int]]:
+    """The tree edges (parents before children, from the ground) and the cut joints (indices)."""
+    motor_joints = {m.joint for m in mech.motors}
+    order = sorted(range(len(mech.joints)),
+                   key=lambda i: (0 if i in motor_joints else _PRIORITY[mech.joints[i].type], i))
+    root = {}
+
+    def find(b):
+        while root.get(b, b) != b:
+            b = root[b]
+        return b
+
+    tree, cuts = set(), []
+    for i in order:
+        j = mech.joints[i]
+        ra, rb = find(j.body_a), find(j.body_b)
+        if ra == rb:
+            cuts.append(i)
+        else:
+            root[ra] = rb
+            tree.add(i)
+    edges, seen, frontier = [], {GROUND}, [GROUND]
+    while frontier:
+        b = frontier.pop(0)
+        for i in sorted(tree):
+            j = mech.joints[i]
+            if b in (j.body_a, j.body_b):
+                other = j.body_b if b == j.body_a else j.body_a
+                if other not in seen:
+                    seen.add(other)
+                    frontier.append(other)
+                    edges.append(TreeEdge(i, b, other, b == j.body_a))
+    lost = [mech.bodies[k] for k in range(mech.n_bodies) if k not in seen]
+    if lost:
+        raise MechanismError(f"bodies {', '.join(lost)} are not connected to the ground {mech.ground!r} by joints; "
+                             "an MJCF tree must reach every body", file=mech.source, path="joints")
+    return edges, sorted(cuts)
+
+
+def _v(x) -> str:
+    return " ".join(f"{float(c):.12g}" for c in np.asarray(x, dtype=float).ravel())
+
+
+def _closure_kind(mech: Mechanism, i: int) -> str:
+    t = mech.joints[i].type
+    if any(m.joint == i for m in mech.motors):
+        return "closure body + weld"
+    return _CLOSURE.get(t, "closure body + weld")
+
+
+class _Writer:
+    """Builds the MJCF element tree of one mechanism."""
+
+    def __init__(self, mech: Mechanism):
+        self.mech = mech
+        self.L = mech.reference_length
+        self.radius = 0.02 * self.L
+        self.edges, self.cuts = spanning_tree(mech)
+        self.sites: dict[int, list[ET.Element]] = {}
+        self.mj_joints: dict[int, list[str]] = {}  # file joint -> MuJoCo joint names by angle index
+        mass = 1000.0 * np.pi * self.radius ** 2 * self.L  # a capsule of length L: kg
+        self.small = f"{0.01 * mass:.6g}", f"{0.01 * mass * self.radius ** 2:.6g}"
+        self.inertia = mass * self.L ** 2  # kg m²: the scale of the actuators' gains
+
+    # -- elements -------------------------------------------------------------
+    def _inertial(self, body: ET.Element, at) -> None:
+        m, i = self.small
+        ET.SubElement(body, "inertial", pos=_v(at), mass=m, diaginertia=f"{i} {i} {i}")
+
+    def _points(self, b: int) -> list[np.ndarray]:
+        pts = [j.at for j in self.mech.joints if b in (j.body_a, j.body_b)]
+        for v in self.mech.end_effector:
+            if v.kind == "point" and v.body == b:
+                pts.append(v.at if v.at is not None else self.mech.joints[v.joint].at)
+        out = []
+        for p in pts:
+            if all(np.linalg.norm(p - q) > 1e-9 * self.L for q in out):
+                out.append(np.asarray(p, dtype=float))
+        return out
+
+    def _geoms(self, el: ET.Element, b: int) -> None:
+        pts = self._points(b)
+        name = self.mech.body_name(b)
+        if len(pts) <= 1:
+            at = pts[0] if pts else np.zeros(3)
+            ET.SubElement(el, "geom", name=f"{name}_0", type="sphere", size=f"{2 * self.radius:.6g}", pos=_v(at))
+            return
+        pairs = [(0, k) for k in range(1, len(pts))]
+        if len(pts) == 3:
+            pairs.append((1, 2))
+        for n, (p, q) in enumerate(pairs):
+            ET.SubElement(el, "geom", name=f"{name}_{n}", fromto=_v(np.concatenate([pts[p], pts[q]])))
+
+    def _chain(self, parent: ET.Element, i: int, forward: bool, name: str) -> ET.Element:
+        """Body ``name`` under ``parent``, moving by file joint ``i``'s MuJoCo joints (a universal
+        puts its first hinge on an intermediate body ``JOINT_cross``); returns the body."""
+        j = self.mech.joints[i]
+        s = 1.0 if forward else -1.0
+        motor = next((m for m in self.mech.motors if m.joint == i), None)
+        rng = {"range": _v(motor.range)} if motor is not None and motor.range is not None else {}
+        at = _v(j.at)
+        if j.type == "universal":
+            first, second = (0, 1) if forward else (1, 0)
+            cross = ET.SubElement(parent, "body", name=f"{j.name}_cross", pos="0 0 0")
+            self._inertial(cross, j.at)
+            ET.SubElement(cross, "joint", name=f"{j.name}_{first}", type="hinge", pos=at, axis=_v(s * j.axes[first]))
+            body = ET.SubElement(cross, "body", name=name, pos="0 0 0")
+            ET.SubElement(body, "joint", name=f"{j.name}_{second}", type="hinge", pos=at, axis=_v(s * j.axes[second]))
+            self.mj_joints[i] = [f"{j.name}_0", f"{j.name}_1"]
+            return body
+        body = ET.SubElement(parent, "body", name=name, pos="0 0 0")
+        if j.type in ("revolute", "prismatic"):
+            kind = "hinge" if j.type == "revolute" else "slide"
+            ET.SubElement(body, "joint", name=j.name, type=kind, pos=at, axis=_v(s * j.axis), **rng)
+            self.mj_joints[i] = [j.name]
+        elif j.type == "cylindrical":
+            for k, kind in enumerate(("slide", "hinge")):
+                ET.SubElement(body, "joint", name=f"{j.name}_{k}", type=kind, pos=at, axis=_v(s * j.axis))
+            self.mj_joints[i] = [f"{j.name}_0", f"{j.name}_1"]
+        elif j.type == "spherical":
+            ET.SubElement(body, "joint", name=j.name, type="ball", pos=at)
+            self.mj_joints[i] = [j.name]
+        else:
+            self.mj_joints[i] = []
+        return body
+
+    def _fill(self, el: ET.Element, b: int) -> None:
+        """Body ``b``'s geometry, sites, children in the tree and closure bodies, into ``el``."""
+        self._geoms(el, b)
+        el.extend(self.sites.get(b, []))
+        for e in self.edges:
+            if e.parent == b:
+                self._fill(self._chain(el, e.joint, e.forward, self.mech.body_name(e.child)), e.child)
+        for i in self.cuts:
+            j = self.mech.joints[i]
+            if j.body_a == b and _closure_kind(self.mech, i) == "closure body + weld":
+                self._inertial(self._chain(el, i, True, f"{j.name}_closure"), j.at)
+
+    # -- sites, equalities, actuators -------------------------------------------
+    def _site(self, b: int, name: str, at) -> None:
+        el = ET.Element("site", name=name, pos=_v(at))
+        self.sites.setdefault(b, []).append(el)
+
+    def _closures(self, eq: ET.Element) -> list[Closure]:
+        out = []
+        for i in self.cuts:
+            j = self.mech.joints[i]
+            kind = _closure_kind(self.mech, i)
+            out.append(Closure(j.name, j.type, kind))
+            a, b = self.mech.body_name(j.body_a), self.mech.body_name(j.body_b)
+            if kind in ("connect", "2 connect"):
+                points = [j.at] if kind == "connect" else [j.at, j.at + 0.25 * self.L * j.axis]
+                for k, p in enumerate(points):
+                    tag = f"{j.name}" if kind == "connect" else f"{j.name}_{k}"
+                    self._site(j.body_a, f"{tag}_a", p)
+                    self._site(j.body_b, f"{tag}_b", p)
+                    ET.SubElement(eq, "connect", name=tag, site1=f"{tag}_a", site2=f"{tag}_b")
+            else:
+                first = a if kind == "weld" else f"{j.name}_closure"
+                ET.SubElement(eq, "weld", name=j.name, body1=first, body2=b, relpose="0 0 0 1 0 0 0",
+                              anchor=_v(j.at))
+        return out
+
+    def _ee_sites(self) -> list[str]:
+        """Sites at the end-effector points (one per distinct point); lines of the comment naming them."""
+        groups: dict[tuple, list] = {}
+        for v in self.mech.end_effector:
+            if v.kind == "point":
+                at = v.at if v.at is not None else self.mech.joints[v.joint].at
+                key = (v.body, tuple(np.round(at / self.L, 9)))
+                groups.setdefault(key, [v.body, at, []])[2].append(v)
+            else:
+                j = self.mech.joints[v.joint]
+                groups.setdefault(("joint", v.joint), [j.body_b, j.at, []])[2].append(v)
+        lines = []
+        for body, at, vs in groups.values():
+            name = "ee_" + "_".join(v.name for v in vs)
+            self._site(body, name, at)
+            for v in vs:
+                if v.kind == "point":
+                    lines.append(f"{v.name}: coordinate {'xyz'[v.coordinate]} of site {name} (m)")
+                else:
+                    lines.append(f"{v.name}: angle {v.angle} of joint {self.mech.joints[v.joint].name} "
+                                 f"(MuJoCo joint(s) {', '.join(self._mj_names(v.joint))}; site {name} on it)")
+        return lines
+
+    def _mj_names(self, i: int) -> list[str]:
+        j = self.mech.joints[i]
+        n = {"universal": 2, "cylindrical": 2}.get(j.type, 1)
+        return [j.name] if n == 1 else [f"{j.name}_{k}" for k in range(n)]
+
+    def _actuators(self, act: ET.Element) -> None:
+        lengths = [1.0 if m.kind == "angle" else 1.0 / self.L for m in self.mech.motors]
+        for m, scale in zip(self.mech.motors, lengths):
+            j = self.mech.joints[m.joint]
+            target = j.name if j.type in ("revolute", "prismatic") else self._mj_names(m.joint)[0]
+            inertia = self.inertia * scale ** 2
+            kp, kv = inertia * _OMEGA ** 2, 2.0 * inertia * _OMEGA  # critically damped at _OMEGA
+            attrs = {"ctrlrange": _v(m.range)} if m.range is not None else {}
+            ET.SubElement(act, "position", name=m.name, joint=target, kp=f"{kp:.6g}", kv=f"{kv:.6g}", **attrs)
+
+    def document(self) -> tuple[ET.Element, list[Closure]]:
+        mech = self.mech
+        root = ET.Element("mujoco", model=mech.name)
+        ee_lines = self._ee_sites()
+        eq = ET.Element("equality")
+        closures = self._closures(eq)
+        root.append(ET.Comment(_comment(mech, closures, ee_lines)))
+        ET.SubElement(root, "compiler", angle="radian", autolimits="true")
+        opt = ET.SubElement(root, "option", gravity="0 0 0", timestep="0.001", integrator="implicitfast")
+        ET.SubElement(opt, "flag", contact="disable")
+        default = ET.SubElement(root, "default")
+        ET.SubElement(default, "joint", damping=f"{0.2 * self.inertia * _OMEGA:.6g}", armature=f"{0.01 * self.inertia:.6g}")
+        ET.SubElement(default, "equality", solref="0.004 1")
+        ET.SubElement(default, "geom", type="capsule", size=f"{self.radius:.6g}", density="1000",
+                      rgba="0.6 0.6 0.7 1")
+        ET.SubElement(default, "site", size=f"{0.5 * self.radius:.6g}", rgba="1 0.3 0.2 1")
+        world = ET.SubElement(root, "worldbody")
+        self._fill(world, GROUND)
+        if len(eq):
+            root.append(eq)
+        if mech.motors:
+            self._actuators(ET.SubElement(root, "actuator"))
+        return root, closures
+
+
+def _comment(mech: Mechanism, closures: list[Closure], ee_lines: list[str]) -> str:
+    lines = [f" {mech.name}: exported by linkopt from {mech.source} (metres, radians; qpos = 0 is the rest pose).",
+             " Loop closures (joints cut from the kinematic tree):"]
+    lines += [f"   {c}" for c in closure_text(closures)] or ["   none (the mechanism is a tree)"]
+    lines.append(" End-effector variables:")
+    lines += [f"   {t}" for t in ee_lines]
+    lines.append(" Motors: position actuators named as the motors; ctrl is the motor value (rad or m). ")
+    return "\n".join(lines)
+
+
+def closure_text(closures: list[Closure]) -> list[str]:
+    """One line per loop closure: the cut joint, its type and the equality that closes it."""
+    how = {"connect": "connect at its centre (exact)",
+           "2 connect": "two connect on its axis (exact: a hinge)",
+           "weld": "weld of its two bodies (exact)",
+           "closure body + weld": "its MuJoCo joints on body JOINT_closure, welded to body B (exact)"}
+    return [f"{c.joint} ({c.type}): {how[c.equality].replace('JOINT', c.joint)}" for c in closures]
+
+
+def mjcf_document(mech: Mechanism) -> tuple[str, list[str]]:
+    """The MJCF text of ``mech`` (module docstring) and its loop closures, one line each (`closure_text`)."""
+    root, closures = _Writer(mech).document()
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode") + "\n", closure_text(closures)
