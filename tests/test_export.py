@@ -164,3 +164,28 @@ def test_export_refuses_bad_input(tmp_path):
     assert res.exit_code == 2 and "--mjcf" in res.output
     res = runner.invoke(app, ["export", str(tmp_path / "missing.yaml"), "--mjcf", str(tmp_path / "m.xml")])
     assert res.exit_code == 2 and not (tmp_path / "m.xml").exists()
+
+
+SLIDERS = """linkopt: 1
+name: sliders
+units: {length: mm, angle: deg}
+bodies: [ground, carriage]
+ground: ground
+joints:
+  drive: {type: prismatic, bodies: [ground, carriage], at: [0, 0, 0], axis: [1, 0, 0], motor: {range: [-20, 20]}}
+  guide: {type: cylindrical, bodies: [carriage, ground], at: [0, 10, 0], axis: [1, 0, 0]}
+end_effector:
+  x: {point: {body: carriage, at: [5, 10, 0]}, coordinate: x, range: [-10, 10]}
+"""
+
+
+def test_mjcf_weld_closure_of_a_cylindrical_cut_to_the_ground():
+    """A cut that is neither spherical nor revolute: its joints on a closure body, welded (here to the world)."""
+    mech = linkopt.parse_mechanism(SLIDERS, check_rank=False)
+    text, closures = mjcf_document(mech)
+    assert closures == ["guide (cylindrical): its MuJoCo joints on body guide_closure, welded to body B (exact)"]
+    m = mujoco.MjModel.from_xml_string(text)
+    d = mujoco.MjData(m)
+    assert np.allclose(m.actuator_ctrlrange[0], [-0.02, 0.02])
+    _settle(m, d, np.zeros(1), np.array([0.01]))
+    assert abs(d.site_xpos[m.site("ee_x").id][0] - 0.015) < TOL * mech.reference_length

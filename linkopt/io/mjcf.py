@@ -125,7 +125,7 @@ class _Writer:
         self.sites: dict[int, list[ET.Element]] = {}
         self.mj_joints: dict[int, list[str]] = {}  # file joint -> MuJoCo joint names by angle index
         mass = 1000.0 * np.pi * self.radius ** 2 * self.L  # a capsule of length L: kg
-        self.small = f"{0.01 * mass:.6g}", f"{0.01 * mass * self.radius ** 2:.6g}"
+        self.small = f"{0.01 * mass:.6g}", f"{0.01 * mass * self.L ** 2:.6g}"
         self.inertia = mass * self.L ** 2  # kg m²: the scale of the actuators' gains
 
     # -- elements -------------------------------------------------------------
@@ -213,7 +213,7 @@ class _Writer:
             j = self.mech.joints[i]
             kind = _closure_kind(self.mech, i)
             out.append(Closure(j.name, j.type, kind))
-            a, b = self.mech.body_name(j.body_a), self.mech.body_name(j.body_b)
+            a, b = (("world" if k == GROUND else self.mech.body_name(k)) for k in (j.body_a, j.body_b))
             if kind in ("connect", "2 connect"):
                 points = [j.at] if kind == "connect" else [j.at, j.at + 0.25 * self.L * j.axis]
                 for k, p in enumerate(points):
