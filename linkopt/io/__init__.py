@@ -6,6 +6,10 @@ from .config import (
     merge_config,
     resolve_config,
 )
+from .mjcf import (
+    mjcf_document,
+    spanning_tree,
+)
 from .reader import (
     load_mechanism,
     parse_mechanism,
@@ -28,6 +32,9 @@ from .table import (
     parse_table,
     read_table,
     write_table,
+)
+from .urdf import (
+    urdf_document,
 )
 from .writer import (
     dump_mechanism,
@@ -56,4 +63,7 @@ __all__ = [
     "parse_table",
     "format_table",
     "write_table",
+    "mjcf_document",
+    "spanning_tree",
+    "urdf_document",
 ]
