@@ -84,12 +84,12 @@ def plot(
     if spaces and not no_limit:
         _within_limits(mech, orig, len(spaces), resolution, sections, workers)
     sl = _slice(mech, slice_) if slice_ else {}
-    poses = [("--motors pose", _pose(mech, motors))] if motors is not None else []
+    poses = [(None, _pose(mech, motors))] if motors is not None else []  # titled "pose at motor_l = 10°, …"
     with busy("computing the maps …"):
         fig, rasters = design_figure(mech, spaces, resolution, slice=sl, sections=sections, workers=workers,
                                      samples=samples, draw=draw, poses=poses, before=orig,
-                                     config=resolve_config(mech, None) if samples else None,
-                                     before_config=resolve_config(orig, None) if samples and orig is not None else None)
+                                     config=resolve_config(mech, None),
+                                     before_config=resolve_config(orig, None) if orig is not None else None)
     write_output(out_path, render(fig, fmt_), "-o")
     for r in rasters:
         _print_raster(r)

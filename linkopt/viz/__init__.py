@@ -11,11 +11,11 @@ designs to draw them (design_figure, write_before_after, boundary_motion_gif).
 from .animation import motion_gif
 from .compose import boundary_motion_gif, design_figure, write_before_after
 from .data import BoxTrace, Raster, RasterSpec
-from .draw import draw_mechanism, is_planar, mechanism_figure
+from .draw import draw_mechanism, is_planar, mechanism_figure, pose_label
 from .figures import FORMATS, before_after_figure, overview_figure, render
 from .maps import draw_map, maps_figure
 from .raster import compute_rasters, ee_map, ee_spec, motor_map, motor_span, motor_spec
-from .samples import Samples, samples_from_evaluation
+from .samples import Samples, samples_from_evaluation, targets_only
 from .sections import ee_sections, map_specs, motor_sections
 from .style import f_sing_cmap, f_sing_norm
 from .trace import boundary_states, trace_box
@@ -52,4 +52,6 @@ __all__ = [
     "write_before_after",
     "is_planar",
     "boundary_motion_gif",
+    "pose_label",
+    "targets_only",
 ]

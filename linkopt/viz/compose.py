@@ -18,17 +18,17 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis import evaluate_design
+from ..analysis import design_thresholds, evaluate_design, target_grid
 from ..atomic import write_atomic
 from ..errors import ParameterError
 from ..kinematics import end_effector_values, motor_values
 from ..model import Mechanism
 from .animation import motion_gif
-from .draw import mechanism_figure
+from .draw import mechanism_figure, pose_label
 from .figures import before_after_figure, overview_figure, render
 from .maps import maps_figure
 from .raster import compute_rasters
-from .samples import samples_from_evaluation
+from .samples import Samples, samples_from_evaluation, targets_only
 from .sections import map_specs
 from .style import fmt
 from .trace import boundary_states
@@ -45,6 +45,15 @@ def _samples(mech: Mechanism, config: dict | None):
     return ev, samples_from_evaluation(ev, mech)
 
 
+def _yardstick(mech: Mechanism, config: dict | None, samples: bool) -> tuple[float | None, Samples | None]:
+    """``(α−, the target grid to mark without samples)`` of ``mech`` under ``config`` (None, None without)."""
+    if config is None:
+        return None, None
+    am = design_thresholds(mech, config).alpha_minus
+    k = int(config["sampling"]["per_dimension"])
+    return am, None if samples else targets_only(target_grid(mech, k), mech)
+
+
 def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, slice: dict | None = None,
                   sections: int | None = None, workers: int = 1, config: dict | None = None, samples: bool = False,
                   draw: bool = False, poses=(), before: Mechanism | None = None, margin: float = 0.25,
@@ -58,7 +67,10 @@ def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, sli
     at rest, at ``poses`` ([(label, State)], also marked on the maps) and, with samples,
     at the adversarial sample nearest a singularity. ``before``: the original design — a
     before/after figure (one row per design, the same axes and colour scale), its samples
-    under ``before_config`` (default ``config``).
+    under ``before_config`` (default ``config``). With ``config``, the maps show each design's
+    α− (`linkopt.analysis.design_thresholds`, as `linkopt check`) as a contour and on the
+    colour bar, and, without samples, the target grid. A pose labelled None is titled by its
+    motors ("pose at motor_l = 10°, …").
     """
     spaces = tuple(spaces or ())
     others = (before,) if before is not None else ()
@@ -68,9 +80,13 @@ def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, sli
     if before is not None:
         rb = compute_rasters(before, map_specs(before, spaces, resolution, margin, slice, sections, (mech,)),
                              workers) if spaces else []
-        _, smp_b = _samples(before, config if before_config is None else before_config) if samples else (None, None)
-        fig = before_after_figure(before, mech, rb, rasters, smp_b, smp, draw=draw or not spaces)
+        cfg_b = config if before_config is None else before_config
+        _, smp_b = _samples(before, cfg_b) if samples else (None, None)
+        (am_b, t_b), (am, t) = _yardstick(before, cfg_b, samples), _yardstick(mech, config, samples)
+        fig = before_after_figure(before, mech, rb, rasters, smp_b, smp, draw=draw or not spaces,
+                                  alpha_minus=(am_b, am), targets=(t_b, t))
         return fig, rb + rasters
+    poses = [(pose_label(mech, st) if label is None else label, st) for label, st in poses]
     marks = [(label, motor_values(mech, st), end_effector_values(mech, st)) for label, st in poses]
     states = [st for _, st in poses]
     labels = [label for label, _ in poses]
@@ -80,9 +96,10 @@ def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, sli
         labels.append(f"adversarial sample, f_sing = {fmt(smp.adv_f_sing[k])}")
     if not rasters:
         return mechanism_figure(mech, states, labels), []
+    am, tg = _yardstick(mech, config, samples)
     if draw:
-        return overview_figure(mech, rasters, smp, states, labels, marks), rasters
-    return maps_figure(mech, rasters, smp, marks), rasters
+        return overview_figure(mech, rasters, smp, states, labels, marks, alpha_minus=am, targets=tg), rasters
+    return maps_figure(mech, rasters, smp, marks, alpha_minus=am, targets=tg), rasters
 
 
 def write_before_after(before: Mechanism, after: Mechanism, config: dict, folder, resolution: int = 60,

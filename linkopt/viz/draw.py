@@ -22,7 +22,8 @@ from ..kinematics import State, motor_values, rest_state
 from ..model import GROUND, Mechanism, is_planar_joint
 from .style import BODY_COLOURS, GROUND_COLOUR, JOINT_STYLE, MAGENTA, with_unit
 
-__all__ = ["is_planar", "draw_mechanism", "mechanism_figure", "limits_of", "state_title", "add_mech_axes"]
+__all__ = ["is_planar", "draw_mechanism", "mechanism_figure", "limits_of", "state_title", "add_mech_axes",
+           "pose_label"]
 
 
 # --------------------------------------------------------------------------- mechanism
@@ -190,11 +191,39 @@ def _mechanism_legend(ax, mech: Mechanism, state: State, planar: bool, seen_type
     ax.legend(handles=hs, fontsize=7.5, loc="upper left", framealpha=0.85, ncol=1)
 
 
+def _draw_labels(ax, mech: Mechanism, state: State, anchors: dict, planar: bool, s: float) -> None:
+    """Body names at their centroids (bold, on a white box) and joint names in small text
+    beside the joint (joints at one point share one label)."""
+    box = dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.7)
+    for b, lst in anchors.items():
+        if b == GROUND or not lst:
+            continue
+        c = np.mean([_world(state, b, r) for r, _ in lst], axis=0)
+        ax.text(*_coords(c, s, planar), mech.body_name(b), fontsize=7.5, fontweight="bold", ha="center",
+                va="center", color=BODY_COLOURS[b % len(BODY_COLOURS)], bbox=box, zorder=9)
+    at: list = []  # [(point, [names])]
+    for j in mech.joints:
+        p = _world(state, j.body_b, j.at)
+        for q, names in at:
+            if np.allclose(p, q, atol=1e-9 + 1e-3 * mech.reference_length):
+                names.append(j.name)
+                break
+        else:
+            at.append((p, [j.name]))
+    for p, names in at:
+        if planar:
+            ax.annotate(", ".join(names), xy=_coords(p, s, planar), xytext=(5, -9), textcoords="offset points",
+                        fontsize=6.5, color="0.15", zorder=9)
+        else:
+            ax.text(*_coords(p, s, planar), "  " + ", ".join(names), fontsize=6.5, color="0.15", zorder=9)
+
+
 def draw_mechanism(ax, mech: Mechanism, state: State | None = None, *, planar: bool | None = None,
                    ghost: State | None = None, limits: np.ndarray | None = None, legend: bool = True,
-                   title: str | None = None, box: bool = True) -> None:
+                   title: str | None = None, box: bool = True, labels: bool = True) -> None:
     """Draw the mechanism at ``state`` (default rest) on ``ax`` (2-D or 3-D axes),
-    with ``ghost`` (e.g. the rest pose) in light grey behind it; lengths in file units."""
+    with ``ghost`` (e.g. the rest pose) in light grey behind it; lengths in file units.
+    ``labels``: name the bodies (at their centroids) and the joints (False: no names)."""
     state = rest_state(mech) if state is None else state
     planar = is_planar(mech) if planar is None else planar
     s = 1.0 / mech.units.length_scale
@@ -211,6 +240,8 @@ def draw_mechanism(ax, mech: Mechanism, state: State | None = None, *, planar: b
     # the target box, where the end effector is a point's coordinates in the view
     if box:
         _draw_target_box(ax, mech, planar, s)
+    if labels:
+        _draw_labels(ax, mech, state, anchors, planar, s)
     _set_view(ax, mech, planar, limits, s)
     if title:
         ax.set_title(title, fontsize=10)
@@ -244,13 +275,25 @@ def _draw_target_box(ax, mech: Mechanism, planar: bool, s: float) -> None:
 
 
 
-def state_title(mech: Mechanism, state: State, label: str | None) -> str:
-    """``label`` (default "pose") over the motor values of ``state`` (file units)."""
+def _motor_text(mech: Mechanism, state: State) -> str:
+    """The motor values of ``state`` in file units: "motor_l = 10°, motor_r = −5°"."""
     a = motor_values(mech, state) * mech.motor_scales()
     u = mech.units
-    parts = [f"{m.name} = {with_unit(x, u.angle if m.kind == 'angle' else u.length)}" for m, x in zip(mech.motors, a)]
-    head = label or "pose"
-    return f"{head}\n" + ", ".join(parts)
+    unit = lambda m: u.angle if m.kind == "angle" else u.length  # noqa: E731
+    return ", ".join(f"{m.name} = {with_unit(x, unit(m)).replace('-', '−')}" for m, x in zip(mech.motors, a))
+
+
+def pose_label(mech: Mechanism, state: State) -> str:
+    """A pose named by its motors: "pose at motor_l = 10°, motor_r = −5°"."""
+    return f"pose at {_motor_text(mech, state)}"
+
+
+def state_title(mech: Mechanism, state: State, label: str | None) -> str:
+    """``label`` over the motor values of ``state`` (file units); without a label (or with a
+    `pose_label`), "pose at …" on one line."""
+    if label is None or label.startswith("pose at "):
+        return pose_label(mech, state)
+    return f"{label}\n{_motor_text(mech, state)}"
 
 
 def add_mech_axes(fig: Figure, nr: int, nc: int, k: int, planar: bool):

@@ -34,7 +34,9 @@ FORMATS = ("png", "svg", "pdf")
 class DesignRow:
     """One design of a figure: its maps, the samples to mark, poses to draw besides rest
     (``states`` with ``labels``), poses to mark on the maps (``marks``: (label, motors SI,
-    end effector SI)) and the design's ``label`` (e.g. "original")."""
+    end effector SI)), the design's ``label`` (e.g. "original"), its pass/fail threshold
+    ``alpha_minus`` (a contour and a colour-bar line) and, without samples, the target grid
+    ``targets`` (`linkopt.viz.samples.targets_only`)."""
 
     mech: Mechanism
     rasters: list
@@ -43,6 +45,8 @@ class DesignRow:
     labels: list | None = None
     marks: list | None = None
     label: str | None = None
+    alpha_minus: float | None = None
+    targets: Samples | None = None
 
 
 @dataclass
@@ -63,21 +67,28 @@ class _MapCell:
     samples: Samples | None
     marks: list | None
     label: str | None
+    alpha_minus: float | None = None
+    targets: Samples | None = None
 
 
 def overview_figure(mech: Mechanism, rasters, samples: Samples | None = None, states=None, labels=None,
-                    marks=None, title: str | None = None, norm: LogNorm | None = None) -> Figure:
+                    marks=None, title: str | None = None, norm: LogNorm | None = None,
+                    alpha_minus: float | None = None, targets: Samples | None = None) -> Figure:
     """Drawings (rest, then ``states``) in the first row, maps in the second."""
-    return _design_rows(None, [DesignRow(mech, rasters, samples, states, labels, marks)], title, norm)
+    return _design_rows(None, [DesignRow(mech, rasters, samples, states, labels, marks, alpha_minus=alpha_minus,
+                                         targets=targets)], title, norm)
 
 
 def before_after_figure(before: Mechanism, after: Mechanism, rasters_before, rasters_after,
                         samples_before: Samples | None = None, samples_after: Samples | None = None,
-                        draw: bool = True, title: str | None = None, labels=("original", "optimized")) -> Figure:
+                        draw: bool = True, title: str | None = None, labels=("original", "optimized"),
+                        alpha_minus=(None, None), targets=(None, None)) -> Figure:
     """Original (top row) and optimized (bottom row) design: drawing and maps, the same
-    axes limits and colour scale in each column."""
-    rows = [DesignRow(before, rasters_before, samples_before, label=labels[0]),
-            DesignRow(after, rasters_after, samples_after, label=labels[1])]
+    axes limits and colour scale in each column; ``alpha_minus``, ``targets``: per design."""
+    rows = [DesignRow(before, rasters_before, samples_before, label=labels[0], alpha_minus=alpha_minus[0],
+                      targets=targets[0]),
+            DesignRow(after, rasters_after, samples_after, label=labels[1], alpha_minus=alpha_minus[1],
+                      targets=targets[1])]
     return _design_rows(draw, rows, title or f"{after.name}: {labels[0]} and {labels[1]} design", None,
                         one_row_each=True)
 
@@ -87,7 +98,7 @@ def _one_row_each(rows: list[DesignRow], draw) -> list[list]:
     layout = []
     for row in rows:
         cells = [_MechCell(row.mech, rest_state(row.mech), None, f"{row.label}: rest pose")] if draw else []
-        cells += [_MapCell(r, row.samples, row.marks, row.label) for r in row.rasters]
+        cells += [_MapCell(r, row.samples, row.marks, row.label, row.alpha_minus, row.targets) for r in row.rasters]
         layout.append(cells)
     return layout
 
@@ -98,7 +109,7 @@ def _drawings_then_maps(row: DesignRow) -> list[list]:
     labels = list(row.labels or [None] * len(states))
     drawings = [_MechCell(row.mech, rest_state(row.mech), None, "rest pose")]
     drawings += [_MechCell(row.mech, s, rest_state(row.mech), lab) for s, lab in zip(states, labels)]
-    maps = [_MapCell(r, row.samples, row.marks, None) for r in row.rasters]
+    maps = [_MapCell(r, row.samples, row.marks, None, row.alpha_minus, row.targets) for r in row.rasters]
     return [c for c in (drawings, maps) if c]
 
 
@@ -106,7 +117,8 @@ def _design_rows(draw, rows: list[DesignRow], title, norm, one_row_each: bool = 
     """Rows of panels: per design, [drawings…] + [maps…]. With ``one_row_each`` every design
     is one row; otherwise a single design's drawings and maps form two rows."""
     all_r = [r for row in rows for r in row.rasters]
-    norm = norm or (f_sing_norm(all_r) if all_r else None)
+    alphas = [row.alpha_minus for row in rows if row.alpha_minus is not None]
+    norm = norm or (f_sing_norm(all_r, include=alphas) if all_r else None)
     tol = section_sets(all_r) if all_r else {}
     # shared drawing limits
     pairs = []
@@ -131,13 +143,14 @@ def _design_rows(draw, rows: list[DesignRow], title, norm, one_row_each: bool = 
                 first_mech = False
             else:
                 ax = fig.add_subplot(nr, nc, k)
-                im, hs = draw_map(ax, cell.raster, norm, cell.samples, cell.marks, tol)
+                im, hs = draw_map(ax, cell.raster, norm, cell.samples, cell.marks, tol,
+                                  alpha_minus=cell.alpha_minus, targets=cell.targets)
                 handles += hs
                 if cell.label:
                     ax.set_title(f"{cell.label}: {panel_title(cell.raster)}", fontsize=10)
                 map_axes.append(ax)
     if im is not None:
-        colourbar(fig, im, map_axes)
+        colourbar(fig, im, map_axes, alphas)
     figure_legend(fig, handles)
     if title is None:
         title = f"{rows[0].mech.name}"

@@ -6,8 +6,11 @@ shows f_sing = 1/σ_min(FK) + 1/σ_min(BK) (eq. 3) of its ``(ny, nx)`` cells on
 the log colour scale of `linkopt.viz.style` (black: infeasible), motors beyond
 their range hatched, the target box as a **magenta** contour in end-effector
 space (solid: the boundary of its feasible part; dashed: the whole box) and
-its BK image in motor space, IK samples as **white** markers and adversarial
-samples as **magenta** markers. Axes are in the file's units (SI × scale).
+its BK image in motor space (dash-dotted), IK samples as **white** markers and
+adversarial samples as **magenta** markers, joined by thin white lines, the
+targets of the check (k^d grid points) as ``+`` (reached) and red ``×`` (out of
+reach), and the pass/fail threshold f_sing = α− as a **cyan** contour (and a
+line on the colour bar). Axes are in the file's units (SI × scale).
 """
 
 from __future__ import annotations
@@ -24,7 +27,17 @@ from ..model import Mechanism
 from .samples import Samples, samples_on
 from .style import MAGENTA, f_sing_cmap, f_sing_norm, with_unit
 
-__all__ = ["draw_map", "maps_figure", "panel_title", "section_sets", "colourbar", "figure_legend"]
+__all__ = ["draw_map", "maps_figure", "panel_title", "section_sets", "colourbar", "figure_legend", "LEGEND",
+           "ALPHA_COLOUR"]
+
+#: the legend's labels, in their order
+LEGEND = {"box": "target box", "feasible": "feasible part of the target box",
+          "image": "its image in motor space (BK)", "alpha": "f_sing = α− (pass/fail threshold)",
+          "ik": "IK samples", "adv": "adversarial samples", "pair": "IK sample → its adversarial sample",
+          "reached": "target reached", "missed": "target out of reach", "target": "targets of the check",
+          "infeasible": "infeasible", "range": "motor beyond its range"}
+ALPHA_COLOUR = "#00e5ff"
+_IMAGE_LS = (0, (6, 2, 1.5, 2))  # dash-dot: the box's image in motor space
 
 
 def panel_title(r) -> str:
@@ -49,7 +62,7 @@ def _draw_out_of_range(ax, r, handles: list) -> None:
         Y = np.linspace(r.extent[2], r.extent[3], len(r.y) + 1)
         ax.contourf(0.5 * (X[1:] + X[:-1]), 0.5 * (Y[1:] + Y[:-1]), out.astype(float), levels=[0.5, 1.5],
                     colors="none", hatches=["////"])
-        handles.append(Patch(facecolor="0.55", edgecolor="black", hatch="////", label="motor beyond its range"))
+        handles.append(Patch(facecolor="0.55", edgecolor="black", hatch="////", label=LEGEND["range"]))
 
 
 def _draw_box(ax, r, show_full_box: bool, handles: list) -> None:
@@ -61,11 +74,24 @@ def _draw_box(ax, r, show_full_box: bool, handles: list) -> None:
                                edgecolor=MAGENTA, lw=1.0, ls=(0, (4, 3)), zorder=3))
         handles.append(Line2D([], [], color=MAGENTA, lw=1.0, ls=(0, (4, 3)), label="target box"))
     if r.contour is not None:
-        ax.plot(r.contour[:, 0] * sx, r.contour[:, 1] * sy, color=MAGENTA, lw=2.0, zorder=4,
-                path_effects=[patheffects.withStroke(linewidth=3.5, foreground="black")])
-        handles.append(Line2D([], [], color=MAGENTA, lw=2.0,
-                              label="feasible part of the target box" if r.space == "ee"
-                              else "its image in motor space (BK)"))
+        ls = "-" if r.space == "ee" else _IMAGE_LS
+        stroke = [patheffects.withStroke(linewidth=3.5, foreground="black")]
+        ax.plot(r.contour[:, 0] * sx, r.contour[:, 1] * sy, color=MAGENTA, lw=2.0, ls=ls, zorder=4,
+                path_effects=stroke)
+        handles.append(Line2D([], [], color=MAGENTA, lw=2.0, ls=ls, path_effects=stroke,
+                              label=LEGEND["feasible" if r.space == "ee" else "image"]))
+
+
+def _draw_alpha(ax, r, alpha_minus: float | None, handles: list) -> None:
+    """The contour f_sing = α− (the pass/fail threshold of `linkopt check`)."""
+    if alpha_minus is None or not r.feasible.any() or len(r.x) < 2 or len(r.y) < 2:
+        return
+    f = np.where(r.feasible, r.f_sing, np.nan)
+    if not (np.nanmin(f) < alpha_minus < np.nanmax(f)):
+        return
+    ax.contour(r.x * r.x_scale, r.y * r.y_scale, f, levels=[alpha_minus], colors=[ALPHA_COLOUR], linewidths=1.4,
+               zorder=4.5)
+    handles.append(Line2D([], [], color=ALPHA_COLOUR, lw=1.4, label=LEGEND["alpha"]))
 
 
 def _draw_samples(ax, r, samples: Samples, sections: dict | None, handles: list) -> None:
@@ -76,11 +102,33 @@ def _draw_samples(ax, r, samples: Samples, sections: dict | None, handles: list)
     for k in np.flatnonzero(mp & mq):
         ax.plot([P[k, i] * sx, Q[k, i] * sx], [P[k, j] * sy, Q[k, j] * sy], color="white", lw=0.8, alpha=0.6,
                 zorder=5)
+    if (mp & mq).any():
+        handles.append(Line2D([], [], color="white", lw=0.8, alpha=0.6, path_effects=[
+            patheffects.withStroke(linewidth=2.0, foreground="0.35")], label=LEGEND["pair"]))
     ax.scatter(P[mp, i] * sx, P[mp, j] * sy, s=36, c="white", edgecolors="black", linewidths=0.8, zorder=6)
     ax.scatter(Q[mq, i] * sx, Q[mq, j] * sy, s=42, marker="D", c=MAGENTA, edgecolors="black", linewidths=0.8,
                zorder=7)
-    handles.append(Line2D([], [], ls="", marker="o", mfc="white", mec="black", label="IK samples"))
-    handles.append(Line2D([], [], ls="", marker="D", mfc=MAGENTA, mec="black", label="adversarial samples"))
+    handles.append(Line2D([], [], ls="", marker="o", mfc="white", mec="black", label=LEGEND["ik"]))
+    handles.append(Line2D([], [], ls="", marker="D", mfc=MAGENTA, mec="black", label=LEGEND["adv"]))
+    if samples.reached is not None and samples.targets is not None:
+        # the targets: in end-effector space where they are, in motor space at their IK sample's motors
+        T = samples.targets if r.space == "ee" else P
+        _target_marks(ax, T[mp, i] * sx, T[mp, j] * sy, np.asarray(samples.reached, bool)[mp], handles)
+
+
+def _target_marks(ax, x, y, reached, handles: list) -> None:
+    """Targets: ``+`` reached, red ``×`` out of reach (``reached`` None: all as ``+``, unjudged)."""
+    if reached is None:
+        ax.scatter(x, y, s=30, marker="+", c="white", linewidths=1.0, zorder=6.5)
+        handles.append(Line2D([], [], ls="", marker="+", mec="0.3", ms=7, label=LEGEND["target"]))
+        return
+    if reached.any():
+        ax.scatter(x[reached], y[reached], s=30, marker="+", c="black", linewidths=1.1, zorder=8.5)
+        handles.append(Line2D([], [], ls="", marker="+", mec="black", ms=7, label=LEGEND["reached"]))
+    if (~reached).any():
+        ax.scatter(x[~reached], y[~reached], s=70, marker="X", c="red", edgecolors="white", linewidths=0.8,
+                   zorder=8.6)
+        handles.append(Line2D([], [], ls="", marker="X", mfc="red", mec="white", ms=8, label=LEGEND["missed"]))
 
 
 def _draw_marks(ax, r, marks, handles: list) -> None:
@@ -111,24 +159,32 @@ def _finish_axes(ax, r, handles: list, legend: bool) -> None:
 
 
 def draw_map(ax, r, norm: LogNorm, samples: Samples | None = None, marks=None, sections: dict | None = None,
-             legend: bool = False, show_full_box: bool = True):
+             legend: bool = False, show_full_box: bool = True, alpha_minus: float | None = None,
+             targets: Samples | None = None):
     """Draw raster ``r`` on ``ax``; returns ``(image, legend handles)`` (the image for a
     colour bar; the handles for a figure legend, or drawn below the axes with ``legend``).
 
     ``marks``: list of (label, motors SI, end effector SI) to mark with cyan stars.
     ``sections``: {(space, fixed variable): the figure's section values}: samples are
-    shown on the nearest section.
+    shown on the nearest section. ``alpha_minus``: the contour f_sing = α−. ``targets``:
+    without ``samples``, the target grid to mark in end-effector space (`Samples` of
+    `targets_only`).
     """
     im = ax.imshow(r.f_sing, origin="lower", extent=r.extent, cmap=f_sing_cmap(), norm=norm,
                    interpolation="nearest", aspect="auto")
     handles: list = []
     _draw_out_of_range(ax, r, handles)
     _draw_box(ax, r, show_full_box, handles)
+    _draw_alpha(ax, r, alpha_minus, handles)
     if samples is not None and len(samples.ik_a):
         _draw_samples(ax, r, samples, sections, handles)
+    elif targets is not None and r.space == "ee" and len(targets.ik_b):
+        P, _, mp, _ = samples_on(r, targets, sections)
+        i, j = r.index
+        _target_marks(ax, P[mp, i] * r.x_scale, P[mp, j] * r.y_scale, None, handles)
     _draw_marks(ax, r, marks, handles)
     if not r.feasible.all():
-        handles.append(Patch(facecolor="black", edgecolor="0.6", label="infeasible"))
+        handles.append(Patch(facecolor="black", edgecolor="0.6", label=LEGEND["infeasible"]))
     _finish_axes(ax, r, handles, legend)
     return im, handles
 
@@ -136,8 +192,7 @@ def draw_map(ax, r, norm: LogNorm, samples: Samples | None = None, marks=None, s
 def figure_legend(fig: Figure, handles) -> None:
     """One legend below the figure: each label once, in a fixed order."""
     seen, hs = set(), []
-    order = ["target box", "feasible part of the target box", "its image in motor space (BK)", "IK samples",
-             "adversarial samples", "infeasible", "motor beyond its range"]
+    order = list(LEGEND.values())
     for h in sorted(handles, key=lambda h: order.index(h.get_label()) if h.get_label() in order else 99):
         if h.get_label() not in seen:
             seen.add(h.get_label())
@@ -155,16 +210,25 @@ def section_sets(rasters) -> dict:
     return {key: np.array(sorted(v)) for key, v in out.items()}
 
 
-def colourbar(fig: Figure, im, axes) -> None:
+def colourbar(fig: Figure, im, axes, alpha_minus=()) -> None:
+    """One colour bar with one label; each α− (a number or several) a cyan line with the tick label "α−"."""
     cb = fig.colorbar(im, ax=axes, extend="max", shrink=0.9, pad=0.02, fraction=0.04)
-    cb.set_label("f_sing = 1/σ_min(FK) + 1/σ_min(BK)   (log scale)")
+    cb.set_label("f_sing = 1/σ_min(FK) + 1/σ_min(BK), log scale")
+    values = sorted({float(a) for a in np.atleast_1d(alpha_minus if alpha_minus is not None else ()) if a})
+    for k, a in enumerate(values):
+        cb.ax.axhline(a, color=ALPHA_COLOUR, lw=2.0)
+        name = "α−" if len(values) == 1 else f"α−{k + 1}"
+        cb.ax.annotate(name, xy=(0.0, a), xycoords=("axes fraction", "data"), xytext=(-3, 0),
+                       textcoords="offset points", ha="right", va="center", fontsize=9, color="black")
 
 
 def maps_figure(mech: Mechanism, rasters, samples: Samples | None = None, marks=None, title: str | None = None,
-                norm: LogNorm | None = None, ncols: int | None = None) -> Figure:
+                norm: LogNorm | None = None, ncols: int | None = None, alpha_minus: float | None = None,
+                targets: Samples | None = None) -> Figure:
     """The maps of ``rasters`` side by side (motor space first, as in the paper);
-    several sections of one space fill a row each."""
-    norm = norm or f_sing_norm(rasters)
+    several sections of one space fill a row each. ``alpha_minus``: the threshold's
+    contour and colour-bar line; ``targets``: the target grid (without ``samples``)."""
+    norm = norm or f_sing_norm(rasters, include=() if alpha_minus is None else (alpha_minus,))
     groups = [[r for r in rasters if r.space == s] for s in ("motor", "ee")]
     groups = [g for g in groups if g]
     if all(len(g) == 1 for g in groups):
@@ -178,10 +242,10 @@ def maps_figure(mech: Mechanism, rasters, samples: Samples | None = None, marks=
     for gi, g in enumerate(groups):
         for k, r in enumerate(g):
             ax = fig.add_subplot(nr, nc, gi * nc + k + 1)
-            im, hs = draw_map(ax, r, norm, samples, marks, tol)
+            im, hs = draw_map(ax, r, norm, samples, marks, tol, alpha_minus=alpha_minus, targets=targets)
             handles += hs
             axes.append(ax)
-    colourbar(fig, im, axes)
+    colourbar(fig, im, axes, alpha_minus)
     figure_legend(fig, handles)
     fig.suptitle(title or f"{mech.name}: proximity to singularities", fontsize=12)
     return fig

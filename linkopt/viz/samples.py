@@ -15,7 +15,7 @@ import numpy as np
 
 from ..model import Mechanism
 
-__all__ = ["Samples", "samples_from_evaluation", "samples_on"]
+__all__ = ["Samples", "samples_from_evaluation", "samples_on", "targets_only"]
 
 
 @dataclass
@@ -29,6 +29,15 @@ class Samples:
     adv_f_sing: np.ndarray  # (k,)
     targets: np.ndarray | None = None  # (k, n_b): each sample's target on the grid
     ee_names: tuple = ()
+    reached: np.ndarray | None = None  # (k,) bool: the IK sample reached its target
+
+
+def targets_only(targets, mech: Mechanism) -> Samples:
+    """The target grid alone (k, n_b) SI, as `Samples` at the targets (no motors, no adversarial samples)."""
+    T = np.asarray(targets, dtype=float).reshape(len(targets), -1)
+    none = np.zeros((len(T), mech.n_motors))
+    return Samples(ik_a=none, ik_b=T, adv_a=none, adv_b=T, adv_f_sing=np.zeros(len(T)), targets=T,
+                   ee_names=tuple(v.name for v in mech.end_effector))
 
 
 def samples_from_evaluation(ev, mech: Mechanism | None = None) -> Samples:
@@ -44,6 +53,7 @@ def samples_from_evaluation(ev, mech: Mechanism | None = None) -> Samples:
         adv_f_sing=np.array([s.measure.f_sing for s in ev.adversarial], dtype=float),
         targets=np.asarray(ev.targets, dtype=float).reshape(k, n_b),
         ee_names=tuple(v.name for v in mech.end_effector) if mech is not None else (),
+        reached=np.asarray(ev.reached, bool).reshape(k),
     )
 
 

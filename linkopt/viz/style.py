@@ -46,9 +46,11 @@ def f_sing_cmap():
     return cm.with_extremes(bad="black", over=base(1.0), under=base(0.2))
 
 
-def f_sing_norm(rasters, vmin: float | None = None, vmax: float | None = None, decades: float = 2.0) -> LogNorm:
+def f_sing_norm(rasters, vmin: float | None = None, vmax: float | None = None, decades: float = 2.0,
+                include=()) -> LogNorm:
     """A log norm shared by ``rasters``: from the smallest f_sing (the most regular
-    configuration) to ``decades`` decades above it (or to the largest, if smaller)."""
+    configuration) to ``decades`` decades above it (or to the largest, if smaller),
+    widened so that each value of ``include`` (e.g. α−) lies inside, by a quarter."""
     vals = [r.f_sing[np.isfinite(r.f_sing)] for r in rasters]
     vals = np.concatenate(vals) if vals else np.zeros(0)
     lo = float(vals.min()) if vals.size else 1.0
@@ -57,6 +59,9 @@ def f_sing_norm(rasters, vmin: float | None = None, vmax: float | None = None, d
     vmax = min(hi, vmin * 10**decades) if vmax is None else vmax
     if not vmax > vmin:
         vmax = vmin * 10.0
+    inc = [float(v) for v in include if v is not None and np.isfinite(v) and v > 0]
+    if inc:
+        vmin, vmax = min(vmin, min(inc) / 1.25), max(vmax, max(inc) * 1.25)
     return LogNorm(vmin=vmin, vmax=vmax, clip=False)
 
 
