@@ -43,6 +43,7 @@ def plot(
     draw: bool = typer.Option(False, "--draw", help="Also draw the mechanism: at rest, at --motors and at the worst adversarial sample."),
     motors: Optional[str] = typer.Option(None, "--motors", help="NAME=V,... a pose (file units, others at 0) to draw and to mark on the maps."),
     before: Optional[Path] = typer.Option(None, "--before", help="The original design: a before/after figure, FILE being the result."),
+    data: Optional[Path] = typer.Option(None, "--data", help="Also write the map arrays: OUT.npz (arrays per map) or OUT.csv (one row per cell)."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="OUT.png, OUT.svg or OUT.pdf (default: NAME_plot.png here); OUT.gif: an animation of the mechanism along the target box's boundary."),
     force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
     no_limit: bool = typer.Option(False, "--no-limit", help="Draw even maps estimated to take over 1 h or 4 GB (refused by default)."),
@@ -53,9 +54,28 @@ def plot(
     4 GB (`linkopt.analysis.estimate`) are refused with the estimate and the largest --resolution or
     --sections within the limits, unless --no-limit. -o is checked before any work: a folder, a
     read-only or full disk is refused (exit 2); a write that still fails is one line, exit 2.
+
+    --data OUT.npz|OUT.csv writes the map arrays beside the figure (checked like -o): the axes'
+    values in file units, f_sing, σ_min of FK and BK and the reachable mask, per map. The .npz
+    holds map{k}_x, map{k}_y, map{k}_f_sing, map{k}_sigma_min_fk, map{k}_sigma_min_bk,
+    map{k}_reachable and the string arrays names, x_names, y_names, x_units, y_units, spaces;
+    the CSV one row per cell: map, x_name, x, y_name, y, f_sing, sigma_min_fk, sigma_min_bk,
+    reachable (0/1; f_sing and σ empty where unreachable).
+
+    The maps show α− (the pass/fail threshold of `linkopt check`) as a cyan contour and on the
+    colour bar, and the targets of the check: + reached, red × out of reach (with --samples;
+    the target grid alone otherwise). A 1-motor mechanism gets a curve of f_sing along its
+    motor and its end-effector variable instead of maps.
     """
     # matplotlib: see the module docstring
-    from ..viz import FORMATS, boundary_motion_gif, design_figure, render
+    from ..viz import (
+        DATA_FORMATS,
+        FORMATS,
+        boundary_motion_gif,
+        design_figure,
+        map_data,
+        render,
+    )
 
     spaces = _SPACES.get(space)
     if spaces is None:
@@ -69,6 +89,7 @@ def plot(
         raise flag_error(f"cannot tell the figure format from {out_path.name!r}; name it .png, .svg, .pdf or .gif", "-o")
     if out_path.exists() and not force:
         raise MechanismError(f"{out_path} exists; use --force to overwrite it", file=str(out_path))
+    data_fmt = _check_data(data, force, bool(spaces) and fmt_ != "gif", DATA_FORMATS)
     mech = load_mechanism(file)
     if fmt_ == "gif":
         with busy("drawing the motion …"):
@@ -91,9 +112,27 @@ def plot(
                                      config=resolve_config(mech, None),
                                      before_config=resolve_config(orig, None) if orig is not None else None)
     write_output(out_path, render(fig, fmt_), "-o")
+    if data is not None:
+        write_output(data, map_data(rasters, data_fmt), "--data")
     for r in rasters:
         _print_raster(r)
-    out.print(f"wrote {out_path}", highlight=False)
+    out.print(f"wrote {out_path}" + (f" and {data}" if data is not None else ""), highlight=False)
+
+
+def _check_data(data: Path | None, force: bool, maps: bool, formats) -> str | None:
+    """``--data``: its format (npz or csv), checked before any work; None without it."""
+    if data is None:
+        return None
+    if not maps:
+        raise flag_error("writes the maps' arrays, and there are none with --space none or a .gif -o; "
+                         "drop --data or plot maps", "--data")
+    check_output(data, "--data", "NAME.npz")
+    fmt_ = data.suffix.lower().lstrip(".")
+    if fmt_ not in formats:
+        raise flag_error(f"cannot tell the data format from {data.name!r}; name it .npz or .csv", "--data")
+    if data.exists() and not force:
+        raise MechanismError(f"{data} exists; use --force to overwrite it", file=str(data))
+    return fmt_
 
 
 def _within_limits(mech, orig, spaces: int, resolution: int, sections: int | None, workers: int) -> None:

@@ -4,7 +4,9 @@ Map data: `data` (Raster, RasterSpec, BoxTrace), `raster` (specs, compute_raster
 `rows` (continuation row by row, worker processes), `trace` (the target box's
 boundary), `sections` (sections, a figure's map specs). Drawing only: `style`,
 `samples`, `maps` (map panels), `draw` (mechanism drawings), `figures` (whole
-figures, render), `animation` (GIFs). `compose` computes rasters and evaluates
+figures, render), `animation` (GIFs), `export` (the map arrays as .npz or CSV),
+`line` (1-motor mechanisms: f_sing along the motor).
+`compose` computes rasters and evaluates
 designs to draw them (design_figure, write_before_after, boundary_motion_gif).
 """
 
@@ -12,7 +14,9 @@ from .animation import motion_gif
 from .compose import boundary_motion_gif, design_figure, write_before_after
 from .data import BoxTrace, Raster, RasterSpec
 from .draw import draw_mechanism, is_planar, mechanism_figure, pose_label
+from .export import DATA_FORMATS, map_data, maps_csv, maps_npz
 from .figures import FORMATS, before_after_figure, overview_figure, render
+from .line import Curve, line_curve, line_figure
 from .maps import draw_map, maps_figure
 from .raster import compute_rasters, ee_map, ee_spec, motor_map, motor_span, motor_spec
 from .samples import Samples, samples_from_evaluation, targets_only
@@ -54,4 +58,11 @@ __all__ = [
     "boundary_motion_gif",
     "pose_label",
     "targets_only",
+    "DATA_FORMATS",
+    "map_data",
+    "maps_csv",
+    "maps_npz",
+    "Curve",
+    "line_curve",
+    "line_figure",
 ]

@@ -26,6 +26,7 @@ from ..model import Mechanism
 from .animation import motion_gif
 from .draw import mechanism_figure, pose_label
 from .figures import before_after_figure, overview_figure, render
+from .line import line_curve, line_figure
 from .maps import maps_figure
 from .raster import compute_rasters
 from .samples import Samples, samples_from_evaluation, targets_only
@@ -70,9 +71,13 @@ def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, sli
     under ``before_config`` (default ``config``). With ``config``, the maps show each design's
     α− (`linkopt.analysis.design_thresholds`, as `linkopt check`) as a contour and on the
     colour bar, and, without samples, the target grid. A pose labelled None is titled by its
-    motors ("pose at motor_l = 10°, …").
+    motors ("pose at motor_l = 10°, …"). A 1-motor mechanism gets curves of f_sing along its
+    motor and end-effector variable (`linkopt.viz.line`), no rasters (the other options unused).
     """
     spaces = tuple(spaces or ())
+    if spaces and mech.n_motors == 1:  # no map: a curve along the one motor (or end-effector variable)
+        curves = [line_curve(mech, sp, 2 * resolution, margin) for sp in spaces]
+        return line_figure(mech, curves, _yardstick(mech, config, True)[0]), []
     others = (before,) if before is not None else ()
     rasters = compute_rasters(mech, map_specs(mech, spaces, resolution, margin, slice, sections, others),
                               workers) if spaces else []
