@@ -92,15 +92,7 @@ def plot(
     data_fmt = _check_data(data, force, bool(spaces) and fmt_ != "gif", DATA_FORMATS)
     mech = load_mechanism(file)
     if fmt_ == "gif":
-        with busy("drawing the motion …"):
-            try:
-                data = boundary_motion_gif(mech)
-            except ValueError as e:
-                err.print(f"[red]cannot animate:[/] {e}", highlight=False)
-                raise typer.Exit(EXIT_FAIL)
-        write_output(out_path, data, "-o")
-        out.print(f"wrote {out_path}", highlight=False)
-        return
+        return _write_gif(mech, out_path, boundary_motion_gif)
     orig = load_mechanism(before) if before is not None else None
     if spaces and not no_limit:
         _within_limits(mech, orig, len(spaces), resolution, sections, workers)
@@ -117,6 +109,18 @@ def plot(
     for r in rasters:
         _print_raster(r)
     out.print(f"wrote {out_path}" + (f" and {data}" if data is not None else ""), highlight=False)
+
+
+def _write_gif(mech, out_path: Path, boundary_motion_gif) -> None:
+    """``-o OUT.gif``: the motion along the target box's boundary; exit 1 if none of it is reachable."""
+    with busy("drawing the motion …"):
+        try:
+            data = boundary_motion_gif(mech)
+        except ValueError as e:
+            err.print(f"[red]cannot animate:[/] {e}", highlight=False)
+            raise typer.Exit(EXIT_FAIL)
+    write_output(out_path, data, "-o")
+    out.print(f"wrote {out_path}", highlight=False)
 
 
 def _check_data(data: Path | None, force: bool, maps: bool, formats) -> str | None:
