@@ -18,7 +18,7 @@ from typing import Callable
 import numpy as np
 
 from ..analysis import dense_check, design_thresholds, evaluate_design, f_sing
-from ..io import load_mechanism, resolve_config
+from ..io import examples_dir, load_mechanism, resolve_config
 from ..kinematics import ds_da, evaluate, layout, solve_forward, solve_forward_path
 from ..model import Mechanism
 from ..viz import compute_rasters, ee_spec, motor_spec
@@ -83,8 +83,9 @@ def kinematics_benchmark(mech: Mechanism, far_motors, repeat: int = 200) -> dict
 
 
 def shipped(name: str) -> Path:
-    """Path of a shipped example in ``mechanisms/`` (repository checkout)."""
-    return Path(__file__).resolve().parents[2] / "mechanisms" / name
+    """Path of a shipped example mechanism (`linkopt.io.examples_dir`: any install, or a checkout);
+    ``""``: their folder."""
+    return examples_dir("mechanisms") / name
 
 
 def plot_benchmark(resolution: int = 100, workers=(1, 2), mechanism: str = "five_bar.yaml") -> dict:

@@ -12,14 +12,17 @@ import time
 from pathlib import Path
 
 from ..analysis import dense_check, evaluate_design
+from ..io import examples_dir
 from ..optimize import optimize_design
 
 __all__ = ["PAPER_TABLE_I", "optimization_benchmark", "table_one", "example_config"]
 
 
-def example_config(configs_dir: Path, name: str) -> Path | None:
-    """An example's shipped run configuration, ``configs_dir/NAME.yaml``, or None (the defaults)."""
-    path = Path(configs_dir) / f"{name.removesuffix('.yaml')}.yaml"
+def example_config(configs_dir: Path | None, name: str) -> Path | None:
+    """An example's run configuration, ``configs_dir/NAME.yaml`` (None: the shipped configurations,
+    `linkopt.io.examples_dir`), or None (the defaults)."""
+    folder = examples_dir("configs") if configs_dir is None else Path(configs_dir)
+    path = folder / f"{name.removesuffix('.yaml')}.yaml"
     return path if path.exists() else None
 
 
@@ -70,20 +73,21 @@ def optimization_benchmark(mech, config, *, workers: int | None = None, dense: i
     return row
 
 
-def table_one(mechanisms_dir: Path, load, resolve_config, *, configs_dir: Path | None = None, workers=None,
+def table_one(mechanisms_dir: Path | None, load, resolve_config, *, configs_dir: Path | None = None, workers=None,
               dense: int = 30, dense_3d: int = 15, only=None, callback=None, on_result=None,
               run_root: Path | None = None) -> list[dict]:
     """Table I: optimize each shipped example the paper has (``load``/``resolve_config`` from io).
 
-    Each example runs with ``configs_dir/<name>.yaml`` when there is one (the shipped run
-    configurations), else the defaults; the result's dense check has ``dense`` cells per variable
+    ``mechanisms_dir`` None: the shipped examples (`linkopt.io.examples_dir`). Each example runs
+    with ``configs_dir/<name>.yaml`` when there is one (the shipped run configurations: pass
+    ``examples_dir("configs")``), else the defaults; the result's dense check has ``dense`` cells per variable
     (``dense_3d`` for three or more end-effector variables); ``on_result(fname, res)`` gets each
     `OptimizeResult`;
     ``run_root/<name>`` holds each run's checkpoint and history.
     """
     rows = []
     for fname, paper in PAPER_TABLE_I.items():
-        path = Path(mechanisms_dir) / fname
+        path = (examples_dir("mechanisms") if mechanisms_dir is None else Path(mechanisms_dir)) / fname
         stem = fname.removesuffix(".yaml")
         if not path.exists() or (only and stem not in only and fname not in only):
             continue

@@ -1,4 +1,4 @@
-"""The command line: ``linkopt solve | check | optimize | plot | bench`` (one module per command).
+"""The command line: ``linkopt solve | check | optimize | plot | bench | examples`` (one module per command).
 
 The only layer that prints or exits. Exit status (spec): 0 done / passes,
 1 the design fails or a solve could not be completed, 2 bad input or usage,
@@ -12,6 +12,7 @@ import functools
 import numpy as np
 import typer
 
+from .. import __version__
 from ..errors import MechanismError, ParameterError
 from ..io import parse_assignments
 from .render import err, print_error
@@ -19,10 +20,25 @@ from .render import err, print_error
 __all__ = ["app", "main", "EXIT_FAIL", "EXIT_USAGE", "EXIT_INTERRUPT", "flag_error", "parsed", "assigned"]
 
 app = typer.Typer(
-    add_completion=False,
+    add_completion=True,  # --install-completion / --show-completion (bash, zsh, fish, PowerShell)
     no_args_is_help=True,
+    context_settings={"help_option_names": ["-h", "--help"]},  # inherited by every command
     help="Singularity-aware design optimization of multi-motor linkages (Maloisel et al., RA-L 2021).",
 )
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        typer.echo(f"linkopt {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: bool = typer.Option(False, "--version", callback=_print_version, is_eager=True,
+                                 help="Print linkopt's version and exit."),
+) -> None:
+    """Singularity-aware design optimization of multi-motor linkages (Maloisel et al., RA-L 2021)."""
 
 EXIT_FAIL, EXIT_USAGE, EXIT_INTERRUPT = 1, 2, 130
 

@@ -15,7 +15,7 @@ import typer
 from rich.table import Table
 
 from ..errors import MechanismError
-from ..io import dump_mechanism, load_mechanism, resolve_config
+from ..io import dump_mechanism, examples_dir, load_mechanism, resolve_config
 from ..optimize import write_optimized
 from .app import _guard, app, flag_error
 from .outputs import check_folder, write_output
@@ -157,7 +157,7 @@ def _table(lb, examples: str | None, write: Path | None, force: bool, workers: i
                             note="\nWritten by linkopt bench --table.")
             err.print(f"wrote {target}", highlight=False)
 
-    return lb.table_one(lb.shipped(""), load_mechanism, resolve_config, configs_dir=lb.shipped("").parent / "configs",
+    return lb.table_one(None, load_mechanism, resolve_config, configs_dir=examples_dir("configs"),
                         workers=workers, callback=_progress(as_json), only=only_set, on_result=on_result,
                         run_root=None if write is None else write / "runs")
 
@@ -178,3 +178,8 @@ def _render_optimization(rows: list[dict]) -> None:
                   f"{r['f_design_before']:.3g} → {r['f_design_after']:.2g}", dense_txt,
                   f"{pp['iterations']}, {duration(pp['seconds'])}")
     out.print(t)
+
+
+# Registers `linkopt examples` after `bench` until linkopt/cli/__init__.py imports it (issue 14):
+# then this line goes.
+from . import examples as _examples  # noqa: E402,F401

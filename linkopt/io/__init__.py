@@ -6,6 +6,13 @@ from .config import (
     merge_config,
     resolve_config,
 )
+from .examples import (
+    Example,
+    examples_dir,
+    list_examples,
+    shipped_config,
+    shipped_example,
+)
 from .reader import (
     load_mechanism,
     parse_mechanism,
@@ -34,4 +41,9 @@ __all__ = [
     "parse_assignments",
     "check_report",
     "verdict",
+    "Example",
+    "examples_dir",
+    "list_examples",
+    "shipped_config",
+    "shipped_example",
 ]

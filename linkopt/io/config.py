@@ -19,6 +19,7 @@ from typing import Any, Mapping
 from ..errors import MechanismError
 from ..model import Mechanism
 from .checks import Context, expect_keys, expect_mapping, expect_number, expect_vector
+from .examples import examples_dir, shipped_config
 from .messages import describe
 from .yaml_source import read_text_file, read_yaml
 
@@ -158,20 +159,34 @@ def _check_barrier(ctx: Context, d: dict, out: dict, template: dict) -> None:
 
 
 def load_config(path: str | os.PathLike | None) -> dict:
-    """A run configuration file merged over the defaults (None: the defaults)."""
+    """A run configuration file merged over the defaults (None: the defaults).
+
+    A bare name (``five_bar_quick`` or ``five_bar_quick.yaml``) that is not an existing file is the
+    shipped configuration of that name (`linkopt.io.shipped_config`)."""
     if path is None:
         return merge_config(DEFAULT_CONFIG, None)
+    path = shipped_config(path) or path
     file = str(path)
     try:
         text = read_text_file(path, "the configuration")
     except OSError as e:
-        raise MechanismError(f"cannot read the configuration: {e.strerror or e}", file=file) from None
+        raise MechanismError(f"cannot read the configuration: {e.strerror or e}{_not_shipped(path)}",
+                             file=file) from None
     except UnicodeDecodeError as e:
         raise MechanismError(f"cannot read the configuration: not UTF-8 text ({e.reason})", file=file) from None
     doc = read_yaml(text, file)
     if doc is None:
         doc = {}
     return merge_config(DEFAULT_CONFIG, check_config(Context(file, "", 1), doc))
+
+
+def _not_shipped(path) -> str:
+    """For a bare name that is no file: that it is no shipped configuration either, and which are."""
+    text = os.fspath(path)
+    if "/" in text or os.sep in text or os.path.exists(text):
+        return ""
+    names = ", ".join(p.stem for p in sorted(examples_dir("configs").glob("*.yaml")))
+    return f"; nor is {text!r} a shipped configuration (shipped: {names}; linkopt examples lists them)"
 
 
 def resolve_config(mech: Mechanism, config_path=None, overrides: dict | None = None) -> dict:
