@@ -28,7 +28,13 @@ from linkopt import __version__
 from linkopt.bench import example_config, shipped
 from linkopt.cli import app
 from linkopt.errors import MechanismError
-from linkopt.io import examples_dir, list_examples, load_config, shipped_config, shipped_example
+from linkopt.io import (
+    examples_dir,
+    list_examples,
+    load_config,
+    shipped_config,
+    shipped_example,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 runner = CliRunner()
