@@ -6,6 +6,13 @@ from .config import (
     merge_config,
     resolve_config,
 )
+from .examples import (
+    Example,
+    examples_dir,
+    list_examples,
+    shipped_config,
+    shipped_example,
+)
 from .mjcf import (
     mjcf_document,
     spanning_tree,
@@ -66,4 +73,9 @@ __all__ = [
     "mjcf_document",
     "spanning_tree",
     "urdf_document",
+    "Example",
+    "examples_dir",
+    "list_examples",
+    "shipped_config",
+    "shipped_example",
 ]
