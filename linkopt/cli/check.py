@@ -29,7 +29,7 @@ __all__ = ["check"]
 @_guard  # a file's bad input is reported and the next file checked; this guards the rest (exit 2, Ctrl-C 130)
 def check(
     files: List[Path] = typer.Argument(..., help="Mechanism files (YAML)."),
-    config: Optional[Path] = typer.Option(None, "--config", "-c", help="Run configuration (default: built-in defaults = configs/default.yaml)."),
+    config: Optional[Path] = typer.Option(None, "--config", "-c", help="Run configuration: a file, or the name of a shipped one (e.g. five_bar_quick; see linkopt examples). Default: configs/default.yaml values."),
     as_json: bool = typer.Option(False, "--json", help="Print the results as JSON (one object per file; a list for several)."),
     samples: Optional[int] = typer.Option(None, "--samples", min=2, help="Targets per end-effector variable (overrides sampling.per_dimension)."),
     dense: Optional[int] = typer.Option(None, "--dense", min=2, help="Also sweep an N^d grid of the target box by continuation."),

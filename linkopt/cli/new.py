@@ -8,7 +8,7 @@ from pathlib import Path
 
 import typer
 
-from ..io import parse_mechanism
+from ..io import list_examples, parse_mechanism
 from .app import _guard, app, flag_error
 from .outputs import check_output, write_output
 from .render import out
@@ -34,9 +34,8 @@ _PLAIN = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
 
 
 def _example_mechanisms() -> dict[str, Path]:
-    """The shipped example mechanisms, name (file stem) → path (to be replaced by the package-data lookup)."""
-    folder = Path(__file__).resolve().parents[2] / "mechanisms"
-    return {p.stem: p for p in sorted(folder.glob("*.yaml"))}
+    """The shipped example mechanisms (package data in any install), name (file stem) → path."""
+    return {e.name: e.path for e in list_examples() if e.kind == "mechanisms"}
 
 
 def template_text(example_text: str, name: str, example: str, file: str) -> str:

@@ -58,7 +58,7 @@ def _run_error(e: RunFolderError) -> MechanismError:
 def optimize(
     file: Path = typer.Argument(..., help="Mechanism file (YAML) with a design: block."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="Where to write the optimized design (default: NAME.optimized.yaml beside the input)."),
-    config: Optional[Path] = typer.Option(None, "--config", "-c", help="Run configuration (default: configs/default.yaml values)."),
+    config: Optional[Path] = typer.Option(None, "--config", "-c", help="Run configuration: a file, or the name of a shipped one (e.g. five_bar_quick; see linkopt examples). Default: configs/default.yaml values."),
     workers: Optional[int] = typer.Option(None, "--workers", "-w", min=0, help="Worker processes (0: one per core)."),
     seed: Optional[int] = typer.Option(None, "--seed", help="Random seed, a non-negative integer (same seed, same result, whatever --workers)."),
     iterations: Optional[int] = typer.Option(None, "--iterations", min=1, help="Maximum PSO iterations (with --resume: a new limit, at least the iterations done)."),
