@@ -7,6 +7,7 @@ from typing import Optional
 
 import numpy as np
 import typer
+from rich.markup import escape
 from rich.table import Table
 
 from ..errors import MechanismError
@@ -19,7 +20,17 @@ from ..kinematics import (
     solve_forward_path,
 )
 from .app import EXIT_FAIL, _guard, app, assigned, flag_error, parsed
-from .render import err, finite, fmt, out, print_json
+from .render import (
+    QUIET,
+    err,
+    finite,
+    fmt,
+    out,
+    print_json,
+    quiet_option,
+    verbose_option,
+    verbosity,
+)
 
 __all__ = ["solve"]
 
@@ -32,13 +43,19 @@ def solve(
     ee: Optional[str] = typer.Option(None, "--ee", help="Backward kinematics: NAME=V,... in the file's units (others stay at rest)."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON (format spec)."),
     allow_out_of_range: bool = typer.Option(False, "--allow-out-of-range", help="Solve for --motors beyond a motor's range (refused by default)."),
+    quiet: bool = quiet_option(),
+    verbose: bool = verbose_option("the path followed (steps, how far)"),
 ):
     """Solve the pose for motor values (FK) or end-effector values (BK), following a path from rest.
 
     A --motors value beyond the motor's range (joints.NAME.motor.range) is refused (exit 2) unless
     --allow-out-of-range. An --ee value outside the target box (end_effector.NAME.range) is solved,
     with a warning on stderr: the box is what the design should reach, not a limit of the mechanism.
+
+    --quiet prints only the result line (solved, or how far it got) and errors; --verbose adds a line on
+    stderr saying how far the path from rest went. Piped, the tables are plain tab-separated lines.
     """
+    level = verbosity(quiet, verbose)
     if (motors is None) == (ee is None):
         raise MechanismError("give exactly one of --motors NAME=V,... or --ee NAME=V,...", file="command line")
     mech = load_mechanism(file)
@@ -63,10 +80,13 @@ def solve(
     if not res.success:
         data["message"] = res.message
         data["target"] = {n: float(v) for n, v in zip(names, target * scale)}
+    if level > 0:
+        err.print(f"{kind} path from rest: {100 * res.fraction:.4g}% of the way, {res.steps} steps "
+                  f"({res.rejected} rejected), {res.nit} solver iterations", highlight=False)
     if as_json:
         print_json(data)
     else:
-        _render_solve(mech, data)
+        _render_solve(mech, data, level)
     raise typer.Exit(0 if res.success else EXIT_FAIL)
 
 
@@ -101,7 +121,10 @@ def _warn_outside_box(mech, given: dict) -> None:
                       soft_wrap=True)
 
 
-def _render_solve(mech, data) -> None:
+def _render_solve(mech, data, level: int) -> None:
+    if level == QUIET:
+        _result_line(data)
+        return
     lu, au = mech.units.length, mech.units.angle
     title = f"{mech.name}: {data['kind']} kinematics"
     t = Table(title=title, show_header=True, header_style="bold")
@@ -119,10 +142,14 @@ def _render_solve(mech, data) -> None:
     b = Table(title="body poses", header_style="bold")
     b.add_column("body")
     b.add_column(f"position ({lu})", justify="right")
-    b.add_column("quaternion [w, x, y, z]", justify="right")
+    b.add_column(escape("quaternion [w, x, y, z]"), justify="right")
     for name, pose in data["bodies"].items():
         b.add_row(name, ", ".join(f"{x:.6g}" for x in pose["position"]), ", ".join(f"{x:.6f}" for x in pose["quaternion"]))
     out.print(b)
+    _result_line(data)
+
+
+def _result_line(data) -> None:
     if data["ok"]:
         out.print("[green]solved[/]")
     else:
