@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import shlex
+import signal
+import threading
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Optional
 
@@ -23,7 +26,19 @@ from ..optimize import (
     write_optimized,
 )
 from .app import EXIT_FAIL, EXIT_INTERRUPT, _guard, app, flag_error
-from .render import err, fmt, out, print_json
+from .render import (
+    NORMAL,
+    QUIET,
+    VERBOSE,
+    duration,
+    err,
+    fmt,
+    out,
+    print_json,
+    quiet_option,
+    verbose_option,
+    verbosity,
+)
 
 __all__ = ["optimize", "FLAGS", "RUN_HINTS"]
 
@@ -70,6 +85,8 @@ def optimize(
     executor: str = typer.Option("local", "--executor", help="local (processes on this machine) or dask."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (implies --executor dask). An empty or malformed address, or one where nothing answers within 5 s, is refused before any work; a scheduler lost mid-run keeps the best design so far and the checkpoint (exit 1; continue with --resume)."),
     as_json: bool = typer.Option(False, "--json", help="Print the outcome as JSON."),
+    quiet: bool = quiet_option(),
+    verbose: bool = verbose_option("a line per iteration (instead of the bar on a terminal; with --json too)"),
 ):
     """Optimize the design so the whole target range is reachable and free of singularities.
 
@@ -90,7 +107,15 @@ def optimize(
     on resume sets a new limit (larger: the run goes on to it, ending where an uninterrupted run with that
     limit ends; smaller than the iterations done: refused); a run that had stopped by patience stays stopped.
     The last line says why the run stopped: patience, the iteration limit, or interrupted.
+
+    Progress: a bar on a terminal, a line per iteration on stderr when piped (none with --json); --verbose
+    gives the lines always, --quiet none and prints only the result line (why it stopped, where the design
+    is) and errors. The ETA is that of the iteration limit (patience may stop it earlier); once the best
+    design passes, also the time left if it does not improve again. A line on stderr says when the maps of
+    --plots are being written and, on Ctrl-C, that the run is stopping (a second Ctrl-C stops at once).
+    --json: the values are in the file's units (before.reference_length as in check --json).
     """
+    level = verbosity(quiet, verbose)
     if seed is not None and seed < 0:
         raise flag_error("expected a non-negative integer", "--seed")
     mech = load_mechanism(file)
@@ -106,12 +131,13 @@ def optimize(
                                                        "--particles": particles, "--run-dir": run_dir,
                                                        "--resume": resume, "--force": force, "--plots": plots,
                                                        "--executor": None if executor == "local" else executor,
-                                                       "--scheduler": scheduler, "--json": as_json}))
+                                                       "--scheduler": scheduler, "--json": as_json,
+                                                       "--quiet": quiet, "--verbose": verbose}))
     except RunFolderError as e:
         raise _run_error(e) from None
     with run:
         _run_and_write(run, mech, cfg, file, workers=workers, iterations=iterations, seed=seed, resume=resume,
-                       executor=executor, scheduler=scheduler, plots=plots, as_json=as_json)
+                       executor=executor, scheduler=scheduler, plots=plots, as_json=as_json, level=level)
 
 
 def _command_line(file: Path, options: dict) -> str:
@@ -123,17 +149,19 @@ def _command_line(file: Path, options: dict) -> str:
 
 
 def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, resume, executor, scheduler, plots,
-                   as_json) -> None:
+                   as_json, level) -> None:
     """Optimize in ``run`` (locked), write the design (into the run folder if the output cannot be written), report."""
     use_scheduler = scheduler  # check_executor refused an empty one
     if use_scheduler is not None:
         executor = "dask"
-    progress = _progress(iterations or cfg["optimizer"]["iterations"]) if out.is_terminal and not as_json else None
-    with sigterm_as_interrupt():
+    bar = out.is_terminal and not as_json and level == NORMAL
+    progress = _progress(iterations or cfg["optimizer"]["iterations"]) if bar else None
+    lines = level == VERBOSE or (level == NORMAL and not as_json and not bar)
+    with sigterm_as_interrupt(), _announce_stop(level > QUIET):
         try:
             res = optimize_design(mech, cfg, workers=workers, iterations=iterations, seed=seed, run_dir=run.run_dir,
                                   resume=resume, executor=executor, scheduler=use_scheduler,
-                                  callback=lambda info: _on_iteration(info, progress, as_json))
+                                  callback=lambda info: _on_iteration(info, progress, lines))
         except RunFolderError as e:
             raise _run_error(e) from None
         except RunWriteError as e:
@@ -146,12 +174,15 @@ def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, res
                 progress.stop()
     best, written, problem = _write_design(run, res, file)
     if plots:
+        if level > QUIET:
+            err.print(f"writing before/after maps into {run.run_dir} … (Ctrl-C stops it; the design is written)",
+                      highlight=False, markup=False)
         _optimize_plots(mech, best, cfg, run)
     data = _outcome(mech, res, run, written)
     if as_json:
         print_json(data)
     else:
-        _render_outcome(mech, res, data)
+        _render_outcome(mech, res, data, level)
     if problem:
         _fail(problem)
     if res.status == 2:
@@ -184,6 +215,30 @@ def _write_design(run, res, file: Path):
                                 "make room and run again with --resume to write it")
 
 
+@contextmanager
+def _announce_stop(show: bool):
+    """The first Ctrl-C says on stderr that the run is stopping (then stops it as usual: KeyboardInterrupt).
+    Only over Python's own Ctrl-C handler, in the main thread."""
+    if not show or threading.current_thread() is not threading.main_thread() \
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        yield
+        return
+    told = []
+
+    def stopping(signum, frame):
+        if not told:
+            told.append(signum)
+            err.print("stopping: ending the current evaluations, then writing the best design so far … "
+                      "(Ctrl-C again to stop at once)", highlight=False, markup=False)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, stopping)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def _progress(total: int):
     """A started live progress bar (terminal only)."""
     # rich.progress (with rich.live) adds ≈7-9 ms to every command's start-up: imported only for a live bar
@@ -192,27 +247,35 @@ def _progress(total: int):
         Progress,
         TextColumn,
         TimeElapsedColumn,
-        TimeRemainingColumn,
     )
 
+    # no TimeRemainingColumn: it assumes every iteration will run (patience often stops earlier); see _eta
     progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
-                        TextColumn("{task.fields[info]}"), TimeElapsedColumn(), TimeRemainingColumn(), console=out)
+                        TimeElapsedColumn(), TextColumn("{task.fields[info]}"), console=out)
     progress.add_task("optimizing", total=total, info="")
     progress.start()
     return progress
 
 
-def _on_iteration(info: dict, progress, as_json: bool) -> None:
-    line = (f"iteration {info['iteration']}/{info['iterations']}: best f_design {info['best_f_design']:.4g} "
-            f"(reach {info['best_reachability']:.3g}, singular {info['best_singularity']:.3g}), "
-            f"objective {info['best_objective']:.4g}, {info['evaluations_per_second']:.2f} evaluations/s, "
-            f"ETA {info['eta']:.0f} s")
+def _eta(info: dict) -> str:
+    """The time left, honestly: that of the iteration limit is an upper bound (patience may stop earlier)."""
+    limit = duration(info["eta"])
+    if info.get("eta_patience") is None:
+        return f"ETA ≤ {limit} (patience may stop it earlier)"
+    return (f"ETA ≈ {duration(info['eta_patience'])} if the best does not improve again "
+            f"({info['stale']}/{info['patience']} iterations without improvement; ≤ {limit})")
+
+
+def _on_iteration(info: dict, progress, lines: bool) -> None:
     if progress is not None:
         progress.update(progress.task_ids[0], completed=info["iteration"], total=info["iterations"],
                         info=f"f_design {info['best_f_design']:.4g}  objective {info['best_objective']:.4g}  "
-                             f"{info['evaluations_per_second']:.2f} eval/s")
-    elif not as_json:
-        err.print(line, highlight=False)
+                             f"{info['evaluations_per_second']:.2f} eval/s  {_eta(info)}")
+    if lines:
+        err.print(f"iteration {info['iteration']}/{info['iterations']}: best f_design {info['best_f_design']:.4g} "
+                  f"(reach {info['best_reachability']:.3g}, singular {info['best_singularity']:.3g}"
+                  f"{', passes' if info.get('passes') else ''}), objective {info['best_objective']:.4g}, "
+                  f"{info['evaluations_per_second']:.2f} evaluations/s, {_eta(info)}", highlight=False, markup=False)
 
 
 def _optimize_plots(before, after, cfg, run) -> None:
@@ -230,14 +293,25 @@ def _outcome(mech, res, run, written) -> dict:
                for d, a, b in zip(mech.design, mech.parameter_values, res.x)}
     return {"ok": bool(res.success), "status": res.status, "message": res.message,
             "output": None if written is None else str(written),
-            "run_dir": str(run.run_dir), "before": res.initial,
+            "run_dir": str(run.run_dir), "before": _in_file_units(mech, res.initial),
             "after": {"objective": res.objective, "f_design": res.f_design, "reachability": res.reachability,
                       "singularity": res.singularity, "passes": res.success},
             "parameters": changed, "iterations": res.iterations, "evaluations": res.evaluations,
             "seconds": res.seconds}
 
 
-def _render_outcome(mech, res, data: dict) -> None:
+def _in_file_units(mech, initial: dict) -> dict:
+    """The initial design's record with its reference length in the file's units (the library's is in metres)."""
+    if "reference_length" not in initial:
+        return dict(initial)
+    return {**initial, "reference_length": float(initial["reference_length"] / mech.units.length_scale)}
+
+
+def _render_outcome(mech, res, data: dict, level: int) -> None:
+    done = f"{res.message}; {res.iterations} iterations, {res.evaluations} evaluations in {res.seconds:.1f} s"
+    if level == QUIET:
+        out.print(done + ("" if data["output"] is None else f"; wrote {data['output']}"), highlight=False)
+        return
     t = Table(title=f"{mech.name}: before / after", header_style="bold")
     t.add_column("")
     t.add_column("before", justify="right")
@@ -249,6 +323,6 @@ def _render_outcome(mech, res, data: dict) -> None:
         mark = "" if abs(c["after"] - c["before"]) < 1e-12 else " *"
         t.add_row(f"{name}{mark}", fmt(c["before"], 6), fmt(c["after"], 6))
     out.print(t)
-    out.print(f"{res.message}; {res.iterations} iterations, {res.evaluations} evaluations in {res.seconds:.1f} s")
+    out.print(done)
     if data["output"] is not None:
         out.print(f"wrote {data['output']} (history and checkpoint in {data['run_dir']})")

@@ -235,7 +235,10 @@ def optimize_design(
     """Optimize ``mech``'s design parameters (see module docstring).
 
     ``callback(info)`` is called after every iteration with a dict (iteration,
-    best objective and f_design with its parts, evaluations, seconds, eta).
+    best objective and f_design with its parts, evaluations, seconds; ``eta``: the seconds left
+    if the run goes to its iteration limit; ``passes``: the best design passes; ``stale``: the
+    iterations since the best last improved, ``patience`` the limit of those; ``eta_patience``:
+    once the best passes, the seconds left if it does not improve again, else None).
     Ctrl-C (KeyboardInterrupt) stops after the last completed iteration and
     returns the best design so far with ``status = 2``; the worker processes are killed
     at once (a second Ctrl-C while they stop changes nothing). A lost executor (the Dask
@@ -272,9 +275,12 @@ def optimize_design(
                 write_run_files(run_dir, run.history, _checkpoint(run, mech, seed, secs, done))
             if callback is not None:
                 per_it = secs / max(1, len(run.history))
-                callback({**row, "iterations": run.pso.cfg.iterations,
-                          "eta": per_it * (run.pso.cfg.iterations - run.pso.iteration),
-                          "evaluations_per_second": run.pso.evaluations / max(secs, 1e-9)})
+                left = run.pso.cfg.iterations - run.pso.iteration
+                callback({**row, "iterations": run.pso.cfg.iterations, "eta": per_it * left,
+                          "evaluations_per_second": run.pso.evaluations / max(secs, 1e-9),
+                          "passes": bool(run.best["passes"]), "stale": run.stale, "patience": patience,
+                          "eta_patience": per_it * min(left, max(0, patience - run.stale))
+                          if run.best["passes"] else None})
             if done:
                 status, message = 0, (f"the best design passes and has not improved for {patience} iterations")
                 break
