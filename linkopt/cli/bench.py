@@ -43,6 +43,10 @@ def bench(
     # matplotlib, through linkopt.viz: see the module docstring
     from .. import bench as lb
 
+    for given, flag in ((examples, "--examples"), (write, "--write")):  # they mean nothing without --table
+        if given is not None and not table:
+            raise MechanismError(f"{flag} needs --table (it applies to the paper's Table I); add --table",
+                                 file="command line")
     # --table / --optimize alone run only the optimizations (hours); --only adds other parts
     parts = set(only.split(",")) if only else (set() if (table or optimize) else {"kinematics", "sampling", "plot"})
     unknown = parts - set(_PARTS)

@@ -30,6 +30,19 @@ FLAGS = {"resolution": "--resolution", "slice": "--slice", "sections": "--sectio
 _SPACES = {"motor": ("motor",), "ee": ("ee",), "both": ("motor", "ee"), "none": ()}
 
 
+def _same_mechanism(mech, orig, before: Path) -> None:
+    """--before must be the same mechanism (a redesign keeps the names of its bodies, joints, motors and
+    end-effector variables), else exit 2 naming the first difference."""
+    for what, names in (("bodies", lambda m: list(m.bodies)), ("joints", lambda m: [j.name for j in m.joints]),
+                        ("motors", lambda m: [x.name for x in m.motors]),
+                        ("end-effector variables", lambda m: [v.name for v in m.end_effector])):
+        a, b = names(orig), names(mech)
+        if a != b:
+            raise flag_error(f"{before} is not the same mechanism as {mech.source}: its {what} are "
+                             f"{', '.join(a) or 'none'}, not {', '.join(b) or 'none'}; give the design {mech.source} was "
+                             "optimized from", "--before")
+
+
 @app.command()
 @_guard(flags=FLAGS)
 def plot(
@@ -42,7 +55,7 @@ def plot(
     workers: int = typer.Option(0, "--workers", "-w", min=0, help="Processes for the maps (0: one per core); the result does not depend on it."),
     draw: bool = typer.Option(False, "--draw", help="Also draw the mechanism: at rest, at --motors and at the worst adversarial sample."),
     motors: Optional[str] = typer.Option(None, "--motors", help="NAME=V,... a pose (file units, others at 0) to draw and to mark on the maps."),
-    before: Optional[Path] = typer.Option(None, "--before", help="The original design: a before/after figure, FILE being the result."),
+    before: Optional[Path] = typer.Option(None, "--before", help="The original design: a before/after figure, FILE being the result (the same mechanism: names of bodies, joints, motors and end-effector variables alike, else exit 2)."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="OUT.png, OUT.svg or OUT.pdf (default: NAME_plot.png here); OUT.gif: an animation of the mechanism along the target box's boundary."),
     force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
     no_limit: bool = typer.Option(False, "--no-limit", help="Draw even maps estimated to take over 1 h or 4 GB (refused by default)."),
@@ -81,6 +94,8 @@ def plot(
         out.print(f"wrote {out_path}", highlight=False)
         return
     orig = load_mechanism(before) if before is not None else None
+    if orig is not None:
+        _same_mechanism(mech, orig, before)
     if spaces and not no_limit:
         _within_limits(mech, orig, len(spaces), resolution, sections, workers)
     sl = _slice(mech, slice_) if slice_ else {}
