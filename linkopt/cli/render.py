@@ -82,7 +82,8 @@ class _Console(Console):
         if not self.is_terminal and any(isinstance(o, Table) for o in objects):
             for o in objects:
                 if isinstance(o, Table):
-                    super().print(plain_table(o), markup=False, highlight=False, soft_wrap=True)
+                    self.file.write(plain_table(o) + "\n")  # as is: rich would expand the tabs
+                    self.file.flush()
                 else:
                     super().print(o, **kwargs)
             return
