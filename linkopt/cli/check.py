@@ -20,7 +20,20 @@ from ..errors import MechanismError
 from ..io import check_report, csv_text, dense_rows, load_mechanism, resolve_config
 from .app import EXIT_FAIL, EXIT_INTERRUPT, EXIT_USAGE, _guard, app, flag_error
 from .outputs import check_output, write_output
-from .render import NO_LIMIT, busy, err, fmt, out, print_error, print_json
+from .render import (
+    NO_LIMIT,
+    QUIET,
+    VERBOSE,
+    busy,
+    err,
+    fmt,
+    out,
+    print_error,
+    print_json,
+    quiet_option,
+    verbose_option,
+    verbosity,
+)
 
 __all__ = ["check"]
 
@@ -35,6 +48,8 @@ def check(
     dense: Optional[int] = typer.Option(None, "--dense", min=2, help="Also sweep an N^d grid of the target box by continuation."),
     no_limit: bool = typer.Option(False, "--no-limit", help="Run even a check estimated to take over 1 h or 4 GB (refused by default)."),
     csv_out: Optional[Path] = typer.Option(None, "--csv", help="With --dense and one file: write one row per dense cell to this CSV file (a new file)."),
+    quiet: bool = quiet_option(),
+    verbose: bool = verbose_option("a line per file as it is checked"),
 ):
     """Check designs: is every target reachable, away from singularities? Exit 0 if all pass, 1 if any fails,
     2 on bad input (a file that cannot be read is reported and the others checked; with --json nothing
@@ -49,7 +64,11 @@ def check(
     reached (1/0), each motor (empty where not reached), f_sing, sigma_min_fk, sigma_min_bk, two_way_error
     (length unit; inf where FK failed) and two_way_ok (1/0), in the file's units. It is written atomically
     and only if the file loads; an existing OUT.csv is refused (check has no --force).
+
+    --quiet prints only the PASS/FAIL line of each file and errors; --verbose adds "checking FILE …" on
+    stderr even when piped.
     """
+    level = verbosity(quiet, verbose)
     if csv_out is not None:
         _check_csv(csv_out, files, dense)
     results, bad = [], False
@@ -65,7 +84,9 @@ def check(
                 bad = True
                 continue
             th = design_thresholds(mech, cfg)
-            with busy(f"checking {f} …", not as_json):
+            if level == VERBOSE:
+                err.print(f"checking {f} …", highlight=False, markup=False)
+            with busy(f"checking {f} …", not as_json and level == 0):
                 ev = evaluate_design(mech, cfg, thresholds=th)
                 dn = dense_check(mech, th.alpha_minus, dense) if dense else None
                 located = locate_singularities(mech, ev)
@@ -76,14 +97,14 @@ def check(
                     out.print(f"dense cells written to {csv_out}", highlight=False, markup=False, soft_wrap=True)
             results.append((mech, rep))
             if not as_json:
-                _render_check(mech, rep)
+                _render_check(mech, rep, level)
     except KeyboardInterrupt:
         err.print("[yellow]interrupted[/]")
         raise typer.Exit(EXIT_INTERRUPT)
     if as_json and results:  # nothing on stdout when no file could be checked
         reps = [r for _, r in results]
         print_json(reps[0] if len(files) == 1 and len(reps) == 1 else reps)
-    elif len(files) > 1:
+    elif len(files) > 1 and level > QUIET:
         _render_summary(results)
     if bad:
         raise typer.Exit(EXIT_USAGE)
@@ -130,7 +151,10 @@ def _render_summary(results) -> None:
     out.print(t)
 
 
-def _render_check(mech, rep) -> None:
+def _render_check(mech, rep, level: int) -> None:
+    if level == QUIET:
+        _verdict_line(rep)
+        return
     names = [v.name for v in mech.end_effector]
     units = [mech.units.length if v.is_length else mech.units.angle for v in mech.end_effector]
     t = Table(title=f"{mech.name} ({rep['file']}): {len(rep['samples'])} samples, α− = {rep['alpha_minus']:.4g}",
@@ -160,6 +184,10 @@ def _render_check(mech, rep) -> None:
                   f"max f_sing {fmt(d['max_f_sing'] if d['max_f_sing'] is not None else np.inf, 4)}")
     out.print(f"f_design = {rep['f_design']:.4g} (reachability {rep['reachability']:.4g}, singularity {rep['singularity']:.4g}); "
               f"{rep['seconds']:.2f} s")
+    _verdict_line(rep)
+
+
+def _verdict_line(rep) -> None:
     if rep["ok"]:
         out.print(f"[bold green]PASS[/] {rep['file']}")
     else:
