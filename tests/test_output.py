@@ -209,3 +209,12 @@ def test_check_quiet_prints_only_the_verdict_and_verbose_names_each_file():
     assert f"checking {FIVE_BAR}" in r.stderr and json.loads(r.stdout)["ok"] is False
     r = run("check", FIVE_BAR, "-q", "-v")
     assert r.exit_code == 2 and "at most one of --quiet and --verbose" in r.stderr
+
+
+def test_bracketed_expected_forms_survive_in_error_messages(tmp_path):
+    """rich markup used to eat '[x, y, z]' and '[lo, hi]' from the commonest loader messages (issue 14 item 3)."""
+    text = FIVE_BAR.read_text()
+    bad = tmp_path / "axis.yaml"
+    bad.write_text(text.replace("axis: [0, 0, 1]}", "axis: z}", 1))
+    r = run("check", bad)
+    assert r.exit_code == 2 and "expected an axis [x, y, z], got 'z'" in r.stderr, r.stderr

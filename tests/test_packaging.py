@@ -20,6 +20,8 @@ import zipfile
 from importlib import metadata
 from pathlib import Path
 
+import mujoco
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -256,3 +258,18 @@ def test_the_wheel_installed_in_a_fresh_venv_runs_its_examples_from_an_empty_fol
     r = run("bench", "--only", "kinematics", "--repeat", "3", "--json")  # its examples from the package data
     assert r.returncode == 0, r.stderr
     assert {row["mechanism"] for row in json.loads(r.stdout)["kinematics"]} == {"five-bar", "neck-2dof"}
+    # the README's round from the same empty folder: export to MuJoCo, and a circle traced to motor commands
+    r = run("export", "optimized/five_bar.yaml", "--mjcf", "fb.xml")
+    assert r.returncode == 0, r.stderr
+    model = mujoco.MjModel.from_xml_path(str(work / "fb.xml"))
+    assert model.nu == 2 and model.neq == 2
+    rows = ["t,x,y"] + [f"{i / 10},{20 * np.cos(i * np.pi / 18)},{80 + 20 * np.sin(i * np.pi / 18)}" for i in range(37)]
+    (work / "circle.csv").write_text("\n".join(rows) + "\n")
+    r = run("trace", "optimized/five_bar.yaml", "--ee", "circle.csv", "-o", "motors.csv")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert (work / "motors.csv").read_text().splitlines()[0] == "t,motor_l,motor_r"
+    assert len((work / "motors.csv").read_text().splitlines()) == 38
+
+
+def test_run_folders_are_ignored_by_git():
+    assert "*.optimized.run/" in (ROOT / ".gitignore").read_text().splitlines()
