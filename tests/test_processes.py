@@ -304,7 +304,7 @@ SMALL = {"sampling": {"per_dimension": 2}, "optimizer": {"particles": 3, "iterat
 
 
 def test_a_scheduler_lost_mid_run_keeps_the_best_design_and_the_checkpoint(tmp_path):
-    distributed = pytest.importorskip("distributed")
+    import distributed  # the dev extra installs it: a missing one is a failure, not a skip
     mech = load_mechanism(FIVE_BAR)
     cfg = resolve_config(mech, None, SMALL)
     cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp://", host="127.0.0.1",
@@ -325,6 +325,32 @@ def test_a_scheduler_lost_mid_run_keeps_the_best_design_and_the_checkpoint(tmp_p
     assert res.iterations == 1 and len(res.history) == 1
     assert read_checkpoint(tmp_path / CHECKPOINT)["pso"]["iteration"] == 1  # resume continues from here
     assert res.x.shape == mech.parameter_values.shape
+
+
+def test_a_worker_killed_before_the_next_submit_is_an_executor_lost(tmp_path, monkeypatch):
+    """The pool may notice a killed worker before the next batch is submitted (submit itself raises
+    BrokenProcessPool): the same outcome, status 3, never a traceback."""
+    mech = load_mechanism(FIVE_BAR)
+    cfg = resolve_config(mech, None, SMALL)
+    real_map = executors.Evaluator.map
+
+    def map_after_kill(self, tasks):
+        if self.pool is not None and getattr(self, "_done", 0) == 1:
+            procs = list(self.pool._processes.values())
+            for p in procs:
+                os.kill(p.pid, signal.SIGKILL)
+            for p in procs:
+                p.join(10)
+            deadline = time.monotonic() + 10
+            while not self.pool._broken and time.monotonic() < deadline:  # until the pool knows
+                time.sleep(0.01)
+            assert self.pool._broken
+        self._done = getattr(self, "_done", 0) + 1
+        return real_map(self, tasks)
+
+    monkeypatch.setattr(executors.Evaluator, "map", map_after_kill)
+    res = optimize_design(mech, cfg, workers=2, run_dir=tmp_path)
+    assert res.status == 3 and res.message.startswith("lost a worker process at iteration 2"), res.message
 
 
 def test_a_worker_killed_from_outside_is_an_executor_lost(tmp_path, monkeypatch):

@@ -214,11 +214,11 @@ class Evaluator:
         if self.pool is not None:
             # submit, not pool.map: an interrupted map cancels its futures, and a cancelled future
             # breaks the pool's shutdown (InvalidStateError: CANCELLED) once the workers are killed
-            with _stops_blocked(), _stops_deferred():  # submit starts the worker processes: they inherit the mask
-                futs = [self.pool.submit(_work, t) for t in tasks]
-            try:
+            try:  # a worker killed from outside breaks the pool: at submit if the pool noticed already
+                with _stops_blocked(), _stops_deferred():  # submit starts the worker processes: they inherit the mask
+                    futs = [self.pool.submit(_work, t) for t in tasks]
                 return [f.result() for f in futs]
-            except concurrent.futures.BrokenExecutor as e:  # a worker killed from outside
+            except concurrent.futures.BrokenExecutor as e:
                 raise ExecutorLost("a worker process", e) from e
         return [self.problem.evaluate(*t) for t in tasks]
 
