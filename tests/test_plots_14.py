@@ -224,3 +224,21 @@ def test_plot_data_refuses_to_overwrite(tmp_path):
                             "--data", str(tmp_path / "m.npz")])
     assert r.exit_code == 2 and "--force" in r.output
     assert (tmp_path / "m.npz").read_bytes() == b"old"
+
+
+def test_one_alpha_minus_label_when_the_designs_share_it():
+    """An optimized file holds its initial design's α− (rounded in the YAML): one "α−", not "α−1"/"α−2"."""
+    from matplotlib.figure import Figure
+
+    from linkopt.viz.maps import colourbar
+
+    fig = Figure()
+    ax = fig.add_subplot()
+    im = ax.imshow(np.array([[10.0, 100.0]]), norm=viz.f_sing_norm([], vmin=10.0, vmax=100.0))
+    colourbar(fig, im, [ax], alpha_minus=(31.10014271511008, 31.1001427151))
+    assert [t.get_text() for t in _colourbar_ax(fig).texts] == ["α−"]
+    fig2 = Figure()
+    ax2 = fig2.add_subplot()
+    im2 = ax2.imshow(np.array([[10.0, 100.0]]), norm=viz.f_sing_norm([], vmin=10.0, vmax=100.0))
+    colourbar(fig2, im2, [ax2], alpha_minus=(31.1, 42.6))
+    assert [t.get_text() for t in _colourbar_ax(fig2).texts] == ["α−1", "α−2"]

@@ -214,7 +214,10 @@ def colourbar(fig: Figure, im, axes, alpha_minus=()) -> None:
     """One colour bar with one label; each α− (a number or several) a cyan line with the tick label "α−"."""
     cb = fig.colorbar(im, ax=axes, extend="max", shrink=0.9, pad=0.02, fraction=0.04)
     cb.set_label("f_sing = 1/σ_min(FK) + 1/σ_min(BK), log scale")
-    values = sorted({float(a) for a in np.atleast_1d(alpha_minus if alpha_minus is not None else ()) if a})
+    values = []
+    for a in sorted(float(a) for a in np.atleast_1d(alpha_minus if alpha_minus is not None else ()) if a):
+        if not values or a > values[-1] * (1.0 + 1e-3):  # equal on the bar (e.g. a design that holds the other's α−)
+            values.append(a)
     for k, a in enumerate(values):
         cb.ax.axhline(a, color=ALPHA_COLOUR, lw=2.0)
         name = "α−" if len(values) == 1 else f"α−{k + 1}"
