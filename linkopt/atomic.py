@@ -2,7 +2,8 @@
 
 A reader (or a run interrupted mid-write) sees the old file or the new one,
 never half of one. Used by io (mechanism files), the optimizer (checkpoints,
-history) and plots.
+history) and plots. `probe_writable` tells, before any work, whether a folder can be
+written at all.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["write_atomic"]
+__all__ = ["write_atomic", "existing_ancestor", "probe_writable"]
 
 
 def write_atomic(path: str | os.PathLike, data: str | bytes) -> None:
@@ -36,3 +37,19 @@ def write_atomic(path: str | os.PathLike, data: str | bytes) -> None:
         except OSError:
             pass
         raise
+
+
+def existing_ancestor(path: str | os.PathLike) -> Path:
+    """``path`` if it exists, else its nearest existing ancestor (where ``mkdir -p`` would start)."""
+    here = Path(path)
+    while not here.exists() and here != here.parent:
+        here = here.parent
+    return here
+
+
+def probe_writable(folder: str | os.PathLike) -> None:
+    """Create and remove an empty file in ``folder``: `OSError` if it cannot be written there."""
+    probe = Path(folder) / f".linkopt-probe-{os.getpid()}"
+    fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    os.close(fd)
+    os.unlink(probe)

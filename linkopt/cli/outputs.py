@@ -9,12 +9,13 @@ traceback, the old file (if any) left as it was.
 
 from __future__ import annotations
 
-import os
 import shutil
-import tempfile
 from pathlib import Path
 
-from ..atomic import write_atomic
+from ..atomic import existing_ancestor, write_atomic
+from ..atomic import (
+    probe_writable as _probe,  # a name of its own here: tests replace it
+)
 from .app import flag_error
 
 __all__ = ["check_output", "check_folder", "write_output", "MIN_FREE"]
@@ -24,18 +25,8 @@ MIN_FREE = 1 << 20
 
 
 def _existing_folder(path: Path) -> Path:
-    """The nearest existing ancestor of ``path`` (what write_atomic's mkdir starts from)."""
-    folder = path.absolute().parent
-    while not folder.exists() and folder != folder.parent:
-        folder = folder.parent
-    return folder
-
-
-def _probe(folder: Path) -> None:
-    """Create and remove a temporary file in ``folder``: raises `OSError` if it cannot be written."""
-    fd, tmp = tempfile.mkstemp(prefix=".linkopt-probe.", suffix=".tmp", dir=folder)
-    os.close(fd)
-    os.unlink(tmp)
+    """The nearest existing ancestor of ``path``'s folder (what write_atomic's mkdir starts from)."""
+    return existing_ancestor(path.absolute().parent)
 
 
 def _writable(base: Path, flag: str) -> None:

@@ -25,7 +25,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .. import __version__
-from ..atomic import write_atomic
+from ..atomic import existing_ancestor, write_atomic
+from ..atomic import probe_writable as atomic_probe
 from ..errors import MechanismError
 
 __all__ = ["MANIFEST", "LOCK", "RUN_FILES", "RunFolderError", "Lock", "acquire_lock", "probe_writable",
@@ -127,14 +128,9 @@ def output_lock_path(output: Path) -> Path:
 def probe_writable(folder: Path) -> None:
     """Create and remove a file in ``folder`` (or, if it does not exist yet, its nearest existing
     parent); `RunFolderError` ``"not_writable"`` if that fails."""
-    here = folder
-    while not here.exists() and here != here.parent:
-        here = here.parent
-    probe = here / f".linkopt-probe-{os.getpid()}"
+    here = existing_ancestor(folder)
     try:
-        fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
-        os.close(fd)
-        os.unlink(probe)
+        atomic_probe(here)
     except OSError as e:
         raise RunFolderError("not_writable", f"is not writable ({e.strerror or e})", file=str(here)) from None
 
