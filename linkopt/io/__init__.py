@@ -23,7 +23,6 @@ from .reader import (
 )
 from .report import (
     check_report,
-    csv_text,
     dense_rows,
     free_motions,
     info_report,
@@ -35,6 +34,7 @@ from .report import (
 from .table import (
     TIME_COLUMNS,
     Table,
+    csv_text,
     format_table,
     parse_table,
     read_table,

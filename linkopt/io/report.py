@@ -1,13 +1,10 @@
 """Plain-data reports of results, in the mechanism file's units (spec, "JSON").
 
 No printing here: the CLI renders these dictionaries as tables or JSON, and the dense check's
-cells as CSV rows (`dense_rows`, `csv_text`).
+cells as CSV rows (`dense_rows`, written by `linkopt.io.table.csv_text`).
 """
 
 from __future__ import annotations
-
-import csv
-import io
 
 import numpy as np
 
@@ -23,7 +20,7 @@ from ..kinematics import (
 from ..model import SINGULARITY_WORD, SYSTEMS, Mechanism
 
 __all__ = ["pose_report", "named", "parse_assignments", "check_report", "verdict", "info_report", "free_motions",
-           "dense_rows", "csv_text"]
+           "dense_rows"]
 
 
 def named(names, values) -> dict[str, float]:
@@ -243,11 +240,3 @@ def dense_rows(mech: Mechanism, dense) -> tuple[list[str], list[list]]:
                     + [num(sw.f_sing[k]), num(sw.sigma_fk[k]), num(sw.sigma_bk[k]), num(err[k]), int(ok[k])])
     return header, rows
 
-
-def csv_text(header: list[str], rows: list[list]) -> str:
-    """A header row and rows as CSV text (``,``-separated, ``\\n`` line ends; floats as ``repr``)."""
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    w.writerows([[repr(x) if isinstance(x, float) else x for x in r] for r in rows])
-    return buf.getvalue()

@@ -24,7 +24,7 @@ from ..atomic import write_atomic
 from ..errors import MechanismError
 from .messages import suggest
 
-__all__ = ["Table", "TIME_COLUMNS", "read_table", "parse_table", "format_table", "write_table"]
+__all__ = ["Table", "TIME_COLUMNS", "read_table", "parse_table", "format_table", "write_table", "csv_text"]
 
 #: the names a time column may have
 TIME_COLUMNS = ("t", "time")
@@ -132,15 +132,21 @@ def parse_table(text: str, names, file: str = "<string>", what: str = "variables
                  header[tcol] if tcol is not None else None, tuple(lines), file)
 
 
-def format_table(names, values, time=None, time_name: str = "t") -> str:
-    """CSV text: the header (time first when given), then one row per sample (shortest repr)."""
+def csv_text(header: list[str], rows: list[list]) -> str:
+    """A header row and rows as CSV text (``,``-separated, ``\\n`` line ends; floats as ``repr``)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(([time_name] if time is not None else []) + [str(n) for n in names])
-    values = np.asarray(values, dtype=float).reshape(len(values), len(names))
-    for i, row in enumerate(values):
-        w.writerow(([repr(float(time[i]))] if time is not None else []) + [repr(float(x)) for x in row])
+    w.writerow(header)
+    w.writerows([[repr(x) if isinstance(x, float) else x for x in r] for r in rows])
     return buf.getvalue()
+
+
+def format_table(names, values, time=None, time_name: str = "t") -> str:
+    """CSV text: the header (time first when given), then one row per sample (shortest repr)."""
+    values = np.asarray(values, dtype=float).reshape(len(values), len(names))
+    header = ([time_name] if time is not None else []) + [str(n) for n in names]
+    rows = [([float(time[i])] if time is not None else []) + [float(x) for x in row] for i, row in enumerate(values)]
+    return csv_text(header, rows)
 
 
 def write_table(path: str | os.PathLike, names, values, time=None, time_name: str = "t") -> None:
