@@ -11,3 +11,15 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE / "reference"))
 if str(HERE.parent) not in sys.path:
     sys.path.append(str(HERE.parent))
+
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _compiled_kernels():
+    """Compile (or load) numba's kernels once, before any test spawns workers that would each
+    compile them (a fresh CI machine has an empty cache: about a minute, said in the log)."""
+    from linkopt.cli.compiled import ensure_compiled
+
+    ensure_compiled()

@@ -198,7 +198,9 @@ def test_locate_backward_singularity_and_a_box_edge(crossing):
     neck = Case(neck_text((-20, 45), (-20, 20)), "neck.yaml", dense=None)
     (q,) = locate_singularities(neck.mech, neck.ev)
     assert q.kind == "fk" and not q.success and q.sigma < q.sigma_start
-    assert np.allclose(np.degrees(q.b), [45, 20])  # the box's corner
+    # a box corner: the neck is mirror-symmetric in roll, so samples at (45, ±20) tie to ~1e-11 in f_sing
+    # and rounding picks the worst of the two
+    assert np.allclose(np.abs(np.degrees(q.b)), [45, 20])
 
 
 def test_box_beyond_the_workspace_fails_on_reachability_exactly_where_unreachable(beyond):

@@ -216,7 +216,11 @@ def test_a_real_second_run_is_refused_naming_the_first_and_ctrl_c_releases_the_l
     src, conf = workdir(tmp_path)
     rdir = tmp_path / "five_bar.optimized.run"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    first = subprocess.Popen([sys.executable, "-m", "linkopt", "optimize", str(src), "-c", str(conf),
+    # a run that cannot stop by itself before the Ctrl-C (compiled, 200 small iterations take ~30 s;
+    # by patience it would stop after ~2 s)
+    long_conf = tmp_path / "long.yaml"
+    long_conf.write_text(SMALL_YAML.replace("workers: 1}", "workers: 1, patience: 100000}"))
+    first = subprocess.Popen([sys.executable, "-m", "linkopt", "optimize", str(src), "-c", str(long_conf),
                               "--iterations", "200"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:
         deadline = time.time() + 60

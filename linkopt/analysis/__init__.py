@@ -8,6 +8,7 @@ from . import (
     budget,
     design,
     grid,
+    kernels,
     local,
     locate,
     samples,
@@ -15,15 +16,18 @@ from . import (
     sweep,
     thresholds,
     trace,
+    warmup,
 )
 
 # the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
-__all__ = [*budget.__all__, *design.__all__, *grid.__all__, *local.__all__, *locate.__all__, *samples.__all__,
-           *singularity.__all__, *sweep.__all__, *thresholds.__all__, *trace.__all__]
+__all__ = [*budget.__all__, *design.__all__, *grid.__all__, *kernels.__all__, *local.__all__, *locate.__all__, *samples.__all__,
+           *singularity.__all__, *sweep.__all__, *thresholds.__all__, *trace.__all__,
+           *warmup.__all__]
 
 from .budget import *  # noqa: E402,F401,F403
 from .design import *  # noqa: E402,F401,F403
 from .grid import *  # noqa: E402,F401,F403
+from .kernels import *  # noqa: E402,F401,F403
 from .local import *  # noqa: E402,F401,F403
 from .locate import *  # noqa: E402,F401,F403
 from .samples import *  # noqa: E402,F401,F403
@@ -31,3 +35,4 @@ from .singularity import *  # noqa: E402,F401,F403
 from .sweep import *  # noqa: E402,F401,F403
 from .thresholds import *  # noqa: E402,F401,F403
 from .trace import *  # noqa: E402,F401,F403
+from .warmup import *  # noqa: E402,F401,F403

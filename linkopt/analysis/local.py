@@ -20,11 +20,10 @@ from ..kinematics import (
     homogenization,
     layout,
     retract,
-    target_jacobian,
 )
 from ..model import Mechanism
-from ..numerics import reciprocal, sensitivity_matrix
-from ..solvers import min_singular_triplet, sigma_min
+from ..numerics import reciprocal
+from .kernels import local_k, sigma_gradients_k
 from .singularity import SingularityMeasure
 
 __all__ = ["LocalQuantities", "sigma_derivatives", "measure_with_gradient", "ee_residual"]
@@ -32,6 +31,11 @@ __all__ = ["LocalQuantities", "sigma_derivatives", "measure_with_gradient", "ee_
 
 #: tangent step of the forward differences of J in (G1): truncation ~ h, rounding ~ 1e-16/h
 _FD_STEP = 1e-7
+_NONE = np.zeros((0, 0))
+
+
+def _state(s: State) -> tuple[np.ndarray, np.ndarray]:
+    return np.ascontiguousarray(s.positions, dtype=float), np.ascontiguousarray(s.quaternions, dtype=float)
 
 
 def sigma_derivatives(mech: Mechanism, s: State, D: np.ndarray, pairs) -> list[np.ndarray]:
@@ -64,13 +68,13 @@ class LocalQuantities:
                  Jb: np.ndarray | None = None):
         lay_f, lay_b = layout(mech, "fk"), layout(mech, "bk")
         self.mech, self.s, self.a = mech, s, np.asarray(a, dtype=float)
-        self.Jf = evaluate(lay_f, s, a)[1] if Jf is None else Jf
-        self.Jb = evaluate(lay_b, s, None)[1] if Jb is None else Jb
-        G = target_jacobian(lay_f)
         self.v = homogenization(lay_f)
-        self.dsda = sensitivity_matrix(self.Jf, G)  # SI
+        self.Jf, self.Jb, self.dsda, self._tf, self._tb = local_k(
+            *lay_f.packed, *lay_b.packed[:5], *_state(s), self.a, lay_b.no_targets, lay_f.G,
+            _NONE if Jf is None else np.ascontiguousarray(Jf), Jf is not None,
+            _NONE if Jb is None else np.ascontiguousarray(Jb), Jb is not None)  # SI ds/da; σ's vectors on demand
         self.dsdat = self.dsda / self.v
-        self.sf, self.sb = sigma_min(self.Jf), sigma_min(self.Jb)  # the singular vectors: on demand
+        self.sf, self.sb = float(self._tf[0]), float(self._tb[0])
         self.f = reciprocal(self.sf) + reciprocal(self.sb)
         self._g = None
 
@@ -81,12 +85,10 @@ class LocalQuantities:
     def sigma_gradients(self) -> tuple[np.ndarray, np.ndarray]:
         """(∂σ_F/∂ã, ∂σ_B/∂ã), (G1): forward differences of both Jacobians along each ds/dã_i."""
         if self._g is None:
-            mech = self.mech
-            _, uf, wf = min_singular_triplet(self.Jf)
-            _, ub, wb = min_singular_triplet(self.Jb)
-            gf, gb = sigma_derivatives(mech, self.s, self.dsdat, [(layout(mech, "fk"), self.Jf, uf, wf),
-                                                                    (layout(mech, "bk"), self.Jb, ub, wb)])
-            self._g = (gf, gb)
+            lay_f, lay_b = layout(self.mech, "fk"), layout(self.mech, "bk")
+            self._g = sigma_gradients_k(*lay_f.packed, *lay_b.packed[:5], *_state(self.s),
+                                        np.ascontiguousarray(self.dsdat), self.Jf, *self._tf[1:], self.Jb,
+                                        *self._tb[1:], lay_f.no_targets, lay_b.no_targets)
         return self._g
 
     def f_gradient(self) -> np.ndarray:

@@ -56,6 +56,7 @@ from ..kinematics import (
 from ..kinematics import motor_values as motor_values_of
 from ..model import Mechanism
 from ..solvers import minimize_bfgs, trust_region
+from .kernels import ik_model_k, minimize_ik_model_k
 from .local import LocalQuantities, ee_residual
 from .singularity import SingularityMeasure
 from .thresholds import Thresholds, barrier, barrier_grad
@@ -135,8 +136,8 @@ class FKContinuation(Continuation):
 
 # --------------------------------------------------------------------------- the local models
 class _SingModel:
-    """F(δ) = 1/σ_F(δ) + 1/σ_B(δ), with σ_F(δ)² = σ_F² + 2σ_F g_F·δ and σ_B(δ) = σ_B + g_B·δ;
-    its gradient and Hessian (F = ∞ where a modelled σ reaches 0).
+    """The data of F(δ) = 1/σ_F(δ) + 1/σ_B(δ), with σ_F(δ)² = σ_F² + 2σ_F g_F·δ and σ_B(δ) =
+    σ_B + g_B·δ (F = ∞ where a modelled σ reaches 0; evaluated in `kernels.ik_model_k`).
 
     σ_F² is the linear one because a forward singularity is a fold of the FK in motor space,
     where σ_F ∝ √(distance); a backward one is regular for the FK, σ_B ∝ distance. Both agree
@@ -148,43 +149,29 @@ class _SingModel:
         self.gf, self.gb = loc.sigma_gradients()
         self.cf = 2.0 * self.sf * self.gf  # ∂(σ_F²)/∂δ
 
-    def __call__(self, d: np.ndarray):
-        qf = self.sf * self.sf + float(self.cf @ d)
-        lb = self.sb + float(self.gb @ d)
-        if qf <= 0.0 or lb <= 0.0:
-            return math.inf, None, None, None
-        rf = 1.0 / math.sqrt(qf)
-        F = rf + 1.0 / lb
-        dF = -0.5 * rf / qf * self.cf - self.gb / (lb * lb)
-        return F, dF, qf, lb
-
-    def hess(self, qf: float, lb: float) -> np.ndarray:
-        return 0.75 * np.outer(self.cf, self.cf) / qf**2.5 + 2.0 * np.outer(self.gb, self.gb) / lb**3
-
 
 class _IKModel:
     """m(δ) = ½‖C + J_r δ‖² + f_c(F(δ))  (see module docstring); without ``sing``, Gauss–Newton
-    for f_BK alone (where f_sing is far below α−)."""
+    for f_BK alone (where f_sing is far below α−). Evaluated and minimized by compiled kernels
+    (`kernels.ik_model_k`, `kernels.minimize_ik_model_k`)."""
 
     def __init__(self, C: np.ndarray, Jr: np.ndarray, sing: _SingModel | None, th: Thresholds):
-        self.C, self.Jr, self.sing, self.th = C, Jr, sing, th
-        self.JtJ = Jr.T @ Jr
+        self.C, self.Jr, self.sing, self.th = C, np.ascontiguousarray(Jr), sing, th
+        k = Jr.shape[1]
+        self._args = (sing is not None, sing.sf if sing else 1.0, sing.sb if sing else 1.0,
+                      sing.cf if sing else np.zeros(k), sing.gb if sing else np.zeros(k), th.alpha_minus,
+                      th.alpha_plus)
 
     def __call__(self, d: np.ndarray):
-        r = self.C + self.Jr @ d
-        if self.sing is None:
-            return 0.5 * float(r @ r), self.Jr.T @ r, self.JtJ
-        F, dF, lf, lb = self.sing(d)
-        if not math.isfinite(F):
-            return math.inf, None, None
-        fc, fc1, fc2 = self.th.culled3(F)
-        val = 0.5 * float(r @ r) + fc
-        g = self.Jr.T @ r
-        H = self.JtJ
-        if fc1 != 0.0 or fc2 != 0.0:
-            g = g + fc1 * dF
-            H = H + max(fc2, 0.0) * np.outer(dF, dF) + fc1 * self.sing.hess(lf, lb)
-        return val, g, H
+        JtJ = self.Jr.T @ self.Jr
+        val, g, H, ok = ik_model_k(np.ascontiguousarray(d, dtype=float), self.C, self.Jr, JtJ, *self._args)
+        return (val, g, H) if ok else (math.inf, None, None)
+
+    def minimize(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, float]:
+        """`solvers.minimize_model` on this model over [lo, hi] (compiled)."""
+        d, pred = minimize_ik_model_k(self.C, self.Jr, *self._args, np.ascontiguousarray(lo, dtype=float),
+                                      np.ascontiguousarray(hi, dtype=float), 30)
+        return d, float(pred)
 
 
 # --------------------------------------------------------------------------- IK samples (eq. 4)

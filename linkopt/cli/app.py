@@ -15,6 +15,7 @@ import typer
 from .. import __version__
 from ..errors import MechanismError, ParameterError
 from ..io import parse_assignments
+from .compiled import ensure_compiled
 from .render import err, print_error
 
 __all__ = ["app", "main", "EXIT_FAIL", "EXIT_USAGE", "EXIT_INTERRUPT", "flag_error", "parsed", "assigned"]
@@ -48,16 +49,19 @@ def flag_error(message: str, flag: str) -> MechanismError:
     return MechanismError(message, file="command line", path=flag)
 
 
-def _guard(fn=None, *, flags: dict[str, str] | None = None):
+def _guard(fn=None, *, flags: dict[str, str] | None = None, compiles: bool = True):
     """Bad input → one message and exit 2; Ctrl-C → exit 130; never a traceback for those.
 
     ``flags``: library parameter → this command's flag, for a `ParameterError` (default ``--NAME``;
-    ``""``: no flag)."""
+    ``""``: no flag). ``compiles``: the command runs the compiled kernels (compiled first, once,
+    with a message: `ensure_compiled`)."""
 
     def decorate(fn):
         @functools.wraps(fn)
         def wrapper(*args, **kwargs):
             try:
+                if compiles:
+                    ensure_compiled()
                 return fn(*args, **kwargs)
             except ParameterError as e:
                 flag = (flags or {}).get(e.parameter, "--" + e.parameter.replace("_", "-"))

@@ -21,7 +21,7 @@ _TITLES = {"mechanisms": "mechanisms", "optimized": "optimized designs (linkopt 
 
 
 @app.command()
-@_guard
+@_guard(compiles=False)
 def examples(
     copy: Optional[Path] = typer.Option(None, "--copy", metavar="DIR",
                                         help="Copy them into DIR: mechanisms as DIR/NAME.yaml, optimized designs as "

@@ -53,7 +53,7 @@ def template_text(example_text: str, name: str, example: str, file: str) -> str:
 
 
 @app.command()
-@_guard
+@_guard(compiles=False)
 def new(
     name: str = typer.Argument(..., help="The new mechanism's name; the file is NAME.yaml."),
     example: str = typer.Option("five_bar", "--from", help="The shipped example to start from (see the error for the list)."),

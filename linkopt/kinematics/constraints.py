@@ -42,9 +42,8 @@ length L and the Jacobian is taken with respect to the homogenized tangent
     ∂P3/∂θ_A = (R_A u) × (p_B − x_A) / L,  ∂P3/∂θ_B = (R_B r) × (R_A u) / L,
     ∂P4 = (x ∂y − y ∂x) / (x² + y²),      ∂P5/∂θ_B = (R_B r) × e_k / L.
 
-Shapes: C is (m,), J is (m, 6n) with n moving bodies. All rows of one
-primitive are evaluated together on arrays; the Jacobian is filled by a single
-scatter into a preallocated buffer whose constant entries are set once.
+Shapes: C is (m,), J is (m, 6n) with n moving bodies. The rows are evaluated by
+one compiled kernel (`kernels.constraints_k`) over the packed index arrays of `Layout`.
 """
 
 from __future__ import annotations
@@ -54,6 +53,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import GROUND, Mechanism, joint_angle, joint_vector
+from .kernels import constraints_k
 from .state import State
 
 __all__ = [
@@ -67,10 +67,6 @@ __all__ = [
     "target_jacobian",
     "angle_specs",
 ]
-
-
-def _wrap(x: np.ndarray) -> np.ndarray:
-    return (x + np.pi) % (2.0 * np.pi) - np.pi
 
 
 def angle_specs(mech: Mechanism, joint_index: int, angle: int):
@@ -93,7 +89,7 @@ class Layout:
     pre-divided by L: γ = 1/L, r = at/L); angle rows (P4) combine two or three
     auxiliary base rows. Rows ``0 … n_direct−1`` of C are base rows, the rest
     are angle rows. Body index ``n_bodies`` stands for the ground (identity,
-    origin); its Jacobian columns are computed and dropped.
+    origin). ``packed`` is what the compiled kernels take (`kernels` docstring).
     """
 
     kind: str
@@ -101,36 +97,13 @@ class Layout:
     n: int
     L: float
     n_direct: int
-    # base rows (K,)
-    F: np.ndarray
-    A: np.ndarray
-    B: np.ndarray
-    u: np.ndarray  # (K, 3)
-    rA: np.ndarray
-    rB: np.ndarray
-    gamma: np.ndarray
-    fA: np.ndarray  # 1.0 where F == A
-    Lgamma: np.ndarray  # (K, 1): L γ
-    c: np.ndarray
-    bt: np.ndarray  # target index per base row or the dummy index
-    btau: np.ndarray
-    lin: np.ndarray  # (12K, 19n + 1): [f; g; G_B; G_A] = lin @ [q⊗q, x, 1]
-    scatter: np.ndarray  # (K, 12) flat indices into the extended Jacobian
-    ncols_ext: int
-    # angle rows (P4)
-    an_y: np.ndarray
-    an_x: np.ndarray
-    an_x2: np.ndarray  # index K (a zero row) when absent
-    an_has2: np.ndarray  # True where x = √(x1² + x2²)
-    any_has2: bool
-    an_yx: np.ndarray  # [y; x1 (; x2)] row indices, for one gather
-    zero_targets: np.ndarray
-    an_sign: np.ndarray
-    an_t: np.ndarray
+    packed: tuple  # (ki (K, 4), kf (K, 12), ai (na, 4), af (na,), n_direct, L)
+    no_targets: np.ndarray  # zeros (n_targets,)
     # targets
     target_rows: np.ndarray  # rows that carry a target, in target order
     target_scale: np.ndarray  # d(row)/d(target): −1 or −1/L
     target_is_angle: np.ndarray
+    G: np.ndarray  # ∂C/∂(targets) (m, n_targets), constant (`target_jacobian`)
 
 
 class _Builder:
@@ -213,118 +186,34 @@ def _build(mech: Mechanism, kind: str) -> Layout:
                 b.targets.append(("direct", row, -1.0 / b.L, False))
             else:
                 b.joint_variable(v.joint, v.angle, t)
-    nb = b.nb
     nd, na = len(b.direct), len(b.angles)
     rows = b.direct + b.aux
     K = len(rows)
     n_t = len(b.targets)
-    F = np.array([r[0] for r in rows], dtype=int)
-    A = np.array([r[1] for r in rows], dtype=int)
-    B = np.array([r[2] for r in rows], dtype=int)
-    u = np.array([r[3] for r in rows], dtype=float).reshape(K, 3)
-    rA = np.array([r[4] for r in rows], dtype=float).reshape(K, 3)
-    rB = np.array([r[5] for r in rows], dtype=float).reshape(K, 3)
-    bt = np.array([r[8] for r in rows], dtype=int)
-    bt = np.where(bt < 0, n_t, bt)  # the dummy target (always 0) sits at index n_t
-    ncols = 6 * (nb + 1)
-
-    def cols(body, off):
-        return 6 * body[:, None] + off + np.arange(3)[None, :]
-
-    rix = np.arange(K)[:, None] * ncols
-    scatter = np.concatenate([rix + cols(A, 0), rix + cols(B, 0), rix + cols(A, 3), rix + cols(B, 3)], axis=1)
-    off = nd  # aux rows follow the direct rows
-    an_y = np.array([off + a[0] for a in b.angles], dtype=int)
-    an_x = np.array([off + a[1] for a in b.angles], dtype=int)
-    an_x2 = np.array([K if a[2] < 0 else off + a[2] for a in b.angles], dtype=int)
-    any_has2 = bool(any(a[2] >= 0 for a in b.angles))
+    ki = np.array([[r[0], r[1], r[2], n_t if r[8] < 0 else r[8]] for r in rows], dtype=np.int64).reshape(K, 4)
+    kf = np.array([[*r[3], *r[4], *r[5], r[6], r[7], r[9]] for r in rows], dtype=float).reshape(K, 12)
+    ai = np.array([[nd + a[0], nd + a[1], -1 if a[2] < 0 else nd + a[2], a[4]] for a in b.angles],
+                  dtype=np.int64).reshape(na, 4)
+    af = np.array([a[3] for a in b.angles], dtype=float)
     targets = b.targets
     target_rows = np.array([t[1] if t[0] == "direct" else nd + t[1] for t in targets], dtype=int)
+    target_scale = np.array([t[2] for t in targets], dtype=float)
+    G = np.zeros((nd + na, n_t))
+    G[target_rows, np.arange(n_t)] = target_scale
     return Layout(
-        kind=kind,
-        m=nd + na,
-        n=6 * nb,
-        L=b.L,
-        n_direct=nd,
-        F=F, A=A, B=B, u=u, rA=rA, rB=rB,
-        gamma=np.array([r[6] for r in rows], dtype=float),
-        fA=(F == A).astype(float)[:, None],
-        Lgamma=(b.L * np.array([r[6] for r in rows], dtype=float))[:, None],
-        c=np.array([r[7] for r in rows], dtype=float),
-        bt=bt,
-        btau=np.array([r[9] for r in rows], dtype=float),
-        lin=_linear_map(nb, F, A, B, u, rA, rB, np.array([r[6] for r in rows], dtype=float)),
-        scatter=scatter,
-        ncols_ext=ncols,
-        an_y=an_y,
-        an_x=an_x,
-        an_x2=an_x2,
-        any_has2=any_has2,
-        an_yx=np.concatenate([an_y, an_x] + ([an_x2] if any_has2 else [])),
-        zero_targets=np.zeros(n_t + 1),
-        an_has2=np.array([a[2] >= 0 for a in b.angles], dtype=bool),
-        an_sign=np.array([a[3] for a in b.angles], dtype=float),
-        an_t=np.array([a[4] for a in b.angles], dtype=int),
+        kind=kind, m=nd + na, n=6 * b.nb, L=b.L, n_direct=nd,
+        packed=(ki, kf, ai, af, nd, float(b.L)),
+        no_targets=np.zeros(n_t),
         target_rows=target_rows,
-        target_scale=np.array([t[2] for t in targets], dtype=float),
+        target_scale=target_scale,
         target_is_angle=np.array([t[3] for t in targets], dtype=bool),
+        G=G,
     )
-
-
-def _linear_map(nb, F, A, B, u, rA, rB, gamma) -> np.ndarray:
-    """The matrix M with [f; g; G_B; G_A] = M z, z = [q_i q_j per body (16n), x (3n), 1].
-
-    For a unit quaternion, R(q) v is linear in the products q_i q_j (see _QQ),
-    and g is linear in the positions, so every vector of (B1) is one row block
-    of a single matrix-vector product.
-    """
-    K = len(F)
-    ncol = 19 * nb + 1
-    M = np.zeros((4, K, 3, ncol))
-    QQ = _QQ.reshape(16, 3, 3)
-
-    def rotated(block, body, v, sign=1.0):
-        for k in range(K):
-            if body[k] == nb:  # ground: the constant column
-                M[block, k, :, -1] += sign * v[k]
-            else:
-                M[block, k, :, 16 * body[k] : 16 * body[k] + 16] += sign * (QQ @ v[k]).T
-
-    rotated(0, F, u)
-    rotated(2, B, rB)
-    rotated(3, A, rA)
-    M[1] = M[2] - M[3]
-    for k in range(K):
-        for body, sg in ((B[k], 1.0), (A[k], -1.0)):
-            if body != nb:
-                M[1, k, :, 16 * nb + 3 * body : 16 * nb + 3 * body + 3] += sg * gamma[k] * np.eye(3)
-    return M.reshape(12 * K, ncol)
 
 
 def layout(mech: Mechanism, kind: str) -> Layout:
     """The compiled FK (``"fk"``) or BK (``"bk"``) system of ``mech`` (cached on the model)."""
     return mech.derived(("layout", kind), lambda: _build(mech, kind))
-
-
-# quaternion → rotation matrix as one linear map of the products q_i q_j (unit q)
-_QQ = np.zeros((16, 9))
-for (_i, _j, _c, _e) in [
-    (0, 0, 1, 0), (1, 1, 1, 0), (2, 2, -1, 0), (3, 3, -1, 0),  # R00 = w²+x²−y²−z²
-    (1, 2, 2, 1), (0, 3, -2, 1),  # R01 = 2(xy − wz)
-    (1, 3, 2, 2), (0, 2, 2, 2),  # R02 = 2(xz + wy)
-    (1, 2, 2, 3), (0, 3, 2, 3),  # R10 = 2(xy + wz)
-    (0, 0, 1, 4), (1, 1, -1, 4), (2, 2, 1, 4), (3, 3, -1, 4),  # R11
-    (2, 3, 2, 5), (0, 1, -2, 5),  # R12 = 2(yz − wx)
-    (1, 3, 2, 6), (0, 2, -2, 6),  # R20 = 2(xz − wy)
-    (2, 3, 2, 7), (0, 1, 2, 7),  # R21 = 2(yz + wx)
-    (0, 0, 1, 8), (1, 1, -1, 8), (2, 2, -1, 8), (3, 3, 1, 8),  # R22
-]:
-    _QQ[4 * _i + _j, _e] += _c
-_ONE = np.ones(1)
-# (a ⊗ b).reshape(9) @ _EPS = a × b
-_EPS = np.zeros((9, 3))
-for (_i, _j, _k, _s) in [(1, 2, 0, 1), (2, 1, 0, -1), (2, 0, 1, 1), (0, 2, 1, -1), (0, 1, 2, 1), (1, 0, 2, -1)]:
-    _EPS[3 * _i + _j, _k] = _s
 
 
 def evaluate(lay: Layout, state: State, targets: np.ndarray | None = None, jac: bool = True):
@@ -336,49 +225,12 @@ def evaluate(lay: Layout, state: State, targets: np.ndarray | None = None, jac: 
     Base rows (B1) and their derivatives, with f = R_F u, G_B = R_B r^B, G_A = R_A r^A:
     ∂β/∂x̃_B = L γ f = −∂β/∂x̃_A, ∂β/∂θ_B = G_B × f, ∂β/∂θ_A = f × (G_A + [F = A] g).
     Angle rows: ∂(atan2(y, x)) = (x ∂y − y ∂x)/(x² + y²), x = √(x1² + x2²) for spherical angle 1.
+    Compiled (`kernels.constraints_k`); `reference.evaluate_reference` is the numpy cross-check.
     """
-    q = state.quaternions
-    z = np.concatenate([(q[:, :, None] * q[:, None, :]).ravel(), state.positions.ravel(), _ONE])
-    K = len(lay.F)
-    f, g, GB, GA = (lay.lin @ z).reshape(4, K, 3)
-    tg = lay.zero_targets if targets is None else np.append(targets, 0.0)
-    beta = np.einsum("ij,ij->i", f, g) - lay.c - lay.btau * tg[lay.bt]
-    nd = lay.n_direct
-    na = len(lay.an_y)
-    if na:
-        yx = np.append(beta, 0.0)[lay.an_yx]
-        y, x1 = yx[:na], yx[na : 2 * na]
-        if lay.any_has2:
-            x2 = yx[2 * na :]
-            x = np.where(lay.an_has2, np.sqrt(x1 * x1 + x2 * x2), x1)
-        else:
-            x = x1
-        C = np.concatenate([beta[:nd], _wrap(lay.an_sign * np.arctan2(y, x) - tg[lay.an_t])])
-    else:
-        C = beta[:nd]
-    if not jac:
-        return C, None
-    t = lay.Lgamma * f
-    P = np.concatenate([f, GB])
-    Q = np.concatenate([GA + lay.fA * g, f])
-    cr = ((P[:, :, None] * Q[:, None, :]).reshape(-1, 9) @ _EPS).reshape(2, K, 3)
-    vals = np.concatenate([-t, t, cr[0], cr[1]], axis=1)
-    Jx = np.zeros((K + 1) * lay.ncols_ext)
-    Jx[lay.scatter] = vals
-    Jx = Jx.reshape(K + 1, lay.ncols_ext)[:, : lay.n]
-    if not na:
-        return C, np.ascontiguousarray(Jx[:nd])
-    den = lay.an_sign / (x * x + y * y)
-    Jyx = Jx[lay.an_yx]
-    if lay.any_has2:
-        # ∂x = (x1 ∂x1 + x2 ∂x2)/x where x2 is present, else ∂x1
-        sx = 1.0 / np.where(lay.an_has2 & (x != 0), x, 1.0)
-        cx1 = -den * y * np.where(lay.an_has2, x1 * sx, 1.0)
-        cx2 = -den * y * x2 * sx
-        Ja = (den * x)[:, None] * Jyx[:na] + cx1[:, None] * Jyx[na : 2 * na] + cx2[:, None] * Jyx[2 * na :]
-    else:
-        Ja = (den * x)[:, None] * Jyx[:na] - (den * y)[:, None] * Jyx[na:]
-    return C, np.concatenate([Jx[:nd], Ja])
+    tg = lay.no_targets if targets is None else np.ascontiguousarray(targets, dtype=float)
+    C, J = constraints_k(*lay.packed, np.ascontiguousarray(state.positions), np.ascontiguousarray(state.quaternions),
+                         tg, bool(jac))
+    return C, (J if jac else None)
 
 
 def measure(lay: Layout, state: State) -> np.ndarray:
@@ -404,6 +256,4 @@ def homogenization(lay: Layout) -> np.ndarray:
 
 def target_jacobian(lay: Layout) -> np.ndarray:
     """∂C/∂a (FK) or ∂C/∂b (BK), constant ``(m, n_targets)``: −1 (angles) or −1/L (lengths)."""
-    G = np.zeros((lay.m, len(lay.target_rows)))
-    G[lay.target_rows, np.arange(len(lay.target_rows))] = lay.target_scale
-    return G
+    return lay.G.copy()

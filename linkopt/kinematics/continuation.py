@@ -58,18 +58,20 @@ import numpy as np
 
 from ..model import Mechanism
 from ..numerics import sensitivity_matrix
-from ..solvers import SolveResult, levenberg_marquardt, sigma_min
+from ..solvers import STATUS, SolveResult, sigma_min
 from .constraints import (
     Layout,
     evaluate,
     homogenization,
     layout,
     measure,
-    target_jacobian,
 )
-from .state import State, difference, rest_state, retract
+from ..solvers import sigma_min_k
+from .kernels import continue_k, lm_k, step_k, walk_k
+from .state import State, rest_state
 
 __all__ = [
+    "solve_layout",
     "StepRules",
     "PATH_RULES",
     "CONTINUATION_RULES",
@@ -101,6 +103,27 @@ class StepRules:
     min_step: float = 1e-6
     tol: float = 1e-12
     corrector_iterations: int = 8
+
+
+def _rules_array(rules: StepRules) -> np.ndarray:
+    return np.array([rules.branch_factor, rules.kappa, rules.max_state_step, rules.max_step, rules.min_step,
+                     rules.tol])
+
+
+def _state(s: State) -> tuple[np.ndarray, np.ndarray]:
+    return np.ascontiguousarray(s.positions, dtype=float), np.ascontiguousarray(s.quaternions, dtype=float)
+
+
+def solve_layout(lay: Layout, values, start: State, *, tol: float = 1e-12, gtol: float = 1e-10,
+                 max_iter: int = 100, lam0: float = 1e-8, max_step: float | None = None) -> SolveResult:
+    """C(values, s) = 0 by Levenberg–Marquardt from ``start`` (`solvers.levenberg_marquardt`'s
+    algorithm and stopping rules, compiled: `kernels.lm_k`); ``x`` is the `State`."""
+    tg = np.ascontiguousarray(values, dtype=float)
+    P, Q, status, res, cost, nit, nfev, r, J = lm_k(*lay.packed, *_state(start), tg, float(tol), float(gtol),
+                                                    int(max_iter), float(lam0),
+                                                    -1.0 if max_step is None else float(max_step))
+    return SolveResult(State(P, Q), status == 0, int(status), STATUS[int(status)], float(res), float(cost), int(nit),
+                       int(nfev), r, J)
 
 
 #: the paths' rules (`solve_forward_path`, `solve_backward_path`)
@@ -135,26 +158,21 @@ def continuation_step(mech: Mechanism, lay: Layout, s: State, dv: np.ndarray, va
     with LM (``tol``, default ``rules.tol``) and tests K3-K5. ``exempt`` waives K3 (a path's
     steps of at most ``min_step``). The branch guard K6 is the caller's.
     """
-    if dsdv is not None:
-        pred = dsdv @ dv
-    else:
-        try:
-            pred = tangent_prediction(J, G, dv)
-        except np.linalg.LinAlgError:
-            pred = np.full(J.shape[1], np.inf)
-    pred_norm = float(np.abs(pred).max())
-    if not (pred_norm <= rules.max_state_step or exempt):
+    use = dsdv is not None
+    ok, ran, P, Q, status, res, cost, nit, nfev, Jn = step_k(
+        *lay.packed, *_state(s), np.ascontiguousarray(dv, dtype=float), np.ascontiguousarray(values, dtype=float),
+        _rules_array(rules), int(rules.corrector_iterations),
+        np.ascontiguousarray(dsdv, dtype=float) if use else _NO_MATRIX,
+        use, _NO_MATRIX if use else np.ascontiguousarray(J, dtype=float),
+        _NO_MATRIX if use else np.ascontiguousarray(G, dtype=float), float(rules.tol if tol is None else tol),
+        bool(exempt))
+    if not ran:
         return StepResult(False, None)
-    s_pred = retract(mech, s, pred)
-    res = levenberg_marquardt(
-        lambda x, jac: evaluate(lay, x, values, jac), lambda x, d: retract(mech, x, d), s_pred,
-        tol=rules.tol if tol is None else tol, max_iter=rules.corrector_iterations, max_step=rules.max_state_step,
-    )
-    if not res.success:
-        return StepResult(False, res)
-    corr = float(np.abs(difference(mech, res.x, s_pred)).max())
-    moved = float(np.abs(difference(mech, res.x, s)).max())
-    return StepResult(corr <= max(rules.kappa * pred_norm, 1e-9) and moved <= 1.5 * rules.max_state_step, res)
+    return StepResult(bool(ok), SolveResult(State(P, Q), status == 0, int(status), STATUS[int(status)], float(res),
+                                            float(cost), int(nit), int(nfev), None, Jn))
+
+
+_NO_MATRIX = np.zeros((1, 1))
 
 
 @dataclass
@@ -181,99 +199,52 @@ class PathResult:
     jac: np.ndarray | None = None
 
 
-@dataclass
-class _Walk:
-    """A path under way: state, its J and σ_min, t ∈ [0, 1], step h (fraction of the path)."""
-
-    s: State
-    J: np.ndarray
-    sig: float
-    h: float = 0.0
-    h_max: float = 0.0
-    t: float = 0.0
-    steps: int = 0
-    rejected: int = 0
-    nit: int = 0
-    nfev: int = 0
-
-
 def follow_path(mech: Mechanism, kind: str, target, start: State | None, start_values,
                 rules: StepRules = PATH_RULES, *, max_steps: int = 20000, min_sigma: float = 0.0) -> PathResult:
     """The path (module docstring) of system ``kind`` from ``start`` (default: rest) at
     ``start_values`` (default: measured) to ``target`` (SI). ``max_steps`` bounds accepted plus
-    refused steps; ``min_sigma``: stop (a failure) once σ_min(J) falls below it."""
+    refused steps; ``min_sigma``: stop (a failure) once σ_min(J) falls below it. The loop is
+    compiled (`kernels.walk_k`)."""
     lay = layout(mech, kind)
-    G = target_jacobian(lay)
     vscale = homogenization(lay)  # homogenized units per SI unit
     s = rest_state(mech) if start is None else start
     v0 = measure(lay, s) if start_values is None else np.asarray(start_values, dtype=float)
     v1 = np.asarray(target, dtype=float)
     D = v1 - v0
     total = float(np.abs(vscale * D).max()) if D.size else 0.0
-    _, J = evaluate(lay, s, v0)
-    w = _Walk(s, J, sigma_min(J))
     if total == 0.0:
-        return _in_place(mech, lay, s, v0, v1, rules.tol)
-    w.h = w.h_max = min(1.0, rules.max_step / total)
-    status, message = 0, "done"
-    while w.t < 1.0:
-        stop = _stop(w, max_steps, min_sigma) or _advance(mech, lay, G, w, v0, D, total, rules)
-        if stop:
-            status, message = stop
-            break
-    frac = w.t if status else 1.0
-    return PathResult(w.s, v0 + frac * D, frac, status == 0, status, message, w.steps, w.rejected, w.nit,
-                      w.nfev, w.J)
+        return _in_place(lay, s, v0, v1, rules.tol)
+    _, J = evaluate(lay, s, v0)
+    P, Q, J, sig, t, status, reason, steps, rejected, nit, nfev = walk_k(
+        *lay.packed, *_state(s), J, sigma_min_k(J), np.ascontiguousarray(v0), np.ascontiguousarray(D), total, lay.G,
+        _rules_array(rules), int(rules.corrector_iterations), int(max_steps), float(min_sigma))
+    frac = t if status else 1.0
+    return PathResult(State(P, Q), v0 + frac * D, frac, status == 0, int(status),
+                      _path_message(int(reason), t, sig, max_steps, min_sigma), int(steps), int(rejected), int(nit),
+                      int(nfev), J)
 
 
-def _in_place(mech: Mechanism, lay: Layout, s: State, v0, v1, tol: float) -> PathResult:
+def _path_message(reason: int, t: float, sig: float, max_steps: int, min_sigma: float) -> str:
+    """What stopped a path (`kernels.walk_k`'s reason)."""
+    if reason == 1:  # the caller's floor: this close to a singularity counts as a wall
+        return f"stopped at {100 * t:.4g}% of the path: σ_min = {sig:.2e} fell below the floor {min_sigma:.2e}"
+    if reason == 2:
+        return f"step budget of {max_steps} exhausted"
+    if reason == 3:
+        return (f"stopped at {100 * t:.4g}% of the path, at a singular configuration (σ_min = {sig:.2e}); "
+                "going on could switch assembly branch")
+    if reason == 4:
+        return (f"could not continue past {100 * t:.4g}% of the path: "
+                "the targets leave the reachable region or cross a singularity")
+    return "done"
+
+
+def _in_place(lay: Layout, s: State, v0, v1, tol: float) -> PathResult:
     """A path of length zero: one LM solve at ``v1`` from ``s``."""
-    res = levenberg_marquardt(lambda x, jac: evaluate(lay, x, v1, jac), lambda x, d: retract(mech, x, d), s, tol=tol)
+    res = solve_layout(lay, v1, s, tol=tol)
     ok = res.success
     return PathResult(res.x if ok else s, v1 if ok else v0, 1.0 if ok else 0.0, ok, 0 if ok else 1,
                       "done" if ok else res.message, int(ok), int(not ok), res.nit, res.nfev, res.jac)
-
-
-def _stop(w: _Walk, max_steps: int, min_sigma: float) -> tuple[int, str] | None:
-    """(status, message) if the path must stop before its next step: the caller's σ floor, the budget."""
-    if w.sig < min_sigma:  # the caller's floor: this close to a singularity counts as a wall
-        return 1, (f"stopped at {100 * w.t:.4g}% of the path: σ_min = {w.sig:.2e} fell below the floor "
-                   f"{min_sigma:.2e}")
-    if w.steps + w.rejected >= max_steps:
-        return 2, f"step budget of {max_steps} exhausted"
-    return None
-
-
-def _advance(mech: Mechanism, lay: Layout, G: np.ndarray, w: _Walk, v0: np.ndarray, D: np.ndarray, total: float,
-             rules: StepRules) -> tuple[int, str] | None:
-    """Shorten the step to the branch guard (K6), or try it and adapt h; (status, message) if
-    the path stops here."""
-    t1 = min(1.0, w.t + w.h)
-    v = v0 + t1 * D
-    dv = (t1 - w.t) * D
-    if w.h * total > rules.branch_factor * w.sig * (1.0 + 1e-9):
-        if rules.branch_factor * w.sig < rules.min_step:
-            return 1, (f"stopped at {100 * w.t:.4g}% of the path, at a singular configuration "
-                       f"(σ_min = {w.sig:.2e}); going on could switch assembly branch")
-        w.h = rules.branch_factor * w.sig / total  # (≤ the bound up to rounding, which the test allows)
-        return None
-    step = continuation_step(mech, lay, w.s, dv, v, rules, J=w.J, G=G, exempt=w.h * total <= rules.min_step)
-    if step.result is not None:
-        w.nit += step.result.nit
-        w.nfev += step.result.nfev
-    if step.accepted:
-        w.s, w.J, w.t = step.result.x, step.result.jac, t1
-        w.sig = sigma_min(w.J)
-        w.steps += 1
-        if step.result.nit <= 3:
-            w.h = min(2.0 * w.h, w.h_max)
-        return None
-    w.rejected += 1
-    w.h *= 0.5
-    if w.h * total < rules.min_step:
-        return 1, (f"could not continue past {100 * w.t:.4g}% of the path: "
-                   "the targets leave the reachable region or cross a singularity")
-    return None
 
 
 class Continuation:
@@ -295,10 +266,11 @@ class Continuation:
                  sigma_floor: float = 0.0):
         self.mech, self.kind = mech, kind
         self.lay = layout(mech, kind)
-        self.G = target_jacobian(self.lay)
+        self.G = self.lay.G
         self.v = homogenization(self.lay)  # homogenized units per SI unit
         self.min_step, self.corrector_iterations = min_step, corrector_iterations
         self.rules = replace(CONTINUATION_RULES, min_step=min_step)
+        self._rules = _rules_array(self.rules)
         self.path_rules = StepRules(min_step=min_step, corrector_iterations=corrector_iterations)
         self.sigma_floor = sigma_floor
         self.solves = 0
@@ -354,27 +326,12 @@ class Continuation:
         return out
 
     def _continue(self, x: np.ndarray, total: float):
-        """The continuation steps from the accepted state, reusing its J, σ_min and ds/dv.
-        Returns ``(t, state at t, None)`` where a step is refused (the path takes over from
-        there), or ``(1, state, (state, J))``."""
-        D = x - self.x
-        r = self.rules
-        s, sig, dsdv = self.s, self.sigma, self.dsdv
-        t = 0.0
-        for _ in range(_FAST_STEPS):
-            if r.branch_factor * sig < r.min_step:  # at a singular point: the path's own rules decide
-                break
-            h = min(1.0 - t, r.branch_factor * sig / total, r.max_step / total)
-            t1 = 1.0 if t + h >= 1.0 - 1e-12 else t + h
-            target = x if t1 == 1.0 else self.x + t1 * D
-            # intermediate states only carry the next prediction: a looser tolerance there
-            step = continuation_step(self.mech, self.lay, s, (t1 - t) * D, target, r, dsdv=dsdv,
-                                     tol=r.tol if t1 == 1.0 else _CARRY_TOL)
-            if not step.accepted:
-                break
-            s, t = step.result.x, t1
-            if t1 == 1.0:
-                return t, s, (s, step.result.jac)
-            sig = sigma_min(step.result.jac)
-            dsdv = sensitivity_matrix(step.result.jac, self.G)
-        return t, s, None
+        """The continuation steps from the accepted state, reusing its J, σ_min and ds/dv
+        (compiled: `kernels.continue_k`). Returns ``(t, state at t, None)`` where a step is
+        refused (the path takes over from there), or ``(1, state, (state, J))``."""
+        t, P, Q, done, J = continue_k(*self.lay.packed, *_state(self.s), self.sigma,
+                                      np.ascontiguousarray(self.dsdv), self.x, np.ascontiguousarray(x), total,
+                                      self.lay.G,
+                                      self._rules, int(self.rules.corrector_iterations), _CARRY_TOL, _FAST_STEPS)
+        s = State(P, Q)
+        return t, s, ((s, J) if done else None)

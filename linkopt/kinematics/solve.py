@@ -26,10 +26,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import Mechanism
-from ..solvers import SolveResult, levenberg_marquardt
-from .constraints import evaluate, layout
-from .continuation import PathResult, StepRules, follow_path
-from .state import State, rest_state, retract
+from ..solvers import SolveResult
+from .constraints import layout
+from .continuation import PathResult, StepRules, follow_path, solve_layout
+from .state import State, rest_state
 
 __all__ = [
     "solve_forward",
@@ -40,14 +40,8 @@ __all__ = [
 
 
 def _solve(mech: Mechanism, kind: str, values, start: State | None, **kw) -> SolveResult:
-    lay = layout(mech, kind)
-    values = np.asarray(values, dtype=float)
     s0 = rest_state(mech) if start is None else start
-
-    def fun(s, jac):
-        return evaluate(lay, s, values, jac)
-
-    return levenberg_marquardt(fun, lambda s, d: retract(mech, s, d), s0, **kw)
+    return solve_layout(layout(mech, kind), np.asarray(values, dtype=float), s0, **kw)
 
 
 def solve_forward(mech: Mechanism, a, start: State | None = None, **kw) -> SolveResult:

@@ -9,7 +9,8 @@ the 6·n-dimensional tangent space, *homogenized* by the reference length L
     retract(s, δ):  x_i ← x_i + L δx̃_i,   q_i ← normalize(q(δθ_i) ⊗ q_i).  (T2)
 
 Quaternions are only ever updated by the exponential map, so the Jacobians
-contain no quaternion-norm null space.
+contain no quaternion-norm null space. Both maps are compiled (`kernels.retract_k`,
+`kernels.difference_k`).
 """
 
 from __future__ import annotations
@@ -19,7 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import Mechanism
-from ..model.spatial import quat_multiply, quat_to_matrix, rotate_quat
+from ..model.spatial import quat_to_matrix
+from .kernels import difference_k, retract_k
 
 __all__ = ["State", "rest_state", "retract", "difference"]
 
@@ -52,18 +54,13 @@ def rest_state(mech: Mechanism) -> State:
 
 def retract(mech: Mechanism, state: State, delta: np.ndarray) -> State:
     """Apply a homogenized tangent step (T2); returns a new State."""
-    d = np.asarray(delta).reshape(-1, 6)
-    return State(state.positions + mech.reference_length * d[:, :3], rotate_quat(state.quaternions, d[:, 3:]))
+    P, Q = retract_k(np.ascontiguousarray(state.positions), np.ascontiguousarray(state.quaternions),
+                     np.ascontiguousarray(delta, dtype=float).ravel(), mech.reference_length)
+    return State(P, Q)
 
 
 def difference(mech: Mechanism, s1: State, s0: State) -> np.ndarray:
     """The homogenized tangent vector δ with ``retract(s0, δ) == s1`` (6n,)."""
-    dq = quat_multiply(s1.quaternions, s0.quaternions * np.array([1.0, -1.0, -1.0, -1.0]))
-    dq = np.where(dq[:, :1] < 0, -dq, dq)  # shortest rotation
-    vn = np.linalg.norm(dq[:, 1:], axis=1)
-    angle = 2.0 * np.arctan2(vn, dq[:, 0])
-    k = np.where(vn > 1e-300, angle / np.where(vn > 1e-300, vn, 1.0), 2.0)
-    out = np.empty((mech.n_bodies, 6))
-    out[:, :3] = (s1.positions - s0.positions) / mech.reference_length
-    out[:, 3:] = dq[:, 1:] * k[:, None]
-    return out.ravel()
+    return difference_k(np.ascontiguousarray(s1.positions), np.ascontiguousarray(s1.quaternions),
+                        np.ascontiguousarray(s0.positions), np.ascontiguousarray(s0.quaternions),
+                        mech.reference_length)

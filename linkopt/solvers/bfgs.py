@@ -16,6 +16,8 @@ line search backs away from).
 
 from __future__ import annotations
 
+import math
+import sys
 from typing import Callable
 
 import numpy as np
@@ -60,6 +62,15 @@ def minimize_bfgs(
         return _bfgs_loop(fun, x, f, g, lo, hi, max_step, max_iter, gtol, ftol, on_accept, nfev)
 
 
+def _finite(x: float) -> float:
+    """``numpy.nan_to_num(x, nan=0.0)`` of a scalar, without its overhead."""
+    if x != x:
+        return 0.0
+    if math.isinf(x):
+        return math.copysign(sys.float_info.max, x)
+    return x
+
+
 def _bfgs_loop(fun, x, f, g, lo, hi, max_step, max_iter, gtol, ftol, on_accept, nfev) -> SolveResult:
     n = x.size
     H = np.eye(n)
@@ -89,7 +100,7 @@ def _bfgs_loop(fun, x, f, g, lo, hi, max_step, max_iter, gtol, ftol, on_accept, 
             x_new = np.clip(x + alpha * p, lo, hi)
             f_new, g_new = fun(x_new)
             nfev += 1
-            if (np.isfinite(f_new) and f_new <= f + 1e-4 * float(np.nan_to_num(pg @ (x_new - x), nan=0.0))
+            if (np.isfinite(f_new) and f_new <= f + 1e-4 * _finite(float(pg @ (x_new - x)))
                     and g_new is not None and np.all(np.isfinite(g_new))):
                 accepted = True
                 break

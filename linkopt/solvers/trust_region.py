@@ -85,7 +85,9 @@ class PointFunction(Protocol):
 
 
 class Model(Protocol):
-    """``m(δ)`` → ``(value, gradient, Hessian)`` (value ∞, None, None where it is undefined)."""
+    """``m(δ)`` → ``(value, gradient, Hessian)`` (value ∞, None, None where it is undefined). A
+    model may also offer ``minimize(lo, hi)`` → ``(δ, m(0) − m(δ))``, (T1) done its own (faster)
+    way; otherwise `minimize_model` is used."""
 
     def __call__(self, d: np.ndarray) -> tuple[float, np.ndarray | None, np.ndarray | None]: ...
 
@@ -206,7 +208,7 @@ def trust_region(solver: TrialSolver, x0: np.ndarray, point: PointFunction, mode
         while radius > xtol:
             bl = np.maximum(-radius, lo_t - at)
             bu = np.minimum(radius, hi_t - at)
-            d, pred = minimize_model(model, bl, bu)
+            d, pred = model.minimize(bl, bu) if hasattr(model, "minimize") else minimize_model(model, bl, bu)
             step = float(np.abs(d).max()) if d.size else 0.0
             if not pred > 1e-3 * rtol * scale or step <= xtol:
                 break  # the model cannot decrease the objective any further

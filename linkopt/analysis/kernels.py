@@ -1,0 +1,171 @@
+r"""Compiled kernels of the samplers (numba): the local quantities at a state (`local`), the
+derivatives of σ_min (G1), and the minimizer of the IK sample's model (eq. 4', T1).
+
+    J_F = ∂C_FK/∂s, J_B = ∂C_BK/∂s,  ds/da = −(J_FᵀJ_F)⁻¹ J_Fᵀ G (eq. 2),  σ_F, σ_B = σ_min  (L)
+    ∂σ/∂t_i = uᵀ (J(s ⊕ h D_i) − J) w / h,   h = 10⁻⁷ / ‖D_i‖∞                         (G1)
+    m(δ) = ½‖C + J_r δ‖² + f_c(F(δ)),  F(δ) = 1/√(σ_F² + c_F·δ) + 1/(σ_B + g_B·δ)          (4')
+    c_F = 2σ_F ∂σ_F/∂ã;  f_c the culled metric (eq. 7) between α− and α+
+
+`minimize_ik_model_k` is `solvers.minimize_model` (projected Newton with backtracking) on that
+model, the model being `samples._IKModel` (without the singular term when ``full`` is False).
+Layouts are passed packed (`kinematics.kernels` docstring); shapes: C (m,), J_r (m, k),
+δ (k,) homogenized motors, D (6n, k).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..jit import njit
+from ..kinematics import constraints_k, retract_k
+from ..solvers import min_singular_triplet_k, sensitivity_k
+
+__all__ = ["local_k", "sigma_gradients_k", "ik_model_k", "minimize_ik_model_k"]
+
+_FD_STEP = 1e-7  # tangent step of the forward differences of J in (G1)
+
+
+@njit
+def local_k(kif, kff, aif, aff, ndf, L, kib, kfb, aib, afb, ndb, pos, quat, a, nb_zero, G, Jf, has_f, Jb, has_b):
+    """(L) at ``(pos, quat)`` with motors ``a``: ``(Jf, Jb, ds/da, (σ_F, u_F, w_F), (σ_B, u_B,
+    w_B))`` with σ_min's singular vectors (empty where J has fewer rows than columns, σ = 0);
+    the Jacobians given (``has_f``, ``has_b``) are used as they are."""
+    if not has_f:
+        Jf = constraints_k(kif, kff, aif, aff, ndf, L, pos, quat, a, True)[1]
+    if not has_b:
+        Jb = constraints_k(kib, kfb, aib, afb, ndb, L, pos, quat, nb_zero, True)[1]
+    return Jf, Jb, sensitivity_k(Jf, G), _triplet(Jf), _triplet(Jb)
+
+
+@njit
+def _triplet(J):
+    if J.shape[0] < J.shape[1]:
+        return 0.0, np.zeros(0), np.zeros(0)
+    return min_singular_triplet_k(J)
+
+
+@njit
+def sigma_gradients_k(kif, kff, aif, aff, ndf, L, kib, kfb, aib, afb, ndb, pos, quat, D, Jf, uf, wf, Jb, ub, wb,
+                      nf_zero, nb_zero):
+    """(G1) of σ_F and σ_B along each column of D ``(6n, k)``, given their singular vectors:
+    ``(∂σ_F/∂t, ∂σ_B/∂t)`` (a zero derivative where the vectors are empty)."""
+    k = D.shape[1]
+    gf, gb = np.zeros(k), np.zeros(k)
+    okf, okb = uf.shape[0] > 0, ub.shape[0] > 0
+    for i in range(k):
+        d = np.ascontiguousarray(D[:, i])
+        nd = 0.0
+        for x in d:
+            nd = max(nd, abs(x))
+        if nd == 0.0:
+            continue
+        h = _FD_STEP / nd
+        sp, sq = retract_k(pos, quat, h * d, L)
+        if okf:
+            Jp = constraints_k(kif, kff, aif, aff, ndf, L, sp, sq, nf_zero, True)[1]
+            gf[i] = np.dot(uf, (Jp - Jf) @ wf) / h
+        if okb:
+            Jp = constraints_k(kib, kfb, aib, afb, ndb, L, sp, sq, nb_zero, True)[1]
+            gb[i] = np.dot(ub, (Jp - Jb) @ wb) / h
+    return gf, gb
+
+
+@njit
+def _culled3(x, am, ap):
+    """(f_c, f_c', f_c'') of eq. 7 (`Thresholds.culled3`)."""
+    if x <= am:
+        return 0.0, 0.0, 0.0
+    if not math.isfinite(x):
+        return math.inf, 0.0, 0.0
+    w = ap - am
+    X = (x - am) / w
+    if X >= 1.0:
+        return x, 1.0, 0.0
+    p = X * X * X * (10.0 + X * (-15.0 + 6.0 * X))
+    dp = 30.0 * X * X * (1.0 - X) ** 2 / w
+    d2p = 60.0 * X * (1.0 - X) * (1.0 - 2.0 * X) / (w * w)
+    return x * p, p + x * dp, 2.0 * dp + x * d2p
+
+
+@njit
+def ik_model_k(d, C, Jr, JtJ, full, sf, sb, cf, gb, am, ap):
+    """m(δ) of eq. 4' with its gradient and Hessian (value ∞ where a modelled σ reaches 0)."""
+    r = C + Jr @ d
+    g = np.ascontiguousarray(Jr.T) @ r
+    if not full:
+        return 0.5 * np.dot(r, r), g, JtJ.copy(), True
+    qf = sf * sf + np.dot(cf, d)
+    lb = sb + np.dot(gb, d)
+    if qf <= 0.0 or lb <= 0.0:
+        return math.inf, g, JtJ.copy(), False
+    rf = 1.0 / math.sqrt(qf)
+    F = rf + 1.0 / lb
+    dF = -0.5 * rf / qf * cf - gb / (lb * lb)
+    fc, fc1, fc2 = _culled3(F, am, ap)
+    H = JtJ.copy()
+    if fc1 != 0.0 or fc2 != 0.0:
+        g = g + fc1 * dF
+        H = H + max(fc2, 0.0) * np.outer(dF, dF) + fc1 * (0.75 * np.outer(cf, cf) / qf ** 2.5
+                                                           + 2.0 * np.outer(gb, gb) / lb ** 3)
+    return 0.5 * np.dot(r, r) + fc, g, H, True
+
+
+@njit
+def minimize_ik_model_k(C, Jr, full, sf, sb, cf, gb, am, ap, lo, hi, max_iter):
+    """`solvers.minimize_model` on the model of `ik_model_k` over [lo, hi] ∋ 0: ``(δ, m(0) − m(δ))``."""
+    n = lo.size
+    JtJ = np.ascontiguousarray(Jr.T) @ Jr
+    x = np.zeros(n)
+    f0, g, H, _ = ik_model_k(x, C, Jr, JtJ, full, sf, sb, cf, gb, am, ap)
+    f = f0
+    for _ in range(max_iter):
+        free = np.empty(n, dtype=np.bool_)
+        nfree = 0
+        gmax = 0.0
+        for i in range(n):
+            free[i] = not ((x[i] <= lo[i] and g[i] > 0) or (x[i] >= hi[i] and g[i] < 0))
+            if free[i]:
+                nfree += 1
+                gmax = max(gmax, abs(g[i]))
+        if nfree == 0 or gmax == 0.0:
+            break
+        idx = np.nonzero(free)[0]
+        Hf = np.empty((nfree, nfree))
+        gf = np.empty(nfree)
+        for a in range(nfree):
+            gf[a] = g[idx[a]]
+            for b in range(nfree):
+                Hf[a, b] = H[idx[a], idx[b]]
+        ev, V = np.linalg.eigh(Hf)
+        emax = 0.0
+        for e in ev:
+            emax = max(emax, abs(e))
+        ev = np.maximum(np.abs(ev), 1e-12 * max(1.0, emax))
+        pf = -(V @ ((np.ascontiguousarray(V.T) @ gf) / ev))
+        p = np.zeros(n)
+        for a in range(nfree):
+            p[idx[a]] = pf[a]
+        slope = np.dot(g, p)
+        if slope >= 0.0:
+            for i in range(n):
+                p[i] = -g[i] if free[i] else 0.0
+        t = 1.0
+        accepted = False
+        for _ in range(40):
+            xn = np.minimum(np.maximum(x + t * p, lo), hi)
+            fn, gn, Hn, ok = ik_model_k(xn, C, Jr, JtJ, full, sf, sb, cf, gb, am, ap)
+            if ok and fn <= f + 1e-4 * np.dot(g, xn - x) and fn < math.inf:
+                accepted = True
+                break
+            t *= 0.5
+        if not accepted:
+            break
+        step = 0.0
+        for i in range(n):
+            step = max(step, abs(xn[i] - x[i]))
+        x, f, g, H = xn, fn, gn, Hn
+        if step <= 1e-12 * max(1e-3, np.max(hi - lo)):
+            break
+    return x, f0 - f

@@ -1,0 +1,32 @@
+"""One pass over the hot path, so that every compiled kernel is compiled (and cached) at once.
+
+numba compiles a kernel on its first call; `warm_up` makes those first calls on a small design
+(IK and adversarial samples of a 2^d grid, a short dense sweep, a located singularity), so that
+the cost is paid in one place, with a message, rather than inside the first sample or in every
+spawned worker at the same time.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..kinematics import rest_state, solve_backward, solve_forward, solve_forward_path
+from ..model import Mechanism
+from .design import design_thresholds, evaluate_design, locate_singularities
+from .singularity import f_sing
+from .sweep import dense_check
+
+__all__ = ["warm_up"]
+
+
+def warm_up(mech: Mechanism, config: dict) -> None:
+    """Call every kernel once on ``mech`` (any valid design; ``config`` resolved)."""
+    s0 = rest_state(mech)
+    f_sing(mech, s0)
+    solve_forward(mech, np.zeros(mech.n_motors), start=s0)
+    solve_backward(mech, (mech.target_lower + mech.target_upper) / 2, start=s0)
+    solve_forward_path(mech, np.full(mech.n_motors, 0.01))
+    th = design_thresholds(mech, config)
+    ev = evaluate_design(mech, config, thresholds=th, per_dimension=2)
+    locate_singularities(mech, ev)
+    dense_check(mech, th.alpha_minus, 3)

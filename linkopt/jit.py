@@ -1,0 +1,92 @@
+"""The compiler of linkopt's hot path (numba) and where its machine code is kept.
+
+Every kernel is ``njit(cache=True)``: compiled on its first call and written to a cache folder,
+so later processes (a second run, the optimizer's spawned workers) load machine code instead of
+compiling. The folder is, in order: ``NUMBA_CACHE_DIR`` if the user set it, ``LINKOPT_CACHE_DIR``,
+or ``<user cache>/linkopt/numba`` (``XDG_CACHE_HOME`` or ``~/.cache`` on POSIX, ``LOCALAPPDATA``
+on Windows), which works in a non-editable install whose site-packages is read-only. numba keys
+each entry on the kernel's source file and its timestamp, so an upgrade recompiles by itself.
+
+`kernels_ready` tells whether this install's kernels are already in the cache (a stamp written
+after `warm_up`), so that the CLI can say once that it is compiling.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+from pathlib import Path
+
+__all__ = ["njit", "cache_dir", "kernels_ready", "mark_kernels_ready", "KERNEL_MODULES"]
+
+
+def _default_cache_dir() -> Path:
+    if os.environ.get("LINKOPT_CACHE_DIR"):
+        return Path(os.environ["LINKOPT_CACHE_DIR"])
+    if sys.platform == "win32" and os.environ.get("LOCALAPPDATA"):
+        base = Path(os.environ["LOCALAPPDATA"])
+    else:
+        base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return base / "linkopt" / "numba"
+
+
+def _configure() -> Path | None:
+    """Point numba's cache at our folder (before numba reads it), unless the user chose one."""
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return Path(os.environ["NUMBA_CACHE_DIR"])
+    path = _default_cache_dir()
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError:  # unwritable: numba's own fallback (beside the sources, or its user-wide folder)
+        return None
+    os.environ["NUMBA_CACHE_DIR"] = str(path)
+    return path
+
+
+_CACHE = _configure()
+
+import numba  # noqa: E402  (after the cache folder is set)
+
+if _CACHE is not None:
+    numba.config.CACHE_DIR = str(_CACHE)  # numba may have been imported before us
+
+
+def njit(fn):
+    """``numba.njit(cache=True)``: a compiled kernel whose machine code is cached on disk."""
+    return numba.njit(cache=True)(fn)
+
+
+#: the modules that hold kernels (their sources key the readiness stamp)
+KERNEL_MODULES = ("linkopt.solvers.kernels", "linkopt.kinematics.kernels", "linkopt.analysis.kernels")
+
+
+def cache_dir() -> Path | None:
+    """The folder numba caches linkopt's kernels in (None: numba's own fallback)."""
+    return _CACHE
+
+
+def _stamp() -> Path | None:
+    if _CACHE is None:
+        return None
+    h = hashlib.sha256(numba.__version__.encode())
+    root = Path(__file__).resolve().parent
+    for mod in KERNEL_MODULES:
+        h.update((root.parent / (mod.replace(".", "/") + ".py")).read_bytes())
+    return _CACHE / f"linkopt-kernels-{h.hexdigest()[:16]}.ready"
+
+
+def kernels_ready() -> bool:
+    """True when this install's kernels were compiled and cached before (see `mark_kernels_ready`)."""
+    stamp = _stamp()
+    return stamp is None or stamp.exists()
+
+
+def mark_kernels_ready() -> None:
+    """Record that the kernels are compiled and cached (after a warm-up)."""
+    stamp = _stamp()
+    if stamp is not None:
+        try:
+            stamp.write_text("compiled\n")
+        except OSError:
+            pass
