@@ -1,9 +1,12 @@
 """Benchmarks behind ``linkopt bench``: medians over repetitions, no printing.
 
 Kinematics (per mechanism): a warm-started FK solve (each motor +1° from an
-assembled state), the dense linear algebra it needs (one m×n least-squares step,
-``numpy.linalg.lstsq``, times the solve's iterations) and their ratio, a cold
-FK path from rest to a far motor value, one f_sing evaluation, one ds/da.
+assembled state), timed in interleaved rounds with its anchors on the same step
+(`linkopt.bench.anchors`: the compiled closed form of the five-bar, MuJoCo's
+kinematic Gauss–Newton on the same loop) and checked against them; the dense
+linear algebra it needs (one m×n least-squares step, ``numpy.linalg.lstsq``,
+times the solve's iterations) and their ratio, a cold FK path from rest to a far
+motor value, one f_sing evaluation, one ds/da.
 Sampling: one `evaluate_design` per shipped example and one `dense_check`.
 Maps: the f_sing rasters of `linkopt.viz` per number of workers.
 """
@@ -19,11 +22,13 @@ import numpy as np
 
 from ..analysis import dense_check, design_thresholds, evaluate_design, f_sing
 from ..io import examples_dir, load_mechanism, resolve_config
-from ..kinematics import ds_da, evaluate, layout, solve_forward, solve_forward_path
+from ..kinematics import ds_da, end_effector_values, evaluate, layout, solve_forward, solve_forward_path
 from ..model import Mechanism
 from ..viz import compute_rasters, ee_spec, motor_spec
+from .anchors import closed_form_anchor, mujoco_anchor
 
-__all__ = ["time_median", "kinematics_benchmark", "BENCH_CASES", "shipped", "plot_benchmark", "sampling_benchmark"]
+__all__ = ["time_median", "interleaved_medians", "anchors_benchmark", "kinematics_benchmark", "BENCH_CASES", "shipped",
+           "plot_benchmark", "sampling_benchmark"]
 
 #: shipped example → far motor values (file units) for the cold path
 BENCH_CASES = {
@@ -43,6 +48,46 @@ def time_median(fn: Callable[[], object], repeat: int) -> float:
     return statistics.median(times)
 
 
+def interleaved_medians(timers: dict[str, Callable[[], float]], repeat: int) -> dict[str, float]:
+    """Median of each timer's samples (a timer returns the seconds it measured), over ``repeat``
+    rounds that run every timer once in turn (after one warm-up round), so that the figures share
+    the machine's load."""
+    samples: dict[str, list[float]] = {k: [] for k in timers}
+    for r in range(max(1, repeat) + 1):
+        for k, timer in timers.items():
+            t = timer()
+            if r:
+                samples[k].append(t)
+    return {k: statistics.median(v) for k, v in samples.items()}
+
+
+def _call_timer(fn: Callable[[], object]) -> Callable[[], float]:
+    def timer() -> float:
+        t0 = time.perf_counter()
+        fn()
+        return time.perf_counter() - t0
+
+    return timer
+
+
+def anchors_benchmark(mech: Mechanism, a0, a1, s0, warm, repeat: int) -> tuple[float, dict]:
+    """linkopt's warm FK solve from ``s0`` (at motors ``a0``) to ``a1`` and its anchors on the same
+    step (`linkopt.bench.anchors`), timed in interleaved rounds: (linkopt's median seconds, the
+    anchors' figures with their medians and ``linkopt_over``: linkopt's time ÷ theirs)."""
+    ee = end_effector_values(mech, warm.x)
+    anchors = {"closed_form": closed_form_anchor(mech, a1, ee),
+               "mujoco_gauss_newton": mujoco_anchor(mech, a0, a1, warm.x)}
+    timers = {"linkopt": _call_timer(lambda: solve_forward(mech, a1, start=s0))}
+    timers.update({k: t for k, (_, t) in anchors.items() if t is not None})
+    med = interleaved_medians(timers, repeat)
+    out = {}
+    for k, (info, _) in anchors.items():
+        out[k] = dict(info)
+        if k in med:
+            out[k].update(seconds=med[k], linkopt_over=med["linkopt"] / med[k])
+    return med["linkopt"], out
+
+
 def kinematics_benchmark(mech: Mechanism, far_motors, repeat: int = 200) -> dict:
     """Timings (seconds, medians) of the kinematics core on one mechanism."""
     scale = 1.0 / mech.motor_scales()
@@ -55,7 +100,7 @@ def kinematics_benchmark(mech: Mechanism, far_motors, repeat: int = 200) -> dict
     warm = solve_forward(mech, a1, start=s0)
     lay = layout(mech, "fk")
     C, J = evaluate(lay, s0, a1)
-    t_warm = time_median(lambda: solve_forward(mech, a1, start=s0), repeat)
+    t_warm, anchors = anchors_benchmark(mech, a0, a1, s0, warm, repeat)
     t_lstsq = time_median(lambda: np.linalg.lstsq(J, C, rcond=None), repeat)
     t_eval = time_median(lambda: evaluate(lay, s0, a1), repeat)
     a_far = np.asarray(far_motors, dtype=float) * scale
@@ -79,6 +124,7 @@ def kinematics_benchmark(mech: Mechanism, far_motors, repeat: int = 200) -> dict
         "cold_path_success": bool(cold.success),
         "f_sing": t_fsing,
         "ds_da": t_dsda,
+        "anchors": anchors,
     }
 
 

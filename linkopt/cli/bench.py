@@ -75,26 +75,41 @@ def bench(
 
 
 def _us(x: float) -> str:
-    return f"{1e6 * x:.1f}"
+    return f"{1e6 * x:.2f}" if x < 1e-5 else f"{1e6 * x:.1f}"
 
 
 def _kinematics(lb, repeat: int, as_json: bool) -> list[dict]:
     rows = [lb.kinematics_benchmark(load_mechanism(lb.shipped(f)), far, repeat=repeat) for f, far in lb.BENCH_CASES.items()]
     if not as_json:
-        t = Table(title=f"kinematics (medians of {repeat} runs, µs)", header_style="bold")
+        t = Table(title=f"kinematics (medians of {repeat} runs, µs; the anchors in interleaved rounds with the warm FK)",
+                  header_style="bold")
         t.add_column("")
         for r in rows:
             t.add_column(r["mechanism"], justify="right")
         for label, key, f in [("bodies", "bodies", str), ("rows × cols", None, None),
-                              ("warm FK solve, 1° step", "warm_fk", _us), ("  its LM iterations", "warm_fk_iterations", str),
+                              ("warm FK solve, 1° step (linkopt solve_forward)", "warm_fk", _us),
+                              ("  its LM iterations", "warm_fk_iterations", str),
                               ("one m×n lstsq step", "lstsq", _us),
                               ("ratio: warm FK / (iterations × lstsq)", "warm_fk_over_linear_algebra", lambda x: f"{x:.2f}"),
                               ("one C + J evaluation", "eval_c_j", _us), ("cold FK path from rest", "cold_path", _us),
                               ("  its steps", "cold_path_steps", str), ("one f_sing", "f_sing", _us), ("one ds/da", "ds_da", _us)]:
             cells = [f"{r['rows']}×{r['cols']}" if key is None else f(r[key]) for r in rows]
             t.add_row(label, *cells)
+        _anchor_rows(t, rows)
         out.print(t)
     return rows
+
+
+def _anchor_rows(t: Table, rows: list[dict]) -> None:
+    """The anchors of the warm FK solve (`linkopt.bench.anchors`): their time, linkopt's ÷ theirs, agreement."""
+    for key, label, extra in (("closed_form", "closed form (compiled), same step", []),
+                              ("mujoco_gauss_newton", "MuJoCo kinematic Gauss–Newton, same step, to 1e-12 L",
+                               [("  its iterations", lambda a: str(a["iterations"]))])):
+        t.add_row(label, *[_us(r["anchors"][key]["seconds"]) if "seconds" in r["anchors"][key]
+                           else r["anchors"][key]["status"] for r in rows])
+        for sub, f in [*extra, ("  linkopt warm FK ÷ it", lambda a: f"{a['linkopt_over']:.1f}"),
+                       ("  agreement with linkopt's FK (÷ L)", lambda a: f"{a['agreement']:.1e}")]:
+            t.add_row(sub, *[f(r["anchors"][key]) if "seconds" in r["anchors"][key] else "-" for r in rows])
 
 
 def _sampling(lb, as_json: bool) -> dict:
