@@ -234,7 +234,9 @@ def test_the_wheel_installed_in_a_fresh_venv_runs_its_examples_from_an_empty_fol
     exe = python.parent / ("linkopt.exe" if os.name == "nt" else "linkopt")
     work = tmp_path / "empty"
     work.mkdir()
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    # a cold kernel cache of its own (issue 11): compiled once, by the first command that computes
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "NUMBA_CACHE_DIR")}
+    env["LINKOPT_CACHE_DIR"] = str(tmp_path / "kernel-cache")
 
     def run(*args):
         return subprocess.run([str(exe), *args], cwd=work, env=env, capture_output=True, text=True, timeout=300)
@@ -249,11 +251,15 @@ def test_the_wheel_installed_in_a_fresh_venv_runs_its_examples_from_an_empty_fol
     assert all(Path(d["path"]).is_relative_to(tmp_path / "venv") for d in listed)  # the package data
     r = run("examples", "--copy", ".")
     assert r.returncode == 0, r.stderr
+    assert "compiling" not in r.stderr  # copying files needs no kernels
     r = run("check", "five_bar.yaml")
     assert r.returncode == 1, r.stdout + r.stderr  # the initial design fails, with its verdict
     assert "FAIL five_bar.yaml" in r.stdout and "out of reach" in r.stdout
+    assert r.stderr.count("compiling linkopt's kernels") == 1  # one line, the first time
+    assert any((tmp_path / "kernel-cache").rglob("*.nbi"))  # numba's index files, in the user cache
     r = run("check", "optimized/five_bar.yaml")
     assert r.returncode == 0, r.stdout + r.stderr
+    assert "compiling" not in r.stderr  # cached
     assert "PASS optimized/five_bar.yaml" in r.stdout
     r = run("bench", "--only", "kinematics", "--repeat", "3", "--json")  # its examples from the package data
     assert r.returncode == 0, r.stderr
