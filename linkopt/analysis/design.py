@@ -49,7 +49,7 @@ from .singularity import f_sing
 from .thresholds import Thresholds
 
 __all__ = ["DesignEvaluation", "design_thresholds", "evaluate_design", "partial_gradient", "REACH_TOL",
-           "worst_flagged", "locate_singularities", "Term"]
+           "worst_flagged", "TIE_RTOL", "locate_singularities", "Term"]
 
 #: an IK sample reaches its target when f_BK = ½‖C_BK‖² ≤ REACH_TOL (‖C‖ ≈ 1.4e-5 L)
 REACH_TOL = 1e-10
@@ -150,10 +150,19 @@ def evaluate_design(
 
 
 def worst_flagged(ev: DesignEvaluation, kind: System) -> AdversarialSample | None:
-    """The flagged adversarial sample of ``kind`` with the largest f_sing (the first of equals),
-    None if none is flagged (`DesignEvaluation.flagged`)."""
+    """The flagged adversarial sample of ``kind`` with the largest f_sing, None if none is flagged
+    (`DesignEvaluation.flagged`). Values within `TIE_RTOL` of the largest count as equal and the
+    first in grid order is taken: mirror-symmetric samples (a symmetric neck's ±roll corners) tie
+    to ~1e-11, and rounding alone must not decide which one the verdict names."""
     flagged = ev.flagged(kind)
-    return max(flagged, key=lambda a: a.measure.f_sing) if flagged else None
+    if not flagged:
+        return None
+    top = max(a.measure.f_sing for a in flagged)
+    return next(a for a in flagged if a.measure.f_sing >= top - TIE_RTOL * abs(top))
+
+
+#: relative difference of f_sing below which two flagged samples tie (`worst_flagged`)
+TIE_RTOL = 1e-9
 
 
 def locate_singularities(mech: Mechanism, ev: DesignEvaluation) -> list[SingularPoint]:
