@@ -276,7 +276,7 @@ CASES = [
     ("ee-unknown-joint", "neck", "roll:  {joint: neck,", "roll:  {joint: nekc,", "end_effector.roll.joint",
      "roll:", ["unknown joint 'nekc'", "did you mean 'neck'?"]),
     ("ee-neither", "neck", "roll:  {joint: neck, angle: 1,", "roll:  {", "end_effector.roll", "roll:",
-     ["expected 'point' (a point coordinate) or 'joint' (a joint angle)"]),
+     ["expected 'point' (a point coordinate), 'joint' (a joint angle) or 'body' with 'rotation'"]),
     ("ee-unknown-key", "neck", "roll:  {joint: neck, angle: 1,", "roll:  {joint: neck, angel: 1,",
      "end_effector.roll.angel", "roll:", ["did you mean 'angle'?"]),
     ("ee-name-not-text", "neck", "  roll:  {joint", "  7:  {joint", "end_effector.7", "7:",

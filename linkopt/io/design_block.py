@@ -84,9 +84,10 @@ def _parse_move(sc: Scope, ck: Context, md, eindex: dict[str, int]) -> Move:
                 f"unknown field {short_repr(fld, 80)} for joint {jn!r}; expected one of {', '.join(allowed)}")
         return Move("joint", jn, sc.jindex[jn], fld, scale)
     pn = expect_name(ck.child(md, "point"), md["point"], eindex, "end-effector variable")
-    if sc.ee[eindex[pn]].kind == "angle":
+    if sc.ee[eindex[pn]].kind != "point":
         raise ck.child(md, "point").error(
-            f"end-effector variable {pn!r} is a joint angle, not a point; "
+            f"end-effector variable {pn!r} is a {'joint angle' if sc.ee[eindex[pn]].kind == 'angle' else 'rotation'}, "
+            "not a point; "
             "expected a point given with 'at'")
     if sc.ee[eindex[pn]].at is None:
         raise ck.child(md, "point").error(

@@ -1,13 +1,19 @@
 """The ``end_effector`` block: backward-kinematics variables b_k.
 
 A variable is a world coordinate of a point on a moving body (a fixed local
-point ``at`` or a joint's location; lengths) or an angle of a joint (its type's
-angles, `JointSpec.angles`; a length where the angle is a displacement).
+point ``at`` or a joint's location; lengths), an angle of a joint (its type's
+angles, `JointSpec.angles`; a length where the angle is a displacement), or a
+rotation of a moving body (roll, pitch or yaw: Z-Y-X Tait–Bryan angles of its
+rotation R = Rz(yaw) Ry(pitch) Rx(roll) from its rest orientation,
+`linkopt.model.spatial` (S2); the pitch range must stay inside (−90°, 90°),
+where the angles are defined).
 """
 
 from __future__ import annotations
 
-from ..model import GROUND, EndEffectorVar, frozen_array
+import numpy as np
+
+from ..model import BODY_ROTATIONS, GROUND, EndEffectorVar, frozen_array, is_planar_joint
 from .checks import (
     Context,
     expect_bounded,
@@ -29,13 +35,17 @@ def parse_end_effector(sc: Scope) -> None:
         cv = ce.child(edoc, vname)
         if not isinstance(vname, str):
             raise cv.error(f"expected a variable name (text), got {describe(vname)}")
-        vd = expect_mapping(cv, vd, "a variable {point: ..., coordinate: x, range: [lo, hi]} or {joint: J, range: ...}")
-        if "point" in vd:
+        vd = expect_mapping(cv, vd, "a variable {point: ..., coordinate: x, range: [lo, hi]}, {joint: J, range: ...} "
+                                    "or {body: B, rotation: roll|pitch|yaw, range: ...}")
+        if "rotation" in vd or "body" in vd:
+            sc.ee.append(_rotation_variable(sc, cv, vname, vd))
+        elif "point" in vd:
             sc.ee.append(_point_variable(sc, cv, vname, vd))
         elif "joint" in vd:
             sc.ee.append(_joint_variable(sc, cv, vname, vd))
         else:
-            raise cv.error("expected 'point' (a point coordinate) or 'joint' (a joint angle)")
+            raise cv.error("expected 'point' (a point coordinate), 'joint' (a joint angle) or 'body' with "
+                           "'rotation' (a body's roll, pitch or yaw)")
 
 
 def _point_variable(sc: Scope, cv: Context, vname: str, vd: dict) -> EndEffectorVar:
@@ -87,3 +97,40 @@ def _joint_variable(sc: Scope, cv: Context, vname: str, vd: dict) -> EndEffector
     unit, what = (sc.units.length, "length") if is_len else (sc.units.angle, "angle")
     lo, hi = expect_bounded(cv.child(vd, "range"), vd["range"], s, unit, what, n=2)
     return EndEffectorVar(vname, "angle", (lo * s, hi * s), joint=sc.jindex[jn], angle=int(ang), is_length=is_len)
+
+
+def _rotation_variable(sc: Scope, cv: Context, vname: str, vd: dict) -> EndEffectorVar:
+    """``{body: B, rotation: roll|pitch|yaw, range: [lo, hi]}`` (angles in the file's unit)."""
+    mixed = [k for k in ("point", "joint", "coordinate", "at", "angle") if k in vd]
+    if mixed:
+        raise cv.child(vd, mixed[0]).error(
+            f"'{mixed[0]}' does not go with 'body'/'rotation': a body's rotation is "
+            "{body: B, rotation: roll|pitch|yaw, range: [lo, hi]}; a point coordinate is "
+            "{point: {body: B, at: [x, y, z]}, coordinate: x, range: [lo, hi]}; give one or the other")
+    expect_keys(cv, vd, ["body", "rotation", "range"], ["body", "rotation", "range"])
+    body = expect_name(cv.child(vd, "body"), vd["body"], sc.blist, "body")
+    if sc.bindex[body] == GROUND:
+        raise cv.child(vd, "body").error("the ground never turns; expected a moving body")
+    cr = cv.child(vd, "rotation")
+    rot = vd["rotation"]
+    if not isinstance(rot, str) or rot not in BODY_ROTATIONS:
+        raise cr.error(f"expected roll, pitch or yaw (Z-Y-X angles about the world axes), got {describe(rot)}")
+    k = BODY_ROTATIONS.index(rot)
+    for other in sc.ee:
+        if other.kind == "rotation" and other.body == sc.bindex[body] and other.angle == k:
+            raise cr.error(f"body {body!r} already has its {rot} as variable {other.name!r}; "
+                           "a body's rotation gives each of roll, pitch and yaw at most once")
+    if k != 2 and sc.joints and all(is_planar_joint(j) for j in sc.joints):
+        raise cr.error(f"every joint keeps the motion in planes z = const, so {body!r} turns only about z: "
+                       f"its {rot} is always 0; expected rotation: yaw")
+    lo, hi = expect_bounded(cv.child(vd, "range"), vd["range"], sc.an, sc.units.angle, "angle", n=2)
+    lo, hi = lo * sc.an, hi * sc.an
+    half = 90.0 if sc.units.angle == "deg" else np.pi / 2
+    if k == 1 and not (-np.pi / 2 < lo and hi < np.pi / 2):
+        raise cv.child(vd, "range").error(
+            f"a pitch range must stay inside (-{half:g}, {half:g}) {sc.units.angle}: at pitch ±{half:g} "
+            "roll and yaw turn about the same axis (gimbal lock) and are not defined")
+    if not (-np.pi <= lo and hi <= np.pi):
+        raise cv.child(vd, "range").error(
+            f"a {rot} range must stay inside [-{2 * half:g}, {2 * half:g}] {sc.units.angle}, where the angle is read")
+    return EndEffectorVar(vname, "rotation", (lo, hi), body=sc.bindex[body], angle=k, is_length=False)

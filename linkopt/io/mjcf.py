@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import MechanismError
-from ..model import GROUND, Mechanism
+from ..model import BODY_ROTATIONS, GROUND, Mechanism
 
 __all__ = ["TreeEdge", "Closure", "spanning_tree", "mjcf_document", "closure_text"]
 
@@ -235,6 +235,9 @@ class _Writer:
                 at = v.at if v.at is not None else self.mech.joints[v.joint].at
                 key = (v.body, tuple(np.round(at / self.L, 9)))
                 groups.setdefault(key, [v.body, at, []])[2].append(v)
+            elif v.kind == "rotation":
+                at = next(j.at for j in self.mech.joints if v.body in (j.body_a, j.body_b))
+                groups.setdefault(("rotation", v.body), [v.body, at, []])[2].append(v)
             else:
                 j = self.mech.joints[v.joint]
                 groups.setdefault(("joint", v.joint), [j.body_b, j.at, []])[2].append(v)
@@ -245,6 +248,9 @@ class _Writer:
             for v in vs:
                 if v.kind == "point":
                     lines.append(f"{v.name}: coordinate {'xyz'[v.coordinate]} of site {name} (m)")
+                elif v.kind == "rotation":
+                    lines.append(f"{v.name}: {BODY_ROTATIONS[v.angle]} of site {name}'s frame, Z-Y-X angles "
+                                 "R = Rz(yaw) Ry(pitch) Rx(roll) about the world axes (rad)")
                 else:
                     lines.append(f"{v.name}: angle {v.angle} of joint {self.mech.joints[v.joint].name} "
                                  f"(MuJoCo joint(s) {', '.join(self._mj_names(v.joint))}; site {name} on it)")

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from ..model import DesignParameter, EndEffectorVar, Joint, Mechanism, Motor
+from ..model import BODY_ROTATIONS, DesignParameter, EndEffectorVar, Joint, Mechanism, Motor
 
 __all__ = ["mechanism_document", "dump_mechanism"]
 
@@ -88,6 +88,9 @@ def _variable_document(mech: Mechanism, v: EndEffectorVar) -> dict:
         else:
             pt["joint"] = mech.joints[v.joint].name
         return {"point": pt, "coordinate": "xyz"[v.coordinate], "range": [v.range[0] / s, v.range[1] / s]}
+    if v.kind == "rotation":
+        return {"body": mech.body_name(v.body), "rotation": BODY_ROTATIONS[v.angle],
+                "range": [v.range[0] / s, v.range[1] / s]}
     d: dict[str, Any] = {"joint": mech.joints[v.joint].name}
     if mech.joints[v.joint].spec.n_angles > 1:
         d["angle"] = v.angle

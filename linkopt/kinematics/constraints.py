@@ -23,7 +23,8 @@ Joint rows (format spec, table "Joints"; u, w ⟂ a with (u, w, a) right-handed)
 C_FK adds one row per motor (revolute: P4 of the joint angle, target a_k;
 prismatic: P3 along the axis, target a_k); C_BK drops those rows (motors become
 passive) and adds one row per end-effector variable (P5 for point coordinates,
-P4 or P3 for joint angles and displacements, target b_k).
+P4 or P3 for joint angles and displacements, P4 between the ground and the body for
+a body's roll, pitch or yaw, `linkopt.model.spatial` (S2); target b_k).
 
 Angles of R = R_Aᵀ R_B (spec): revolute θ = atan2((R_A w)·(R_B u), (R_A u)·(R_B u));
 universal R = Rot(a0, θ0) Rot(a1, θ1), n = a0 × a1:
@@ -52,7 +53,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import GROUND, Mechanism, joint_angle, joint_vector
+from ..model import GROUND, Mechanism, body_rotation_reading, joint_angle, joint_vector
 from .kernels import constraints_k
 from .state import State
 
@@ -184,6 +185,9 @@ def _build(mech: Mechanism, kind: str) -> Layout:
                 r = v.at if v.at is not None else mech.joints[v.joint].at
                 row = b.point_row(v.body, r, v.coordinate, t)
                 b.targets.append(("direct", row, -1.0 / b.L, False))
+            elif v.kind == "rotation":
+                row = b.angle_row(GROUND, v.body, body_rotation_reading(v.angle), t)
+                b.targets.append(("angle", row, -1.0, True))
             else:
                 b.joint_variable(v.joint, v.angle, t)
     nd, na = len(b.direct), len(b.angles)

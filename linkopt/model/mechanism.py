@@ -117,7 +117,10 @@ class EndEffectorVar:
     either the fixed local point ``at`` (m) or the location of ``joint``.
     ``kind == "angle"``: angle ``angle`` of ``joint`` (revolute: 0; universal: 0, 1;
     spherical: 0, 1, 2; cylindrical: 0 = displacement, 1 = angle; prismatic: 0 =
-    displacement). ``is_length`` tells whether the value is a length.
+    displacement). ``kind == "rotation"``: the orientation of ``body`` relative to its
+    rest orientation (the identity), Z-Y-X Tait–Bryan angle ``angle`` (0 roll, 1 pitch,
+    2 yaw; `BODY_ROTATIONS`, `linkopt.model.spatial` (S2)). ``is_length`` tells whether
+    the value is a length.
     """
 
     name: str

@@ -12,6 +12,15 @@ Conventions
 
   so that a body point moves by ``d(x + R r) = dx + dθ × (R r)``.
 * ``Rot(a, θ)`` is the rotation by θ about the unit axis a (right-hand rule).
+* A body's orientation as end-effector variables (`BODY_ROTATIONS`): Z-Y-X Tait–Bryan
+  angles about the world axes, R = Rz(yaw) Ry(pitch) Rx(roll), read off R's entries
+
+      yaw   = atan2(R_10, R_00)
+      pitch = atan2(−R_20, √(R_00² + R_10²))                             (S2)
+      roll  = atan2(R_21, R_22)
+
+  with R_ij = e_i · (R e_j); `body_rotation_reading` gives them as the dot products
+  ``(vy, wy, vx, wx, x2, sign)`` of a joint angle reading between the ground and the body.
 
 Shapes: single vectors are ``(3,)``; batched arrays carry leading axes
 ``(..., 3)``, ``(..., 4)``, ``(..., 3, 3)``.
@@ -30,7 +39,12 @@ __all__ = [
     "axis_angle_matrix",
     "skew",
     "perpendicular_basis",
+    "BODY_ROTATIONS",
+    "body_rotation_reading",
 ]
+
+#: the names of a body's rotation variables, in the order of `EndEffectorVar.angle` (S2)
+BODY_ROTATIONS = ("roll", "pitch", "yaw")
 
 
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:
@@ -149,3 +163,17 @@ def perpendicular_basis(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     u /= np.linalg.norm(u)
     w = np.cross(a, u)
     return u, w
+
+
+def body_rotation_reading(rotation: int):
+    """Angle ``rotation`` (0 roll, 1 pitch, 2 yaw; `BODY_ROTATIONS`) of a body's rotation R as
+    ``(vy, wy, vx, wx, x2, sign)``: ``sign · atan2(vy·(R wy), X)``, ``X = vx·(R wx)`` or
+    ``√(X² + (x2[0]·(R x2[1]))²)`` (S2)."""
+    ex, ey, ez = np.eye(3)
+    if rotation == 0:
+        return ez, ey, ez, ez, None, 1.0
+    if rotation == 1:
+        return -ez, ex, ex, ex, (ey, ex), 1.0
+    if rotation == 2:
+        return ey, ex, ex, ex, None, 1.0
+    raise ValueError(f"no body rotation {rotation}; expected 0 (roll), 1 (pitch) or 2 (yaw)")
