@@ -72,3 +72,184 @@ def test_fast_optimized_designs_pass_the_dense_check(name):
     dn = dense_check(mech, th.alpha_minus, DENSE)
     assert dn.passes and dn.unreachable == 0 and dn.over_alpha == 0 and dn.two_way_failures == 0
     assert dn.cells == DENSE ** len(mech.end_effector) and dn.max_f_sing < th.alpha_minus
+
+
+# ---------------------------------------------------------------------------------------------
+# Issue 13, item 6: four classic parallel mechanisms against independent closed forms
+# (tests/reference/parallel_closed_forms.py, numpy + pyyaml only). linkopt's IK (BK solve) and FK
+# (FK solve) agree with them to 1e-8 of the mechanism's size (lengths: 1e-8 · L; angles: 1e-8 rad).
+
+import numpy as np  # noqa: E402
+import parallel_closed_forms as cf  # noqa: E402
+
+import linkopt  # noqa: E402
+from linkopt.analysis import singularity_measure  # noqa: E402
+from linkopt.kinematics import State, end_effector_values, evaluate, layout, motor_values  # noqa: E402
+
+NEW = {n: ROOT / "mechanisms" / f"{n}.yaml" for n in ("planar_3rrr", "delta", "spherical_wrist", "stewart")}
+
+
+def _tol(mech):
+    """Per-variable tolerances in file units: 1e-8 of the size (L) for lengths, 1e-8 rad for angles."""
+    return 1e-8 * np.where([v.is_length for v in mech.end_effector], mech.reference_length, 1.0) * mech.ee_scales()
+
+
+def _motor_tol(mech):
+    return 1e-8 * np.where([m.kind == "displacement" for m in mech.motors], mech.reference_length, 1.0) \
+        * mech.motor_scales()
+
+
+def _targets(mech, n, seed, lo=None, hi=None):
+    lo = mech.target_lower if lo is None else lo
+    hi = mech.target_upper if hi is None else hi
+    return lo + (hi - lo) * np.random.default_rng(seed).random((n, len(lo)))
+
+
+def _ik_fk_agree(name, reference_ik, n=4, seed=0, lo=None, hi=None):
+    """linkopt's IK = the reference's at random targets, and its FK at those motors gives the target back."""
+    mech = linkopt.load_mechanism(NEW[name])
+    J = cf.joints_of(NEW[name])
+    es, ms = mech.ee_scales(), mech.motor_scales()
+    worst = 0.0
+    for b in _targets(mech, n, seed, lo, hi):
+        res = linkopt.solve_backward_path(mech, b)
+        assert res.success, res.message
+        a = motor_values(mech, res.x)
+        ref = reference_ik(J, mech, b * es)
+        assert ref is not None
+        np.testing.assert_allclose(a * ms, ref, rtol=0, atol=_motor_tol(mech).max())
+        fk = linkopt.solve_forward_path(mech, a)
+        assert fk.success, fk.message
+        np.testing.assert_allclose(end_effector_values(mech, fk.x) * es, b * es, rtol=0, atol=_tol(mech).max())
+        worst = max(worst, float(np.max(np.abs(a * ms - ref) / _motor_tol(mech))))
+    return mech, J, worst
+
+
+def _p0(mech):
+    return np.asarray(mech.end_effector[0].at) / mech.units.length_scale
+
+
+def test_3rrr_ik_and_fk_match_the_per_leg_closed_form():
+    # on this side of the type II singularity (yaw > -25), where FK from rest stays on its assembly mode
+    mech = linkopt.load_mechanism(NEW["planar_3rrr"])
+    lo = mech.target_lower.copy()
+    lo[2] = np.radians(-20)
+    _ik_fk_agree("planar_3rrr", lambda J, m, b: cf.rrr_ik(J, *b), lo=lo)
+
+
+def _rrr_state(mech, J, x, y, phi):
+    poses = cf.rrr_bodies(J, x, y, phi)
+    pos = np.array([[t[0], t[1], 0.0] for _, t in poses]) * mech.units.length_scale
+    quat = np.array([[np.cos(a / 2), 0, 0, np.sin(a / 2)] for a, _ in poses])
+    s = State(pos, quat)
+    C, _ = evaluate(layout(mech, "fk"), s, motor_values(mech, s), jac=False)
+    assert np.max(np.abs(C)) < 1e-12  # the closed form's pose is on the mechanism
+    np.testing.assert_allclose(end_effector_values(mech, s) * mech.ee_scales(), [x, y, phi], atol=1e-9)
+    return s
+
+
+def test_3rrr_type_one_and_two_singularities_are_linkopts():
+    from scipy.optimize import brentq
+
+    mech = linkopt.load_mechanism(NEW["planar_3rrr"])
+    J = cf.joints_of(NEW["planar_3rrr"])
+    rest = singularity_measure(mech, linkopt.rest_state(mech))
+    # type II: the rods' lines concurrent, at yaw between -25 and -30 (the box's -30 layer is beyond it)
+    phi2 = brentq(lambda p: cf.rrr_type2(J, 0, 0, p), -30, -25, xtol=1e-13)
+    assert -30 < phi2 < -25
+    sm = singularity_measure(mech, _rrr_state(mech, J, 0, 0, phi2))
+    assert sm.sigma_min_fk < 1e-7 * rest.sigma_min_fk and sm.sigma_min_bk > 0.5 * rest.sigma_min_bk
+    # type I: leg a folded (|C_a - A_a| = l2 - l1), platform moved up towards motor a
+    A, B0, C0 = J["motor_a"][0][:2], J["elbow_a"][0][:2], J["wrist_a"][0][:2]
+    fold = abs(np.linalg.norm(C0 - B0) - np.linalg.norm(B0 - A))
+    y1 = brentq(lambda y: np.linalg.norm(C0 + [0, y] - A) - fold * (1 + 1e-15), 0, 60, xtol=1e-13)
+    assert abs(cf.rrr_type1(J, 0, y1, 0)[0]) < 1e-6
+    sm = singularity_measure(mech, _rrr_state(mech, J, 0, y1, 0))
+    assert sm.sigma_min_bk < 1e-5 * rest.sigma_min_bk and sm.sigma_min_fk > 0.1 * rest.sigma_min_fk
+
+
+def test_delta_ik_and_fk_match_the_three_sphere_closed_form():
+    mech = linkopt.load_mechanism(NEW["delta"])
+    hi = mech.target_upper.copy()
+    hi[2] -= 0.4 * (hi[2] - mech.target_lower[2])  # below the workspace's top boundary
+    mech, J, _ = _ik_fk_agree("delta", lambda J, m, b: cf.delta_ik(J, _p0(m), b), hi=hi)
+    es = mech.ee_scales()
+    for a in np.radians([[10, -20, 5], [-15, 0, 25], [30, 20, 10]]):
+        fk = linkopt.solve_forward_path(mech, a)
+        assert fk.success, fk.message
+        ref = cf.delta_fk(J, _p0(mech), np.degrees(a))
+        np.testing.assert_allclose(end_effector_values(mech, fk.x) * es, ref, rtol=0, atol=_tol(mech).max())
+
+
+def test_wrist_ik_and_fk_match_the_per_leg_closed_form():
+    _ik_fk_agree("spherical_wrist", lambda J, m, b: cf.wrist_ik(J, *b))
+
+
+def test_stewart_ik_fk_and_jacobian_match_the_leg_lengths():
+    mech, J, _ = _ik_fk_agree("stewart", lambda J, m, b: cf.stewart_ik(J, _p0(m), b[:3], b[3:]), n=3)
+    es, ms = mech.ee_scales(), mech.motor_scales()
+    b = _targets(mech, 1, 5)[0]
+    ref = cf.stewart_jacobian(J, _p0(mech), (b * es)[:3], (b * es)[3:])  # mm/mm, mm/rad
+    h = 1e-4 * np.where([v.is_length for v in mech.end_effector], mech.reference_length, 1.0)
+    fd = np.empty((6, 6))
+    for k in range(6):
+        ends = []
+        for sgn in (1, -1):
+            bb = b.copy()
+            bb[k] += sgn * h[k]
+            res = linkopt.solve_backward_path(mech, bb)
+            assert res.success
+            ends.append(motor_values(mech, res.x) * ms)
+        fd[:, k] = (ends[0] - ends[1]) / (2 * h[k] * (es[k] if mech.end_effector[k].is_length else 1.0))
+    np.testing.assert_allclose(fd, ref, rtol=0, atol=1e-6 * np.abs(ref).max())
+
+
+def test_stewart_target_beyond_the_stroke_is_so_by_the_leg_lengths():
+    mech = linkopt.load_mechanism(NEW["stewart"])
+    J = cf.joints_of(NEW["stewart"])
+    t = np.array([-20, -20, 130, 10, -10, 15.0])  # a corner check reports out of reach
+    ref = cf.stewart_ik(J, _p0(mech), t[:3], t[3:])
+    lo, hi = mech.motor_bounds()
+    assert np.any(ref * 1e-3 < lo) or np.any(ref * 1e-3 > hi)
+    res = linkopt.solve_backward_path(mech, t / mech.ee_scales())
+    assert res.success
+    np.testing.assert_allclose(motor_values(mech, res.x) * mech.motor_scales(), ref, atol=_motor_tol(mech).max())
+
+
+def _new_check(name):
+    mech = linkopt.load_mechanism(NEW[name])
+    cfg = resolve_config(mech, None)
+    th = design_thresholds(mech, cfg)
+    return mech, th, evaluate_design(mech, cfg, thresholds=th)
+
+
+def test_3rrr_initial_design_fails_beyond_its_type_two_singularity():
+    mech, th, ev = _new_check("planar_3rrr")
+    assert not ev.passes
+    yaw = np.degrees(np.array([t[2] for t in ev.targets]))
+    np.testing.assert_array_equal(~ev.reached, np.isclose(yaw, -30))  # the layer beyond the singularity
+    verdict = " ".join(check_report(mech, ev)["verdict"])
+    assert "forward singularity" in verdict and "9 of 27 targets out of reach" in verdict
+
+
+def test_delta_initial_design_fails_above_its_workspace():
+    mech, th, ev = _new_check("delta")
+    J = cf.joints_of(NEW["delta"])
+    assert not ev.passes
+    z_top = np.isclose([t[2] for t in ev.targets], mech.target_upper[2])
+    np.testing.assert_array_equal(~ev.reached, z_top)
+    for t in np.array(ev.targets)[z_top]:
+        assert cf.delta_ik(J, _p0(mech), t * mech.ee_scales()) is None  # truly out of reach
+
+
+def test_wrist_initial_design_fails_on_singularity_limited_corners():
+    mech, th, ev = _new_check("spherical_wrist")
+    J = cf.joints_of(NEW["spherical_wrist"])
+    assert not ev.passes and not ev.reached.all()
+    for t in np.array(ev.targets)[~ev.reached]:
+        ref = cf.wrist_ik(J, *(t * mech.ee_scales()))
+        assert ref is not None  # reachable...
+        res = linkopt.solve_backward_path(mech, t)
+        assert res.success
+        np.testing.assert_allclose(motor_values(mech, res.x) * mech.motor_scales(), ref, atol=1e-6)
+        assert linkopt.f_sing(mech, res.x) > th.alpha_minus  # ...but only beyond α−

@@ -645,5 +645,9 @@ def test_si_variant_is_the_same_geometry_as_the_mm_file():
 
 def test_round_trip_of_rotated_design():
     # a design moved away from the file's values (axes rotated, points moved) still round-trips
+    # (an elbow axis tilted out of the plane locks the planar loop, which the loader would refuse:
+    # the round trip is what is checked here, not the rank)
     mech = parse_mechanism(FIVE_SI, "a.yaml").with_parameters(np.array([0.05, 0.07, 0.12]))
-    _same(mech, parse_mechanism(dump_mechanism(mech), "b.yaml"))
+    _same(mech, parse_mechanism(dump_mechanism(mech), "b.yaml", check_rank=False))
+    with pytest.raises(MechanismError, match="locked at rest"):
+        parse_mechanism(dump_mechanism(mech), "b.yaml")

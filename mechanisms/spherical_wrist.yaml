@@ -1,0 +1,34 @@
+linkopt: 1
+name: spherical-wrist
+description: >
+  Agile-eye-like spherical wrist. Three legs of three revolute joints whose axes
+  all pass through the centre (0, 0, 0): a grounded motor about x, y or z, a
+  proximal link to an elbow, a distal link to the platform; at rest each leg's
+  three axes are mutually orthogonal (the isotropic home pose). The end-effector
+  variables are the platform's roll, pitch and yaw (Z-Y-X angles about the world
+  axes). The elbow joints sit at the centre, so turning their axes (design
+  parameter elbow_tilt, each about a world axis) keeps every axis through it.
+  What the initial design gets wrong, as check says it: 8 corner targets of the
+  45 deg box are reported out of reach; the closed-form IK reaches them and so
+  does solve --ee, with f_sing 10.9 to 14 above alpha- 10.5 (twice that of the
+  well-conditioned rest pose): they are singularity-limited rather than out of
+  reach, which check does not yet tell apart (issue 13, item 4).
+units: {length: mm, angle: deg}
+bodies: [ground, proximal_a, distal_a, proximal_b, distal_b, proximal_c, distal_c, platform]
+ground: ground
+joints:
+  motor_a: {type: revolute, bodies: [ground, proximal_a], at: [80, 0, 0], axis: [1, 0, 0], motor: {range: [-120, 120]}}
+  elbow_a: {type: revolute, bodies: [proximal_a, distal_a], at: [0, 0, 0], axis: [0, 1, 0]}
+  wrist_a: {type: revolute, bodies: [distal_a, platform], at: [0, 0, 80], axis: [0, 0, 1]}
+  motor_b: {type: revolute, bodies: [ground, proximal_b], at: [0, 80, 0], axis: [0, 1, 0], motor: {range: [-120, 120]}}
+  elbow_b: {type: revolute, bodies: [proximal_b, distal_b], at: [0, 0, 0], axis: [0, 0, 1]}
+  wrist_b: {type: revolute, bodies: [distal_b, platform], at: [80, 0, 0], axis: [1, 0, 0]}
+  motor_c: {type: revolute, bodies: [ground, proximal_c], at: [0, 0, 80], axis: [0, 0, 1], motor: {range: [-120, 120]}}
+  elbow_c: {type: revolute, bodies: [proximal_c, distal_c], at: [0, 0, 0], axis: [1, 0, 0]}
+  wrist_c: {type: revolute, bodies: [distal_c, platform], at: [0, 80, 0], axis: [0, 1, 0]}
+end_effector:
+  roll:  {body: platform, rotation: roll,  range: [-45, 45]}
+  pitch: {body: platform, rotation: pitch, range: [-45, 45]}
+  yaw:   {body: platform, rotation: yaw,   range: [-45, 45]}
+design:
+  elbow_tilt: {value: 0, bounds: [-20, 20], moves: [{joint: elbow_a, field: axis.rx}, {joint: elbow_b, field: axis.ry}, {joint: elbow_c, field: axis.rz}]}
