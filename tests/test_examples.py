@@ -84,7 +84,7 @@ import parallel_closed_forms as cf  # noqa: E402
 
 import linkopt  # noqa: E402
 from linkopt.analysis import singularity_measure  # noqa: E402
-from linkopt.kinematics import State, end_effector_values, evaluate, layout, motor_values  # noqa: E402
+from linkopt.kinematics import State, ds_db, end_effector_values, evaluate, layout, motor_values  # noqa: E402
 
 NEW = {n: ROOT / "mechanisms" / f"{n}.yaml" for n in ("planar_3rrr", "delta", "spherical_wrist", "stewart")}
 
@@ -188,20 +188,16 @@ def test_wrist_ik_and_fk_match_the_per_leg_closed_form():
 def test_stewart_ik_fk_and_jacobian_match_the_leg_lengths():
     mech, J, _ = _ik_fk_agree("stewart", lambda J, m, b: cf.stewart_ik(J, _p0(m), b[:3], b[3:]), n=3)
     es, ms = mech.ee_scales(), mech.motor_scales()
-    b = _targets(mech, 1, 5)[0]
-    ref = cf.stewart_jacobian(J, _p0(mech), (b * es)[:3], (b * es)[3:])  # mm/mm, mm/rad
-    h = 1e-4 * np.where([v.is_length for v in mech.end_effector], mech.reference_length, 1.0)
-    fd = np.empty((6, 6))
-    for k in range(6):
-        ends = []
-        for sgn in (1, -1):
-            bb = b.copy()
-            bb[k] += sgn * h[k]
-            res = linkopt.solve_backward_path(mech, bb)
-            assert res.success
-            ends.append(motor_values(mech, res.x) * ms)
-        fd[:, k] = (ends[0] - ends[1]) / (2 * h[k] * (es[k] if mech.end_effector[k].is_length else 1.0))
-    np.testing.assert_allclose(fd, ref, rtol=0, atol=1e-6 * np.abs(ref).max())
+    for b in _targets(mech, 2, 5):
+        res = linkopt.solve_backward_path(mech, b)
+        assert res.success, res.message
+        ref = cf.stewart_jacobian(J, _p0(mech), (b * es)[:3], (b * es)[3:])  # mm/mm, mm/rad
+        # linkopt's da/db = (∂a/∂s)(ds/db): the FK layout's motor rows times the BK sensitivity (SI)
+        fk = layout(mech, "fk")
+        _, Jfk = evaluate(fk, res.x, motor_values(mech, res.x))
+        da_db = (Jfk[fk.target_rows] / -fk.target_scale[:, None]) @ ds_db(mech, res.x)
+        per_file = ms[:, None] * da_db / np.where([v.is_length for v in mech.end_effector], es, 1.0)[None, :]
+        np.testing.assert_allclose(per_file, ref, rtol=0, atol=1e-8 * np.abs(ref).max())
 
 
 def test_stewart_target_beyond_the_stroke_is_so_by_the_leg_lengths():
