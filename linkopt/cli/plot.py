@@ -30,9 +30,9 @@ FLAGS = {"resolution": "--resolution", "slice": "--slice", "sections": "--sectio
 _SPACES = {"motor": ("motor",), "ee": ("ee",), "both": ("motor", "ee"), "none": ()}
 
 
-def _same_mechanism(mech, orig, before: Path) -> None:
+def _same_mechanism(mech, orig, before: Path):
     """--before must be the same mechanism (a redesign keeps the names of its bodies, joints, motors and
-    end-effector variables), else exit 2 naming the first difference."""
+    end-effector variables), else exit 2 naming the first difference; returns ``orig``."""
     for what, names in (("bodies", lambda m: list(m.bodies)), ("joints", lambda m: [j.name for j in m.joints]),
                         ("motors", lambda m: [x.name for x in m.motors]),
                         ("end-effector variables", lambda m: [v.name for v in m.end_effector])):
@@ -41,6 +41,7 @@ def _same_mechanism(mech, orig, before: Path) -> None:
             raise flag_error(f"{before} is not the same mechanism as {mech.source}: its {what} are "
                              f"{', '.join(a) or 'none'}, not {', '.join(b) or 'none'}; give the design {mech.source} was "
                              "optimized from", "--before")
+    return orig
 
 
 @app.command()
@@ -49,9 +50,9 @@ def plot(
     file: Path = typer.Argument(..., help="Mechanism file (YAML): the design to plot (the optimized one with --before)."),
     space: str = typer.Option("both", "--space", help="Maps: motor, ee, both, or none (only the drawing, with --draw)."),
     samples: bool = typer.Option(False, "--samples", help="Mark the IK (white) and adversarial (magenta) samples."),
-    slice_: Optional[str] = typer.Option(None, "--slice", help="NAME=V,... fixed values (file units) of end-effector variables or motors not plotted (3 or more variables)."),
-    sections: Optional[int] = typer.Option(None, "--sections", min=1, help="A panel of N sections of the last variable not fixed (3 or more variables)."),
-    resolution: int = typer.Option(60, "--resolution", min=4, help="Cells per axis of each map."),
+    slice_: Optional[str] = typer.Option(None, "--slice", help="NAME=V,... fixed values (file units) of end-effector variables or motors not plotted (3 variables); with 4-6 variables, the point every section of the grid goes through (default: the rest pose, clipped into the ranges)."),
+    sections: Optional[int] = typer.Option(None, "--sections", min=1, help="A panel of N sections of the last variable not fixed (3 or more variables; with 4-6, instead of the grid of sections)."),
+    resolution: Optional[int] = typer.Option(None, "--resolution", min=4, help="Cells per axis of each map (default 60; 30 per section of a grid, 4-6 variables)."),
     workers: int = typer.Option(0, "--workers", "-w", min=0, help="Processes for the maps (0: one per core); the result does not depend on it."),
     draw: bool = typer.Option(False, "--draw", help="Also draw the mechanism: at rest, at --motors and at the worst adversarial sample."),
     motors: Optional[str] = typer.Option(None, "--motors", help="NAME=V,... a pose (file units, others at 0) to draw and to mark on the maps."),
@@ -62,6 +63,10 @@ def plot(
     no_limit: bool = typer.Option(False, "--no-limit", help="Draw even maps estimated to take over 1 h or 4 GB (refused by default)."),
 ):
     """Maps of f_sing over motor and end-effector space (paper Fig. 2, 4, 6, 8) and drawings of the mechanism.
+
+    With 4 to 6 variables, each space is a grid of sections, one per pair of variables (15 for 6),
+    the lower triangle of a matrix (a corner plot), the other variables at the section point: the
+    --slice values, else the rest pose's clipped into the target and motor ranges (printed).
 
     The map cells (resolution² × maps × sections) are bounded: maps estimated to take over 1 h or
     4 GB (`linkopt.analysis.estimate`) are refused with the estimate and the largest --resolution or
@@ -85,7 +90,10 @@ def plot(
         DATA_FORMATS,
         FORMATS,
         boundary_motion_gif,
+        GRID_RESOLUTION,
         design_figure,
+        is_grid,
+        map_count,
         map_data,
         render,
     )
@@ -95,22 +103,16 @@ def plot(
         raise flag_error(f"unknown --space {space!r}; expected motor, ee, both or none", "--space")
     if not spaces and not draw:
         raise flag_error("--space none leaves nothing to plot; add --draw", "--space")
-    out_path = output if output is not None else Path(file.name.removesuffix(".yaml").removesuffix(".yml") + "_plot.png")
-    check_output(out_path, "-o")  # before any work: not a folder, writable, space left
-    fmt_ = out_path.suffix.lower().lstrip(".")
-    if fmt_ not in FORMATS + ("gif",):
-        raise flag_error(f"cannot tell the figure format from {out_path.name!r}; name it .png, .svg, .pdf or .gif", "-o")
-    if out_path.exists() and not force:
-        raise MechanismError(f"{out_path} exists; use --force to overwrite it", file=str(out_path))
+    out_path, fmt_ = _figure_path(file, output, force, FORMATS)
     data_fmt = _check_data(data, force, bool(spaces) and fmt_ != "gif", DATA_FORMATS)
     mech = load_mechanism(file)
     if fmt_ == "gif":
         return _write_gif(mech, out_path, boundary_motion_gif)
-    orig = load_mechanism(before) if before is not None else None
-    if orig is not None:
-        _same_mechanism(mech, orig, before)
+    orig = _same_mechanism(mech, load_mechanism(before), before) if before is not None else None
+    grid = is_grid(mech, sections)
+    resolution = resolution or (GRID_RESOLUTION if grid else 60)
     if spaces and not no_limit:
-        _within_limits(mech, orig, len(spaces), resolution, sections, workers)
+        _within_limits(mech, orig, map_count(mech, len(spaces), sections), resolution, sections, workers)
     sl = _slice(mech, slice_) if slice_ else {}
     poses = [(None, _pose(mech, motors))] if motors is not None else []  # titled "pose at motor_l = 10°, …"
     with busy("computing the maps …"):
@@ -121,9 +123,21 @@ def plot(
     write_output(out_path, render(fig, fmt_), "-o")
     if data is not None:
         write_output(data, map_data(rasters, data_fmt), "--data")
-    for r in rasters:
-        _print_raster(r)
+    _print_grids(rasters) if grid else [_print_raster(r) for r in rasters]
     out.print(f"wrote {out_path}" + (f" and {data}" if data is not None else ""), highlight=False)
+
+
+def _figure_path(file: Path, output: Path | None, force: bool, formats) -> tuple[Path, str]:
+    """``-o`` (default NAME_plot.png here) and its format, checked before any work: not a folder,
+    writable, space left, a known format, not an existing file without --force."""
+    out_path = output if output is not None else Path(file.name.removesuffix(".yaml").removesuffix(".yml") + "_plot.png")
+    check_output(out_path, "-o")
+    fmt_ = out_path.suffix.lower().lstrip(".")
+    if fmt_ not in formats + ("gif",):
+        raise flag_error(f"cannot tell the figure format from {out_path.name!r}; name it .png, .svg, .pdf or .gif", "-o")
+    if out_path.exists() and not force:
+        raise MechanismError(f"{out_path} exists; use --force to overwrite it", file=str(out_path))
+    return out_path, fmt_
 
 
 def _write_gif(mech, out_path: Path, boundary_motion_gif) -> None:
@@ -154,11 +168,12 @@ def _check_data(data: Path | None, force: bool, maps: bool, formats) -> str | No
     return fmt_
 
 
-def _within_limits(mech, orig, spaces: int, resolution: int, sections: int | None, workers: int) -> None:
-    """Refuse (`MechanismError`) maps estimated beyond the limits (`linkopt.analysis.estimate`)."""
-    maps = spaces * (2 if orig is not None else 1)
+def _within_limits(mech, orig, n_design: int, resolution: int, sections: int | None, workers: int) -> None:
+    """Refuse (`MechanismError`) maps estimated beyond the limits (`linkopt.analysis.estimate`);
+    ``n_design``: the maps of one design (`linkopt.viz.map_count`)."""
+    n_maps = n_design * (2 if orig is not None else 1)
+    maps = n_maps // (sections or 1)
     bodies = max(m.n_bodies for m in (mech, orig) if m is not None)
-    n_maps = maps * (sections or 1)
     w = min(workers or (os.cpu_count() or 1), 2 * n_maps)  # compute_rasters shares out the halves of the maps
     e = estimate("raster cells", resolution, 2, bodies, multiplier=n_maps, workers=w, over="")
     if e.within:
@@ -194,11 +209,33 @@ def _pose(mech, motors: str):
     return res.x
 
 
-def _print_raster(r) -> None:
+def _cells(r) -> str:
     feas = r.feasible
     rng = (f", f_sing {fmt(float(np.min(r.f_sing[feas])), 4)} … {fmt(float(np.max(r.f_sing[feas])), 4)}"
            if feas.any() else "")
+    return f"{int(feas.sum())} of {feas.size} cells feasible{rng}"
+
+
+def _print_grids(rasters) -> None:
+    """Per grid (consecutive rasters of one space): the section point (file units), then a line per section."""
+    groups: list[list] = []
+    for r in rasters:
+        if groups and groups[-1][0].space == r.space:
+            groups[-1].append(r)
+        else:
+            groups.append([r])
+    for g in groups:
+        point = {}
+        for r in g:
+            point.update({k: f"{fmt(v * r.fixed_scales[k], 4)} {r.fixed_units[k]}" for k, v in r.fixed.items()})
+        names = [k for k in g[0].all_names if k in point]
+        out.print(f"{g[0].mechanism}: {'motor' if g[0].space == 'motor' else 'end-effector'} space, "
+                  f"{len(g)} sections through {', '.join(f'{k} = {point[k]}' for k in names)}:", highlight=False)
+        for r in g:
+            out.print(f"  ({r.names[0]}, {r.names[1]}): {_cells(r)}", highlight=False)
+
+
+def _print_raster(r) -> None:
     fixed = "".join(f", {k} = {fmt(v * r.fixed_scales[k], 4)}" for k, v in r.fixed.items())
     out.print(f"{r.mechanism}: {'motor' if r.space == 'motor' else 'end-effector'} space "
-              f"({r.names[0]}, {r.names[1]}{fixed}): {int(feas.sum())} of {feas.size} cells feasible{rng}",
-              highlight=False)
+              f"({r.names[0]}, {r.names[1]}{fixed}): {_cells(r)}", highlight=False)

@@ -5,7 +5,8 @@ Map data: `data` (Raster, RasterSpec, BoxTrace), `raster` (specs, compute_raster
 boundary), `sections` (sections, a figure's map specs). Drawing only: `style`,
 `samples`, `maps` (map panels), `draw` (mechanism drawings), `figures` (whole
 figures, render), `animation` (GIFs), `export` (the map arrays as .npz or CSV),
-`line` (1-motor mechanisms: f_sing along the motor).
+`line` (1-motor mechanisms: f_sing along the motor), `grid` (4 to 6 variables: a
+section per pair of variables, as a corner plot).
 `compose` computes rasters and evaluates
 designs to draw them (design_figure, write_before_after, boundary_motion_gif).
 """
@@ -20,7 +21,18 @@ from .line import Curve, line_curve, line_figure
 from .maps import draw_map, maps_figure
 from .raster import compute_rasters, ee_map, ee_spec, motor_map, motor_span, motor_spec
 from .samples import Samples, samples_from_evaluation, targets_only
-from .sections import ee_sections, map_specs, motor_sections
+from .grid import grid_figure, section_text
+from .sections import (
+    GRID_RESOLUTION,
+    GRID_VARIABLES,
+    ee_sections,
+    grid_pairs,
+    is_grid,
+    map_count,
+    map_specs,
+    motor_sections,
+    section_point,
+)
 from .style import f_sing_cmap, f_sing_norm
 from .trace import boundary_states, trace_box
 
@@ -65,4 +77,12 @@ __all__ = [
     "Curve",
     "line_curve",
     "line_figure",
+    "GRID_RESOLUTION",
+    "GRID_VARIABLES",
+    "grid_pairs",
+    "is_grid",
+    "map_count",
+    "section_point",
+    "grid_figure",
+    "section_text",
 ]

@@ -25,12 +25,13 @@ from ..kinematics import end_effector_values, motor_values
 from ..model import Mechanism
 from .animation import motion_gif
 from .draw import mechanism_figure, pose_label
-from .figures import before_after_figure, overview_figure, render
+from .figures import DesignRow, before_after_figure, overview_figure, render
+from .grid import grid_figure
 from .line import line_curve, line_figure
 from .maps import maps_figure
 from .raster import compute_rasters
 from .samples import Samples, samples_from_evaluation, targets_only
-from .sections import map_specs
+from .sections import is_grid, map_specs
 from .style import fmt
 from .trace import boundary_states
 
@@ -73,6 +74,8 @@ def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, sli
     colour bar, and, without samples, the target grid. A pose labelled None is titled by its
     motors ("pose at motor_l = 10°, …"). A 1-motor mechanism gets curves of f_sing along its
     motor and end-effector variable (`linkopt.viz.line`), no rasters (the other options unused).
+    4 to 6 variables (without ``sections``) give a grid of sections, one per pair of variables
+    (`linkopt.viz.grid`).
     """
     spaces = tuple(spaces or ())
     if spaces and mech.n_motors == 1:  # no map: a curve along the one motor (or end-effector variable)
@@ -88,6 +91,10 @@ def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, sli
         cfg_b = config if before_config is None else before_config
         _, smp_b = _samples(before, cfg_b) if samples else (None, None)
         (am_b, t_b), (am, t) = _yardstick(before, cfg_b, samples), _yardstick(mech, config, samples)
+        if rasters and is_grid(mech, sections):
+            rows = [DesignRow(before, rb, smp_b, label="original", alpha_minus=am_b, targets=t_b),
+                    DesignRow(mech, rasters, smp, label="optimized", alpha_minus=am, targets=t)]
+            return grid_figure(rows, f"{mech.name}: original and optimized design", draw=draw), rb + rasters
         fig = before_after_figure(before, mech, rb, rasters, smp_b, smp, draw=draw or not spaces,
                                   alpha_minus=(am_b, am), targets=(t_b, t))
         return fig, rb + rasters
@@ -102,6 +109,9 @@ def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, sli
     if not rasters:
         return mechanism_figure(mech, states, labels), []
     am, tg = _yardstick(mech, config, samples)
+    if is_grid(mech, sections):
+        row = DesignRow(mech, rasters, smp, states, labels, marks, alpha_minus=am, targets=tg)
+        return grid_figure([row], draw=draw), rasters
     if draw:
         return overview_figure(mech, rasters, smp, states, labels, marks, alpha_minus=am, targets=tg), rasters
     return maps_figure(mech, rasters, smp, marks, alpha_minus=am, targets=tg), rasters

@@ -210,9 +210,11 @@ def section_sets(rasters) -> dict:
     return {key: np.array(sorted(v)) for key, v in out.items()}
 
 
-def colourbar(fig: Figure, im, axes, alpha_minus=()) -> None:
-    """One colour bar with one label; each α− (a number or several) a cyan line with the tick label "α−"."""
-    cb = fig.colorbar(im, ax=axes, extend="max", shrink=0.9, pad=0.02, fraction=0.04)
+def colourbar(fig: Figure, im, axes, alpha_minus=(), cax=None) -> None:
+    """One colour bar with one label; each α− (a number or several) a cyan line with the tick label "α−".
+    ``cax``: the colour bar's own axes (else it takes room beside ``axes``)."""
+    cb = fig.colorbar(im, ax=None if cax is not None else axes, cax=cax, extend="max", shrink=0.9, pad=0.02,
+                      fraction=0.04)
     cb.set_label("f_sing = 1/σ_min(FK) + 1/σ_min(BK), log scale")
     values = []
     for a in sorted(float(a) for a in np.atleast_1d(alpha_minus if alpha_minus is not None else ()) if a):

@@ -139,7 +139,8 @@ def motor_spec(mech: Mechanism, resolution, margin: float = 0.25, slice: dict | 
     three or more, a section of motor space does not contain it)."""
     nx, ny = grid_size(resolution)
     ix, iy, sl = plotted(mech, "motor", slice)
-    span = motor_span(mech, margin) if (bounds is None or mech.n_motors > 2) else None
+    unset = any(i not in (ix, iy) and m.name not in sl for i, m in enumerate(mech.motors))
+    span = motor_span(mech, margin) if (bounds is None or unset) else None
     if bounds is None:
         bounds = [tuple(span[ix]), tuple(span[iy])]
     base = np.array([sl.get(m.name, mid(span[i]) if span is not None else 0.0) for i, m in enumerate(mech.motors)])
