@@ -1,4 +1,5 @@
 """The paper's analysis: thresholds, f_sing, the target grid, IK and adversarial samples, f_design, the dense sweep;
+why a target was not reached (reach: singularity-limited or out of reach, and the limit);
 the time and memory estimates that bound a request (budget).
 
 Singularity kinds are the systems' names, "fk" (forward) and "bk" (backward) (`linkopt.model.kinds`).
@@ -11,6 +12,7 @@ from . import (
     kernels,
     local,
     locate,
+    reach,
     samples,
     singularity,
     sweep,
@@ -20,7 +22,8 @@ from . import (
 )
 
 # the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
-__all__ = [*budget.__all__, *design.__all__, *grid.__all__, *kernels.__all__, *local.__all__, *locate.__all__, *samples.__all__,
+__all__ = [*budget.__all__, *design.__all__, *grid.__all__, *kernels.__all__, *local.__all__, *locate.__all__, *reach.__all__,
+           *samples.__all__,
            *singularity.__all__, *sweep.__all__, *thresholds.__all__, *trace.__all__,
            *warmup.__all__]
 
@@ -30,6 +33,7 @@ from .grid import *  # noqa: E402,F401,F403
 from .kernels import *  # noqa: E402,F401,F403
 from .local import *  # noqa: E402,F401,F403
 from .locate import *  # noqa: E402,F401,F403
+from .reach import *  # noqa: E402,F401,F403
 from .samples import *  # noqa: E402,F401,F403
 from .singularity import *  # noqa: E402,F401,F403
 from .sweep import *  # noqa: E402,F401,F403

@@ -26,6 +26,9 @@ switches on, whereas the Gauss–Newton model of the √(2 f_c) row is blind on 
 so its steps run into the barrier and are rejected again and again. A failed FK is a wall.
 Stops when the target is reached (½‖C_BK‖² ≤ ``tol``), at a stationary point, or when a step
 inside the radius decreased the objective by at most 1e-9 relative (as predicted).
+With ``barrier=False`` the same trust region minimizes f_BK alone, with no wall short of a fold
+of the FK: the reach diagnosis of `reach` (D1), which tells a singularity-limited target from one
+out of reach.
 
 Adversarial sample, eq. (5), from a_IK: projected BFGS (`solvers.minimize_bfgs`) with a step
 cap, the gradient by (G1) and eq. 2; an FK failure is F = ∞ (the line search backs off).
@@ -225,11 +228,13 @@ def ik_sample(
     max_iter: int = 60,
     max_step: float = 0.1,
     tol: float = 1e-14,
+    barrier: bool = True,
 ) -> IKSample:
     """Solve eq. (4) for one target ``b^t`` (SI), from ``start`` (default: rest).
 
     ``start_a`` without ``start_state``: the start is the FK of ``start_a`` continued from
-    rest (rest itself if that path cannot be followed).
+    rest (rest itself if that path cannot be followed). ``barrier=False``: f_BK alone (no f_c,
+    no wall short of a fold of the FK), the reach diagnosis of `linkopt.analysis.reach`.
     """
     if start_state is None:
         s0, a0 = rest_state(mech), np.zeros(mech.n_motors)
@@ -241,19 +246,19 @@ def ik_sample(
         s0 = start_state
         a0 = motor_values_of(mech, s0) if start_a is None else np.asarray(start_a, dtype=float)
     lo, hi = mech.motor_bounds()
-    fk = FKContinuation(mech, a0, s0, th=th)
+    fk = FKContinuation(mech, a0, s0, th=th if barrier else None)
     lay_b = layout(mech, "bk")
     target = np.asarray(target, dtype=float)
 
     def point(a, s, Jf):
         C, Jb = evaluate(lay_b, s, target)
         loc = LocalQuantities(mech, s, a, Jf, Jb)
-        fc = float(th.culled3(loc.f)[0])
+        fc = float(th.culled3(loc.f)[0]) if barrier else 0.0
         return 0.5 * float(C @ C) + fc, _IKPoint(loc, C, fc)
 
     def model_at(data: _IKPoint, at, full):
         loc = data.local
-        full = full or loc.f >= _FAR * th.alpha_minus
+        full = barrier and (full or loc.f >= _FAR * th.alpha_minus)
         m = _IKModel(data.C, loc.Jb @ loc.dsdat, _SingModel(loc) if full else None, th)
         return m, m(np.zeros(len(at)))[1], full
 

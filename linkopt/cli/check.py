@@ -171,7 +171,10 @@ def _render_check(mech, rep, level: int) -> None:
         ik, adv = smp["ik"], smp["adversarial"]
         where = ", ".join(f"{adv['end_effector'][n]:.4g}" for n in names)
         culled = adv["f_sing_culled"]
-        t.add_row(tgt, "[green]yes[/]" if smp["reached"] else "[red]no[/]", fmt(ik["residual"], 3),
+        cell = "[green]yes[/]" if smp["reached"] else "[red]no[/]"
+        if smp.get("reach") == "singularity-limited":  # reachable, only with f_sing above α− (see the verdict)
+            cell = "[yellow]beyond α−[/]"
+        t.add_row(tgt, cell, fmt(ik["residual"], 3),
                   fmt(ik["f_sing"] if ik["f_sing"] is not None else np.inf, 4), where,
                   fmt(adv["f_sing"] if adv["f_sing"] is not None else np.inf, 4),
                   "[red]" + fmt(culled if culled is not None else np.inf, 3) + f" ({adv['kind']})[/]" if (culled is None or culled > 0) else "0")

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis import REACH_TOL, design_thresholds, singularity_measure, worst_flagged
+from ..analysis import REACH_TOL, ReachDiagnosis, ReachSummary, design_thresholds, diagnose_reach, singularity_measure, worst_flagged
 from ..kinematics import (
     State,
     end_effector_values,
@@ -19,8 +19,8 @@ from ..kinematics import (
 )
 from ..model import SINGULARITY_WORD, SYSTEMS, Mechanism
 
-__all__ = ["pose_report", "named", "parse_assignments", "check_report", "verdict", "info_report", "free_motions",
-           "dense_rows"]
+__all__ = ["pose_report", "named", "parse_assignments", "check_report", "verdict", "limit_report", "info_report",
+           "free_motions", "dense_rows"]
 
 
 def named(names, values) -> dict[str, float]:
@@ -81,18 +81,22 @@ def _f(x: float) -> float | None:
     return float(x) if np.isfinite(x) else None
 
 
-def check_report(mech: Mechanism, ev, dense=None, located=()) -> dict:
+def check_report(mech: Mechanism, ev, dense=None, located=(), reach: ReachSummary | None = None) -> dict:
     """``linkopt check --json`` for one design (format spec keys, file units).
 
     ``located``: singular points found from the flagged samples (`analysis.locate_singularities`).
+    ``reach``: why unreached targets were not reached (`analysis.diagnose_reach`, run here if not given).
     Kinds are written as words here ("forward"/"backward", `SINGULARITY_WORD`)."""
     sc = mech.ee_scales()
+    reach = diagnose_reach(mech, ev) if reach is None else reach
     samples = []
-    for t, ik, adv in zip(ev.targets, ev.ik, ev.adversarial):
+    for t, ik, adv, diag in zip(ev.targets, ev.ik, ev.adversarial, reach.diagnoses):
         res = np.asarray(ik.residual) * sc
         samples.append({
             "target": _ee(mech, t),
             "reached": bool(ik.f_bk <= REACH_TOL),
+            "reach": diag.reach,
+            "limit": limit_report(mech, diag),
             "ik": {"motors": _motors(mech, ik.a), "end_effector": _ee(mech, ik.b), "residual": float(np.linalg.norm(res)),
                    "residual_by_variable": named([v.name for v in mech.end_effector], res),
                    "f_bk": float(ik.f_bk), "f_sing": _f(ik.measure.f_sing),
@@ -109,7 +113,9 @@ def check_report(mech: Mechanism, ev, dense=None, located=()) -> dict:
         "singularity": float(ev.singularity), "alpha_minus": float(ev.thresholds.alpha_minus),
         "alpha_plus": float(ev.thresholds.alpha_plus),
         "reference_length": float(mech.reference_length / mech.units.length_scale),
-        "seconds": float(ev.seconds), "samples": samples, "verdict": verdict(mech, ev, dense, located),
+        "seconds": float(ev.seconds), "samples": samples, "verdict": verdict(mech, ev, dense, located, reach),
+        "reach": {"reached": reach.count("reached"), "singularity_limited": reach.count("singularity-limited"),
+                  "out_of_reach": reach.count("out-of-reach"), "seconds": float(reach.seconds)},
         "singular_points": [{"kind": SINGULARITY_WORD[p.kind], "end_effector": _ee(mech, p.b),
                              "motors": _motors(mech, p.a), "sigma_min": float(p.sigma), "located": bool(p.success)}
                             for p in located],
@@ -129,13 +135,10 @@ def _pt(mech: Mechanism, b) -> str:
     return "(" + ", ".join(f"{k}={v:.4g}" for k, v in _ee(mech, b).items()) + ")"
 
 
-def verdict(mech: Mechanism, ev, dense=None, located=()) -> list[str]:
-    """Why a design fails, in sentences (empty if it passes)."""
-    out = []
-    unreached = [(t, ik) for t, ik in zip(ev.targets, ev.ik) if ik.f_bk > REACH_TOL]
-    if unreached:
-        pts = ", ".join(_pt(mech, t) for t, _ in unreached)
-        out.append(f"{len(unreached)} of {len(ev.ik)} targets out of reach: {pts}")
+def verdict(mech: Mechanism, ev, dense=None, located=(), reach: ReachSummary | None = None) -> list[str]:
+    """Why a design fails, in sentences (empty if it passes). ``reach``: as in `check_report`."""
+    reach = diagnose_reach(mech, ev) if reach is None else reach
+    out = _reach_sentences(mech, ev, reach)
     for kind in SYSTEMS:
         worst = worst_flagged(ev, kind)
         if worst is None:
@@ -160,6 +163,69 @@ def verdict(mech: Mechanism, ev, dense=None, located=()) -> list[str]:
                    + f"; e.g. at {_pt(mech, dense.worst_point)}")
     return out
 
+
+def _unit(mech: Mechanism, i: int) -> str:
+    """Motor i's unit as written after a value: "°" for degrees, else " unit"."""
+    u = mech.units.length if mech.motors[i].kind == "displacement" else mech.units.angle
+    return "°" if u == "deg" else f" {u}"
+
+
+def limit_report(mech: Mechanism, diag: ReachDiagnosis) -> dict | None:
+    """A sample's ``limit`` (None where reached; file units): ``kind`` (`analysis.LIMIT_KINDS`),
+    ``motors`` at a range bound ({name, bound: lower/upper, value}), ``joints`` (empty: passive joints
+    have no limits yet), ``singularity`` (the nearer kind at ``pose``, a word), and ``pose``: the
+    barrier-free IK's pose that meets the target (singularity-limited) or comes closest (out of reach)."""
+    if diag.closest is None:
+        return None
+    c, ms = diag.closest, mech.motor_scales()
+    bound = lambda h: {"name": h.name, "bound": h.side, "value": float(h.value * ms[h.index])}  # noqa: E731
+    return {
+        "kind": diag.limit, "motors": [bound(h) for h in diag.motors], "joints": [bound(h) for h in diag.joints],
+        "singularity": SINGULARITY_WORD[diag.singularity] if diag.singularity else None,
+        "pose": {"motors": _motors(mech, c.a), "end_effector": _ee(mech, c.b),
+                 "residual": float(np.linalg.norm(np.asarray(c.residual) * mech.ee_scales())),
+                 "f_bk": float(c.f_bk), "f_sing": _f(c.measure.f_sing),
+                 "sigma_min_fk": float(c.measure.sigma_min_fk), "sigma_min_bk": float(c.measure.sigma_min_bk)},
+    }
+
+
+def _limit_phrase(mech: Mechanism, d: ReachDiagnosis) -> str:
+    """What stopped an out-of-reach target, in words (the group key of the verdict)."""
+    if d.limit in ("motor_range", "joint_limit"):
+        ms = mech.motor_scales()
+        hits = [f"{h.name} at its range bound {h.value * ms[h.index]:.4g}{_unit(mech, h.index)}"
+                for h in (*d.motors, *d.joints)]
+        return " and ".join(hits)
+    if d.limit == "workspace_boundary" and d.singularity == "bk":
+        return "the workspace boundary (a backward singularity: σ_min BK → 0)"
+    if d.limit == "workspace_boundary":
+        return "a forward singularity (the FK folds: σ_min FK → 0; the target lies beyond it on this assembly branch)"
+    return "no limit (f_BK stationary at a regular pose: no path from rest found)"
+
+
+def _reach_sentences(mech: Mechanism, ev, reach: ReachSummary) -> list[str]:
+    """The verdict's sentences on unreached targets: singularity-limited ones, then out-of-reach ones
+    grouped by what stopped them."""
+    out, n = [], len(ev.ik)
+    am = ev.thresholds.alpha_minus
+    lim = reach.of("singularity-limited")
+    if lim:
+        fs = [reach.diagnoses[i].f_sing for i in lim]
+        within = sum(f <= am for f in fs)
+        how = (f"reachable across f_sing above α− {am:.4g}: {min(fs):.4g} to {max(fs):.4g} at the target, {within} "
+               "of them at most α− there, where only the path to them crosses α−" if within else
+               f"reachable only with f_sing above α− {am:.4g}: {min(fs):.4g} to {max(fs):.4g} at the target")
+        out.append(f"{len(lim)} of {n} targets singularity-limited ({how}): "
+                   + ", ".join(_pt(mech, ev.targets[i]) for i in lim))
+    far = reach.of("out-of-reach")
+    if far:
+        groups: dict[str, list[int]] = {}
+        for i in far:
+            groups.setdefault(_limit_phrase(mech, reach.diagnoses[i]), []).append(i)
+        out.append(f"{len(far)} of {n} targets out of reach: "
+                   + "; ".join(f"stopped by {why} at " + ", ".join(_pt(mech, ev.targets[i]) for i in idx)
+                               for why, idx in groups.items()))
+    return out
 
 
 def free_motions(J: np.ndarray) -> int:
