@@ -205,6 +205,7 @@ def test_check_csv_leaves_the_results_as_they_were(tmp_path):
     for d in (a, b):
         d.pop("seconds")
         d["dense"].pop("seconds")
+        d["reach"].pop("seconds")
     assert a == b
 
 
