@@ -183,3 +183,25 @@ def min_singular_triplet_k(J):
     U, S, Vt = np.linalg.svd(J, full_matrices=False)
     k = S.shape[0] - 1
     return S[k], np.ascontiguousarray(U[:, k]), np.ascontiguousarray(Vt[k])
+
+
+@njit
+def _prime_k():
+    """Call every BLAS and LAPACK routine numba's own wrappers use here, once (see `prime`)."""
+    A = np.eye(3) + 0.1
+    b = np.ones(3)
+    x = np.linalg.solve(A, b) + np.linalg.lstsq(A, b)[0]
+    U, S, Vt = np.linalg.svd(A, full_matrices=False)
+    w, V = np.linalg.eigh(A)
+    return np.dot(A @ x, b) + (A @ A)[0, 0] + S[0] + w[0] + U[0, 0] + Vt[0, 0] + V[0, 0]
+
+
+def prime() -> None:
+    """Resolve numba's BLAS/LAPACK entry points now. numba looks each one up in scipy the first time
+    it is called, through the Python import machinery; a Ctrl-C that arrives during that lookup
+    (inside a compiled call) cannot be raised there and comes out as "SystemError: returned a
+    result with an exception set" instead of KeyboardInterrupt. Done once per process, at import."""
+    _prime_k()
+
+
+prime()
