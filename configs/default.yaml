@@ -23,3 +23,11 @@ optimizer:
   patience: 5               # stop once the best design passes and has not improved for this many iterations
   tolerance: 1.0e-3         # "improved": the best objective fell by more than this fraction (or began to pass)
   gradient_step: 0.05       # cap on a partial-gradient step, as a fraction of each parameter's bounds
+# the certificate of a file's fabrication tolerance (linkopt check --tolerance; optimize on a file with tolerance:)
+robustness:
+  trials: 200               # perturbed copies judged like check judges a design
+  required: 0.95            # the pass rate a design needs
+  seed: 0                   # the copies' random directions (copy i from (seed, i))
+  margin_steps: 4           # bisection steps of the tolerance margin (0: no margin)
+  copies: 4                 # optimize: perturbed copies in the robust objective (0: nominal only)
+  inflate: 1.5              # optimize: those copies are off by up to inflate x the file's tolerance

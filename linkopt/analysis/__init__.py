@@ -1,4 +1,4 @@
-"""The paper's analysis: thresholds, f_sing, the target grid, IK and adversarial samples, f_design, the dense sweep;
+"""The paper's analysis: thresholds, f_sing, the target grid, IK and adversarial samples, f_design, the dense sweep; the fabrication-tolerance certificate (robustness);
 the time and memory estimates that bound a request (budget).
 
 Singularity kinds are the systems' names, "fk" (forward) and "bk" (backward) (`linkopt.model.kinds`).
@@ -10,6 +10,7 @@ from . import (
     grid,
     local,
     locate,
+    robustness,
     samples,
     singularity,
     sweep,
@@ -18,7 +19,8 @@ from . import (
 )
 
 # the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
-__all__ = [*budget.__all__, *design.__all__, *grid.__all__, *local.__all__, *locate.__all__, *samples.__all__,
+__all__ = [*budget.__all__, *design.__all__, *grid.__all__, *local.__all__, *locate.__all__, *robustness.__all__,
+           *samples.__all__,
            *singularity.__all__, *sweep.__all__, *thresholds.__all__, *trace.__all__]
 
 from .budget import *  # noqa: E402,F401,F403
@@ -26,6 +28,7 @@ from .design import *  # noqa: E402,F401,F403
 from .grid import *  # noqa: E402,F401,F403
 from .local import *  # noqa: E402,F401,F403
 from .locate import *  # noqa: E402,F401,F403
+from .robustness import *  # noqa: E402,F401,F403
 from .samples import *  # noqa: E402,F401,F403
 from .singularity import *  # noqa: E402,F401,F403
 from .sweep import *  # noqa: E402,F401,F403

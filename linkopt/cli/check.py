@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+from dataclasses import replace
 from pathlib import Path
 from typing import List, Optional
 
@@ -10,14 +12,26 @@ import typer
 from rich.table import Table
 
 from ..analysis import (
+    CopyJudge,
+    certify,
     dense_check,
     design_thresholds,
     estimate,
     evaluate_design,
     locate_singularities,
 )
-from ..errors import MechanismError
-from ..io import check_report, csv_text, dense_rows, load_mechanism, resolve_config
+from ..errors import MechanismError, ParameterError
+from ..io import (
+    certificate_line,
+    check_report,
+    csv_text,
+    dense_rows,
+    load_mechanism,
+    resolve_config,
+    robustness_report,
+)
+from ..model import Tolerance
+from ..optimize import Evaluator
 from .app import EXIT_FAIL, EXIT_INTERRUPT, EXIT_USAGE, _guard, app, flag_error
 from .outputs import check_output, write_output
 from .render import (
@@ -48,6 +62,10 @@ def check(
     dense: Optional[int] = typer.Option(None, "--dense", min=2, help="Also sweep an N^d grid of the target box by continuation."),
     no_limit: bool = typer.Option(False, "--no-limit", help="Run even a check estimated to take over 1 h or 4 GB (refused by default)."),
     csv_out: Optional[Path] = typer.Option(None, "--csv", help="With --dense and one file: write one row per dense cell to this CSV file (a new file)."),
+    tolerance: bool = typer.Option(False, "--tolerance", help="Also certify the design at the file's fabrication tolerance: judge perturbed copies (Monte Carlo), exit 1 below the required pass rate."),
+    tolerance_position: Optional[float] = typer.Option(None, "--tolerance-position", help="With --tolerance (implied): the position tolerance D (file length units) instead of the file's."),
+    trials: Optional[int] = typer.Option(None, "--trials", min=1, help="With --tolerance (implied): perturbed copies (overrides robustness.trials)."),
+    workers: int = typer.Option(0, "--workers", "-w", min=0, help="With --tolerance: processes for the copies (0: one per core); the result does not depend on it."),
     quiet: bool = quiet_option(),
     verbose: bool = verbose_option("a line per file as it is checked"),
 ):
@@ -65,20 +83,24 @@ def check(
     (length unit; inf where FK failed) and two_way_ok (1/0), in the file's units. It is written atomically
     and only if the file loads; an existing OUT.csv is refused (check has no --force).
 
+    --tolerance (implied by --tolerance-position, --trials): certify the file's `tolerance:` block with
+    robustness.trials perturbed copies judged like the design (its α−, reference length): pass rate and
+    95 % Wilson interval, failure reasons, worst copies, tolerance margin; with --json a `robustness`
+    object, and `ok` needs the pass rate too (docs/mechanism-format.md, "Fabrication tolerance").
+
     --quiet prints only the PASS/FAIL line of each file and errors; --verbose adds "checking FILE …" on
     stderr even when piped.
     """
     level = verbosity(quiet, verbose)
+    robust, over = _request(tolerance, tolerance_position, trials, samples)
     if csv_out is not None:
         _check_csv(csv_out, files, dense)
     results, bad = [], False
     try:
         for f in files:
             try:
-                mech = load_mechanism(f)
-                cfg = resolve_config(mech, config, {"sampling": {"per_dimension": samples}} if samples else None)
-                if not no_limit:
-                    _within_limits(mech, cfg, samples, dense, config)
+                mech, cfg = _load(f, config, over, samples, dense, no_limit,
+                                  robust and (tolerance_position, max(1, workers or os.cpu_count() or 1)))
             except MechanismError as e:
                 print_error(e)
                 bad = True
@@ -91,6 +113,9 @@ def check(
                 dn = dense_check(mech, th.alpha_minus, dense) if dense else None
                 located = locate_singularities(mech, ev)
             rep = check_report(mech, ev, dn, located)
+            if robust:
+                with busy(f"certifying {f} at its tolerance …", not as_json and level == 0):
+                    _certify(rep, mech, cfg, th, workers)
             if csv_out is not None:
                 write_output(csv_out, csv_text(*dense_rows(mech, dn)).encode("utf-8"), "--csv")
                 if not as_json:
@@ -122,8 +147,58 @@ def _check_csv(path: Path, files: list, dense: int | None) -> None:
     check_output(path, "--csv", example="cells.csv")
 
 
-def _within_limits(mech, cfg, samples: int | None, dense: int | None, config: Path | None) -> None:
-    """Refuse (`MechanismError`) a number of targets or dense cells estimated beyond the limits."""
+def _request(tolerance: bool, position: float | None, trials: int | None, samples: int | None):
+    """(certify?, the configuration's overrides by flags); a negative --tolerance-position refused."""
+    if position is not None and not (position >= 0 and np.isfinite(position)):
+        raise flag_error(f"expected a non-negative length (file units), got {position:g}", "--tolerance-position")
+    over = {**({"robustness": {"trials": trials}} if trials else {}),
+            **({"sampling": {"per_dimension": samples}} if samples else {})}
+    return tolerance or position is not None or trials is not None, over
+
+
+def _load(f: Path, config, over: dict, samples, dense, no_limit: bool, robust):
+    """(mechanism, resolved configuration) of one file, checked within the limits; ``robust``:
+    False, or (the --tolerance-position value, the certificate's workers)."""
+    mech = load_mechanism(f)
+    cfg = resolve_config(mech, config, over or None)
+    if robust:
+        mech = _with_tolerance(mech, robust[0])
+    if not no_limit:
+        _within_limits(mech, cfg, samples, dense, config, robust[1] if robust else 0)
+    return mech, cfg
+
+
+def _with_tolerance(mech, position: float | None):
+    """``mech`` with the tolerance to certify: its file's, its position part replaced by ``position`` (file units)."""
+    if position is None:
+        if mech.tolerance is None:
+            raise MechanismError("no tolerance: block to certify; add one, e.g. tolerance: {position: 0.25, "
+                                 "axis: 0.5} (file units), or give --tolerance-position D", file=mech.source)
+        return mech
+    axis = mech.tolerance.axis if mech.tolerance is not None else 0.0
+    return replace(mech, tolerance=Tolerance(position * mech.units.length_scale, axis))
+
+
+def _certify(rep: dict, mech, cfg, th, workers: int) -> None:
+    """The certificate into ``rep["robustness"]`` (copies in ``workers`` processes); ``ok`` needs it too."""
+    judge = CopyJudge(mech, cfg, th, mech.tolerance.axis, int(cfg["robustness"]["seed"]))
+    n_workers = workers or os.cpu_count() or 1
+    pool = Evaluator(judge, min(n_workers, int(cfg["robustness"]["trials"])))
+    try:
+        cert = certify(mech, cfg, thresholds=th, judge=judge, mapper=pool.map, batch=2 * n_workers)
+    except ParameterError as e:
+        raise flag_error(e.message, "--" + e.parameter) from None
+    finally:
+        pool.close()
+    rob = rep["robustness"] = robustness_report(mech, cert, cfg)
+    if not cert.ok:
+        rep["ok"] = False
+        rep["verdict"].append(f"at its tolerance, {certificate_line(mech, rob)}")
+
+
+def _within_limits(mech, cfg, samples: int | None, dense: int | None, config: Path | None,
+                   robust_workers: int = 0) -> None:
+    """Refuse (`MechanismError`) a number of targets, dense cells or copies estimated beyond the limits."""
     d, bodies = len(mech.end_effector), mech.n_bodies
     k = int(cfg["sampling"]["per_dimension"])
     e = estimate("targets", k, d, bodies)
@@ -137,6 +212,13 @@ def _within_limits(mech, cfg, samples: int | None, dense: int | None, config: Pa
         e = estimate("cells", dense, d, bodies)
         if not e.within:
             raise flag_error(f"{dense} per variable gives, on {mech.name}, {e.describe()}; {NO_LIMIT}", "--dense")
+    if robust_workers:
+        rc = cfg["robustness"]
+        copies = int(rc["trials"]) * (1 + int(rc["margin_steps"]))
+        e = estimate("targets", k, d, bodies, multiplier=copies, workers=robust_workers)
+        if not e.within:
+            raise flag_error(f"{rc['trials']} copies (and the margin's {rc['margin_steps']} levels) give, on "
+                             f"{mech.name}, {e.describe()}; {NO_LIMIT}", "--trials")
 
 
 def _render_summary(results) -> None:
@@ -184,7 +266,20 @@ def _render_check(mech, rep, level: int) -> None:
                   f"max f_sing {fmt(d['max_f_sing'] if d['max_f_sing'] is not None else np.inf, 4)}")
     out.print(f"f_design = {rep['f_design']:.4g} (reachability {rep['reachability']:.4g}, singularity {rep['singularity']:.4g}); "
               f"{rep['seconds']:.2f} s")
+    if "robustness" in rep:
+        _render_robustness(mech, rep["robustness"])
     _verdict_line(rep)
+
+
+def _render_robustness(mech, rob: dict) -> None:
+    out.print(f"tolerance: {certificate_line(mech, rob)}", highlight=False, markup=False, soft_wrap=True)
+    for r in rob["reasons"]:
+        out.print(f"  {r['copies']} cop{'y' if r['copies'] == 1 else 'ies'}: {r['text']}", highlight=False,
+                  markup=False, soft_wrap=True)
+    for w in rob["worst"]:
+        f = "inf" if w["f_design"] is None else f"{w['f_design']:.4g}"
+        out.print(f"  worst: copy {w['copy']} (f_design {f}): {'; '.join(w['reasons'])}", highlight=False,
+                  markup=False, soft_wrap=True)
 
 
 def _verdict_line(rep) -> None:

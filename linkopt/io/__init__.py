@@ -31,6 +31,10 @@ from .report import (
     pose_report,
     verdict,
 )
+from .robustness_report import (
+    certificate_line,
+    robustness_report,
+)
 from .table import (
     TIME_COLUMNS,
     Table,
@@ -64,6 +68,8 @@ __all__ = [
     "free_motions",
     "info_report",
     "verdict",
+    "robustness_report",
+    "certificate_line",
     "Table",
     "TIME_COLUMNS",
     "read_table",

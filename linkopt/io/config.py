@@ -51,6 +51,15 @@ DEFAULT_CONFIG: dict[str, Any] = {
         "tolerance": 1e-3,  # ... improved: the best F fell by more than this fraction (or the best now passes)
         "gradient_step": 0.05,  # cap on a partial-gradient step, as a fraction of each parameter's bounds
     },
+    # the certificate of a file's fabrication tolerance (check --tolerance, optimize), linkopt's own
+    "robustness": {
+        "trials": 200,  # perturbed copies judged by the certificate
+        "required": 0.95,  # the pass rate it needs
+        "seed": 0,  # the copies' random directions
+        "margin_steps": 4,  # bisection steps of the tolerance margin (0: no margin)
+        "copies": 4,  # optimize: perturbed copies in the robust objective (0: the nominal design only)
+        "inflate": 1.5,  # optimize: those copies are off by up to inflate x the file's tolerance
+    },
 }
 
 
@@ -78,6 +87,12 @@ CONFIG_RANGES: dict[str, tuple[float, bool, float | None, bool]] = {
     "optimizer.patience": (0, True, 1_000_000, True),
     "optimizer.tolerance": (0, True, 1, False),
     "optimizer.gradient_step": (0, False, 1, True),
+    "robustness.trials": (1, True, 1_000_000, True),
+    "robustness.required": (0, False, 1, True),
+    "robustness.seed": (0, True, None, True),
+    "robustness.margin_steps": (0, True, 30, True),
+    "robustness.copies": (0, True, 1000, True),
+    "robustness.inflate": (0, False, 100, True),
 }
 
 

@@ -8,7 +8,7 @@ converts back to the file's units.
 
 `parse_mechanism` is a pipeline, one step per top-level block in file order
 (header, units, bodies, joints with their motors, end effector, design,
-singularity, config), then the rank check (`linkopt.io.determined`). The steps
+singularity, tolerance, config), then the rank check (`linkopt.io.determined`). The steps
 share a `Scope` (`linkopt.io.scope`): what later blocks refer to.
 """
 
@@ -23,6 +23,7 @@ from ..model import (
     GROUND,
     LENGTH_UNITS,
     Mechanism,
+    Tolerance,
     Units,
 )
 from .checks import (
@@ -31,6 +32,7 @@ from .checks import (
     expect_magnitude,
     expect_mapping,
     expect_name,
+    expect_number,
     expect_positive,
 )
 from .config import check_config
@@ -48,7 +50,7 @@ __all__ = [
 ]
 
 _TOP = ["linkopt", "name", "description", "units", "bodies", "ground", "joints", "end_effector", "design",
-        "singularity", "config"]
+        "singularity", "tolerance", "config"]
 _TOP_REQUIRED = ["linkopt", "name", "bodies", "ground", "joints", "end_effector"]
 
 
@@ -81,13 +83,14 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
             f"{count_noun(len(sc.motors), 'motor')} ({', '.join(m.name for m in sc.motors) or 'none'})")
     design = parse_design(sc)
     ref, alpha = _parse_singularity(root, doc, sc.ls, sc.units.length)
+    tolerance = _parse_tolerance(root, doc, sc.units)
     config = {}
     if doc.get("config") is not None:
         config = check_config(root.child(doc, "config"), doc["config"])
     mech = Mechanism(
         name=name, bodies=tuple(sc.moving), ground=sc.ground, joints=tuple(sc.joints), motors=tuple(sc.motors),
         end_effector=tuple(sc.ee), design=tuple(design), units=sc.units, description=description.strip(),
-        alpha_minus=alpha, config=config, source=file,
+        alpha_minus=alpha, config=config, source=file, tolerance=tolerance,
     )
     ref_given = ref is not None
     mech = replace(mech, reference_length=ref if ref_given else mech.rest_diameter(), reference_length_given=ref_given)
@@ -179,3 +182,23 @@ def _parse_singularity(root: Context, doc: dict, ls: float, unit: str) -> tuple[
         if "alpha_minus" in sd:
             alpha = expect_positive(cs.child(sd, "alpha_minus"), sd["alpha_minus"])
     return ref, alpha
+
+
+def _parse_tolerance(root: Context, doc: dict, units: Units) -> Tolerance | None:
+    """The ``tolerance`` block ``{position: 0.25, axis: 0.5}`` (file units; either key may be left
+    out, 0): a `Tolerance` in SI, or None without the block."""
+    if doc.get("tolerance") is None:
+        return None
+    ct = root.child(doc, "tolerance")
+    td = expect_mapping(ct, doc["tolerance"], "a mapping {position: 0.25, axis: 0.5} (length and angle units)")
+    expect_keys(ct, td, ["position", "axis"])
+    values = []
+    for key, scale, unit, kind in (("position", units.length_scale, units.length, "length"),
+                                   ("axis", units.angle_scale, units.angle, "angle")):
+        c = ct.child(td, key)
+        x = expect_number(c, td.get(key, 0), f"a non-negative {kind} ({unit})")
+        if x < 0:
+            raise c.error(f"expected a non-negative {kind} ({unit}): how far a built copy may be off, "
+                          f"got {describe(td[key])}")
+        values.append(expect_magnitude(c, x, scale, unit, kind) * scale)
+    return Tolerance(*values)

@@ -57,6 +57,9 @@ def mechanism_document(mech: Mechanism) -> dict:
         sing["alpha_minus"] = mech.alpha_minus
     if sing:
         doc["singularity"] = sing
+    if mech.tolerance is not None:
+        tol = mech.tolerance
+        doc["tolerance"] = {"position": tol.position / ls, "axis": tol.axis / mech.units.angle_scale}
     if mech.config:
         doc["config"] = dict(mech.config)
     return doc
@@ -120,7 +123,7 @@ def dump_mechanism(mech: Mechanism, header: str = "") -> str:
             lines.append(f"{k}:")
             for name, item in v.items():
                 lines.append(f"  {name}: {_flow(item)}")
-        elif k in ("config", "singularity", "units") and isinstance(v, dict):
+        elif k in ("config", "singularity", "tolerance", "units") and isinstance(v, dict):
             lines.append(f"{k}: {_flow(v)}")
         else:
             lines.append(f"{k}: {_flow(v)}")

@@ -39,6 +39,7 @@ __all__ = [
     "EndEffectorVar",
     "Move",
     "DesignParameter",
+    "Tolerance",
     "Mechanism",
 ]
 
@@ -152,6 +153,15 @@ class DesignParameter:
     moves: tuple[Move, ...]
 
 
+@dataclass(frozen=True)
+class Tolerance:
+    """How far a built copy may be off (SI): each coordinate of each joint location by up to
+    ±``position`` (m), each joint's axes tilted by up to ``axis`` (rad)."""
+
+    position: float = 0.0
+    axis: float = 0.0
+
+
 @dataclass(frozen=True, eq=False)
 class Mechanism:
     """An immutable linkage design (see module docstring for conventions)."""
@@ -170,6 +180,7 @@ class Mechanism:
     description: str = ""
     config: Mapping[str, Any] = field(default_factory=dict)
     source: str = "<memory>"
+    tolerance: Tolerance | None = None  # the file's fabrication tolerance, if it gives one
     #: derived per-model data (`derived`), e.g. compiled constraint layouts; every new model, copy
     #: or unpickled model starts empty
     _cache: dict = field(init=False, default_factory=dict, repr=False, compare=False)
@@ -287,6 +298,22 @@ class Mechanism:
         ee = tuple(v if pt is None else replace(v, at=frozen_array(pt)) for v, pt in zip(self.end_effector, points))
         design = tuple(replace(d, value=float(pi)) for d, pi in zip(self.design, p))
         return replace(self, joints=joints, end_effector=ee, design=design)
+
+    def perturbed(self, offsets: np.ndarray, tilts: np.ndarray) -> "Mechanism":
+        """A built copy of this design: joint i moved by ``offsets[i]`` (m) and its axes turned by
+        the rotation vector ``tilts[i]`` (rad), both ``(n_joints, 3)``: a new Mechanism.
+
+        Design parameters, reference length, α− and the tolerance are kept; a move of
+        ``with_parameters`` then acts on the copy's geometry (a position move adds to it).
+        """
+        offsets = np.asarray(offsets, dtype=float).reshape(len(self.joints), 3)
+        tilts = np.asarray(tilts, dtype=float).reshape(len(self.joints), 3)
+        joints = []
+        for j, d, w in zip(self.joints, offsets, tilts):
+            angle = float(np.linalg.norm(w))
+            axes = j.axes if angle == 0.0 or len(j.axes) == 0 else j.axes @ axis_angle_matrix(w / angle, angle).T
+            joints.append(replace(j, at=frozen_array(j.at + d), axes=frozen_array(axes)))
+        return replace(self, joints=tuple(joints))
 
     # -- geometry helpers -----------------------------------------------------
     def rest_points(self) -> np.ndarray:

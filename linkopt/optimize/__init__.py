@@ -16,7 +16,7 @@ from .checkpoint import (
     problem_record,
 )
 from .driver import OptimizeResult, optimize_design
-from .executors import EXECUTORS, check_executor
+from .executors import EXECUTORS, Evaluator, check_executor
 from .folder import LOCK, MANIFEST, RUN_FILES, RunFolderError, output_lock_path
 from .problem import DesignProblem, MotorStart, ParticleResult, WarmStart
 from .pso import (
@@ -56,6 +56,7 @@ __all__ = [
     "OptimizeResult",
     "optimize_design",
     "EXECUTORS",
+    "Evaluator",
     "check_executor",
     "CHECKPOINT",
     "HISTORY",

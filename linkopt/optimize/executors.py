@@ -170,7 +170,10 @@ def _dask_errors() -> tuple[type[BaseException], ...]:
 
 
 class Evaluator:
-    """Evaluates a batch of particles serially, in local processes or on Dask."""
+    """Evaluates a batch of particles serially, in local processes or on Dask.
+
+    ``problem`` is anything picklable with an ``evaluate(*task)`` method: a `DesignProblem`, or the
+    certificate's `linkopt.analysis.CopyJudge` (one task per perturbed copy)."""
 
     def __init__(self, problem: DesignProblem, workers: int, executor: str = "local", scheduler: str | None = None):
         self.problem = problem

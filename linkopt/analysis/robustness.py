@@ -1,0 +1,242 @@
+r"""Fabrication tolerance: a Monte Carlo certificate that a design still works once it is built.
+
+Perturbation model. Copy i of a design with tolerance (t_pos, t_axis) moves every joint j
+independently of every other joint and coordinate:
+
+    at_j⁽ⁱ⁾   = at_j + D · u_ij,                       u_ij ~ U[−1, 1]³               (R1)
+    axes_j⁽ⁱ⁾ = Rot(ω_ij) axes_j,   ω_ij = t_axis √r_ij (cos φ_ij e1_j + sin φ_ij e2_j)   (R2)
+
+with D = t_pos (or a trial value of the margin), r_ij ~ U[0, 1], φ_ij ~ U[0, 2π), e1_j, e2_j
+a basis orthogonal to the joint's first axis: a tilt of at most t_axis, uniform over the disc
+of tilts. u, r, φ come from ``numpy.random.default_rng([seed, stream, i])``: copy i's numbers do
+not depend on which process evaluates it, on the other copies, or on D (`copy_directions`).
+
+Verdict. A copy passes when `evaluate_design` says so with the *nominal* design's thresholds
+(α−) and reference length: every target reached, no adversarial sample beyond α−, exactly
+``linkopt check``'s verdict. A failing copy's reasons: the targets out of reach, the kinds of
+singularity flagged ("fk" forward, "bk" backward), or an evaluation that failed.
+
+Pass rate p̂ = k/n with its 95 % Wilson interval (z = 1.959964):
+
+    centre = (p̂ + z²/2n) / (1 + z²/n),   half = z/(1 + z²/n) · √(p̂(1 − p̂)/n + z²/4n²)       (R3)
+
+Tolerance margin: the largest D at which rate(D) ≥ ``required``, every level using the same
+u_ij (R1; the tilts stay those of t_axis). From t = t_pos (1e-3 × the reference length when the
+tolerance has no position part): [lo, hi] = [t, ∞) if rate(t) holds, else [0, t]; then
+``margin_steps`` times D = 2 lo while hi = ∞, else (lo + hi)/2, and lo or hi ← D; the margin is lo
+(0 when even t/2^steps fails). A level stops as soon as its verdict is settled, more than
+n − ⌈required·n⌉ copies failed or ⌈required·n⌉ passed, in batches (the verdict, hence the
+margin, is the same whatever the batch or the number of workers).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..model import SYSTEMS, Mechanism, Tolerance
+from .design import design_thresholds, evaluate_design
+from .thresholds import Thresholds
+
+__all__ = ["CopyVerdict", "CopyJudge", "Certificate", "copy_directions", "perturbed_copy", "wilson_interval",
+           "certify", "CERTIFICATE_STREAM"]
+
+#: the random stream of the certificate's copies (an optimizer's own copies use another)
+CERTIFICATE_STREAM = 0
+_Z95 = 1.959963984540054
+
+
+def copy_directions(n_joints: int, seed: int, index: int, stream: int = CERTIFICATE_STREAM):
+    """Copy ``index``'s random numbers (R1, R2): ``(u (n_joints, 3) in [−1, 1], r (n_joints,), φ (n_joints,))``."""
+    rng = np.random.default_rng([int(seed), int(stream), int(index)])
+    u = rng.uniform(-1.0, 1.0, (n_joints, 3))
+    return u, rng.uniform(0.0, 1.0, n_joints), rng.uniform(0.0, 2.0 * np.pi, n_joints)
+
+
+def _orthogonal_basis(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    helper = np.eye(3)[int(np.argmin(np.abs(a)))]
+    e1 = np.cross(a, helper)
+    e1 /= np.linalg.norm(e1)
+    return e1, np.cross(a, e1)
+
+
+def perturbed_copy(mech: Mechanism, index: int, position: float, axis: float, seed: int,
+                   stream: int = CERTIFICATE_STREAM) -> Mechanism:
+    """Copy ``index`` of ``mech``, its joints off by up to ``position`` (m) and tilted by up to ``axis`` (rad)."""
+    u, r, phi = copy_directions(len(mech.joints), seed, index, stream)
+    tilts = np.zeros((len(mech.joints), 3))
+    if axis > 0:
+        for j, joint in enumerate(mech.joints):
+            if len(joint.axes):
+                e1, e2 = _orthogonal_basis(joint.axes[0])
+                tilts[j] = axis * math.sqrt(r[j]) * (math.cos(phi[j]) * e1 + math.sin(phi[j]) * e2)
+    return mech.perturbed(position * u, tilts)
+
+
+def wilson_interval(passed: int, n: int, z: float = _Z95) -> tuple[float, float]:
+    """The Wilson score interval (R3) of ``passed`` successes in ``n`` trials."""
+    if n <= 0:
+        return 0.0, 1.0
+    p = passed / n
+    d = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / d
+    half = z / d * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+@dataclass(frozen=True)
+class CopyVerdict:
+    """One copy's verdict: ``unreached`` target indices (`target_grid` order), ``singular`` kinds flagged."""
+
+    index: int
+    position: float
+    passes: bool
+    f_design: float
+    unreached: tuple[int, ...] = ()
+    singular: tuple[str, ...] = ()
+    error: str = ""
+
+    @property
+    def reasons(self) -> list[tuple[str, object]]:
+        """``("unreached", target index)``, ``("singular", kind)``, ``("failed", message)``."""
+        out: list[tuple[str, object]] = [("unreached", t) for t in self.unreached]
+        out += [("singular", k) for k in self.singular]
+        return out + ([("failed", self.error)] if self.error else [])
+
+
+@dataclass
+class CopyJudge:
+    """Judges perturbed copies of one nominal design (picklable: sent once to each worker)."""
+
+    mech: Mechanism
+    config: dict
+    thresholds: Thresholds
+    axis: float
+    seed: int
+    stream: int = CERTIFICATE_STREAM
+
+    def evaluate(self, index: int, position: float) -> CopyVerdict:
+        """Copy ``index`` at position tolerance ``position`` (m), judged like ``check``."""
+        copy = perturbed_copy(self.mech, index, position, self.axis, self.seed, self.stream)
+        try:
+            ev = evaluate_design(copy, self.config, thresholds=self.thresholds)
+        except (ValueError, FloatingPointError, np.linalg.LinAlgError) as e:  # a degenerate copy
+            return CopyVerdict(index, position, False, math.inf, error=f"evaluation failed: {e}")
+        unreached = tuple(int(i) for i in np.flatnonzero(~ev.reached))
+        singular = tuple(k for k in SYSTEMS if ev.flagged(k))
+        f = float(ev.f_design) if math.isfinite(ev.f_design) else math.inf
+        return CopyVerdict(index, position, bool(ev.passes), f, unreached, singular)
+
+
+@dataclass
+class Certificate:
+    """The Monte Carlo certificate of one design at tolerance (``position`` m, ``axis`` rad)."""
+
+    position: float
+    axis: float
+    required: float
+    seed: int
+    verdicts: list[CopyVerdict]
+    margin: float | None = None  # m; None: not computed
+    levels: list[tuple[float, bool]] = field(default_factory=list)  # (D, rate(D) ≥ required) tried
+
+    @property
+    def trials(self) -> int:
+        return len(self.verdicts)
+
+    @property
+    def passed(self) -> int:
+        return sum(v.passes for v in self.verdicts)
+
+    @property
+    def rate(self) -> float:
+        return self.passed / self.trials if self.trials else 0.0
+
+    @property
+    def interval(self) -> tuple[float, float]:
+        return wilson_interval(self.passed, self.trials)
+
+    @property
+    def ok(self) -> bool:
+        return self.rate >= self.required
+
+    @property
+    def reasons(self) -> Counter:
+        """How many failing copies have each reason (`CopyVerdict.reasons`)."""
+        return Counter(r for v in self.verdicts for r in dict.fromkeys(v.reasons))
+
+    def worst(self, k: int = 3) -> list[CopyVerdict]:
+        """The ``k`` failing copies with the largest f_design (then the lowest index)."""
+        failing = [v for v in self.verdicts if not v.passes]
+        return sorted(failing, key=lambda v: (-v.f_design, v.index))[:k]
+
+
+Mapper = Callable[[list[tuple]], list[CopyVerdict]]
+
+
+def _needed(required: float, n: int) -> int:
+    return min(n, math.ceil(required * n - 1e-9))
+
+
+def _level_holds(judge: CopyJudge, mapper: Mapper, n: int, required: float, position: float, batch: int) -> bool:
+    """rate(position) ≥ required, stopping once the count settles it."""
+    need, passed, failed = _needed(required, n), 0, 0
+    for start in range(0, n, batch):
+        verdicts = mapper([(i, position) for i in range(start, min(n, start + batch))])
+        passed += sum(v.passes for v in verdicts)
+        failed += sum(not v.passes for v in verdicts)
+        if passed >= need or failed > n - need:
+            break
+    return passed >= need
+
+
+def certify(mech: Mechanism, config: dict, *, position: float | None = None, trials: int | None = None,
+            seed: int | None = None, thresholds: Thresholds | None = None, mapper: Mapper | None = None,
+            judge: CopyJudge | None = None, batch: int = 8, margin: bool = True) -> Certificate:
+    """The certificate of ``mech`` at its tolerance (``position`` m overrides its position part); the
+    run configuration's ``robustness`` block gives trials, required, seed and margin_steps.
+
+    ``mapper(tasks)``: evaluates ``judge.evaluate(*task)`` for each task, in order (default: here,
+    serially; pass a process pool's, built on ``judge``). ``ParameterError`` for a negative position,
+    trials < 1, or a design without a tolerance and no ``position``."""
+    rc = config["robustness"]
+    tol = mech.tolerance or Tolerance()
+    if position is None and mech.tolerance is None:
+        raise ParameterError("position", "the design has no tolerance: block; give a position tolerance")
+    t = tol.position if position is None else float(position)
+    if not (t >= 0 and math.isfinite(t)):
+        raise ParameterError("position", f"expected a non-negative length, got {t:g}")
+    n = int(rc["trials"] if trials is None else trials)
+    if n < 1:
+        raise ParameterError("trials", f"expected a whole number ≥ 1, got {n}")
+    seed = int(rc["seed"] if seed is None else seed)
+    th = thresholds if thresholds is not None else design_thresholds(mech, config)
+    judge = judge if judge is not None else CopyJudge(mech, config, th, tol.axis, seed)
+    mapper = mapper or (lambda tasks: [judge.evaluate(*a) for a in tasks])
+    required = float(rc["required"])
+    verdicts = mapper([(i, t) for i in range(n)])
+    cert = Certificate(t, tol.axis, required, seed, list(verdicts))
+    steps = int(rc["margin_steps"])
+    if margin and steps > 0:
+        cert.margin, cert.levels = _margin(judge, mapper, n, required, t or 1e-3 * mech.reference_length,
+                                           cert.ok if t > 0 else None, steps, max(1, batch))
+    return cert
+
+
+def _margin(judge, mapper, n, required, t, holds_at_t, steps, batch) -> tuple[float, list[tuple[float, bool]]]:
+    """The bisection of the module docstring: (margin, the levels tried)."""
+    if holds_at_t is None:
+        holds_at_t = _level_holds(judge, mapper, n, required, t, batch)
+    levels = [(t, bool(holds_at_t))]
+    lo, hi = (t, math.inf) if holds_at_t else (0.0, t)
+    for _ in range(steps):
+        d = 2 * lo if math.isinf(hi) else 0.5 * (lo + hi)
+        holds = _level_holds(judge, mapper, n, required, d, batch)
+        levels.append((d, holds))
+        lo, hi = (d, hi) if holds else (lo, d)
+    return lo, levels

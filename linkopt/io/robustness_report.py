@@ -1,0 +1,60 @@
+"""The fabrication-tolerance certificate as plain data, in the mechanism file's units (``check --json``'s
+``robustness`` object, and the sentences the CLI prints and the optimized file's header holds)."""
+
+from __future__ import annotations
+
+import math
+
+from ..analysis import Certificate, target_grid
+from ..model import SINGULARITY_WORD, Mechanism
+
+__all__ = ["robustness_report", "certificate_line"]
+
+
+def _reason(mech: Mechanism, targets, reason: tuple[str, object]) -> dict:
+    what, detail = reason
+    if what == "unreached":
+        b = targets[int(detail)] * mech.ee_scales()
+        point = {v.name: float(x) for v, x in zip(mech.end_effector, b)}
+        text = "target (" + ", ".join(f"{k}={x:.4g}" for k, x in point.items()) + ") out of reach"
+        return {"reason": "unreached", "target": point, "text": text}
+    if what == "singular":
+        word = SINGULARITY_WORD[str(detail)]
+        return {"reason": "singular", "kind": word, "text": f"within α− of a {word} singularity"}
+    return {"reason": "failed", "message": str(detail), "text": str(detail)}
+
+
+def _length(mech: Mechanism, x: float | None) -> float | None:
+    return None if x is None else float(x / mech.units.length_scale)
+
+
+def robustness_report(mech: Mechanism, cert: Certificate, config: dict, worst: int = 3) -> dict:
+    """``check --json``'s ``robustness``: trials, passed, rate, interval, required, ok, the tolerance
+    (position, axis), seed, margin (file units; None if not computed), the margin's levels tried,
+    reasons [{reason, target | kind | message, text, copies}] most frequent first, the worst copies."""
+    targets = target_grid(mech, int(config["sampling"]["per_dimension"]))
+    reasons = sorted(cert.reasons.items(), key=lambda kv: (-kv[1], str(kv[0])))
+    lo, hi = cert.interval
+    return {
+        "trials": cert.trials, "passed": cert.passed, "rate": cert.rate, "interval": [lo, hi],
+        "required": cert.required, "ok": cert.ok, "seed": cert.seed,
+        "position": _length(mech, cert.position), "axis": float(cert.axis / mech.units.angle_scale),
+        "margin": _length(mech, cert.margin),
+        "margin_levels": [{"position": _length(mech, d), "holds": h} for d, h in cert.levels],
+        "reasons": [{**_reason(mech, targets, r), "copies": n} for r, n in reasons],
+        "worst": [{"copy": v.index, "f_design": v.f_design if math.isfinite(v.f_design) else None,
+                   "reasons": [_reason(mech, targets, r)["text"] for r in v.reasons]} for v in cert.worst(worst)],
+    }
+
+
+def certificate_line(mech: Mechanism, rep: dict) -> str:
+    """One sentence: ``198 of 200 copies pass at ±0.25 mm, 0.5 deg (99.0 %, 95 % interval 96.4–99.7 %;
+    required 95 %); margin ±0.61 mm``."""
+    u = mech.units
+    tol = f"±{rep['position']:.4g} {u.length}" + (f", axes {rep['axis']:.4g} {u.angle}" if rep["axis"] else "")
+    lo, hi = rep["interval"]
+    text = (f"{rep['passed']} of {rep['trials']} copies pass at {tol} ({100 * rep['rate']:.1f} %, 95 % interval "
+            f"{100 * lo:.1f}–{100 * hi:.1f} %; required {100 * rep['required']:.4g} %)")
+    if rep["margin"] is not None:
+        text += f"; margin ±{rep['margin']:.3g} {u.length}"
+    return text
