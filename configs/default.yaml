@@ -28,6 +28,6 @@ robustness:
   trials: 200               # perturbed copies judged like check judges a design
   required: 0.95            # the pass rate a design needs
   seed: 0                   # the copies' random directions (copy i from (seed, i))
-  margin_steps: 4           # bisection steps of the tolerance margin (0: no margin)
+  margin_steps: 3           # bisection steps of the tolerance margin (0: no margin)
   copies: 4                 # optimize: perturbed copies in the robust objective (0: nominal only)
   inflate: 1.5              # optimize: those copies are off by up to inflate x the file's tolerance

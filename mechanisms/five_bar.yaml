@@ -26,3 +26,5 @@ design:
   elbow_y:   {value: 60, bounds: [20, 100],
               moves: [{joint: elbow_l, field: at.y}, {joint: elbow_r, field: at.y}]}
   tip_y:     {value: 100, bounds: [60, 160], moves: [{joint: tip, field: at.y}]}
+# fabrication tolerance: each coordinate of each joint location within ±0.25 mm (a printer or a mill)
+tolerance: {position: 0.25}

@@ -14,7 +14,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..errors import MechanismError
-from ..io import dump_mechanism, load_mechanism, resolve_config
+from ..io import certificate_line, dump_mechanism, load_mechanism, resolve_config, robustness_report
 from ..optimize import (
     CheckpointError,
     RunFolderError,
@@ -161,7 +161,8 @@ def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, res
         try:
             res = optimize_design(mech, cfg, workers=workers, iterations=iterations, seed=seed, run_dir=run.run_dir,
                                   resume=resume, executor=executor, scheduler=use_scheduler,
-                                  callback=lambda info: _on_iteration(info, progress, lines))
+                                  callback=lambda info: _on_iteration(info, progress, lines),
+                                  on_certify=lambda n: _on_certify(n, progress, level > QUIET))
         except RunFolderError as e:
             raise _run_error(e) from None
         except RunWriteError as e:
@@ -172,13 +173,15 @@ def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, res
         finally:
             if progress is not None:
                 progress.stop()
-    best, written, problem = _write_design(run, res, file)
+    best, written, problem = _write_design(run, res, file, _certificate_note(res, cfg))
     if plots:
         if level > QUIET:
             err.print(f"writing before/after maps into {run.run_dir} … (Ctrl-C stops it; the design is written)",
                       highlight=False, markup=False)
         _optimize_plots(mech, best, cfg, run)
     data = _outcome(mech, res, run, written)
+    if res.certificate is not None:
+        data["robustness"] = robustness_report(res.mech, res.certificate, cfg)
     if as_json:
         print_json(data)
     else:
@@ -199,15 +202,22 @@ def _fail(text: str):
     raise typer.Exit(EXIT_FAIL)
 
 
-def _write_design(run, res, file: Path):
+def _certificate_note(res, cfg) -> str:
+    """The header's line on the certificate of a design with a tolerance ("" without one)."""
+    if res.certificate is None:
+        return ""
+    return "\ntolerance certificate: " + certificate_line(res.mech, robustness_report(res.mech, res.certificate, cfg))
+
+
+def _write_design(run, res, file: Path, note: str = ""):
     """(design, path written, a one-line problem or ""): the output, else the run folder, else none."""
     try:
-        return write_optimized(run.output, res, file, dump_mechanism), run.output, ""
+        return write_optimized(run.output, res, file, dump_mechanism, note), run.output, ""
     except OSError as e:
         first = f"{run.output}: cannot write the design ({e.strerror or e})"
     fallback = run.run_dir / run.output.name
     try:
-        best = write_optimized(fallback, res, file, dump_mechanism)
+        best = write_optimized(fallback, res, file, dump_mechanism, note)
         run.record(fallback)
         return best, fallback, f"{first}; wrote it to {fallback} instead (the checkpoint is kept in {run.run_dir})"
     except OSError as e:
@@ -278,6 +288,14 @@ def _on_iteration(info: dict, progress, lines: bool) -> None:
                   f"{info['evaluations_per_second']:.2f} evaluations/s, {_eta(info)}", highlight=False, markup=False)
 
 
+def _on_certify(trials: int, progress, show: bool) -> None:
+    if progress is not None:
+        progress.stop()
+    if show:
+        err.print(f"certifying the best design at its tolerance ({trials} perturbed copies and the margin) …",
+                  highlight=False, markup=False)
+
+
 def _optimize_plots(before, after, cfg, run) -> None:
     """Before/after maps and drawings into the run folder (needs linkopt.viz), listed in its manifest."""
     try:  # matplotlib: imported only when asked for (≈0.3 s of start-up otherwise)
@@ -323,6 +341,9 @@ def _render_outcome(mech, res, data: dict, level: int) -> None:
         mark = "" if abs(c["after"] - c["before"]) < 1e-12 else " *"
         t.add_row(f"{name}{mark}", fmt(c["before"], 6), fmt(c["after"], 6))
     out.print(t)
+    if "robustness" in data:
+        out.print(f"tolerance: {certificate_line(res.mech, data['robustness'])}", highlight=False, markup=False,
+                  soft_wrap=True)
     out.print(done)
     if data["output"] is not None:
         out.print(f"wrote {data['output']} (history and checkpoint in {data['run_dir']})")

@@ -56,7 +56,7 @@ DEFAULT_CONFIG: dict[str, Any] = {
         "trials": 200,  # perturbed copies judged by the certificate
         "required": 0.95,  # the pass rate it needs
         "seed": 0,  # the copies' random directions
-        "margin_steps": 4,  # bisection steps of the tolerance margin (0: no margin)
+        "margin_steps": 3,  # bisection steps of the tolerance margin (0: no margin)
         "copies": 4,  # optimize: perturbed copies in the robust objective (0: the nominal design only)
         "inflate": 1.5,  # optimize: those copies are off by up to inflate x the file's tolerance
     },

@@ -31,7 +31,8 @@ def _length(mech: Mechanism, x: float | None) -> float | None:
 def robustness_report(mech: Mechanism, cert: Certificate, config: dict, worst: int = 3) -> dict:
     """``check --json``'s ``robustness``: trials, passed, rate, interval, required, ok, the tolerance
     (position, axis), seed, margin (file units; None if not computed), the margin's levels tried,
-    reasons [{reason, target | kind | message, text, copies}] most frequent first, the worst copies."""
+    reasons [{reason, target | kind | message, text, copies}] most frequent first, the worst copies.
+    ``margin_is_lower_bound``: every level tried held (the margin is at least that)."""
     targets = target_grid(mech, int(config["sampling"]["per_dimension"]))
     reasons = sorted(cert.reasons.items(), key=lambda kv: (-kv[1], str(kv[0])))
     lo, hi = cert.interval
@@ -40,6 +41,8 @@ def robustness_report(mech: Mechanism, cert: Certificate, config: dict, worst: i
         "required": cert.required, "ok": cert.ok, "seed": cert.seed,
         "position": _length(mech, cert.position), "axis": float(cert.axis / mech.units.angle_scale),
         "margin": _length(mech, cert.margin),
+        # no level failed: the margin is only a lower bound (the bisection never bracketed it)
+        "margin_is_lower_bound": bool(cert.levels) and all(h for _, h in cert.levels),
         "margin_levels": [{"position": _length(mech, d), "holds": h} for d, h in cert.levels],
         "reasons": [{**_reason(mech, targets, r), "copies": n} for r, n in reasons],
         "worst": [{"copy": v.index, "f_design": v.f_design if math.isfinite(v.f_design) else None,
@@ -56,5 +59,5 @@ def certificate_line(mech: Mechanism, rep: dict) -> str:
     text = (f"{rep['passed']} of {rep['trials']} copies pass at {tol} ({100 * rep['rate']:.1f} %, 95 % interval "
             f"{100 * lo:.1f}–{100 * hi:.1f} %; required {100 * rep['required']:.4g} %)")
     if rep["margin"] is not None:
-        text += f"; margin ±{rep['margin']:.3g} {u.length}"
+        text += f"; margin {'≥ ' if rep['margin_is_lower_bound'] else ''}±{rep['margin']:.3g} {u.length}"
     return text

@@ -35,12 +35,13 @@ from typing import Callable
 
 import numpy as np
 
-from ..analysis import Thresholds, design_thresholds
+from ..analysis import Certificate, CopyJudge, Thresholds, certify, design_thresholds
 from ..errors import ParameterError
 from ..model import Mechanism
 from .checkpoint import FORMAT, check_resume, load_checkpoint, problem_record
 from .executors import Evaluator, ExecutorLost
-from .problem import DesignProblem, ParticleResult
+from .problem import ParticleResult
+from .robust import design_problem, nominal_passes
 from .pso import PSO, PSOConfig, best_of, better
 from .run import CHECKPOINT, write_run_files
 
@@ -72,6 +73,9 @@ class OptimizeResult:
     initial: dict = field(default_factory=dict)
     thresholds: Thresholds | None = None
     seed: int | None = None
+    #: a design with a tolerance: the best design's certificate (None if interrupted first); ``success``
+    #: then also needs it to hold
+    certificate: Certificate | None = None
 
 
 @dataclass
@@ -231,6 +235,7 @@ def optimize_design(
     executor: str = "local",
     scheduler: str | None = None,
     callback: Callable[[dict], None] | None = None,
+    on_certify: Callable[[int], None] | None = None,
 ) -> OptimizeResult:
     """Optimize ``mech``'s design parameters (see module docstring).
 
@@ -239,6 +244,8 @@ def optimize_design(
     if the run goes to its iteration limit; ``passes``: the best design passes; ``stale``: the
     iterations since the best last improved, ``patience`` the limit of those; ``eta_patience``:
     once the best passes, the seconds left if it does not improve again, else None).
+    A design with a tolerance: its best design is then certified (`linkopt.analysis.certify`,
+    ``on_certify(trials)`` called first) into ``certificate``, and ``success`` needs it to hold.
     Ctrl-C (KeyboardInterrupt) stops after the last completed iteration and
     returns the best design so far with ``status = 2``; the worker processes are killed
     at once (a second Ctrl-C while they stop changes nothing). A lost executor (the Dask
@@ -251,7 +258,7 @@ def optimize_design(
     o = config["optimizer"]
     n_workers = int(o["workers"] if workers is None else workers) or (os.cpu_count() or 1)
     th = design_thresholds(mech, config)
-    problem = DesignProblem(mech, config, th)
+    problem = design_problem(mech, config, th)
     run_dir = Path(run_dir) if run_dir is not None else None
     ckpt = run_dir / CHECKPOINT if run_dir is not None else None
     run = _start(mech, config, seed, iterations, ckpt if resume else None)
@@ -291,7 +298,33 @@ def optimize_design(
         status, message = 3, f"lost {e.what} at iteration {run.pso.iteration + 1} ({e.cause})"
     finally:
         _close(ev_pool, stop)
-    return _result(mech, run, th, status, message, seed, run.elapsed0 + time.perf_counter() - t_start)
+    res = _result(mech, run, th, status, message, seed, run.elapsed0 + time.perf_counter() - t_start)
+    if mech.tolerance is not None and status in (0, 1):
+        _certify_result(res, config, n_workers, on_certify)
+        res.seconds = run.elapsed0 + time.perf_counter() - t_start
+    return res
+
+
+def _certify_result(res: OptimizeResult, config: dict, n_workers: int, on_certify) -> None:
+    """The best design's certificate (`linkopt.analysis.certify`) into ``res``; success needs it to hold
+    and the nominal design to pass. Ctrl-C meanwhile: status 2, no certificate."""
+    best = res.mech
+    trials = int(config["robustness"]["trials"])
+    if on_certify is not None:
+        on_certify(trials)
+    judge = CopyJudge(best, config, res.thresholds, best.tolerance.axis, int(config["robustness"]["seed"]))
+    pool = Evaluator(judge, max(1, min(n_workers, trials)))
+    stop = True
+    try:
+        res.certificate = certify(best, config, thresholds=res.thresholds, judge=judge, mapper=pool.map,
+                                  batch=2 * max(1, n_workers))
+        stop = False
+    except KeyboardInterrupt:
+        res.status, res.message = 2, "interrupted while certifying the best design at its tolerance"
+    finally:
+        _close(pool, stop)
+    res.success = bool(res.certificate is not None and res.certificate.ok
+                       and nominal_passes(res.objective, res.success, config))
 
 
 def _close(ev_pool: Evaluator, cancel: bool) -> None:

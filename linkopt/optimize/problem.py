@@ -103,6 +103,10 @@ class DesignProblem:
     def evaluate(self, p, warm=None, want_gradient=False, cutoff=np.inf, cutoff_passes=False) -> ParticleResult:
         """F(p) (O1) and what the driver needs; ``cutoff``: the particle's best F (and whether
         that design passes), below which a design must come to matter (early rejection)."""
+        return self._evaluated(p, warm, want_gradient, cutoff, cutoff_passes)[0]
+
+    def _evaluated(self, p, warm, want_gradient, cutoff, cutoff_passes) -> tuple[ParticleResult, object]:
+        """`evaluate`'s result and the design's `DesignEvaluation` (None when rejected early or failed)."""
         t0 = time.perf_counter()
         p = np.asarray(p, dtype=float)
         try:
@@ -112,7 +116,7 @@ class DesignProblem:
             if np.isfinite(cutoff):
                 rejected = self._reject_early(mech, k, pen, warm, cutoff, cutoff_passes, t0)
                 if rejected is not None:
-                    return rejected
+                    return rejected, None
             w = None if not warm else WarmStart.from_motor_values(warm)
             ev = evaluate_design(mech, self.config, thresholds=self.thresholds, warm=w)
             F = ev.f_design + pen
@@ -122,10 +126,10 @@ class DesignProblem:
                 grad = [float(x) for x in g] if np.all(np.isfinite(g)) else None
             return ParticleResult(float(F), float(ev.f_design), float(ev.reachability), float(ev.singularity),
                                   bool(ev.passes), False, grad, [s.a.tolist() for s in ev.ik],
-                                  time.perf_counter() - t0)
+                                  time.perf_counter() - t0), ev
         except (ValueError, FloatingPointError, np.linalg.LinAlgError) as e:  # a degenerate design
             return ParticleResult(np.inf, np.inf, np.inf, np.inf, False, False, None, None,
-                                  time.perf_counter() - t0, f"evaluation failed: {e}")
+                                  time.perf_counter() - t0, f"evaluation failed: {e}"), None
 
     def _reject_early(self, mech, k, pen, warm, cutoff, cutoff_passes, t0) -> ParticleResult | None:
         """The partial result when the first target of the k^d grid alone makes the design worse

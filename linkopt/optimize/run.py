@@ -204,7 +204,11 @@ def optimized_header(file: Path, res) -> str:
 
 def optimized_description(file: Path, res) -> str:
     """The optimized file's description: what it is, then the initial design's own words."""
+    cert = getattr(res, "certificate", None)
     verdict = "passes linkopt check" if res.success else "does NOT pass linkopt check yet"
+    if cert is not None:
+        verdict = ("passes linkopt check --tolerance (at its fabrication tolerance)" if res.success else
+                   "does NOT pass linkopt check --tolerance (at its fabrication tolerance) yet")
     first = (f"The design of {file}, optimized by linkopt ({res.iterations} iterations); it {verdict}. "
              "What follows describes the initial design.")
     return first + ("\n" + res.mech.description if res.mech.description else "")

@@ -1,0 +1,115 @@
+r"""The robust design problem: F(p) of a design that must still work once it is built.
+
+For a file with a ``tolerance:`` block (and ``robustness.copies`` K > 0), every particle is judged
+on its nominal design and on K perturbed copies of it, copy k built from the fixed random numbers
+of `linkopt.analysis.copy_directions` (stream `ROBUST_STREAM`, not the certificate's) at
+``inflate`` × the file's tolerance (R1, R2 of `linkopt.analysis.robustness`): common random
+numbers, so F stays a deterministic function of p for the PSO. With pen(p) the regularizer of (O1):
+
+    stage 0, the nominal design fails:     F = 2 + f_design(p) + pen(p)                      (B0)
+    stage 1, a copy fails:                 F = 1 + q/(1 + q),  q = 1/K Σ_k f_design(p; k) + pen(p)  (B1)
+    stage 2, all pass (feasible):          F = 1/(K+1) Σ_{d ∈ nominal, copies} h_d + pen(p)          (B2)
+
+with h_d = max over d's IK and adversarial samples of f_sing / α−, the share of α− that the
+nearest singularity uses (< 1 when d passes): the margin. Stages never overlap (B0 ≥ 2 > B1 ≥ 1
+> ... and stage 2 is feasible, which beats any infeasible design, Deb's rule), so a design that
+reaches every target is never traded for one that does not, nor a robust one for a fragile one;
+among feasible designs the margin h outweighs closeness to p0 (pen is ½μ‖Δp/w‖², small
+next to h ≤ 1), instead of the regularizer alone pulling the design back to the edge of failure.
+
+Early rejection works in stage 0 as in `DesignProblem` (the cutoff shifted by 2); a particle
+whose best is in stage 1 or 2 rejects a design whose first target is out of reach. The
+gradient is the nominal one in stage 0 (B0 differs from (O1) by a constant); stages 1 and 2
+take PSO steps.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..analysis import DesignEvaluation, evaluate_design, perturbed_copy
+from ..model import Mechanism
+from .problem import DesignProblem, ParticleResult, WarmStart
+
+__all__ = ["RobustProblem", "design_problem", "nominal_passes", "ROBUST_STREAM", "headroom"]
+
+#: the random stream of the optimizer's copies (the certificate's is 0)
+ROBUST_STREAM = 1
+_STAGE0, _STAGE1 = 2.0, 1.0
+
+
+def headroom(ev: DesignEvaluation) -> float:
+    """max f_sing / α− over an evaluation's IK and adversarial samples (h of B2; inf if not finite)."""
+    f = [s.measure.f_sing for s in ev.ik] + [s.measure.f_sing for s in ev.adversarial]
+    h = max(f) / ev.thresholds.alpha_minus if f else 0.0
+    return float(h) if math.isfinite(h) else math.inf
+
+
+@dataclass
+class RobustProblem(DesignProblem):
+    """F(p) of (B0)-(B2) for one initial design with a tolerance; picklable like `DesignProblem`."""
+
+    copies: int = 4
+    inflate: float = 1.5
+    seed: int = 0
+
+    def evaluate(self, p, warm=None, want_gradient=False, cutoff=np.inf, cutoff_passes=False) -> ParticleResult:
+        """F(p) of (B0)-(B2); ``cutoff``, ``cutoff_passes``: the particle's best, as in `DesignProblem`."""
+        t0 = time.perf_counter()
+        if cutoff >= _STAGE0:
+            r, nominal = self._evaluated(p, warm, want_gradient, cutoff - _STAGE0, cutoff_passes)
+        else:  # the particle's best reaches every target: a design whose first target fails is worse
+            r, nominal = self._evaluated(p, warm, want_gradient, 0.0 if np.isfinite(cutoff) else np.inf, False)
+        if r.partial or not r.passes:
+            r.objective += _STAGE0
+            return r
+        mech = self.mech.with_parameters(np.asarray(p, dtype=float))
+        evs = self._copies(mech, WarmStart.from_motor_values(r.warm))
+        pen = self.penalty(p)
+        if all(ev is not None and ev.passes for ev in evs):
+            h = [headroom(nominal)] + [headroom(ev) for ev in evs]
+            r.objective = float(np.mean(h)) + pen
+            r.message = f"all {len(evs)} copies pass; margin h {r.objective - pen:.4g}"
+        else:
+            q = float(np.mean([ev.f_design if ev is not None else math.inf for ev in evs])) + pen
+            r.objective = _STAGE1 + (q / (1.0 + q) if math.isfinite(q) else 1.0 - 1e-12)
+            r.passes = False
+            r.message = f"{sum(ev is not None and ev.passes for ev in evs)} of {len(evs)} copies pass"
+        r.gradient = None
+        r.seconds = time.perf_counter() - t0
+        return r
+
+    def _copies(self, mech: Mechanism, warm) -> list[DesignEvaluation | None]:
+        """The K copies' evaluations (None where one failed), warm-started from the nominal design."""
+        tol = mech.tolerance
+        out: list[DesignEvaluation | None] = []
+        for k in range(self.copies):
+            copy = perturbed_copy(mech, k, self.inflate * tol.position, self.inflate * tol.axis, self.seed,
+                                  ROBUST_STREAM)
+            try:
+                out.append(evaluate_design(copy, self.config, thresholds=self.thresholds, warm=warm))
+            except (ValueError, FloatingPointError, np.linalg.LinAlgError):
+                out.append(None)
+        return out
+
+
+def design_problem(mech: Mechanism, config: dict, thresholds) -> DesignProblem:
+    """The problem of (O1), or the robust one of (B0)-(B2) for a design with a tolerance and
+    ``robustness.copies`` > 0."""
+    rc = config["robustness"]
+    if mech.tolerance is None or int(rc["copies"]) == 0:
+        return DesignProblem(mech, config, thresholds)
+    return RobustProblem(mech, config, thresholds, copies=int(rc["copies"]), inflate=float(rc["inflate"]),
+                         seed=int(rc["seed"]))
+
+
+def nominal_passes(objective: float, passes: bool, config: dict) -> bool:
+    """Whether a best design of objective F and feasibility ``passes`` reaches every target free of
+    singularities (its nominal design passes): for the robust problem, a stage below 0 (F < 2)."""
+    if passes:
+        return True
+    return int(config["robustness"]["copies"]) > 0 and objective < _STAGE0
