@@ -27,7 +27,7 @@ from linkopt.cli import app
 from linkopt.errors import ParameterError
 from linkopt.io import dump_mechanism, load_mechanism, parse_mechanism, resolve_config
 from linkopt.model import Tolerance
-from linkopt.optimize import optimize_design
+from linkopt.optimize import optimize_design, optimized_header
 
 ROOT = Path(__file__).resolve().parents[1]
 OPT_FIVE_BAR = ROOT / "mechanisms" / "optimized" / "five_bar.yaml"
@@ -147,6 +147,10 @@ def test_robust_optimization_passes_more_copies_than_the_plain_one(tmp_path):
     plain_cert = certify(replace(res_plain.mech, tolerance=robust.tolerance), cfg)
     assert res_robust.certificate.passed > plain_cert.passed
     assert res_robust.success == res_robust.certificate.ok
+    # the optimized file keeps the tolerance and records its certificate in the header
+    text = dump_mechanism(res_robust.mech, optimized_header(Path("r.yaml"), res_robust))
+    assert f"tolerance certificate (linkopt check --tolerance): {res_robust.certificate.passed} of 12 copies" in text
+    assert parse_mechanism(text, "again.yaml").tolerance == robust.tolerance
 
 
 @pytest.mark.parametrize("block, path, expected", [

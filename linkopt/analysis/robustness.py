@@ -44,7 +44,7 @@ from .design import design_thresholds, evaluate_design
 from .thresholds import Thresholds
 
 __all__ = ["CopyVerdict", "CopyJudge", "Certificate", "copy_directions", "perturbed_copy", "wilson_interval",
-           "certify", "CERTIFICATE_STREAM"]
+           "certify", "describe_certificate", "CERTIFICATE_STREAM"]
 
 #: the random stream of the certificate's copies (an optimizer's own copies use another)
 CERTIFICATE_STREAM = 0
@@ -170,6 +170,11 @@ class Certificate:
         """How many failing copies have each reason (`CopyVerdict.reasons`)."""
         return Counter(r for v in self.verdicts for r in dict.fromkeys(v.reasons))
 
+    @property
+    def margin_is_lower_bound(self) -> bool:
+        """Every margin level tried held: the margin is at least ``margin`` (never bracketed)."""
+        return bool(self.levels) and all(h for _, h in self.levels)
+
     def worst(self, k: int = 3) -> list[CopyVerdict]:
         """The ``k`` failing copies with the largest f_design (then the lowest index)."""
         failing = [v for v in self.verdicts if not v.passes]
@@ -240,3 +245,18 @@ def _margin(judge, mapper, n, required, t, holds_at_t, steps, batch) -> tuple[fl
         levels.append((d, holds))
         lo, hi = (d, hi) if holds else (lo, d)
     return lo, levels
+
+
+def describe_certificate(cert: Certificate, mech: Mechanism) -> str:
+    """One sentence in ``mech``'s file units: ``198 of 200 copies pass at ±0.25 mm (99.0 %, 95 % interval
+    96.4–99.7 %; required 95 %); margin ±0.61 mm`` (``margin ≥ ±D`` when `margin_is_lower_bound`)."""
+    u = mech.units
+    tol = f"±{cert.position / u.length_scale:.4g} {u.length}"
+    if cert.axis:
+        tol += f", axes {cert.axis / u.angle_scale:.4g} {u.angle}"
+    lo, hi = cert.interval
+    text = (f"{cert.passed} of {cert.trials} copies pass at {tol} ({100 * cert.rate:.1f} %, 95 % interval "
+            f"{100 * lo:.1f}–{100 * hi:.1f} %; required {100 * cert.required:.4g} %)")
+    if cert.margin is not None:
+        text += f"; margin {'≥ ' if cert.margin_is_lower_bound else ''}±{cert.margin / u.length_scale:.3g} {u.length}"
+    return text

@@ -22,7 +22,6 @@ from ..analysis import (
 )
 from ..errors import MechanismError, ParameterError
 from ..io import (
-    certificate_line,
     check_report,
     csv_text,
     dense_rows,
@@ -193,7 +192,7 @@ def _certify(rep: dict, mech, cfg, th, workers: int) -> None:
     rob = rep["robustness"] = robustness_report(mech, cert, cfg)
     if not cert.ok:
         rep["ok"] = False
-        rep["verdict"].append(f"at its tolerance, {certificate_line(mech, rob)}")
+        rep["verdict"].append(f"at its tolerance, {rob['summary']}")
 
 
 def _within_limits(mech, cfg, samples: int | None, dense: int | None, config: Path | None,
@@ -272,7 +271,7 @@ def _render_check(mech, rep, level: int) -> None:
 
 
 def _render_robustness(mech, rob: dict) -> None:
-    out.print(f"tolerance: {certificate_line(mech, rob)}", highlight=False, markup=False, soft_wrap=True)
+    out.print(f"tolerance: {rob['summary']}", highlight=False, markup=False, soft_wrap=True)
     for r in rob["reasons"]:
         out.print(f"  {r['copies']} cop{'y' if r['copies'] == 1 else 'ies'}: {r['text']}", highlight=False,
                   markup=False, soft_wrap=True)

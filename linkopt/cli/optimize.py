@@ -14,7 +14,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..errors import MechanismError
-from ..io import certificate_line, dump_mechanism, load_mechanism, resolve_config, robustness_report
+from ..io import dump_mechanism, load_mechanism, resolve_config, robustness_report
 from ..optimize import (
     CheckpointError,
     RunFolderError,
@@ -173,7 +173,7 @@ def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, res
         finally:
             if progress is not None:
                 progress.stop()
-    best, written, problem = _write_design(run, res, file, _certificate_note(res, cfg))
+    best, written, problem = _write_design(run, res, file)
     if plots:
         if level > QUIET:
             err.print(f"writing before/after maps into {run.run_dir} … (Ctrl-C stops it; the design is written)",
@@ -202,22 +202,15 @@ def _fail(text: str):
     raise typer.Exit(EXIT_FAIL)
 
 
-def _certificate_note(res, cfg) -> str:
-    """The header's line on the certificate of a design with a tolerance ("" without one)."""
-    if res.certificate is None:
-        return ""
-    return "\ntolerance certificate: " + certificate_line(res.mech, robustness_report(res.mech, res.certificate, cfg))
-
-
-def _write_design(run, res, file: Path, note: str = ""):
+def _write_design(run, res, file: Path):
     """(design, path written, a one-line problem or ""): the output, else the run folder, else none."""
     try:
-        return write_optimized(run.output, res, file, dump_mechanism, note), run.output, ""
+        return write_optimized(run.output, res, file, dump_mechanism), run.output, ""
     except OSError as e:
         first = f"{run.output}: cannot write the design ({e.strerror or e})"
     fallback = run.run_dir / run.output.name
     try:
-        best = write_optimized(fallback, res, file, dump_mechanism, note)
+        best = write_optimized(fallback, res, file, dump_mechanism)
         run.record(fallback)
         return best, fallback, f"{first}; wrote it to {fallback} instead (the checkpoint is kept in {run.run_dir})"
     except OSError as e:
@@ -342,7 +335,7 @@ def _render_outcome(mech, res, data: dict, level: int) -> None:
         t.add_row(f"{name}{mark}", fmt(c["before"], 6), fmt(c["after"], 6))
     out.print(t)
     if "robustness" in data:
-        out.print(f"tolerance: {certificate_line(res.mech, data['robustness'])}", highlight=False, markup=False,
+        out.print(f"tolerance: {data['robustness']['summary']}", highlight=False, markup=False,
                   soft_wrap=True)
     out.print(done)
     if data["output"] is not None:

@@ -32,7 +32,6 @@ from .report import (
     verdict,
 )
 from .robustness_report import (
-    certificate_line,
     robustness_report,
 )
 from .table import (
@@ -69,7 +68,6 @@ __all__ = [
     "info_report",
     "verdict",
     "robustness_report",
-    "certificate_line",
     "Table",
     "TIME_COLUMNS",
     "read_table",

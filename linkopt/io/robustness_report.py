@@ -1,14 +1,14 @@
 """The fabrication-tolerance certificate as plain data, in the mechanism file's units (``check --json``'s
-``robustness`` object, and the sentences the CLI prints and the optimized file's header holds)."""
+and ``optimize --json``'s ``robustness`` object)."""
 
 from __future__ import annotations
 
 import math
 
-from ..analysis import Certificate, target_grid
+from ..analysis import Certificate, describe_certificate, target_grid
 from ..model import SINGULARITY_WORD, Mechanism
 
-__all__ = ["robustness_report", "certificate_line"]
+__all__ = ["robustness_report"]
 
 
 def _reason(mech: Mechanism, targets, reason: tuple[str, object]) -> dict:
@@ -32,7 +32,8 @@ def robustness_report(mech: Mechanism, cert: Certificate, config: dict, worst: i
     """``check --json``'s ``robustness``: trials, passed, rate, interval, required, ok, the tolerance
     (position, axis), seed, margin (file units; None if not computed), the margin's levels tried,
     reasons [{reason, target | kind | message, text, copies}] most frequent first, the worst copies.
-    ``margin_is_lower_bound``: every level tried held (the margin is at least that)."""
+    ``margin_is_lower_bound``: every level tried held (the margin is at least that); ``summary``: one
+    sentence (`describe_certificate`)."""
     targets = target_grid(mech, int(config["sampling"]["per_dimension"]))
     reasons = sorted(cert.reasons.items(), key=lambda kv: (-kv[1], str(kv[0])))
     lo, hi = cert.interval
@@ -42,22 +43,10 @@ def robustness_report(mech: Mechanism, cert: Certificate, config: dict, worst: i
         "position": _length(mech, cert.position), "axis": float(cert.axis / mech.units.angle_scale),
         "margin": _length(mech, cert.margin),
         # no level failed: the margin is only a lower bound (the bisection never bracketed it)
-        "margin_is_lower_bound": bool(cert.levels) and all(h for _, h in cert.levels),
+        "margin_is_lower_bound": cert.margin_is_lower_bound,
         "margin_levels": [{"position": _length(mech, d), "holds": h} for d, h in cert.levels],
+        "summary": describe_certificate(cert, mech),
         "reasons": [{**_reason(mech, targets, r), "copies": n} for r, n in reasons],
         "worst": [{"copy": v.index, "f_design": v.f_design if math.isfinite(v.f_design) else None,
                    "reasons": [_reason(mech, targets, r)["text"] for r in v.reasons]} for v in cert.worst(worst)],
     }
-
-
-def certificate_line(mech: Mechanism, rep: dict) -> str:
-    """One sentence: ``198 of 200 copies pass at ±0.25 mm, 0.5 deg (99.0 %, 95 % interval 96.4–99.7 %;
-    required 95 %); margin ±0.61 mm``."""
-    u = mech.units
-    tol = f"±{rep['position']:.4g} {u.length}" + (f", axes {rep['axis']:.4g} {u.angle}" if rep["axis"] else "")
-    lo, hi = rep["interval"]
-    text = (f"{rep['passed']} of {rep['trials']} copies pass at {tol} ({100 * rep['rate']:.1f} %, 95 % interval "
-            f"{100 * lo:.1f}–{100 * hi:.1f} %; required {100 * rep['required']:.4g} %)")
-    if rep["margin"] is not None:
-        text += f"; margin {'≥ ' if rep['margin_is_lower_bound'] else ''}±{rep['margin']:.3g} {u.length}"
-    return text

@@ -28,6 +28,7 @@ from typing import Callable, Iterator
 
 from .. import __version__
 from ..atomic import write_atomic
+from ..analysis import describe_certificate
 from ..model import Mechanism
 from .folder import (
     LOCK,
@@ -199,7 +200,14 @@ def optimized_header(file: Path, res) -> str:
             f"(reachability {res.reachability:.3g}, singularity {res.singularity:.3g}); "
             f"{'passes' if res.success else 'does NOT pass'}; {res.iterations} iterations, {res.evaluations} evaluations, "
             f"{res.seconds:.0f} s.\n"
-            "singularity: holds the initial design's reference length and alpha_minus.")
+            "singularity: holds the initial design's reference length and alpha_minus."
+            + _certificate_line(res))
+
+
+def _certificate_line(res) -> str:
+    """The header's line on the certificate of a design with a tolerance ("" without one)."""
+    cert = getattr(res, "certificate", None)
+    return "" if cert is None else f"\ntolerance certificate (linkopt check --tolerance): {describe_certificate(cert, res.mech)}."
 
 
 def optimized_description(file: Path, res) -> str:
