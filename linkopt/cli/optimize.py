@@ -285,7 +285,7 @@ def _on_certify(trials: int, progress, show: bool) -> None:
     if progress is not None:
         progress.stop()
     if show:
-        err.print(f"certifying the best design at its tolerance ({trials} perturbed copies and the margin) …",
+        err.print(f"certifying the best design at its tolerance ({trials} perturbed copies) …",
                   highlight=False, markup=False)
 
 

@@ -73,8 +73,8 @@ class OptimizeResult:
     initial: dict = field(default_factory=dict)
     thresholds: Thresholds | None = None
     seed: int | None = None
-    #: a design with a tolerance: the best design's certificate (None if interrupted first); ``success``
-    #: then also needs it to hold
+    #: a design with a tolerance: the best design's certificate (None if it fails nominally or the run was
+    #: interrupted); ``success`` then also needs it to hold
     certificate: Certificate | None = None
 
 
@@ -299,8 +299,8 @@ def optimize_design(
     finally:
         _close(ev_pool, stop)
     res = _result(mech, run, th, status, message, seed, run.elapsed0 + time.perf_counter() - t_start)
-    if mech.tolerance is not None and status in (0, 1):
-        _certify_result(res, config, n_workers, on_certify)
+    if mech.tolerance is not None and status in (0, 1) and nominal_passes(res.objective, res.success, config):
+        _certify_result(res, config, n_workers, on_certify)  # a design that fails nominally has nothing to certify
         res.seconds = run.elapsed0 + time.perf_counter() - t_start
     return res
 
@@ -323,8 +323,7 @@ def _certify_result(res: OptimizeResult, config: dict, n_workers: int, on_certif
         res.status, res.message = 2, "interrupted while certifying the best design at its tolerance"
     finally:
         _close(pool, stop)
-    res.success = bool(res.certificate is not None and res.certificate.ok
-                       and nominal_passes(res.objective, res.success, config))
+    res.success = bool(res.certificate is not None and res.certificate.ok)
 
 
 def _close(ev_pool: Evaluator, cancel: bool) -> None:

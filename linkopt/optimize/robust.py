@@ -6,9 +6,9 @@ of `linkopt.analysis.copy_directions` (stream `ROBUST_STREAM`, not the certifica
 ``inflate`` × the file's tolerance (R1, R2 of `linkopt.analysis.robustness`): common random
 numbers, so F stays a deterministic function of p for the PSO. With pen(p) the regularizer of (O1):
 
-    stage 0, the nominal design fails:     F = 2 + f_design(p) + pen(p)                      (B0)
-    stage 1, a copy fails:                 F = 1 + q/(1 + q),  q = 1/K Σ_k f_design(p; k) + pen(p)  (B1)
-    stage 2, all pass (feasible):          F = 1/(K+1) Σ_{d ∈ nominal, copies} h_d + pen(p)          (B2)
+    stage 0, the nominal design fails:     F = f_design(p) + pen(p)       (≥ 0; (O1) unchanged)   (B0)
+    stage 1, a copy fails:                 F = −1 + q/(1 + q) ∈ [−1, 0),  q = 1/K Σ_k f_design(p; k) + pen(p)   (B1)
+    stage 2, all pass (feasible):          F = 1/(K+1) Σ_{d ∈ nominal, copies} h_d + pen(p)                  (B2)
 
 with h_d = max over d's IK and adversarial samples of f_sing / α−, the share of α− that the
 nearest singularity uses (< 1 when d passes): the margin. Stages never overlap (B0 ≥ 2 > B1 ≥ 1
@@ -17,10 +17,10 @@ reaches every target is never traded for one that does not, nor a robust one for
 among feasible designs the margin h outweighs closeness to p0 (pen is ½μ‖Δp/w‖², small
 next to h ≤ 1), instead of the regularizer alone pulling the design back to the edge of failure.
 
-Early rejection works in stage 0 as in `DesignProblem` (the cutoff shifted by 2); a particle
-whose best is in stage 1 or 2 rejects a design whose first target is out of reach. The
-gradient is the nominal one in stage 0 (B0 differs from (O1) by a constant); stages 1 and 2
-take PSO steps.
+Early rejection works in stage 0 as in `DesignProblem`; a particle whose best is in stage 1
+or 2 rejects a design whose first target is out of reach (it is in stage 0). The gradient is
+the nominal one in stage 0 (B0 is (O1)); stages 1 and 2 take PSO steps. Until a design reaches
+every target, the run is the plain one of (O1), value for value.
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ __all__ = ["RobustProblem", "design_problem", "nominal_passes", "ROBUST_STREAM",
 
 #: the random stream of the optimizer's copies (the certificate's is 0)
 ROBUST_STREAM = 1
-_STAGE0, _STAGE1 = 2.0, 1.0
+_STAGE1 = -1.0
 
 
 def headroom(ev: DesignEvaluation) -> float:
@@ -60,12 +60,11 @@ class RobustProblem(DesignProblem):
     def evaluate(self, p, warm=None, want_gradient=False, cutoff=np.inf, cutoff_passes=False) -> ParticleResult:
         """F(p) of (B0)-(B2); ``cutoff``, ``cutoff_passes``: the particle's best, as in `DesignProblem`."""
         t0 = time.perf_counter()
-        if cutoff >= _STAGE0:
-            r, nominal = self._evaluated(p, warm, want_gradient, cutoff - _STAGE0, cutoff_passes)
-        else:  # the particle's best reaches every target: a design whose first target fails is worse
-            r, nominal = self._evaluated(p, warm, want_gradient, 0.0 if np.isfinite(cutoff) else np.inf, False)
+        if cutoff_passes or cutoff < 0:  # the best reaches every target: a design whose first target fails is worse
+            r, nominal = self._evaluated(p, warm, want_gradient, 0.0, False)
+        else:
+            r, nominal = self._evaluated(p, warm, want_gradient, cutoff, False)
         if r.partial or not r.passes:
-            r.objective += _STAGE0
             return r
         mech = self.mech.with_parameters(np.asarray(p, dtype=float))
         evs = self._copies(mech, WarmStart.from_motor_values(r.warm))
@@ -109,7 +108,7 @@ def design_problem(mech: Mechanism, config: dict, thresholds) -> DesignProblem:
 
 def nominal_passes(objective: float, passes: bool, config: dict) -> bool:
     """Whether a best design of objective F and feasibility ``passes`` reaches every target free of
-    singularities (its nominal design passes): for the robust problem, a stage below 0 (F < 2)."""
+    singularities (its nominal design passes): for the robust problem, stage 1 or 2 (F < 0 or feasible)."""
     if passes:
         return True
-    return int(config["robustness"]["copies"]) > 0 and objective < _STAGE0
+    return int(config["robustness"]["copies"]) > 0 and objective < 0
