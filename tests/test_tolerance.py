@@ -30,8 +30,10 @@ from linkopt.model import Tolerance
 from linkopt.optimize import optimize_design, optimized_header
 
 ROOT = Path(__file__).resolve().parents[1]
-OPT_FIVE_BAR = ROOT / "mechanisms" / "optimized" / "five_bar.yaml"
-OPT_NECK = ROOT / "mechanisms" / "optimized" / "neck_2dof.yaml"
+#: the optimized five-bar and 2-DOF neck as shipped before the tolerance (fixed geometries: the
+#: neck's copies fail at ±0.25 mm, the issue's "3 of 8"; the five-bar's only far beyond)
+OPT_FIVE_BAR = ROOT / "tests" / "reference" / "before_tolerance_five_bar.yaml"
+OPT_NECK = ROOT / "tests" / "reference" / "before_tolerance_neck_2dof.yaml"
 runner = CliRunner()
 
 

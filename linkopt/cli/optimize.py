@@ -114,6 +114,11 @@ def optimize(
     design passes, also the time left if it does not improve again. A line on stderr says when the maps of
     --plots are being written and, on Ctrl-C, that the run is stopping (a second Ctrl-C stops at once).
     --json: the values are in the file's units (before.reference_length as in check --json).
+
+    A file with a tolerance: block is optimized for designs that survive being built: each candidate is
+    also judged on robustness.copies perturbed copies, and a design that works is pushed away from the
+    edge of failure; the best one is certified like check --tolerance (exit 0 only if it holds; the
+    certificate is printed, in --json's `robustness` and in the optimized file's header).
     """
     level = verbosity(quiet, verbose)
     if seed is not None and seed < 0:

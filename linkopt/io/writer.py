@@ -59,7 +59,8 @@ def mechanism_document(mech: Mechanism) -> dict:
         doc["singularity"] = sing
     if mech.tolerance is not None:
         tol = mech.tolerance
-        doc["tolerance"] = {"position": tol.position / ls, "axis": tol.axis / mech.units.angle_scale}
+        parts = {"position": tol.position / ls, "axis": tol.axis / mech.units.angle_scale}
+        doc["tolerance"] = {k: v for k, v in parts.items() if v} or {"position": 0}  # a key left out is 0
     if mech.config:
         doc["config"] = dict(mech.config)
     return doc
