@@ -54,5 +54,4 @@ design:
   tip_r_x:   {value: 8, bounds: [3, 13], moves: [{joint: tip_r, field: at.x}]}
   tip_r_y:   {value: 13, bounds: [1, 25], moves: [{joint: tip_r, field: at.y}]}
   tip_r_z:   {value: 7, bounds: [-5, 21], moves: [{joint: tip_r, field: at.z}]}
-# fabrication tolerance: each coordinate of each joint location within ±0.25 mm (a printer or a mill)
-tolerance: {position: 0.25}
+tolerance: {position: 0.25}   # each coordinate of each joint location within ±0.25 mm (a printer, a mill)

@@ -23,8 +23,6 @@ end_effector:
 design:
   half_base: {value: 40, bounds: [15, 80],
               moves: [{joint: motor_l, field: at.x, scale: -1}, {joint: motor_r, field: at.x}]}
-  elbow_y:   {value: 60, bounds: [20, 100],
-              moves: [{joint: elbow_l, field: at.y}, {joint: elbow_r, field: at.y}]}
+  elbow_y:   {value: 60, bounds: [20, 100], moves: [{joint: elbow_l, field: at.y}, {joint: elbow_r, field: at.y}]}
   tip_y:     {value: 100, bounds: [60, 160], moves: [{joint: tip, field: at.y}]}
-# fabrication tolerance: each coordinate of each joint location within ±0.25 mm (a printer or a mill)
-tolerance: {position: 0.25}
+tolerance: {position: 0.25}   # each coordinate of each joint location within ±0.25 mm (a printer, a mill)

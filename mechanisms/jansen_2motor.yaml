@@ -58,5 +58,4 @@ design:
   E_x: {value: -59.2315, bounds: [-67.2315, -51.2315], moves: [{joint: ankle, field: at.x}]}
   E_y: {value: -28.0529, bounds: [-36.0529, -20.0529], moves: [{joint: ankle, field: at.y}]}
 config: {sampling: {per_dimension: 4}}
-# fabrication tolerance: each coordinate of each joint location within ±0.25 mm (a printer or a mill)
-tolerance: {position: 0.25}
+tolerance: {position: 0.25}   # each coordinate of each joint location within ±0.25 mm (a printer, a mill)

@@ -42,5 +42,4 @@ design:
                moves: [{joint: hinge_l, field: at.y}, {joint: hinge_r, field: at.y}]}
   hinge_z:    {value: 95, bounds: [80, 110],
                moves: [{joint: hinge_l, field: at.z}, {joint: hinge_r, field: at.z}]}
-# fabrication tolerance: each coordinate of each joint location within ±0.25 mm (a printer or a mill)
-tolerance: {position: 0.25}
+tolerance: {position: 0.25}   # each coordinate of each joint location within ±0.25 mm (a printer, a mill)

@@ -61,5 +61,4 @@ design:
                moves: [{joint: hinge_yaw, field: at.y}, {joint: ball_yaw, field: at.y}, {joint: motor_yaw, field: at.y}]}
   yaw_crank:  {value: 20, bounds: [8, 35],
                moves: [{joint: motor_yaw, field: at.y}]}
-# fabrication tolerance: each coordinate of each joint location within ±0.25 mm (a printer or a mill)
-tolerance: {position: 0.25}
+tolerance: {position: 0.25}   # each coordinate of each joint location within ±0.25 mm (a printer, a mill)

@@ -58,5 +58,4 @@ design:
   tip_r_y: {value: 10.6762690449, bounds: [1, 25], moves: [{joint: tip_r, field: at.y}]}
   tip_r_z: {value: 9.46300845725, bounds: [-5, 21], moves: [{joint: tip_r, field: at.z}]}
 singularity: {reference_length: 52.2398315464, alpha_minus: 51.5626574455}
-# fabrication tolerance: each coordinate of each joint location within ±0.25 mm (a printer or a mill)
-tolerance: {position: 0.25}
+tolerance: {position: 0.25}   # each coordinate of each joint location within ±0.25 mm (a printer, a mill)

@@ -63,5 +63,4 @@ design:
   E_y: {value: -27.7175076557, bounds: [-36.0529, -20.0529], moves: [{joint: ankle, field: at.y}]}
 singularity: {reference_length: 124.509947926, alpha_minus: 136.42967502}
 config: {sampling: {per_dimension: 4}}
-# fabrication tolerance: each coordinate of each joint location within ±0.25 mm (a printer or a mill)
-tolerance: {position: 0.25}
+tolerance: {position: 0.25}   # each coordinate of each joint location within ±0.25 mm (a printer, a mill)

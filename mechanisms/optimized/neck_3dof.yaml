@@ -56,5 +56,4 @@ design:
   yaw_lever: {value: 21.3377960821, bounds: [10, 45], moves: [{joint: hinge_yaw, field: at.y}, {joint: ball_yaw, field: at.y}, {joint: motor_yaw, field: at.y}]}
   yaw_crank: {value: 22.3794255621, bounds: [8, 35], moves: [{joint: motor_yaw, field: at.y}]}
 singularity: {reference_length: 139.104277432, alpha_minus: 75.030134475}
-# fabrication tolerance: each coordinate of each joint location within ±0.25 mm (a printer or a mill)
-tolerance: {position: 0.25}
+tolerance: {position: 0.25}   # each coordinate of each joint location within ±0.25 mm (a printer, a mill)
