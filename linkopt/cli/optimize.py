@@ -14,7 +14,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..errors import MechanismError
-from ..io import dump_mechanism, load_mechanism, resolve_config
+from ..io import dump_mechanism, load_mechanism, resolve_config, robustness_report
 from ..optimize import (
     CheckpointError,
     RunFolderError,
@@ -114,6 +114,11 @@ def optimize(
     design passes, also the time left if it does not improve again. A line on stderr says when the maps of
     --plots are being written and, on Ctrl-C, that the run is stopping (a second Ctrl-C stops at once).
     --json: the values are in the file's units (before.reference_length as in check --json).
+
+    A file with a tolerance: block is optimized for designs that survive being built: each candidate is
+    also judged on robustness.copies perturbed copies, and a design that works is pushed away from the
+    edge of failure; the best one is certified like check --tolerance (exit 0 only if it holds; the
+    certificate is printed, in --json's `robustness` and in the optimized file's header).
     """
     level = verbosity(quiet, verbose)
     if seed is not None and seed < 0:
@@ -161,7 +166,8 @@ def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, res
         try:
             res = optimize_design(mech, cfg, workers=workers, iterations=iterations, seed=seed, run_dir=run.run_dir,
                                   resume=resume, executor=executor, scheduler=use_scheduler,
-                                  callback=lambda info: _on_iteration(info, progress, lines))
+                                  callback=lambda info: _on_iteration(info, progress, lines),
+                                  on_certify=lambda n: _on_certify(n, progress, level > QUIET))
         except RunFolderError as e:
             raise _run_error(e) from None
         except RunWriteError as e:
@@ -179,6 +185,8 @@ def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, res
                       highlight=False, markup=False)
         _optimize_plots(mech, best, cfg, run)
     data = _outcome(mech, res, run, written)
+    if res.certificate is not None:
+        data["robustness"] = robustness_report(res.mech, res.certificate, cfg)
     if as_json:
         print_json(data)
     else:
@@ -278,6 +286,14 @@ def _on_iteration(info: dict, progress, lines: bool) -> None:
                   f"{info['evaluations_per_second']:.2f} evaluations/s, {_eta(info)}", highlight=False, markup=False)
 
 
+def _on_certify(trials: int, progress, show: bool) -> None:
+    if progress is not None:
+        progress.stop()
+    if show:
+        err.print(f"certifying the best design at its tolerance ({trials} perturbed copies) …",
+                  highlight=False, markup=False)
+
+
 def _optimize_plots(before, after, cfg, run) -> None:
     """Before/after maps and drawings into the run folder (needs linkopt.viz), listed in its manifest."""
     try:  # matplotlib: imported only when asked for (≈0.3 s of start-up otherwise)
@@ -323,6 +339,9 @@ def _render_outcome(mech, res, data: dict, level: int) -> None:
         mark = "" if abs(c["after"] - c["before"]) < 1e-12 else " *"
         t.add_row(f"{name}{mark}", fmt(c["before"], 6), fmt(c["after"], 6))
     out.print(t)
+    if "robustness" in data:
+        out.print(f"tolerance: {data['robustness']['summary']}", highlight=False, markup=False,
+                  soft_wrap=True)
     out.print(done)
     if data["output"] is not None:
         out.print(f"wrote {data['output']} (history and checkpoint in {data['run_dir']})")

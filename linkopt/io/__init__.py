@@ -31,6 +31,9 @@ from .report import (
     pose_report,
     verdict,
 )
+from .robustness_report import (
+    robustness_report,
+)
 from .table import (
     TIME_COLUMNS,
     Table,
@@ -64,6 +67,7 @@ __all__ = [
     "free_motions",
     "info_report",
     "verdict",
+    "robustness_report",
     "Table",
     "TIME_COLUMNS",
     "read_table",

@@ -28,6 +28,7 @@ from typing import Callable, Iterator
 
 from .. import __version__
 from ..atomic import write_atomic
+from ..analysis import describe_certificate
 from ..model import Mechanism
 from .folder import (
     LOCK,
@@ -199,12 +200,23 @@ def optimized_header(file: Path, res) -> str:
             f"(reachability {res.reachability:.3g}, singularity {res.singularity:.3g}); "
             f"{'passes' if res.success else 'does NOT pass'}; {res.iterations} iterations, {res.evaluations} evaluations, "
             f"{res.seconds:.0f} s.\n"
-            "singularity: holds the initial design's reference length and alpha_minus.")
+            "singularity: holds the initial design's reference length and alpha_minus."
+            + _certificate_line(res))
+
+
+def _certificate_line(res) -> str:
+    """The header's line on the certificate of a design with a tolerance ("" without one)."""
+    cert = getattr(res, "certificate", None)
+    return "" if cert is None else f"\ntolerance certificate (linkopt check --tolerance): {describe_certificate(cert, res.mech)}."
 
 
 def optimized_description(file: Path, res) -> str:
     """The optimized file's description: what it is, then the initial design's own words."""
+    cert = getattr(res, "certificate", None)
     verdict = "passes linkopt check" if res.success else "does NOT pass linkopt check yet"
+    if cert is not None:
+        verdict = ("passes linkopt check --tolerance (at its fabrication tolerance)" if res.success else
+                   "does NOT pass linkopt check --tolerance (at its fabrication tolerance) yet")
     first = (f"The design of {file}, optimized by linkopt ({res.iterations} iterations); it {verdict}. "
              "What follows describes the initial design.")
     return first + ("\n" + res.mech.description if res.mech.description else "")
