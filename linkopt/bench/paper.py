@@ -64,6 +64,11 @@ def optimization_benchmark(mech, config, *, workers: int | None = None, dense: i
         "particles": int(config["optimizer"]["particles"]),
         "workers": workers,
     }
+    cert = getattr(res, "certificate", None)
+    if cert is not None:  # a file with a tolerance: the optimized design's certificate (issue 12)
+        row.update({"tolerance_position": cert.position, "tolerance_trials": cert.trials,
+                    "tolerance_rate": cert.rate, "tolerance_margin": cert.margin,
+                    "tolerance_margin_is_lower_bound": cert.margin_is_lower_bound})
     if dense:
         dn = dense_check(res.mech, res.thresholds.alpha_minus, dense)
         row.update({"dense_n": dense, "dense_cells": dn.cells, "dense_passes": dn.passes,

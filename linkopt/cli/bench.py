@@ -185,7 +185,7 @@ def _render_optimization(rows: list[dict]) -> None:
     t = Table(title="optimization (this machine) beside the paper's Table I (4-core i7-7700, C++)",
               header_style="bold")
     for c in ("example", "|s|", "|p|", "#targets", "#iter.", "evals", "time", "f_design before → after",
-              "dense", "paper: #iter., time"):
+              "dense", "built copies (margin)", "paper: #iter., time"):
         t.add_column(c, justify="left" if c in ("example", "dense") else "right")
     for r in rows:
         pp = r["paper"]
@@ -194,7 +194,15 @@ def _render_optimization(rows: list[dict]) -> None:
             f"{r['dense_max_f_sing']:.4g} vs α− {r['alpha_minus']:.4g})")
         t.add_row(r["file"], f"{r['s']} ({pp['s']})", f"{r['p']} ({pp['p']})", f"{r['targets']} ({pp['targets']})",
                   str(r["iterations"]), str(r["evaluations"]), duration(r["seconds"]),
-                  f"{r['f_design_before']:.3g} → {r['f_design_after']:.2g}", dense_txt,
+                  f"{r['f_design_before']:.3g} → {r['f_design_after']:.2g}", dense_txt, _copies(r),
                   f"{pp['iterations']}, {duration(pp['seconds'])}")
     out.print(t)
 
+
+def _copies(r: dict) -> str:
+    """The optimized design's tolerance certificate: pass rate of its perturbed copies and margin."""
+    if "tolerance_rate" not in r:
+        return "-"
+    m = r["tolerance_margin"]
+    margin = "" if m is None else f" (margin {'≥ ' if r['tolerance_margin_is_lower_bound'] else ''}±{m * 1e3:.3g} mm)"
+    return f"{100 * r['tolerance_rate']:.1f} % of {r['tolerance_trials']}{margin}"
