@@ -24,6 +24,7 @@ from linkopt.errors import ParameterError
 from linkopt.io import load_mechanism, resolve_config
 from linkopt.optimize import (
     CHECKPOINT,
+    FORMAT,
     HISTORY,
     LOCK,
     MANIFEST,
@@ -143,7 +144,7 @@ def test_force_on_a_run_folder_of_an_older_linkopt(tmp_path):
     (rdir / "results.txt").unlink()
     r = runner.invoke(app, args)
     assert r.exit_code in (0, 1), r.output
-    assert json.loads((rdir / CHECKPOINT).read_text())["version"] == 2 and (rdir / MANIFEST).exists()
+    assert json.loads((rdir / CHECKPOINT).read_text())["version"] == FORMAT and (rdir / MANIFEST).exists()
 
 
 # --------------------------------------------------------------------------- item 2 (and 3): locks

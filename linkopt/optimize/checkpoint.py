@@ -1,6 +1,6 @@
 """What a checkpoint records of its problem, and the checks made before a run resumes from it.
 
-A checkpoint (format 2) records the mechanism as loaded (every field that can change a result:
+A checkpoint (format 3) records the mechanism as loaded (every field that can change a result:
 bodies, ground, joints, motors, end-effector variables and ranges, design parameters and
 bounds, units, reference length, alpha_minus; not its name, ``source``, ``description`` or
 ``config:`` block, which reaches the run through the resolved configuration) with its SHA-256
@@ -15,7 +15,9 @@ that limit ends, as the inertia schedule follows ``inertia_iterations``, not the
 below the iterations already done is refused.
 
 A checkpoint that is truncated, empty, not JSON, lacks keys, has wrong types, non-finite or
-wrong-length positions is refused with what is wrong, as is one written by an older linkopt.
+wrong-length positions is refused with what is wrong, as is one written by an older linkopt
+(format 2 ranked failing designs by F alone, format 3 by their unreached targets first: its
+particles' bests would not compare with this run's, so it is not resumed).
 """
 
 from __future__ import annotations
@@ -35,12 +37,12 @@ from .pso import PSOConfig
 
 __all__ = ["FORMAT", "CheckpointError", "mechanism_record", "problem_record", "load_checkpoint", "check_resume"]
 
-FORMAT = 2
+FORMAT = 3
 #: configuration keys that cannot change the result
 _IGNORED = frozenset({"optimizer.workers"})
 _OWN = frozenset({"optimizer.seed", "optimizer.iterations"})  # compared as the seed and the limit
 _NOT_MECHANISM = frozenset({"_cache", "name", "source", "description", "config"})
-_PARTS = ("objective", "f_design", "reachability", "singularity", "passes")
+_PARTS = ("objective", "f_design", "reachability", "singularity", "passes", "unreached")
 
 
 class CheckpointError(RunFolderError):
@@ -123,8 +125,9 @@ def load_checkpoint(path: Path) -> dict:
     _need(isinstance(data, dict), "it is not a JSON object", path)
     version = data.get("version")
     if version != FORMAT and not (_is_int(version) and version > FORMAT):
-        raise CheckpointError("checkpoint_old", "it was written by an older linkopt, without a record of its "
-                              "mechanism and configuration", file=str(path))
+        why = ("which ranked failing designs by F alone, not by their unreached targets first" if version == 2
+               else "without a record of its mechanism and configuration")
+        raise CheckpointError("checkpoint_old", f"it was written by an older linkopt, {why}", file=str(path))
     _need(version == FORMAT, f"it was written by a newer linkopt (format {version}); update linkopt", path)
     _check_record(data, path)
     _check_state(data, path)
@@ -150,8 +153,8 @@ def _check_state(data: dict, path: Path) -> None:
     """The PSO state's keys, types and shapes (particles × design parameters, finite positions)."""
     pso, n = data["pso"], data["particles"]
     _need(isinstance(pso, dict), "'pso' is not an object", path)
-    for key in ("lower", "upper", "config", "rng", "u", "v", "best_u", "best_f", "grad", "iteration",
-                "evaluations", "want_grad", "pending"):
+    for key in ("lower", "upper", "config", "rng", "u", "v", "best_u", "best_f", "best_violation", "grad",
+                "iteration", "evaluations", "want_grad", "pending"):
         _need(key in pso, f"'pso' lacks the key {key!r}", path)
     d = len(data["mechanism"]["parts"].get("design", []))
     for key in ("lower", "upper"):
@@ -160,6 +163,8 @@ def _check_state(data: dict, path: Path) -> None:
         _need(_matrix(pso[key], n, d, True), f"pso.{key} is not {n} × {d} finite numbers", path)
     _need(_matrix(pso["grad"], n, d, False, nullable=True), f"pso.grad is not {n} × {d} numbers", path)
     _need(_matrix([pso["best_f"]], 1, n, False, nullable=True), f"pso.best_f is not {n} numbers", path)
+    _need(_matrix([pso["best_violation"]], 1, n, False, nullable=True), f"pso.best_violation is not {n} numbers",
+          path)
     for key in ("want_grad", "best_feasible"):
         v = pso.get(key, [True] * n)
         _need(isinstance(v, list) and len(v) == n and all(isinstance(b, bool) for b in v),

@@ -12,7 +12,9 @@ gradients G (particles, |p|) (NaN rows where none was asked for or it is not fin
 
 Passing first: a design that passes beats any that fails, whatever their F
 (feasibility first, Deb 2000, in `linkopt.optimize.pso`); passing designs compare by F,
-which is then the regularizer alone. Without this, F's minimizer sits where
+which is then the regularizer alone. Of two failing designs, the one that reaches more
+targets ranks first (its violation U, the number of unreached targets, `problem` (O3)), then
+the lower F: the optimizer never buys singularity margin with reach. Without this, F's minimizer sits where
 the regularizer's pull balances a small leftover f_design, just short of
 passing, whenever the initial design fails (the paper stops "with f_design ≃ 0
 and a sufficiently low regularizer value": the same order of priorities).
@@ -47,7 +49,8 @@ from .run import CHECKPOINT, write_run_files
 
 __all__ = ["OptimizeResult", "optimize_design"]
 
-_PARTS = ("objective", "f_design", "reachability", "singularity", "passes")
+_PARTS = ("objective", "f_design", "reachability", "singularity", "passes", "unreached")
+_NONE = 2 ** 31  # U of a best that does not exist yet (violation inf)
 
 
 @dataclass
@@ -76,6 +79,8 @@ class OptimizeResult:
     #: a design with a tolerance: the best design's certificate (None if it fails nominally or the run was
     #: interrupted); ``success`` then also needs it to hold
     certificate: Certificate | None = None
+    #: the best design's targets out of reach (U of `linkopt.optimize.problem` (O3))
+    unreached: int = 0
 
 
 @dataclass
@@ -104,10 +109,14 @@ def _pso_config(cfg: dict, iterations: int | None) -> PSOConfig:
     )
 
 
-def _rank(pso: PSO) -> tuple[bool, float]:
-    """The swarm's best as (passes, F), for telling whether an iteration improved it."""
+def _rank(pso: PSO) -> tuple[bool, float, float]:
+    """The swarm's best as (passes, U, F), for telling whether an iteration improved it."""
     i = pso.best_index()
-    return bool(pso.best_feasible[i]), float(pso.best_f[i])
+    return bool(pso.best_feasible[i]), float(pso.best_violation[i]), float(pso.best_f[i])
+
+
+def _unreached(v: float) -> int:
+    return int(v) if np.isfinite(v) else _NONE
 
 
 def _start(mech: Mechanism, config: dict, seed: int | None, iterations: int | None, ckpt: Path | None) -> _Run:
@@ -155,7 +164,7 @@ def _converged(patience: int) -> str:
 def _initial(problem: DesignProblem, th: Thresholds) -> dict:
     r0 = problem.evaluate(problem.mech.parameter_values)
     return {"objective": r0.objective, "f_design": r0.f_design, "reachability": r0.reachability,
-            "singularity": r0.singularity, "passes": r0.passes,
+            "singularity": r0.singularity, "passes": r0.passes, "unreached": r0.unreached,
             "alpha_minus": th.alpha_minus, "reference_length": problem.mech.reference_length}
 
 
@@ -163,25 +172,27 @@ def _step(run: _Run, ev_pool: Evaluator, tolerance: float) -> tuple[np.ndarray, 
     """One PSO iteration: evaluate the swarm, tell the PSO, update warm starts, best and staleness."""
     pso = run.pso
     X, want = pso.ask()
-    tasks = [(X[i], run.warm[i], bool(want[i]), float(pso.best_f[i]), bool(pso.best_feasible[i]))
-             for i in range(len(X))]
+    tasks = [(X[i], run.warm[i], bool(want[i]), float(pso.best_f[i]), bool(pso.best_feasible[i]),
+              _unreached(pso.best_violation[i])) for i in range(len(X))]
     results = ev_pool.map(tasks)
     F = np.array([r.objective for r in results])
     G = np.array([r.gradient if r.gradient is not None else [np.nan] * X.shape[1] for r in results])
     passes = np.array([r.passes and not r.partial for r in results])
+    U = np.array([r.unreached for r in results], dtype=float)
     prev_best = _rank(pso)
-    pso.tell(F, G, passes)
+    pso.tell(F, G, passes, U)
     for i, r in enumerate(results):
         if r.warm is not None and not r.partial:
             run.warm[i] = r.warm
     # the best design so far (full evaluations only can be best: partial ones lose by construction)
-    i_best = best_of(F, passes)
-    if run.best is None or better(F[i_best], passes[i_best], run.best["objective"], run.best["passes"]):
+    i_best = best_of(F, passes, U)
+    if run.best is None or better(F[i_best], passes[i_best], run.best["objective"], run.best["passes"],
+                                  U[i_best], run.best["unreached"]):
         r = results[i_best]
         run.best = {"x": X[i_best].tolist(), **{k: getattr(r, k) for k in _PARTS}}
     now = _rank(pso)
-    improved = now[0] > prev_best[0] or (now[0] == prev_best[0]
-                                         and now[1] < prev_best[1] - tolerance * abs(prev_best[1]))
+    improved = now[0] > prev_best[0] or (now[0] == prev_best[0] and now[1] < prev_best[1]) or (
+        now[:2] == prev_best[:2] and now[2] < prev_best[2] - tolerance * abs(prev_best[2]))
     run.stale = 0 if improved else run.stale + 1
     return want, results
 
@@ -190,7 +201,7 @@ def _history_row(run: _Run, mech: Mechanism, want, results, secs: float, t_it: f
     b = run.best
     row = {"iteration": run.pso.iteration, "best_objective": b["objective"],
            "best_f_design": b["f_design"], "best_reachability": b["reachability"],
-           "best_singularity": b["singularity"], "best_passes": b["passes"],
+           "best_singularity": b["singularity"], "best_passes": b["passes"], "best_unreached": b["unreached"],
            "evaluations": run.pso.evaluations, "rejected_early": int(sum(r.partial for r in results)),
            "gradient_steps": int(want.sum()), "iteration_seconds": round(time.perf_counter() - t_it, 3),
            "seconds": round(secs, 3)}
@@ -211,7 +222,7 @@ def _result(mech: Mechanism, run: _Run, th: Thresholds, status: int, message: st
     if best_info is None:  # interrupted before the first iteration finished
         best_info = {"x": mech.parameter_values.tolist(), **{k: initial[k] for k in _PARTS}} if initial else {
             "x": mech.parameter_values.tolist(), "objective": np.inf, "f_design": np.inf, "reachability": np.inf,
-            "singularity": np.inf, "passes": False}
+            "singularity": np.inf, "passes": False, "unreached": _NONE}
     x = np.array(best_info["x"], dtype=float)
     best = replace(mech.with_parameters(x), reference_length_given=True, alpha_minus=th.alpha_minus)
     return OptimizeResult(
@@ -219,7 +230,7 @@ def _result(mech: Mechanism, run: _Run, th: Thresholds, status: int, message: st
         reachability=float(best_info["reachability"]), singularity=float(best_info["singularity"]),
         success=bool(best_info["passes"]), status=status, message=message, iterations=run.pso.iteration,
         evaluations=run.pso.evaluations, seconds=seconds, history=run.history,
-        initial=initial or {}, thresholds=th, seed=seed,
+        initial=initial or {}, thresholds=th, seed=seed, unreached=int(best_info["unreached"]),
     )
 
 

@@ -18,9 +18,14 @@ rate; a coordinate clipped at a bound has its velocity zeroed). Particle 0
 starts at x0, the others uniformly within ±``init_spread`` (scaled) around it.
 
 Constraints, feasibility first (Deb 2000): `tell` may flag each value as
-*feasible*. A feasible point beats an infeasible one whatever their values;
-two points of the same kind compare by value. Without flags every point is
-feasible and this is plain minimization.
+*feasible* and give each point a constraint *violation* v ≥ 0 (0 for feasible points). A
+feasible point beats an infeasible one whatever their values; two feasible points compare by
+value; two infeasible points compare by violation first, then by value: the comparison key is
+
+    (infeasible, v, F)   compared lexicographically, smaller is better.                   (P3)
+
+Without flags every point is feasible and this is plain minimization; without violations every
+infeasible point has v = 0 and compares by value.
 
 Ask/tell interface: `ask()` gives the positions to evaluate and, for each,
 whether a gradient is wanted (decided now, for the next step, from the same
@@ -39,17 +44,24 @@ import numpy as np
 __all__ = ["PSOConfig", "PSO", "minimize", "better", "best_of"]
 
 
-def better(f, feasible, f_ref, feasible_ref):
-    """Deb's rule, elementwise: is (f, feasible) better than (f_ref, feasible_ref)? A feasible
-    point beats an infeasible one; two of the same kind compare by value."""
+def better(f, feasible, f_ref, feasible_ref, violation=0, violation_ref=0):
+    """Deb's rule (P3), elementwise: is (f, feasible, violation) better than the reference? A
+    feasible point beats an infeasible one; two feasible ones compare by value, two infeasible
+    ones by violation, then by value."""
     f, feasible = np.asarray(f), np.asarray(feasible, dtype=bool)
     feasible_ref = np.asarray(feasible_ref, dtype=bool)
-    return (feasible & ~feasible_ref) | ((feasible == feasible_ref) & (f < np.asarray(f_ref)))
+    v = np.where(feasible, 0.0, np.asarray(violation, dtype=float))
+    v_ref = np.where(feasible_ref, 0.0, np.asarray(violation_ref, dtype=float))
+    same = (feasible == feasible_ref) & (v == v_ref)
+    return (feasible & ~feasible_ref) | ((feasible == feasible_ref) & (v < v_ref)) | (same & (f < np.asarray(f_ref)))
 
 
-def best_of(f, feasible) -> int:
-    """Index of the best point by Deb's rule (feasible first, then the lowest value)."""
-    return int(np.lexsort((np.asarray(f), ~np.asarray(feasible, dtype=bool)))[0])
+def best_of(f, feasible, violation=None) -> int:
+    """Index of the best point by Deb's rule (P3): feasible first, then the least violation,
+    then the lowest value."""
+    feasible = np.asarray(feasible, dtype=bool)
+    v = np.zeros(feasible.shape) if violation is None else np.where(feasible, 0.0, np.asarray(violation, float))
+    return int(np.lexsort((np.asarray(f), v, ~feasible))[0])
 
 
 @dataclass
@@ -88,6 +100,7 @@ class PSO:
         self.best_u = self.u.copy()
         self.best_f = np.full(P, np.inf)
         self.best_feasible = np.zeros(P, dtype=bool)
+        self.best_violation = np.full(P, np.inf)  # the bests' constraint violations (P3); none yet: inf
         self.grad = np.full((P, d), np.nan)  # ∇_u F at the last evaluation (NaN: none)
         self.iteration = 0  # completed iterations
         self.evaluations = 0
@@ -99,8 +112,8 @@ class PSO:
         return self.lower + u * self.width
 
     def best_index(self) -> int:
-        """The swarm's best particle: feasible first, then the lowest value."""
-        return best_of(self.best_f, self.best_feasible)
+        """The swarm's best particle: feasible first, then the least violation, then the lowest value."""
+        return best_of(self.best_f, self.best_feasible, self.best_violation)
 
     @property
     def global_best(self) -> tuple[np.ndarray, float]:
@@ -120,15 +133,19 @@ class PSO:
             self._pending = True
         return self.to_x(self.u), self.want_grad.copy()
 
-    def tell(self, values, gradients=None, feasible=None) -> None:
+    def tell(self, values, gradients=None, feasible=None, violation=None) -> None:
         """Objective values (P,) at the asked positions, gradients ∇_x F (P, d) or NaN rows,
-        and whether each point is feasible (P,) bool (default: all are)."""
+        whether each point is feasible (P,) bool (default: all are) and the infeasible points'
+        constraint violations (P,) ≥ 0 (default 0), ranked as in (P3)."""
         f = np.asarray(values, dtype=float)
         f = np.where(np.isfinite(f), f, np.inf)
         feas = np.ones(f.shape, dtype=bool) if feasible is None else np.asarray(feasible, dtype=bool)
-        up = better(f, feas, self.best_f, self.best_feasible)
+        viol = np.zeros(f.shape) if violation is None else np.asarray(violation, dtype=float)
+        viol = np.where(feas, 0.0, viol)
+        up = better(f, feas, self.best_f, self.best_feasible, viol, self.best_violation)
         self.best_f[up] = f[up]
         self.best_feasible[up] = feas[up]
+        self.best_violation[up] = viol[up]
         self.best_u[up] = self.u[up]
         g = np.full_like(self.u, np.nan) if gradients is None else np.asarray(gradients, dtype=float) * self.width
         self.grad = g
@@ -173,6 +190,7 @@ class PSO:
             "rng": self.rng.bit_generator.state, "u": self.u.tolist(), "v": self.v.tolist(),
             "best_u": self.best_u.tolist(), "best_f": [None if not np.isfinite(x) else float(x) for x in self.best_f],
             "best_feasible": self.best_feasible.tolist(),
+            "best_violation": [None if not np.isfinite(x) else float(x) for x in self.best_violation],
             "grad": [[None if not np.isfinite(x) else float(x) for x in row] for row in self.grad],
             "iteration": self.iteration, "evaluations": self.evaluations,
             "want_grad": self.want_grad.tolist(), "pending": self._pending,
@@ -191,6 +209,8 @@ class PSO:
         self.best_u = np.array(d["best_u"], dtype=float)
         self.best_f = np.array([np.inf if x is None else x for x in d["best_f"]], dtype=float)
         self.best_feasible = np.array(d.get("best_feasible", [True] * len(self.best_f)), dtype=bool)
+        self.best_violation = np.array([np.inf if x is None else x for x in d.get("best_violation", [0.0] * len(
+            self.best_f))], dtype=float)
         self.grad = np.array([[np.nan if x is None else x for x in row] for row in d["grad"]], dtype=float)
         self.iteration, self.evaluations = int(d["iteration"]), int(d["evaluations"])
         self.want_grad = np.array(d["want_grad"], dtype=bool)

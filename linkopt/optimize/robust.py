@@ -17,6 +17,11 @@ reaches every target is never traded for one that does not, nor a robust one for
 among feasible designs the margin h outweighs closeness to p0 (pen is ½μ‖Δp/w‖², small
 next to h ≤ 1), instead of the regularizer alone pulling the design back to the edge of failure.
 
+Ranking: the key (fails?, U, F) of `linkopt.optimize.problem` (O3), U the nominal design's
+unreached targets: U ≥ 1 only in stage 0, so among stage-0 designs the one that reaches more
+targets ranks first whatever its F, and stages 1 and 2 (U = 0) rank above any design that misses
+a target, as above.
+
 Early rejection works in stage 0 as in `DesignProblem`; a particle whose best is in stage 1
 or 2 rejects a design whose first target is out of reach (it is in stage 0). The gradient is
 the nominal one in stage 0 (B0 is (O1)); stages 1 and 2 take PSO steps. Until a design reaches
@@ -57,13 +62,15 @@ class RobustProblem(DesignProblem):
     inflate: float = 1.5
     seed: int = 0
 
-    def evaluate(self, p, warm=None, want_gradient=False, cutoff=np.inf, cutoff_passes=False) -> ParticleResult:
-        """F(p) of (B0)-(B2); ``cutoff``, ``cutoff_passes``: the particle's best, as in `DesignProblem`."""
+    def evaluate(self, p, warm=None, want_gradient=False, cutoff=np.inf, cutoff_passes=False,
+                 cutoff_unreached=0) -> ParticleResult:
+        """F(p) of (B0)-(B2) and U of (O3); ``cutoff``, ``cutoff_passes``, ``cutoff_unreached``: the
+        particle's best, as in `DesignProblem`."""
         t0 = time.perf_counter()
         if cutoff_passes or cutoff < 0:  # the best reaches every target: a design whose first target fails is worse
-            r, nominal = self._evaluated(p, warm, want_gradient, 0.0, False)
+            r, nominal = self._evaluated(p, warm, want_gradient, 0.0, False, 0)
         else:
-            r, nominal = self._evaluated(p, warm, want_gradient, cutoff, False)
+            r, nominal = self._evaluated(p, warm, want_gradient, cutoff, False, cutoff_unreached)
         if r.partial or not r.passes:
             return r
         mech = self.mech.with_parameters(np.asarray(p, dtype=float))
