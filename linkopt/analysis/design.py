@@ -33,6 +33,7 @@ from ..kinematics import (
     rest_state,
     retract,
     solve_forward_path,
+    within_joint_limits,
 )
 from ..model import SYSTEMS, Mechanism, System
 from ..numerics import sensitivity_matrix
@@ -139,7 +140,7 @@ def evaluate_design(
         start_a = start_s = None
         if warm is not None and i < len(warm.ik):
             path = solve_forward_path(mech, warm.ik[i].a)
-            if path.success:
+            if path.success and within_joint_limits(mech, path.x):
                 start_a, start_s = warm.ik[i].a, path.x
         ik.append(ik_sample(mech, bt, th, start_a=start_a, start_state=start_s))
     weights = _weights(mech, config, ik, k)

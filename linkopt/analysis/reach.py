@@ -17,7 +17,9 @@ a fold of the FK). Then
 
       motor range:         a_D,i at a bound of motor i with ∂f_BK/∂ã_i pushing outward      (D2)
                            (g = (J_BK ds/dã)ᵀ C_BK; lower bound: g_i > 0, upper: g_i < 0)
-      joint limit:         (passive joints have no limits yet: never reported)
+      joint limit:         a limit of a passive joint with margin m_k ≤ LIMIT_NEAR at a_D   (D3)
+                           (`linkopt.kinematics.joint_limit_margins` (M1)) that the descent −g
+                           would cross: (∂m_k/∂δ · ds/dã) · g > 0
       workspace boundary:  f_sing(s(a_D)) > α+, a singular configuration of the chain: the
                            nearer kind by σ_min (backward: σ_min BK → 0, the end effector
                            cannot move on; forward: the FK folds, the continuation stops)
@@ -34,7 +36,7 @@ from typing import Literal
 
 import numpy as np
 
-from ..kinematics import evaluate, layout
+from ..kinematics import LIMIT_NEAR, evaluate, joint_limit_jacobian, joint_limit_values, layout
 from ..model import Mechanism, System
 from .design import REACH_TOL, DesignEvaluation
 from .samples import IKSample, ik_sample
@@ -46,7 +48,7 @@ __all__ = ["Reach", "LimitKind", "BoundHit", "ReachDiagnosis", "ReachSummary", "
 #: what a check says of a target
 Reach = Literal["reached", "singularity-limited", "out-of-reach"]
 REACH_WORDS: tuple[Reach, ...] = ("reached", "singularity-limited", "out-of-reach")
-#: what stopped a target; "joint_limit" is reserved for passive joint limits (not in the format yet)
+#: what stopped a target
 LimitKind = Literal["singularity", "motor_range", "joint_limit", "workspace_boundary", "local_minimum"]
 LIMIT_KINDS: tuple[LimitKind, ...] = ("singularity", "motor_range", "joint_limit", "workspace_boundary",
                                       "local_minimum")
@@ -57,21 +59,26 @@ _AT_BOUND = 1e-9  # |ã − bound| below this (homogenized units) is at the boun
 
 @dataclass(frozen=True)
 class BoundHit:
-    """A motor (later: a joint) at a bound of its range at the closest pose, pushed outward (D2).
+    """A motor (D2) or a passive joint (D3) at a bound of its range at the closest pose, pushed outward.
 
-    ``index`` in the mechanism's motors; ``side`` "lower"/"upper"; ``value`` the bound (SI)."""
+    ``index`` in the mechanism's motors (a motor) or joints (a joint); ``side`` "lower"/"upper"
+    (a cone: "upper"); ``value`` the bound (SI); joints: ``limit`` "range"/"cone", ``angle`` the
+    reading limited, ``is_length`` whether it is a length."""
 
     name: str
     index: int
     side: Literal["lower", "upper"]
     value: float
+    limit: str = "range"
+    angle: int = 0
+    is_length: bool = False
 
 
 @dataclass
 class ReachDiagnosis:
     """One target's verdict. ``reach``; ``limit`` (None where reached); ``closest`` the barrier-free
     IK sample (D1) (None where reached: the IK sample is the pose); ``motors`` the motors at a bound
-    there (D2); ``joints`` the joints at a limit (always empty until passive joints have limits);
+    there (D2); ``joints`` the passive joints at a limit there (D3);
     ``singularity`` the nearer kind at the closest pose ("fk"/"bk"); ``seconds`` the diagnosis's time."""
 
     reach: Reach
@@ -103,13 +110,18 @@ class ReachSummary:
         return [i for i, d in enumerate(self.diagnoses) if d.reach == reach]
 
 
-def _motors_at_bounds(mech: Mechanism, s: IKSample) -> tuple[BoundHit, ...]:
+def _f_bk_gradient(mech: Mechanism, s: IKSample) -> np.ndarray:
+    """∂f_BK/∂ã at the closest pose, g = (J_BK ds/dã)ᵀ C_BK."""
+    loc = s.local
+    C = evaluate(layout(mech, "bk"), s.state, s.target, jac=False)[0]
+    return (loc.Jb @ loc.dsdat).T @ C
+
+
+def _motors_at_bounds(mech: Mechanism, s: IKSample, g: np.ndarray) -> tuple[BoundHit, ...]:
     """(D2) at the closest pose: the motors at a bound whose f_BK gradient points outward."""
     loc = s.local
     lo, hi = mech.motor_bounds()
     v = loc.v
-    C = evaluate(layout(mech, "bk"), s.state, s.target, jac=False)[0]
-    g = (loc.Jb @ loc.dsdat).T @ C  # ∂f_BK/∂ã
     out = []
     for i, m in enumerate(mech.motors):
         at = s.a[i] * v[i]
@@ -117,6 +129,22 @@ def _motors_at_bounds(mech: Mechanism, s: IKSample) -> tuple[BoundHit, ...]:
             out.append(BoundHit(m.name, i, "lower", float(lo[i])))
         elif np.isfinite(hi[i]) and hi[i] * v[i] - at <= _AT_BOUND and g[i] < 0:
             out.append(BoundHit(m.name, i, "upper", float(hi[i])))
+    return tuple(out)
+
+
+def _joints_at_limits(mech: Mechanism, s: IKSample, g: np.ndarray) -> tuple[BoundHit, ...]:
+    """(D3) at the closest pose: the passive joints at a limit that descending f_BK would cross."""
+    if not mech.joint_limits:
+        return ()
+    m, dm = joint_limit_jacobian(mech, s.state)
+    q = joint_limit_values(mech, s.state)
+    push = (dm @ s.local.dsdat) @ g  # > 0: the descent −g lowers the margin
+    out = []
+    for k, (ji, lim) in enumerate(mech.joint_limits):
+        if m[k] <= LIMIT_NEAR and push[k] > 0:
+            upper = lim.kind == "cone" or lim.upper - q[k] <= q[k] - lim.lower
+            out.append(BoundHit(mech.joints[ji].name, ji, "upper" if upper else "lower",
+                                float(lim.upper if upper else lim.lower), lim.kind, lim.angle, lim.is_length))
     return tuple(out)
 
 
@@ -132,14 +160,18 @@ def diagnose_target(mech: Mechanism, ik: IKSample, th: Thresholds, *,
     if d.f_bk <= REACH_TOL:
         return ReachDiagnosis("singularity-limited", "singularity", d, singularity=kind,
                               seconds=time.perf_counter() - t0)
-    motors = _motors_at_bounds(mech, d)
+    g = _f_bk_gradient(mech, d)
+    motors = _motors_at_bounds(mech, d, g)
+    joints = _joints_at_limits(mech, d, g)
     if motors:
         limit: LimitKind = "motor_range"
+    elif joints:
+        limit = "joint_limit"
     elif d.measure.f_sing > th.alpha_plus:
         limit = "workspace_boundary"
     else:
         limit = "local_minimum"
-    return ReachDiagnosis("out-of-reach", limit, d, motors=motors, singularity=kind,
+    return ReachDiagnosis("out-of-reach", limit, d, motors=motors, joints=joints, singularity=kind,
                           seconds=time.perf_counter() - t0)
 
 

@@ -23,7 +23,8 @@ a forward singularity is a fold of the FK in motor space, σ_F ∝ √distance).
 the objective is ½‖r‖², r = [C_BK(b^t, s(a)); √(2 f_c)] (`ik_residual`). Where f_c is inactive
 (4') is Gauss–Newton (Levenberg–Marquardt) for f_BK; near the barrier the model knows where f_c
 switches on, whereas the Gauss–Newton model of the √(2 f_c) row is blind on the inactive side,
-so its steps run into the barrier and are rejected again and again. A failed FK is a wall.
+so its steps run into the barrier and are rejected again and again. A failed FK is a wall, and so
+is a pose beyond a joint limit (`FKContinuation`).
 Stops when the target is reached (½‖C_BK‖² ≤ ``tol``), at a stationary point, or when a step
 inside the radius decreased the objective by at most 1e-9 relative (as predicted).
 With ``barrier=False`` the same trust region minimizes f_BK alone, with no wall short of a fold
@@ -54,7 +55,10 @@ from ..kinematics import (
     layout,
     measure,
     rest_state,
+    LIMIT_NEAR,
+    joint_limit_margins,
     solve_forward_path,
+    within_joint_limits,
 )
 from ..kinematics import motor_values as motor_values_of
 from ..model import Mechanism
@@ -122,14 +126,15 @@ _WALL_CORRECTOR = 3  # corrector iterations per step of the fallback path
 
 class FKContinuation(Continuation):
     """FK at trial motor values ``a``, continued from the last accepted (a, s) (see `Continuation`),
-    with the samplers' wall: a path on which σ_min(J_FK) falls below 1/(WALL_FACTOR·α+) is a wall."""
+    with the samplers' walls: a path on which σ_min(J_FK) falls below 1/(WALL_FACTOR·α+), and a
+    pose beyond a joint limit (`linkopt.kinematics.joint_limit_margins`)."""
 
     def __init__(self, mech: Mechanism, a: np.ndarray, s: State, J: np.ndarray | None = None,
                  th: Thresholds | None = None):
         # f_sing ≥ 1/σ_min(J_FK): past WALL_FACTOR·α+ no sample of eq. 4-5 can gain, so paths
         # that come that close to a forward singularity are walls (found in a few steps, not dozens)
         floor = 0.0 if th is None else 1.0 / (WALL_FACTOR * th.alpha_plus)
-        super().__init__(mech, "fk", a, s, J, sigma_floor=floor, corrector_iterations=_WALL_CORRECTOR)
+        super().__init__(mech, "fk", a, s, J, sigma_floor=floor, corrector_iterations=_WALL_CORRECTOR, limits=True)
 
     @property
     def a(self) -> np.ndarray:
@@ -229,18 +234,21 @@ def ik_sample(
     max_step: float = 0.1,
     tol: float = 1e-14,
     barrier: bool = True,
+    around_limits: bool = True,
 ) -> IKSample:
     """Solve eq. (4) for one target ``b^t`` (SI), from ``start`` (default: rest).
 
     ``start_a`` without ``start_state``: the start is the FK of ``start_a`` continued from
     rest (rest itself if that path cannot be followed). ``barrier=False``: f_BK alone (no f_c,
     no wall short of a fold of the FK), the reach diagnosis of `linkopt.analysis.reach`.
+    ``around_limits``: a sample that stops at a joint limit short of its target is tried again
+    from the BK continuation to the target (`_around_limits`).
     """
     if start_state is None:
         s0, a0 = rest_state(mech), np.zeros(mech.n_motors)
         if start_a is not None and np.any(np.asarray(start_a, dtype=float) != 0.0):
             path = solve_forward_path(mech, np.asarray(start_a, dtype=float))
-            if path.success:
+            if path.success and within_joint_limits(mech, path.x):
                 s0, a0 = path.x, np.asarray(start_a, dtype=float)
     else:
         s0 = start_state
@@ -269,11 +277,34 @@ def ik_sample(
                        barrier=lambda data: data.fc > 0.0)
     p, s = out.data, out.state
     res = ee_residual(mech, s, target)
-    return IKSample(
+    sample = IKSample(
         target=target, a=out.x, state=s, b=target + res, f_bk=0.5 * float(p.C @ p.C), residual=res,
         measure=p.local.measure, f_sing_culled=float(p.fc), success=True, nit=out.nit, nfev=fk.solves,
         message=out.message, local=p.local,
     )
+    if around_limits and mech.joint_limits and sample.f_bk > tol:
+        return _around_limits(mech, sample, th, max_iter=max_iter, max_step=max_step, tol=tol, barrier=barrier)
+    return sample
+
+
+def _around_limits(mech: Mechanism, sample: IKSample, th: Thresholds, **kw) -> IKSample:
+    """An IK sample stopped at a joint limit (its trust region sees the limit only as a wall, so it
+    cannot slide along it): the BK continuation to the target with the limits, from the sample's
+    pose and else from rest; the IK sample from the pose so reached (in the motor ranges), if better."""
+    if not np.any(joint_limit_margins(mech, sample.state) <= LIMIT_NEAR):
+        return sample
+    lo, hi = mech.motor_bounds()
+    lay_b = layout(mech, "bk")
+    for s0 in (sample.state, rest_state(mech)):
+        sol = Continuation(mech, "bk", measure(lay_b, s0), s0, limits=True).solve(sample.target)
+        if sol is None:
+            continue
+        a = motor_values_of(mech, sol[0])
+        if np.any(a < lo) or np.any(a > hi):
+            continue
+        alt = ik_sample(mech, sample.target, th, start_a=a, start_state=sol[0], around_limits=False, **kw)
+        return alt if alt.f_bk + alt.f_sing_culled < sample.f_bk + sample.f_sing_culled else sample
+    return sample
 
 
 # --------------------------------------------------------------------------- adversarial samples (eq. 5)

@@ -6,7 +6,8 @@ by backward kinematics, continued from the rest pose in snake order so that
 neighbouring cells warm-start each other and every cell stays on the rest
 pose's assembly branch, and records per cell:
 
-* reached: a BK path from a reached neighbouring cell got there. Cells are taken
+* reached: a BK path from a reached neighbouring cell got there, to a pose within the joint
+  limits (a pose beyond one is not reached: `kinematics.joint_limit_margins`). Cells are taken
   in snake order, each continued from its predecessor (a grid neighbour) or, if
   that one was not reached, from another reached neighbour; the first cells from
   the rest pose; cells with no reached neighbour yet are retried, from reached
@@ -259,7 +260,8 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
     # backward kinematics over the grid
 
     def solve_bk(k, j, got):
-        cont = Continuation(mech, "bk", b0, s0, **kw) if j < 0 else Continuation(mech, "bk", pts[j], *got[j], **kw)
+        cont = Continuation(mech, "bk", b0, s0, **kw, limits=True) if j < 0 else \
+            Continuation(mech, "bk", pts[j], *got[j], **kw, limits=True)
         return cont.solve(pts[k])
 
     got = _flood(nbrs, np.ones(N, bool), solve_bk)

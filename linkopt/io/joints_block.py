@@ -6,6 +6,12 @@ axes must be perpendicular (a1 is then made exactly perpendicular to a0,
 a1 ← (a1 − (a1·a0) a0)/‖·‖); a spherical joint's three axes must be
 orthonormal (made exact by QR, keeping a0 and the handedness), default the
 world axes.
+
+Limits (`linkopt.model.JointLimit`): ``range: [lo, hi]`` (revolute: an angle, prismatic: a
+length), ``ranges: [[lo0, hi0], [lo1, hi1]]`` (universal: θ0, θ1; cylindrical: the slide, then
+the angle; ``null`` for a free one), ``cone: c`` (spherical: the tilt of a2 at most c,
+0 < c < 180°), in file units, lo < hi; an angle range within [−180°, 180°]; rest (0) inside
+(lo ≤ 0 ≤ hi), because every solve starts from rest. A motor joint's range is its motor's.
 """
 
 from __future__ import annotations
@@ -14,7 +20,7 @@ import math
 
 import numpy as np
 
-from ..model import JOINT_SPECS, JOINT_TYPES, Joint, JointSpec, Motor, frozen_array
+from ..model import JOINT_SPECS, JOINT_TYPES, LIMIT_KEYS, Joint, JointLimit, JointSpec, Motor, frozen_array
 from .checks import (
     Context,
     expect_axis,
@@ -22,6 +28,7 @@ from .checks import (
     expect_keys,
     expect_mapping,
     expect_name,
+    expect_number,
 )
 from .messages import describe, unknown
 from .scope import Scope
@@ -53,6 +60,7 @@ def _parse_joint(sc: Scope, cjj: Context, jname, jd) -> None:
     spec = JOINT_SPECS[jtype]
     if "motor" in jd and not spec.motor:
         raise cjj.child(jd, "motor").error(f"a motor can only be a {_MOTOR_TYPES} joint, not {jtype}")
+    _limit_keys_allowed(cjj, jd, spec)
     expect_keys(cjj, jd, spec.keys, spec.required)
     cbod = cjj.child(jd, "bodies")
     jb = jd["bodies"]
@@ -66,9 +74,56 @@ def _parse_joint(sc: Scope, cjj: Context, jname, jd) -> None:
     axes = _parse_axes(cjj, jd, spec)
     ji = len(sc.joints)
     sc.jindex[jname] = ji
-    sc.joints.append(Joint(jname, jtype, sc.bindex[A], sc.bindex[B], frozen_array(at), frozen_array(axes)))
+    limits = _parse_limits(sc, cjj, jd, spec)
+    sc.joints.append(Joint(jname, jtype, sc.bindex[A], sc.bindex[B], frozen_array(at), frozen_array(axes), limits))
     if "motor" in jd:
         sc.motors.append(_parse_motor(sc, cjj, jd, spec, ji))
+
+
+def _limit_keys_allowed(cjj: Context, jd: dict, spec: JointSpec) -> None:
+    """A pointed error for a limit key the joint's type does not take (or on a motor joint)."""
+    for key, types in LIMIT_KEYS.items():
+        if key not in jd:
+            continue
+        if "motor" in jd:
+            raise cjj.child(jd, key).error(
+                f"a motor joint is limited by its motor's range: give motor: {{range: [lo, hi]}} "
+                f"instead of {key}")
+        if spec.limit_key != key:
+            what = "a fixed joint has no motion to limit" if spec.limit_key is None else \
+                f"a {spec.name} joint is limited by {spec.limit_key}"
+            raise cjj.child(jd, key).error(f"{key} is for {' or '.join(types)} joints; {what}")
+
+
+def _parse_limits(sc: Scope, cjj: Context, jd: dict, spec: JointSpec) -> tuple[JointLimit, ...]:
+    key = spec.limit_key
+    if key is None or key not in jd:
+        return ()
+    cl, v = cjj.child(jd, key), jd[key]
+    if key == "cone":
+        c = expect_number(cl, v, "a half-angle (a number)")
+        if not 0 < c * sc.an < math.pi:
+            raise cl.error(f"expected a cone half-angle in (0, {math.pi / sc.an:g}) {sc.units.angle}, got {c:g}")
+        return (JointLimit("cone", 2, 0.0, c * sc.an),)
+    if key == "range":
+        return (_one_range(sc, cl, v, spec, 0),)
+    if not isinstance(v, list) or len(v) != spec.n_angles:
+        names = ", ".join(f"[lo{i}, hi{i}]" for i in range(spec.n_angles))
+        raise cl.error(f"expected {spec.n_angles} ranges [{names}] (null: no limit), got {describe(v)}")
+    return tuple(_one_range(sc, cl.child(v, i), r, spec, i) for i, r in enumerate(v) if r is not None)
+
+
+def _one_range(sc: Scope, cr: Context, v, spec: JointSpec, angle: int) -> JointLimit:
+    length = spec.is_length(angle)
+    s, unit, what = (sc.ls, sc.units.length, "length") if length else (sc.an, sc.units.angle, "angle")
+    lo, hi = expect_bounded(cr, v, s, unit, what, n=2)
+    if not length and not (-math.pi - 1e-12 <= lo * s and hi * s <= math.pi + 1e-12):
+        raise cr.error(f"expected an angle range within [{-math.pi / s:g}, {math.pi / s:g}] {unit} "
+                       f"(joint angles are read in (-180, 180] degrees), got [{lo:g}, {hi:g}]")
+    if not lo <= 0.0 <= hi:
+        raise cr.error(f"the rest pose (0) must be inside the range, got [{lo:g}, {hi:g}]: every solve "
+                       "starts from rest (the joint's value at rest is 0)")
+    return JointLimit("range", angle, lo * s, hi * s, length)
 
 
 def _parse_axes(cjj: Context, jd: dict, spec: JointSpec) -> np.ndarray:

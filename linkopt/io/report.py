@@ -172,15 +172,17 @@ def _unit(mech: Mechanism, i: int) -> str:
 
 def limit_report(mech: Mechanism, diag: ReachDiagnosis) -> dict | None:
     """A sample's ``limit`` (None where reached; file units): ``kind`` (`analysis.LIMIT_KINDS`),
-    ``motors`` at a range bound ({name, bound: lower/upper, value}), ``joints`` (empty: passive joints
-    have no limits yet), ``singularity`` (the nearer kind at ``pose``, a word), and ``pose``: the
+    ``motors`` at a range bound ({name, bound: lower/upper, value}), ``joints`` the passive joints at a
+    limit ({name, limit: range/cone, angle, bound, value}), ``singularity`` (the nearer kind at ``pose``, a word), and ``pose``: the
     barrier-free IK's pose that meets the target (singularity-limited) or comes closest (out of reach)."""
     if diag.closest is None:
         return None
     c, ms = diag.closest, mech.motor_scales()
     bound = lambda h: {"name": h.name, "bound": h.side, "value": float(h.value * ms[h.index])}  # noqa: E731
     return {
-        "kind": diag.limit, "motors": [bound(h) for h in diag.motors], "joints": [bound(h) for h in diag.joints],
+        "kind": diag.limit, "motors": [bound(h) for h in diag.motors],
+        "joints": [{"name": h.name, "limit": h.limit, "angle": h.angle, "bound": h.side,
+                    "value": float(h.value * _joint_scale(mech, h))} for h in diag.joints],
         "singularity": SINGULARITY_WORD[diag.singularity] if diag.singularity else None,
         "pose": {"motors": _motors(mech, c.a), "end_effector": _ee(mech, c.b),
                  "residual": float(np.linalg.norm(np.asarray(c.residual) * mech.ee_scales())),
@@ -189,12 +191,29 @@ def limit_report(mech: Mechanism, diag: ReachDiagnosis) -> dict | None:
     }
 
 
+def _joint_scale(mech: Mechanism, h) -> float:
+    """File units per SI unit of a joint limit's value."""
+    return 1 / (mech.units.length_scale if h.is_length else mech.units.angle_scale)
+
+
+def _joint_hit(mech: Mechanism, h) -> str:
+    """"joint elbow_l at its limit 120°" (a passive joint's `BoundHit`)."""
+    v = h.value * _joint_scale(mech, h)
+    u = mech.units.length if h.is_length else mech.units.angle
+    unit = "°" if u == "deg" else f" {u}"
+    if h.limit == "cone":
+        return f"joint {h.name} at its cone {v:.4g}{unit}"
+    which = "" if mech.joints[h.index].spec.n_angles == 1 else f" (angle {h.angle})"
+    return f"joint {h.name}{which} at its limit {v:.4g}{unit}"
+
+
 def _limit_phrase(mech: Mechanism, d: ReachDiagnosis) -> str:
     """What stopped an out-of-reach target, in words (the group key of the verdict)."""
     if d.limit in ("motor_range", "joint_limit"):
         ms = mech.motor_scales()
         hits = [f"{h.name} at its range bound {h.value * ms[h.index]:.4g}{_unit(mech, h.index)}"
-                for h in (*d.motors, *d.joints)]
+                for h in d.motors]
+        hits += [_joint_hit(mech, h) for h in d.joints]
         return " and ".join(hits)
     if d.limit == "workspace_boundary" and d.singularity == "bk":
         return "the workspace boundary (a backward singularity: σ_min BK → 0)"

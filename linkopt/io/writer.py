@@ -79,7 +79,21 @@ def _joint_document(mech: Mechanism, j: Joint, motor: Motor | None) -> dict:
     if motor is not None:
         s = an if motor.kind == "angle" else ls
         d["motor"] = {} if motor.range is None else {"range": [motor.range[0] / s, motor.range[1] / s]}
+    if j.limits:
+        d[spec.limit_key] = _limits_document(mech, j)
     return d
+
+
+def _limits_document(mech: Mechanism, j: Joint):
+    """A joint's ``range``, ``ranges`` or ``cone`` (file units)."""
+    ls, an = mech.units.length_scale, mech.units.angle_scale
+    if j.spec.limit_key == "cone":
+        return j.limits[0].upper / an
+    by_angle = {lim.angle: [lim.lower / (ls if lim.is_length else an), lim.upper / (ls if lim.is_length else an)]
+                for lim in j.limits}
+    if j.spec.limit_key == "range":
+        return by_angle[0]
+    return [by_angle.get(i) for i in range(j.spec.n_angles)]
 
 
 def _variable_document(mech: Mechanism, v: EndEffectorVar) -> dict:

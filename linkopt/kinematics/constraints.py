@@ -53,7 +53,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import GROUND, Mechanism, body_rotation_reading, joint_angle, joint_vector
+from ..model import GROUND, Mechanism, body_rotation_reading, cone_reading, joint_angle, joint_vector
 from .kernels import constraints_k
 from .state import State
 
@@ -174,9 +174,16 @@ class _Builder:
 
 def _build(mech: Mechanism, kind: str) -> Layout:
     b = _Builder(mech)
-    for j in mech.joints:
+    for j in mech.joints if kind != "limits" else ():
         b.joint(j)
-    if kind == "fk":
+    if kind == "limits":  # the limited joints' readings only (`limits`): targets are the readings
+        for t, (ji, lim) in enumerate(mech.joint_limits):
+            if lim.kind == "cone":
+                j = mech.joints[ji]
+                b.targets.append(("angle", b.angle_row(j.body_a, j.body_b, cone_reading(j), t), -1.0, True))
+            else:
+                b.joint_variable(ji, lim.angle, t)
+    elif kind == "fk":
         for t, mo in enumerate(mech.motors):
             b.joint_variable(mo.joint, 0, t)
     else:
@@ -216,7 +223,8 @@ def _build(mech: Mechanism, kind: str) -> Layout:
 
 
 def layout(mech: Mechanism, kind: str) -> Layout:
-    """The compiled FK (``"fk"``) or BK (``"bk"``) system of ``mech`` (cached on the model)."""
+    """The compiled FK (``"fk"``) or BK (``"bk"``) system of ``mech`` (cached on the model); ``"limits"``:
+    the readings of its joint limits alone, no joint rows (`linkopt.kinematics.limits`)."""
     return mech.derived(("layout", kind), lambda: _build(mech, kind))
 
 

@@ -46,7 +46,9 @@ runs *through* one stops there rather than switch branches. `StepRules` holds β
   floor, or when the step budget is spent.
 * `Continuation` (the samplers'): steps from the last accepted (v, s) reusing its J, σ_min
   and ds/dv (`CONTINUATION_RULES`: ℓ_max = 0.1, tolerance 10⁻⁹ at intermediate states);
-  where a step is refused the path takes over from the last state reached.
+  where a step is refused the path takes over from the last state reached. With ``limits``, a
+  solve whose state violates a joint limit (`limits`, a negative margin (M1)) is a wall, like a
+  path that cannot be followed.
 """
 
 from __future__ import annotations
@@ -68,6 +70,7 @@ from .constraints import (
 )
 from ..solvers import sigma_min_k
 from .kernels import continue_k, lm_k, step_k, walk_k
+from .limits import within_joint_limits
 from .state import State, rest_state
 
 __all__ = [
@@ -259,12 +262,15 @@ class Continuation:
     paths' with ``min_step`` and ``corrector_iterations``). A trial further along a ray on
     which a path from the same accepted state already stopped is a wall at once (line
     searches shrink the step along one ray: the path would stop at the same place).
+    ``limits``: a solved state beyond a joint limit is a wall too (nothing is checked where
+    the mechanism has no limits).
     """
 
     def __init__(self, mech: Mechanism, kind: str, values: np.ndarray, s: State, J: np.ndarray | None = None, *,
                  min_step: float = CONTINUATION_RULES.min_step, corrector_iterations: int = 6,
-                 sigma_floor: float = 0.0):
+                 sigma_floor: float = 0.0, limits: bool = False):
         self.mech, self.kind = mech, kind
+        self.limited = bool(limits and mech.joint_limits)
         self.lay = layout(mech, kind)
         self.G = self.lay.G
         self.v = homogenization(self.lay)  # homogenized units per SI unit
@@ -323,6 +329,9 @@ class Continuation:
                 return None
             J = res.jac if res.jac is not None else evaluate(self.lay, res.x, x)[1]
             out = (res.x, J)
+        if self.limited and not within_joint_limits(self.mech, out[0]):
+            self._walls.append((u, total))
+            return None
         return out
 
     def _continue(self, x: np.ndarray, total: float):

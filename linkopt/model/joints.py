@@ -18,6 +18,13 @@ Angles of R = R_Aᵀ R_B (`AngleReading`): ``slide`` is the displacement along a
 vector fixed in A (a length); ``atan2`` is ``sign · atan2((R_A vy)·(R_B wy), X)``
 with ``X = (R_A vx)·(R_B wx)``, or ``X = √(X² + ((R_A vx2)·(R_B wx2))²)`` when six
 vectors are given; ``sign = "handed"`` is +1 if ``a0 × a1 · a2 > 0`` else −1.
+
+Limits (``limit_key``): ``range`` limits angle 0 (revolute: an angle, prismatic: a length),
+``ranges`` each angle in order (universal: θ0, θ1; cylindrical: the slide, then the angle),
+``cone`` the tilt τ of a spherical joint's third axis a2 (the ball joint's shank: turning about
+a2 does not tilt it), τ = ∠(R_A a2, R_B a2) ∈ [0, π], read as (`cone_reading`)
+
+    e = atan2((R_A a2)·(R_B a2), √(((R_A a0)·(R_B a2))² + ((R_A a1)·(R_B a2))²)),  τ = π/2 − e.   (L1)
 """
 
 from __future__ import annotations
@@ -42,6 +49,8 @@ __all__ = [
     "AXIS_FIELDS",
     "joint_vector",
     "joint_angle",
+    "cone_reading",
+    "LIMIT_KEYS",
     "is_planar_joint",
 ]
 
@@ -89,6 +98,7 @@ class JointSpec:
     angles: tuple[AngleReading, ...]
     planar: str
     drawn_axes: tuple[str, ...]
+    limit_key: str | None = None  # "range" | "ranges" | "cone" (module docstring) or None
 
     @property
     def rows(self) -> int:
@@ -99,7 +109,7 @@ class JointSpec:
     def keys(self) -> tuple[str, ...]:
         """The keys a joint of this type may have in a file, in the order messages list them."""
         return ("type", "bodies", "at") + ((self.axes_key,) if self.axes_key else ()) + (
-            ("motor",) if self.motor else ())
+            ("motor",) if self.motor else ()) + ((self.limit_key,) if self.limit_key else ())
 
     @property
     def required(self) -> tuple[str, ...]:
@@ -127,8 +137,9 @@ class JointSpec:
         return self.angles[angle].is_length
 
 
-def _spec(name, constraints, axes_key, n_axes, angles, planar, drawn_axes, *, axes_required=True, motor=False):
-    return JointSpec(name, constraints, axes_key, n_axes, axes_required, motor, angles, planar, drawn_axes)
+def _spec(name, constraints, axes_key, n_axes, angles, planar, drawn_axes, *, axes_required=True, motor=False,
+          limit=None):
+    return JointSpec(name, constraints, axes_key, n_axes, axes_required, motor, angles, planar, drawn_axes, limit)
 
 
 _HINGE = AngleReading("atan2", ("w", "u", "u", "u"))
@@ -136,19 +147,19 @@ _SLIDE = AngleReading("slide", ("a",))
 
 JOINT_SPECS: dict[str, JointSpec] = {s.name: s for s in (
     _spec("revolute", (("coincide",), ("dot", "u", "a"), ("dot", "w", "a")), "axis", 1,
-          (_HINGE,), "normal", ("a",), motor=True),
+          (_HINGE,), "normal", ("a",), motor=True, limit="range"),
     _spec("prismatic", (("slide", "u"), ("slide", "w"), ("dot", "a", "u"), ("dot", "a", "w"), ("dot", "u", "w")),
-          "axis", 1, (_SLIDE,), "in_plane", ("a",), motor=True),
+          "axis", 1, (_SLIDE,), "in_plane", ("a",), motor=True, limit="range"),
     _spec("cylindrical", (("slide", "u"), ("slide", "w"), ("dot", "u", "a"), ("dot", "w", "a")), "axis", 1,
-          (_SLIDE, _HINGE), "normal", ("a",)),
+          (_SLIDE, _HINGE), "normal", ("a",), limit="ranges"),
     _spec("universal", (("coincide",), ("dot", "a0", "a1")), "axes", 2,
           (AngleReading("atan2", ("n", "a1", "a1", "a1")), AngleReading("atan2", ("a0", "n", "a0", "a0"))),
-          "never", ("a", "b")),
+          "never", ("a", "b"), limit="ranges"),
     _spec("spherical", (("coincide",),), "axes", 3,
           (AngleReading("atan2", ("-a1", "n", "n", "n")),
            AngleReading("atan2", ("a0", "n", "a0", "a0", "a0", "a1")),
            AngleReading("atan2", ("-a0", "a1", "a0", "a0"), "handed")),
-          "never", (), axes_required=False),
+          "never", (), axes_required=False, limit="cone"),
     _spec("fixed", (("coincide",), ("dot", "z", "x"), ("dot", "z", "y"), ("dot", "x", "y")), None, 0,
           (), "any", (), axes_required=False),
 )}
@@ -156,6 +167,8 @@ JOINT_SPECS: dict[str, JointSpec] = {s.name: s for s in (
 #: joint type -> number of constraint rows (format spec, "Joints")
 JOINT_ROWS = {name: s.rows for name, s in JOINT_SPECS.items()}
 JOINT_TYPES = tuple(JOINT_SPECS)
+#: the keys that limit a joint's motion, and the joint types that take each
+LIMIT_KEYS = {k: tuple(t for t, s in JOINT_SPECS.items() if s.limit_key == k) for k in ("range", "ranges", "cone")}
 
 
 def joint_vector(joint: Joint, symbol: str) -> np.ndarray:
@@ -191,6 +204,13 @@ def joint_angle(joint: Joint, angle: int):
     if sign == "handed":
         sign = 1.0 if np.dot(np.cross(joint.axes[0], joint.axes[1]), joint.axes[2]) > 0 else -1.0
     return "atan2", (v[0], v[1], v[2], v[3], None if len(v) == 4 else (v[4], v[5]), sign)
+
+
+def cone_reading(joint: Joint):
+    """The elevation e of (L1) as an angle reading ``(vy, wy, vx, wx, (vx2, wx2), 1.0)`` (see
+    `joint_angle`): the tilt of a spherical joint's third axis is π/2 − e."""
+    a0, a1, a2 = joint.axes[0], joint.axes[1], joint.axes[2]
+    return a2, a2, a0, a2, (a1, a2), 1.0
 
 
 def is_planar_joint(joint: Joint, tol: float = 1e-9) -> bool:

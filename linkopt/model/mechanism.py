@@ -34,6 +34,7 @@ __all__ = [
     "ANGLE_UNITS",
     "frozen_array",
     "Units",
+    "JointLimit",
     "Joint",
     "Motor",
     "EndEffectorVar",
@@ -75,12 +76,26 @@ class Units:
 
 
 @dataclass(frozen=True)
+class JointLimit:
+    """A limit of a passive joint (SI): ``kind == "range"``: angle ``angle`` of the joint (a length
+    if ``is_length``) stays in [``lower``, ``upper``]; ``kind == "cone"``: the tilt of a spherical
+    joint's third axis stays in [0, ``upper``] (`linkopt.model.joints` (L1)). Rest (0) is inside."""
+
+    kind: str  # "range" | "cone"
+    angle: int
+    lower: float
+    upper: float
+    is_length: bool = False
+
+
+@dataclass(frozen=True)
 class Joint:
     """A joint between bodies ``body_a`` and ``body_b`` (indices; B moves relative to A).
 
     ``at`` (3,) is the location in metres; ``axes`` (k, 3) the unit axes:
     k = 1 for revolute, prismatic, cylindrical; 2 for universal; 3 for spherical
-    (orthonormal, default the world axes); 0 for fixed.
+    (orthonormal, default the world axes); 0 for fixed. ``limits``: its `JointLimit` s (passive
+    joints only; a motor's range is the motor's).
     """
 
     name: str
@@ -89,6 +104,7 @@ class Joint:
     body_b: int
     at: np.ndarray
     axes: np.ndarray
+    limits: tuple[JointLimit, ...] = ()
 
     @property
     def axis(self) -> np.ndarray:
@@ -223,6 +239,12 @@ class Mechanism:
     @property
     def n_motors(self) -> int:
         return len(self.motors)
+
+    @property
+    def joint_limits(self) -> tuple[tuple[int, JointLimit], ...]:
+        """Every limit of a passive joint, ``(joint index, limit)``, in file order (empty: none)."""
+        return self.derived("joint_limits",
+                            lambda: tuple((i, lim) for i, j in enumerate(self.joints) for lim in j.limits))
 
     def body_name(self, index: int) -> str:
         return self.ground if index == GROUND else self.bodies[index]

@@ -18,7 +18,7 @@ from .draw import draw_mechanism, is_planar, mechanism_figure, pose_label
 from .export import DATA_FORMATS, map_data, maps_csv, maps_npz
 from .figures import FORMATS, before_after_figure, overview_figure, render
 from .line import Curve, line_curve, line_figure
-from .maps import draw_map, maps_figure
+from .maps import beyond_limits, draw_map, maps_figure
 from .raster import compute_rasters, ee_map, ee_spec, motor_map, motor_span, motor_spec
 from .samples import Samples, samples_from_evaluation, targets_only
 from .grid import grid_figure, section_text
@@ -55,6 +55,7 @@ __all__ = [
     "samples_from_evaluation",
     "f_sing_cmap",
     "f_sing_norm",
+    "beyond_limits",
     "draw_map",
     "maps_figure",
     "draw_mechanism",

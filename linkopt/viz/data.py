@@ -107,6 +107,8 @@ class Raster:
     all_names: tuple = ()  # every variable of this space (motors or end-effector variables), model order
     fixed_scales: dict = field(default_factory=dict)  # name -> file units per SI unit, for ``fixed``
     fixed_units: dict = field(default_factory=dict)  # name -> file unit
+    #: (ny, nx) bool: True where no passive joint is beyond its limit (None: all within)
+    joints_in_limits: np.ndarray | None = None
 
     @property
     def feasible(self) -> np.ndarray:

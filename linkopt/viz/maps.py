@@ -4,7 +4,8 @@ Pure drawing on `matplotlib.figure.Figure` objects with the Agg canvas (no
 pyplot, no global state); the rasters come from `linkopt.viz.raster`. A panel
 shows f_sing = 1/σ_min(FK) + 1/σ_min(BK) (eq. 3) of its ``(ny, nx)`` cells on
 the log colour scale of `linkopt.viz.style` (black: infeasible), motors beyond
-their range hatched, the target box as a **magenta** contour in end-effector
+their range hatched (////), passive joints beyond their limits hatched the other
+way (`beyond_limits`), the target box as a **magenta** contour in end-effector
 space (solid: the boundary of its feasible part; dashed: the whole box) and
 its BK image in motor space (dash-dotted), IK samples as **white** markers and
 adversarial samples as **magenta** markers, joined by thin white lines, the
@@ -27,7 +28,7 @@ from ..model import Mechanism
 from .samples import Samples, samples_on
 from .style import MAGENTA, f_sing_cmap, f_sing_norm, with_unit
 
-__all__ = ["draw_map", "maps_figure", "panel_title", "section_sets", "colourbar", "figure_legend", "LEGEND",
+__all__ = ["draw_map", "beyond_limits", "maps_figure", "panel_title", "section_sets", "colourbar", "figure_legend", "LEGEND",
            "ALPHA_COLOUR"]
 
 #: the legend's labels, in their order
@@ -35,7 +36,8 @@ LEGEND = {"box": "target box", "feasible": "feasible part of the target box",
           "image": "its image in motor space (BK)", "alpha": "f_sing = α− (pass/fail threshold)",
           "ik": "IK samples", "adv": "adversarial samples", "pair": "IK sample → its adversarial sample",
           "reached": "target reached", "missed": "target out of reach", "target": "targets of the check",
-          "infeasible": "infeasible", "range": "motor beyond its range"}
+          "infeasible": "infeasible", "range": "motor beyond its range",
+          "joint_limit": "joint beyond its limit"}
 ALPHA_COLOUR = "#00e5ff"
 _IMAGE_LS = (0, (6, 2, 1.5, 2))  # dash-dot: the box's image in motor space
 
@@ -54,15 +56,23 @@ def _fixed_scales(r) -> dict:
     return {k: (r.fixed_scales.get(k, 1.0), r.fixed_units.get(k, "SI")) for k in r.fixed}
 
 
+def beyond_limits(r) -> tuple[np.ndarray, np.ndarray]:
+    """Per cell ``(ny, nx)`` of a raster: feasible with a motor beyond its range, and feasible with a
+    passive joint beyond its limit (what `draw_map` hatches)."""
+    motors = (~r.motors_in_range) & r.feasible
+    joints = np.zeros_like(motors) if r.joints_in_limits is None else (~r.joints_in_limits) & r.feasible
+    return motors, joints
+
+
 def _draw_out_of_range(ax, r, handles: list) -> None:
-    """Motor values outside their ranges (EE maps): hatched."""
-    out = (~r.motors_in_range) & r.feasible
-    if out.any():
-        X = np.linspace(r.extent[0], r.extent[1], len(r.x) + 1)
-        Y = np.linspace(r.extent[2], r.extent[3], len(r.y) + 1)
-        ax.contourf(0.5 * (X[1:] + X[:-1]), 0.5 * (Y[1:] + Y[:-1]), out.astype(float), levels=[0.5, 1.5],
-                    colors="none", hatches=["////"])
-        handles.append(Patch(facecolor="0.55", edgecolor="black", hatch="////", label=LEGEND["range"]))
+    """Motor values outside their ranges (EE maps): hatched ////; joints beyond their limits: \\\\."""
+    X = np.linspace(r.extent[0], r.extent[1], len(r.x) + 1)
+    Y = np.linspace(r.extent[2], r.extent[3], len(r.y) + 1)
+    for out, hatch, key in zip(beyond_limits(r), ("////", "\\\\"), ("range", "joint_limit")):
+        if out.any():
+            ax.contourf(0.5 * (X[1:] + X[:-1]), 0.5 * (Y[1:] + Y[:-1]), out.astype(float), levels=[0.5, 1.5],
+                        colors="none", hatches=[hatch])
+            handles.append(Patch(facecolor="0.55", edgecolor="black", hatch=hatch, label=LEGEND[key]))
 
 
 def _draw_box(ax, r, show_full_box: bool, handles: list) -> None:

@@ -243,6 +243,7 @@ def _assemble(mech: Mechanism, rw: Rows, seed, tr: BoxTrace | None, dt: float) -
         attempts=rw.attempts, mechanism=mech.name, all_names=tuple(names),
         fixed_scales={k: float(scales[names.index(k)]) for k in fixed},
         fixed_units={k: units[names.index(k)] for k in fixed},
+        joints_in_limits=rw.lim.copy() if mech.joint_limits else None,
     )
 
 

@@ -30,6 +30,7 @@ from ..kinematics import (
     rest_state,
     solve_backward_path,
     solve_forward_path,
+    within_joint_limits,
 )
 from ..model import Mechanism
 from .data import RasterSpec, homogenized, space_kind
@@ -79,6 +80,7 @@ class Rows:
         self.sb = np.full((ny, nx), np.nan)
         self.a = np.full((ny, nx, mech.n_motors), np.nan)
         self.b = np.full((ny, nx, len(mech.end_effector)), np.nan)
+        self.lim = np.ones((ny, nx), dtype=bool)  # within the joint limits (`kinematics.joint_limit_margins`)
         self.attempts = 0
         # one continuation step per cell where the cells are up to 0.1 apart (homogenized)
         h = homogenized(mech, spec.space)
@@ -97,6 +99,7 @@ class Rows:
         self.f[r, c], self.sf[r, c], self.sb[r, c] = inv(sf) + inv(sb), sf, sb
         self.a[r, c] = motor_values(self.mech, s)
         self.b[r, c] = end_effector_values(self.mech, s)
+        self.lim[r, c] = within_joint_limits(self.mech, s)
 
     def try_from(self, r: int, c: int, starts) -> State | None:
         """Solve cell (r, c) from the first of ``starts`` ((state, values) or None) that works."""
@@ -166,12 +169,15 @@ class Half:
     motors: np.ndarray
     end_effector: np.ndarray
     attempts: int
+    within_limits: np.ndarray | None = None  # (k, nx) bool
 
     def store(self, into: Rows) -> None:
         """Copy these rows into the raster's arrays."""
         idx = self.rows
         into.f[idx], into.sf[idx], into.sb[idx], into.a[idx], into.b[idx] = (
             self.f_sing, self.sigma_fk, self.sigma_bk, self.motors, self.end_effector)
+        if self.within_limits is not None:
+            into.lim[idx] = self.within_limits
         into.attempts += self.attempts
 
 
@@ -226,7 +232,7 @@ def solve_half(mech: Mechanism, task: HalfTask) -> Half:
         done.append(r)
         r += task.direction
     idx = np.array(done, dtype=int)
-    return Half(idx, rows.f[idx], rows.sf[idx], rows.sb[idx], rows.a[idx], rows.b[idx], rows.attempts)
+    return Half(idx, rows.f[idx], rows.sf[idx], rows.sb[idx], rows.a[idx], rows.b[idx], rows.attempts, rows.lim[idx])
 
 
 # --------------------------------------------------------------------------- worker processes

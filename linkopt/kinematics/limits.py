@@ -1,0 +1,81 @@
+r"""Joint limits of passive joints: their readings at a state and the margins to their bounds.
+
+A limit (`linkopt.model.JointLimit`) bounds one reading q of a joint: an angle or a slide of
+the joint's relative motion R_Aᵀ R_B (the readings of the motors and of the end-effector joint
+angles, constraints (P3)/(P4)), or the tilt τ = π/2 − e of a spherical joint's third axis
+(`linkopt.model.joints` (L1)). The readings are the rows of a third `Layout` (kind
+``"limits"``: no joint rows, one target row per limit, evaluated at zero targets by the same
+compiled kernel), so that ``measure`` returns q (SI). The margin of limit k, homogenized
+(w = 1 for angles, 1/L for lengths, as the targets of `homogenization`),
+
+    range [lo, hi]:   m_k = w · min(q − lo, hi − q)          cone c:   m_k = c − τ          (M1)
+
+is negative where the limit is violated. ∂q/∂δ is the Layout's Jacobian (cone: −∂e/∂δ).
+A mechanism with no limits has an empty vector and costs nothing (no Layout is built).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model import Mechanism
+from .constraints import evaluate, homogenization, layout, measure
+from .state import State
+
+__all__ = ["joint_limit_values", "joint_limit_margins", "joint_limit_jacobian", "within_joint_limits",
+           "LIMIT_TOL", "LIMIT_NEAR"]
+
+#: a margin above −LIMIT_TOL (homogenized) is inside its limit (the solver's round-off)
+LIMIT_TOL = 1e-10
+#: a margin (homogenized) at most this is at its limit (a sampler stops short of a wall by the
+#: trust radius it shrank to: a failed solve quarters it)
+LIMIT_NEAR = 1e-3
+
+
+def _bounds(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per limit ``(lower, upper, is_cone)``, SI (cone: −∞ and the half-angle, bounds of the tilt)."""
+    lims = [lim for _, lim in mech.joint_limits]
+    return (np.array([-np.inf if lim.kind == "cone" else lim.lower for lim in lims]),
+            np.array([lim.upper for lim in lims]),
+            np.array([lim.kind == "cone" for lim in lims], dtype=bool))
+
+
+def joint_limit_values(mech: Mechanism, state: State) -> np.ndarray:
+    """q of every limit of ``mech.joint_limits`` at ``state`` (SI; a cone's tilt τ), ``(n_limits,)``."""
+    if not mech.joint_limits:
+        return np.zeros(0)
+    q = measure(layout(mech, "limits"), state)
+    cone = mech.derived("limit_bounds", lambda: _bounds(mech))[2]
+    return np.where(cone, 0.5 * np.pi - q, q)
+
+
+def joint_limit_margins(mech: Mechanism, state: State) -> np.ndarray:
+    """(M1) for every limit at ``state``, homogenized, ``(n_limits,)``; negative: violated."""
+    if not mech.joint_limits:
+        return np.zeros(0)
+    lo, hi, _ = mech.derived("limit_bounds", lambda: _bounds(mech))
+    w = homogenization(layout(mech, "limits"))
+    q = joint_limit_values(mech, state)
+    return w * np.minimum(q - lo, hi - q)
+
+
+def joint_limit_jacobian(mech: Mechanism, state: State) -> tuple[np.ndarray, np.ndarray]:
+    """``(m, ∂m/∂δ)``: the margins (M1) and their derivatives ``(n_limits, 6n)`` by the
+    homogenized state tangent (the side of each range nearer its bound)."""
+    m = joint_limit_margins(mech, state)
+    if not m.size:
+        return m, np.zeros((0, mech.n_state))
+    lay = layout(mech, "limits")
+    lo, hi, cone = mech.derived("limit_bounds", lambda: _bounds(mech))
+    q = joint_limit_values(mech, state)
+    _, J = evaluate(lay, state, None)
+    dq = np.where(cone[:, None], -J, J)  # ∂(w q)/∂δ: the rows are w q (a cone's row is e = π/2 − τ)
+    side = np.where(q - lo <= hi - q, 1.0, -1.0)
+    return m, side[:, None] * dq
+
+
+def within_joint_limits(mech: Mechanism, state: State, tol: float = LIMIT_TOL) -> bool:
+    """Whether every limit holds at ``state`` (True at once where the mechanism has none)."""
+    if not mech.joint_limits:
+        return True
+    return bool(np.all(joint_limit_margins(mech, state) >= -tol))
