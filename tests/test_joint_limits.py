@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 from linkopt.analysis import FKContinuation, dense_check, design_thresholds, diagnose_reach, evaluate_design
 from linkopt.cli import app
 from linkopt.errors import MechanismError
-from linkopt.io import check_report, dump_mechanism, load_mechanism, parse_mechanism, resolve_config
+from linkopt.io import check_report, dump_mechanism, info_report, load_mechanism, parse_mechanism, resolve_config
 from linkopt.kinematics import (
     Continuation,
     end_effector_values,
@@ -228,3 +228,10 @@ def test_maps_hatch_cells_beyond_the_limit(box_mech):
     clear = r.feasible & (np.abs(need - LOWER) > 0.5)
     assert joints.any() and not motors.any()
     assert np.array_equal(joints[clear], (need < LOWER)[clear])
+
+
+def test_info_lists_the_limits_as_in_the_file():
+    mech = parse_mechanism(five_bar(), "limited.yaml")
+    joints = {j["name"]: j for j in info_report(mech, resolve_config(mech, None))["joints"]}
+    assert joints["elbow_l"]["range"] == [pytest.approx(-45), pytest.approx(120)]
+    assert all(k not in joints["tip"] for k in ("range", "ranges", "cone"))

@@ -18,6 +18,7 @@ from ..kinematics import (
     rest_state,
 )
 from ..model import SINGULARITY_WORD, SYSTEMS, Mechanism
+from .writer import limits_document
 
 __all__ = ["pose_report", "named", "parse_assignments", "check_report", "verdict", "limit_report", "info_report",
            "free_motions", "dense_rows"]
@@ -286,7 +287,8 @@ def info_report(mech: Mechanism, config: dict) -> dict:
         "units": {"length": mech.units.length, "angle": mech.units.angle},
         "ground": mech.ground, "bodies": list(mech.bodies),
         "joints": [{"name": j.name, "type": j.type, "bodies": [mech.body_name(j.body_a), mech.body_name(j.body_b)],
-                    "motor": driven.get(i)} for i, j in enumerate(mech.joints)],
+                    "motor": driven.get(i), **({j.spec.limit_key: limits_document(mech, j)} if j.limits else {})}
+                   for i, j in enumerate(mech.joints)],
         "motors": [{"name": m.name, "joint": mech.joints[m.joint].name, "kind": m.kind, "range": _range(m.range, sc)}
                    for m, sc in zip(mech.motors, ms)],
         "end_effector": [{"name": v.name, "kind": v.kind, "unit": mech.units.length if v.is_length else mech.units.angle,

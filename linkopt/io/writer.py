@@ -10,7 +10,7 @@ import yaml
 
 from ..model import BODY_ROTATIONS, DesignParameter, EndEffectorVar, Joint, Mechanism, Motor
 
-__all__ = ["mechanism_document", "dump_mechanism"]
+__all__ = ["mechanism_document", "dump_mechanism", "limits_document"]
 
 
 def _num(x: float) -> str:
@@ -80,11 +80,11 @@ def _joint_document(mech: Mechanism, j: Joint, motor: Motor | None) -> dict:
         s = an if motor.kind == "angle" else ls
         d["motor"] = {} if motor.range is None else {"range": [motor.range[0] / s, motor.range[1] / s]}
     if j.limits:
-        d[spec.limit_key] = _limits_document(mech, j)
+        d[spec.limit_key] = limits_document(mech, j)
     return d
 
 
-def _limits_document(mech: Mechanism, j: Joint):
+def limits_document(mech: Mechanism, j: Joint):
     """A joint's ``range``, ``ranges`` or ``cone`` (file units)."""
     ls, an = mech.units.length_scale, mech.units.angle_scale
     if j.spec.limit_key == "cone":
