@@ -8,11 +8,11 @@ description: >
   variables are the platform's roll, pitch and yaw (Z-Y-X angles about the world
   axes). The elbow joints sit at the centre, so turning their axes (design
   parameter elbow_tilt, each about a world axis) keeps every axis through it.
-  What the initial design gets wrong, as check says it: 8 corner targets of the
-  45 deg box are reported out of reach; the closed-form IK reaches them and so
-  does solve --ee, with f_sing 10.9 to 14 above alpha- 10.5 (twice that of the
-  well-conditioned rest pose): they are singularity-limited rather than out of
-  reach, which check does not yet tell apart (issue 13, item 4).
+  What the initial design gets wrong, as check says it: 8 targets of the 45 deg
+  box (4 corners, 4 mid-edges) are singularity-limited: the closed-form IK
+  reaches them and so does solve --ee, but only with f_sing 10.7 to 14 above
+  alpha- 10.5 (twice that of the well-conditioned rest pose); none is out of
+  reach.
 units: {length: mm, angle: deg}
 bodies: [ground, proximal_a, distal_a, proximal_b, distal_b, proximal_c, distal_c, platform]
 ground: ground
