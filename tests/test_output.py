@@ -151,6 +151,7 @@ def test_ctrl_c_says_it_is_stopping_and_the_callback_has_patience_fields(tiny, m
         return real(*args, callback=after, **kwargs)
 
     monkeypatch.setattr(opt_mod, "optimize_design", interrupted)
+    cfg.write_text(cfg.read_text().replace("iterations: 1,", "iterations: 3,"))  # the Ctrl-C lands in the swarm
     r = run("optimize", file, "-c", cfg)
     assert r.exit_code == 130, r.output
     assert ("stopping: ending the current evaluations, then writing the best design so far … "

@@ -38,7 +38,8 @@ ROOT = Path(__file__).parent.parent
 FIVE_BAR = ROOT / "mechanisms" / "five_bar.yaml"
 SRC = Path(lo.__file__).resolve().parents[1]  # the code under test, for the subprocesses
 # ≈0.6 s for the initial design, then ≈1.7 s per iteration on 2 workers: long enough to stop it
-LONG = "optimizer: {particles: 4, iterations: 40, patience: 40, seed: 1, workers: 2}\n"
+# long enough to be interrupted: compiled, 40 iterations took ~8 s, so a Ctrl-C could find it certifying
+LONG = "optimizer: {particles: 4, iterations: 400, patience: 400, seed: 1, workers: 2}\n"
 runner = CliRunner()
 
 
@@ -205,7 +206,7 @@ def test_closing_an_interrupted_batch_kills_the_workers_at_once(monkeypatch):
     timer = threading.Timer(1.5, _thread.interrupt_main)  # the workers are busy by then
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        ev.map([(mech.parameter_values, None, True, float("inf"), False)] * 8)
+        ev.map([(mech.parameter_values, None, True, float("inf"), False)] * 64)  # compiled: ~0.1 s each
     workers = list(pool._processes.values())
     for p in workers:
         os.kill(p.pid, signal.SIGTERM)

@@ -14,6 +14,7 @@ import typer
 
 from .. import __version__
 from ..errors import MechanismError, ParameterError
+from ..jit import is_interrupt
 from ..io import parse_assignments
 from .compiled import ensure_compiled
 from .render import err, print_error
@@ -70,7 +71,9 @@ def _guard(fn=None, *, flags: dict[str, str] | None = None, compiles: bool = Tru
             except MechanismError as e:
                 print_error(e)
                 raise typer.Exit(EXIT_USAGE)
-            except KeyboardInterrupt:
+            except (KeyboardInterrupt, SystemError) as e:  # SystemError: a Ctrl-C inside a compiled call
+                if not is_interrupt(e):
+                    raise
                 err.print("[yellow]interrupted[/]")
                 raise typer.Exit(EXIT_INTERRUPT)
 

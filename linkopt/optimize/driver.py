@@ -39,6 +39,7 @@ import numpy as np
 
 from ..analysis import Certificate, CopyJudge, Thresholds, certify, design_thresholds
 from ..errors import ParameterError
+from ..jit import is_interrupt
 from ..model import Mechanism
 from .checkpoint import FORMAT, check_resume, load_checkpoint, problem_record
 from .executors import Evaluator, ExecutorLost
@@ -305,6 +306,10 @@ def optimize_design(
         stop = False
     except KeyboardInterrupt:
         status, message = 2, "interrupted"
+    except SystemError as e:  # a Ctrl-C that landed inside a compiled call (`linkopt.jit.is_interrupt`)
+        if not is_interrupt(e):
+            raise
+        status, message = 2, "interrupted"
     except ExecutorLost as e:
         status, message = 3, f"lost {e.what} at iteration {run.pso.iteration + 1} ({e.cause})"
     finally:
@@ -330,7 +335,9 @@ def _certify_result(res: OptimizeResult, config: dict, n_workers: int, on_certif
         res.certificate = certify(best, config, thresholds=res.thresholds, judge=judge, mapper=pool.map,
                                   batch=2 * max(1, n_workers))
         stop = False
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, SystemError) as e:
+        if not is_interrupt(e):
+            raise
         res.status, res.message = 2, "interrupted while certifying the best design at its tolerance"
     finally:
         _close(pool, stop)
