@@ -304,12 +304,8 @@ def optimize_design(
                 status, message = 0, (f"the best design passes and has not improved for {patience} iterations")
                 break
         stop = False
-    except KeyboardInterrupt:
-        status, message = 2, "interrupted"
-    except SystemError as e:  # a Ctrl-C that landed inside a compiled call (`linkopt.jit.is_interrupt`)
-        if not is_interrupt(e):
-            raise
-        status, message = 2, "interrupted"
+    except (KeyboardInterrupt, SystemError) as e:  # SystemError: a Ctrl-C inside a compiled call
+        status, message = _interrupted(e)
     except ExecutorLost as e:
         status, message = 3, f"lost {e.what} at iteration {run.pso.iteration + 1} ({e.cause})"
     finally:
@@ -319,6 +315,13 @@ def optimize_design(
         _certify_result(res, config, n_workers, on_certify)  # a design that fails nominally has nothing to certify
         res.seconds = run.elapsed0 + time.perf_counter() - t_start
     return res
+
+
+def _interrupted(e: BaseException) -> tuple[int, str]:
+    """(status, message) of a Ctrl-C (`linkopt.jit.is_interrupt`); any other error goes on."""
+    if not is_interrupt(e):
+        raise e
+    return 2, "interrupted"
 
 
 def _certify_result(res: OptimizeResult, config: dict, n_workers: int, on_certify) -> None:
