@@ -23,3 +23,29 @@ def _compiled_kernels():
     from linkopt.cli.compiled import ensure_compiled
 
     ensure_compiled()
+
+
+import signal  # noqa: E402
+import warnings  # noqa: E402
+
+_STOPS = {signal.SIGINT, signal.SIGTERM}
+# A suite started in the background by a non-interactive shell (`cmd &`) inherits SIGINT ignored,
+# and Python keeps it so; the Ctrl-C tests (and the processes they start) need it delivered.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+@pytest.fixture(autouse=True)
+def _signals_put_back(request):
+    """Every test leaves Ctrl-C as it found it: unblocked, Python's own handler. A test (or the code it
+    runs) that leaves SIGINT blocked or ignored makes every later Ctrl-C test fail, and the processes
+    they start inherit the mask; it is put back here and named in a warning."""
+    yield
+    blocked = _STOPS & set(signal.pthread_sigmask(signal.SIG_BLOCK, []))
+    handler = signal.getsignal(signal.SIGINT)
+    if blocked:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, blocked)
+    if handler is not signal.default_int_handler:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    if blocked or handler is not signal.default_int_handler:
+        warnings.warn(f"{request.node.nodeid} left SIGINT {'blocked' if blocked else 'handled by ' + repr(handler)}")
