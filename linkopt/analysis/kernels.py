@@ -22,7 +22,7 @@ from ..jit import njit
 from ..kinematics import constraints_k, retract_k
 from ..solvers import min_singular_triplet_k, sensitivity_k
 
-__all__ = ["local_k", "sigma_gradients_k", "ik_model_k", "minimize_ik_model_k"]
+__all__ = ["local_k", "sigma_gradients_k", "culled3_k", "ik_model_k", "minimize_ik_model_k"]
 
 _FD_STEP = 1e-7  # tangent step of the forward differences of J in (G1)
 
@@ -73,8 +73,9 @@ def sigma_gradients_k(kif, kff, aif, aff, ndf, L, kib, kfb, aib, afb, ndb, pos, 
 
 
 @njit
-def _culled3(x, am, ap):
-    """(f_c, f_c', f_c'') of eq. 7 (`Thresholds.culled3`)."""
+def culled3_k(x, am, ap):
+    """(f_c, f_c', f_c'') of eq. 7 at a scalar x, for α− = ``am``, α+ = ``ap`` (∞ gives (∞, 0, 0));
+    `Thresholds.culled3` calls it too."""
     if x <= am:
         return 0.0, 0.0, 0.0
     if not math.isfinite(x):
@@ -103,7 +104,7 @@ def ik_model_k(d, C, Jr, JtJ, full, sf, sb, cf, gb, am, ap):
     rf = 1.0 / math.sqrt(qf)
     F = rf + 1.0 / lb
     dF = -0.5 * rf / qf * cf - gb / (lb * lb)
-    fc, fc1, fc2 = _culled3(F, am, ap)
+    fc, fc1, fc2 = culled3_k(F, am, ap)
     H = JtJ.copy()
     if fc1 != 0.0 or fc2 != 0.0:
         g = g + fc1 * dF

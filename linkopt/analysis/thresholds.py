@@ -20,10 +20,11 @@ Smooth barriers of the target box (Appendix B, eq. 9-10):
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from .kernels import culled3_k
 
 __all__ = ["Thresholds", "barrier", "barrier_grad"]
 
@@ -73,19 +74,8 @@ class Thresholds:
 
     def culled3(self, x: float) -> tuple[float, float, float]:
         """(f_c, f_c', f_c'') at a scalar x, without numpy overhead (∞ gives (∞, 0, 0))."""
-        am = self.alpha_minus
-        if x <= am:
-            return 0.0, 0.0, 0.0
-        if not math.isfinite(x):
-            return math.inf, 0.0, 0.0
-        w = self.alpha_plus - am
-        X = (x - am) / w
-        if X >= 1.0:
-            return x, 1.0, 0.0
-        p = X * X * X * (10.0 + X * (-15.0 + 6.0 * X))
-        dp = 30.0 * X * X * (1.0 - X) ** 2 / w
-        d2p = 60.0 * X * (1.0 - X) * (1.0 - 2.0 * X) / (w * w)
-        return x * p, p + x * dp, 2.0 * dp + x * d2p
+        f, f1, f2 = culled3_k(float(x), self.alpha_minus, self.alpha_plus)  # the one formula, compiled
+        return float(f), float(f1), float(f2)
 
     # -- eq. 8 ---------------------------------------------------------------
     def psi(self, x):
