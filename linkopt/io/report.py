@@ -14,13 +14,15 @@ from ..kinematics import (
     end_effector_values,
     evaluate,
     layout,
+    limit_phrase,
     motor_values,
     rest_state,
 )
 from ..model import SINGULARITY_WORD, SYSTEMS, Mechanism
 from .writer import limits_document
 
-__all__ = ["pose_report", "named", "parse_assignments", "check_report", "verdict", "limit_report", "info_report",
+__all__ = ["pose_report", "named", "parse_assignments", "check_report", "verdict", "limit_report", "joint_hits",
+           "info_report",
            "free_motions", "dense_rows"]
 
 
@@ -182,14 +184,20 @@ def limit_report(mech: Mechanism, diag: ReachDiagnosis) -> dict | None:
     bound = lambda h: {"name": h.name, "bound": h.side, "value": float(h.value * ms[h.index])}  # noqa: E731
     return {
         "kind": diag.limit, "motors": [bound(h) for h in diag.motors],
-        "joints": [{"name": h.name, "limit": h.limit, "angle": h.angle, "bound": h.side,
-                    "value": float(h.value * _joint_scale(mech, h))} for h in diag.joints],
+        "joints": joint_hits(mech, diag.joints),
         "singularity": SINGULARITY_WORD[diag.singularity] if diag.singularity else None,
         "pose": {"motors": _motors(mech, c.a), "end_effector": _ee(mech, c.b),
                  "residual": float(np.linalg.norm(np.asarray(c.residual) * mech.ee_scales())),
                  "f_bk": float(c.f_bk), "f_sing": _f(c.measure.f_sing),
                  "sigma_min_fk": float(c.measure.sigma_min_fk), "sigma_min_bk": float(c.measure.sigma_min_bk)},
     }
+
+
+def joint_hits(mech: Mechanism, hits) -> list[dict]:
+    """Passive joints at a limit (an `analysis.BoundHit` or a `kinematics.LimitHit` each), file units:
+    ``[{name, limit: range/cone, angle, bound: lower/upper, value}]``."""
+    return [{"name": h.name, "limit": h.limit, "angle": h.angle, "bound": h.side,
+             "value": float(h.value * _joint_scale(mech, h))} for h in hits]
 
 
 def _joint_scale(mech: Mechanism, h) -> float:
@@ -199,13 +207,7 @@ def _joint_scale(mech: Mechanism, h) -> float:
 
 def _joint_hit(mech: Mechanism, h) -> str:
     """"joint elbow_l at its limit 120°" (a passive joint's `BoundHit`)."""
-    v = h.value * _joint_scale(mech, h)
-    u = mech.units.length if h.is_length else mech.units.angle
-    unit = "°" if u == "deg" else f" {u}"
-    if h.limit == "cone":
-        return f"joint {h.name} at its cone {v:.4g}{unit}"
-    which = "" if mech.joints[h.index].spec.n_angles == 1 else f" (angle {h.angle})"
-    return f"joint {h.name}{which} at its limit {v:.4g}{unit}"
+    return limit_phrase(mech, h)
 
 
 def _limit_phrase(mech: Mechanism, d: ReachDiagnosis) -> str:

@@ -184,9 +184,10 @@ class PathResult:
 
     ``x``: the last accepted State; ``values``: the targets it satisfies (SI);
     ``fraction``: how far along the path it got (1.0 = done); ``success``;
-    ``status`` (0 done, 1 step size underflow, 2 step budget exhausted);
-    ``message``; ``steps`` accepted steps; ``rejected`` rejected steps;
-    ``nit`` total LM iterations; ``nfev``; ``jac`` the Jacobian at ``x``.
+    ``status`` (0 done, 1 step size underflow, 2 step budget exhausted, 3 stopped at a joint
+    limit: `limited`); ``message``; ``steps`` accepted steps; ``rejected`` rejected steps;
+    ``nit`` total LM iterations; ``nfev``; ``jac`` the Jacobian at ``x``; ``limits`` the joint
+    limits crossed just beyond ``x`` (status 3: `LimitHit` s).
     """
 
     x: State
@@ -200,6 +201,7 @@ class PathResult:
     nit: int
     nfev: int
     jac: np.ndarray | None = None
+    limits: tuple = ()
 
 
 def follow_path(mech: Mechanism, kind: str, target, start: State | None, start_values,
@@ -217,14 +219,21 @@ def follow_path(mech: Mechanism, kind: str, target, start: State | None, start_v
     total = float(np.abs(vscale * D).max()) if D.size else 0.0
     if total == 0.0:
         return _in_place(lay, s, v0, v1, rules.tol)
-    _, J = evaluate(lay, s, v0)
-    P, Q, J, sig, t, status, reason, steps, rejected, nit, nfev = walk_k(
-        *lay.packed, *_state(s), J, sigma_min_k(J), np.ascontiguousarray(v0), np.ascontiguousarray(D), total, lay.G,
-        _rules_array(rules), int(rules.corrector_iterations), int(max_steps), float(min_sigma))
+    P, Q, J, sig, t, status, reason, steps, rejected, nit, nfev = _walk(lay, s, v0, D, total, rules, max_steps,
+                                                                        min_sigma)
     frac = t if status else 1.0
     return PathResult(State(P, Q), v0 + frac * D, frac, status == 0, int(status),
                       _path_message(int(reason), t, sig, max_steps, min_sigma), int(steps), int(rejected), int(nit),
                       int(nfev), J)
+
+
+def _walk(lay: Layout, s: State, v0: np.ndarray, D: np.ndarray, total: float, rules: StepRules, max_steps: int,
+          min_sigma: float) -> tuple:
+    """`kernels.walk_k` from ``s`` at ``v0`` along ``D`` (``total`` its homogenized length):
+    ``(P, Q, J, σ_min, t, status, reason, steps, rejected, nit, nfev)``."""
+    _, J = evaluate(lay, s, v0)
+    return walk_k(*lay.packed, *_state(s), J, sigma_min_k(J), np.ascontiguousarray(v0), np.ascontiguousarray(D),
+                  total, lay.G, _rules_array(rules), int(rules.corrector_iterations), int(max_steps), float(min_sigma))
 
 
 def _path_message(reason: int, t: float, sig: float, max_steps: int, min_sigma: float) -> str:

@@ -12,9 +12,13 @@ compiled kernel), so that ``measure`` returns q (SI). The margin of limit k, hom
 
 is negative where the limit is violated. ∂q/∂δ is the Layout's Jacobian (cone: −∂e/∂δ).
 A mechanism with no limits has an empty vector and costs nothing (no Layout is built).
+`limits_crossed` names the limits a state violates (`LimitHit`), `limit_phrase` says one in the
+file's units ("joint elbow_l at its limit -45°").
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -23,7 +27,7 @@ from .constraints import evaluate, homogenization, layout, measure
 from .state import State
 
 __all__ = ["joint_limit_values", "joint_limit_margins", "joint_limit_jacobian", "within_joint_limits",
-           "LIMIT_TOL", "LIMIT_NEAR"]
+           "LimitHit", "limits_crossed", "limit_phrase", "LIMIT_TOL", "LIMIT_NEAR"]
 
 #: a margin above −LIMIT_TOL (homogenized) is inside its limit (the solver's round-off)
 LIMIT_TOL = 1e-10
@@ -79,3 +83,47 @@ def within_joint_limits(mech: Mechanism, state: State, tol: float = LIMIT_TOL) -
     if not mech.joint_limits:
         return True
     return bool(np.all(joint_limit_margins(mech, state) >= -tol))
+
+
+@dataclass(frozen=True)
+class LimitHit:
+    """A passive joint's limit crossed at a state. ``name`` and ``index`` the joint's (in
+    ``mech.joints``); ``side`` "lower"/"upper" (a cone: "upper"); ``value`` the bound (SI);
+    ``limit`` "range"/"cone"; ``angle`` the reading limited; ``is_length``; ``reading`` q there (SI)."""
+
+    name: str
+    index: int
+    side: str
+    value: float
+    limit: str = "range"
+    angle: int = 0
+    is_length: bool = False
+    reading: float = 0.0
+
+
+def limits_crossed(mech: Mechanism, state: State, tol: float = LIMIT_TOL) -> tuple[LimitHit, ...]:
+    """The limits of ``mech.joint_limits`` violated at ``state`` (margin (M1) below −``tol``), in
+    file order; empty where every limit holds (at once where the mechanism has none)."""
+    if not mech.joint_limits:
+        return ()
+    m, q = joint_limit_margins(mech, state), joint_limit_values(mech, state)
+    out = []
+    for k, (ji, lim) in enumerate(mech.joint_limits):
+        if m[k] < -tol:
+            upper = lim.kind == "cone" or q[k] > lim.upper
+            out.append(LimitHit(mech.joints[ji].name, ji, "upper" if upper else "lower",
+                                float(lim.upper if upper else lim.lower), lim.kind, lim.angle, lim.is_length,
+                                float(q[k])))
+    return tuple(out)
+
+
+def limit_phrase(mech: Mechanism, hit) -> str:
+    """"joint elbow_l at its limit -45°" (file units): a `LimitHit`, or anything with its fields
+    ``name``, ``index``, ``value``, ``limit``, ``angle``, ``is_length``."""
+    u = mech.units.length if hit.is_length else mech.units.angle
+    v = hit.value / (mech.units.length_scale if hit.is_length else mech.units.angle_scale)
+    unit = "°" if u == "deg" else f" {u}"
+    if hit.limit == "cone":
+        return f"joint {hit.name} at its cone {v:.4g}{unit}"
+    which = "" if mech.joints[hit.index].spec.n_angles == 1 else f" (angle {hit.angle})"
+    return f"joint {hit.name}{which} at its limit {v:.4g}{unit}"

@@ -16,7 +16,8 @@ r"""Forward and backward kinematics and their continuation paths (paper §II-A/B
   J = ∂C/∂δ ``(m, 6n)``, G = ∂C/∂v ``(m, n_targets)``; the rules, their reasons and
   defaults (β = κ = ½, Δ_s = 0.1, first step 0.05) are in `continuation` (K1-K6,
   `StepRules`, `follow_path`). A path that cannot be completed reports how far it got
-  (``fraction``).
+  (``fraction``). With ``limits=True`` a path also stops at the first joint limit it crosses
+  (`limited.follow_within_limits`: status 3, ``limits`` the joints).
 
 All values a, b are SI (rad, m), in model order.
 """
@@ -29,6 +30,7 @@ from ..model import Mechanism
 from ..solvers import SolveResult
 from .constraints import layout
 from .continuation import PathResult, StepRules, follow_path, solve_layout
+from .limited import follow_within_limits
 from .state import State, rest_state
 
 __all__ = [
@@ -58,11 +60,13 @@ def solve_backward(mech: Mechanism, b, start: State | None = None, **kw) -> Solv
 
 
 def _path(mech: Mechanism, kind: str, target, start: State | None, start_values, *, max_steps: int = 20000,
-          min_sigma: float = 0.0, **rules) -> PathResult:
+          min_sigma: float = 0.0, limits: bool = False, **rules) -> PathResult:
     """`follow_path` with the `StepRules` fields as keywords (``max_step``, ``max_state_step``,
-    ``min_step``, ``kappa``, ``branch_factor``, ``tol``, ``corrector_iterations``)."""
-    return follow_path(mech, kind, target, start, start_values, StepRules(**rules), max_steps=max_steps,
-                       min_sigma=min_sigma)
+    ``min_step``, ``kappa``, ``branch_factor``, ``tol``, ``corrector_iterations``); ``limits``:
+    `follow_within_limits`."""
+    follow = follow_within_limits if limits else follow_path
+    return follow(mech, kind, target, start, start_values, StepRules(**rules), max_steps=max_steps,
+                  min_sigma=min_sigma)
 
 
 def solve_forward_path(mech: Mechanism, a, start: State | None = None, start_motors=None, **kw) -> PathResult:
@@ -70,8 +74,10 @@ def solve_forward_path(mech: Mechanism, a, start: State | None = None, start_mot
 
     Keywords: the `StepRules` fields (``max_step``, ``max_state_step``, ``min_step``,
     ``kappa``, ``branch_factor``, ``tol``, ``corrector_iterations``), ``max_steps`` (the step
-    budget, 20000), and ``min_sigma``: stop (a failure) once σ_min of the Jacobian falls below
-    it, as the samplers do where no sample could gain by going on.
+    budget, 20000), ``min_sigma``: stop (a failure) once σ_min of the Jacobian falls below
+    it, as the samplers do where no sample could gain by going on, and ``limits``: stop at the
+    first joint limit the path crosses (status 3, ``limits`` the `LimitHit` s; default: the
+    limits are not looked at).
     """
     return _path(mech, "fk", a, start, start_motors, **kw)
 
