@@ -115,3 +115,26 @@ def test_a_ball_joints_cone_stops_a_path_at_its_tilt_and_a_start_beyond_stops_at
     beyond = solve_backward_path(st, b1, s0).x  # a start beyond the cone: stopped there, nothing followed
     again = follow_within_limits(st, "bk", b0, beyond, b1)
     assert again.status == 3 and again.fraction == 0.0 and again.steps == 0 and again.x is beyond
+
+
+# --------------------------------------------------------------------------- linkopt solve
+def test_solve_beyond_a_limit_is_not_solved_and_names_the_joint(limited_file):
+    r = run("solve", limited_file, "--ee", "x=-10,y=55", "--json")
+    assert r.exit_code == 1, r.output
+    data = json.loads(r.stdout)
+    assert data["ok"] is False and 0 < data["fraction"] < 1
+    assert data["message"].startswith("stopped by joint elbow_l at its limit -45° at ")
+    assert data["limit"] == {"kind": "joint_limit", "joints": [
+        {"name": "elbow_l", "limit": "range", "angle": 0, "bound": "lower", "value": pytest.approx(LOWER)}]}
+    assert elbow_angle(data["end_effector"]["x"], data["end_effector"]["y"]) == pytest.approx(LOWER, abs=1e-6)
+    text = run("solve", limited_file, "--ee", "x=-10,y=55")
+    assert text.exit_code == 1
+    assert "not solved: stopped by joint elbow_l at its limit -45° at" in text.stdout
+    assert "on the way to x=-10, y=55 (the pose shown is the one at the limit)" in text.stdout
+    fk = run("solve", limited_file, "--motors", "motor_l=60", "--json")  # FK: motors in range, elbow beyond
+    assert fk.exit_code == 1, fk.output
+    fk = json.loads(fk.stdout)
+    assert fk["limit"]["joints"][0]["name"] == "elbow_l" and fk["target"] == pytest.approx({"motor_l": 60.0, "motor_r": 0.0})
+    assert elbow_angle(fk["end_effector"]["x"], fk["end_effector"]["y"]) == pytest.approx(LOWER, abs=1e-6)
+    ok = run("solve", limited_file, "--ee", "x=0,y=90", "--json")
+    assert ok.exit_code == 0 and "limit" not in json.loads(ok.stdout)

@@ -11,7 +11,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..errors import MechanismError
-from ..io import load_mechanism, pose_report
+from ..io import joint_hits, load_mechanism, pose_report
 from ..kinematics import (
     end_effector_values,
     motor_values,
@@ -51,6 +51,8 @@ def solve(
     A --motors value beyond the motor's range (joints.NAME.motor.range) is refused (exit 2) unless
     --allow-out-of-range. An --ee value outside the target box (end_effector.NAME.range) is solved,
     with a warning on stderr: the box is what the design should reach, not a limit of the mechanism.
+    A passive joint's limit (joints.NAME.range, ranges, cone) is: the path stops at the first limit it
+    crosses and the result names the joint and its limit (not solved, exit 1; JSON: limit.joints).
 
     --quiet prints only the result line (solved, or how far it got) and errors; --verbose adds a line on
     stderr saying how far the path from rest went. Piped, the tables are plain tab-separated lines.
@@ -65,13 +67,13 @@ def solve(
         target = assigned(motors, names, "motors", "--motors", scale, motor_values(mech, s0))
         if not allow_out_of_range:
             _motors_in_range(mech, parsed(motors, names, "motors", "--motors"))
-        res = solve_forward_path(mech, target, s0)
+        res = solve_forward_path(mech, target, s0, limits=True)
         kind = "forward"
     else:
         names, scale = [v.name for v in mech.end_effector], mech.ee_scales()
         target = assigned(ee, names, "end-effector variables", "--ee", scale, end_effector_values(mech, s0))
         _warn_outside_box(mech, parsed(ee, names, "end-effector variables", "--ee"))
-        res = solve_backward_path(mech, target, s0)
+        res = solve_backward_path(mech, target, s0, limits=True)
         kind = "backward"
     rep = pose_report(mech, res.x)
     data = {"ok": bool(res.success), "kind": kind, **rep}
@@ -80,6 +82,8 @@ def solve(
     if not res.success:
         data["message"] = res.message
         data["target"] = {n: float(v) for n, v in zip(names, target * scale)}
+    if res.limits:
+        data["limit"] = {"kind": "joint_limit", "joints": joint_hits(mech, res.limits)}
     if level > 0:
         err.print(f"{kind} path from rest: {100 * res.fraction:.4g}% of the way, {res.steps} steps "
                   f"({res.rejected} rejected), {res.nit} solver iterations", highlight=False)
@@ -154,5 +158,9 @@ def _result_line(data) -> None:
         out.print("[green]solved[/]")
     else:
         tgt = ", ".join(f"{k}={v:g}" for k, v in data["target"].items())
+        if "limit" in data:
+            out.print(f"[red]not solved:[/] {data['message']} on the way to {tgt} (the pose shown is the one at "
+                      "the limit)")
+            return
         out.print(f"[red]not solved:[/] {data['message']}; reached {100 * data['fraction']:.4g}% of the way to {tgt} "
                   "(the pose shown is the last one reached)")
