@@ -138,3 +138,29 @@ def test_solve_beyond_a_limit_is_not_solved_and_names_the_joint(limited_file):
     assert elbow_angle(fk["end_effector"]["x"], fk["end_effector"]["y"]) == pytest.approx(LOWER, abs=1e-6)
     ok = run("solve", limited_file, "--ee", "x=0,y=90", "--json")
     assert ok.exit_code == 0 and "limit" not in json.loads(ok.stdout)
+
+
+# --------------------------------------------------------------------------- linkopt trace
+def test_trace_refuses_the_row_whose_path_crosses_a_limit(tmp_path, limited_file):
+    rows = [(0, 100), (0, 90), (-5, 80), (-10, 70), (-10, 60)]
+    csv = tmp_path / "line.csv"
+    csv.write_text("t,x,y\n" + "".join(f"{i},{x},{y}\n" for i, (x, y) in enumerate(rows)))
+    need = [elbow_angle(x, y) for x, y in rows]
+    assert all(n > LOWER for n in need[:3]) and need[3] < LOWER
+    r = run("trace", limited_file, "--ee", csv, "--partial")
+    assert r.exit_code == 1
+    msg = r.stderr.strip()
+    assert len(msg.splitlines()) == 1 and "row 4 (" in msg and "line.csv:5, t=3)" in msg, msg
+    assert "lies beyond a joint limit: the path from the previous row is stopped by joint elbow_l at its limit -45°" \
+        in msg and "(joints.elbow_l.range;" in msg and "the rows before it went through" in msg
+    assert len(r.stdout.splitlines()) == 1 + 3  # --partial: the header and the rows before it
+
+
+def test_trace_path_stops_where_a_limit_is_passed_between_two_rows(mech):
+    rows = np.array([[-30.0, 85.0], [30.0, 50.0]])  # both inside the limit, the line between them is not
+    res = trace_path(mech, rows * MM, 1e9)
+    assert res.failure == "joint_limit" and res.done == 1 and [h.name for h in res.joints] == ["elbow_l"]
+    assert 0 < res.fraction < 0.5 and res.message.startswith("stopped by joint elbow_l at its limit -45°")
+    assert np.isfinite(res.outputs[0]).all() and np.isnan(res.outputs[1]).all()
+    assert trace_path(mech, rows * MM, 1e9, joint_limits=False).ok  # the limits ignored: it goes through
+    assert trace_path(load_mechanism(FIVE_BAR), rows * MM, 1e9).ok  # no limit: it goes through

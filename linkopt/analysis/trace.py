@@ -12,7 +12,10 @@ The path is refused at the first row that
 * is reached but comes within α− of a singularity (``failure == "singular"``): f_sing (eq. 3)
   of the row's state is above α− (the design's pass/fail threshold, `design_thresholds`); or
 * needs a motor beyond its range (``failure == "motor_range"``; joints.NAME.motor.range), unless
-  ``motor_ranges=False``.
+  ``motor_ranges=False``; or
+* lies beyond a passive joint's limit (``failure == "joint_limit"``; joints.NAME.range, ranges,
+  cone), unless ``joint_limits=False``: the continuation into the row stops at the first limit
+  it crosses (`kinematics.follow_within_limits`), so a limit passed between two rows counts too.
 
 Values are SI (rad, m) in model order; reading and writing files is the io layer's business.
 """
@@ -45,11 +48,13 @@ class TraceResult:
     ``kind``: "bk" (end-effector rows in, motors out) or "fk" (motor rows in, end effector out).
     ``inputs`` ``(N, k)``; ``outputs`` ``(N, n_out)``, NaN from the failing row on; ``f_sing``
     ``(N,)`` at each row's state (NaN where not reached); ``done``: the rows that went through
-    (all N when ``ok``); ``failure``: None, "unreachable", "singular" or "motor_range" (at row
-    ``done``); ``motor``: the index of the motor beyond its range ("motor_range");
+    (all N when ``ok``); ``failure``: None, "unreachable", "singular", "motor_range" or
+    "joint_limit" (at row ``done``); ``motor``: the index of the motor beyond its range
+    ("motor_range"); ``joints``: the limits crossed ("joint_limit": `kinematics.LimitHit` s);
     ``fraction``: how far the continuation into the failing row got; ``message``: the
     continuation's own message; ``measure``: f_sing and both σ_min at the failing row's state
-    (the last state reached for "unreachable"); ``alpha_minus``: the threshold applied.
+    (the last state reached for "unreachable", the pose at the limit for "joint_limit");
+    ``alpha_minus``: the threshold applied.
     """
 
     kind: str
@@ -63,6 +68,7 @@ class TraceResult:
     measure: SingularityMeasure | None
     alpha_minus: float
     motor: int | None = None
+    joints: tuple = ()
 
     @property
     def ok(self) -> bool:
@@ -78,11 +84,12 @@ def _beyond_range(mech: Mechanism, a: np.ndarray) -> int | None:
 
 
 def trace_path(mech: Mechanism, rows, alpha_minus: float, kind: str = "bk", start: State | None = None,
-               motor_ranges: bool = True) -> TraceResult:
+               motor_ranges: bool = True, joint_limits: bool = True) -> TraceResult:
     """Follow ``rows`` ``(N, k)`` (end-effector values for ``kind="bk"``, motor values for "fk";
     SI, model order) from ``start`` (default: rest), each row continued from the previous row's
     state; stop at the first row that is not reached, whose f_sing exceeds ``alpha_minus`` or
-    (with ``motor_ranges``) whose motors are beyond their ranges."""
+    (with ``motor_ranges``) whose motors are beyond their ranges, or (with ``joint_limits``) that
+    lies beyond a passive joint's limit."""
     if kind not in ("bk", "fk"):
         raise ParameterError("kind", f"expected 'bk' or 'fk', got {kind!r}")
     k = len(mech.end_effector) if kind == "bk" else mech.n_motors
@@ -98,7 +105,10 @@ def trace_path(mech: Mechanism, rows, alpha_minus: float, kind: str = "bk", star
     s = rest_state(mech) if start is None else start
     v = read_in(mech, s)
     for i, row in enumerate(rows):
-        res = follow(mech, row, s, v)
+        res = follow(mech, row, s, v, limits=joint_limits)
+        if res.limits:
+            return TraceResult(kind, rows, outputs, fs, i, "joint_limit", float(res.fraction), res.message,
+                               singularity_measure(mech, res.x), float(alpha_minus), joints=res.limits)
         if not res.success:
             return TraceResult(kind, rows, outputs, fs, i, "unreachable", float(res.fraction), res.message,
                                singularity_measure(mech, res.x), float(alpha_minus))

@@ -45,8 +45,10 @@ def trace(
 
     Exit 0: every row went through. Exit 1: the path was refused at a row that cannot be reached
     from the previous one (it leaves the reachable set or runs into a singularity), whose pose is
-    within α− of a singularity (f_sing > α−, the design's pass/fail threshold), or that needs a
-    motor beyond its range; the message names the row, its line, time and values. Nothing is
+    within α− of a singularity (f_sing > α−, the design's pass/fail threshold), that needs a
+    motor beyond its range, or that lies beyond a passive joint's limit (joints.NAME.range, ranges,
+    cone: the path stops where it crosses the limit, even between two rows); the message names
+    the row, its line, time and values (and the joint and its limit). Nothing is
     written then, unless --partial: the rows before the failing one. Exit 2: bad input (a CSV
     error names file:line).
     """
@@ -115,11 +117,22 @@ def _refusal(mech, table, ins, outs, res) -> str:
     if res.failure == "singular":
         return (f"{where} is within α− of {near} singularity: f_sing = {fmt(m.f_sing)} > α− = "
                 f"{fmt(res.alpha_minus)}; {before}")
+    if res.failure == "joint_limit":
+        prev = "the previous row" if i else "the rest pose"
+        joints = ", ".join(f"joints.{h.name}.{'cone' if h.limit == 'cone' else _limit_key(mech, h.index)}"
+                           for h in res.joints)
+        return (f"{where} lies beyond a joint limit: the path from {prev} is {res.message} "
+                f"({joints}; f_sing = {fmt(m.f_sing)} there); {before}")
     motor = mech.motors[res.motor]
     scale = mech.motor_scales()[res.motor]
     lo, hi = (x * scale for x in motor.range)
     return (f"{where} needs motor {motor.name} beyond its range [{lo:g}, {hi:g}] "
             f"(joints.{mech.joints[motor.joint].name}.motor.range); {before}")
+
+
+def _limit_key(mech, j: int) -> str:
+    """The file key of joint ``j``'s limit: ``range`` (one reading), or ``ranges``."""
+    return "range" if mech.joints[j].spec.n_angles == 1 else "ranges"
 
 
 def _plot(mech, table, ins, res, path: Path, resolution: int) -> None:
