@@ -164,3 +164,15 @@ def test_trace_path_stops_where_a_limit_is_passed_between_two_rows(mech):
     assert np.isfinite(res.outputs[0]).all() and np.isnan(res.outputs[1]).all()
     assert trace_path(mech, rows * MM, 1e9, joint_limits=False).ok  # the limits ignored: it goes through
     assert trace_path(load_mechanism(FIVE_BAR), rows * MM, 1e9).ok  # no limit: it goes through
+
+
+# --------------------------------------------------------------------------- the box contour
+def test_the_box_contour_stops_its_rays_at_the_limit():
+    lim = trace_box(parse_mechanism(five_bar(x=(-25, 25), y=(55, 95)), "dense.yaml"), None, n_points=64)
+    need = np.array([elbow_angle(*(p / MM)) for p in lim.box])
+    assert np.abs(need - LOWER).min() > 0.4 and (need < LOWER).sum() > 10
+    assert np.array_equal(lim.at_limit, need < LOWER) and np.array_equal(lim.reached, need >= LOWER)
+    got = np.array([elbow_angle(*(p / MM)) for p in lim.end_effector[lim.at_limit]])
+    assert got == pytest.approx(np.full(len(got), LOWER), abs=1e-6)
+    free = trace_box(parse_mechanism(five_bar(None, x=(-25, 25), y=(55, 95)), "free.yaml"), None, n_points=64)
+    assert free.reached.all() and not free.at_limit.any()

@@ -46,13 +46,15 @@ class BoxTrace:
     ``end_effector`` (K, n_b) and ``motors`` (K, n_m) SI, one row per boundary
     point, closed (the last row repeats the first); ``reached`` (K,) whether the
     box's own boundary point was reached (False: the point is where the ray left
-    the workspace). ``box`` (K, n_b): the box boundary points aimed at.
+    the workspace or at a joint limit). ``box`` (K, n_b): the box boundary points aimed at.
+    ``at_limit`` (K,): the ray stopped at a passive joint's limit (None: not recorded).
     """
 
     end_effector: np.ndarray
     motors: np.ndarray
     reached: np.ndarray
     box: np.ndarray
+    at_limit: np.ndarray | None = None
 
 
 @dataclass

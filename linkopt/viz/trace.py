@@ -4,9 +4,12 @@ The boundary of the target box of two end-effector variables (at the
 section's fixed values, SI) is traced by BK along rays from a reachable
 centre (the rest values, clipped to the box, or the box's centre): each ray
 ends at its boundary point or, where that is out of reach, where the
-continuation stops — the edge of the workspace. The closed polyline so found
-(K points: end effector (K, n_b), motors (K, n_m)) bounds the *feasible part*
-of the box (for a star-shaped part); its motors are its image in motor space.
+continuation stops — the edge of the workspace, or a passive joint's limit
+(`kinematics.follow_within_limits`: a pose beyond a limit is infeasible, so a
+ray stops at the limit it crosses, marked in ``at_limit``). The closed polyline
+so found (K points: end effector (K, n_b), motors (K, n_m)) bounds the
+*feasible part* of the box (for a star-shaped part); its motors are its image
+in motor space.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from ..kinematics import (
 )
 from ..model import Mechanism
 from .data import BoxTrace, ee_middle
-from .rows import solve_cell
+from .rows import MIN_STEP
 
 __all__ = ["trace_box", "boundary_states"]
 
@@ -43,6 +46,12 @@ def _rect(lo: np.ndarray, hi: np.ndarray, n: int) -> np.ndarray:
     return np.vstack([pts, pts[:1]])
 
 
+def _within(mech: Mechanism, target: np.ndarray, start: State, values) -> State | None:
+    """The state at ``target`` by a BK path from ``start`` that crosses no joint limit, or None."""
+    res = solve_backward_path(mech, target, start, values, min_step=MIN_STEP, limits=True)
+    return res.x if res.success else None
+
+
 def _centre(mech: Mechanism, base: np.ndarray, ix: int, iy: int):
     """(state, values) of the first reachable centre of the box, or None."""
     lo, hi = mech.target_lower, mech.target_upper
@@ -56,7 +65,7 @@ def _centre(mech: Mechanism, base: np.ndarray, ix: int, iy: int):
     c[[ix, iy]] = 0.5 * (lo[[ix, iy]] + hi[[ix, iy]])
     centres.append(c)
     for c in centres:
-        x = solve_cell(mech, "bk", c, s0, None)
+        x = _within(mech, c, s0, None)
         if x is not None:
             return x, c
     return None
@@ -66,7 +75,8 @@ def trace_box(mech: Mechanism, ee_fixed: np.ndarray | None, pair: tuple[int, int
               n_points: int = 160) -> BoxTrace | None:
     """The boundary of the feasible part of the target box of end-effector variables
     ``pair`` at the section ``ee_fixed`` (SI; default the middle of the ranges), by BK
-    rays from a reachable centre (module docstring). None if no centre is reachable."""
+    rays from a reachable centre (module docstring), none crossing a joint limit. None if no
+    centre is reachable."""
     ix, iy = pair
     lo, hi = mech.target_lower, mech.target_upper
     base = ee_middle(mech, ee_fixed)
@@ -79,22 +89,22 @@ def trace_box(mech: Mechanism, ee_fixed: np.ndarray | None, pair: tuple[int, int
     box[:, ix], box[:, iy] = rect[:, 0], rect[:, 1]
     B = np.full((K, len(mech.end_effector)), np.nan)
     A = np.full((K, mech.n_motors), np.nan)
-    ok = np.zeros(K, bool)
+    ok, at_limit = np.zeros(K, bool), np.zeros(K, bool)
     prev = None  # (state, values) of the last box point reached along the boundary
     for k in range(K - 1):
         x = None
         if prev is not None:
-            x = solve_cell(mech, "bk", box[k], prev[0], prev[1])
+            x = _within(mech, box[k], prev[0], prev[1])
         if x is not None:
             ok[k] = True
         else:  # from the centre: the box point, or where the ray leaves the workspace
-            res = solve_backward_path(mech, box[k], centre[0], centre[1], min_step=1e-5)
-            x, ok[k] = res.x, res.success
+            res = solve_backward_path(mech, box[k], centre[0], centre[1], min_step=1e-5, limits=True)
+            x, ok[k], at_limit[k] = res.x, res.success, bool(res.limits)
         prev = (x, box[k]) if ok[k] else None
         B[k] = end_effector_values(mech, x)
         A[k] = motor_values(mech, x)
-    B[-1], A[-1], ok[-1] = B[0], A[0], ok[0]
-    return BoxTrace(B, A, ok, box)
+    B[-1], A[-1], ok[-1], at_limit[-1] = B[0], A[0], ok[0], at_limit[0]
+    return BoxTrace(B, A, ok, box, at_limit)
 
 
 def boundary_states(mech: Mechanism, n: int = 60, ee_fixed=None) -> list[State]:
