@@ -176,3 +176,37 @@ def test_the_box_contour_stops_its_rays_at_the_limit():
     assert got == pytest.approx(np.full(len(got), LOWER), abs=1e-6)
     free = trace_box(parse_mechanism(five_bar(None, x=(-25, 25), y=(55, 95)), "free.yaml"), None, n_points=64)
     assert free.reached.all() and not free.at_limit.any()
+
+
+# --------------------------------------------------------------------------- optimize's progress
+def _tiny(tmp_path, src, certify=True):
+    """``src`` in tmp_path (without its tolerance unless ``certify``) and one iteration of 2 particles on 2² targets."""
+    text = src.read_text()
+    (tmp_path / "design.yaml").write_text(text if certify else re.sub(r"(?m)^tolerance:.*$", "", text))
+    (tmp_path / "tiny.yaml").write_text("sampling: {per_dimension: 2}\n"
+                                        "optimizer: {particles: 2, iterations: 1, seed: 3, workers: 1}\n")
+    return tmp_path / "design.yaml", tmp_path / "tiny.yaml"
+
+
+def test_optimize_lines_count_the_unreached_targets_of_the_best_design(tmp_path):
+    file, cfg = _tiny(tmp_path, FIVE_BAR)  # the initial five-bar misses the top corners of its box
+    r = run("optimize", file, "-c", cfg, "--json", "--verbose")
+    assert r.exit_code == 1, r.output
+    line = next(ln for ln in r.stderr.splitlines() if ln.startswith("iteration 1/1"))
+    assert line.startswith("iteration 1/1: best f_design ") and ", 2 of 4 targets unreached (reach " in line, line
+    good_dir = tmp_path / "good"
+    good_dir.mkdir()
+    file, cfg = _tiny(good_dir, OPTIMIZED, certify=False)  # reaches every target and passes
+    r = run("optimize", file, "-c", cfg, "--json", "--verbose")
+    line = next(ln for ln in r.stderr.splitlines() if ln.startswith("iteration 1/1"))
+    assert r.exit_code == 0 and "unreached" not in line and ", passes)" in line, line
+
+
+def test_the_callback_info_carries_the_best_designs_unreached_count(tmp_path):
+    mech = load_mechanism(FIVE_BAR)
+    cfg = {"sampling": {"per_dimension": 2}, "optimizer": {"particles": 2, "iterations": 2, "seed": 3, "workers": 1}}
+    seen = []
+    res = optimize_design(mech, resolve_config(mech, None, cfg), workers=1, callback=seen.append)
+    assert [i["targets"] for i in seen] == [4, 4]
+    assert [i["best_unreached"] for i in seen] == [row["best_unreached"] for row in res.history]
+    assert seen[-1]["best_unreached"] == res.unreached == 2

@@ -274,14 +274,23 @@ def _eta(info: dict) -> str:
             f"({info['stale']}/{info['patience']} iterations without improvement; ≤ {limit})")
 
 
+def _unreached(info: dict) -> str:
+    """", 8 of 27 targets unreached" where the best design misses some (nothing where it reaches all)."""
+    u = int(info.get("best_unreached") or 0)
+    if u <= 0:
+        return ""
+    total = info.get("targets")
+    return f", {u} of {total} targets unreached" if total else f", {u} targets unreached"
+
+
 def _on_iteration(info: dict, progress, lines: bool) -> None:
     if progress is not None:
         progress.update(progress.task_ids[0], completed=info["iteration"], total=info["iterations"],
-                        info=f"f_design {info['best_f_design']:.4g}  objective {info['best_objective']:.4g}  "
-                             f"{info['evaluations_per_second']:.2f} eval/s  {_eta(info)}")
+                        info=f"f_design {info['best_f_design']:.4g}{_unreached(info)}  objective "
+                             f"{info['best_objective']:.4g}  {info['evaluations_per_second']:.2f} eval/s  {_eta(info)}")
     if lines:
-        err.print(f"iteration {info['iteration']}/{info['iterations']}: best f_design {info['best_f_design']:.4g} "
-                  f"(reach {info['best_reachability']:.3g}, singular {info['best_singularity']:.3g}"
+        err.print(f"iteration {info['iteration']}/{info['iterations']}: best f_design {info['best_f_design']:.4g}"
+                  f"{_unreached(info)} (reach {info['best_reachability']:.3g}, singular {info['best_singularity']:.3g}"
                   f"{', passes' if info.get('passes') else ''}), objective {info['best_objective']:.4g}, "
                   f"{info['evaluations_per_second']:.2f} evaluations/s, {_eta(info)}", highlight=False, markup=False)
 

@@ -210,6 +210,16 @@ def _history_row(run: _Run, mech: Mechanism, want, results, secs: float, t_it: f
     return row
 
 
+def _info(run: _Run, row: dict, secs: float, patience: int, n_targets: int) -> dict:
+    """The callback's dict of an iteration (`optimize_design`): its history row and the ETAs."""
+    per_it = secs / max(1, len(run.history))
+    left = run.pso.cfg.iterations - run.pso.iteration
+    return {**row, "iterations": run.pso.cfg.iterations, "targets": n_targets, "eta": per_it * left,
+            "evaluations_per_second": run.pso.evaluations / max(secs, 1e-9),
+            "passes": bool(run.best["passes"]), "stale": run.stale, "patience": patience,
+            "eta_patience": per_it * min(left, max(0, patience - run.stale)) if run.best["passes"] else None}
+
+
 def _checkpoint(run: _Run, mech: Mechanism, seed: int, secs: float, done: bool) -> dict:
     return {"version": FORMAT, "name": mech.name, "source": mech.source, **run.record, "seed": seed,
             "pso": run.pso.state_dict(),
@@ -252,7 +262,8 @@ def optimize_design(
     """Optimize ``mech``'s design parameters (see module docstring).
 
     ``callback(info)`` is called after every iteration with a dict (iteration,
-    best objective and f_design with its parts, evaluations, seconds; ``eta``: the seconds left
+    best objective and f_design with its parts, evaluations, seconds; ``best_unreached``: the
+    best design's targets out of reach, U of (O3), of ``targets`` in all; ``eta``: the seconds left
     if the run goes to its iteration limit; ``passes``: the best design passes; ``stale``: the
     iterations since the best last improved, ``patience`` the limit of those; ``eta_patience``:
     once the best passes, the seconds left if it does not improve again, else None).
@@ -276,6 +287,7 @@ def optimize_design(
     run = _start(mech, config, seed, iterations, ckpt if resume else None)
     seed = run.seed
     patience = int(o.get("patience", 5))
+    n_targets = int(config["sampling"]["per_dimension"]) ** len(mech.end_effector)
     tolerance = float(o.get("tolerance", 1e-3))
     ev_pool = Evaluator(problem, n_workers if n_workers > 1 else 1, executor, scheduler)
     status, message = _stop_reason(run, patience)
@@ -293,13 +305,7 @@ def optimize_design(
             if run_dir is not None:
                 write_run_files(run_dir, run.history, _checkpoint(run, mech, seed, secs, done))
             if callback is not None:
-                per_it = secs / max(1, len(run.history))
-                left = run.pso.cfg.iterations - run.pso.iteration
-                callback({**row, "iterations": run.pso.cfg.iterations, "eta": per_it * left,
-                          "evaluations_per_second": run.pso.evaluations / max(secs, 1e-9),
-                          "passes": bool(run.best["passes"]), "stale": run.stale, "patience": patience,
-                          "eta_patience": per_it * min(left, max(0, patience - run.stale))
-                          if run.best["passes"] else None})
+                callback(_info(run, row, secs, patience, n_targets))
             if done:
                 status, message = 0, (f"the best design passes and has not improved for {patience} iterations")
                 break
