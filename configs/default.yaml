@@ -23,6 +23,7 @@ optimizer:
   patience: 5               # stop once the best design passes and has not improved for this many iterations
   tolerance: 1.0e-3         # "improved": the best objective fell by more than this fraction (or began to pass)
   gradient_step: 0.05       # cap on a partial-gradient step, as a fraction of each parameter's bounds
+  init_spread: 0.1          # the swarm starts within ± this fraction of each parameter's bounds around the design
 # the certificate of a file's fabrication tolerance (linkopt check --tolerance; optimize on a file with tolerance:)
 robustness:
   trials: 200               # perturbed copies judged like check judges a design

@@ -10,8 +10,13 @@ description: >
   What the initial design gets wrong: the top layer of the box (z = -92.3) is
   above the workspace: near z = -98 the upper arms and forearms line up (a
   backward singularity, the workspace boundary), so its 9 targets are out of
-  reach (the closed-form per-leg IK has no solution there). One design
-  parameter: the platform radius (its ball joints move radially).
+  reach (the closed-form per-leg IK has no solution there). At rest each
+  forearm leans 41 deg from the vertical (150 mm in, 132 mm down), only 41 deg
+  from folding onto its arm, so the workspace ends 34 mm above the rest pose.
+  Design parameters: the platform radius (its ball joints move radially), the
+  base radius (each motor moves radially with its arm), and each elbow's drop
+  below the motor plane and its reach along the arm (the rest pose keeps the
+  platform where it is; the forearm length follows from the joints).
 units: {length: mm, angle: deg}
 bodies: [ground, arm_a, arm_b, arm_c, rod_a1, rod_a2, rod_b1, rod_b2, rod_c1, rod_c2, platform]
 ground: ground
@@ -36,4 +41,8 @@ end_effector:
   y: {point: {body: platform, at: [0, 0, -132.287565553]}, coordinate: y, range: [-40, 40]}
   z: {point: {body: platform, at: [0, 0, -132.287565553]}, coordinate: z, range: [-172.287565553, -92.287565553]}
 design:
-  effector_radius: {value: 30, bounds: [15, 60], moves: [{joint: ball_a1, field: at.y, scale: 1}, {joint: ball_a2, field: at.y, scale: 1}, {joint: ball_b1, field: at.x, scale: -0.866025404}, {joint: ball_b1, field: at.y, scale: -0.5}, {joint: ball_b2, field: at.x, scale: -0.866025404}, {joint: ball_b2, field: at.y, scale: -0.5}, {joint: ball_c1, field: at.x, scale: 0.866025404}, {joint: ball_c1, field: at.y, scale: -0.5}, {joint: ball_c2, field: at.x, scale: 0.866025404}, {joint: ball_c2, field: at.y, scale: -0.5}]}
+  effector_radius: {value: 30, bounds: [15, 140], moves: [{joint: ball_a1, field: at.y, scale: 1}, {joint: ball_a2, field: at.y, scale: 1}, {joint: ball_b1, field: at.x, scale: -0.866025404}, {joint: ball_b1, field: at.y, scale: -0.5}, {joint: ball_b2, field: at.x, scale: -0.866025404}, {joint: ball_b2, field: at.y, scale: -0.5}, {joint: ball_c1, field: at.x, scale: 0.866025404}, {joint: ball_c1, field: at.y, scale: -0.5}, {joint: ball_c2, field: at.x, scale: 0.866025404}, {joint: ball_c2, field: at.y, scale: -0.5}]}
+  elbow_drop: {value: 0, bounds: [-40, 100], moves: [{joint: elbow_a1, field: at.z, scale: -1}, {joint: elbow_a2, field: at.z, scale: -1}, {joint: elbow_b1, field: at.z, scale: -1}, {joint: elbow_b2, field: at.z, scale: -1}, {joint: elbow_c1, field: at.z, scale: -1}, {joint: elbow_c2, field: at.z, scale: -1}]}
+  arm_reach: {value: 0, bounds: [-40, 100], moves: [{joint: elbow_a1, field: at.y, scale: 1}, {joint: elbow_a2, field: at.y, scale: 1}, {joint: elbow_b1, field: at.x, scale: -0.866025404}, {joint: elbow_b1, field: at.y, scale: -0.5}, {joint: elbow_b2, field: at.x, scale: -0.866025404}, {joint: elbow_b2, field: at.y, scale: -0.5}, {joint: elbow_c1, field: at.x, scale: 0.866025404}, {joint: elbow_c1, field: at.y, scale: -0.5}, {joint: elbow_c2, field: at.x, scale: 0.866025404}, {joint: elbow_c2, field: at.y, scale: -0.5}]}
+  base_radius: {value: 100, bounds: [50, 160], moves: [{joint: motor_a, field: at.y, scale: 1}, {joint: elbow_a1, field: at.y, scale: 1}, {joint: elbow_a2, field: at.y, scale: 1}, {joint: motor_b, field: at.x, scale: -0.866025404}, {joint: motor_b, field: at.y, scale: -0.5}, {joint: elbow_b1, field: at.x, scale: -0.866025404}, {joint: elbow_b1, field: at.y, scale: -0.5}, {joint: elbow_b2, field: at.x, scale: -0.866025404}, {joint: elbow_b2, field: at.y, scale: -0.5}, {joint: motor_c, field: at.x, scale: 0.866025404}, {joint: motor_c, field: at.y, scale: -0.5}, {joint: elbow_c1, field: at.x, scale: 0.866025404}, {joint: elbow_c1, field: at.y, scale: -0.5}, {joint: elbow_c2, field: at.x, scale: 0.866025404}, {joint: elbow_c2, field: at.y, scale: -0.5}]}
+tolerance: {position: 0.25}   # each coordinate of each joint location within ±0.25 mm (a printer, a mill)

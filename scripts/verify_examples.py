@@ -18,7 +18,11 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = ["five_bar", "finger", "neck_2dof", "jansen_2motor", "neck_3dof"]
+EXAMPLES = ["five_bar", "finger", "neck_2dof", "jansen_2motor", "neck_3dof",
+            "planar_3rrr", "delta", "spherical_wrist", "stewart"]
+#: beyond three end-effector variables: `check` of the default 3 per variable (3^6 = 729 targets
+#: for the Stewart platform, not its optimization's 64 corners) and no dense sweep (n^6 cells)
+MAX_DENSE_DIMENSIONS = 3
 
 
 def main(argv=None) -> int:
@@ -43,12 +47,13 @@ def main(argv=None) -> int:
                 ok_all = False
                 continue
             mech = load_mechanism(path)
-            cfg = resolve_config(mech, cfg_path)
+            wide = len(mech.end_effector) > MAX_DENSE_DIMENSIONS
+            cfg = resolve_config(mech, None if wide else cfg_path)
             t0 = time.perf_counter()
             th = design_thresholds(mech, cfg)
             ev = evaluate_design(mech, cfg, thresholds=th)
             n = args.dense if len(mech.end_effector) < 3 else args.dense_3d
-            dense = dense_check(mech, th.alpha_minus, n) if kind == "optimized" else None
+            dense = dense_check(mech, th.alpha_minus, n) if kind == "optimized" and not wide else None
             passes = ev.passes and (dense is None or dense.passes)
             expected = passes if kind == "optimized" else not ev.passes
             ok_all &= expected

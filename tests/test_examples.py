@@ -51,8 +51,10 @@ def test_initial_design_fails_for_the_stated_reason(name):
         assert "out of reach" in verdict
 
 
-@pytest.mark.parametrize("name", sorted(EXPECTED))
+@pytest.mark.parametrize("name", sorted(EXPECTED) + ["planar_3rrr", "delta", "spherical_wrist", "stewart"])
 def test_optimized_design_passes_check(name):
+    """(The Stewart platform on its 64 box corners, the configuration it was optimized with:
+    `linkopt check` of all 729 targets takes about two minutes, scripts/verify_examples.py runs it.)"""
     path = ROOT / "mechanisms" / "optimized" / f"{name}.yaml"
     assert path.exists(), f"{path} is not shipped"
     mech, th, ev = _evaluate(path, name)
@@ -66,12 +68,12 @@ def test_optimized_design_passes_check(name):
     assert all(lo_ <= mech.parameter_values) and all(mech.parameter_values <= hi)
 
 
-@pytest.mark.parametrize("name", FAST)
-def test_fast_optimized_designs_pass_the_dense_check(name):
+@pytest.mark.parametrize("name, n", [(f, DENSE) for f in FAST] + [("planar_3rrr", 20), ("spherical_wrist", 20), ("delta", 12)])
+def test_fast_optimized_designs_pass_the_dense_check(name, n):
     mech, th, _ = _evaluate(ROOT / "mechanisms" / "optimized" / f"{name}.yaml", name)
-    dn = dense_check(mech, th.alpha_minus, DENSE)
+    dn = dense_check(mech, th.alpha_minus, n)
     assert dn.passes and dn.unreachable == 0 and dn.over_alpha == 0 and dn.two_way_failures == 0
-    assert dn.cells == DENSE ** len(mech.end_effector) and dn.max_f_sing < th.alpha_minus
+    assert dn.cells == n ** len(mech.end_effector) and dn.max_f_sing < th.alpha_minus
 
 
 # ---------------------------------------------------------------------------------------------
@@ -105,10 +107,11 @@ def _targets(mech, n, seed, lo=None, hi=None):
     return lo + (hi - lo) * np.random.default_rng(seed).random((n, len(lo)))
 
 
-def _ik_fk_agree(name, reference_ik, n=4, seed=0, lo=None, hi=None):
+def _ik_fk_agree(name, reference_ik, n=4, seed=0, lo=None, hi=None, path=None):
     """linkopt's IK = the reference's at random targets, and its FK at those motors gives the target back."""
-    mech = linkopt.load_mechanism(NEW[name])
-    J = cf.joints_of(NEW[name])
+    path = NEW[name] if path is None else path
+    mech = linkopt.load_mechanism(path)
+    J = cf.joints_of(path)
     es, ms = mech.ee_scales(), mech.motor_scales()
     worst = 0.0
     for b in _targets(mech, n, seed, lo, hi):
@@ -203,7 +206,7 @@ def test_stewart_ik_fk_and_jacobian_match_the_leg_lengths():
 def test_stewart_target_beyond_the_stroke_is_so_by_the_leg_lengths():
     mech = linkopt.load_mechanism(NEW["stewart"])
     J = cf.joints_of(NEW["stewart"])
-    t = np.array([-20, -20, 130, 10, -10, 15.0])  # a corner check reports out of reach
+    t = np.array([-20, -20, 170, -10, -10, -15.0])  # a corner check reports out of reach (leg 0: 49.2 mm)
     ref = cf.stewart_ik(J, _p0(mech), t[:3], t[3:])
     lo, hi = mech.motor_bounds()
     assert np.any(ref * 1e-3 < lo) or np.any(ref * 1e-3 > hi)
@@ -249,3 +252,48 @@ def test_wrist_initial_design_fails_on_singularity_limited_corners():
         assert res.success
         np.testing.assert_allclose(motor_values(mech, res.x) * mech.motor_scales(), ref, atol=1e-6)
         assert linkopt.f_sing(mech, res.x) > th.alpha_minus  # ...but only beyond α−
+
+
+# ---------------------------------------------------------------------------------------------
+# Issue 13, item 6: the closed forms confirm the new examples' repairs (mechanisms/optimized/, made by
+# `linkopt optimize mechanisms/NAME.yaml --config configs/NAME.yaml`; the 3-RRR's is confirmed by its
+# type I/II conditions in tests/test_reach_ranking.py).
+OPT = {n: ROOT / "mechanisms" / "optimized" / f"{n}.yaml" for n in ("delta", "spherical_wrist", "stewart")}
+
+
+def _grid(mech, n):
+    lo, hi = mech.target_lower * mech.ee_scales(), mech.target_upper * mech.ee_scales()
+    return np.array(np.meshgrid(*(np.linspace(a, b, n) for a, b in zip(lo, hi)), indexing="ij")).reshape(len(lo), -1).T
+
+
+def test_optimized_delta_reaches_its_whole_box_by_the_three_sphere_closed_form():
+    mech = linkopt.load_mechanism(OPT["delta"])
+    J, p0 = cf.joints_of(OPT["delta"]), _p0(mech)
+    lo, hi = (b * mech.motor_scales() for b in mech.motor_bounds())
+    for p in _grid(mech, 9):  # 729 points, the top layer included (out of reach before)
+        th = cf.delta_ik(J, p0, p)
+        assert th is not None and np.all(lo < th) and np.all(th < hi), p
+        np.testing.assert_allclose(cf.delta_fk(J, p0, th), p, atol=1e-6)  # mm: 3e-9 of the size
+    _ik_fk_agree("delta", lambda J, m, b: cf.delta_ik(J, _p0(m), b), path=OPT["delta"])
+
+
+def test_optimized_wrist_matches_the_per_leg_closed_form_over_its_box():
+    mech = linkopt.load_mechanism(OPT["spherical_wrist"])
+    J = cf.joints_of(OPT["spherical_wrist"])
+    assert all(cf.wrist_ik(J, *b) is not None for b in _grid(mech, 9))
+    _ik_fk_agree("spherical_wrist", lambda J, m, b: cf.wrist_ik(J, *b), path=OPT["spherical_wrist"])
+
+
+def test_optimized_stewart_keeps_every_leg_within_its_stroke_by_the_leg_lengths():
+    initial, mech = linkopt.load_mechanism(NEW["stewart"]), linkopt.load_mechanism(OPT["stewart"])
+    (J0, p00), (J, p0) = ((cf.joints_of(f), _p0(m)) for f, m in ((NEW["stewart"], initial), (OPT["stewart"], mech)))
+    hi = mech.motor_bounds()[1] * mech.motor_scales()
+    grid = _grid(mech, 3)  # the 729 targets of check
+    need0 = np.array([np.abs(cf.stewart_ik(J0, p00, b[:3], b[3:])).max() for b in grid])
+    need = np.array([np.abs(cf.stewart_ik(J, p0, b[:3], b[3:])).max() for b in grid])
+    assert (need0 > hi.max()).sum() == 10 and need0.max() == pytest.approx(49.19, abs=0.01)  # as described
+    assert need.max() < hi.min()  # every target within the stroke after the repair
+    for i in range(6):  # the legs stay straight: each prismatic axis within 0.3 deg of its U-S line
+        B, P, a = J[f"base_{i}"][0], J[f"top_{i}"][0], J[f"leg_{i}"][1][0]
+        assert np.degrees(np.arccos((P - B) @ a / np.linalg.norm(P - B))) < 0.3
+    _ik_fk_agree("stewart", lambda J, m, b: cf.stewart_ik(J, _p0(m), b[:3], b[3:]), n=2, path=OPT["stewart"])

@@ -178,6 +178,7 @@ CONFIG_CASES = [
     ("optimizer: {regularizer: -1}", "config.optimizer.regularizer", "expected a number in [0, 1e+06], got -1"),
     ("optimizer: {tolerance: 1}", "config.optimizer.tolerance", "expected a number in [0, 1), got 1"),
     ("optimizer: {gradient_step: 0}", "config.optimizer.gradient_step", "expected a number in (0, 1], got 0"),
+    ("optimizer: {init_spread: 1.5}", "config.optimizer.init_spread", "expected a number in [0, 1], got 1.5"),
     ("optimizer: {workers: 100000}", "config.optimizer.workers", "expected a whole number from 0 to 4096"),
     ("optimizer: {seed: -1}", "config.optimizer.seed", "expected a whole number ≥ 0, got -1"),
 ]

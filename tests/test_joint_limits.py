@@ -78,7 +78,7 @@ def test_loader_refuses_bad_limits_with_file_line_and_path(limit, message):
     (("top_0: {type: spherical, bodies: [upper_0, platform], at: [42.426406871, -42.426406871, 150]}", "cone: 180"),
      "joints.top_0.cone: expected a cone half-angle in (0, 180) deg, got 180"),
     (("leg_0: {type: prismatic, bodies: [lower_0, upper_0], at: [69.50949475, -34.154155691, 75], axis: "
-      "[-0.337828748, -0.103186323, 0.935534243], motor: {range: [-40, 40]}}", "range: [-5, 5]"),
+      "[-0.337828748, -0.103186323, 0.935534243], motor: {range: [-45, 45]}}", "range: [-5, 5]"),
      "joints.leg_0.range: a motor joint is limited by its motor's range"),
     (("base_0: {type: universal, bodies: [ground, lower_0], at: [96.592582629, -25.88190451, 0], axes: "
       "[[0.292117224, -0.956382522, 0], [0.894728598, 0.273285666, 0.353236012]]}", "ranges: [[-5, 5]]"),

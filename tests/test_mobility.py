@@ -16,7 +16,7 @@ from linkopt.io import parse_mechanism
 
 MECHS = Path(__file__).parent.parent / "mechanisms"
 FIVE = (MECHS / "five_bar.yaml").read_text()
-WRIST = (MECHS / "spherical_wrist.yaml").read_text()
+WRIST = (MECHS.parent / "tests" / "reference" / "agile_eye_45.yaml").read_text()  # wrist joints off the centre
 NECK = (MECHS / "neck_2dof.yaml").read_text()
 
 

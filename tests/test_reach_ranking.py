@@ -1,7 +1,7 @@
 """Issue 13, item 5: the optimizer never buys singularity margin with reach. Of two failing
 designs, the one that reaches more targets ranks first whatever their F (the key
 (fails?, unreached, F) of `linkopt.optimize.problem` (O3)); the 3-RRR whose box crosses its type II
-singularity is repaired by `optimize` (mechanisms/optimized/planar_3rrr_elbows.yaml), confirmed by
+singularity is repaired by `optimize` (mechanisms/optimized/planar_3rrr.yaml), confirmed by
 the closed-form type I and II conditions of tests/reference/parallel_closed_forms.py."""
 
 import itertools
@@ -18,8 +18,8 @@ from linkopt.optimize.driver import _Run, _step
 from linkopt.optimize.problem import ParticleResult
 
 ROOT = Path(__file__).parent.parent
-INITIAL = ROOT / "mechanisms" / "planar_3rrr_elbows.yaml"
-OPTIMIZED = ROOT / "mechanisms" / "optimized" / "planar_3rrr_elbows.yaml"
+INITIAL = ROOT / "mechanisms" / "planar_3rrr.yaml"
+OPTIMIZED = ROOT / "mechanisms" / "optimized" / "planar_3rrr.yaml"
 #: two failing designs of the 3-RRR (platform radius, elbow_radial, elbow_tangential): the first
 #: reaches more targets, the second has the smaller f_design (fewer samples near the singularity)
 REACHES_MORE, REACHES_LESS = (30.0, 0.0, 0.0), (45.0, -15.0, -35.0)

@@ -20,7 +20,7 @@ from linkopt.cli import app
 from linkopt.io import check_report, load_mechanism, parse_mechanism, resolve_config, verdict
 
 ROOT = Path(__file__).resolve().parent.parent
-WRIST = ROOT / "mechanisms" / "spherical_wrist.yaml"
+WRIST = ROOT / "tests" / "reference" / "agile_eye_45.yaml"  # the ideal agile eye at ±45°
 FIVE_BAR = ROOT / "mechanisms" / "five_bar.yaml"
 GEOM = fb.load_geometry(FIVE_BAR)
 MM = 1e-3

@@ -50,6 +50,7 @@ DEFAULT_CONFIG: dict[str, Any] = {
         "patience": 5,  # stop once the best design passes and has not improved for this many iterations
         "tolerance": 1e-3,  # ... improved: the best F fell by more than this fraction (or the best now passes)
         "gradient_step": 0.05,  # cap on a partial-gradient step, as a fraction of each parameter's bounds
+        "init_spread": 0.1,  # the swarm starts within ± this fraction of each parameter's bounds around the design
     },
     # the certificate of a file's fabrication tolerance (check --tolerance, optimize), linkopt's own
     "robustness": {
@@ -87,6 +88,7 @@ CONFIG_RANGES: dict[str, tuple[float, bool, float | None, bool]] = {
     "optimizer.patience": (0, True, 1_000_000, True),
     "optimizer.tolerance": (0, True, 1, False),
     "optimizer.gradient_step": (0, False, 1, True),
+    "optimizer.init_spread": (0, True, 1, True),
     "robustness.trials": (1, True, 1_000_000, True),
     "robustness.required": (0, False, 1, True),
     "robustness.seed": (0, True, None, True),

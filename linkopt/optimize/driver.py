@@ -107,6 +107,7 @@ def _pso_config(cfg: dict, iterations: int | None) -> PSOConfig:
         inertia=tuple(float(x) for x in o["inertia"]), inertia_iterations=int(o["inertia_iterations"]),
         c1=float(o["c1"]), c2=float(o["c2"]), learning_rate=float(o["learning_rate"]),
         gradient_probability=float(o["gradient_probability"]), gradient_step=float(o.get("gradient_step", 0.05)),
+        init_spread=float(o.get("init_spread", 0.1)),
     )
 
 

@@ -29,9 +29,12 @@ Spherical wrist (mechanisms/spherical_wrist.yaml): every axis through one centre
   R = Rz(yaw) Ry(pitch) Rx(roll).
 
 Stewart–Gough (mechanisms/stewart.yaml): base universal joints B_i, platform ball joints P_i
-  (platform point p0). IK: l_i = |p + R (P_i0 − p0) − B_i|, motor = l_i − l_i0.
+  (platform point p0), prismatic axis a_i (unit, turning with the lower leg about B_i). The upper
+  leg slides by s along a_i, so |P_i − B_i| = |d_i + s a_i| with d_i = P_i0 − B_i: given
+  l_i = |p + R (P_i0 − p0) − B_i|, s = −a_i·d_i + √((a_i·d_i)² − |d_i|² + l_i²) (the root near 0);
+  for a straight leg (a_i ∥ d_i) this is l_i − l_i0.
   Jacobian: l̇ = J (ṗ, ω), row i = [n_iᵀ, ((R (P_i0 − p0)) × n_i)ᵀ], n_i the unit leg
-  direction; ω = E(roll, pitch, yaw) (roll̇, pitcḣ, yaẇ) with
+  direction, and ṡ = l_i l̇_i / (s + a_i·d_i); ω = E(roll, pitch, yaw) (roll̇, pitcḣ, yaẇ) with
   E = [Rz Ry e_x, Rz e_y, e_z] (Z-Y-X angles about the world axes).
 """
 
@@ -209,20 +212,28 @@ def _stewart(J, p0, p, rpy_deg):
     R = rot_zyx(*np.radians(rpy_deg))
     for i in range(6):
         B, P0 = J[f"base_{i}"][0], J[f"top_{i}"][0]
-        yield B, P0, R @ (P0 - p0), np.asarray(p, float) + R @ (P0 - p0)
+        yield B, P0, R @ (P0 - p0), np.asarray(p, float) + R @ (P0 - p0), J[f"leg_{i}"][1][0]
+
+
+def _slide(a, d, length):
+    """s with |d + s a| = length (a unit): the root of s² + 2 (a·d) s + |d|² − length² near 0."""
+    ad = a @ d
+    return -ad + np.sqrt(ad ** 2 - d @ d + length ** 2)
 
 
 def stewart_ik(J, p0, p, rpy_deg):
     """Leg displacements (mm) at platform point p (mm) and (roll, pitch, yaw) (deg)."""
-    return np.array([np.linalg.norm(P - B) - np.linalg.norm(P0 - B) for B, P0, r, P in _stewart(J, p0, p, rpy_deg)])
+    return np.array([_slide(a, P0 - B, np.linalg.norm(P - B)) for B, P0, r, P, a in _stewart(J, p0, p, rpy_deg)])
 
 
 def stewart_jacobian(J, p0, p, rpy_deg):
     """∂l/∂(x, y, z, roll, pitch, yaw) (mm/mm and mm/rad), 6×6."""
     rows = []
-    for B, P0, r, P in _stewart(J, p0, p, rpy_deg):
-        n = (P - B) / np.linalg.norm(P - B)
-        rows.append(np.concatenate([n, np.cross(r, n)]))
+    for B, P0, r, P, a in _stewart(J, p0, p, rpy_deg):
+        length = np.linalg.norm(P - B)
+        n = (P - B) / length
+        ds_dl = length / (_slide(a, P0 - B, length) + a @ (P0 - B))  # 1 for a straight leg
+        rows.append(ds_dl * np.concatenate([n, np.cross(r, n)]))
     roll, pitch, yaw = np.radians(rpy_deg)
     Rz, Ry = _rot([0, 0, 1], yaw), _rot([0, 1, 0], pitch)
     E = np.column_stack([Rz @ Ry @ [1, 0, 0], Rz @ [0, 1, 0], [0, 0, 1]])

@@ -1,4 +1,4 @@
-# A shortened run for the 3-RRR with free elbows (mechanisms/planar_3rrr_elbows.yaml): fewer
+# A shortened run for the 3-RRR (mechanisms/planar_3rrr.yaml): fewer
 # particles and iterations than the paper's settings (default.yaml), the same 27 targets
 # (3 per variable) and the file's box unchanged; stop once the best design passes and two more
 # iterations do not improve it.
