@@ -242,3 +242,17 @@ def test_one_alpha_minus_label_when_the_designs_share_it():
     im2 = ax2.imshow(np.array([[10.0, 100.0]]), norm=viz.f_sing_norm([], vmin=10.0, vmax=100.0))
     colourbar(fig2, im2, [ax2], alpha_minus=(31.1, 42.6))
     assert [t.get_text() for t in _colourbar_ax(fig2).texts] == ["α−1", "α−2"]
+
+
+def test_a_one_column_figure_keeps_its_legend_inside_the_figure(five_bar):
+    """One space: a 6.1 in wide figure; the legend takes two entries per row, not four (which
+    ran past both edges and pushed the y labels off the left edge)."""
+    cfg = resolve_config(five_bar, None)
+    fig, _ = viz.design_figure(five_bar, ("ee",), 8, config=cfg)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    (leg,) = fig.legends
+    box, frame = leg.get_window_extent(renderer), fig.bbox
+    assert frame.x0 <= box.x0 and box.x1 <= frame.x1
+    for ax in fig.axes:
+        assert ax.get_tightbbox(renderer).x0 >= frame.x0 - 1  # the y label inside (1 px)

@@ -208,7 +208,9 @@ def figure_legend(fig: Figure, handles) -> None:
             seen.add(h.get_label())
             hs.append(h)
     if hs:
-        fig.legend(handles=hs, loc="outside lower center", ncol=min(len(hs), 4), fontsize=8.5, frameon=False)
+        # about 2.6 in per entry at this size: a one-column figure takes two per row, not four
+        per_row = max(1, min(4, int(fig.get_figwidth() // 2.6)))
+        fig.legend(handles=hs, loc="outside lower center", ncol=min(len(hs), per_row), fontsize=8.5, frameon=False)
 
 
 def section_sets(rasters) -> dict:
