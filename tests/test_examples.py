@@ -1,7 +1,8 @@
-"""The paper's five examples (issue 6): each initial design in mechanisms/ fails `check` for
-the reason its description gives; each optimized design in mechanisms/optimized/ passes
-`check`, and the fast ones pass `check --dense` here (scripts/verify_examples.py runs the
-dense check of all five)."""
+"""The shipped examples: the paper's five (issue 6) and four classic parallel mechanisms (issue 13).
+Each initial design in mechanisms/ fails `check` for the reason its description gives; each
+optimized design in mechanisms/optimized/ passes `check` by the initial design's α−, and the fast
+ones pass `check --dense` here (scripts/verify_examples.py runs the dense check of all of them, and
+the Stewart platform's `check` of all 729 targets)."""
 
 from pathlib import Path
 

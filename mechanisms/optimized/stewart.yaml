@@ -6,8 +6,9 @@ linkopt: 1
 name: stewart-gough
 description: >
   The design of mechanisms/stewart.yaml, optimized by linkopt (4
-  iterations); it passes linkopt check --tolerance (at its fabrication
-  tolerance). What follows describes the initial design. 6-6 Stewart-Gough
+  iterations, configs/stewart.yaml); it passes linkopt check (all 729 targets)
+  and linkopt check --tolerance --config stewart (its copies judged on the 64
+  corners of the box). What follows describes the initial design. 6-6 Stewart-Gough
   platform. Six legs, each a universal joint on the base (radius 100 mm, in
   pairs 15 deg either side of 0, 120 and 240 deg), a prismatic motor along the
   leg and a ball joint on the platform (radius 60 mm, pairs about 60, 180 and
