@@ -189,3 +189,29 @@ def test_mjcf_weld_closure_of_a_cylindrical_cut_to_the_ground():
     assert np.allclose(m.actuator_ctrlrange[0], [-0.02, 0.02])
     _settle(m, d, np.zeros(1), np.array([0.01]))
     assert abs(d.site_xpos[m.site("ee_x").id][0] - 0.015) < TOL * mech.reference_length
+
+
+# the new examples' repaired designs (issue 13) in MuJoCo: driven to box corners the initial designs
+# could not serve (the delta's top layer, the 3-RRR's yaw = -30 layer, the Stewart platform's corner
+# needing 49 mm of stroke before), every body settles where linkopt's BK solve puts it
+NEW_OPTIMIZED = {"delta": [(1, 1, 1), (0, 0.5, 1)], "planar_3rrr": [(1, 1, 0), (0, 0.5, 0)],
+                 "stewart": [(0, 0, 1, 0, 0, 0), (1, 1, 0, 1, 1, 1)]}
+
+
+@pytest.mark.parametrize("name", sorted(NEW_OPTIMIZED))
+def test_mjcf_of_the_repaired_parallel_mechanisms_settles_on_linkopts_poses(tmp_path, name):
+    file = ROOT / "mechanisms" / "optimized" / f"{name}.yaml"
+    mech = linkopt.load_mechanism(file)
+    m = mujoco.MjModel.from_xml_path(str(_exported(tmp_path, file)))
+    d = mujoco.MjData(m)
+    lo, hi, L = mech.target_lower, mech.target_upper, mech.reference_length
+    for frac in NEW_OPTIMIZED[name]:
+        bk = solve_backward_path(mech, lo + (hi - lo) * np.array(frac), rest_state(mech))
+        assert bk.success, bk.message
+        mujoco.mj_resetData(m, d)
+        _settle(m, d, np.zeros(mech.n_motors), motor_values(mech, bk.x))
+        assert not any(w.number for w in d.warning)  # a stable simulation, not a reset
+        for i, body in enumerate(mech.bodies):
+            assert np.max(np.abs(d.xpos[m.body(body).id] - bk.x.positions[i])) < 1e-6 * L, (frac, body)
+            q, q_ref = d.xquat[m.body(body).id], bk.x.quaternions[i]
+            assert min(np.abs(q - q_ref).max(), np.abs(q + q_ref).max()) < 1e-6, (frac, body)
