@@ -192,10 +192,12 @@ def test_mjcf_weld_closure_of_a_cylindrical_cut_to_the_ground():
 
 
 # the new examples' repaired designs (issue 13) in MuJoCo: driven to box corners the initial designs
-# could not serve (the delta's top layer, the 3-RRR's yaw = -30 layer, the Stewart platform's corner
-# needing 49 mm of stroke before), every body settles where linkopt's BK solve puts it
+# could not serve (the delta's top layer, the 3-RRR's yaw = -30 layer, the wrist's singularity-limited
+# targets, the Stewart platform's corner needing 49 mm of stroke before), every body settles where
+# linkopt's BK solve puts it. The wrist's links and platform have all their joints at its centre
+# (their spheres sit off it: centred there, MuJoCo's solver diverged within a few steps).
 NEW_OPTIMIZED = {"delta": [(1, 1, 1), (0, 0.5, 1)], "planar_3rrr": [(1, 1, 0), (0, 0.5, 0)],
-                 "stewart": [(0, 0, 1, 0, 0, 0), (1, 1, 0, 1, 1, 1)]}
+                 "spherical_wrist": [(0, 0, 1), (1, 0.5, 0)], "stewart": [(0, 0, 1, 0, 0, 0), (1, 1, 0, 1, 1, 1)]}
 
 
 @pytest.mark.parametrize("name", sorted(NEW_OPTIMIZED))

@@ -20,8 +20,10 @@ rigidly). A cut closes its loop exactly:
 * prismatic, cylindrical, universal (and a cut motor) → its MuJoCo joints on a small body
   ``NAME_closure`` hanging from body A, ``weld`` ed to body B.
 
-Geometry: capsules between a body's joint points (and end-effector points), a sphere for a body
-with one point. Sites ``ee_NAMES`` at the end-effector points (an angle variable: at its joint on
+Geometry: capsules between a body's joint points (and end-effector points); a body with one point
+(a spherical wrist's links) gets a sphere a tenth of L out along one of its joints' axes, so that
+its mass is not where every body turns about (MuJoCo would see no inertia behind the loops'
+connects, regularize them by 1e-15 and diverge). Sites ``ee_NAMES`` at the end-effector points (an angle variable: at its joint on
 body B; its value is the ``qpos`` of the MuJoCo joint named in the comment). Motors: ``position``
 actuators named as the motors with ``ctrlrange`` and the joint ``range`` from the file's motor
 range. Gravity is off and contacts disabled (a linkage drawn with no ``up``).
@@ -148,8 +150,16 @@ class _Writer:
         pts = self._points(b)
         name = self.mech.body_name(b)
         if len(pts) <= 1:
+            # a body whose joints all meet in one point (a spherical wrist's links, its platform): its
+            # sphere sits a tenth of L out along one of its joints' axes, not on the point. Centred
+            # there, its mass would sit where every body turns about (the wrist's centre): MuJoCo then
+            # sees no inertia behind the loop-closing connects (invweight 0, regularization 1e-15),
+            # and its solver diverged within a few steps
             at = pts[0] if pts else np.zeros(3)
-            ET.SubElement(el, "geom", name=f"{name}_0", type="sphere", size=f"{2 * self.radius:.6g}", pos=_v(at))
+            axis = next((j.axes[0] for j in self.mech.joints if b in (j.body_a, j.body_b) and len(j.axes)),
+                        np.array([1.0, 0.0, 0.0]))
+            ET.SubElement(el, "geom", name=f"{name}_0", type="sphere", size=f"{2 * self.radius:.6g}",
+                          pos=_v(at + 0.1 * self.L * axis))
             return
         pairs = [(0, k) for k in range(1, len(pts))]
         if len(pts) == 3:
