@@ -210,21 +210,26 @@ def follow_path(mech: Mechanism, kind: str, target, start: State | None, start_v
     ``start_values`` (default: measured) to ``target`` (SI). ``max_steps`` bounds accepted plus
     refused steps; ``min_sigma``: stop (a failure) once σ_min(J) falls below it. The loop is
     compiled (`kernels.walk_k`)."""
-    lay = layout(mech, kind)
-    vscale = homogenization(lay)  # homogenized units per SI unit
-    s = rest_state(mech) if start is None else start
-    v0 = measure(lay, s) if start_values is None else np.asarray(start_values, dtype=float)
-    v1 = np.asarray(target, dtype=float)
-    D = v1 - v0
-    total = float(np.abs(vscale * D).max()) if D.size else 0.0
+    lay, s, v0, D, total = _path_start(mech, kind, target, start, start_values)
     if total == 0.0:
-        return _in_place(lay, s, v0, v1, rules.tol)
+        return _in_place(lay, s, v0, np.asarray(target, dtype=float), rules.tol)
     P, Q, J, sig, t, status, reason, steps, rejected, nit, nfev = _walk(lay, s, v0, D, total, rules, max_steps,
                                                                         min_sigma)
     frac = t if status else 1.0
     return PathResult(State(P, Q), v0 + frac * D, frac, status == 0, int(status),
                       _path_message(int(reason), t, sig, max_steps, min_sigma), int(steps), int(rejected), int(nit),
                       int(nfev), J)
+
+
+def _path_start(mech: Mechanism, kind: str, target, start: State | None, start_values) -> tuple:
+    """``(layout, s, v0, D, total)`` of a path (`follow_path`'s arguments): the start state (default
+    rest) and values (default measured), the step to the target, and its homogenized length."""
+    lay = layout(mech, kind)
+    s = rest_state(mech) if start is None else start
+    v0 = measure(lay, s) if start_values is None else np.asarray(start_values, dtype=float)
+    D = np.asarray(target, dtype=float) - v0
+    total = float(np.abs(homogenization(lay) * D).max()) if D.size else 0.0  # homogenized units
+    return lay, s, v0, D, total
 
 
 def _walk(lay: Layout, s: State, v0: np.ndarray, D: np.ndarray, total: float, rules: StepRules, max_steps: int,

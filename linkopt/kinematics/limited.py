@@ -25,10 +25,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import Mechanism
-from .constraints import homogenization, layout, measure
-from .continuation import PATH_RULES, PathResult, StepRules, _path_message, _walk, follow_path
+from .continuation import PATH_RULES, PathResult, StepRules, _path_message, _path_start, _walk, follow_path
 from .limits import LIMIT_TOL, joint_limit_margins, limit_phrase, limits_crossed
-from .state import State, rest_state
+from .state import State
 
 __all__ = ["follow_within_limits"]
 
@@ -42,11 +41,7 @@ def follow_within_limits(mech: Mechanism, kind: str, target, start: State | None
     (module docstring: status 3, ``limits``); without limits, `follow_path` itself."""
     if not mech.joint_limits:
         return follow_path(mech, kind, target, start, start_values, rules, max_steps=max_steps, min_sigma=min_sigma)
-    lay = layout(mech, kind)
-    s = rest_state(mech) if start is None else start
-    v0 = measure(lay, s) if start_values is None else np.asarray(start_values, dtype=float)
-    D = np.asarray(target, dtype=float) - v0
-    total = float(np.abs(homogenization(lay) * D).max()) if D.size else 0.0
+    lay, s, v0, D, total = _path_start(mech, kind, target, start, start_values)
     hits = limits_crossed(mech, s)
     if hits:  # the start is beyond a limit already
         return _stopped(mech, s, v0, 0.0, hits, np.zeros(4, int), None)

@@ -37,42 +37,43 @@ LIMIT_NEAR = 1e-3
 
 
 def _bounds(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per limit ``(lower, upper, is_cone)``, SI (cone: −∞ and the half-angle, bounds of the tilt)."""
-    lims = [lim for _, lim in mech.joint_limits]
-    return (np.array([-np.inf if lim.kind == "cone" else lim.lower for lim in lims]),
-            np.array([lim.upper for lim in lims]),
-            np.array([lim.kind == "cone" for lim in lims], dtype=bool))
+    """Per limit ``(lower, upper, is_cone)``, SI (cone: −∞ and the half-angle, bounds of the tilt),
+    derived once per model."""
+    def build():
+        lims = [lim for _, lim in mech.joint_limits]
+        return (np.array([-np.inf if lim.kind == "cone" else lim.lower for lim in lims]),
+                np.array([lim.upper for lim in lims]),
+                np.array([lim.kind == "cone" for lim in lims], dtype=bool))
+    return mech.derived("limit_bounds", build)
+
+
+def _readings(mech: Mechanism, state: State) -> tuple[np.ndarray, np.ndarray]:
+    """``(q, m)``: the readings and their margins (M1) at ``state``, one measure of the limits' Layout."""
+    lo, hi, cone = _bounds(mech)
+    lay = layout(mech, "limits")
+    q = measure(lay, state)
+    q = np.where(cone, 0.5 * np.pi - q, q)
+    return q, homogenization(lay) * np.minimum(q - lo, hi - q)
 
 
 def joint_limit_values(mech: Mechanism, state: State) -> np.ndarray:
     """q of every limit of ``mech.joint_limits`` at ``state`` (SI; a cone's tilt τ), ``(n_limits,)``."""
-    if not mech.joint_limits:
-        return np.zeros(0)
-    q = measure(layout(mech, "limits"), state)
-    cone = mech.derived("limit_bounds", lambda: _bounds(mech))[2]
-    return np.where(cone, 0.5 * np.pi - q, q)
+    return _readings(mech, state)[0] if mech.joint_limits else np.zeros(0)
 
 
 def joint_limit_margins(mech: Mechanism, state: State) -> np.ndarray:
     """(M1) for every limit at ``state``, homogenized, ``(n_limits,)``; negative: violated."""
-    if not mech.joint_limits:
-        return np.zeros(0)
-    lo, hi, _ = mech.derived("limit_bounds", lambda: _bounds(mech))
-    w = homogenization(layout(mech, "limits"))
-    q = joint_limit_values(mech, state)
-    return w * np.minimum(q - lo, hi - q)
+    return _readings(mech, state)[1] if mech.joint_limits else np.zeros(0)
 
 
 def joint_limit_jacobian(mech: Mechanism, state: State) -> tuple[np.ndarray, np.ndarray]:
     """``(m, ∂m/∂δ)``: the margins (M1) and their derivatives ``(n_limits, 6n)`` by the
     homogenized state tangent (the side of each range nearer its bound)."""
-    m = joint_limit_margins(mech, state)
-    if not m.size:
-        return m, np.zeros((0, mech.n_state))
-    lay = layout(mech, "limits")
-    lo, hi, cone = mech.derived("limit_bounds", lambda: _bounds(mech))
-    q = joint_limit_values(mech, state)
-    _, J = evaluate(lay, state, None)
+    if not mech.joint_limits:
+        return np.zeros(0), np.zeros((0, mech.n_state))
+    lo, hi, cone = _bounds(mech)
+    q, m = _readings(mech, state)
+    _, J = evaluate(layout(mech, "limits"), state, None)
     dq = np.where(cone[:, None], -J, J)  # ∂(w q)/∂δ: the rows are w q (a cone's row is e = π/2 − τ)
     side = np.where(q - lo <= hi - q, 1.0, -1.0)
     return m, side[:, None] * dq
@@ -106,7 +107,7 @@ def limits_crossed(mech: Mechanism, state: State, tol: float = LIMIT_TOL) -> tup
     file order; empty where every limit holds (at once where the mechanism has none)."""
     if not mech.joint_limits:
         return ()
-    m, q = joint_limit_margins(mech, state), joint_limit_values(mech, state)
+    q, m = _readings(mech, state)
     out = []
     for k, (ji, lim) in enumerate(mech.joint_limits):
         if m[k] < -tol:
