@@ -119,8 +119,7 @@ def _refusal(mech, table, ins, outs, res) -> str:
                 f"{fmt(res.alpha_minus)}; {before}")
     if res.failure == "joint_limit":
         prev = "the previous row" if i else "the rest pose"
-        joints = ", ".join(f"joints.{h.name}.{'cone' if h.limit == 'cone' else _limit_key(mech, h.index)}"
-                           for h in res.joints)
+        joints = ", ".join(f"joints.{h.name}.{mech.joints[h.index].spec.limit_key}" for h in res.joints)
         return (f"{where} lies beyond a joint limit: the path from {prev} is {res.message} "
                 f"({joints}; f_sing = {fmt(m.f_sing)} there); {before}")
     motor = mech.motors[res.motor]
@@ -128,11 +127,6 @@ def _refusal(mech, table, ins, outs, res) -> str:
     lo, hi = (x * scale for x in motor.range)
     return (f"{where} needs motor {motor.name} beyond its range [{lo:g}, {hi:g}] "
             f"(joints.{mech.joints[motor.joint].name}.motor.range); {before}")
-
-
-def _limit_key(mech, j: int) -> str:
-    """The file key of joint ``j``'s limit: ``range`` (one reading), or ``ranges``."""
-    return "range" if mech.joints[j].spec.n_angles == 1 else "ranges"
 
 
 def _plot(mech, table, ins, res, path: Path, resolution: int) -> None:

@@ -205,18 +205,13 @@ def _joint_scale(mech: Mechanism, h) -> float:
     return 1 / (mech.units.length_scale if h.is_length else mech.units.angle_scale)
 
 
-def _joint_hit(mech: Mechanism, h) -> str:
-    """"joint elbow_l at its limit 120°" (a passive joint's `BoundHit`)."""
-    return limit_phrase(mech, h)
-
-
 def _limit_phrase(mech: Mechanism, d: ReachDiagnosis) -> str:
     """What stopped an out-of-reach target, in words (the group key of the verdict)."""
     if d.limit in ("motor_range", "joint_limit"):
         ms = mech.motor_scales()
         hits = [f"{h.name} at its range bound {h.value * ms[h.index]:.4g}{_unit(mech, h.index)}"
                 for h in d.motors]
-        hits += [_joint_hit(mech, h) for h in d.joints]
+        hits += [limit_phrase(mech, h) for h in d.joints]
         return " and ".join(hits)
     if d.limit == "workspace_boundary" and d.singularity == "bk":
         return "the workspace boundary (a backward singularity: σ_min BK → 0)"

@@ -56,15 +56,19 @@ def _solver(kind: str):
     return solve_backward_path if kind == "bk" else solve_forward_path
 
 
-def _path(mech: Mechanism, kind: str, target: np.ndarray, start: State, start_values, max_step: float = 0.05):
-    """The continuation from ``start`` to ``target``: its PathResult if it got there, else None."""
-    res = _solver(kind)(mech, target, start, start_values, min_step=MIN_STEP, max_step=max_step)
+def _path(mech: Mechanism, kind: str, target: np.ndarray, start: State, start_values, max_step: float = 0.05,
+          limits: bool = False):
+    """The continuation from ``start`` to ``target`` (``limits``: stopping at the first joint limit it
+    crosses): its PathResult if it got there, else None."""
+    res = _solver(kind)(mech, target, start, start_values, min_step=MIN_STEP, max_step=max_step, limits=limits)
     return res if res.success else None
 
 
-def solve_cell(mech: Mechanism, kind: str, target: np.ndarray, start: State, start_values) -> State | None:
-    """The state at ``target`` by a ``kind`` ("fk"/"bk") path from ``start``, or None."""
-    res = _path(mech, kind, target, start, start_values)
+def solve_cell(mech: Mechanism, kind: str, target: np.ndarray, start: State, start_values,
+               limits: bool = False) -> State | None:
+    """The state at ``target`` by a ``kind`` ("fk"/"bk") path from ``start`` (``limits``: one that
+    crosses no joint limit), or None."""
+    res = _path(mech, kind, target, start, start_values, limits=limits)
     return None if res is None else res.x
 
 

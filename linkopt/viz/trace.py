@@ -27,7 +27,7 @@ from ..kinematics import (
 )
 from ..model import Mechanism
 from .data import BoxTrace, ee_middle
-from .rows import MIN_STEP
+from .rows import solve_cell
 
 __all__ = ["trace_box", "boundary_states"]
 
@@ -46,12 +46,6 @@ def _rect(lo: np.ndarray, hi: np.ndarray, n: int) -> np.ndarray:
     return np.vstack([pts, pts[:1]])
 
 
-def _within(mech: Mechanism, target: np.ndarray, start: State, values) -> State | None:
-    """The state at ``target`` by a BK path from ``start`` that crosses no joint limit, or None."""
-    res = solve_backward_path(mech, target, start, values, min_step=MIN_STEP, limits=True)
-    return res.x if res.success else None
-
-
 def _centre(mech: Mechanism, base: np.ndarray, ix: int, iy: int):
     """(state, values) of the first reachable centre of the box, or None."""
     lo, hi = mech.target_lower, mech.target_upper
@@ -65,7 +59,7 @@ def _centre(mech: Mechanism, base: np.ndarray, ix: int, iy: int):
     c[[ix, iy]] = 0.5 * (lo[[ix, iy]] + hi[[ix, iy]])
     centres.append(c)
     for c in centres:
-        x = _within(mech, c, s0, None)
+        x = solve_cell(mech, "bk", c, s0, None, limits=True)
         if x is not None:
             return x, c
     return None
@@ -94,7 +88,7 @@ def trace_box(mech: Mechanism, ee_fixed: np.ndarray | None, pair: tuple[int, int
     for k in range(K - 1):
         x = None
         if prev is not None:
-            x = _within(mech, box[k], prev[0], prev[1])
+            x = solve_cell(mech, "bk", box[k], prev[0], prev[1], limits=True)
         if x is not None:
             ok[k] = True
         else:  # from the centre: the box point, or where the ray leaves the workspace
