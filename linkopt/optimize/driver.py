@@ -43,7 +43,7 @@ from ..jit import is_interrupt
 from ..model import Mechanism
 from .checkpoint import FORMAT, check_resume, load_checkpoint, problem_record
 from .executors import Evaluator, ExecutorLost
-from .problem import ParticleResult
+from .problem import DesignProblem, ParticleResult
 from .robust import design_problem, nominal_passes
 from .pso import PSO, PSOConfig, best_of, better
 from .run import CHECKPOINT, write_run_files
@@ -288,7 +288,6 @@ def optimize_design(
     run = _start(mech, config, seed, iterations, ckpt if resume else None)
     seed = run.seed
     patience = int(o.get("patience", 5))
-    n_targets = int(config["sampling"]["per_dimension"]) ** len(mech.end_effector)
     tolerance = float(o.get("tolerance", 1e-3))
     ev_pool = Evaluator(problem, n_workers if n_workers > 1 else 1, executor, scheduler)
     status, message = _stop_reason(run, patience)
@@ -306,7 +305,7 @@ def optimize_design(
             if run_dir is not None:
                 write_run_files(run_dir, run.history, _checkpoint(run, mech, seed, secs, done))
             if callback is not None:
-                callback(_info(run, row, secs, patience, n_targets))
+                callback(_info(run, row, secs, patience, problem.n_targets))
             if done:
                 status, message = 0, (f"the best design passes and has not improved for {patience} iterations")
                 break

@@ -112,6 +112,11 @@ class DesignProblem:
     def regularizer(self) -> float:
         return float(self.config["optimizer"]["regularizer"])
 
+    @property
+    def n_targets(self) -> int:
+        """The targets of the k^d grid (k = sampling.per_dimension, d end-effector variables)."""
+        return int(self.config["sampling"]["per_dimension"]) ** len(self.mech.end_effector)
+
     def penalty(self, p: np.ndarray) -> float:
         d = (np.asarray(p) - self.p0) / self.width
         return 0.5 * self.regularizer * float(d @ d)
@@ -147,9 +152,8 @@ class DesignProblem:
                                   bool(ev.passes), False, grad, [s.a.tolist() for s in ev.ik],
                                   time.perf_counter() - t0, unreached=int(np.count_nonzero(~ev.reached))), ev
         except (ValueError, FloatingPointError, np.linalg.LinAlgError) as e:  # a degenerate design
-            n_targets = int(self.config["sampling"]["per_dimension"]) ** len(self.mech.end_effector)
             return ParticleResult(np.inf, np.inf, np.inf, np.inf, False, False, None, None,
-                                  time.perf_counter() - t0, f"evaluation failed: {e}", unreached=n_targets), None
+                                  time.perf_counter() - t0, f"evaluation failed: {e}", unreached=self.n_targets), None
 
     def _reject_early(self, mech, k, pen, warm, best, t0) -> ParticleResult | None:
         """The partial result when the first target of the k^d grid alone makes the design worse
