@@ -15,8 +15,9 @@ import pytest
 import linkopt
 from linkopt.errors import MechanismError
 from linkopt.io import dump_mechanism, parse_mechanism
-from linkopt.kinematics import State, evaluate, layout, measure, motor_values, retract
+from linkopt.kinematics import State, evaluate, layout, measure, motor_values
 from linkopt.model.spatial import axis_angle_matrix, matrix_to_quat, quat_exp, quat_to_matrix
+from test_jacobians import fd_state_jacobian
 
 # a serial arm (check_rank=False: only the rows matter here): three motors, a ball, and the three
 # rotations of the last body, plus a yaw of the first
@@ -38,9 +39,6 @@ end_effector:
   yaw0: {body: b0, rotation: yaw, range: [-10, 10]}
 """
 
-H = 1e-6
-
-
 def _arm():
     return parse_mechanism(ARM, "arm.yaml", check_rank=False)
 
@@ -48,10 +46,6 @@ def _arm():
 def _random_state(rng, mech):
     n = mech.n_bodies
     return State(rng.uniform(-1.5, 1.5, (n, 3)) * mech.reference_length, quat_exp(rng.uniform(-3, 3, (n, 3))))
-
-
-def _wrap(x):
-    return (np.asarray(x) + np.pi) % (2 * np.pi) - np.pi
 
 
 def test_rotation_rows_jacobian_matches_finite_differences():
@@ -65,13 +59,7 @@ def test_rotation_rows_jacobian_matches_finite_differences():
         _, J = evaluate(lay, s, tg)
         if np.max(np.abs(J)) > 50:  # near gimbal lock the FD itself is inaccurate
             continue
-        J_fd = np.empty_like(J)
-        for k in range(lay.n):
-            e = np.zeros(lay.n)
-            e[k] = H
-            Cp, _ = evaluate(lay, retract(mech, s, e), tg, jac=False)
-            Cm, _ = evaluate(lay, retract(mech, s, -e), tg, jac=False)
-            J_fd[:, k] = _wrap(Cp - Cm) / (2 * H)
+        J_fd = fd_state_jacobian(mech, lay, s, tg)
         np.testing.assert_allclose(J, J_fd, rtol=1e-6, atol=1e-6 * max(1.0, np.max(np.abs(J))))
         checked += 1
     assert checked >= 30

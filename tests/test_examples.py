@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from linkopt.analysis import dense_check, design_thresholds, evaluate_design
+from linkopt.analysis import dense_check, design_thresholds, evaluate_design, target_grid
 from linkopt.bench import example_config
 from linkopt.io import check_report, load_mechanism, resolve_config
 from linkopt.model import SINGULARITY_WORD
@@ -263,8 +263,8 @@ OPT = {n: ROOT / "mechanisms" / "optimized" / f"{n}.yaml" for n in ("delta", "sp
 
 
 def _grid(mech, n):
-    lo, hi = mech.target_lower * mech.ee_scales(), mech.target_upper * mech.ee_scales()
-    return np.array(np.meshgrid(*(np.linspace(a, b, n) for a, b in zip(lo, hi)), indexing="ij")).reshape(len(lo), -1).T
+    """The n^d targets of the box, file units (`target_grid`, the grid check samples)."""
+    return target_grid(mech, n) * mech.ee_scales()
 
 
 def test_optimized_delta_reaches_its_whole_box_by_the_three_sphere_closed_form():

@@ -1,11 +1,14 @@
 """The generic PSO (linkopt.pso) on standard functions, and its reproducibility."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from linkopt.io import load_mechanism, resolve_config
 from linkopt.optimize import PSO, PSOConfig, minimize
+from linkopt.optimize.driver import _pso_config
 
 
 def sphere(x):
@@ -124,11 +127,6 @@ def test_feasibility_first_finds_the_constrained_minimum():
 def test_init_spread_of_the_configuration_places_the_starting_swarm():
     """`optimizer.init_spread`: the swarm starts within ± that fraction of the bounds around the
     initial design (particle 0 at it); 0.5 spreads it over the whole of a parameter's bounds."""
-    from linkopt.io import resolve_config
-    from linkopt.io.reader import load_mechanism
-    from linkopt.optimize.driver import _pso_config
-    from pathlib import Path
-
     mech = load_mechanism(Path(__file__).parent.parent / "mechanisms" / "five_bar.yaml")
     assert _pso_config(resolve_config(mech, None), None).init_spread == 0.1  # the default
     cfg = resolve_config(mech, None, {"optimizer": {"init_spread": 0.5, "particles": 200}})
@@ -137,6 +135,7 @@ def test_init_spread_of_the_configuration_places_the_starting_swarm():
     x0 = mech.parameter_values
     narrow, wide = (PSO(lo, hi, x0, PSOConfig(particles=200, init_spread=s), 0) for s in (0.1, pc.init_spread))
     u0 = (x0 - lo) / (hi - lo)
-    np.testing.assert_allclose(narrow.u[0], u0) and np.testing.assert_allclose(wide.u[0], u0)
+    np.testing.assert_allclose(narrow.u[0], u0)
+    np.testing.assert_allclose(wide.u[0], u0)
     assert np.all(np.abs(narrow.u - u0) <= 0.1 + 1e-12)
     assert np.abs(wide.u - u0).max() > 0.4 and np.all(np.abs(wide.u - u0) <= 0.5 + 1e-12)

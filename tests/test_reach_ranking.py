@@ -11,11 +11,10 @@ import numpy as np
 import parallel_closed_forms as cf
 import pytest
 
-from linkopt.analysis import design_thresholds, evaluate_design
+from linkopt.analysis import design_thresholds, evaluate_design, target_grid
 from linkopt.io import check_report, load_mechanism, resolve_config
 from linkopt.optimize import PSO, DesignProblem, PSOConfig, best_of, better
 from linkopt.optimize.driver import _Run, _step
-from linkopt.optimize.problem import ParticleResult
 
 ROOT = Path(__file__).parent.parent
 INITIAL = ROOT / "mechanisms" / "planar_3rrr.yaml"
@@ -111,8 +110,8 @@ def test_early_rejection_keeps_a_design_that_may_reach_more(rrr, two_designs):
 
 
 def _box_grid(mech, n):
-    lo, hi = mech.target_lower * mech.ee_scales(), mech.target_upper * mech.ee_scales()
-    return itertools.product(*(np.linspace(a, b, n) for a, b in zip(lo, hi)))
+    """The n^d targets of the box, file units (`target_grid`, the grid check samples)."""
+    return target_grid(mech, n) * mech.ee_scales()
 
 
 def test_optimized_3rrr_passes_and_the_closed_form_keeps_its_box_off_both_singularities(rrr):
