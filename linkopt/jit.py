@@ -18,7 +18,8 @@ import os
 import sys
 from pathlib import Path
 
-__all__ = ["njit", "cache_dir", "kernels_ready", "mark_kernels_ready", "KERNEL_MODULES", "is_interrupt"]
+__all__ = ["njit", "cache_dir", "kernels_ready", "mark_kernels_ready", "kernels_stamp", "KERNEL_MODULES",
+           "is_interrupt"]
 
 
 def _default_cache_dir() -> Path:
@@ -66,25 +67,33 @@ def cache_dir() -> Path | None:
     return _CACHE
 
 
-def _stamp() -> Path | None:
+def kernels_stamp(root: Path | None = None) -> Path | None:
+    """The file that says the kernels of the package at ``root`` (default: this one's folder's parent) are
+    in the cache: named by what numba keys its cache entries on (its version and Python's, each kernel
+    module's folder, modification time and size) and the modules' sources, so that a new install path,
+    an upgrade or a touched source is a new stamp. None without a cache folder."""
     if _CACHE is None:
         return None
-    h = hashlib.sha256(numba.__version__.encode())
-    root = Path(__file__).resolve().parent
+    h = hashlib.sha256(f"{numba.__version__} {sys.version} {sys.platform}".encode())
+    root = Path(__file__).resolve().parent.parent if root is None else Path(root)
     for mod in KERNEL_MODULES:
-        h.update((root.parent / (mod.replace(".", "/") + ".py")).read_bytes())
+        path = root / (mod.replace(".", "/") + ".py")
+        st = path.stat()
+        h.update(f"{path.parent} {st.st_mtime} {st.st_size}".encode())
+        h.update(path.read_bytes())
     return _CACHE / f"linkopt-kernels-{h.hexdigest()[:16]}.ready"
 
 
 def kernels_ready() -> bool:
-    """True when this install's kernels were compiled and cached before (see `mark_kernels_ready`)."""
-    stamp = _stamp()
-    return stamp is None or stamp.exists()
+    """True when this install's kernels were compiled and cached before (see `mark_kernels_ready`);
+    False also when there is no cache folder (every process compiles then)."""
+    stamp = kernels_stamp()
+    return stamp is not None and stamp.exists()
 
 
 def mark_kernels_ready() -> None:
     """Record that the kernels are compiled and cached (after a warm-up)."""
-    stamp = _stamp()
+    stamp = kernels_stamp()
     if stamp is not None:
         try:
             stamp.write_text("compiled\n")

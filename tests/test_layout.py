@@ -116,7 +116,7 @@ def test_all_is_declared_once(path):
 
 #: imports that may wait until a function needs them: heavy optional libraries (matplotlib, through
 #: viz and bench, costs ~0.3 s of start-up; distributed is an extra; rich.progress only for a live bar)
-LAZY = {"viz", "bench", "matplotlib", "distributed", "dask", "mujoco", "rich.progress"}
+LAZY = {"viz", "bench", "matplotlib", "distributed", "dask", "mujoco", "rich.progress", "rich.live", "rich.markdown"}
 
 
 @pytest.mark.parametrize("path", MODULES, ids=_rel)

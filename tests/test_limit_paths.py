@@ -193,13 +193,13 @@ def test_optimize_lines_count_the_unreached_targets_of_the_best_design(tmp_path)
     r = run("optimize", file, "-c", cfg, "--json", "--verbose")
     assert r.exit_code == 1, r.output
     line = next(ln for ln in r.stderr.splitlines() if ln.startswith("iteration 1/1"))
-    assert line.startswith("iteration 1/1: best f_design ") and ", 2 of 4 targets unreached (reach " in line, line
+    assert line.startswith("iteration 1/1: best fails: 2/4 targets unreached, objective "), line
     good_dir = tmp_path / "good"
     good_dir.mkdir()
     file, cfg = _tiny(good_dir, OPTIMIZED, certify=False)  # reaches every target and passes
     r = run("optimize", file, "-c", cfg, "--json", "--verbose")
     line = next(ln for ln in r.stderr.splitlines() if ln.startswith("iteration 1/1"))
-    assert r.exit_code == 0 and "unreached" not in line and ", passes)" in line, line
+    assert r.exit_code == 0 and "unreached" not in line and "best passes, objective" in line, line
 
 
 def test_the_callback_info_carries_the_best_designs_unreached_count(tmp_path):

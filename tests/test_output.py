@@ -111,7 +111,8 @@ def test_optimize_verbose_json_has_iteration_lines_and_file_units(tiny):
     file, cfg = tiny
     r = run("optimize", file, "-c", cfg, "--json", "--verbose")
     assert r.exit_code == 1, r.output
-    assert "iteration 1/1: best f_design" in r.stderr and "ETA ≤ 0 s (patience may stop it earlier)" in r.stderr
+    assert "iteration 1/1: best fails: " in r.stderr and "(f_design " in r.stderr
+    assert "ETA ≤ 0 s (the iteration limit; patience may stop it earlier)" in r.stderr
     before = json.loads(r.stdout)["before"]
     chk = run("check", FIVE_BAR, "--samples", "2", "--json")
     assert chk.exit_code == 1, chk.output
@@ -130,10 +131,20 @@ def test_optimize_json_alone_prints_no_progress(tiny):
 
 def test_eta_is_an_upper_bound_then_by_patience():
     info = {"eta": 1620.0, "eta_patience": None, "stale": 0, "patience": 15}
-    assert opt_mod._eta(info) == "ETA ≤ 27.0 min (patience may stop it earlier)"
+    assert opt_mod._eta(info) == (1620.0, "≤ 27.0 min (the iteration limit; patience may stop it earlier)")
     info.update(eta_patience=150.0, stale=5)
-    assert opt_mod._eta(info) == ("ETA ≈ 2.5 min if the best does not improve again "
-                                  "(5/15 iterations without improvement; ≤ 27.0 min)")
+    assert opt_mod._eta(info) == (150.0, "≈ 2.5 min if the best does not improve again "
+                                         "(5/15 iterations without improvement)")
+
+
+def test_the_best_design_is_shown_as_ranked_so_that_it_only_falls():
+    """Failing: the unreached targets, then the objective; passing: the objective (not an f_design that may
+    rise when a design reaching more targets takes the lead)."""
+    fails = {"best_passes": False, "best_unreached": 3, "targets": 9, "best_objective": 17.12}
+    assert opt_mod.best_words(fails) == "best fails: 3/9 targets unreached, objective 17.12"
+    assert opt_mod.best_words({**fails, "best_unreached": 0}) == "best fails: objective 17.12"
+    assert opt_mod.best_words({**fails, "best_passes": True, "best_objective": 0.0441}) == \
+        "best passes, objective 0.0441"
 
 
 def test_ctrl_c_says_it_is_stopping_and_the_callback_has_patience_fields(tiny, monkeypatch):
@@ -154,8 +165,7 @@ def test_ctrl_c_says_it_is_stopping_and_the_callback_has_patience_fields(tiny, m
     cfg.write_text(cfg.read_text().replace("iterations: 1,", "iterations: 3,"))  # the Ctrl-C lands in the swarm
     r = run("optimize", file, "-c", cfg)
     assert r.exit_code == 130, r.output
-    assert ("stopping: ending the current evaluations, then writing the best design so far … "
-            "(Ctrl-C again to stop at once)") in r.stderr
+    assert "stopping: writing the best design so far …" in r.stderr
     assert file.with_name("five_bar.optimized.yaml").exists()
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # put back
     info = seen[0]

@@ -41,7 +41,7 @@ from linkopt.io import (
 ROOT = Path(__file__).resolve().parents[1]
 runner = CliRunner()
 
-MECHANISMS = sorted(p.name for p in (ROOT / "mechanisms").glob("*.yaml"))
+MECHANISMS = sorted(p.name for p in (ROOT / "mechanisms").glob("*.yaml") if not p.name.endswith(".optimized.yaml"))
 OPTIMIZED = sorted(p.name for p in (ROOT / "mechanisms" / "optimized").glob("*.yaml"))
 CONFIGS = sorted(p.name for p in (ROOT / "configs").glob("*.yaml"))
 
@@ -188,7 +188,7 @@ def _build_wheel(tmp: Path) -> Path:
     """The wheel of a copy of the checkout (the build leaves nothing in the checkout)."""
     src = tmp / "src"
     src.mkdir()
-    for name in ("linkopt", "mechanisms", "configs"):
+    for name in ("linkopt", "mechanisms", "configs", "docs"):
         shutil.copytree(ROOT / name, src / name, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     for name in ("pyproject.toml", "README.md", "LICENSE"):
         shutil.copy2(ROOT / name, src / name)
@@ -222,6 +222,7 @@ def test_the_wheel_installed_in_a_fresh_venv_runs_its_examples_from_an_empty_fol
     assert modules <= names, f"not in the wheel (list the subpackage in pyproject.toml): {sorted(modules - names)}"
     for folder, files in (("mechanisms", MECHANISMS), ("mechanisms/optimized", OPTIMIZED), ("configs", CONFIGS)):
         assert {f"linkopt/examples/{folder}/{f}" for f in files} <= names
+    assert "linkopt/examples/docs/mechanism-format.md" in names  # linkopt docs format, from any install
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
     for line in ("License-Expression: MIT", "Author: the linkopt developers", "Classifier: Programming Language",
                  "Keywords: "):
@@ -249,6 +250,8 @@ def test_the_wheel_installed_in_a_fresh_venv_runs_its_examples_from_an_empty_fol
     listed = json.loads(r.stdout)
     assert len(listed) == len(MECHANISMS) + len(OPTIMIZED) + len(CONFIGS)
     assert all(Path(d["path"]).is_relative_to(tmp_path / "venv") for d in listed)  # the package data
+    r = run("docs", "format")
+    assert r.returncode == 0 and r.stdout.startswith("# The linkopt mechanism file"), r.stderr
     r = run("examples", "--copy", ".")
     assert r.returncode == 0, r.stderr
     assert "compiling" not in r.stderr  # copying files needs no kernels

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Literal
+from typing import Callable, Literal
 
 import numpy as np
 
@@ -50,10 +50,14 @@ from .singularity import f_sing
 from .thresholds import Thresholds
 
 __all__ = ["DesignEvaluation", "design_thresholds", "evaluate_design", "partial_gradient", "REACH_TOL",
-           "worst_flagged", "TIE_RTOL", "locate_singularities", "Term"]
+           "worst_flagged", "TIE_RTOL", "locate_singularities", "Term", "EDGE_FRACTION"]
 
 #: an IK sample reaches its target when f_BK = ½‖C_BK‖² ≤ REACH_TOL (‖C‖ ≈ 1.4e-5 L)
 REACH_TOL = 1e-10
+
+#: a design that passes with its worst adversarial f_sing within this fraction of α− sits on the edge of
+#: failing: a copy built with the smallest error may not pass (`DesignEvaluation.edge`)
+EDGE_FRACTION = 0.05
 
 
 @dataclass
@@ -82,6 +86,18 @@ class DesignEvaluation:
     def passes(self) -> bool:
         """Every target reached and no adversarial sample beyond α−."""
         return bool(self.reached.all() and not self.singular.any())
+
+    @property
+    def max_f_sing(self) -> float:
+        """The largest f_sing of the IK and adversarial samples (inf where one is singular; 0 with none)."""
+        return max((float(s.measure.f_sing) for s in [*self.ik, *self.adversarial]), default=0.0)
+
+    @property
+    def edge(self) -> float:
+        """How far the samples stay from α−, as a fraction of α−: (α− − max f_sing)/α− (negative beyond it).
+        A design that passes by less than `EDGE_FRACTION` sits on the edge of failing."""
+        am = self.thresholds.alpha_minus
+        return (am - self.max_f_sing) / am if am > 0 else 0.0
 
     def flagged(self, kind: System) -> list[AdversarialSample]:
         """The adversarial samples within α− of a singularity, nearer to one of ``kind``
@@ -125,11 +141,13 @@ def evaluate_design(
     thresholds: Thresholds | None = None,
     warm: "DesignEvaluation | None" = None,
     per_dimension: int | None = None,
+    progress: Callable[[int, int, str], None] | None = None,
 ) -> DesignEvaluation:
     """IK and adversarial samples on the target grid, and f_design (eq. 6).
 
     ``warm``: a previous evaluation (of a nearby design) whose IK motor values
     seed this one's IK samples (their FK is continued from the rest pose).
+    ``progress(done, total, stage)``: told after each sample (2 per target).
     """
     t0 = time.perf_counter()
     th = design_thresholds(mech, config) if thresholds is None else thresholds
@@ -143,8 +161,14 @@ def evaluate_design(
             if path.success and within_joint_limits(mech, path.x):
                 start_a, start_s = warm.ik[i].a, path.x
         ik.append(ik_sample(mech, bt, th, start_a=start_a, start_state=start_s))
+        if progress is not None:
+            progress(i + 1, 2 * len(targets), "IK samples")
     weights = _weights(mech, config, ik, k)
-    adv = [adversarial_sample(mech, s, th, weights) for s in ik]
+    adv = []
+    for s in ik:
+        adv.append(adversarial_sample(mech, s, th, weights))
+        if progress is not None:
+            progress(len(targets) + len(adv), 2 * len(targets), "adversarial samples")
     reach = float(np.mean([s.f_bk for s in ik]))
     sing = float(np.mean([s.f_sing_culled for s in adv]))
     return DesignEvaluation(reach + sing, reach, sing, th, targets, ik, adv, time.perf_counter() - t0)

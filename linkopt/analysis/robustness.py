@@ -44,7 +44,7 @@ from .design import design_thresholds, evaluate_design
 from .thresholds import Thresholds
 
 __all__ = ["CopyVerdict", "CopyJudge", "Certificate", "copy_directions", "perturbed_copy", "wilson_interval",
-           "certify", "describe_certificate", "CERTIFICATE_STREAM"]
+           "certify", "describe_certificate", "CERTIFICATE_STREAM", "trials_to_show"]
 
 #: the random stream of the certificate's copies (an optimizer's own copies use another)
 CERTIFICATE_STREAM = 0
@@ -181,18 +181,41 @@ class Certificate:
         return sorted(failing, key=lambda v: (-v.f_design, v.index))[:k]
 
 
-Mapper = Callable[[list[tuple]], list[CopyVerdict]]
+#: ``mapper(tasks, done=None)``: the verdicts of ``judge.evaluate(*task)`` for each task, in order;
+#: ``done(k)``, if given, is told each time a task is finished (k: how many so far)
+Mapper = Callable[..., list[CopyVerdict]]
+#: ``progress(done, total, stage)``: copies judged of the current stage ("copies", "margin level i/n")
+Progress = Callable[[int, int, str], None]
 
 
 def _needed(required: float, n: int) -> int:
     return min(n, math.ceil(required * n - 1e-9))
 
 
-def _level_holds(judge: CopyJudge, mapper: Mapper, n: int, required: float, position: float, batch: int) -> bool:
+def trials_to_show(required: float, z: float = _Z95, limit: int = 10 ** 7) -> int:
+    """The fewest copies whose every one passing puts the Wilson interval's lower end (R3) at
+    ``required`` or above: fewer cannot show the rate at 95 % confidence (20 copies: 87 %)."""
+    if required <= 0:
+        return 1
+    n = max(1, math.ceil(z * z * required / max(1e-12, 1 - required)) - 2)
+    while n < limit and wilson_interval(n, n, z)[0] < required:
+        n += 1
+    return n
+
+
+def _mapped(mapper: Mapper, tasks: list[tuple], progress: Progress | None, offset: int, total: int, stage: str):
+    if progress is None:
+        return mapper(tasks)
+    return mapper(tasks, done=lambda k: progress(offset + k, total, stage))
+
+
+def _level_holds(judge: CopyJudge, mapper: Mapper, n: int, required: float, position: float, batch: int,
+                 progress: Progress | None = None, stage: str = "") -> bool:
     """rate(position) ≥ required, stopping once the count settles it."""
     need, passed, failed = _needed(required, n), 0, 0
     for start in range(0, n, batch):
-        verdicts = mapper([(i, position) for i in range(start, min(n, start + batch))])
+        verdicts = _mapped(mapper, [(i, position) for i in range(start, min(n, start + batch))], progress,
+                           start, n, stage)
         passed += sum(v.passes for v in verdicts)
         failed += sum(not v.passes for v in verdicts)
         if passed >= need or failed > n - need:
@@ -200,15 +223,29 @@ def _level_holds(judge: CopyJudge, mapper: Mapper, n: int, required: float, posi
     return passed >= need
 
 
+def _serial(judge: CopyJudge) -> Mapper:
+    def mapper(tasks, done=None):
+        out = []
+        for t in tasks:
+            out.append(judge.evaluate(*t))
+            if done is not None:
+                done(len(out))
+        return out
+
+    return mapper
+
+
 def certify(mech: Mechanism, config: dict, *, position: float | None = None, trials: int | None = None,
             seed: int | None = None, thresholds: Thresholds | None = None, mapper: Mapper | None = None,
-            judge: CopyJudge | None = None, batch: int = 8, margin: bool = True) -> Certificate:
+            judge: CopyJudge | None = None, batch: int = 8, margin: bool = True,
+            progress: Progress | None = None) -> Certificate:
     """The certificate of ``mech`` at its tolerance (``position`` m overrides its position part); the
     run configuration's ``robustness`` block gives trials, required, seed and margin_steps.
 
-    ``mapper(tasks)``: evaluates ``judge.evaluate(*task)`` for each task, in order (default: here,
-    serially; pass a process pool's, built on ``judge``). ``ParameterError`` for a negative position,
-    trials < 1, or a design without a tolerance and no ``position``."""
+    ``mapper(tasks, done=None)``: evaluates ``judge.evaluate(*task)`` for each task, in order (default:
+    here, serially; pass a process pool's, built on ``judge``; see `Mapper`). ``progress(done, total,
+    stage)``: the copies judged, at the tolerance ("tolerance"), then at each margin level. ``ParameterError``
+    for a negative position, trials < 1, or a design without a tolerance and no ``position``."""
     rc = config["robustness"]
     tol = mech.tolerance or Tolerance()
     if position is None and mech.tolerance is None:
@@ -222,26 +259,27 @@ def certify(mech: Mechanism, config: dict, *, position: float | None = None, tri
     seed = int(rc["seed"] if seed is None else seed)
     th = thresholds if thresholds is not None else design_thresholds(mech, config)
     judge = judge if judge is not None else CopyJudge(mech, config, th, tol.axis, seed)
-    mapper = mapper or (lambda tasks: [judge.evaluate(*a) for a in tasks])
+    mapper = mapper or _serial(judge)
     required = float(rc["required"])
-    verdicts = mapper([(i, t) for i in range(n)])
+    verdicts = _mapped(mapper, [(i, t) for i in range(n)], progress, 0, n, "tolerance")
     cert = Certificate(t, tol.axis, required, seed, list(verdicts))
     steps = int(rc["margin_steps"])
     if margin and steps > 0:
         cert.margin, cert.levels = _margin(judge, mapper, n, required, t or 1e-3 * mech.reference_length,
-                                           cert.ok if t > 0 else None, steps, max(1, batch))
+                                           cert.ok if t > 0 else None, steps, max(1, batch), progress)
     return cert
 
 
-def _margin(judge, mapper, n, required, t, holds_at_t, steps, batch) -> tuple[float, list[tuple[float, bool]]]:
+def _margin(judge, mapper, n, required, t, holds_at_t, steps, batch, progress=None) \
+        -> tuple[float, list[tuple[float, bool]]]:
     """The bisection of the module docstring: (margin, the levels tried)."""
     if holds_at_t is None:
-        holds_at_t = _level_holds(judge, mapper, n, required, t, batch)
+        holds_at_t = _level_holds(judge, mapper, n, required, t, batch, progress, "margin level 0")
     levels = [(t, bool(holds_at_t))]
     lo, hi = (t, math.inf) if holds_at_t else (0.0, t)
-    for _ in range(steps):
+    for step in range(steps):
         d = 2 * lo if math.isinf(hi) else 0.5 * (lo + hi)
-        holds = _level_holds(judge, mapper, n, required, d, batch)
+        holds = _level_holds(judge, mapper, n, required, d, batch, progress, f"margin level {step + 1}/{steps}")
         levels.append((d, holds))
         lo, hi = (d, hi) if holds else (lo, d)
     return lo, levels

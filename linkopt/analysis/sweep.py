@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -180,13 +181,13 @@ def _grid(mech: Mechanism, n: int):
     return pts, nbrs
 
 
-def _flood(nbrs: list, eligible: np.ndarray, solve):
+def _flood(nbrs: list, eligible: np.ndarray, solve, progress=None):
     """Continuation over a grid (see module docstring): per cell ``(state, J)`` or None.
 
     ``solve(k, j, got)``: the result at cell k continued from cell j (j = −1: from rest), or
     None. Cells are taken in order, each from its predecessor if that was reached, else from
     any reached neighbour (from rest while nothing is reached); the rest are retried from
-    reached neighbours not tried yet until nothing changes.
+    reached neighbours not tried yet until nothing changes. ``progress(k)``: cell k of the first pass done.
     """
     N = len(nbrs)
     got: list = [None] * N
@@ -211,6 +212,8 @@ def _flood(nbrs: list, eligible: np.ndarray, solve):
             if attempt(k, j):
                 any_reached = True
                 break
+        if progress is not None:
+            progress(k)
     changed = True
     while changed:
         changed = False
@@ -248,8 +251,10 @@ def _same_pose(mech: Mechanism, s1: State, s2: State, tol: float = 1e-9) -> bool
     return float(np.abs(difference(mech, s1, s2)).max()) <= tol
 
 
-def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float | None = None) -> DenseResult:
-    """Sweep an n^d grid of the target box (see module docstring)."""
+def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float | None = None,
+                progress: Callable[[int, int, str], None] | None = None) -> DenseResult:
+    """Sweep an n^d grid of the target box (see module docstring); ``progress(done, total, stage)`` is told
+    the cells swept, backward then two-way."""
     t0 = time.perf_counter()
     pts, nbrs = _grid(mech, n)
     N = len(pts)
@@ -264,7 +269,8 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
             Continuation(mech, "bk", pts[j], *got[j], **kw, limits=True)
         return cont.solve(pts[k])
 
-    got = _flood(nbrs, np.ones(N, bool), solve_bk)
+    tell = (lambda stage: None) if progress is None else (lambda stage: lambda k: progress(k + 1, N, stage))
+    got = _flood(nbrs, np.ones(N, bool), solve_bk, tell("backward sweep"))
     bk = Sweep(pts, np.zeros(N, bool), np.full((N, mech.n_motors), np.nan),
                np.full((N, len(mech.end_effector)), np.nan), np.full(N, np.nan), np.full(N, np.nan),
                np.full(N, np.nan), [None] * N)
@@ -296,7 +302,7 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
             res = (bk.states[k], res[1])  # the same state: keep the identity (it marks a two-way match)
         return res
 
-    fk = _flood(nbrs, bk.reached, solve_fk)
+    fk = _flood(nbrs, bk.reached, solve_fk, tell("two-way check"))
     err = np.full(N, np.nan)
     is_len = np.array([v.is_length for v in mech.end_effector])
     scales = np.where(is_len, 1.0, mech.reference_length)

@@ -23,6 +23,7 @@ Values are SI (rad, m) in model order; reading and writing files is the io layer
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -84,12 +85,13 @@ def _beyond_range(mech: Mechanism, a: np.ndarray) -> int | None:
 
 
 def trace_path(mech: Mechanism, rows, alpha_minus: float, kind: str = "bk", start: State | None = None,
-               motor_ranges: bool = True, joint_limits: bool = True) -> TraceResult:
+               motor_ranges: bool = True, joint_limits: bool = True,
+               progress: Callable[[int, int, str], None] | None = None) -> TraceResult:
     """Follow ``rows`` ``(N, k)`` (end-effector values for ``kind="bk"``, motor values for "fk";
     SI, model order) from ``start`` (default: rest), each row continued from the previous row's
     state; stop at the first row that is not reached, whose f_sing exceeds ``alpha_minus`` or
     (with ``motor_ranges``) whose motors are beyond their ranges, or (with ``joint_limits``) that
-    lies beyond a passive joint's limit."""
+    lies beyond a passive joint's limit. ``progress(done, total, stage)``: told after each row."""
     if kind not in ("bk", "fk"):
         raise ParameterError("kind", f"expected 'bk' or 'fk', got {kind!r}")
     k = len(mech.end_effector) if kind == "bk" else mech.n_motors
@@ -120,4 +122,6 @@ def trace_path(mech: Mechanism, rows, alpha_minus: float, kind: str = "bk", star
         if j is not None:
             return TraceResult(kind, rows, outputs, fs, i, "motor_range", 1.0, res.message, m, float(alpha_minus), j)
         outputs[i], fs[i] = read_out(mech, s), m.f_sing
+        if progress is not None:
+            progress(i + 1, N, "rows")
     return TraceResult(kind, rows, outputs, fs, N, None, 1.0, "", None, float(alpha_minus))

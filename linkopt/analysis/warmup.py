@@ -8,10 +8,13 @@ spawned worker at the same time.
 
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 
 from ..kinematics import rest_state, solve_backward, solve_forward, solve_forward_path
 from ..model import Mechanism
+from ..solvers import prime
 from .design import design_thresholds, evaluate_design, locate_singularities
 from .singularity import f_sing
 from .sweep import dense_check
@@ -19,14 +22,26 @@ from .sweep import dense_check
 __all__ = ["warm_up"]
 
 
-def warm_up(mech: Mechanism, config: dict) -> None:
-    """Call every kernel once on ``mech`` (any valid design; ``config`` resolved)."""
+def warm_up(mech: Mechanism, config: dict, progress: Callable[[int, int, str], None] | None = None) -> None:
+    """Call every kernel once on ``mech`` (any valid design; ``config`` resolved); ``progress(done, total,
+    stage)`` is told each step as it starts."""
+    tell = progress or (lambda done, total, stage: None)
     s0 = rest_state(mech)
-    f_sing(mech, s0)
-    solve_forward(mech, np.zeros(mech.n_motors), start=s0)
-    solve_backward(mech, (mech.target_lower + mech.target_upper) / 2, start=s0)
-    solve_forward_path(mech, np.full(mech.n_motors, 0.01))
+    steps = [
+        ("linear algebra", prime),
+        ("constraints and f_sing", lambda: f_sing(mech, s0)),
+        ("forward kinematics", lambda: solve_forward(mech, np.zeros(mech.n_motors), start=s0)),
+        ("backward kinematics", lambda: solve_backward(mech, (mech.target_lower + mech.target_upper) / 2, start=s0)),
+        ("continuation", lambda: solve_forward_path(mech, np.full(mech.n_motors, 0.01))),
+    ]
+    for i, (stage, step) in enumerate(steps):
+        tell(i, len(steps) + 3, stage)
+        step()
     th = design_thresholds(mech, config)
+    tell(len(steps), len(steps) + 3, "IK and adversarial samples")
     ev = evaluate_design(mech, config, thresholds=th, per_dimension=2)
+    tell(len(steps) + 1, len(steps) + 3, "singular points")
     locate_singularities(mech, ev)
+    tell(len(steps) + 2, len(steps) + 3, "dense check")
     dense_check(mech, th.alpha_minus, 3)
+    tell(len(steps) + 3, len(steps) + 3, "done")

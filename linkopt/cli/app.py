@@ -8,7 +8,12 @@ The only layer that prints or exits. Exit status (spec): 0 done / passes,
 from __future__ import annotations
 
 import functools
+import signal
+import sys
+import threading
+from contextlib import contextmanager, suppress
 
+import click
 import numpy as np
 import typer
 
@@ -19,11 +24,15 @@ from ..io import parse_assignments
 from .compiled import ensure_compiled
 from .render import err, print_error
 
-__all__ = ["app", "main", "EXIT_FAIL", "EXIT_USAGE", "EXIT_INTERRUPT", "flag_error", "parsed", "assigned"]
+__all__ = ["app", "main", "EXIT_FAIL", "EXIT_USAGE", "EXIT_INTERRUPT", "flag_error", "parsed", "assigned",
+           "StopSignals", "ignore_stops"]
 
 app = typer.Typer(
     add_completion=True,  # --install-completion / --show-completion (bash, zsh, fish, PowerShell)
     no_args_is_help=True,
+    # docstrings as Markdown: rich reflows each paragraph to the terminal's width (a hard-wrapped line
+    # would otherwise break into orphan words on an 80-column terminal), lists and `code` kept
+    rich_markup_mode="markdown",
     context_settings={"help_option_names": ["-h", "--help"]},  # inherited by every command
     help="Singularity-aware design optimization of multi-motor linkages (Maloisel et al., RA-L 2021).",
 )
@@ -74,6 +83,7 @@ def _guard(fn=None, *, flags: dict[str, str] | None = None, compiles: bool = Tru
             except (KeyboardInterrupt, SystemError) as e:  # SystemError: a Ctrl-C inside a compiled call
                 if not is_interrupt(e):
                     raise
+                ignore_stops()  # a second Ctrl-C must not escape as a traceback or a death by signal
                 err.print("[yellow]interrupted[/]")
                 raise typer.Exit(EXIT_INTERRUPT)
 
@@ -100,5 +110,84 @@ def assigned(text: str, names: list, what: str, flag: str, scale, current) -> np
     return target
 
 
+_STOPS = (signal.SIGINT, signal.SIGTERM)
+
+
+_PROCESS = {"cli": False}  # True once `main` runs: this process is linkopt's command line, and ends with it
+
+
+def ignore_stops() -> None:
+    """From here to the exit, Ctrl-C and SIGTERM change nothing (the command is ending anyway). Only in
+    linkopt's own process (`main`): a program that runs a command in-process keeps its handlers."""
+    if _PROCESS["cli"] and threading.current_thread() is threading.main_thread():
+        for s in _STOPS:
+            with suppress(ValueError, OSError):
+                signal.signal(s, signal.SIG_IGN)
+
+
+class StopSignals:
+    """Ctrl-C and SIGTERM for a command that must keep what it has (optimize): the first stops the work
+    (KeyboardInterrupt, with ``message`` on stderr); later ones only say that it is stopping, so that the
+    best design is still written and the exit status is 130 however many arrive and however slowly a
+    busy machine handles the first. Within `held` (writing the design), a stop is noted, not raised:
+    `stopped` says so afterwards. Main thread only; elsewhere nothing is installed."""
+
+    def __init__(self, message: str | None, again: str | None):
+        self.message, self.again = message, again
+        self.count = 0
+        self._raise = True
+
+    def _handle(self, signum, frame):
+        self.count += 1
+        if self.count == 1 and self._raise:
+            if self.message:
+                err.print(self.message, highlight=False, markup=False)
+            raise KeyboardInterrupt
+        if self.again and self.count == (2 if self._raise else 1):
+            err.print(self.again, highlight=False, markup=False)
+
+    @property
+    def stopped(self) -> bool:
+        return self.count > 0
+
+    @contextmanager
+    def installed(self):
+        if threading.current_thread() is not threading.main_thread():
+            yield self
+            return
+        old = {s: signal.signal(s, self._handle) for s in _STOPS}
+        try:
+            yield self
+        finally:
+            for s, h in old.items():
+                signal.signal(s, signal.SIG_DFL if h is None else h)
+
+    @contextmanager
+    def held(self):
+        """Stops noted, not raised, within the block."""
+        raising, self._raise = self._raise, False
+        try:
+            yield
+        finally:
+            self._raise = raising and not self.count
+
+
+def _without_flag_metavars(group) -> None:
+    """No ``<bool>`` beside a flag in the help (typer ≥ 0.20 shows one; a flag takes no value)."""
+    for cmd in [group, *getattr(group, "commands", {}).values()]:
+        params = list(cmd.params)
+        help_option = cmd.get_help_option(click.Context(cmd))
+        for p in params + ([help_option] if help_option is not None else []):
+            if getattr(p, "is_flag", False) and p.metavar is None:
+                p.metavar = ""
+
+
 def main() -> None:  # console script
-    app()
+    _PROCESS["cli"] = True
+    try:
+        command = typer.main.get_command(app)
+        _without_flag_metavars(command)
+        command()
+    except KeyboardInterrupt:  # a Ctrl-C outside any command (while starting or exiting): not a traceback
+        ignore_stops()
+        sys.exit(EXIT_INTERRUPT)

@@ -26,7 +26,7 @@ __all__ = ["bench"]
 _PARTS = ("kinematics", "sampling", "plot", "optimize")
 
 
-@app.command()
+@app.command(epilog="Examples:\n\n- `linkopt bench --only kinematics`\n- `linkopt bench --table --examples five_bar --workers 2`")
 @_guard
 def bench(
     repeat: int = typer.Option(200, "--repeat", min=3, help="Repetitions per kinematics timing (medians are reported)."),

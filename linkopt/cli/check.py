@@ -9,6 +9,7 @@ from typing import List, Optional
 
 import numpy as np
 import typer
+from rich.markup import escape
 from rich.table import Table
 
 from ..analysis import (
@@ -33,11 +34,11 @@ from ..model import Tolerance
 from ..optimize import Evaluator
 from .app import EXIT_FAIL, EXIT_INTERRUPT, EXIT_USAGE, _guard, app, flag_error
 from .outputs import check_output, write_output
+from .progress import task
 from .render import (
     NO_LIMIT,
     QUIET,
     VERBOSE,
-    busy,
     err,
     fmt,
     out,
@@ -51,7 +52,7 @@ from .render import (
 __all__ = ["check"]
 
 
-@app.command()
+@app.command(epilog="Examples:\n\n- `linkopt check mechanisms/five_bar.yaml`\n- `linkopt check mechanisms/optimized/five_bar.yaml --dense 60`\n- `linkopt check mechanisms/optimized/neck_2dof.yaml --tolerance`")
 @_guard  # a file's bad input is reported and the next file checked; this guards the rest (exit 2, Ctrl-C 130)
 def check(
     files: List[Path] = typer.Argument(..., help="Mechanism files (YAML)."),
@@ -104,17 +105,7 @@ def check(
                 print_error(e)
                 bad = True
                 continue
-            th = design_thresholds(mech, cfg)
-            if level == VERBOSE:
-                err.print(f"checking {f} …", highlight=False, markup=False)
-            with busy(f"checking {f} …", not as_json and level == 0):
-                ev = evaluate_design(mech, cfg, thresholds=th)
-                dn = dense_check(mech, th.alpha_minus, dense) if dense else None
-                located = locate_singularities(mech, ev)
-            rep = check_report(mech, ev, dn, located)
-            if robust:
-                with busy(f"certifying {f} at its tolerance …", not as_json and level == 0):
-                    _certify(rep, mech, cfg, th, workers)
+            rep, dn = _check_one(f, mech, cfg, dense, robust, workers, level, as_json)
             if csv_out is not None:
                 write_output(csv_out, csv_text(*dense_rows(mech, dn)).encode("utf-8"), "--csv")
                 if not as_json:
@@ -133,6 +124,22 @@ def check(
     if bad:
         raise typer.Exit(EXIT_USAGE)
     raise typer.Exit(0 if all(r["ok"] for _, r in results) else EXIT_FAIL)
+
+
+def _check_one(f: Path, mech, cfg, dense, robust, workers: int, level: int, as_json: bool):
+    """One file's report (and its dense sweep), with a progress line while it works."""
+    th = design_thresholds(mech, cfg)
+    with task(f"check {mech.name}", level=level, as_json=as_json) as bar:
+        if level == VERBOSE:
+            bar.line(f"checking {f} …")
+        ev = evaluate_design(mech, cfg, thresholds=th, progress=bar.callback)
+        dn = dense_check(mech, th.alpha_minus, dense, progress=bar.callback) if dense else None
+        bar.update(0, 0, stage="locating singular points")
+        rep = check_report(mech, ev, dn, locate_singularities(mech, ev))
+        if robust:
+            bar.title, bar.unit = f"certify {mech.name}", "copies"
+            _certify(rep, mech, cfg, th, workers, bar.callback)
+    return rep, dn
 
 
 def _check_csv(path: Path, files: list, dense: int | None) -> None:
@@ -178,17 +185,21 @@ def _with_tolerance(mech, position: float | None):
     return replace(mech, tolerance=Tolerance(position * mech.units.length_scale, axis))
 
 
-def _certify(rep: dict, mech, cfg, th, workers: int) -> None:
+def _certify(rep: dict, mech, cfg, th, workers: int, progress=None) -> None:
     """The certificate into ``rep["robustness"]`` (copies in ``workers`` processes); ``ok`` needs it too."""
     judge = CopyJudge(mech, cfg, th, mech.tolerance.axis, int(cfg["robustness"]["seed"]))
     n_workers = workers or os.cpu_count() or 1
     pool = Evaluator(judge, min(n_workers, int(cfg["robustness"]["trials"])))
+    interrupted = True
     try:
-        cert = certify(mech, cfg, thresholds=th, judge=judge, mapper=pool.map, batch=2 * n_workers)
+        cert = certify(mech, cfg, thresholds=th, judge=judge, mapper=pool.map, batch=2 * n_workers,
+                       progress=progress)
+        interrupted = False
     except ParameterError as e:
+        interrupted = False
         raise flag_error(e.message, "--" + e.parameter) from None
     finally:
-        pool.close()
+        pool.close(cancel=interrupted)  # Ctrl-C: the workers are killed, not waited for
     rob = rep["robustness"] = robustness_report(mech, cert, cfg)
     if not cert.ok:
         rep["ok"] = False
@@ -284,8 +295,21 @@ def _render_robustness(mech, rob: dict) -> None:
                   markup=False, soft_wrap=True)
 
 
+def trials_note(rob: dict) -> str:
+    """Beside a certificate's verdict: too few copies for its interval to clear ``required``."""
+    need = rob.get("trials_to_show_required")
+    if not need or rob["trials"] >= need or rob["interval"][0] >= rob["required"]:
+        return ""
+    return (f"{rob['passed']} of {rob['trials']} copies pass; {rob['trials']} copies cannot show ≥ "
+            f"{100 * rob['required']:.4g} % at 95 % confidence; use --trials {need} or more")
+
+
 def _verdict_line(rep) -> None:
+    note = trials_note(rep["robustness"]) if rep.get("robustness") and rep["ok"] else ""
     if rep["ok"]:
-        out.print(f"[bold green]PASS[/] {rep['file']}")
+        out.print(f"[bold green]PASS[/] {escape(rep['file'])}" + (f" ({escape(note)})" if note else ""),
+                  soft_wrap=True)
     else:
-        out.print(f"[bold red]FAIL[/] {rep['file']}: " + "; ".join(rep["verdict"]), soft_wrap=True)
+        out.print(f"[bold red]FAIL[/] {escape(rep['file'])}: " + escape("; ".join(rep["verdict"])), soft_wrap=True)
+    for w in rep.get("warnings", ()):
+        err.print(f"[yellow]warning:[/] {escape(w)}", soft_wrap=True)

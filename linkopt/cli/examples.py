@@ -20,7 +20,7 @@ _TITLES = {"mechanisms": "mechanisms", "optimized": "optimized designs (linkopt 
            "configs": "run configurations (-c NAME)"}
 
 
-@app.command()
+@app.command(epilog="Examples:\n\n- `linkopt examples`\n- `linkopt examples --copy .`")
 @_guard(compiles=False)
 def examples(
     copy: Optional[Path] = typer.Option(None, "--copy", metavar="DIR",

@@ -19,7 +19,7 @@ __all__ = ["export"]
 _SUFFIXES = {"--mjcf": (".xml", ".mjcf"), "--urdf": (".urdf", ".xml")}
 
 
-@app.command()
+@app.command(epilog="Examples:\n\n- `linkopt export mechanisms/optimized/five_bar.yaml --mjcf five_bar.xml`\n- `linkopt export FILE --urdf tree.urdf`")
 @_guard
 def export(
     file: Path = typer.Argument(..., help="Mechanism file (YAML): the initial or an optimized design."),

@@ -16,7 +16,7 @@ from .render import fmt, out, print_json
 __all__ = ["info"]
 
 
-@app.command()
+@app.command(epilog="Example:\n\n- `linkopt info mechanisms/five_bar.yaml`")
 @_guard
 def info(
     file: Path = typer.Argument(..., help="Mechanism file (YAML)."),
@@ -57,7 +57,8 @@ def _render(rep: dict) -> None:
         t.add_column(c)
     for m in rep["motors"]:
         unit = u["angle"] if m["kind"] == "angle" else u["length"]
-        t.add_row("motor", escape(m["name"]), f"{m['kind']} of {escape(m['joint'])}", f"{_range(m['range'])} {unit}")
+        t.add_row("motor", escape(m["name"]), f"{m['kind']} of {escape(m['joint'])}",
+                  f"{_range(m['range'])} {unit}" if m["range"] is not None else "none (not limited)")
     for v in rep["end_effector"]:
         t.add_row("end effector", escape(v["name"]), v["kind"], f"{_range(v['range'])} {v['unit']} (targets)")
     out.print(t)

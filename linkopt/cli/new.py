@@ -23,7 +23,7 @@ _HEADER = """\
 #   motors:       a joint with `motor: {{range: [lo, hi]}}` is driven (a revolute's angle, a prismatic's displacement)
 #   end_effector: the variables you want to control, each with the range of targets it must reach
 #   design:       the parameters the optimizer may change, their bounds and which coordinates they move
-# The format, key by key: docs/mechanism-format.md. Look at it with `linkopt info {file}`, check it with
+# The format, key by key: `linkopt docs format` (docs/mechanism-format.md). Look at it with `linkopt info {file}`, check it with
 # `linkopt check {file}`, improve it with `linkopt optimize {file}`.
 """
 
@@ -52,7 +52,7 @@ def template_text(example_text: str, name: str, example: str, file: str) -> str:
     return _HEADER.format(file=file, name=name, example=example) + text
 
 
-@app.command()
+@app.command(epilog="Example:\n\n- `linkopt new my_linkage --from five_bar` (writes my_linkage.yaml)")
 @_guard(compiles=False)
 def new(
     name: str = typer.Argument(..., help="The new mechanism's name; the file is NAME.yaml."),
@@ -62,7 +62,7 @@ def new(
 ):
     """Start a mechanism file: write NAME.yaml, a commented copy of a shipped example (default five_bar)
     with its name set to NAME, a header saying what to edit (bodies, joints, motors, end effector, design)
-    and pointing at docs/mechanism-format.md. The example's comments are kept. Exit 0; 2 on an unknown
+    and pointing at the format (`linkopt docs format`). The example's comments are kept. Exit 0; 2 on an unknown
     example, a NAME with a folder in it, or an existing file without --force.
     """
     stem = re.sub(r"\.ya?ml$", "", name)

@@ -3,9 +3,6 @@
 from __future__ import annotations
 
 import shlex
-import signal
-import threading
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Optional
 
@@ -13,8 +10,9 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
+from ..analysis import EDGE_FRACTION
 from ..errors import MechanismError
-from ..io import dump_mechanism, load_mechanism, resolve_config, robustness_report
+from ..io import edge_warning, dump_mechanism, load_mechanism, resolve_config, robustness_report
 from ..optimize import (
     CheckpointError,
     RunFolderError,
@@ -22,14 +20,12 @@ from ..optimize import (
     check_executor,
     optimize_design,
     prepare_run,
-    sigterm_as_interrupt,
     write_optimized,
 )
-from .app import EXIT_FAIL, EXIT_INTERRUPT, _guard, app, flag_error
+from .app import EXIT_FAIL, EXIT_INTERRUPT, StopSignals, _guard, app, flag_error
+from .progress import task
 from .render import (
-    NORMAL,
     QUIET,
-    VERBOSE,
     duration,
     err,
     fmt,
@@ -68,7 +64,7 @@ def _run_error(e: RunFolderError) -> MechanismError:
     return MechanismError(message + RUN_HINTS.get(e.reason, ""), file=e.file)
 
 
-@app.command("optimize")
+@app.command("optimize", epilog="Examples:\n\n- `linkopt optimize mechanisms/five_bar.yaml`\n- `linkopt optimize mechanisms/five_bar.yaml -c five_bar_quick`\n- `linkopt optimize FILE --resume`")
 @_guard(flags=FLAGS)
 def optimize(
     file: Path = typer.Argument(..., help="Mechanism file (YAML) with a design: block."),
@@ -77,6 +73,7 @@ def optimize(
     workers: Optional[int] = typer.Option(None, "--workers", "-w", min=0, help="Worker processes (0: one per core)."),
     seed: Optional[int] = typer.Option(None, "--seed", help="Random seed, a non-negative integer (same seed, same result, whatever --workers)."),
     iterations: Optional[int] = typer.Option(None, "--iterations", min=1, help="Maximum PSO iterations (with --resume: a new limit, at least the iterations done)."),
+    patience: Optional[int] = typer.Option(None, "--patience", min=0, help="Stop once the best design passes and has not improved for this many iterations (overrides optimizer.patience)."),
     particles: Optional[int] = typer.Option(None, "--particles", min=2, help="Number of particles."),
     run_dir: Optional[Path] = typer.Option(None, "--run-dir", help="Folder for the history and checkpoint (default: beside the output)."),
     resume: bool = typer.Option(False, "--resume", help="Continue an interrupted run from its checkpoint (same mechanism, config and seed)."),
@@ -108,11 +105,14 @@ def optimize(
     limit ends; smaller than the iterations done: refused); a run that had stopped by patience stays stopped.
     The last line says why the run stopped: patience, the iteration limit, or interrupted.
 
-    Progress: a bar on a terminal, a line per iteration on stderr when piped (none with --json); --verbose
-    gives the lines always, --quiet none and prints only the result line (why it stopped, where the design
-    is) and errors. The ETA is that of the iteration limit (patience may stop it earlier); once the best
-    design passes, also the time left if it does not improve again. A line on stderr says when the maps of
-    --plots are being written and, on Ctrl-C, that the run is stopping (a second Ctrl-C stops at once).
+    Progress: a live line on a terminal (stderr), a line per iteration on stderr when piped (none with
+    --json); --verbose gives the lines always, --quiet none and prints only the result line (why it stopped,
+    where the design is) and errors. What it shows of the best design is what the optimizer ranks by, so it
+    only falls: passing, then fewer targets out of reach, then the objective. The ETA is that of the
+    iteration limit (patience may stop it earlier); once the best design passes, the time left if it does
+    not improve again. A line on stderr says when the maps of --plots are being written and, on Ctrl-C or
+    SIGTERM, that the run is stopping: the best design so far is written and the exit status is 130 (more
+    Ctrl-Cs change nothing).
     --json: the values are in the file's units (before.reference_length as in check --json).
 
     A file with a tolerance: block is optimized for designs that survive being built: each candidate is
@@ -128,12 +128,13 @@ def optimize(
         raise MechanismError("there is no design: block, so nothing may move; add design parameters (see the format spec)",
                              file=str(file), path="design")
     check_executor(executor, scheduler)  # before the run folder: nothing is made for a bad or dead executor
-    cfg = resolve_config(mech, config, {"optimizer": {} if particles is None else {"particles": particles}})
+    cfg = resolve_config(mech, config, {"optimizer": {**({} if particles is None else {"particles": particles}),
+                                                      **({} if patience is None else {"patience": patience})}})
     try:
         run = prepare_run(file, output, run_dir, resume=resume, force=force, config=cfg,
                           command=_command_line(file, {"-o": output, "--config": config, "--workers": workers,
                                                        "--seed": seed, "--iterations": iterations,
-                                                       "--particles": particles, "--run-dir": run_dir,
+                                                       "--patience": patience, "--particles": particles, "--run-dir": run_dir,
                                                        "--resume": resume, "--force": force, "--plots": plots,
                                                        "--executor": None if executor == "local" else executor,
                                                        "--scheduler": scheduler, "--json": as_json,
@@ -155,19 +156,24 @@ def _command_line(file: Path, options: dict) -> str:
 
 def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, resume, executor, scheduler, plots,
                    as_json, level) -> None:
-    """Optimize in ``run`` (locked), write the design (into the run folder if the output cannot be written), report."""
+    """Optimize in ``run`` (locked), write the design (into the run folder if the output cannot be written), report.
+
+    Ctrl-C or SIGTERM: the first stops the run (the best design so far is written, exit 130); later ones
+    change nothing (`StopSignals`): however busy the machine, the design is written and no worker is left."""
     use_scheduler = scheduler  # check_executor refused an empty one
     if use_scheduler is not None:
         executor = "dask"
-    bar = out.is_terminal and not as_json and level == NORMAL
-    progress = _progress(iterations or cfg["optimizer"]["iterations"]) if bar else None
-    lines = level == VERBOSE or (level == NORMAL and not as_json and not bar)
-    with sigterm_as_interrupt(), _announce_stop(level > QUIET):
+    stops = StopSignals("stopping: writing the best design so far …" if level > QUIET else None,
+                        "already stopping: the best design is being written" if level > QUIET else None)
+    limit = iterations or int(cfg["optimizer"]["iterations"])
+    with stops.installed(), task(f"optimize {mech.name}", limit, level=level, as_json=as_json) as bar:
+        bar.update(0, stage="initial design")
         try:
             res = optimize_design(mech, cfg, workers=workers, iterations=iterations, seed=seed, run_dir=run.run_dir,
                                   resume=resume, executor=executor, scheduler=use_scheduler,
-                                  callback=lambda info: _on_iteration(info, progress, lines),
-                                  on_certify=lambda n: _on_certify(n, progress, level > QUIET))
+                                  callback=lambda info: _on_iteration(info, bar),
+                                  on_certify=lambda n: _on_certify(n, bar, mech.name),
+                                  certify_progress=bar.callback)
         except RunFolderError as e:
             raise _run_error(e) from None
         except RunWriteError as e:
@@ -175,30 +181,44 @@ def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, res
                     "again with --resume" if run.checkpoint.exists() else "no checkpoint was written: make room and "
                     "run again")
             _fail(f"{e.filename}: cannot write the run's files ({e.strerror}); {kept}")
-        finally:
-            if progress is not None:
-                progress.stop()
-    best, written, problem = _write_design(run, res, file)
-    if plots:
-        if level > QUIET:
-            err.print(f"writing before/after maps into {run.run_dir} … (Ctrl-C stops it; the design is written)",
-                      highlight=False, markup=False)
-        _optimize_plots(mech, best, cfg, run)
-    data = _outcome(mech, res, run, written)
-    if res.certificate is not None:
-        data["robustness"] = robustness_report(res.mech, res.certificate, cfg)
-    if as_json:
-        print_json(data)
-    else:
-        _render_outcome(mech, res, data, level)
+        bar.close()
+        with stops.held():  # a Ctrl-C now must not lose the design
+            best, written, problem = _write_design(run, res, file)
+        interrupted = res.status == 2 or stops.stopped
+        if plots and not interrupted:
+            if level > QUIET:
+                err.print(f"writing before/after maps into {run.run_dir} … (Ctrl-C stops it; the design is written)",
+                          highlight=False, markup=False)
+            _optimize_plots(mech, best, cfg, run)
+        with stops.held():
+            data = _outcome(mech, res, run, written)
+            if res.certificate is not None:
+                data["robustness"] = robustness_report(res.mech, res.certificate, cfg)
+            if as_json:
+                print_json(data)
+            else:
+                _render_outcome(mech, res, data, level)
     if problem:
         _fail(problem)
-    if res.status == 2:
+    if interrupted:
         raise typer.Exit(EXIT_INTERRUPT)
     if res.status == 3:  # the executor was lost: the best design so far and the checkpoint are kept
         _fail(f"command line: {'--scheduler' if use_scheduler else '--executor'}: {res.message}; the best design "
               "so far is written; resume with --resume")
     raise typer.Exit(0 if res.success else EXIT_FAIL)
+
+
+def design_words(d: dict, targets: int | None = None) -> str:
+    """Whether a design passes and, if not, why: ``no: 3 of 9 targets out of reach; forward singularity``."""
+    if d.get("passes"):
+        return "yes"
+    why = []
+    u = int(d.get("unreached") or 0)
+    if u:
+        why.append(f"{u}{f' of {targets}' if targets else ''} target{'s' if u != 1 else ''} out of reach")
+    for kind in d.get("singular") or ():
+        why.append({"fk": "forward", "bk": "backward"}.get(kind, kind) + " singularity in the box")
+    return "no" + (": " + "; ".join(why) if why else "")
 
 
 def _fail(text: str):
@@ -223,84 +243,40 @@ def _write_design(run, res, file: Path):
                                 "make room and run again with --resume to write it")
 
 
-@contextmanager
-def _announce_stop(show: bool):
-    """The first Ctrl-C says on stderr that the run is stopping (then stops it as usual: KeyboardInterrupt).
-    Only over Python's own Ctrl-C handler, in the main thread."""
-    if not show or threading.current_thread() is not threading.main_thread() \
-            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
-        yield
-        return
-    told = []
-
-    def stopping(signum, frame):
-        if not told:
-            told.append(signum)
-            err.print("stopping: ending the current evaluations, then writing the best design so far … "
-                      "(Ctrl-C again to stop at once)", highlight=False, markup=False)
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGINT, stopping)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-
-
-def _progress(total: int):
-    """A started live progress bar (terminal only)."""
-    # rich.progress (with rich.live) adds ≈7-9 ms to every command's start-up: imported only for a live bar
-    from rich.progress import (
-        BarColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-    )
-
-    # no TimeRemainingColumn: it assumes every iteration will run (patience often stops earlier); see _eta
-    progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
-                        TimeElapsedColumn(), TextColumn("{task.fields[info]}"), console=out)
-    progress.add_task("optimizing", total=total, info="")
-    progress.start()
-    return progress
-
-
-def _eta(info: dict) -> str:
-    """The time left, honestly: that of the iteration limit is an upper bound (patience may stop earlier)."""
-    limit = duration(info["eta"])
+def _eta(info: dict) -> tuple[float, str]:
+    """(seconds, words) of the time left, honestly: that of the iteration limit is an upper bound
+    (patience may stop earlier); once the best passes, the time left if it does not improve again."""
     if info.get("eta_patience") is None:
-        return f"ETA ≤ {limit} (patience may stop it earlier)"
-    return (f"ETA ≈ {duration(info['eta_patience'])} if the best does not improve again "
-            f"({info['stale']}/{info['patience']} iterations without improvement; ≤ {limit})")
+        return info["eta"], f"≤ {duration(info['eta'])} (the iteration limit; patience may stop it earlier)"
+    return info["eta_patience"], (f"≈ {duration(info['eta_patience'])} if the best does not improve again "
+                                  f"({info['stale']}/{info['patience']} iterations without improvement)")
 
 
-def _unreached(info: dict) -> str:
-    """", 8 of 27 targets unreached" where the best design misses some (nothing where it reaches all)."""
-    u = int(info.get("best_unreached") or 0)
-    if u <= 0:
-        return ""
-    total = info.get("targets")
-    return f", {u} of {total} targets unreached" if total else f", {u} targets unreached"
+def best_words(info: dict, short: bool = False) -> str:
+    """The best design so far as the optimizer ranks it: passing first, then fewer targets out of reach,
+    then the lower objective (`linkopt.optimize.problem` (O3)), so that what it shows only falls.
+    ``short``: for the live line (``2/9 unreached, objective 4.12``)."""
+    if info.get("best_passes"):
+        return f"{'' if short else 'best '}passes, objective {info['best_objective']:.4g}"
+    u, total = int(info.get("best_unreached") or 0), info.get("targets")
+    targets = "" if short else "targets "
+    reach = f"{u}/{total} {targets}unreached, " if u > 0 and total else f"{u} {targets}unreached, " if u > 0 else ""
+    return ("" if short else "best fails: ") + f"{reach}objective {info['best_objective']:.4g}"
 
 
-def _on_iteration(info: dict, progress, lines: bool) -> None:
-    if progress is not None:
-        progress.update(progress.task_ids[0], completed=info["iteration"], total=info["iterations"],
-                        info=f"f_design {info['best_f_design']:.4g}{_unreached(info)}  objective "
-                             f"{info['best_objective']:.4g}  {info['evaluations_per_second']:.2f} eval/s  {_eta(info)}")
-    if lines:
-        err.print(f"iteration {info['iteration']}/{info['iterations']}: best f_design {info['best_f_design']:.4g}"
-                  f"{_unreached(info)} (reach {info['best_reachability']:.3g}, singular {info['best_singularity']:.3g}"
-                  f"{', passes' if info.get('passes') else ''}), objective {info['best_objective']:.4g}, "
-                  f"{info['evaluations_per_second']:.2f} evaluations/s, {_eta(info)}", highlight=False, markup=False)
+def _on_iteration(info: dict, bar) -> None:
+    eta, words = _eta(info)
+    if bar.mode == "lines":  # piped: a line per iteration (the live line says the same in short)
+        bar.line(f"iteration {info['iteration']}/{info['iterations']}: {best_words(info)} (f_design "
+                 f"{info['best_f_design']:.4g}: reach {info['best_reachability']:.3g}, singular "
+                 f"{info['best_singularity']:.3g}), {info['evaluations_per_second']:.2f} evaluations/s, ETA {words}")
+    bar.update(info["iteration"], info["iterations"], stage="iteration", detail=best_words(info, short=True), eta=eta)
 
 
-def _on_certify(trials: int, progress, show: bool) -> None:
-    if progress is not None:
-        progress.stop()
-    if show:
-        err.print(f"certifying the best design at its tolerance ({trials} perturbed copies) …",
-                  highlight=False, markup=False)
+def _on_certify(trials: int, bar, name: str) -> None:
+    bar.line(f"certifying the best design at its tolerance ({trials} perturbed copies) …")
+    bar.title, bar.detail, bar.unit = f"certify {name}", "", "copies"
+    bar.update(0, trials, stage="tolerance")
 
 
 def _optimize_plots(before, after, cfg, run) -> None:
@@ -343,7 +319,12 @@ def _render_outcome(mech, res, data: dict, level: int) -> None:
     t.add_column("after", justify="right")
     for key in ("f_design", "reachability", "singularity"):
         t.add_row(key, fmt(res.initial.get(key, float("nan")), 4), fmt(data["after"][key], 4))
-    t.add_row("passes", "yes" if res.initial.get("passes") else "no", "yes" if res.success else "no")
+    after = {"passes": res.success, "unreached": res.unreached, "singular": res.singular}
+    if res.certificate is not None and not res.certificate.ok:
+        after_words = "passes, but not at its tolerance"
+    else:
+        after_words = design_words(after, res.initial.get("targets"))
+    t.add_row("passes", design_words(res.initial, res.initial.get("targets")), after_words)
     for name, c in data["parameters"].items():
         mark = "" if abs(c["after"] - c["before"]) < 1e-12 else " *"
         t.add_row(f"{name}{mark}", fmt(c["before"], 6), fmt(c["after"], 6))
@@ -354,3 +335,6 @@ def _render_outcome(mech, res, data: dict, level: int) -> None:
     out.print(done)
     if data["output"] is not None:
         out.print(f"wrote {data['output']} (history and checkpoint in {data['run_dir']})")
+    if res.success and mech.tolerance is None and res.edge < EDGE_FRACTION:
+        err.print("warning: " + edge_warning(mech, res.edge, res.thresholds.alpha_minus), highlight=False,
+                  markup=False, soft_wrap=True)

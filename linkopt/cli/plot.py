@@ -18,7 +18,8 @@ from ..io import load_mechanism, resolve_config
 from ..kinematics import motor_values, rest_state, solve_forward_path
 from .app import EXIT_FAIL, _guard, app, assigned, flag_error, parsed
 from .outputs import check_output, write_output
-from .render import NO_LIMIT, busy, err, fmt, out
+from .progress import task
+from .render import NO_LIMIT, err, fmt, out
 
 __all__ = ["plot", "FLAGS"]
 
@@ -44,7 +45,7 @@ def _same_mechanism(mech, orig, before: Path):
     return orig
 
 
-@app.command()
+@app.command(epilog="Examples:\n\n- `linkopt plot mechanisms/five_bar.yaml --samples --draw`\n- `linkopt plot mechanisms/optimized/five_bar.yaml --before mechanisms/five_bar.yaml -o before_after.png`")
 @_guard(flags=FLAGS)
 def plot(
     file: Path = typer.Argument(..., help="Mechanism file (YAML): the design to plot (the optimized one with --before)."),
@@ -115,12 +116,13 @@ def plot(
         _within_limits(mech, orig, map_count(mech, len(spaces), sections), resolution, sections, workers)
     sl = _slice(mech, slice_) if slice_ else {}
     poses = [(None, _pose(mech, motors))] if motors is not None else []  # titled "pose at motor_l = 10°, …"
-    with busy("computing the maps …"):
+    configs = {"config": resolve_config(mech, None), "before_config": None if orig is None else resolve_config(orig)}
+    with task(f"plot {mech.name}", unit="half-maps") as bar:
         fig, rasters = design_figure(mech, spaces, resolution, slice=sl, sections=sections, workers=workers,
-                                     samples=samples, draw=draw, poses=poses, before=orig,
-                                     config=resolve_config(mech, None),
-                                     before_config=resolve_config(orig, None) if orig is not None else None)
-    write_output(out_path, render(fig, fmt_), "-o")
+                                     samples=samples, draw=draw, poses=poses, before=orig, progress=bar.callback,
+                                     **configs)
+        bar.update(0, 0, stage=f"writing {out_path.name}")
+        write_output(out_path, render(fig, fmt_), "-o")
     if data is not None:
         write_output(data, map_data(rasters, data_fmt), "--data")
     _print_grids(rasters) if grid else [_print_raster(r) for r in rasters]
@@ -142,7 +144,7 @@ def _figure_path(file: Path, output: Path | None, force: bool, formats) -> tuple
 
 def _write_gif(mech, out_path: Path, boundary_motion_gif) -> None:
     """``-o OUT.gif``: the motion along the target box's boundary; exit 1 if none of it is reachable."""
-    with busy("drawing the motion …"):
+    with task(f"plot {mech.name}: the motion along the box"):
         try:
             data = boundary_motion_gif(mech)
         except ValueError as e:

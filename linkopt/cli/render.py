@@ -47,14 +47,21 @@ def safe_text(text: str, encoding: str | None) -> str:
 
 class _SafeStream:
     """The current ``sys.stdout``/``sys.stderr`` (looked up at each write: test runners swap them), written
-    through `safe_text`."""
+    through `safe_text`.
+
+    A rich `Live` display (a progress bar) may replace ``sys.stdout``/``sys.stderr`` by a file proxy that
+    writes into a console: when that console writes here, the proxy is skipped for the file it wraps,
+    else the two would write into each other forever (a terminal hung at its first progress bar)."""
 
     def __init__(self, name: str):
         self._name = name
 
     @property
     def _stream(self):
-        return getattr(sys, self._name)
+        stream = getattr(sys, self._name)
+        while hasattr(stream, "rich_proxied_file"):  # rich.file_proxy.FileProxy
+            stream = stream.rich_proxied_file
+        return stream
 
     @property
     def encoding(self) -> str:

@@ -35,7 +35,7 @@ from .render import (
 __all__ = ["solve"]
 
 
-@app.command()
+@app.command(epilog="Examples:\n\n- `linkopt solve mechanisms/five_bar.yaml --motors motor_l=10,motor_r=-5`\n- `linkopt solve mechanisms/five_bar.yaml --ee x=10,y=90 --json`")
 @_guard
 def solve(
     file: Path = typer.Argument(..., help="Mechanism file (YAML)."),

@@ -17,12 +17,13 @@ from ..errors import MechanismError
 from ..io import format_table, load_mechanism, read_table, resolve_config
 from .app import EXIT_FAIL, _guard, app
 from .outputs import check_output, write_output
-from .render import busy, err, fmt, out
+from .progress import task
+from .render import err, fmt, out
 
 __all__ = ["trace"]
 
 
-@app.command()
+@app.command(epilog="Examples:\n\n- `linkopt trace mechanisms/optimized/five_bar.yaml --ee circle.csv -o motors.csv`\n- `linkopt trace FILE --motors motors.csv`")
 @_guard(flags={"resolution": "--resolution"})
 def trace(
     file: Path = typer.Argument(..., help="Mechanism file (YAML)."),
@@ -65,8 +66,8 @@ def trace(
     table = read_table(ee if ee is not None else motors, ins[0],
                        "end-effector variables" if kind == "bk" else "motors")
     am = design_thresholds(mech, resolve_config(mech)).alpha_minus
-    with busy(f"tracing {len(table.values)} rows"):
-        res = trace_path(mech, table.values / ins[1], am, kind)
+    with task(f"trace {mech.name}", len(table.values)) as bar:
+        res = trace_path(mech, table.values / ins[1], am, kind, progress=bar.callback)
     rows = len(table.values) if res.ok else (res.done if partial else 0)
     if rows and (res.ok or partial):
         text = format_table(outs[0], res.outputs[:rows] * outs[1],
@@ -134,8 +135,8 @@ def _plot(mech, table, ins, res, path: Path, resolution: int) -> None:
     from ..viz import design_figure, render
 
     ee = table.values / ins[1] if res.kind == "bk" else res.outputs  # SI, NaN where FK did not get
-    with busy("drawing the map"):
-        fig, rasters = design_figure(mech, ("ee",), resolution)
+    with task(f"trace {mech.name}: the map") as bar:
+        fig, rasters = design_figure(mech, ("ee",), resolution, progress=bar.callback)
     for ax, r in zip(fig.axes, rasters):
         i, j = r.index
         ax.plot(ee[:, i] * r.x_scale, ee[:, j] * r.y_scale, "-", color="cyan", lw=2.0, label="path")

@@ -7,7 +7,9 @@ from .config import (
     resolve_config,
 )
 from .examples import (
+    DOCUMENTS,
     Example,
+    document_path,
     examples_dir,
     list_examples,
     shipped_config,
@@ -24,6 +26,7 @@ from .reader import (
 from .report import (
     check_report,
     dense_rows,
+    edge_warning,
     free_motions,
     info_report,
     joint_hits,
@@ -65,6 +68,7 @@ __all__ = [
     "check_report",
     "csv_text",
     "dense_rows",
+    "edge_warning",
     "free_motions",
     "info_report",
     "joint_hits",
@@ -80,6 +84,8 @@ __all__ = [
     "spanning_tree",
     "urdf_document",
     "Example",
+    "DOCUMENTS",
+    "document_path",
     "examples_dir",
     "list_examples",
     "shipped_config",

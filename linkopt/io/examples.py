@@ -17,7 +17,8 @@ from pathlib import Path
 
 import yaml
 
-__all__ = ["EXAMPLE_KINDS", "Example", "examples_dir", "shipped_example", "shipped_config", "list_examples"]
+__all__ = ["EXAMPLE_KINDS", "Example", "examples_dir", "shipped_example", "shipped_config", "list_examples",
+           "DOCUMENTS", "document_path"]
 
 #: kind → its folder in a checkout (the same under ``linkopt/examples/`` in a wheel) and where
 #: ``linkopt examples --copy DIR`` puts it, relative to DIR
@@ -26,6 +27,9 @@ EXAMPLE_KINDS = {
     "optimized": ("mechanisms/optimized", "optimized"),
     "configs": ("configs", "configs"),
 }
+
+#: the documents shipped with linkopt (``linkopt docs NAME``): name → file under ``docs/``
+DOCUMENTS = {"format": "mechanism-format.md"}
 
 
 @dataclass(frozen=True)
@@ -39,13 +43,25 @@ class Example:
     copy_to: str  # relative to the folder of ``linkopt examples --copy``
 
 
-def examples_dir(kind: str = "mechanisms") -> Path:
-    """The folder of the shipped ``kind`` (`EXAMPLE_KINDS`): the installed package data, else the
-    repository's folder beside the package."""
-    folder = EXAMPLE_KINDS[kind][0]
+def _shipped(folder: str) -> Path:
     package = Path(str(resources.files("linkopt")))
     installed = package / "examples" / folder
     return installed if installed.is_dir() else package.parent / folder
+
+
+def examples_dir(kind: str = "mechanisms") -> Path:
+    """The folder of the shipped ``kind`` (`EXAMPLE_KINDS`): the installed package data, else the
+    repository's folder beside the package."""
+    return _shipped(EXAMPLE_KINDS[kind][0])
+
+
+def document_path(name: str) -> Path | None:
+    """The shipped document ``name`` (`DOCUMENTS`: ``format`` is the mechanism-file format), None if unknown
+    or missing."""
+    if name not in DOCUMENTS:
+        return None
+    path = _shipped("docs") / DOCUMENTS[name]
+    return path if path.is_file() else None
 
 
 def _file_name(name: str) -> str:
@@ -107,6 +123,8 @@ def list_examples() -> list[Example]:
     for kind, (_, dest) in EXAMPLE_KINDS.items():
         folder = examples_dir(kind)
         for path in sorted(folder.glob("*.yaml")) if folder.is_dir() else []:
+            if path.name.endswith(".optimized.yaml"):  # what optimize wrote beside an example: the user's
+                continue
             found.append(Example(kind, path.stem, path, _summary(path, kind),
                                  f"{dest}/{path.name}" if dest else path.name))
     return found

@@ -71,6 +71,11 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
     doc = read_yaml(text, file)
     root = Context(file, "", getattr(doc, "line", 1))
     doc = expect_mapping(root, doc, "a mapping at the top level (linkopt: 1, name: ..., bodies: ..., joints: ...)")
+    if "motors" in doc or "motor" in doc:  # a common first guess: motors are declared on their joints
+        key = "motors" if "motors" in doc else "motor"
+        raise root.child(doc, key).error(
+            f"unknown key {key!r}: a motor is declared on the joint it drives, e.g. joints: {{shoulder: {{type: "
+            "revolute, ..., motor: {range: [-90, 90]}}} (revolute and prismatic joints)")
     expect_keys(root, doc, _TOP, _TOP_REQUIRED)
     name, description = _parse_header(root, doc)
     sc = _parse_bodies(root, doc, _parse_units(root, doc))
@@ -78,9 +83,11 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
     _check_connected(sc)
     parse_end_effector(sc)
     if len(sc.ee) != len(sc.motors):
+        hint = ("; a motor is declared on the joint it drives: add motor: {range: [lo, hi]} to a revolute or "
+                "prismatic joint (joints.NAME.motor)") if not sc.motors else ""
         raise root.child(doc, "end_effector").error(
             f"there must be as many end-effector variables as motors: {count_noun(len(sc.ee), 'variable')}, "
-            f"{count_noun(len(sc.motors), 'motor')} ({', '.join(m.name for m in sc.motors) or 'none'})")
+            f"{count_noun(len(sc.motors), 'motor')} ({', '.join(m.name for m in sc.motors) or 'none'}){hint}")
     design = parse_design(sc)
     ref, alpha = _parse_singularity(root, doc, sc.ls, sc.units.length)
     tolerance = _parse_tolerance(root, doc, sc.units)

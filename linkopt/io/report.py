@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis import REACH_TOL, ReachDiagnosis, ReachSummary, design_thresholds, diagnose_reach, singularity_measure, worst_flagged
+from ..analysis import EDGE_FRACTION, REACH_TOL, ReachDiagnosis, ReachSummary, design_thresholds, diagnose_reach, singularity_measure, worst_flagged
 from ..kinematics import (
     State,
     end_effector_values,
@@ -23,7 +23,7 @@ from .writer import limits_document
 
 __all__ = ["pose_report", "named", "parse_assignments", "check_report", "verdict", "limit_report", "joint_hits",
            "info_report",
-           "free_motions", "dense_rows"]
+           "free_motions", "dense_rows", "edge_warning"]
 
 
 def named(names, values) -> dict[str, float]:
@@ -123,6 +123,10 @@ def check_report(mech: Mechanism, ev, dense=None, located=(), reach: ReachSummar
                              "motors": _motors(mech, p.a), "sigma_min": float(p.sigma), "located": bool(p.success)}
                             for p in located],
     }
+    edge = min(ev.edge, _dense_edge(dense))
+    out["edge"] = float(edge) if np.isfinite(edge) else None
+    out["warnings"] = [edge_warning(mech, edge, ev.thresholds.alpha_minus)] \
+        if ok and mech.tolerance is None and edge < EDGE_FRACTION else []
     if dense is not None:
         out["dense"] = {
             "n": dense.n, "cells": dense.cells, "ok": bool(dense.passes), "unreachable": dense.unreachable,
@@ -132,6 +136,23 @@ def check_report(mech: Mechanism, ev, dense=None, located=(), reach: ReachSummar
             "worst": _ee(mech, dense.worst_point), "seconds": float(dense.seconds),
         }
     return out
+
+
+def _dense_edge(dense) -> float:
+    """(α− − max f_sing)/α− over a dense sweep's reached cells (inf without a sweep)."""
+    if dense is None or not np.isfinite(dense.max_f_sing) or dense.alpha_minus <= 0:
+        return np.inf
+    return (dense.alpha_minus - dense.max_f_sing) / dense.alpha_minus
+
+
+def edge_warning(mech: Mechanism, edge: float, alpha_minus: float) -> str:
+    """Why a design that passes by less than `EDGE_FRACTION` of α−, with no tolerance to judge it by,
+    may not work once built, and what to do."""
+    worst = (1 - edge) * alpha_minus
+    return (f"it passes by {100 * edge:.1f} % of α− only (worst f_sing {worst:.4g} against α− {alpha_minus:.4g}): "
+            f"a copy built with small errors may fail; add a fabrication tolerance to the file, e.g. "
+            f"tolerance: {{position: 0.25}} (in {mech.units.length}), to certify it (check --tolerance) and to "
+            "optimize for a design that survives being built")
 
 
 def _pt(mech: Mechanism, b) -> str:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from ..analysis import Certificate, describe_certificate, target_grid
+from ..analysis import Certificate, describe_certificate, target_grid, trials_to_show
 from ..model import SINGULARITY_WORD, Mechanism
 
 __all__ = ["robustness_report"]
@@ -40,6 +40,8 @@ def robustness_report(mech: Mechanism, cert: Certificate, config: dict, worst: i
     return {
         "trials": cert.trials, "passed": cert.passed, "rate": cert.rate, "interval": [lo, hi],
         "required": cert.required, "ok": cert.ok, "seed": cert.seed,
+        # the fewest copies that could show the required rate at 95 % confidence, all of them passing
+        "trials_to_show_required": trials_to_show(cert.required),
         "position": _length(mech, cert.position), "axis": float(cert.axis / mech.units.angle_scale),
         "margin": _length(mech, cert.margin),
         # no level failed: the margin is only a lower bound (the bisection never bracketed it)

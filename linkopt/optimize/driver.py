@@ -82,6 +82,10 @@ class OptimizeResult:
     certificate: Certificate | None = None
     #: the best design's targets out of reach (U of `linkopt.optimize.problem` (O3))
     unreached: int = 0
+    #: the kinds of singularity ("fk", "bk") the best design's adversarial samples came within α− of
+    singular: tuple = ()
+    #: the best design's (α− − max adversarial f_sing)/α− (NaN: unknown)
+    edge: float = float("nan")
 
 
 @dataclass
@@ -160,14 +164,14 @@ def _stop_reason(run: _Run, patience: int) -> tuple[int, str]:
 
 
 def _converged(patience: int) -> str:
-    return f"the best design passes and has not improved for {patience} iterations"
+    return f"the best design passes and has not improved for {patience} iteration{'' if patience == 1 else 's'}"
 
 
 def _initial(problem: DesignProblem, th: Thresholds) -> dict:
     r0 = problem.evaluate(problem.mech.parameter_values)
     return {"objective": r0.objective, "f_design": r0.f_design, "reachability": r0.reachability,
             "singularity": r0.singularity, "passes": r0.passes, "unreached": r0.unreached,
-            "alpha_minus": th.alpha_minus, "reference_length": problem.mech.reference_length}
+            "singular": list(r0.singular), "edge": r0.edge, "targets": problem.n_targets, "alpha_minus": th.alpha_minus, "reference_length": problem.mech.reference_length}
 
 
 def _step(run: _Run, ev_pool: Evaluator, tolerance: float) -> tuple[np.ndarray, list[ParticleResult]]:
@@ -191,7 +195,8 @@ def _step(run: _Run, ev_pool: Evaluator, tolerance: float) -> tuple[np.ndarray, 
     if run.best is None or better(F[i_best], passes[i_best], run.best["objective"], run.best["passes"],
                                   U[i_best], run.best["unreached"]):
         r = results[i_best]
-        run.best = {"x": X[i_best].tolist(), **{k: getattr(r, k) for k in _PARTS}}
+        run.best = {"x": X[i_best].tolist(), **{k: getattr(r, k) for k in _PARTS}, "singular": list(r.singular),
+                    "edge": r.edge}
     now = _rank(pso)
     improved = now[0] > prev_best[0] or (now[0] == prev_best[0] and now[1] < prev_best[1]) or (
         now[:2] == prev_best[:2] and now[2] < prev_best[2] - tolerance * abs(prev_best[2]))
@@ -243,6 +248,7 @@ def _result(mech: Mechanism, run: _Run, th: Thresholds, status: int, message: st
         success=bool(best_info["passes"]), status=status, message=message, iterations=run.pso.iteration,
         evaluations=run.pso.evaluations, seconds=seconds, history=run.history,
         initial=initial or {}, thresholds=th, seed=seed, unreached=int(best_info["unreached"]),
+        singular=tuple(best_info.get("singular", ())), edge=float(best_info.get("edge", np.nan)),
     )
 
 
@@ -259,6 +265,7 @@ def optimize_design(
     scheduler: str | None = None,
     callback: Callable[[dict], None] | None = None,
     on_certify: Callable[[int], None] | None = None,
+    certify_progress: Callable[[int, int, str], None] | None = None,
 ) -> OptimizeResult:
     """Optimize ``mech``'s design parameters (see module docstring).
 
@@ -269,7 +276,8 @@ def optimize_design(
     iterations since the best last improved, ``patience`` the limit of those; ``eta_patience``:
     once the best passes, the seconds left if it does not improve again, else None).
     A design with a tolerance: its best design is then certified (`linkopt.analysis.certify`,
-    ``on_certify(trials)`` called first) into ``certificate``, and ``success`` needs it to hold.
+    ``on_certify(trials)`` called first, ``certify_progress(done, total, stage)`` told the copies judged)
+    into ``certificate``, and ``success`` needs it to hold.
     Ctrl-C (KeyboardInterrupt) stops after the last completed iteration and
     returns the best design so far with ``status = 2``; the worker processes are killed
     at once (a second Ctrl-C while they stop changes nothing). A lost executor (the Dask
@@ -307,7 +315,7 @@ def optimize_design(
             if callback is not None:
                 callback(_info(run, row, secs, patience, problem.n_targets))
             if done:
-                status, message = 0, (f"the best design passes and has not improved for {patience} iterations")
+                status, message = 0, _converged(patience)
                 break
         stop = False
     except (KeyboardInterrupt, SystemError) as e:  # SystemError: a Ctrl-C inside a compiled call
@@ -318,7 +326,8 @@ def optimize_design(
         _close(ev_pool, stop)
     res = _result(mech, run, th, status, message, seed, run.elapsed0 + time.perf_counter() - t_start)
     if mech.tolerance is not None and status in (0, 1) and nominal_passes(res.objective, res.success, config):
-        _certify_result(res, config, n_workers, on_certify)  # a design that fails nominally has nothing to certify
+        # a design that fails nominally has nothing to certify
+        _certify_result(res, config, n_workers, on_certify, certify_progress)
         res.seconds = run.elapsed0 + time.perf_counter() - t_start
     return res
 
@@ -330,7 +339,7 @@ def _interrupted(e: BaseException) -> tuple[int, str]:
     return 2, "interrupted"
 
 
-def _certify_result(res: OptimizeResult, config: dict, n_workers: int, on_certify) -> None:
+def _certify_result(res: OptimizeResult, config: dict, n_workers: int, on_certify, progress=None) -> None:
     """The best design's certificate (`linkopt.analysis.certify`) into ``res``; success needs it to hold
     and the nominal design to pass. Ctrl-C meanwhile: status 2, no certificate."""
     best = res.mech
@@ -342,7 +351,7 @@ def _certify_result(res: OptimizeResult, config: dict, n_workers: int, on_certif
     stop = True
     try:
         res.certificate = certify(best, config, thresholds=res.thresholds, judge=judge, mapper=pool.map,
-                                  batch=2 * max(1, n_workers))
+                                  batch=2 * max(1, n_workers), progress=progress)
         stop = False
     except (KeyboardInterrupt, SystemError) as e:
         if not is_interrupt(e):

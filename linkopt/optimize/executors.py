@@ -25,7 +25,7 @@ import threading
 import time
 from contextlib import contextmanager, suppress
 from multiprocessing import get_context
-from typing import Iterator
+from typing import Callable, Iterator
 
 from ..errors import ParameterError
 from .problem import DesignProblem, ParticleResult
@@ -206,11 +206,17 @@ class Evaluator:
             h.addFilter(_quiet_dask)
         self._remote = self.client.scatter(problem, broadcast=True)
 
-    def map(self, tasks: list[tuple]) -> list[ParticleResult]:
-        """The tasks' results, in order; `ExecutorLost` if the executor went away."""
+    def map(self, tasks: list[tuple], done: Callable[[int], None] | None = None) -> list[ParticleResult]:
+        """The tasks' results, in order; `ExecutorLost` if the executor went away. ``done(k)``: told each
+        time a task is finished (k of them so far), for a progress display."""
         if self.client is not None:
             try:
                 futs = [self.client.submit(_dask_work, self._remote, t, pure=False) for t in tasks]
+                if done is not None:
+                    from distributed import as_completed
+
+                    for k, _ in enumerate(as_completed(futs), 1):
+                        done(k)
                 return self.client.gather(futs)
             except _dask_errors() as e:
                 raise ExecutorLost("the Dask scheduler", e) from e
@@ -220,10 +226,18 @@ class Evaluator:
             try:  # a worker killed from outside breaks the pool: at submit if the pool noticed already
                 with _stops_blocked(), _stops_deferred():  # submit starts the worker processes: they inherit the mask
                     futs = [self.pool.submit(_work, t) for t in tasks]
+                if done is not None:
+                    for k, _ in enumerate(concurrent.futures.as_completed(futs), 1):
+                        done(k)
                 return [f.result() for f in futs]
             except concurrent.futures.BrokenExecutor as e:
                 raise ExecutorLost("a worker process", e) from e
-        return [self.problem.evaluate(*t) for t in tasks]
+        out = []
+        for t in tasks:
+            out.append(self.problem.evaluate(*t))
+            if done is not None:
+                done(len(out))
+        return out
 
     def close(self, cancel: bool = False) -> None:
         """Stop the workers: after their current tasks, or (``cancel``) at once, killing them. A Ctrl-C

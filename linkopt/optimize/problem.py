@@ -50,7 +50,7 @@ from ..analysis import (
     partial_gradient,
     target_grid,
 )
-from ..model import Mechanism
+from ..model import SYSTEMS, Mechanism
 
 __all__ = ["ParticleResult", "DesignProblem", "MotorStart", "WarmStart"]
 
@@ -70,6 +70,8 @@ class ParticleResult:
     seconds: float
     message: str = ""
     unreached: int = 0  # U of (O3): targets out of reach (a lower bound when partial; all when it failed)
+    singular: tuple = ()  # the kinds of singularity ("fk", "bk") its adversarial samples came within α− of
+    edge: float = float("nan")  # (α− − max adversarial f_sing)/α− (`linkopt.analysis.DesignEvaluation.edge`)
 
 
 @dataclass(frozen=True)
@@ -150,7 +152,8 @@ class DesignProblem:
                 grad = [float(x) for x in g] if np.all(np.isfinite(g)) else None
             return ParticleResult(float(F), float(ev.f_design), float(ev.reachability), float(ev.singularity),
                                   bool(ev.passes), False, grad, [s.a.tolist() for s in ev.ik],
-                                  time.perf_counter() - t0, unreached=int(np.count_nonzero(~ev.reached))), ev
+                                  time.perf_counter() - t0, unreached=int(np.count_nonzero(~ev.reached)),
+                                  singular=tuple(k for k in SYSTEMS if ev.flagged(k)), edge=float(ev.edge)), ev
         except (ValueError, FloatingPointError, np.linalg.LinAlgError) as e:  # a degenerate design
             return ParticleResult(np.inf, np.inf, np.inf, np.inf, False, False, None, None,
                                   time.perf_counter() - t0, f"evaluation failed: {e}", unreached=self.n_targets), None

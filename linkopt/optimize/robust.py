@@ -49,8 +49,7 @@ _STAGE1 = -1.0
 
 def headroom(ev: DesignEvaluation) -> float:
     """max f_sing / α− over an evaluation's IK and adversarial samples (h of B2; inf if not finite)."""
-    f = [s.measure.f_sing for s in ev.ik] + [s.measure.f_sing for s in ev.adversarial]
-    h = max(f) / ev.thresholds.alpha_minus if f else 0.0
+    h = ev.max_f_sing / ev.thresholds.alpha_minus
     return float(h) if math.isfinite(h) else math.inf
 
 

@@ -24,7 +24,7 @@ from numba.extending import get_cython_function_address
 from ..jit import njit
 
 __all__ = ["sigma_min_k", "singular_values_k", "solve_k", "solve_spd_k", "sensitivity_k", "min_eigenpair_k",
-           "min_singular_triplet_k"]
+           "min_singular_triplet_k", "prime"]
 
 # dgesdd from scipy's LAPACK, called by symbol name so that the kernels stay cacheable
 llvm.add_symbol("linkopt_dgesdd", get_cython_function_address("scipy.linalg.cython_lapack", "dgesdd"))
@@ -200,8 +200,6 @@ def prime() -> None:
     """Resolve numba's BLAS/LAPACK entry points now. numba looks each one up in scipy the first time
     it is called, through the Python import machinery; a Ctrl-C that arrives during that lookup
     (inside a compiled call) cannot be raised there and comes out as "SystemError: returned a
-    result with an exception set" instead of KeyboardInterrupt. Done once per process, at import."""
+    result with an exception set" instead of KeyboardInterrupt (`linkopt.jit.is_interrupt` reads that as
+    the Ctrl-C it is). Not done at import: a cold import would compile; `linkopt.analysis.warm_up` calls it."""
     _prime_k()
-
-
-prime()

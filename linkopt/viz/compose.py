@@ -21,7 +21,7 @@ import numpy as np
 from ..analysis import design_thresholds, evaluate_design, target_grid
 from ..atomic import write_atomic
 from ..errors import ParameterError
-from ..kinematics import end_effector_values, motor_values
+from ..kinematics import end_effector_values, motor_values, rest_state
 from ..model import Mechanism
 from .animation import motion_gif
 from .draw import mechanism_figure, pose_label
@@ -56,10 +56,34 @@ def _yardstick(mech: Mechanism, config: dict | None, samples: bool) -> tuple[flo
     return am, None if samples else targets_only(target_grid(mech, k), mech)
 
 
+def _line_figure(mech, spaces, resolution, margin, config, samples, draw, poses, before):
+    """`design_figure` of a 1-motor mechanism: curves (`linkopt.viz.line`), with the samples, the original
+    design's curves and drawings as asked."""
+    curves = [line_curve(mech, sp, 2 * resolution, margin) for sp in spaces]
+    ev, smp = _samples(mech, config) if samples else (None, None)
+    original = [line_curve(before, sp, 2 * resolution, margin) for sp in spaces] if before is not None else None
+    drawings = []
+    if draw:
+        drawings = [("rest pose", rest_state(mech))]
+        drawings += [(pose_label(mech, st) if label is None else label, st) for label, st in poses]
+        if ev is not None and len(ev.adversarial):
+            f = np.array([a.measure.f_sing for a in ev.adversarial], dtype=float)
+            k = int(np.argmax(np.where(np.isfinite(f), f, np.inf)))
+            drawings.append((f"adversarial sample, f_sing = {fmt(f[k])}", ev.adversarial[k].state))
+    title = (f"{mech.name}: original and optimized design along its one motor" if before is not None else None)
+    return line_figure(mech, curves, _yardstick(mech, config, True)[0], title, samples=smp, before=original,
+                       drawings=drawings)
+
+
+def _staged(progress, stage: str):
+    """``progress`` with its stage named ``stage`` (None stays None)."""
+    return None if progress is None else (lambda done, total, _stage: progress(done, total, stage))
+
+
 def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, slice: dict | None = None,
                   sections: int | None = None, workers: int = 1, config: dict | None = None, samples: bool = False,
                   draw: bool = False, poses=(), before: Mechanism | None = None, margin: float = 0.25,
-                  before_config: dict | None = None):
+                  before_config: dict | None = None, progress=None):
     """Compute what is needed and draw one figure; returns ``(figure, rasters)``.
 
     ``spaces``: maps to draw ("motor", "ee"; empty: only the drawing). ``slice``
@@ -75,21 +99,25 @@ def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, sli
     motors ("pose at motor_l = 10°, …"). A 1-motor mechanism gets curves of f_sing along its
     motor and end-effector variable (`linkopt.viz.line`), no rasters (the other options unused).
     4 to 6 variables (without ``sections``) give a grid of sections, one per pair of variables
-    (`linkopt.viz.grid`).
+    (`linkopt.viz.grid`). ``progress(done, total, stage)``: told the half-maps computed, then the samples.
     """
+    tell = progress or (lambda done, total, stage: None)
     spaces = tuple(spaces or ())
     if spaces and mech.n_motors == 1:  # no map: a curve along the one motor (or end-effector variable)
-        curves = [line_curve(mech, sp, 2 * resolution, margin) for sp in spaces]
-        return line_figure(mech, curves, _yardstick(mech, config, True)[0]), []
+        return _line_figure(mech, spaces, resolution, margin, config, samples, draw, poses, before), []
     others = (before,) if before is not None else ()
     rasters = compute_rasters(mech, map_specs(mech, spaces, resolution, margin, slice, sections, others),
-                              workers) if spaces else []
+                              workers, progress=_staged(progress, "maps" if before is None else "maps, result")) \
+        if spaces else []
+    tell(0, 0, "samples")
     ev, smp = _samples(mech, config) if samples else (None, None)
     if before is not None:
         rb = compute_rasters(before, map_specs(before, spaces, resolution, margin, slice, sections, (mech,)),
-                             workers) if spaces else []
+                             workers, progress=_staged(progress, "maps, original")) if spaces else []
         cfg_b = config if before_config is None else before_config
         _, smp_b = _samples(before, cfg_b) if samples else (None, None)
+    tell(0, 0, "drawing")
+    if before is not None:
         (am_b, t_b), (am, t) = _yardstick(before, cfg_b, samples), _yardstick(mech, config, samples)
         if rasters and is_grid(mech, sections):
             rows = [DesignRow(before, rb, smp_b, label="original", alpha_minus=am_b, targets=t_b),

@@ -24,8 +24,10 @@ from ..analysis import f_sing as f_sing_at
 from ..kinematics import end_effector_values, motor_values, rest_state
 from ..model import Mechanism
 from .data import space_kind, space_names, space_scales, space_units
+from .draw import add_mech_axes, draw_mechanism, is_planar, limits_of, state_title
 from .maps import ALPHA_COLOUR
 from .rows import solve_cell
+from .samples import Samples
 from .style import MAGENTA
 
 __all__ = ["Curve", "line_curve", "line_figure"]
@@ -75,6 +77,18 @@ def line_curve(mech: Mechanism, space: str, n: int = 120, margin: float = 0.25) 
                  float(space_scales(mech, space)[0]), x, f, tl, th)
 
 
+def _drawings(fig, mech: Mechanism, drawings, first: int, n: int) -> None:
+    if not drawings:
+        return
+    planar = is_planar(mech)
+    states = [st for _, st in drawings]
+    lim = limits_of([(mech, st) for st in states])
+    for k, (label, st) in enumerate(drawings):
+        ax = add_mech_axes(fig, 2, n, first + k + 1, planar)
+        draw_mechanism(ax, mech, st, planar=planar, ghost=None if k == 0 else states[0], limits=lim,
+                       legend=(k == 0), title=state_title(mech, st, label))
+
+
 def _shade_unreachable(ax, c: Curve, xs) -> bool:
     """Shade the runs of unreached points (half a step beyond each); True if any."""
     bad = ~c.reachable
@@ -92,17 +106,44 @@ def _shade_unreachable(ax, c: Curve, xs) -> bool:
     return any_
 
 
+def _mark_samples(ax, c: Curve, samples: Samples, handles: dict) -> None:
+    """The IK samples (white, on the curve) and the adversarial samples (magenta, at their f_sing)."""
+    ik = (samples.ik_a if c.space == "motor" else samples.ik_b)[:, 0]
+    adv = (samples.adv_a if c.space == "motor" else samples.adv_b)[:, 0]
+    ok = c.reachable
+    if ok.sum() >= 2:
+        y_ik = np.interp(ik, c.x[ok], c.f_sing[ok])
+        ax.plot(ik * c.scale, y_ik, "o", mfc="white", mec="black", ms=6, zorder=5)
+        handles["ik"] = Line2D([], [], ls="", marker="o", mfc="white", mec="black", label="IK samples")
+    fin = np.isfinite(samples.adv_f_sing)
+    ax.plot(adv[fin] * c.scale, samples.adv_f_sing[fin], "D", color=MAGENTA, ms=5, zorder=6)
+    handles["adv"] = Line2D([], [], ls="", marker="D", color=MAGENTA, label="adversarial samples")
+
+
 def line_figure(mech: Mechanism, curves: list[Curve], alpha_minus: float | None = None,
-                title: str | None = None) -> Figure:
-    """One panel per curve: f_sing (log scale) against the variable (file units)."""
-    fig = Figure(figsize=(5.6 * len(curves) + 0.6, 4.6), layout="constrained")
+                title: str | None = None, *, samples: Samples | None = None, before: list[Curve] | None = None,
+                drawings=()) -> Figure:
+    """One panel per curve: f_sing (log scale) against the variable (file units). ``samples``: the IK and
+    adversarial samples marked on the curves; ``before``: the original design's curves (one per curve,
+    dashed, for a before/after figure); ``drawings``: ``[(label, State)]`` drawn beside the curves (the
+    first is the rest pose's, ghosted behind the others)."""
+    # the curves in a row; the drawings, if any, in a row below
+    rows, n = (2 if drawings else 1), max(len(curves), len(drawings))
+    fig = Figure(figsize=(5.6 * n + 0.6, 4.6 * rows), layout="constrained")
     FigureCanvasAgg(fig)
     handles: dict = {}
     for i, c in enumerate(curves):
-        ax = fig.add_subplot(1, len(curves), i + 1)
+        ax = fig.add_subplot(rows, n, i + 1)
         xs = c.x * c.scale
+        if before is not None:
+            b = before[i]
+            ax.plot(b.x * b.scale, b.f_sing, color="0.45", lw=1.4, ls=(0, (5, 3)))
+            handles["before"] = Line2D([], [], color="0.45", lw=1.4, ls=(0, (5, 3)), label="original design")
         ax.plot(xs, c.f_sing, color="#5b2a86", lw=1.8)
-        handles["f_sing"] = Line2D([], [], color="#5b2a86", lw=1.8, label="f_sing = 1/σ_min(FK) + 1/σ_min(BK)")
+        handles["f_sing"] = Line2D([], [], color="#5b2a86", lw=1.8, label="f_sing = 1/σ_min(FK) + 1/σ_min(BK)"
+                                   + (" (optimized)" if before is not None else ""))
+        if samples is not None:
+            _mark_samples(ax, c, samples, handles)
         if _shade_unreachable(ax, c, xs):
             handles["unreachable"] = Patch(facecolor="0.15", alpha=0.85, label="unreachable")
         if c.lower is not None:
@@ -119,6 +160,7 @@ def line_figure(mech: Mechanism, curves: list[Curve], alpha_minus: float | None 
         ax.set_ylabel("f_sing (log scale)")
         ax.set_title("motor space" if c.space == "motor" else "end-effector space", fontsize=10)
         ax.grid(True, lw=0.3, alpha=0.5)
+    _drawings(fig, mech, drawings, n, n)
     fig.legend(handles=list(handles.values()), loc="outside lower center", ncol=len(handles), fontsize=8.5,
                frameon=False)
     fig.suptitle(title or f"{mech.name}: proximity to singularities along its one motor", fontsize=12)

@@ -154,10 +154,12 @@ def motor_spec(mech: Mechanism, resolution, margin: float = 0.25, slice: dict | 
 
 # --------------------------------------------------------------------------- computing
 def _solve_halves(mech: Mechanism, tasks: list[HalfTask], workers: int, specs: list[RasterSpec],
-                  trace_points: int) -> tuple[list, list]:
+                  trace_points: int, progress=None) -> tuple[list, list]:
     """Step 3 of every raster (the halves in ``workers`` processes if more than one) and
-    the box traces (in this process, while the workers run): ``(halves, traces)``."""
+    the box traces (in this process, while the workers run): ``(halves, traces)``.
+    ``progress(done, total, stage)``: told the halves done."""
     n_work = min(workers, len(tasks))
+    tell = progress or (lambda done, total, stage: None)
     if n_work > 1:
         ctx = multiprocessing.get_context("spawn")
         blob = pickle.dumps(mech)
@@ -166,19 +168,28 @@ def _solve_halves(mech: Mechanism, tasks: list[HalfTask], workers: int, specs: l
         with ctx.Pool(n_work, initializer=init_worker, initargs=(blob,)) as pool:
             async_results = {i: pool.apply_async(run_half, (tasks[i],)) for i in order}
             traces = _traces(mech, specs, trace_points)
+            while progress is not None:
+                ready = sum(r.ready() for r in async_results.values())
+                tell(ready, len(tasks), "maps")
+                if ready == len(tasks):
+                    break
+                time.sleep(0.2)
             results = [async_results[i].get() for i in range(len(tasks))]
     else:
-        results = [solve_half(mech, t) for t in tasks]
+        results = []
+        for t in tasks:
+            results.append(solve_half(mech, t))
+            tell(len(results), len(tasks), "maps")
         traces = _traces(mech, specs, trace_points)
     return results, traces
 
 
 def compute_rasters(mech: Mechanism, specs: list[RasterSpec], workers: int = 1,
-                    trace_points: int | None = None) -> list[Raster]:
+                    trace_points: int | None = None, progress=None) -> list[Raster]:
     """Rasters for ``specs`` (see module docstring), the halves of all of them in parallel
     when ``workers > 1`` (0: one per core). Results do not depend on ``workers``.
     ``trace_points``: points on the box trace (default 4 per cell of the finest axis,
-    between 40 and 160)."""
+    between 40 and 160). ``progress(done, total, stage)``: told the half-maps done."""
     t0 = time.perf_counter()
     if trace_points is None:
         n = max([max(len(sp.x), len(sp.y)) for sp in specs] or [10])
@@ -194,7 +205,7 @@ def compute_rasters(mech: Mechanism, specs: list[RasterSpec], workers: int = 1,
         for d in (1, -1):
             tasks.append(HalfTask(rw.spec, seed.column, seed.split, seed.states, d))
             owners.append(k)
-    results, traces = _solve_halves(mech, tasks, workers, specs, trace_points)
+    results, traces = _solve_halves(mech, tasks, workers, specs, trace_points, progress)
     for k, half in zip(owners, results):
         half.store(rows[k])
     dt = time.perf_counter() - t0
