@@ -4,9 +4,13 @@ Implements Maloisel, Knoop, Thomaszewski, Bächer and Coros, *Singularity-Aware
 Design Optimization for Multi-Degree-of-Freedom Spatial Linkages*, IEEE RA-L 2021.
 
 Subpackages by layer, low to high (docs/architecture.md): solvers (generic) → model →
-kinematics → analysis → optimize → io / viz → bench → cli.
+kinematics → analysis → optimize, maps → usecases → io / viz → bench → cli.
+
+The names below are loaded on first use (PEP 562): ``import linkopt.solvers`` loads the solvers
+and nothing above them (no yaml, io or kinematics).
 """
 
+import importlib as _importlib
 import os as _os
 
 # One BLAS thread per process: linkopt's matrices are small (≤ a few hundred rows), where BLAS
@@ -17,41 +21,40 @@ import os as _os
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     _os.environ.setdefault(_var, "1")
 
-from .analysis import f_sing, sigma_min_bk, sigma_min_fk, singularity_measure  # noqa: E402
-from .errors import MechanismError  # noqa: E402
-from .io import dump_mechanism, load_mechanism, parse_mechanism  # noqa: E402
-from .kinematics import (  # noqa: E402
-    PathResult,
-    State,
-    ds_da,
-    ds_db,
-    rest_state,
-    solve_backward,
-    solve_backward_path,
-    solve_forward,
-    solve_forward_path,
-)
-from .model import Mechanism  # noqa: E402
+from .version import __version__  # noqa: E402
 
-__version__ = "0.1.0"
+#: public name -> the subpackage that defines it
+_LAZY = {
+    "Mechanism": "model",
+    "MechanismError": "errors",
+    "State": "kinematics",
+    "PathResult": "kinematics",
+    "load_mechanism": "io",
+    "parse_mechanism": "io",
+    "dump_mechanism": "io",
+    "rest_state": "kinematics",
+    "solve_forward": "kinematics",
+    "solve_backward": "kinematics",
+    "solve_forward_path": "kinematics",
+    "solve_backward_path": "kinematics",
+    "ds_da": "kinematics",
+    "ds_db": "kinematics",
+    "f_sing": "analysis",
+    "sigma_min_fk": "analysis",
+    "sigma_min_bk": "analysis",
+    "singularity_measure": "analysis",
+}
 
-__all__ = [
-    "Mechanism",
-    "MechanismError",
-    "State",
-    "PathResult",
-    "load_mechanism",
-    "parse_mechanism",
-    "dump_mechanism",
-    "rest_state",
-    "solve_forward",
-    "solve_backward",
-    "solve_forward_path",
-    "solve_backward_path",
-    "ds_da",
-    "ds_db",
-    "f_sing",
-    "sigma_min_fk",
-    "sigma_min_bk",
-    "singularity_measure",
-]
+__all__ = [*_LAZY, "__version__"]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        value = getattr(_importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value  # later lookups skip this hook
+        return value
+    raise AttributeError(f"module 'linkopt' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted([*globals(), *_LAZY])

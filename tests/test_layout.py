@@ -13,7 +13,7 @@ PKG = Path(__file__).resolve().parents[1] / "linkopt"
 
 #: low to high; a module may import from its own layer and the ones before it
 LAYERS = [
-    {"errors", "atomic", "jit", "numerics", "solvers"},
+    {"errors", "atomic", "jit", "numerics", "version", "solvers"},
     {"model"},
     {"kinematics"},
     {"analysis"},
@@ -69,13 +69,11 @@ def test_imports_go_down_the_layers_through_public_seams(path):
     unit = _unit(path)
     for target, names, node in _imports(tree, path):
         dest = target[0]
-        if dest == "__version__":
-            continue
         assert dest in RANK, f"{_rel(path)}:{node.lineno} imports unknown linkopt unit {dest!r}"
         assert RANK[dest] <= RANK[unit], \
             f"{_rel(path)}:{node.lineno}: {unit} (layer {RANK[unit]}) imports {dest} (layer {RANK[dest]}), a higher layer"
         if dest != unit:
-            private = [n for n in names if n.startswith("_")]
+            private = [n for n in names if n.startswith("_") and not (n.startswith("__") and n.endswith("__"))]
             assert not private, f"{_rel(path)}:{node.lineno} imports private {private} from another layer unit {dest}"
 
 

@@ -26,7 +26,7 @@ import pytest
 from typer.testing import CliRunner
 
 import linkopt.cli.examples  # noqa: F401  (registers the command until linkopt/cli/__init__.py imports it)
-from linkopt import __version__
+from linkopt.version import __version__
 from linkopt.bench import example_config, shipped
 from linkopt.cli import app
 from linkopt.errors import MechanismError

@@ -17,7 +17,7 @@ import click
 import numpy as np
 import typer
 
-from .. import __version__
+from ..version import __version__
 from ..errors import MechanismError, ParameterError
 from ..jit import is_interrupt
 from ..io import parse_assignments

@@ -24,7 +24,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from .. import __version__
+from ..version import __version__
 from ..atomic import existing_ancestor, write_atomic
 from ..atomic import probe_writable as atomic_probe
 from ..errors import MechanismError

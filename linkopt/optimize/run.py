@@ -26,7 +26,7 @@ from io import StringIO
 from pathlib import Path
 from typing import Callable, Iterator
 
-from .. import __version__
+from ..version import __version__
 from ..atomic import write_atomic
 from ..analysis import describe_certificate
 from ..model import Mechanism
