@@ -26,7 +26,8 @@ from linkopt.kinematics import (
     solve_backward_path,
 )
 from linkopt.model import quat_to_matrix
-from linkopt.viz import beyond_limits, ee_map
+from linkopt.maps import ee_map
+from linkopt.viz import beyond_limits
 
 ROOT = Path(__file__).resolve().parent.parent
 FIVE_BAR = ROOT / "mechanisms" / "five_bar.yaml"

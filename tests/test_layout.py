@@ -17,7 +17,7 @@ LAYERS = [
     {"model"},
     {"kinematics"},
     {"analysis"},
-    {"optimize"},
+    {"optimize", "maps"},
     {"io", "viz"},
     {"bench"},
     {"cli"},

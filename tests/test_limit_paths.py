@@ -23,7 +23,7 @@ from linkopt.kinematics import (
     solve_backward_path,
 )
 from linkopt.optimize import optimize_design
-from linkopt.viz import trace_box
+from linkopt.maps import trace_box
 
 ROOT = Path(__file__).resolve().parent.parent
 FIVE_BAR = ROOT / "mechanisms" / "five_bar.yaml"

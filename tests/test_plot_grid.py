@@ -16,15 +16,8 @@ from typer.testing import CliRunner
 
 from linkopt.cli import app
 from linkopt.io import load_mechanism, resolve_config
-from linkopt.viz import (
-    compute_rasters,
-    design_figure,
-    grid_pairs,
-    is_grid,
-    map_count,
-    map_specs,
-    section_point,
-)
+from linkopt.maps import compute_rasters, grid_pairs, is_grid, map_count, map_specs, section_point
+from linkopt.viz import design_figure
 
 ROOT = Path(__file__).resolve().parent.parent
 STEWART = ROOT / "mechanisms" / "stewart.yaml"

@@ -23,7 +23,7 @@ import five_bar_closed_form as cf  # noqa: E402
 
 import linkopt  # noqa: E402
 from linkopt.cli import app  # noqa: E402
-from linkopt.viz import compute_rasters, ee_spec, map_specs, motor_spec  # noqa: E402
+from linkopt.maps import compute_rasters, ee_spec, map_specs, motor_spec  # noqa: E402
 
 FIVE_BAR = ROOT / "mechanisms" / "five_bar.yaml"
 NECK = ROOT / "mechanisms" / "neck_2dof.yaml"

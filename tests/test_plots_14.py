@@ -15,7 +15,7 @@ import pytest
 from typer.testing import CliRunner
 
 import linkopt
-from linkopt import viz
+from linkopt import maps, viz
 from linkopt.cli import app
 from linkopt.io import resolve_config
 
@@ -166,7 +166,7 @@ def data_files(tmp_path_factory):
         assert r.exit_code == 0, r.output
         assert f"m.{ext}" in r.output
     mech = linkopt.load_mechanism(FIVE_BAR)
-    rasters = viz.compute_rasters(mech, viz.map_specs(mech, ("motor", "ee"), 6), workers=1)
+    rasters = maps.compute_rasters(mech, maps.map_specs(mech, ("motor", "ee"), 6), workers=1)
     return d, rasters
 
 

@@ -24,7 +24,7 @@ from ..analysis import dense_check, design_thresholds, evaluate_design, f_sing
 from ..io import examples_dir, load_mechanism, resolve_config
 from ..kinematics import ds_da, end_effector_values, evaluate, layout, solve_forward, solve_forward_path
 from ..model import Mechanism
-from ..viz import compute_rasters, ee_spec, motor_spec
+from ..maps import compute_rasters, ee_spec, motor_spec
 from .anchors import closed_form_anchor, mujoco_anchor
 
 __all__ = ["time_median", "interleaved_medians", "anchors_benchmark", "kinematics_benchmark", "BENCH_CASES", "shipped",

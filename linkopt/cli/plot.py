@@ -16,6 +16,7 @@ from ..analysis import estimate
 from ..errors import MechanismError
 from ..io import load_mechanism, resolve_config
 from ..kinematics import motor_values, rest_state, solve_forward_path
+from ..maps import GRID_RESOLUTION, is_grid, map_count
 from .app import EXIT_FAIL, _guard, app, assigned, flag_error, parsed
 from .outputs import check_output, write_output
 from .progress import task
@@ -87,17 +88,7 @@ def plot(
     motor and its end-effector variable instead of maps.
     """
     # matplotlib: see the module docstring
-    from ..viz import (
-        DATA_FORMATS,
-        FORMATS,
-        boundary_motion_gif,
-        GRID_RESOLUTION,
-        design_figure,
-        is_grid,
-        map_count,
-        map_data,
-        render,
-    )
+    from ..viz import DATA_FORMATS, FORMATS, boundary_motion_gif, design_figure, map_data, render
 
     spaces = _SPACES.get(space)
     if spaces is None:
@@ -172,7 +163,7 @@ def _check_data(data: Path | None, force: bool, maps: bool, formats) -> str | No
 
 def _within_limits(mech, orig, n_design: int, resolution: int, sections: int | None, workers: int) -> None:
     """Refuse (`MechanismError`) maps estimated beyond the limits (`linkopt.analysis.estimate`);
-    ``n_design``: the maps of one design (`linkopt.viz.map_count`)."""
+    ``n_design``: the maps of one design (`linkopt.maps.map_count`)."""
     n_maps = n_design * (2 if orig is not None else 1)
     maps = n_maps // (sections or 1)
     bodies = max(m.n_bodies for m in (mech, orig) if m is not None)

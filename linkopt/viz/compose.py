@@ -1,12 +1,12 @@
 r"""Figures computed from a design: this module **computes** (unlike the drawing modules).
 
-`design_figure` computes the rasters of f_sing (eq. 3, `linkopt.viz.raster`)
+`design_figure` computes the rasters of f_sing (eq. 3, `linkopt.maps.raster`)
 of a design (and of its original), **evaluates the design**
 (`linkopt.analysis.evaluate_design`: IK samples, eq. 4, and adversarial
 samples, eq. 5, under the run configuration it is given) and draws them
 (`linkopt.viz.figures`). `write_before_after` writes such a before/after
 figure into a run folder; `boundary_motion_gif` solves the motion along the
-target box's boundary (BK, `linkopt.viz.trace`) and animates it.
+target box's boundary (BK, `linkopt.maps.contour`) and animates it.
 
 The run configuration is an argument (a resolved config dict, e.g. from
 `linkopt.io.resolve_config`): viz does not read configuration files.
@@ -22,6 +22,7 @@ from ..analysis import design_thresholds, evaluate_design, target_grid
 from ..atomic import write_atomic
 from ..errors import ParameterError
 from ..kinematics import end_effector_values, motor_values, rest_state
+from ..maps import boundary_states, compute_rasters, is_grid, map_specs
 from ..model import Mechanism
 from .animation import motion_gif
 from .draw import mechanism_figure, pose_label
@@ -29,11 +30,8 @@ from .figures import DesignRow, before_after_figure, overview_figure, render
 from .grid import grid_figure
 from .line import line_curve, line_figure
 from .maps import maps_figure
-from .raster import compute_rasters
 from .samples import Samples, samples_from_evaluation, targets_only
-from .sections import is_grid, map_specs
 from .style import fmt
-from .trace import boundary_states
 
 __all__ = ["design_figure", "write_before_after", "boundary_motion_gif"]
 
@@ -87,7 +85,7 @@ def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, sli
     """Compute what is needed and draw one figure; returns ``(figure, rasters)``.
 
     ``spaces``: maps to draw ("motor", "ee"; empty: only the drawing). ``slice``
-    ({name: SI}), ``sections``: see `linkopt.viz.sections.map_specs`. ``samples``: mark the
+    ({name: SI}), ``sections``: see `linkopt.maps.sections.map_specs`. ``samples``: mark the
     IK and adversarial samples of `linkopt.analysis.evaluate_design` under ``config``
     (the resolved run configuration; required with ``samples``). ``draw``: the mechanism
     at rest, at ``poses`` ([(label, State)], also marked on the maps) and, with samples,

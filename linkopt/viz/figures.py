@@ -1,6 +1,6 @@
 r"""Whole figures of one or two designs: drawings and f_sing maps in rows, and their output.
 
-Pure drawing: the rasters (`linkopt.viz.raster`), samples and states are given.
+Pure drawing: the rasters (`linkopt.maps.raster`), samples and states are given.
 `overview_figure`: one design's drawings (rest, then other poses) in the
 first row, its maps in the second. `before_after_figure`: the original design
 in the top row and the optimized one in the bottom row, each a drawing and its

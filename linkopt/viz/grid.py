@@ -1,7 +1,7 @@
 r"""Grids of sections (4 to 6 variables per space): one f_sing map per pair of variables.
 
-Pure drawing: the rasters come from `linkopt.viz.sections.map_specs` (a section per
-pair, in the order of `linkopt.viz.sections.grid_pairs`, every other variable at the
+Pure drawing: the rasters come from `linkopt.maps.sections.map_specs` (a section per
+pair, in the order of `linkopt.maps.sections.grid_pairs`, every other variable at the
 section point). Each space of a design is a *block*: the lower triangle of a d × d
 matrix, as in a corner plot — the panel in row ``iy`` and column ``ix`` plots variable
 ``ix`` (x axis) against ``iy`` (y axis), so that a column shares its x variable and a

@@ -4,7 +4,7 @@ A map needs two variables; a mechanism with one motor (and so one end-effector
 variable) gets a curve instead. `line_curve` samples ``n`` points over the
 motor's range (``"motor"``, FK) or the target range enlarged by ``margin`` on each
 side (``"ee"``, BK), solved by continuation outward from the point nearest the
-rest value, each point from its solved neighbour (`linkopt.viz.rows.solve_cell`),
+rest value, each point from its solved neighbour (`linkopt.maps.solve_cell`),
 so that the curve stays on the rest pose's branch; a point the path does not reach
 (and every point beyond it) is NaN. `line_figure` draws the curves (log scale) with
 α− as a horizontal line, the unreachable parts shaded and the target range marked.
@@ -22,11 +22,10 @@ from matplotlib.patches import Patch
 
 from ..analysis import f_sing as f_sing_at
 from ..kinematics import end_effector_values, motor_values, rest_state
+from ..maps import solve_cell, space_kind, space_names, space_scales, space_units
 from ..model import Mechanism
-from .data import space_kind, space_names, space_scales, space_units
 from .draw import add_mech_axes, draw_mechanism, is_planar, limits_of, state_title
 from .maps import ALPHA_COLOUR
-from .rows import solve_cell
 from .samples import Samples
 from .style import MAGENTA
 

@@ -1,7 +1,7 @@
 r"""f_sing maps drawn (paper Fig. 2(f)(g), 4, 6, 8): one panel per `Raster`, and a figure of them.
 
 Pure drawing on `matplotlib.figure.Figure` objects with the Agg canvas (no
-pyplot, no global state); the rasters come from `linkopt.viz.raster`. A panel
+pyplot, no global state); the rasters come from `linkopt.maps.raster`. A panel
 shows f_sing = 1/σ_min(FK) + 1/σ_min(BK) (eq. 3) of its ``(ny, nx)`` cells on
 the log colour scale of `linkopt.viz.style` (black: infeasible), motors beyond
 their range hatched (////), passive joints beyond their limits hatched the other

@@ -43,9 +43,9 @@ workspace. The closed polyline so found bounds the *feasible part* of the box
 Fig. 2(f).
 
 Here: the specs (`ee_spec`, `motor_spec`, `motor_span`) and `compute_rasters`;
-the data types are in `linkopt.viz.data`, steps 1-3 in `linkopt.viz.rows`, the
-box trace in `linkopt.viz.trace`, sections and figure specs in
-`linkopt.viz.sections`.
+the data types are in `linkopt.maps.data`, steps 1-3 in `linkopt.maps.rows`, the
+box trace in `linkopt.maps.contour`, sections and figure specs in
+`linkopt.maps.sections`.
 """
 
 from __future__ import annotations
@@ -72,7 +72,7 @@ from .data import (
     space_units,
 )
 from .rows import HalfTask, Rows, init_worker, run_half, seed_and_split, solve_half
-from .trace import trace_box
+from .contour import trace_box
 
 __all__ = ["ee_spec", "motor_span", "motor_spec", "ee_bounds", "compute_rasters", "ee_map", "motor_map"]
 

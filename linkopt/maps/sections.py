@@ -12,7 +12,7 @@ feasible pose; clipped, it also goes through the target box.
 With three or more variables in a space, a map is a *section*: two variables
 plotted, the others fixed (SI). ``n`` sections of one variable put it at
 ``n`` values evenly over its range (end-effector variables: the target range;
-motors: `linkopt.viz.raster.motor_span`). In motor space the sectioned motor
+motors: `linkopt.maps.raster.motor_span`). In motor space the sectioned motor
 is, by default, the one that moved alone from rest (by 0.01 rad or 0.01 L)
 moves mostly the end-effector variable sectioned in end-effector space
 (homogenized, |Δb_k| / ‖Δb‖), so that the two spaces' sections match.
@@ -60,7 +60,7 @@ def section_point(mech: Mechanism, space: str, slice: dict | None = None, margin
     """The point (SI, model order) a grid's sections of ``space`` go through: each ``slice``
     value where given, else the rest pose's value clipped into its target range (end
     effector) or its motor range (motors; where a motor has none, the span of
-    `linkopt.viz.raster.motor_span`)."""
+    `linkopt.maps.raster.motor_span`)."""
     names, sl, s0 = space_names(mech, space), dict(slice or {}), rest_state(mech)
     if space == "ee":
         rest, lo, hi = end_effector_values(mech, s0), mech.target_lower, mech.target_upper

@@ -10,7 +10,7 @@ the reference length (`linkopt.kinematics.homogenization`).
 Arrays: a raster over ``nx`` × ``ny`` cells stores ``(ny, nx)`` arrays (row =
 y); motors ``(ny, nx, n_m)``, end effector ``(ny, nx, n_b)``; a box trace of K
 points ``(K, n_b)`` and ``(K, n_m)``. The algorithm is described in
-`linkopt.viz.raster`.
+`linkopt.maps.raster`.
 """
 
 from __future__ import annotations
@@ -80,7 +80,7 @@ class RasterSpec:
 
 @dataclass
 class Raster:
-    """A 2-D map of f_sing (see `linkopt.viz.raster`). Arrays are ``(ny, nx)``: row = y."""
+    """A 2-D map of f_sing (see `linkopt.maps.raster`). Arrays are ``(ny, nx)``: row = y."""
 
     space: str  # "ee" | "motor"
     names: tuple[str, str]  # plotted variables

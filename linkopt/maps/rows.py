@@ -1,4 +1,4 @@
-r"""Solving a raster's cells by continuation, row by row (steps 1-3 of `linkopt.viz.raster`).
+r"""Solving a raster's cells by continuation, row by row (steps 1-3 of `linkopt.maps.raster`).
 
 A cell (r, c) of a `RasterSpec` is the point ``spec.point(r, c)`` (SI, model
 order) of its space; it is solved by a BK (end-effector space) or FK (motor
