@@ -19,14 +19,14 @@ from . import (
     singularity,
     sweep,
     thresholds,
-    trace,
+    trajectory,
     warmup,
 )
 
 # the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
 __all__ = [*budget.__all__, *design.__all__, *grid.__all__, *kernels.__all__, *local.__all__, *locate.__all__,
            *reach.__all__, *robustness.__all__, *samples.__all__, *singularity.__all__, *sweep.__all__,
-           *thresholds.__all__, *trace.__all__, *warmup.__all__]
+           *thresholds.__all__, *trajectory.__all__, *warmup.__all__]
 
 from .budget import *  # noqa: E402,F401,F403
 from .design import *  # noqa: E402,F401,F403
@@ -40,5 +40,5 @@ from .samples import *  # noqa: E402,F401,F403
 from .singularity import *  # noqa: E402,F401,F403
 from .sweep import *  # noqa: E402,F401,F403
 from .thresholds import *  # noqa: E402,F401,F403
-from .trace import *  # noqa: E402,F401,F403
+from .trajectory import *  # noqa: E402,F401,F403
 from .warmup import *  # noqa: E402,F401,F403
