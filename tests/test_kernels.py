@@ -1,9 +1,9 @@
 """The compiled kernels (issue 11) against independent numpy references, on random poses of every
-shipped mechanism: the constraints and their Jacobian (`kinematics.evaluate_reference`), the
-retraction against the quaternion algebra of `model.spatial`, Levenberg–Marquardt against the
-generic Python solver (`solvers.levenberg_marquardt`, the same algorithm), σ_min and its vectors
-against LAPACK's SVD, the SPD solve against numpy, and the IK model's minimizer against
-`solvers.minimize_model` on a numpy model written from eq. 4'. Also: where numba caches."""
+shipped mechanism: the constraints and their Jacobian (tests/reference/constraints_reference.py), the
+retraction against the quaternion algebra of `model.spatial`, Levenberg–Marquardt against a plain
+Python solver (tests/reference/least_squares_reference.py, the same algorithm), σ_min and its vectors
+against LAPACK's SVD, the SPD solve against numpy, and the IK model's minimizer against a numpy
+minimizer (tests/reference/model_minimizer_reference.py) on a numpy model written from eq. 4'. Also: where numba caches."""
 
 from __future__ import annotations
 
@@ -19,11 +19,12 @@ import pytest
 from linkopt.analysis import minimize_ik_model_k
 from linkopt.io import load_mechanism
 from linkopt.jit import cache_dir
+from constraints_reference import evaluate_reference
+from least_squares_reference import levenberg_marquardt
 from linkopt.kinematics import (
     State,
     difference,
     evaluate,
-    evaluate_reference,
     layout,
     retract,
     solve_forward,
@@ -31,12 +32,11 @@ from linkopt.kinematics import (
 )
 from linkopt.model.spatial import quat_exp, quat_multiply
 from linkopt.solvers import (
-    levenberg_marquardt,
     min_singular_triplet_k,
-    minimize_model,
     sigma_min_k,
     solve_spd_k,
 )
+from model_minimizer_reference import minimize_model
 
 ROOT = Path(__file__).resolve().parents[1]
 FILES = sorted((ROOT / "mechanisms").glob("*.yaml")) + sorted((ROOT / "mechanisms" / "optimized").glob("*.yaml"))

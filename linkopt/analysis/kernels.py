@@ -6,7 +6,7 @@ derivatives of σ_min (G1), and the minimizer of the IK sample's model (eq. 4', 
     m(δ) = ½‖C + J_r δ‖² + f_c(F(δ)),  F(δ) = 1/√(σ_F² + c_F·δ) + 1/(σ_B + g_B·δ)          (4')
     c_F = 2σ_F ∂σ_F/∂ã;  f_c the culled metric (eq. 7) between α− and α+
 
-`minimize_ik_model_k` is `solvers.minimize_model` (projected Newton with backtracking) on that
+`minimize_ik_model_k` is (T1) of `solvers.trust_region` (projected Newton with backtracking) on that
 model, the model being `samples._IKModel` (without the singular term when ``full`` is False).
 Layouts are passed packed (`kinematics.kernels` docstring); shapes: C (m,), J_r (m, k),
 δ (k,) homogenized motors, D (6n, k).
@@ -115,7 +115,7 @@ def ik_model_k(d, C, Jr, JtJ, full, sf, sb, cf, gb, am, ap):
 
 @njit
 def minimize_ik_model_k(C, Jr, full, sf, sb, cf, gb, am, ap, lo, hi, max_iter):
-    """`solvers.minimize_model` on the model of `ik_model_k` over [lo, hi] ∋ 0: ``(δ, m(0) − m(δ))``."""
+    """(T1), projected Newton with backtracking, on the model of `ik_model_k` over [lo, hi] ∋ 0: ``(δ, m(0) − m(δ))``."""
     n = lo.size
     JtJ = np.ascontiguousarray(Jr.T) @ Jr
     x = np.zeros(n)

@@ -176,7 +176,7 @@ class _IKModel:
         return (val, g, H) if ok else (math.inf, None, None)
 
     def minimize(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, float]:
-        """`solvers.minimize_model` on this model over [lo, hi] (compiled)."""
+        """(T1) on this model over [lo, hi]: projected Newton with backtracking (compiled)."""
         d, pred = minimize_ik_model_k(self.C, self.Jr, *self._args, np.ascontiguousarray(lo, dtype=float),
                                       np.ascontiguousarray(hi, dtype=float), 30)
         return d, float(pred)

@@ -237,7 +237,7 @@ def evaluate(lay: Layout, state: State, targets: np.ndarray | None = None, jac: 
     Base rows (B1) and their derivatives, with f = R_F u, G_B = R_B r^B, G_A = R_A r^A:
     ∂β/∂x̃_B = L γ f = −∂β/∂x̃_A, ∂β/∂θ_B = G_B × f, ∂β/∂θ_A = f × (G_A + [F = A] g).
     Angle rows: ∂(atan2(y, x)) = (x ∂y − y ∂x)/(x² + y²), x = √(x1² + x2²) for spherical angle 1.
-    Compiled (`kernels.constraints_k`); `reference.evaluate_reference` is the numpy cross-check.
+    Compiled (`kernels.constraints_k`); a numpy version (tests/reference) is its cross-check.
     """
     tg = lay.no_targets if targets is None else np.ascontiguousarray(targets, dtype=float)
     C, J = constraints_k(*lay.packed, np.ascontiguousarray(state.positions), np.ascontiguousarray(state.quaternions),

@@ -119,8 +119,8 @@ def _state(s: State) -> tuple[np.ndarray, np.ndarray]:
 
 def solve_layout(lay: Layout, values, start: State, *, tol: float = 1e-12, gtol: float = 1e-10,
                  max_iter: int = 100, lam0: float = 1e-8, max_step: float | None = None) -> SolveResult:
-    """C(values, s) = 0 by Levenberg–Marquardt from ``start`` (`solvers.levenberg_marquardt`'s
-    algorithm and stopping rules, compiled: `kernels.lm_k`); ``x`` is the `State`."""
+    """C(values, s) = 0 by Levenberg–Marquardt from ``start`` (Nielsen's damping and
+    the stopping rules of `linkopt.solvers.SolveResult`'s statuses, compiled: `kernels.lm_k`); ``x`` is the `State`."""
     tg = np.ascontiguousarray(values, dtype=float)
     P, Q, status, res, cost, nit, nfev, r, J = lm_k(*lay.packed, *_state(start), tg, float(tol), float(gtol),
                                                     int(max_iter), float(lam0),

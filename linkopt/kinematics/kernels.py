@@ -6,7 +6,7 @@ continuation step and the loops made of it. The Python functions of `constraints
     angle rows  sign·atan2(y, x) − t wrapped to [−π, π),  x = √(x1² + x2²) where given      (P4)
     ∂β/∂x̃_B = Lγ f = −∂β/∂x̃_A,  ∂β/∂θ_B = G_B × f,  ∂β/∂θ_A = f × (G_A + [F = A] g)
     retract (T2): x ← x + L δx̃,  q ← normalize(exp(δθ) ⊗ q);  difference: its inverse
-    LM (L1): (JᵀJ + λI) δ = −Jᵀr, Nielsen's λ update (solvers.least_squares)
+    LM (L1): (JᵀJ + λI) δ = −Jᵀr, Nielsen's λ update (Nielsen 1999; a plain Python copy is the tests' reference)
     continuation step (K1-K5) and path / `Continuation` loops (K6), continuation.py
 
 Packed layout (`constraints.Layout.packed`): ``ki (K, 4)`` int64 ``[F, A, B, target]`` per base
@@ -183,7 +183,7 @@ def _amax(v):
 @njit
 def lm_k(ki, kf, ai, af, nd, L, pos, quat, tg, tol, gtol, max_iter, lam0, max_step):
     """Levenberg–Marquardt (L1) on C(tg, s) = 0 from (pos, quat); ``max_step ≤ 0``: no cap.
-    Returns ``(pos, quat, status, residual, cost, nit, nfev, r, J)`` (status: `least_squares.STATUS`)."""
+    Returns ``(pos, quat, status, residual, cost, nit, nfev, r, J)`` (status: `linkopt.solvers.STATUS`)."""
     r, J = constraints_k(ki, kf, ai, af, nd, L, pos, quat, tg, True)
     nfev = 1
     if not np.all(np.isfinite(r)):

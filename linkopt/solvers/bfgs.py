@@ -22,7 +22,7 @@ from typing import Callable
 
 import numpy as np
 
-from .least_squares import STATUS, SolveResult
+from .results import STATUS, SolveResult
 
 __all__ = ["minimize_bfgs"]
 

@@ -7,9 +7,7 @@ r"""Compiled dense linear algebra of the hot path (numba; called from other kern
     (σ_min, u, v) of J from (S2) on JᵀJ, u = J v / σ; the SVD where σ² < 10⁻¹⁰ tr(JᵀJ)   (S3)
 
 (S3) costs half an SVD (18 µs against 35 µs at 27 × 24, 50 against 75 at 42 × 42, measured
-in a compiled loop). `singular_values_k` calls the LAPACK routine numpy's
-``svd(compute_uv=False)`` calls (dgesdd, job 'N', on J in Fortran order), so its values agree
-with numpy's to the last bit.
+in a compiled loop).
 """
 
 from __future__ import annotations
@@ -23,47 +21,16 @@ from numba.extending import get_cython_function_address
 
 from ..jit import njit
 
-__all__ = ["sigma_min_k", "singular_values_k", "solve_k", "solve_spd_k", "sensitivity_k", "min_eigenpair_k",
+__all__ = ["sigma_min_k", "solve_k", "solve_spd_k", "sensitivity_k", "min_eigenpair_k",
            "min_singular_triplet_k", "prime"]
 
-# dgesdd from scipy's LAPACK, called by symbol name so that the kernels stay cacheable
-llvm.add_symbol("linkopt_dgesdd", get_cython_function_address("scipy.linalg.cython_lapack", "dgesdd"))
+# dsyevx from scipy's LAPACK, called by symbol name so that the kernels stay cacheable
 _P = types.CPointer
 _I, _D = _P(types.int32), _P(types.float64)
-_dgesdd = types.ExternalFunction(
-    "linkopt_dgesdd", types.void(_P(types.uint8), _I, _I, _D, _I, _D, _D, _I, _D, _I, _D, _I, _I, _I))
 llvm.add_symbol("linkopt_dsyevx", get_cython_function_address("scipy.linalg.cython_lapack", "dsyevx"))
 _C = _P(types.uint8)
 _dsyevx = types.ExternalFunction(
     "linkopt_dsyevx", types.void(_C, _C, _C, _I, _D, _I, _D, _D, _I, _I, _D, _I, _D, _D, _I, _D, _I, _I, _I, _I))
-
-
-@njit
-def singular_values_k(J):
-    """All min(m, n) singular values of J, descending (dgesdd, no vectors)."""
-    m, n = J.shape
-    k = min(m, n)
-    a = np.empty((n, m))  # J in Fortran order
-    for i in range(m):
-        for j in range(n):
-            a[j, i] = J[i, j]
-    s = np.empty(k)
-    iv = np.empty(6, dtype=np.int32)  # m, n, lda, ld of the unused vectors, lwork, info
-    iv[0], iv[1], iv[2], iv[3], iv[4], iv[5] = m, n, max(m, 1), 1, -1, 0
-    job = np.empty(1, dtype=np.uint8)
-    job[0] = 78  # 'N'
-    unused = np.empty(1)
-    query = np.empty(1)
-    iwork = np.empty(max(8 * k, 1), dtype=np.int32)
-    _dgesdd(job.ctypes, iv[0:].ctypes, iv[1:].ctypes, a.ctypes, iv[2:].ctypes, s.ctypes, unused.ctypes,
-            iv[3:].ctypes, unused.ctypes, iv[3:].ctypes, query.ctypes, iv[4:].ctypes, iwork.ctypes, iv[5:].ctypes)
-    iv[4] = max(int(query[0]), 1)
-    work = np.empty(iv[4])
-    _dgesdd(job.ctypes, iv[0:].ctypes, iv[1:].ctypes, a.ctypes, iv[2:].ctypes, s.ctypes, unused.ctypes,
-            iv[3:].ctypes, unused.ctypes, iv[3:].ctypes, work.ctypes, iv[4:].ctypes, iwork.ctypes, iv[5:].ctypes)
-    if iv[5] != 0:  # no convergence (does not happen on finite input): numpy would raise
-        s[:] = np.nan
-    return s
 
 
 @njit

@@ -5,7 +5,7 @@ a solve that may fail (for mechanisms: the FK state s(a), continued from the las
 state by a `TrialSolver`; a failed solve is a wall). Steps are taken in scaled coordinates
 x̃ = x · v (``v (n,)``, e.g. homogenized motors). At the current x̃ the caller builds a smooth
 model m(δ) ≈ φ(x̃ + δ) (`ModelFunction`; for the IK sample of `linkopt.analysis.samples`: eq.
-4'), and `minimize_model` minimizes it in the box of radius r, ‖δ‖∞ ≤ r ≤ ``max_step`` (one
+4'), and its ``minimize`` minimizes it in the box of radius r, ‖δ‖∞ ≤ r ≤ ``max_step`` (one
 step cannot leap across a singularity),
 
     δ* = argmin m(δ)   s.t.   max(−r, l̃ − x̃) ≤ δ ≤ min(r, h̃ − x̃)                    (T1)
@@ -29,7 +29,6 @@ than 10⁻³·``rtol``·|φ|), or when a step inside the radius decreased φ by 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, Callable, Protocol
 
@@ -37,7 +36,6 @@ import numpy as np
 
 __all__ = [
     "trust_region",
-    "minimize_model",
     "TrustRegionResult",
     "TRUST_REGION_STATUS",
     "TrialSolver",
@@ -85,11 +83,13 @@ class PointFunction(Protocol):
 
 
 class Model(Protocol):
-    """``m(δ)`` → ``(value, gradient, Hessian)`` (value ∞, None, None where it is undefined). A
-    model may also offer ``minimize(lo, hi)`` → ``(δ, m(0) − m(δ))``, (T1) done its own (faster)
-    way; otherwise `minimize_model` is used."""
+    """``m(δ)`` → ``(value, gradient, Hessian)`` (value ∞, None, None where it is undefined), and
+    ``minimize(lo, hi)`` → ``(δ, m(0) − m(δ))``: (T1) over the box [lo, hi] ∋ 0 (for the IK sample's
+    model, compiled: `linkopt.analysis` ``minimize_ik_model_k``; a numpy version is the tests' reference)."""
 
     def __call__(self, d: np.ndarray) -> tuple[float, np.ndarray | None, np.ndarray | None]: ...
+
+    def minimize(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, float]: ...
 
 
 class ModelFunction(Protocol):
@@ -125,51 +125,6 @@ class TrustRegionResult:
     message: str
     success: bool
     status: int
-
-
-def minimize_model(model: Model, lo: np.ndarray, hi: np.ndarray, max_iter: int = 30) -> tuple[np.ndarray, float]:
-    """Minimize a small smooth model over the box [lo, hi] ∋ 0: projected Newton with backtracking
-    (T1). Indefinite Hessians are made positive (eigenvalues by absolute value, floored).
-
-    Returns ``(δ, m(0) − m(δ))``.
-    """
-    n = lo.size
-    x = np.zeros(n)
-    f0, g, H = model(x)
-    f = f0
-    for _ in range(max_iter):
-        act = ((x <= lo) & (g > 0)) | ((x >= hi) & (g < 0))
-        free = ~act
-        if not free.any():
-            break
-        gf = g[free]
-        if float(np.abs(gf).max()) == 0.0:
-            break
-        Hf = H[np.ix_(free, free)]
-        ev, V = np.linalg.eigh(Hf)
-        ev = np.maximum(np.abs(ev), 1e-12 * max(1.0, float(np.abs(ev).max())))
-        p = np.zeros(n)
-        p[free] = -(V @ ((V.T @ gf) / ev))
-        slope = float(g @ p)
-        if slope >= 0.0:
-            p = np.where(free, -g, 0.0)
-            slope = float(g @ p)
-        t = 1.0
-        accepted = False
-        for _ in range(40):
-            xn = np.clip(x + t * p, lo, hi)
-            fn, gn, Hn = model(xn)
-            if fn <= f + 1e-4 * float(g @ (xn - x)) and fn < math.inf:
-                accepted = True
-                break
-            t *= 0.5
-        if not accepted:
-            break
-        step = float(np.abs(xn - x).max())
-        x, f, g, H = xn, fn, gn, Hn
-        if step <= 1e-12 * max(1e-3, float(np.max(hi - lo))):
-            break
-    return x, f0 - f
 
 
 def trust_region(solver: TrialSolver, x0: np.ndarray, point: PointFunction, model_at: ModelFunction, *,
@@ -208,7 +163,7 @@ def trust_region(solver: TrialSolver, x0: np.ndarray, point: PointFunction, mode
         while radius > xtol:
             bl = np.maximum(-radius, lo_t - at)
             bu = np.minimum(radius, hi_t - at)
-            d, pred = model.minimize(bl, bu) if hasattr(model, "minimize") else minimize_model(model, bl, bu)
+            d, pred = model.minimize(bl, bu)
             step = float(np.abs(d).max()) if d.size else 0.0
             if not pred > 1e-3 * rtol * scale or step <= xtol:
                 break  # the model cannot decrease the objective any further

@@ -1,4 +1,5 @@
-r"""Levenberg–Marquardt on a manifold (paper eq. 1; Nocedal & Wright §10.3).
+r"""Levenberg–Marquardt on a manifold in plain Python (paper eq. 1; Nocedal & Wright §10.3): the independent
+reference of the compiled solver `linkopt.kinematics` runs (its kernel `lm_k` implements the same algorithm).
 
 Minimizes f(s) = ½‖r(s)‖² for a residual r (m,) with Jacobian J = ∂r/∂δ
 (m, n) taken in a tangent space, where a step δ is applied by a retraction
@@ -20,42 +21,13 @@ where ‖Jᵀr‖ ≈ σ_min‖r‖ is small but r still shrinks, LM keeps going
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["SolveResult", "levenberg_marquardt", "STATUS"]
+from linkopt.solvers import STATUS, SolveResult
 
-
-STATUS = {
-    0: "converged",
-    1: "maximum number of iterations reached",
-    2: "non-zero local minimum (the constraints cannot be satisfied here)",
-    3: "step rejected repeatedly (damping too large)",
-    4: "non-finite residual",
-}
-
-
-@dataclass
-class SolveResult:
-    """Result of a nonlinear least-squares solve (like ``scipy.optimize.OptimizeResult``).
-
-    ``x``: the final point; ``success``; ``status`` (key of `STATUS`); ``message``;
-    ``residual`` ‖r‖∞ at x; ``cost`` ½‖r‖²; ``nit`` iterations; ``nfev`` residual
-    evaluations; ``jac`` the Jacobian at x (None if not evaluated); ``fun`` r at x.
-    """
-
-    x: Any
-    success: bool
-    status: int
-    message: str
-    residual: float
-    cost: float
-    nit: int
-    nfev: int
-    fun: np.ndarray | None = None
-    jac: np.ndarray | None = None
+__all__ = ["levenberg_marquardt"]
 
 
 def levenberg_marquardt(

@@ -1,4 +1,4 @@
-r"""The constraints in plain numpy: the cross-check of the compiled kernel (tests only).
+r"""The constraints in plain numpy: the cross-check of the compiled kernel (tests only; it was linkopt.kinematics.reference).
 
 Evaluates the same C(v, s) and J = ∂C/∂δ as `constraints.evaluate` (B1, P4; equations in
 `constraints`), vectorized over the base rows of a `Layout`'s packed arrays, written
@@ -10,9 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model.spatial import quat_to_matrix
-from .constraints import Layout
-from .state import State
+from linkopt.kinematics import Layout, State
+from linkopt.model import quat_to_matrix
 
 __all__ = ["evaluate_reference"]
 
