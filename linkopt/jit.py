@@ -59,7 +59,7 @@ def njit(fn):
 
 
 #: the modules that hold kernels (their sources key the readiness stamp)
-KERNEL_MODULES = ("linkopt.solvers.kernels", "linkopt.kinematics.kernels", "linkopt.analysis.kernels")
+KERNEL_MODULES = ("linkopt.solvers._kernels", "linkopt.kinematics._kernels", "linkopt.analysis._kernels")
 
 
 def cache_dir() -> Path | None:

@@ -120,7 +120,7 @@ def test_the_stamp_changes_with_the_install_path_and_a_touched_source(tmp_path):
     shutil.copytree(ROOT / "linkopt", copy / "linkopt", ignore=shutil.ignore_patterns("__pycache__"))
     there = kernels_stamp(copy)
     assert there != here  # numba keys its cache on the folder: a second install compiles again
-    source = copy / "linkopt" / "analysis" / "kernels.py"
+    source = copy / "linkopt" / "analysis" / "_kernels.py"
     os.utime(source, (source.stat().st_atime, source.stat().st_mtime + 10))
     assert kernels_stamp(copy) != there
 

@@ -10,7 +10,7 @@ from . import (
     budget,
     design,
     grid,
-    kernels,
+    _kernels,
     local,
     locate,
     reach,
@@ -24,14 +24,14 @@ from . import (
 )
 
 # the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
-__all__ = [*budget.__all__, *design.__all__, *grid.__all__, *kernels.__all__, *local.__all__, *locate.__all__,
+__all__ = [*budget.__all__, *design.__all__, *grid.__all__, *_kernels.__all__, *local.__all__, *locate.__all__,
            *reach.__all__, *robustness.__all__, *samples.__all__, *singularity.__all__, *sweep.__all__,
            *thresholds.__all__, *trajectory.__all__, *warmup.__all__]
 
 from .budget import *  # noqa: E402,F401,F403
 from .design import *  # noqa: E402,F401,F403
 from .grid import *  # noqa: E402,F401,F403
-from .kernels import *  # noqa: E402,F401,F403
+from ._kernels import *  # noqa: E402,F401,F403
 from .local import *  # noqa: E402,F401,F403
 from .locate import *  # noqa: E402,F401,F403
 from .reach import *  # noqa: E402,F401,F403

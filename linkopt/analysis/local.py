@@ -23,7 +23,7 @@ from ..kinematics import (
 )
 from ..model import Mechanism
 from ..numerics import reciprocal
-from .kernels import local_k, sigma_gradients_k
+from ._kernels import local_k, sigma_gradients_k
 from .singularity import SingularityMeasure
 
 __all__ = ["LocalQuantities", "sigma_derivatives", "measure_with_gradient", "ee_residual"]

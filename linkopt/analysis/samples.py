@@ -63,7 +63,7 @@ from ..kinematics import (
 from ..kinematics import motor_values as motor_values_of
 from ..model import Mechanism
 from ..solvers import minimize_bfgs, trust_region
-from .kernels import ik_model_k, minimize_ik_model_k
+from ._kernels import ik_model_k, minimize_ik_model_k
 from .local import LocalQuantities, ee_residual
 from .singularity import SingularityMeasure
 from .thresholds import Thresholds, barrier, barrier_grad
@@ -145,7 +145,7 @@ class FKContinuation(Continuation):
 # --------------------------------------------------------------------------- the local models
 class _SingModel:
     """The data of F(δ) = 1/σ_F(δ) + 1/σ_B(δ), with σ_F(δ)² = σ_F² + 2σ_F g_F·δ and σ_B(δ) =
-    σ_B + g_B·δ (F = ∞ where a modelled σ reaches 0; evaluated in `kernels.ik_model_k`).
+    σ_B + g_B·δ (F = ∞ where a modelled σ reaches 0; evaluated in `_kernels.ik_model_k`).
 
     σ_F² is the linear one because a forward singularity is a fold of the FK in motor space,
     where σ_F ∝ √(distance); a backward one is regular for the FK, σ_B ∝ distance. Both agree
@@ -161,7 +161,7 @@ class _SingModel:
 class _IKModel:
     """m(δ) = ½‖C + J_r δ‖² + f_c(F(δ))  (see module docstring); without ``sing``, Gauss–Newton
     for f_BK alone (where f_sing is far below α−). Evaluated and minimized by compiled kernels
-    (`kernels.ik_model_k`, `kernels.minimize_ik_model_k`)."""
+    (`_kernels.ik_model_k`, `_kernels.minimize_ik_model_k`)."""
 
     def __init__(self, C: np.ndarray, Jr: np.ndarray, sing: _SingModel | None, th: Thresholds):
         self.C, self.Jr, self.sing, self.th = C, np.ascontiguousarray(Jr), sing, th

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kernels import culled3_k
+from ._kernels import culled3_k
 
 __all__ = ["Thresholds", "barrier", "barrier_grad"]
 

@@ -44,7 +44,7 @@ length L and the Jacobian is taken with respect to the homogenized tangent
     ∂P4 = (x ∂y − y ∂x) / (x² + y²),      ∂P5/∂θ_B = (R_B r) × e_k / L.
 
 Shapes: C is (m,), J is (m, 6n) with n moving bodies. The rows are evaluated by
-one compiled kernel (`kernels.constraints_k`) over the packed index arrays of `Layout`.
+one compiled kernel (`_kernels.constraints_k`) over the packed index arrays of `Layout`.
 """
 
 from __future__ import annotations
@@ -54,7 +54,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import GROUND, Mechanism, body_rotation_reading, cone_reading, joint_angle, joint_vector
-from .kernels import constraints_k
+from ._kernels import constraints_k
 from .state import State
 
 __all__ = [
@@ -90,7 +90,7 @@ class Layout:
     pre-divided by L: γ = 1/L, r = at/L); angle rows (P4) combine two or three
     auxiliary base rows. Rows ``0 … n_direct−1`` of C are base rows, the rest
     are angle rows. Body index ``n_bodies`` stands for the ground (identity,
-    origin). ``packed`` is what the compiled kernels take (`kernels` docstring).
+    origin). ``packed`` is what the compiled kernels take (`_kernels` docstring).
     """
 
     kind: str
@@ -237,7 +237,7 @@ def evaluate(lay: Layout, state: State, targets: np.ndarray | None = None, jac: 
     Base rows (B1) and their derivatives, with f = R_F u, G_B = R_B r^B, G_A = R_A r^A:
     ∂β/∂x̃_B = L γ f = −∂β/∂x̃_A, ∂β/∂θ_B = G_B × f, ∂β/∂θ_A = f × (G_A + [F = A] g).
     Angle rows: ∂(atan2(y, x)) = (x ∂y − y ∂x)/(x² + y²), x = √(x1² + x2²) for spherical angle 1.
-    Compiled (`kernels.constraints_k`); a numpy version (tests/reference) is its cross-check.
+    Compiled (`_kernels.constraints_k`); a numpy version (tests/reference) is its cross-check.
     """
     tg = lay.no_targets if targets is None else np.ascontiguousarray(targets, dtype=float)
     C, J = constraints_k(*lay.packed, np.ascontiguousarray(state.positions), np.ascontiguousarray(state.quaternions),

@@ -69,7 +69,7 @@ from .constraints import (
     measure,
 )
 from ..solvers import sigma_min_k
-from .kernels import continue_k, lm_k, step_k, walk_k
+from ._kernels import continue_k, lm_k, step_k, walk_k
 from .limits import within_joint_limits
 from .state import State, rest_state
 
@@ -120,7 +120,7 @@ def _state(s: State) -> tuple[np.ndarray, np.ndarray]:
 def solve_layout(lay: Layout, values, start: State, *, tol: float = 1e-12, gtol: float = 1e-10,
                  max_iter: int = 100, lam0: float = 1e-8, max_step: float | None = None) -> SolveResult:
     """C(values, s) = 0 by Levenberg–Marquardt from ``start`` (Nielsen's damping and
-    the stopping rules of `linkopt.solvers.SolveResult`'s statuses, compiled: `kernels.lm_k`); ``x`` is the `State`."""
+    the stopping rules of `linkopt.solvers.SolveResult`'s statuses, compiled: `_kernels.lm_k`); ``x`` is the `State`."""
     tg = np.ascontiguousarray(values, dtype=float)
     P, Q, status, res, cost, nit, nfev, r, J = lm_k(*lay.packed, *_state(start), tg, float(tol), float(gtol),
                                                     int(max_iter), float(lam0),
@@ -209,7 +209,7 @@ def follow_path(mech: Mechanism, kind: str, target, start: State | None, start_v
     """The path (module docstring) of system ``kind`` from ``start`` (default: rest) at
     ``start_values`` (default: measured) to ``target`` (SI). ``max_steps`` bounds accepted plus
     refused steps; ``min_sigma``: stop (a failure) once σ_min(J) falls below it. The loop is
-    compiled (`kernels.walk_k`)."""
+    compiled (`_kernels.walk_k`)."""
     lay, s, v0, D, total = _path_start(mech, kind, target, start, start_values)
     if total == 0.0:
         return _in_place(lay, s, v0, np.asarray(target, dtype=float), rules.tol)
@@ -234,7 +234,7 @@ def _path_start(mech: Mechanism, kind: str, target, start: State | None, start_v
 
 def _walk(lay: Layout, s: State, v0: np.ndarray, D: np.ndarray, total: float, rules: StepRules, max_steps: int,
           min_sigma: float) -> tuple:
-    """`kernels.walk_k` from ``s`` at ``v0`` along ``D`` (``total`` its homogenized length):
+    """`_kernels.walk_k` from ``s`` at ``v0`` along ``D`` (``total`` its homogenized length):
     ``(P, Q, J, σ_min, t, status, reason, steps, rejected, nit, nfev)``."""
     _, J = evaluate(lay, s, v0)
     return walk_k(*lay.packed, *_state(s), J, sigma_min_k(J), np.ascontiguousarray(v0), np.ascontiguousarray(D),
@@ -242,7 +242,7 @@ def _walk(lay: Layout, s: State, v0: np.ndarray, D: np.ndarray, total: float, ru
 
 
 def _path_message(reason: int, t: float, sig: float, max_steps: int, min_sigma: float) -> str:
-    """What stopped a path (`kernels.walk_k`'s reason)."""
+    """What stopped a path (`_kernels.walk_k`'s reason)."""
     if reason == 1:  # the caller's floor: this close to a singularity counts as a wall
         return f"stopped at {100 * t:.4g}% of the path: σ_min = {sig:.2e} fell below the floor {min_sigma:.2e}"
     if reason == 2:
@@ -350,7 +350,7 @@ class Continuation:
 
     def _continue(self, x: np.ndarray, total: float):
         """The continuation steps from the accepted state, reusing its J, σ_min and ds/dv
-        (compiled: `kernels.continue_k`). Returns ``(t, state at t, None)`` where a step is
+        (compiled: `_kernels.continue_k`). Returns ``(t, state at t, None)`` where a step is
         refused (the path takes over from there), or ``(1, state, (state, J))``."""
         t, P, Q, done, J = continue_k(*self.lay.packed, *_state(self.s), self.sigma,
                                       np.ascontiguousarray(self.dsdv), self.x, np.ascontiguousarray(x), total,

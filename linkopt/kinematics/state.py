@@ -9,8 +9,8 @@ the 6·n-dimensional tangent space, *homogenized* by the reference length L
     retract(s, δ):  x_i ← x_i + L δx̃_i,   q_i ← normalize(q(δθ_i) ⊗ q_i).  (T2)
 
 Quaternions are only ever updated by the exponential map, so the Jacobians
-contain no quaternion-norm null space. Both maps are compiled (`kernels.retract_k`,
-`kernels.difference_k`).
+contain no quaternion-norm null space. Both maps are compiled (`_kernels.retract_k`,
+`_kernels.difference_k`).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import numpy as np
 
 from ..model import Mechanism
 from ..model.spatial import quat_to_matrix
-from .kernels import difference_k, retract_k
+from ._kernels import difference_k, retract_k
 
 __all__ = ["State", "rest_state", "retract", "difference"]
 

@@ -11,7 +11,7 @@ these; their derivatives (G1) need u and v.
 from __future__ import annotations
 
 import numpy as np
-from .kernels import min_singular_triplet_k, sigma_min_k
+from ._kernels import min_singular_triplet_k, sigma_min_k
 
 __all__ = ["sigma_min", "min_singular_triplet"]
 
@@ -27,7 +27,7 @@ def min_singular_triplet(J: np.ndarray) -> tuple[float, np.ndarray | None, np.nd
     The smallest eigenpair of JᵀJ alone (LAPACK's subset eigensolver dsyevx: 4× faster than a
     full SVD at 63 × 54), with u = J v / σ. Squaring costs precision only where σ_min is tiny next
     to ‖J‖ (σ_min² below 1e-10 ‖J‖², i.e. σ_min/‖J‖ < 1e-5): there the full SVD is used.
-    Compiled: `kernels.min_singular_triplet_k`.
+    Compiled: `_kernels.min_singular_triplet_k`.
     """
     m, n = J.shape
     if m < n:

@@ -2,7 +2,7 @@ r"""The constraints in plain numpy: the cross-check of the compiled kernel (test
 
 Evaluates the same C(v, s) and J = ∂C/∂δ as `constraints.evaluate` (B1, P4; equations in
 `constraints`), vectorized over the base rows of a `Layout`'s packed arrays, written
-independently of `kernels.constraints_k`: rotation matrices by `spatial.quat_to_matrix`,
+independently of `_kernels.constraints_k`: rotation matrices by `spatial.quat_to_matrix`,
 cross products by ``numpy.cross``, the angle rows' derivative by the quotient rule.
 """
 

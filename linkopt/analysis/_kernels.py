@@ -8,7 +8,7 @@ derivatives of σ_min (G1), and the minimizer of the IK sample's model (eq. 4', 
 
 `minimize_ik_model_k` is (T1) of `solvers.trust_region` (projected Newton with backtracking) on that
 model, the model being `samples._IKModel` (without the singular term when ``full`` is False).
-Layouts are passed packed (`kinematics.kernels` docstring); shapes: C (m,), J_r (m, k),
+Layouts are passed packed (`kinematics._kernels` docstring); shapes: C (m,), J_r (m, k),
 δ (k,) homogenized motors, D (6n, k).
 """
 
