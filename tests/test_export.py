@@ -20,7 +20,8 @@ from typer.testing import CliRunner
 import linkopt
 from linkopt.cli import app
 from linkopt.cli import export as _export  # noqa: F401  (registers the command until cli/__init__ imports it)
-from linkopt.io import mjcf_document, spanning_tree, urdf_document
+from linkopt.io import mjcf_document, urdf_document
+from linkopt.model import spanning_tree
 from linkopt.kinematics import (
     end_effector_values,
     motor_values,

@@ -17,7 +17,6 @@ from .examples import (
 )
 from .mjcf import (
     mjcf_document,
-    spanning_tree,
 )
 from .reader import (
     load_mechanism,
@@ -27,7 +26,6 @@ from .report import (
     check_report,
     dense_rows,
     edge_warning,
-    free_motions,
     info_report,
     joint_hits,
     named,
@@ -69,7 +67,6 @@ __all__ = [
     "csv_text",
     "dense_rows",
     "edge_warning",
-    "free_motions",
     "info_report",
     "joint_hits",
     "verdict",
@@ -81,7 +78,6 @@ __all__ = [
     "format_table",
     "write_table",
     "mjcf_document",
-    "spanning_tree",
     "urdf_document",
     "Example",
     "DOCUMENTS",

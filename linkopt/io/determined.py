@@ -1,9 +1,9 @@
 """The rank check of a loaded mechanism: its mobility, then FK and BK Jacobians at rest of full column rank.
 
 With J (m, 6n) a constraint Jacobian at the rest state (`linkopt.kinematics`),
-the free motions are the right singular vectors of singular values below
-1e-9 · max(1, σ_max); a body takes part where their share of its 6 columns
-exceeds 1e-6. A Jacobian that is not finite (or whose SVD does not converge) is
+the free motions are its null space by the rank rule (M2) of `linkopt.kinematics.null_space`
+(singular values below 1e-9 · max(1, σ_max) count as zero); a body takes part where their share
+of its 6 columns exceeds 1e-6. A Jacobian that is not finite (or whose SVD does not converge) is
 reported as a `MechanismError`, never raised as a numerical exception.
 
 Mobility: with J_j the joints' rows only (C_FK without its motor rows), the
@@ -11,10 +11,8 @@ mechanism has DOF = 6n − rank J_j free motions with the motors free; it must
 have exactly one per motor. DOF < n_motors is *locked*: the message names the
 bodies that cannot move (no share in the free motions), the motors that cannot
 turn (motor row g_k with g_k · v = 0 for every free motion v), the joints of its
-closed loops (the joints that are not bridges of the body graph) and, where the
-loop's revolute axes show it, the joint at fault: all axes of a loop but one
-parallel (a planar loop), or all but one through one point c (a spherical loop,
-c the least-squares point of the other axis lines, Σ (I − d dᵀ)(c − p) = 0).
+closed loops and, where the loop's revolute axes show it, the joint at fault
+(`linkopt.model.loop_joints`, `linkopt.model.faulty_loop_axis`, (T3)).
 DOF > n_motors is *over-mobile*: the free motions left with the motors locked
 (the FK rank check below) name the bodies.
 """
@@ -23,8 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..kinematics import evaluate, layout, rest_state
-from ..model import Mechanism
+from ..kinematics import RANK_TOL, evaluate, layout, null_space, rest_state
+from ..model import Mechanism, faulty_loop_axis, loop_joints
 from .checks import Context
 from .messages import count_noun
 
@@ -56,7 +54,7 @@ def check_determined(mech: Mechanism, root: Context, doc: dict) -> None:
                            "and axes for extreme values") from None
         sv_full = np.zeros(n)
         sv_full[: len(sv)] = sv
-        tol = 1e-9 * max(1.0, float(sv_full[0]))
+        tol = RANK_TOL * max(1.0, float(sv_full[0]))
         free = int(np.sum(sv_full < tol))
         if free == 0:
             continue
@@ -90,18 +88,6 @@ def check_determined(mech: Mechanism, root: Context, doc: dict) -> None:
         raise where.error(msg)
 
 
-def _null_space(J: np.ndarray, tol_factor: float = 1e-9) -> np.ndarray:
-    """The free motions of ``J`` as rows ``(k, n)`` (orthonormal), rank as in the module docstring."""
-    n = J.shape[1]
-    if J.shape[0] == 0:
-        return np.eye(n)
-    sv, V = np.linalg.svd(J)[1:]
-    sv_full = np.zeros(n)
-    sv_full[: len(sv)] = sv
-    free = int(np.sum(sv_full < tol_factor * max(1.0, float(sv_full[0]))))
-    return V[n - free:]
-
-
 def _mobility(mech: Mechanism, s0, cj: Context, doc: dict) -> int:
     """DOF with the motors free (module docstring); a locked mechanism is an error at ``joints``."""
     lay = layout(mech, "fk")
@@ -110,7 +96,7 @@ def _mobility(mech: Mechanism, s0, cj: Context, doc: dict) -> int:
     if not np.all(np.isfinite(J)):
         return mech.n_motors  # the rank check below says so
     try:
-        null = _null_space(np.delete(J, lay.target_rows, axis=0))
+        null = null_space(np.delete(J, lay.target_rows, axis=0))
     except np.linalg.LinAlgError:
         return mech.n_motors
     dof = null.shape[0]
@@ -120,7 +106,7 @@ def _mobility(mech: Mechanism, s0, cj: Context, doc: dict) -> int:
     still = [mech.bodies[i] for i in np.flatnonzero(share <= 1e-6)]
     turn = np.abs(J[lay.target_rows] @ null.T).max(axis=1) if dof else np.zeros(mech.n_motors)
     stuck = [m.name for m, t in zip(mech.motors, turn) if t <= 1e-6]
-    loops = _loop_joints(mech)
+    loops = loop_joints(mech)
     msg = (f"the mechanism is locked at rest: with the motors free it has {count_noun(dof, 'free motion')}, "
            f"it needs {mech.n_motors} (one per motor: {', '.join(m.name for m in mech.motors)})")
     if still:
@@ -128,7 +114,7 @@ def _mobility(mech: Mechanism, s0, cj: Context, doc: dict) -> int:
     if stuck:
         msg += f"; motor{'s' if len(stuck) > 1 else ''} {', '.join(stuck)} cannot turn"
     where = cj
-    fault = _faulty_axis(mech, loops)
+    fault = faulty_loop_axis(mech, loops)
     if fault is not None:
         ji, why = fault
         msg += f"; joint {mech.joints[ji].name!r}: {why}"
@@ -137,58 +123,3 @@ def _mobility(mech: Mechanism, s0, cj: Context, doc: dict) -> int:
         msg += f"; check the axes and locations of the joints of its closed loops: " \
                f"{', '.join(mech.joints[i].name for i in loops)}"
     raise where.error(msg)
-
-
-def _loop_joints(mech: Mechanism) -> list[int]:
-    """The joints on a closed loop of the body graph (the ground a node): those that are not bridges."""
-    edges = [(j.body_a, j.body_b) for j in mech.joints]
-
-    def connected(skip: int, a: int, b: int) -> bool:
-        seen, todo = {a}, [a]
-        while todo:
-            x = todo.pop()
-            for k, (p, q) in enumerate(edges):
-                if k != skip and x in (p, q):
-                    y = q if x == p else p
-                    if y not in seen:
-                        seen.add(y)
-                        todo.append(y)
-        return b in seen
-
-    return [k for k, (a, b) in enumerate(edges) if a == b or connected(k, a, b)]
-
-
-def _faulty_axis(mech: Mechanism, loops: list[int]):
-    """``(joint index, reason)`` of a revolute axis at odds with the others of the loops, or None."""
-    rev = [i for i in loops if mech.joints[i].type == "revolute"]
-    if len(rev) < 3:
-        return None
-    d = np.array([mech.joints[i].axis for i in rev])
-    p = np.array([mech.joints[i].at for i in rev])
-    ls, unit = mech.units.length_scale, mech.units.length
-    tol = 1e-6 * mech.reference_length
-    for k, i in enumerate(rev):
-        others = [m for m in range(len(rev)) if m != k]
-        par = np.abs(np.cross(d[others], d[others[0]])).max() < 1e-9
-        if par and np.linalg.norm(np.cross(d[k], d[others[0]])) > 1e-9:
-            return i, (f"its axis {_vec(d[k])} is not parallel to the other revolute axes of the loop "
-                       f"{_vec(d[others[0]])}: a planar loop moves only with parallel axes")
-        if len(others) < 3 or par:
-            continue
-        P = np.eye(3)[None] - d[others, :, None] * d[others, None, :]
-        A, b = P.sum(0), np.einsum("kij,kj->i", P, p[others])
-        if np.linalg.eigvalsh(A)[0] < 1e-6:
-            continue
-        c = np.linalg.solve(A, b)
-        if np.max(np.linalg.norm(np.einsum("kij,kj->ki", P, c - p[others]), axis=1)) > tol:
-            continue
-        miss = float(np.linalg.norm((np.eye(3) - np.outer(d[k], d[k])) @ (c - p[k])))
-        if miss > tol:
-            return i, (f"its axis misses the point {_vec(c / ls)} {unit} where the other revolute axes of the "
-                       f"loop meet, by {miss / ls:.4g} {unit}: a spherical loop moves only with every axis "
-                       "through one centre")
-    return None
-
-
-def _vec(v) -> str:
-    return "[" + ", ".join(f"{x:.4g}" for x in np.where(np.abs(v) < 1e-12, 0.0, v)) + "]"

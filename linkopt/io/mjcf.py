@@ -5,7 +5,7 @@ identity rotation at ``qpos = 0``, as in linkopt's rest pose, so MuJoCo's ``xpos
 body are linkopt's state of it, joint positions are the file's ``at`` and ``qpos = 0`` is the
 assembled rest pose.
 
-The tree (`spanning_tree`): a spanning tree of the joint graph grown from the ground, taking
+The tree (`linkopt.model.spanning_tree`): a spanning tree of the joint graph grown from the ground, taking
 motors first, then fixed, prismatic, cylindrical and universal joints, then revolute, and
 spherical joints last, so that the joints left out (the *cuts*, one per loop) are spherical
 where possible. A tree joint becomes MuJoCo joints whose ``qpos`` equals the file's angles
@@ -36,25 +36,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import MechanismError
-from ..model import BODY_ROTATIONS, GROUND, Mechanism
+from ..model import BODY_ROTATIONS, GROUND, Mechanism, spanning_tree
 
-__all__ = ["TreeEdge", "Closure", "spanning_tree", "mjcf_document", "closure_text"]
+__all__ = ["Closure", "mjcf_document", "closure_text"]
 
-# the order in which joints join the tree: lower first (spherical last, so they are the cuts)
-_PRIORITY = {"fixed": 1, "prismatic": 1, "cylindrical": 1, "universal": 1, "revolute": 2, "spherical": 3}
 _OMEGA = 2 * np.pi * 20.0  # rad/s: the motors' bandwidth (position gains)
 _CLOSURE = {"spherical": "connect", "revolute": "2 connect", "fixed": "weld"}  # else "closure body + weld"
-
-
-@dataclass(frozen=True)
-class TreeEdge:
-    """Joint ``joint`` (index) in the tree, from body ``parent`` to ``child``; ``forward``: parent is body A."""
-
-    joint: int
-    parent: int
-    child: int
-    forward: bool
 
 
 @dataclass(frozen=True)
@@ -64,45 +51,6 @@ class Closure:
     joint: str
     type: str
     equality: str
-
-
-def spanning_tree(mech: Mechanism) -> tuple[list[TreeEdge], list[int]]:
-    """The tree edges (parents before children, from the ground) and the cut joints (indices)."""
-    motor_joints = {m.joint for m in mech.motors}
-    order = sorted(range(len(mech.joints)),
-                   key=lambda i: (0 if i in motor_joints else _PRIORITY[mech.joints[i].type], i))
-    root = {}
-
-    def find(b):
-        while root.get(b, b) != b:
-            b = root[b]
-        return b
-
-    tree, cuts = set(), []
-    for i in order:
-        j = mech.joints[i]
-        ra, rb = find(j.body_a), find(j.body_b)
-        if ra == rb:
-            cuts.append(i)
-        else:
-            root[ra] = rb
-            tree.add(i)
-    edges, seen, frontier = [], {GROUND}, [GROUND]
-    while frontier:
-        b = frontier.pop(0)
-        for i in sorted(tree):
-            j = mech.joints[i]
-            if b in (j.body_a, j.body_b):
-                other = j.body_b if b == j.body_a else j.body_a
-                if other not in seen:
-                    seen.add(other)
-                    frontier.append(other)
-                    edges.append(TreeEdge(i, b, other, b == j.body_a))
-    lost = [mech.bodies[k] for k in range(mech.n_bodies) if k not in seen]
-    if lost:
-        raise MechanismError(f"bodies {', '.join(lost)} are not connected to the ground {mech.ground!r} by joints; "
-                             "an MJCF tree must reach every body", file=mech.source, path="joints")
-    return edges, sorted(cuts)
 
 
 def _v(x) -> str:

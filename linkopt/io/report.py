@@ -13,6 +13,7 @@ from ..kinematics import (
     State,
     end_effector_values,
     evaluate,
+    free_motions,
     layout,
     limit_phrase,
     motor_values,
@@ -23,7 +24,7 @@ from .writer import limits_document
 
 __all__ = ["pose_report", "named", "parse_assignments", "check_report", "verdict", "limit_report", "joint_hits",
            "info_report",
-           "free_motions", "dense_rows", "edge_warning"]
+           "dense_rows", "edge_warning"]
 
 
 def named(names, values) -> dict[str, float]:
@@ -264,15 +265,6 @@ def _reach_sentences(mech: Mechanism, ev, reach: ReachSummary) -> list[str]:
                    + "; ".join(f"stopped by {why} at " + ", ".join(_pt(mech, ev.targets[i]) for i in idx)
                                for why, idx in groups.items()))
     return out
-
-
-def free_motions(J: np.ndarray) -> int:
-    """Columns − rank of ``J``, the rank as in the loader's check (σ < 1e-9 · max(1, σ_max) is zero)."""
-    n = J.shape[1]
-    if J.shape[0] == 0:
-        return n
-    sv = np.linalg.svd(J, compute_uv=False)
-    return n - int(np.sum(sv >= 1e-9 * max(1.0, float(sv[0]))))
 
 
 def _summary(description: str) -> str:

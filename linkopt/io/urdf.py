@@ -1,6 +1,6 @@
 """A mechanism's kinematic tree as URDF: URDF cannot close loops, so the cut joints are listed, not written.
 
-The tree is `linkopt.io.mjcf.spanning_tree`'s (the same joints are cut as in the MJCF export).
+The tree is `linkopt.model.spanning_tree`'s (the same joints are cut as in the MJCF export).
 Links are named as the bodies, the ground being the root; each link's frame sits at its tree
 joint's location with the world's orientation (lengths in metres, angles in radians, the file's
 rest pose at zero joint values). Joints: revolute → ``revolute`` (with the motor's range as its
@@ -18,8 +18,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from ..model import GROUND, Mechanism
-from .mjcf import TreeEdge, spanning_tree
+from ..model import GROUND, Mechanism, TreeEdge, spanning_tree
 
 __all__ = ["urdf_document"]
 
