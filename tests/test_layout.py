@@ -13,7 +13,7 @@ PKG = Path(__file__).resolve().parents[1] / "linkopt"
 
 #: low to high; a module may import from its own layer and the ones before it
 LAYERS = [
-    {"errors", "atomic", "jit", "numerics", "version", "solvers"},
+    {"errors", "atomic", "jit", "version", "solvers"},
     {"model"},
     {"kinematics"},
     {"analysis"},

@@ -36,7 +36,7 @@ from ..kinematics import (
     within_joint_limits,
 )
 from ..model import SYSTEMS, Mechanism, System
-from ..numerics import sensitivity_matrix
+from ..solvers import sensitivity_matrix
 from .grid import motor_space_scale, target_grid
 from .locate import SingularPoint, locate_singularity
 from .samples import (

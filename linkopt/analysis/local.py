@@ -22,7 +22,7 @@ from ..kinematics import (
     retract,
 )
 from ..model import Mechanism
-from ..numerics import reciprocal
+from ..solvers import reciprocal
 from ._kernels import local_k, sigma_gradients_k
 from .singularity import SingularityMeasure
 

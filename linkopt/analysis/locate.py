@@ -19,8 +19,7 @@ import numpy as np
 
 from ..kinematics import Continuation, State, evaluate, layout, measure, motor_values
 from ..model import SYSTEMS, Mechanism, System
-from ..numerics import sensitivity_matrix
-from ..solvers import min_singular_triplet
+from ..solvers import min_singular_triplet, sensitivity_matrix
 from .local import sigma_derivatives
 
 __all__ = ["SingularPoint", "locate_singularity"]

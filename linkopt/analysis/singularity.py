@@ -19,8 +19,7 @@ from dataclasses import dataclass
 
 from ..kinematics import State, evaluate, layout
 from ..model import Mechanism, System
-from ..numerics import reciprocal
-from ..solvers import sigma_min
+from ..solvers import reciprocal, sigma_min
 
 __all__ = ["SingularityMeasure", "sigma_min", "sigma_min_fk", "sigma_min_bk", "singularity_measure", "f_sing"]
 

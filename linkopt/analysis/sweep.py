@@ -54,8 +54,7 @@ from ..kinematics import (
     target_jacobian,
 )
 from ..model import Mechanism
-from ..numerics import reciprocal
-from ..solvers import sigma_min
+from ..solvers import reciprocal, sigma_min
 from .grid import snake_order
 
 __all__ = ["Sweep", "sweep_backward", "sweep_forward", "DenseResult", "dense_check", "grid_axes"]

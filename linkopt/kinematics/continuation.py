@@ -59,8 +59,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..model import Mechanism
-from ..numerics import sensitivity_matrix
-from ..solvers import STATUS, SolveResult, sigma_min
+from ..solvers import STATUS, SolveResult, sensitivity_matrix, sigma_min, sigma_min_k
 from .constraints import (
     Layout,
     evaluate,
@@ -68,7 +67,6 @@ from .constraints import (
     layout,
     measure,
 )
-from ..solvers import sigma_min_k
 from ._kernels import continue_k, lm_k, step_k, walk_k
 from .limits import within_joint_limits
 from .state import State, rest_state

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import Mechanism
-from ..numerics import sensitivity_matrix
+from ..solvers import sensitivity_matrix
 from .constraints import evaluate, layout, target_jacobian
 from .state import State
 

@@ -1,4 +1,5 @@
-r"""The smallest singular value of a Jacobian, alone or with its singular vectors.
+r"""The smallest singular value of a Jacobian, alone or with its singular vectors; the normal-equation
+solve of the implicit function theorem (eq. 2); 1/σ.
 
 For an m × n matrix J (m ≥ n), σ_min = σ_n(J) and its singular vectors u (m,), v (n,) satisfy
 
@@ -6,14 +7,21 @@ For an m × n matrix J (m ≥ n), σ_min = σ_n(J) and its singular vectors u (m
 
 σ_min = 0 (no vectors) when m < n: J is then rank-deficient. f_sing (eq. 3) is made of two of
 these; their derivatives (G1) need u and v.
+
+    ds/dv = −(JᵀJ)⁻¹ Jᵀ G   (J (m, n), G (m, k) → (n, k); −lstsq(J, G) where JᵀJ is singular)     (eq. 2)
+
+computed by the one compiled kernel the hot path also runs (`_kernels.sensitivity_k`).
 """
 
 from __future__ import annotations
 
-import numpy as np
-from ._kernels import min_singular_triplet_k, sigma_min_k
+import math
 
-__all__ = ["sigma_min", "min_singular_triplet"]
+import numpy as np
+
+from ._kernels import min_singular_triplet_k, sensitivity_k, sigma_min_k
+
+__all__ = ["sigma_min", "min_singular_triplet", "sensitivity_matrix", "reciprocal"]
 
 
 def sigma_min(J: np.ndarray) -> float:
@@ -34,3 +42,13 @@ def min_singular_triplet(J: np.ndarray) -> tuple[float, np.ndarray | None, np.nd
         return 0.0, None, None
     sig, u, v = min_singular_triplet_k(np.ascontiguousarray(J, dtype=float))
     return float(sig), u, v
+
+
+def sensitivity_matrix(J: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """−(JᵀJ)⁻¹ Jᵀ G (eq. 2), ``(n, k)``; ``−lstsq(J, G)`` where JᵀJ is singular."""
+    return sensitivity_k(np.ascontiguousarray(J, dtype=float), np.ascontiguousarray(G, dtype=float))
+
+
+def reciprocal(x: float) -> float:
+    """1/x for a singular value x; ∞ where x ≤ 0 (the two terms of f_sing, eq. 3)."""
+    return 1.0 / x if x > 0 else math.inf
