@@ -21,18 +21,20 @@ HERE = Path(__file__).resolve().parent
 import five_bar_closed_form as cf  # noqa: E402
 
 from linkopt.analysis import (  # noqa: E402
-    REACH_TOL,
     dense_check,  # noqa: E402
     design_thresholds,
     evaluate_design,
 )
 from linkopt.cli import app  # noqa: E402
 from linkopt.io import (  # noqa: E402
-    check_report,  # noqa: E402
+    check_document,  # noqa: E402
     load_mechanism,
     parse_mechanism,
     resolve_config,
 )
+from linkopt.analysis.samples import REACH_TOL  # noqa: E402
+from linkopt.analysis.terms import locate_singularities  # noqa: E402
+from linkopt.usecases import check_design  # noqa: E402
 
 ROOT = HERE.parent
 FIVE_BAR = ROOT / "mechanisms" / "five_bar.yaml"
@@ -89,7 +91,7 @@ class Case:
         self.th = design_thresholds(self.mech, self.cfg)
         self.ev = evaluate_design(self.mech, self.cfg, thresholds=self.th)
         self.dense = dense_check(self.mech, self.th.alpha_minus, dense) if dense else None
-        self.report = check_report(self.mech, self.ev, self.dense)
+        self.report = check_document(check_design(self.mech, self.cfg, dense=self.dense, evaluation=self.ev))
 
 
 @pytest.fixture(scope="module")
@@ -113,7 +115,7 @@ def test_crossing_box_fails_with_adversarial_samples_at_the_forward_curve():
     settle where f_sing = α_t, come within a few percent of the box from the singular curve."""
     case = Case(five_bar_text(extra="config: {sampling: {alpha_factor: 4}}\n"), "crossing4.yaml", dense=None)
     ev = case.ev
-    assert not ev.passes and ev.singularity > 0
+    assert not ev.passes and ev.parts["singularity"] > 0
     forward = [s for s in ev.adversarial if s.f_sing_culled > 0 and s.measure.kind == "fk"]
     assert len(forward) >= 4
     diag = float(np.hypot(60.0, 60.0))
@@ -130,7 +132,7 @@ def test_crossing_box_fails_with_adversarial_samples_at_the_forward_curve():
 def test_crossing_box_default_thresholds(crossing):
     ev = crossing.ev
     assert not ev.passes
-    assert ev.singularity > 0 and ev.reachability > 0
+    assert ev.parts["singularity"] > 0 and ev.parts["reachability"] > 0
     for t, ik, adv in zip(ev.targets, ev.ik, ev.adversarial):
         if adv.f_sing_culled > 0 and adv.measure.kind == "fk":
             # the adversarial sample moved towards the singularity, inside the box, on the rest side
@@ -152,8 +154,6 @@ def test_located_forward_singularity_is_on_the_closed_form_curve(crossing):
     """From the worst forward-flagged adversarial sample (default α−, some 7 mm off the curve),
     locate_singularity walks by BK onto the curve: the closed form's forward-singularity measure
     vanishes there (to 1e-6 of its value at the sample) and the point is on the sampled curve."""
-    from linkopt.analysis import locate_singularities
-
     pts = locate_singularities(crossing.mech, crossing.ev)
     fwd = [p for p in pts if p.kind == "fk"]
     assert len(fwd) == 1 and fwd[0].success and fwd[0].nit <= 10
@@ -170,7 +170,7 @@ def test_located_forward_singularity_is_on_the_closed_form_curve(crossing):
     assert dist_to_curve(worst.b / MM) > dist_to_curve(p)
     assert np.all(p >= [-30 - 1e-9, 50 - 1e-9]) and np.all(p <= [30 + 1e-9, 110 + 1e-9])
     # and check reports it, in the verdict and the JSON
-    rep = check_report(crossing.mech, crossing.ev, None, pts)
+    rep = check_document(check_design(crossing.mech, crossing.cfg, evaluation=crossing.ev))
     assert any("singular at" in line and "forward" in line for line in rep["verdict"])
     sp = [q for q in rep["singular_points"] if q["kind"] == "forward"][0]
     assert sp["located"] and sp["end_effector"]["x"] == pytest.approx(p[0])
@@ -180,7 +180,6 @@ def test_locate_backward_singularity_and_a_box_edge(crossing):
     """Five-bar, backward (a leg stretched straight, at the workspace's edge): located in motor
     space, σ_min BK falls by 1e-6 while σ_min FK stays. Neck: the forward singularity lies beyond
     the box's corner, so the search stops there, not located, with σ_min FK lower than at the sample."""
-    from linkopt.analysis import locate_singularities
     from linkopt.kinematics import evaluate, layout
     from linkopt.solvers import sigma_min
 
@@ -205,7 +204,7 @@ def test_locate_backward_singularity_and_a_box_edge(crossing):
 
 def test_box_beyond_the_workspace_fails_on_reachability_exactly_where_unreachable(beyond):
     ev = beyond.ev
-    assert not ev.passes and ev.reachability > 0
+    assert not ev.passes and ev.parts["reachability"] > 0
     unreachable = [bool(not cf_reachable(t / MM)) for t in ev.targets]
     assert 0 < sum(unreachable) < len(unreachable)
     for t, ik, out in zip(ev.targets, ev.ik, unreachable):
@@ -225,7 +224,7 @@ def test_box_beyond_the_workspace_fails_on_reachability_exactly_where_unreachabl
 def test_safe_box_passes(safe):
     ev = safe.ev
     assert ev.passes and safe.report["ok"]
-    assert ev.singularity == 0.0 and ev.reachability < 1e-10
+    assert ev.parts["singularity"] == 0.0 and ev.parts["reachability"] < 1e-10
     assert all(s.measure.f_sing < safe.th.alpha_minus for s in ev.adversarial)
     assert all(s.f_bk <= REACH_TOL for s in ev.ik)
     assert safe.report["verdict"] == []
@@ -290,9 +289,9 @@ def test_dense_beyond_and_safe(beyond, safe):
 def test_neck_box_past_the_workspace_fails():
     case = Case(neck_text((-70, -10), (-10, 10)), "neck_past.yaml", dense=10)
     ev = case.ev
-    assert not ev.passes and ev.reachability > 0
+    assert not ev.passes and ev.parts["reachability"] > 0
     pitch = np.degrees(ev.targets[:, 0])
-    reached = ev.reached
+    reached = np.array([s.reached for s in ev.ik])
     assert not reached[pitch < -60].any() and reached[pitch > -50].all()
     assert "3 of 9 targets out of reach" in " ".join(case.report["verdict"])
     d = case.dense
@@ -306,7 +305,7 @@ def test_neck_safe_box_passes():
     cfg = resolve_config(mech, None)
     th = design_thresholds(mech, cfg)
     ev = evaluate_design(mech, cfg, thresholds=th)
-    assert ev.passes and ev.singularity == 0.0
+    assert ev.passes and ev.parts["singularity"] == 0.0
     d = dense_check(mech, th.alpha_minus, 10)
     assert d.passes and d.max_f_sing < th.alpha_minus
 

@@ -11,7 +11,8 @@ from typer.testing import CliRunner
 
 import linkopt.cli.check as cli_check
 import linkopt.cli.outputs as cli_outputs
-from linkopt.analysis import MAX_BYTES, MAX_SECONDS, estimate
+from linkopt.analysis import estimate
+from linkopt.analysis.budget import MAX_BYTES, MAX_SECONDS
 from linkopt.cli import app
 from linkopt.errors import ParameterError
 
@@ -86,7 +87,7 @@ def test_check_no_limit_goes_past_the_limit_and_ctrl_c_exits_130(monkeypatch):
     def interrupted(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli_check, "evaluate_design", interrupted)
+    monkeypatch.setattr(cli_check, "check_design", interrupted)
     r = run("check", FIVE_BAR, "--samples", "10000", "--no-limit")
     assert r.exit_code == 130, r.output
     assert "interrupted" in r.stderr and "Traceback" not in r.output
@@ -96,7 +97,7 @@ def test_check_guard_a_parameter_error_is_one_line_exit_2(monkeypatch):
     def bad(*a, **k):
         raise ParameterError("samples", "a bad value")
 
-    monkeypatch.setattr(cli_check, "locate_singularities", bad)
+    monkeypatch.setattr(cli_check, "check_design", bad)
     r = run("check", FIVE_BAR, "--samples", "2")
     one_line_error(r, "--samples", "a bad value")
 

@@ -10,7 +10,8 @@ import pytest
 
 from linkopt.analysis import dense_check, design_thresholds, evaluate_design, target_grid
 from linkopt.bench import example_config
-from linkopt.io import check_report, load_mechanism, resolve_config
+from linkopt.io import load_mechanism, resolve_config
+from linkopt.usecases import check_design
 from linkopt.model import SINGULARITY_WORD
 
 ROOT = Path(__file__).parent.parent
@@ -25,6 +26,11 @@ EXPECTED = {
 FAST = ("five_bar", "neck_2dof", "finger")
 DENSE = 20
 
+
+
+def _verdict(mech, ev) -> list[str]:
+    """check's verdict of an evaluation already made."""
+    return check_design(mech, resolve_config(mech, None), evaluation=ev).verdict
 
 def _config(name, mech):
     return resolve_config(mech, example_config(ROOT / "configs", name))
@@ -42,10 +48,10 @@ def test_initial_design_fails_for_the_stated_reason(name):
     mech, th, ev = _evaluate(ROOT / "mechanisms" / f"{name}.yaml", name)
     assert not ev.passes
     found = {SINGULARITY_WORD[a.measure.kind] for a in ev.adversarial if a.f_sing_culled > 0}
-    if not ev.reached.all():
+    if not np.array([s.reached for s in ev.ik]).all():
         found.add("unreachable")
     assert EXPECTED[name] <= found, f"{name}: expected {EXPECTED[name]}, check found {found}"
-    verdict = " ".join(check_report(mech, ev)["verdict"])
+    verdict = " ".join(_verdict(mech, ev))
     for kind in EXPECTED[name] - {"unreachable"}:
         assert f"{kind} singularity" in verdict
     if "unreachable" in EXPECTED[name]:
@@ -62,7 +68,7 @@ def test_optimized_design_passes_check(name):
     initial = load_mechanism(ROOT / "mechanisms" / f"{name}.yaml")
     # judged by the initial design's yardstick, which the optimized file carries
     assert th.alpha_minus == pytest.approx(design_thresholds(initial, _config(name, initial)).alpha_minus)
-    assert ev.passes, check_report(mech, ev)["verdict"]
+    assert ev.passes, _verdict(mech, ev)
     # only design parameters moved, within their bounds
     assert [d.name for d in mech.design] == [d.name for d in initial.design]
     lo_, hi = initial.parameter_bounds.T
@@ -227,8 +233,8 @@ def test_3rrr_initial_design_fails_beyond_its_type_two_singularity():
     mech, th, ev = _new_check("planar_3rrr")
     assert not ev.passes
     yaw = np.degrees(np.array([t[2] for t in ev.targets]))
-    np.testing.assert_array_equal(~ev.reached, np.isclose(yaw, -30))  # the layer beyond the singularity
-    verdict = " ".join(check_report(mech, ev)["verdict"])
+    np.testing.assert_array_equal(~np.array([s.reached for s in ev.ik]), np.isclose(yaw, -30))  # the layer beyond the singularity
+    verdict = " ".join(_verdict(mech, ev))
     assert "forward singularity" in verdict and "9 of 27 targets out of reach" in verdict
 
 
@@ -237,7 +243,7 @@ def test_delta_initial_design_fails_above_its_workspace():
     J = cf.joints_of(NEW["delta"])
     assert not ev.passes
     z_top = np.isclose([t[2] for t in ev.targets], mech.target_upper[2])
-    np.testing.assert_array_equal(~ev.reached, z_top)
+    np.testing.assert_array_equal(~np.array([s.reached for s in ev.ik]), z_top)
     for t in np.array(ev.targets)[z_top]:
         assert cf.delta_ik(J, _p0(mech), t * mech.ee_scales()) is None  # truly out of reach
 
@@ -245,8 +251,8 @@ def test_delta_initial_design_fails_above_its_workspace():
 def test_wrist_initial_design_fails_on_singularity_limited_corners():
     mech, th, ev = _new_check("spherical_wrist")
     J = cf.joints_of(NEW["spherical_wrist"])
-    assert not ev.passes and not ev.reached.all()
-    for t in np.array(ev.targets)[~ev.reached]:
+    assert not ev.passes and not np.array([s.reached for s in ev.ik]).all()
+    for t in np.array(ev.targets)[~np.array([s.reached for s in ev.ik])]:
         ref = cf.wrist_ik(J, *(t * mech.ee_scales()))
         assert ref is not None  # reachable...
         res = linkopt.solve_backward_path(mech, t)

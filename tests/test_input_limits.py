@@ -336,7 +336,7 @@ def test_barrier_m_and_m_from_two_files_must_agree(tmp_path):
         resolve_config(mech, config)
     assert info.value.path == "sampling.barrier" and info.value.file == str(config)
     assert "expected m < M" in info.value.message and "m = 1, M = 0.5" in info.value.message
-    assert resolve_config(mech, None)["sampling"]["barrier"]["M"] == 5.0
+    assert resolve_config(mech, None).sampling.barrier.M == 5.0
 
 
 def test_an_odd_field_value_is_shown_short():

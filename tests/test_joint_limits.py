@@ -13,10 +13,13 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from linkopt.analysis import FKContinuation, dense_check, design_thresholds, diagnose_reach, evaluate_design
+from linkopt.analysis import dense_check, design_thresholds, evaluate_design
+from linkopt.analysis.samples import FKContinuation
+from linkopt.analysis.reach import diagnose_reach
 from linkopt.cli import app
 from linkopt.errors import MechanismError
-from linkopt.io import check_report, dump_mechanism, info_report, load_mechanism, parse_mechanism, resolve_config
+from linkopt.io import check_document, dump_mechanism, info_report, load_mechanism, parse_mechanism, resolve_config
+from linkopt.usecases import check_design
 from linkopt.kinematics import (
     Continuation,
     end_effector_values,
@@ -168,7 +171,7 @@ class Checked:
         cfg = resolve_config(mech, None)
         self.ev = evaluate_design(mech, cfg, thresholds=design_thresholds(mech, cfg))
         self.reach = diagnose_reach(mech, self.ev)
-        self.report = check_report(mech, self.ev, None, (), self.reach)
+        self.report = check_document(check_design(mech, cfg, evaluation=self.ev))
         self.verdict = " ".join(self.report["verdict"])
 
 

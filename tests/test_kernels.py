@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from linkopt.analysis import minimize_ik_model_k
+from linkopt.analysis._kernels import minimize_ik_model_k
 from linkopt.io import load_mechanism
 from linkopt.jit import cache_dir
 from constraints_reference import evaluate_reference

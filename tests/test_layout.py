@@ -13,11 +13,12 @@ PKG = Path(__file__).resolve().parents[1] / "linkopt"
 
 #: low to high; a module may import from its own layer and the ones before it
 LAYERS = [
-    {"errors", "atomic", "jit", "version", "solvers"},
+    {"errors", "atomic", "jit", "version", "runconfig", "solvers"},
     {"model"},
     {"kinematics"},
     {"analysis"},
     {"optimize", "maps"},
+    {"usecases"},
     {"io", "viz"},
     {"bench"},
     {"cli"},

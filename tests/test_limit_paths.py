@@ -209,4 +209,4 @@ def test_the_callback_info_carries_the_best_designs_unreached_count(tmp_path):
     res = optimize_design(mech, resolve_config(mech, None, cfg), workers=1, callback=seen.append)
     assert [i["targets"] for i in seen] == [4, 4]
     assert [i["best_unreached"] for i in seen] == [row["best_unreached"] for row in res.history]
-    assert seen[-1]["best_unreached"] == res.unreached == 2
+    assert seen[-1]["best_unreached"] == res.best["unreached"] == 2

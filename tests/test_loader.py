@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from linkopt.errors import MechanismError
+from linkopt.runconfig import Barrier
 from linkopt.io import (
     DEFAULT_CONFIG,
     dump_mechanism,
@@ -459,8 +460,8 @@ def test_load_config_overrides(tmp_path):
     path = tmp_path / "c.yaml"
     path.write_text("optimizer:\n  particles: 8\nsampling:\n  barrier: {epsilon: 0.05}\n", encoding="utf-8")
     cfg = load_config(path)
-    assert cfg["optimizer"]["particles"] == 8 and cfg["optimizer"]["iterations"] == 100
-    assert cfg["sampling"]["barrier"] == {"m": 0.1, "M": 5.0, "epsilon": 0.05}
+    assert cfg.optimizer.particles == 8 and cfg.optimizer.iterations == 100
+    assert cfg.sampling.barrier == Barrier(m=0.1, M=5.0, epsilon=0.05)
 
 
 @pytest.mark.parametrize("text,path,line,phrases", [

@@ -90,8 +90,8 @@ def test_check_runs(mech):
     cfg = resolve_config(mech, None, {"sampling": {"per_dimension": 2}})
     ev = evaluate_design(mech, cfg)
     assert len(ev.targets) == len(ev.ik) == len(ev.adversarial) == 2 ** len(mech.end_effector)
-    assert np.isfinite(ev.f_design) and ev.reachability >= 0 and ev.singularity >= 0
-    assert ev.f_design == pytest.approx(ev.reachability + ev.singularity)
+    assert np.isfinite(ev.f_design) and all(v >= 0 for v in ev.parts.values())
+    assert ev.f_design == pytest.approx(sum(ev.parts.values()))
     for s in ev.ik + ev.adversarial:
         C, _ = evaluate(layout(mech, "fk"), s.state, s.a, jac=False)
         assert np.max(np.abs(C)) < 1e-9  # assembled, at its motor values

@@ -9,10 +9,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from linkopt.analysis import certify, design_thresholds, evaluate_design, locate_singularities, partial_gradient
-from linkopt.io import check_report, examples_dir, load_mechanism, resolve_config, robustness_report
+from linkopt.analysis import certify, design_thresholds, evaluate_design, partial_gradient
+from linkopt.io import check_document, examples_dir, load_mechanism, resolve_config, robustness_report
 from linkopt.optimize import optimize_design
 from linkopt.optimize.robust import design_problem
+from linkopt.usecases import check_design
 
 M = examples_dir("mechanisms")
 
@@ -215,13 +216,12 @@ def test_f_design_its_parts_gradient_and_verdict_are_unchanged(name):
     cfg = resolve_config(mech, None)
     ev = evaluate_design(mech, cfg)
     assert ev.f_design == want["f_design"]
-    assert ev.reachability == want["reachability"]
-    assert ev.singularity == want["singularity"]
+    assert ev.parts == {"reachability": want["reachability"], "singularity": want["singularity"]}
     assert ev.passes == want["passes"]
     assert [float(s.f_bk) for s in ev.ik] == want["ik_f_bk"]
     assert [float(s.f_sing_culled) for s in ev.adversarial] == want["adv_culled"]
     assert [float(x) for x in partial_gradient(mech, ev)] == want["gradient"]
-    rep = check_report(mech, ev, None, locate_singularities(mech, ev))
+    rep = check_document(check_design(mech, cfg))
     assert rep["verdict"] == want["verdict"]
     assert rep["ok"] == want["ok"] and rep["edge"] == want["edge"]
     assert rep["f_design"] == want["f_design"] and rep["reachability"] == want["reachability"]

@@ -43,7 +43,7 @@ def test_objective_is_f_design_plus_regularizer(mech, cfg, serial):
     p = mech.parameter_values + 0.1 * np.diff(mech.parameter_bounds, axis=1)[:, 0]
     r = prob.evaluate(p)
     d = (p - mech.parameter_values) / np.diff(mech.parameter_bounds, axis=1)[:, 0]
-    assert r.objective == pytest.approx(r.f_design + 0.5 * cfg["optimizer"]["regularizer"] * float(d @ d))
+    assert r.objective == pytest.approx(r.f_design + 0.5 * cfg.optimizer.regularizer * float(d @ d))
     assert prob.evaluate(mech.parameter_values).objective == pytest.approx(serial.initial["f_design"])
 
 
@@ -184,7 +184,8 @@ def test_a_passing_design_beats_a_failing_one_whatever_the_regularizer(mech, cfg
     assert pso.best_index() == 1 and pso.global_best[1] == 0.3
     # early rejection never throws away a design that might pass where the particle's best did not:
     # against a failing best, only a design whose first target is out of reach is rejected ...
-    from linkopt.analysis import REACH_TOL, ik_sample, target_grid
+    from linkopt.analysis import ik_sample, target_grid
+    from linkopt.analysis.samples import REACH_TOL
 
     prob = DesignProblem(mech, cfg, serial.thresholds)
     for p in (mech.parameter_values, serial.x):

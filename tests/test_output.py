@@ -14,6 +14,8 @@ import pytest
 from typer.testing import CliRunner
 
 import linkopt.cli.optimize as opt_mod
+from linkopt.analysis import TERMS
+from linkopt.optimize import standing_words
 from linkopt.cli import app
 from linkopt.cli.render import safe_text
 
@@ -141,9 +143,10 @@ def test_the_best_design_is_shown_as_ranked_so_that_it_only_falls():
     """Failing: the unreached targets, then the objective; passing: the objective (not an f_design that may
     rise when a design reaching more targets takes the lead)."""
     fails = {"best_passes": False, "best_unreached": 3, "targets": 9, "best_objective": 17.12}
-    assert opt_mod.best_words(fails) == "best fails: 3/9 targets unreached, objective 17.12"
-    assert opt_mod.best_words({**fails, "best_unreached": 0}) == "best fails: objective 17.12"
-    assert opt_mod.best_words({**fails, "best_passes": True, "best_objective": 0.0441}) == \
+    terms = tuple(TERMS.values())
+    assert standing_words(terms, fails) == "best fails: 3/9 targets unreached, objective 17.12"
+    assert standing_words(terms, {**fails, "best_unreached": 0}) == "best fails: objective 17.12"
+    assert standing_words(terms, {**fails, "best_passes": True, "best_objective": 0.0441}) == \
         "best passes, objective 0.0441"
 
 

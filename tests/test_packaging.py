@@ -82,7 +82,7 @@ def test_an_existing_file_wins_over_the_shipped_config(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     Path("five_bar_quick.yaml").write_text("optimizer: {particles: 3}\n", encoding="utf-8")
     assert shipped_config("five_bar_quick.yaml") is None
-    assert load_config("five_bar_quick.yaml")["optimizer"]["particles"] == 3
+    assert load_config("five_bar_quick.yaml").optimizer.particles == 3
 
 
 def test_a_name_that_is_neither_file_nor_shipped_says_so(tmp_path, monkeypatch):

@@ -79,13 +79,13 @@ def test_the_colour_bar_has_one_label(fig_samples):
 def test_targets_are_drawn_reached_and_out_of_reach(fig_samples, five_bar):
     fig, cfg = fig_samples
     ev = linkopt.analysis.evaluate_design(five_bar, cfg)
-    assert ev.reached.any() and not ev.reached.all()  # the initial five-bar misses some targets
+    assert np.array([s.reached for s in ev.ik]).any() and not np.array([s.reached for s in ev.ik]).all()  # the initial five-bar misses some targets
     labels = _legend(fig)
     assert "target reached" in labels and "target out of reach" in labels
     ee = next(ax for ax in fig.axes if ax.get_images() and ax.get_xlabel().startswith("x"))
     pts = [c for c in ee.collections if c.get_offsets().shape[0] and "X" == getattr(c, "_marker_name", None)]
     xs = np.vstack([c.get_offsets() for c in ee.collections if c.get_offsets().shape[0]])
-    missed = ev.targets[~ev.reached] * 1e3  # mm
+    missed = ev.targets[~np.array([s.reached for s in ev.ik])] * 1e3  # mm
     for t in missed:  # every missed target is marked where it is
         assert np.min(np.linalg.norm(xs - t, axis=1)) < 1e-9
     del pts
@@ -97,7 +97,7 @@ def test_without_samples_the_target_grid_is_drawn_in_ee_space(five_bar):
     assert "targets of the check" in _legend(fig)
     ax = next(ax for ax in fig.axes if ax.get_images())
     pts = np.vstack([c.get_offsets() for c in ax.collections if c.get_offsets().shape[0]])
-    grid = linkopt.analysis.target_grid(five_bar, int(cfg["sampling"]["per_dimension"])) * 1e3
+    grid = linkopt.analysis.target_grid(five_bar, int(cfg.sampling.per_dimension)) * 1e3
     assert all(np.min(np.linalg.norm(pts - g, axis=1)) < 1e-9 for g in grid)
 
 

@@ -16,7 +16,9 @@ from typer.testing import CliRunner
 
 import linkopt as lo
 import linkopt.cli.progress as progress_mod
-from linkopt.analysis import certify, dense_check, design_thresholds, evaluate_design, trials_to_show, wilson_interval
+from linkopt.analysis import certify, dense_check, design_thresholds, evaluate_design, trials_to_show
+from linkopt.analysis.robustness import wilson_interval
+from linkopt.analysis.terms import max_f_sing
 from linkopt.cli import app
 from linkopt.cli.progress import Task
 from linkopt.io import list_examples, load_mechanism, resolve_config
@@ -194,7 +196,7 @@ def test_patience_on_the_command_line_stops_the_run(tmp_path):
 def test_a_design_on_the_edge_of_alpha_minus_without_a_tolerance_is_warned(tmp_path):
     mech = load_mechanism(OPTIMIZED)
     ev = evaluate_design(mech, resolve_config(mech))
-    worst = ev.max_f_sing
+    worst = max_f_sing(ev)
     assert worst == max(s.measure.f_sing for s in [*ev.ik, *ev.adversarial])
     text = OPTIMIZED.read_text().replace("tolerance: {position: 0.25}", "")
     f = tmp_path / "edge.yaml"  # α− just above the worst adversarial f_sing, no tolerance: it passes by 1 %

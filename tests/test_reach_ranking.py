@@ -12,9 +12,10 @@ import parallel_closed_forms as cf
 import pytest
 
 from linkopt.analysis import design_thresholds, evaluate_design, target_grid
-from linkopt.io import check_report, load_mechanism, resolve_config
+from linkopt.io import load_mechanism, resolve_config
 from linkopt.optimize import PSO, DesignProblem, PSOConfig, best_of, better
 from linkopt.optimize.driver import _Run, _step
+from linkopt.usecases import check_design
 
 ROOT = Path(__file__).parent.parent
 INITIAL = ROOT / "mechanisms" / "planar_3rrr.yaml"
@@ -52,10 +53,22 @@ def test_a_particle_keeps_the_design_that_reaches_more_and_survives_a_checkpoint
     pso.ask()
     pso.tell([0.098, 0.098], None, [False, False], [26, 26])  # much smaller F, far less reach
     np.testing.assert_array_equal(pso.best_f, [29.4, 0.5])
-    np.testing.assert_array_equal(pso.best_violation, [9, 3])
+    np.testing.assert_array_equal(pso.best_violation, [[9], [3]])  # one ranking term: (P, 1)
     again = PSO.from_state_dict(pso.state_dict())
     np.testing.assert_array_equal(again.best_violation, pso.best_violation)
     assert again.best_index() == 1
+
+
+def test_violations_of_several_terms_rank_lexicographically():
+    """A second ranking term's violation decides only between equal first ones (reach first)."""
+    pso = PSO([0.0], [1.0], [0.5], PSOConfig(particles=3, iterations=3), 0)
+    pso.ask()
+    pso.tell([5.0, 1.0, 9.0], None, [False, False, False], [[2, 0.5], [2, 0.7], [1, 9.0]])
+    assert pso.best_index() == 2  # fewer targets out of reach, whatever the rest
+    assert best_of([5.0, 1.0], [False, False], [[2, 0.5], [2, 0.7]]) == 0  # then the second violation
+    assert best_of([5.0, 1.0], [False, False], [[2, 0.5], [2, 0.5]]) == 1  # then F
+    again = PSO.from_state_dict(pso.state_dict())
+    np.testing.assert_array_equal(again.best_violation, [[2, 0.5], [2, 0.7], [1, 9.0]])
 
 
 @pytest.fixture(scope="module")
@@ -76,7 +89,7 @@ def test_the_optimizer_ranks_the_3rrr_design_that_reaches_more_first(rrr, two_de
     mech, cfg, th = rrr
     prob, (more, less) = two_designs
     assert not more.passes and not less.passes
-    assert more.unreached < less.unreached  # 9 against 25
+    assert more.violation < less.violation  # 9 against 25 targets out of reach
     assert less.f_design < more.f_design and less.objective < more.objective  # F alone would pick `less`
     # the driver's step, with these two as the swarm's evaluations, keeps `more` as the best design
     pso = PSO(*mech.parameter_bounds.T, mech.parameter_values, PSOConfig(particles=2, iterations=2), 0)
@@ -86,15 +99,15 @@ def test_the_optimizer_ranks_the_3rrr_design_that_reaches_more_first(rrr, two_de
         def map(self, tasks):
             return [more, less]
 
-    _step(run, Pool(), 1e-3)
-    assert run.best["unreached"] == more.unreached and run.best["objective"] == more.objective
+    _step(run, prob, Pool(), 1e-3)
+    assert run.best["unreached"] == more.violation[0] and run.best["objective"] == more.objective
     assert pso.best_index() == 0
     # either order
     run = _Run(PSO(*mech.parameter_bounds.T, mech.parameter_values, PSOConfig(particles=2, iterations=2), 0),
                [None, None], [], None, None, 0, 0.0)
     Pool.map = lambda self, tasks: [less, more]
-    _step(run, Pool(), 1e-3)
-    assert run.best["unreached"] == more.unreached and run.pso.best_index() == 1
+    _step(run, prob, Pool(), 1e-3)
+    assert run.best["unreached"] == more.violation[0] and run.pso.best_index() == 1
 
 
 def test_early_rejection_keeps_a_design_that_may_reach_more(rrr, two_designs):
@@ -102,11 +115,11 @@ def test_early_rejection_keeps_a_design_that_may_reach_more(rrr, two_designs):
     prob, (more, less) = two_designs
     p = np.array(REACHES_LESS)  # its first target is out of reach
     # a best missing 9 targets: a design missing the first may still reach more: evaluated in full
-    r = prob.evaluate(p, cutoff=-1.0, cutoff_passes=False, cutoff_unreached=9)
-    assert not r.partial and r.unreached == less.unreached
+    r = prob.evaluate(p, cutoff=-1.0, cutoff_passes=False, cutoff_violation=(9,))
+    assert not r.partial and r.violation == less.violation
     # a best missing at most one target: missing the first with a worse bound is surely worse
-    r = prob.evaluate(p, cutoff=-1.0, cutoff_passes=False, cutoff_unreached=1)
-    assert r.partial and r.unreached == 1 and not better(r.objective, False, -1.0, False, r.unreached, 1)
+    r = prob.evaluate(p, cutoff=-1.0, cutoff_passes=False, cutoff_violation=(1,))
+    assert r.partial and r.violation == (1,) and not better(r.objective, False, -1.0, False, r.violation, (1,))
 
 
 def _box_grid(mech, n):
@@ -118,7 +131,7 @@ def test_optimized_3rrr_passes_and_the_closed_form_keeps_its_box_off_both_singul
     initial, cfg, th = rrr
     mech = load_mechanism(OPTIMIZED)
     ev = evaluate_design(mech, cfg, thresholds=th)
-    assert ev.passes and ev.reached.all(), check_report(mech, ev)["verdict"]
+    assert ev.passes and all(s.reached for s in ev.ik), check_design(mech, cfg, evaluation=ev).verdict
     assert mech.alpha_minus == pytest.approx(th.alpha_minus)  # the initial design's yardstick
     assert [d.name for d in mech.design] == [d.name for d in initial.design]
     np.testing.assert_allclose(mech.target_lower, initial.target_lower)  # the box unchanged

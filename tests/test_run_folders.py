@@ -283,7 +283,7 @@ def test_a_read_only_output_folder_is_refused_before_any_work(tmp_path, monkeypa
 
 
 def _full_disk(monkeypatch, full: set[Path]):
-    import linkopt.cli.optimize as opt_mod
+    import linkopt.optimize.run as opt_mod  # the output policy (write_design) writes through write_optimized
 
     real = opt_mod.write_optimized
 

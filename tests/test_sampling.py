@@ -14,22 +14,11 @@ HERE = Path(__file__).resolve().parent
 
 import five_bar_closed_form as cf  # noqa: E402
 
-from linkopt.analysis import (  # noqa: E402
-    AdversarialWeights,
-    Thresholds,  # noqa: E402
-    adversarial_value,
-    design_thresholds,
-    evaluate_design,
-    f_sing,  # noqa: E402
-    ik_residual,
-    ik_sample,
-    measure_with_gradient,
-    motor_space_scale,
-    partial_gradient,
-    snake_order,
-    target_grid,
-)
-from linkopt.io import DEFAULT_CONFIG, load_mechanism, merge_config, parse_mechanism  # noqa: E402  # noqa: E402
+from linkopt.analysis import Thresholds, design_thresholds, evaluate_design, f_sing, ik_sample, partial_gradient, snake_order, target_grid
+from linkopt.analysis.samples import AdversarialWeights, adversarial_value, ik_residual
+from linkopt.analysis.local import measure_with_gradient
+from linkopt.analysis.grid import motor_space_scale  # noqa: E402
+from linkopt.io import DEFAULT_CONFIG, load_mechanism, parse_mechanism  # noqa: E402
 from linkopt.kinematics import (  # noqa: E402  # noqa: E402
     end_effector_values,
     evaluate,
@@ -99,7 +88,7 @@ def five_bar_eval():
     text, n2 = re.subn(r"coordinate: y, range: \[[^\]]*\]", "coordinate: y, range: [50, 110]", text)
     assert n1 == n2 == 1
     mech = parse_mechanism(text, "five_bar_box.yaml")
-    return mech, evaluate_design(mech, merge_config(DEFAULT_CONFIG, mech.config))
+    return mech, evaluate_design(mech, DEFAULT_CONFIG.merged(mech.config))
 
 
 def assembled(mech, motors_file_units):
@@ -229,7 +218,7 @@ def test_adversarial_gradient_matches_finite_differences(request, which, motors)
 
 def test_partial_gradient_matches_finite_differences_with_frozen_motors(five_bar_eval):
     five_bar, ev = five_bar_eval
-    assert ev.reachability > 0 and ev.singularity > 0  # both parts of eq. 6 are exercised
+    assert ev.parts["reachability"] > 0 and ev.parts["singularity"] > 0  # both parts of eq. 6 are exercised
     g = partial_gradient(five_bar, ev)
     p0 = five_bar.parameter_values
     th = ev.thresholds

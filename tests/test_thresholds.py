@@ -5,14 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from linkopt.analysis import (
-    Thresholds,
-    barrier,
-    barrier_grad,
-    design_thresholds,
-    f_sing,
-)
-from linkopt.io import DEFAULT_CONFIG, load_mechanism, merge_config, parse_mechanism
+from linkopt.analysis import Thresholds, design_thresholds, f_sing
+from linkopt.analysis.thresholds import barrier, barrier_grad
+from linkopt.io import DEFAULT_CONFIG, load_mechanism, parse_mechanism
 from linkopt.kinematics import rest_state
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -118,7 +113,7 @@ def test_alpha_minus_from_alpha_factor_times_rest_fsing():
     mech = load_mechanism(FIVE_BAR)
     f0 = f_sing(mech, rest_state(mech))
     for factor in (2.0, 3.5):
-        cfg = merge_config(DEFAULT_CONFIG, {"sampling": {"alpha_factor": factor, "alpha_plus_ratio": 1.5}})
+        cfg = DEFAULT_CONFIG.merged({"sampling": {"alpha_factor": factor, "alpha_plus_ratio": 1.5}})
         th = design_thresholds(mech, cfg)
         assert th.alpha_minus == pytest.approx(factor * f0, rel=1e-12)
         assert th.alpha_plus == pytest.approx(1.5 * factor * f0, rel=1e-12)
@@ -133,7 +128,7 @@ def test_alpha_minus_from_the_file_wins():
     text = FIVE_BAR.read_text().replace("design:\n", "singularity: {alpha_minus: 12.5}\ndesign:\n", 1)
     mech = parse_mechanism(text, "five_bar_alpha.yaml")
     for factor in (2.0, 4.0):
-        cfg = merge_config(DEFAULT_CONFIG, {"sampling": {"alpha_factor": factor}})
+        cfg = DEFAULT_CONFIG.merged({"sampling": {"alpha_factor": factor}})
         th = design_thresholds(mech, cfg)
         assert th.alpha_minus == 12.5
         assert th.alpha_plus == pytest.approx(12.5 * 1.4286)

@@ -22,7 +22,8 @@ from typer.testing import CliRunner
 
 import five_bar_closed_form as cf
 
-from linkopt.analysis import certify, perturbed_copy, target_grid, wilson_interval
+from linkopt.analysis import certify, perturbed_copy, target_grid
+from linkopt.analysis.robustness import wilson_interval
 from linkopt.cli import app
 from linkopt.errors import ParameterError
 from linkopt.io import dump_mechanism, load_mechanism, parse_mechanism, resolve_config
@@ -98,7 +99,7 @@ def test_certificate_matches_a_closed_form_monte_carlo():
     cert = certify(mech, cfg)
     reference = [closed_form_passes(mech, 8.0, 0, i) for i in range(12)]
     assert [v.passes for v in cert.verdicts] == [r[0] for r in reference]
-    assert [list(v.unreached) for v in cert.verdicts] == [r[1] for r in reference]
+    assert [[i for kind, i in v.reasons if kind == "unreached"] for v in cert.verdicts] == [r[1] for r in reference]
     assert 0 < cert.passed < 12 and not cert.ok  # the test exercises both verdicts
     # the margin: the bisection of the docstring on the closed form's verdicts (12 copies: all must pass)
     lo, hi = 0.0, 8.0

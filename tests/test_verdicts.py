@@ -15,9 +15,13 @@ import parallel_closed_forms as cf
 import pytest
 from typer.testing import CliRunner
 
-from linkopt.analysis import REACH_TOL, Thresholds, design_thresholds, diagnose_reach, evaluate_design
+from linkopt.analysis import CheckContext, Thresholds, design_thresholds, evaluate_design
+from linkopt.analysis.reach import diagnose_reach
+from linkopt.analysis.samples import REACH_TOL
+from linkopt.analysis.terms import ReachabilityTerm
+from linkopt.usecases import check_design
 from linkopt.cli import app
-from linkopt.io import check_report, load_mechanism, parse_mechanism, resolve_config, verdict
+from linkopt.io import check_document, load_mechanism, parse_mechanism, resolve_config
 
 ROOT = Path(__file__).resolve().parent.parent
 WRIST = ROOT / "tests" / "reference" / "agile_eye_45.yaml"  # the ideal agile eye at ±45°
@@ -46,7 +50,7 @@ class Checked:
         self.th = design_thresholds(mech, cfg)
         self.ev = evaluate_design(mech, cfg, thresholds=self.th)
         self.reach = diagnose_reach(mech, self.ev)
-        self.report = check_report(mech, self.ev, None, (), self.reach)
+        self.report = check_document(check_design(mech, cfg, evaluation=self.ev))
         self.verdict = " ".join(self.report["verdict"])
 
     def targets(self, reach):
@@ -90,7 +94,8 @@ def test_singularity_limited_at_most_alpha_minus_at_the_target_is_said_so(wrist)
     """Judged by a larger α− (12), the mid-edge targets' poses (f_sing ≈ 10.7-11.1) are within it:
     the verdict says that only the path to them crosses α−."""
     ev = dataclasses.replace(wrist.ev, thresholds=Thresholds.from_alpha_minus(12.0, 1.4))
-    (line,) = [v for v in verdict(wrist.mech, ev, None, (), wrist.reach) if "singularity-limited" in v]
+    ctx = CheckContext(wrist.mech, ev, None, {"reachability": wrist.reach})
+    (line,) = [v for v in ReachabilityTerm().verdict(ctx) if "singularity-limited" in v]
     assert "reachable across f_sing above α− 12: 10.73 to 13.99 at the target, 4 of them at most α− there" in line
 
 

@@ -1,44 +1,70 @@
-"""The paper's analysis: thresholds, f_sing, the target grid, IK and adversarial samples, f_design, the dense sweep;
-why a target was not reached (reach: singularity-limited or out of reach, and the limit); the fabrication-tolerance
-certificate (robustness);
-the time and memory estimates that bound a request (budget).
+"""The paper's analysis of a design: thresholds, f_sing, the target grid, IK and adversarial samples, f_design
+as a sum of registered terms (objective, terms), the dense sweep; why a target was not reached (reach); the
+fabrication-tolerance certificate (robustness); trajectories (trajectory); the time and memory estimates
+that bound a request (budget); the compile warm-up (warmup).
 
 Singularity kinds are the systems' names, "fk" (forward) and "bk" (backward) (`linkopt.model.kinds`).
+The seam below is what the layers above use; a term's author reads `objective` (and `terms`) directly.
 """
 
-from . import (
-    budget,
-    design,
-    grid,
-    _kernels,
-    local,
-    locate,
-    reach,
-    robustness,
-    samples,
-    singularity,
-    sweep,
-    thresholds,
-    trajectory,
-    warmup,
+from . import terms as _terms  # noqa: F401  (registers the paper's two terms)
+from .budget import Estimate, estimate
+from .design import DesignEvaluation, design_thresholds, evaluate_design, partial_gradient
+from .grid import snake_order, target_grid
+from .objective import (
+    TERMS,
+    CheckContext,
+    Column,
+    EvaluationContext,
+    Term,
+    TermResult,
+    active_terms,
+    check_term_settings,
+    register_term,
 )
+from .robustness import Certificate, CopyJudge, certify, describe_certificate, perturbed_copy, trials_to_show
+from .samples import ik_sample
+from .singularity import SingularityMeasure, f_sing, sigma_min_bk, sigma_min_fk, singularity_measure
+from .sweep import DenseResult, dense_check, sweep_backward
+from .thresholds import Thresholds
+from .trajectory import TraceResult, trace_path
+from .warmup import warm_up
 
-# the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
-__all__ = [*budget.__all__, *design.__all__, *grid.__all__, *_kernels.__all__, *local.__all__, *locate.__all__,
-           *reach.__all__, *robustness.__all__, *samples.__all__, *singularity.__all__, *sweep.__all__,
-           *thresholds.__all__, *trajectory.__all__, *warmup.__all__]
-
-from .budget import *  # noqa: E402,F401,F403
-from .design import *  # noqa: E402,F401,F403
-from .grid import *  # noqa: E402,F401,F403
-from ._kernels import *  # noqa: E402,F401,F403
-from .local import *  # noqa: E402,F401,F403
-from .locate import *  # noqa: E402,F401,F403
-from .reach import *  # noqa: E402,F401,F403
-from .robustness import *  # noqa: E402,F401,F403
-from .samples import *  # noqa: E402,F401,F403
-from .singularity import *  # noqa: E402,F401,F403
-from .sweep import *  # noqa: E402,F401,F403
-from .thresholds import *  # noqa: E402,F401,F403
-from .trajectory import *  # noqa: E402,F401,F403
-from .warmup import *  # noqa: E402,F401,F403
+__all__ = [
+    "DesignEvaluation",
+    "evaluate_design",
+    "partial_gradient",
+    "design_thresholds",
+    "Thresholds",
+    "target_grid",
+    "snake_order",
+    "ik_sample",
+    "TERMS",
+    "Term",
+    "TermResult",
+    "EvaluationContext",
+    "Column",
+    "CheckContext",
+    "register_term",
+    "active_terms",
+    "check_term_settings",
+    "dense_check",
+    "DenseResult",
+    "sweep_backward",
+    "Certificate",
+    "CopyJudge",
+    "certify",
+    "perturbed_copy",
+    "describe_certificate",
+    "trials_to_show",
+    "Estimate",
+    "estimate",
+    "TraceResult",
+    "trace_path",
+    "warm_up",
+    "SingularityMeasure",
+    "f_sing",
+    "singularity_measure",
+    "sigma_min_fk",
+    "sigma_min_bk",
+]

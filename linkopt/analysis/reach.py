@@ -38,8 +38,7 @@ import numpy as np
 
 from ..kinematics import LIMIT_NEAR, evaluate, joint_limit_jacobian, joint_limit_values, layout
 from ..model import Mechanism, System
-from .design import REACH_TOL, DesignEvaluation
-from .samples import IKSample, ik_sample
+from .samples import REACH_TOL, IKSample, ik_sample
 from .thresholds import Thresholds
 
 __all__ = ["Reach", "LimitKind", "BoundHit", "ReachDiagnosis", "ReachSummary", "diagnose_target", "diagnose_reach",
@@ -175,7 +174,7 @@ def diagnose_target(mech: Mechanism, ik: IKSample, th: Thresholds, *,
                           seconds=time.perf_counter() - t0)
 
 
-def diagnose_reach(mech: Mechanism, ev: DesignEvaluation, *, max_iter: int = DIAGNOSIS_ITERATIONS) -> ReachSummary:
+def diagnose_reach(mech: Mechanism, ev, *, max_iter: int = DIAGNOSIS_ITERATIONS) -> ReachSummary:
     """`diagnose_target` for every target of an evaluation (only unreached ones cost anything)."""
     t0 = time.perf_counter()
     out = [diagnose_target(mech, ik, ev.thresholds, max_iter=max_iter) for ik in ev.ik]

@@ -12,9 +12,10 @@ of tilts. u, r, φ come from ``numpy.random.default_rng([seed, stream, i])``: co
 not depend on which process evaluates it, on the other copies, or on D (`copy_directions`).
 
 Verdict. A copy passes when `evaluate_design` says so with the *nominal* design's thresholds
-(α−) and reference length: every target reached, no adversarial sample beyond α−, exactly
-``linkopt check``'s verdict. A failing copy's reasons: the targets out of reach, the kinds of
-singularity flagged ("fk" forward, "bk" backward), or an evaluation that failed.
+(α−) and reference length: every term of f_design passes (every target reached, no adversarial
+sample beyond α−, …), exactly ``linkopt check``'s verdict. A failing copy's reasons are its terms'
+(`Term.reasons`: the targets out of reach, the kinds of singularity flagged, "fk" forward, "bk"
+backward), or an evaluation that failed.
 
 Pass rate p̂ = k/n with its 95 % Wilson interval (z = 1.959964):
 
@@ -39,8 +40,10 @@ from typing import Callable
 import numpy as np
 
 from ..errors import ParameterError
-from ..model import SYSTEMS, Mechanism, Tolerance
+from ..model import Mechanism, Tolerance
+from ..runconfig import RunConfig
 from .design import design_thresholds, evaluate_design
+from .objective import Term
 from .thresholds import Thresholds
 
 __all__ = ["CopyVerdict", "CopyJudge", "Certificate", "copy_directions", "perturbed_copy", "wilson_interval",
@@ -91,22 +94,20 @@ def wilson_interval(passed: int, n: int, z: float = _Z95) -> tuple[float, float]
 
 @dataclass(frozen=True)
 class CopyVerdict:
-    """One copy's verdict: ``unreached`` target indices (`target_grid` order), ``singular`` kinds flagged."""
+    """One copy's verdict: ``found`` its terms' reasons (`Term.reasons`, in term order: ``("unreached",
+    target index)`` in `target_grid` order, ``("singular", kind)``, …), ``error`` a failed evaluation."""
 
     index: int
     position: float
     passes: bool
     f_design: float
-    unreached: tuple[int, ...] = ()
-    singular: tuple[str, ...] = ()
+    found: tuple[tuple[str, object], ...] = ()
     error: str = ""
 
     @property
     def reasons(self) -> list[tuple[str, object]]:
-        """``("unreached", target index)``, ``("singular", kind)``, ``("failed", message)``."""
-        out: list[tuple[str, object]] = [("unreached", t) for t in self.unreached]
-        out += [("singular", k) for k in self.singular]
-        return out + ([("failed", self.error)] if self.error else [])
+        """The terms' reasons, then ``("failed", message)``."""
+        return list(self.found) + ([("failed", self.error)] if self.error else [])
 
 
 @dataclass
@@ -114,23 +115,24 @@ class CopyJudge:
     """Judges perturbed copies of one nominal design (picklable: sent once to each worker)."""
 
     mech: Mechanism
-    config: dict
+    config: RunConfig
     thresholds: Thresholds
     axis: float
     seed: int
     stream: int = CERTIFICATE_STREAM
+    #: the objective (None: the registered terms that apply; given, it travels to the workers)
+    terms: tuple[Term, ...] | None = None
 
     def evaluate(self, index: int, position: float) -> CopyVerdict:
         """Copy ``index`` at position tolerance ``position`` (m), judged like ``check``."""
         copy = perturbed_copy(self.mech, index, position, self.axis, self.seed, self.stream)
         try:
-            ev = evaluate_design(copy, self.config, thresholds=self.thresholds)
+            ev = evaluate_design(copy, self.config, thresholds=self.thresholds, terms=self.terms)
         except (ValueError, FloatingPointError, np.linalg.LinAlgError) as e:  # a degenerate copy
             return CopyVerdict(index, position, False, math.inf, error=f"evaluation failed: {e}")
-        unreached = tuple(int(i) for i in np.flatnonzero(~ev.reached))
-        singular = tuple(k for k in SYSTEMS if ev.flagged(k))
+        found = tuple(r for term in ev.objective for r in term.reasons(ev.terms[term.name]))
         f = float(ev.f_design) if math.isfinite(ev.f_design) else math.inf
-        return CopyVerdict(index, position, bool(ev.passes), f, unreached, singular)
+        return CopyVerdict(index, position, bool(ev.passes), f, found)
 
 
 @dataclass
@@ -235,7 +237,7 @@ def _serial(judge: CopyJudge) -> Mapper:
     return mapper
 
 
-def certify(mech: Mechanism, config: dict, *, position: float | None = None, trials: int | None = None,
+def certify(mech: Mechanism, config: RunConfig, *, position: float | None = None, trials: int | None = None,
             seed: int | None = None, thresholds: Thresholds | None = None, mapper: Mapper | None = None,
             judge: CopyJudge | None = None, batch: int = 8, margin: bool = True,
             progress: Progress | None = None) -> Certificate:
@@ -246,24 +248,24 @@ def certify(mech: Mechanism, config: dict, *, position: float | None = None, tri
     here, serially; pass a process pool's, built on ``judge``; see `Mapper`). ``progress(done, total,
     stage)``: the copies judged, at the tolerance ("tolerance"), then at each margin level. ``ParameterError``
     for a negative position, trials < 1, or a design without a tolerance and no ``position``."""
-    rc = config["robustness"]
+    rc = config.robustness
     tol = mech.tolerance or Tolerance()
     if position is None and mech.tolerance is None:
         raise ParameterError("position", "the design has no tolerance: block; give a position tolerance")
     t = tol.position if position is None else float(position)
     if not (t >= 0 and math.isfinite(t)):
         raise ParameterError("position", f"expected a non-negative length, got {t:g}")
-    n = int(rc["trials"] if trials is None else trials)
+    n = int(rc.trials if trials is None else trials)
     if n < 1:
         raise ParameterError("trials", f"expected a whole number ≥ 1, got {n}")
-    seed = int(rc["seed"] if seed is None else seed)
+    seed = int(rc.seed if seed is None else seed)
     th = thresholds if thresholds is not None else design_thresholds(mech, config)
     judge = judge if judge is not None else CopyJudge(mech, config, th, tol.axis, seed)
     mapper = mapper or _serial(judge)
-    required = float(rc["required"])
+    required = float(rc.required)
     verdicts = _mapped(mapper, [(i, t) for i in range(n)], progress, 0, n, "tolerance")
     cert = Certificate(t, tol.axis, required, seed, list(verdicts))
-    steps = int(rc["margin_steps"])
+    steps = int(rc.margin_steps)
     if margin and steps > 0:
         cert.margin, cert.levels = _margin(judge, mapper, n, required, t or 1e-3 * mech.reference_length,
                                            cert.ok if t > 0 else None, steps, max(1, batch), progress)

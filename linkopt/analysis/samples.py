@@ -81,7 +81,11 @@ __all__ = [
     "adversarial_gradient",
     "WALL_FACTOR",
     "ADV_FTOL",
+    "REACH_TOL",
 ]
+
+#: an IK sample reaches its target when f_BK = ½‖C_BK‖² ≤ REACH_TOL (‖C‖ ≈ 1.4e-5 L)
+REACH_TOL = 1e-10
 
 
 @dataclass
@@ -102,6 +106,11 @@ class IKSample:
     message: str = ""
     #: the local quantities at the sample (Jacobians, σ's, ds/dã), reused by the adversarial sample
     local: LocalQuantities | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def reached(self) -> bool:
+        """f_BK ≤ `REACH_TOL`: the sample meets its target."""
+        return bool(self.f_bk <= REACH_TOL)
 
 
 @dataclass

@@ -15,14 +15,14 @@ import numpy as np
 from ..kinematics import rest_state, solve_backward, solve_forward, solve_forward_path
 from ..model import Mechanism
 from ..solvers import prime
-from .design import design_thresholds, evaluate_design, locate_singularities
+from .design import design_thresholds, evaluate_design
 from .singularity import f_sing
 from .sweep import dense_check
 
 __all__ = ["warm_up"]
 
 
-def warm_up(mech: Mechanism, config: dict, progress: Callable[[int, int, str], None] | None = None) -> None:
+def warm_up(mech: Mechanism, config, progress: Callable[[int, int, str], None] | None = None) -> None:
     """Call every kernel once on ``mech`` (any valid design; ``config`` resolved); ``progress(done, total,
     stage)`` is told each step as it starts."""
     tell = progress or (lambda done, total, stage: None)
@@ -41,7 +41,8 @@ def warm_up(mech: Mechanism, config: dict, progress: Callable[[int, int, str], N
     tell(len(steps), len(steps) + 3, "IK and adversarial samples")
     ev = evaluate_design(mech, config, thresholds=th, per_dimension=2)
     tell(len(steps) + 1, len(steps) + 3, "singular points")
-    locate_singularities(mech, ev)
+    for term in ev.objective:  # what a check computes beyond the evaluation (locating singular points, …)
+        term.detail(mech, ev)
     tell(len(steps) + 2, len(steps) + 3, "dense check")
     dense_check(mech, th.alpha_minus, 3)
     tell(len(steps) + 3, len(steps) + 3, "done")

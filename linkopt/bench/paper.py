@@ -61,7 +61,7 @@ def optimization_benchmark(mech, config, *, workers: int | None = None, dense: i
         "f_design_after": res.f_design,
         "passes_after": res.success,
         "status": res.message,
-        "particles": int(config["optimizer"]["particles"]),
+        "particles": int(config.optimizer.particles),
         "workers": workers,
     }
     cert = getattr(res, "certificate", None)

@@ -12,26 +12,11 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from ..analysis import (
-    CopyJudge,
-    certify,
-    dense_check,
-    design_thresholds,
-    estimate,
-    evaluate_design,
-    locate_singularities,
-)
-from ..errors import MechanismError, ParameterError
-from ..io import (
-    check_report,
-    csv_text,
-    dense_rows,
-    load_mechanism,
-    resolve_config,
-    robustness_report,
-)
+from ..analysis import TERMS, estimate
+from ..errors import MechanismError
+from ..io import check_document, csv_text, dense_rows, load_mechanism, resolve_config
 from ..model import Tolerance
-from ..optimize import Evaluator
+from ..usecases import check_design
 from .app import EXIT_FAIL, EXIT_INTERRUPT, EXIT_USAGE, _guard, app, flag_error
 from .outputs import check_output, write_output
 from .progress import task
@@ -105,9 +90,10 @@ def check(
                 print_error(e)
                 bad = True
                 continue
-            rep, dn = _check_one(f, mech, cfg, dense, robust, workers, level, as_json)
+            checked = _check_one(f, mech, cfg, dense, robust, workers, level, as_json)
+            rep = check_document(checked)
             if csv_out is not None:
-                write_output(csv_out, csv_text(*dense_rows(mech, dn)).encode("utf-8"), "--csv")
+                write_output(csv_out, csv_text(*dense_rows(mech, checked.dense)).encode("utf-8"), "--csv")
                 if not as_json:
                     out.print(f"dense cells written to {csv_out}", highlight=False, markup=False, soft_wrap=True)
             results.append((mech, rep))
@@ -126,20 +112,17 @@ def check(
     raise typer.Exit(0 if all(r["ok"] for _, r in results) else EXIT_FAIL)
 
 
-def _check_one(f: Path, mech, cfg, dense, robust, workers: int, level: int, as_json: bool):
-    """One file's report (and its dense sweep), with a progress line while it works."""
-    th = design_thresholds(mech, cfg)
+def _check_one(f: Path, mech, cfg, dense, robust: bool, workers: int, level: int, as_json: bool):
+    """One file's `CheckReport` (`linkopt.usecases.check_design`), with a progress line while it works."""
     with task(f"check {mech.name}", level=level, as_json=as_json) as bar:
         if level == VERBOSE:
             bar.line(f"checking {f} …")
-        ev = evaluate_design(mech, cfg, thresholds=th, progress=bar.callback)
-        dn = dense_check(mech, th.alpha_minus, dense, progress=bar.callback) if dense else None
-        bar.update(0, 0, stage="locating singular points")
-        rep = check_report(mech, ev, dn, locate_singularities(mech, ev))
-        if robust:
+
+        def certifying(trials: int) -> None:
             bar.title, bar.unit = f"certify {mech.name}", "copies"
-            _certify(rep, mech, cfg, th, workers, bar.callback)
-    return rep, dn
+
+        return check_design(mech, cfg, dense=dense, tolerance=robust, workers=workers, progress=bar.callback,
+                            on_certify=certifying)
 
 
 def _check_csv(path: Path, files: list, dense: int | None) -> None:
@@ -185,32 +168,11 @@ def _with_tolerance(mech, position: float | None):
     return replace(mech, tolerance=Tolerance(position * mech.units.length_scale, axis))
 
 
-def _certify(rep: dict, mech, cfg, th, workers: int, progress=None) -> None:
-    """The certificate into ``rep["robustness"]`` (copies in ``workers`` processes); ``ok`` needs it too."""
-    judge = CopyJudge(mech, cfg, th, mech.tolerance.axis, int(cfg["robustness"]["seed"]))
-    n_workers = workers or os.cpu_count() or 1
-    pool = Evaluator(judge, min(n_workers, int(cfg["robustness"]["trials"])))
-    interrupted = True
-    try:
-        cert = certify(mech, cfg, thresholds=th, judge=judge, mapper=pool.map, batch=2 * n_workers,
-                       progress=progress)
-        interrupted = False
-    except ParameterError as e:
-        interrupted = False
-        raise flag_error(e.message, "--" + e.parameter) from None
-    finally:
-        pool.close(cancel=interrupted)  # Ctrl-C: the workers are killed, not waited for
-    rob = rep["robustness"] = robustness_report(mech, cert, cfg)
-    if not cert.ok:
-        rep["ok"] = False
-        rep["verdict"].append(f"at its tolerance, {rob['summary']}")
-
-
 def _within_limits(mech, cfg, samples: int | None, dense: int | None, config: Path | None,
                    robust_workers: int = 0) -> None:
     """Refuse (`MechanismError`) a number of targets, dense cells or copies estimated beyond the limits."""
     d, bodies = len(mech.end_effector), mech.n_bodies
-    k = int(cfg["sampling"]["per_dimension"])
+    k = int(cfg.sampling.per_dimension)
     e = estimate("targets", k, d, bodies)
     if not e.within:
         message = f"{k} per variable gives, on {mech.name}, {e.describe()}; {NO_LIMIT}"
@@ -223,22 +185,30 @@ def _within_limits(mech, cfg, samples: int | None, dense: int | None, config: Pa
         if not e.within:
             raise flag_error(f"{dense} per variable gives, on {mech.name}, {e.describe()}; {NO_LIMIT}", "--dense")
     if robust_workers:
-        rc = cfg["robustness"]
-        copies = int(rc["trials"]) * (1 + int(rc["margin_steps"]))
+        rc = cfg.robustness
+        copies = int(rc.trials) * (1 + int(rc.margin_steps))
         e = estimate("targets", k, d, bodies, multiplier=copies, workers=robust_workers)
         if not e.within:
-            raise flag_error(f"{rc['trials']} copies (and the margin's {rc['margin_steps']} levels) give, on "
+            raise flag_error(f"{rc.trials} copies (and the margin's {rc.margin_steps} levels) give, on "
                              f"{mech.name}, {e.describe()}; {NO_LIMIT}", "--trials")
+
+
+_MOODS = {"good": "green", "bad": "red", "warn": "yellow"}
+
+
+def _cell(text: str, mood: str | None) -> str:
+    return f"[{_MOODS[mood]}]{escape(text)}[/]" if mood else escape(text)
 
 
 def _render_summary(results) -> None:
     t = Table(title="summary", header_style="bold")
-    for c in ("file", "verdict", "f_design", "reachability", "singularity", "dense"):
+    parts = [name for name in TERMS if any(name in r for _, r in results)]
+    for c in ("file", "verdict", "f_design", *parts, "dense"):
         t.add_column(c)
     for mech, r in results:
         d = r.get("dense")
         t.add_row(str(r["file"]), "[green]pass[/]" if r["ok"] else "[red]FAIL[/]", fmt(r["f_design"], 4),
-                  fmt(r["reachability"], 4), fmt(r["singularity"], 4),
+                  *(fmt(r[p], 4) if p in r else "-" for p in parts),
                   "-" if d is None else ("pass" if d["ok"] else "FAIL"))
     out.print(t)
 
@@ -252,24 +222,11 @@ def _render_check(mech, rep, level: int) -> None:
     t = Table(title=f"{mech.name} ({rep['file']}): {len(rep['samples'])} samples, α− = {rep['alpha_minus']:.4g}",
               header_style="bold")
     t.add_column("target (" + ", ".join(f"{n} {u}" for n, u in zip(names, units)) + ")")
-    t.add_column("reached")
-    t.add_column("residual", justify="right")
-    t.add_column("f_sing IK", justify="right")
-    t.add_column("adversarial at", justify="right")
-    t.add_column("f_sing adv", justify="right")
-    t.add_column("culled", justify="right")
-    for smp in rep["samples"]:
-        tgt = ", ".join(f"{smp['target'][n]:.4g}" for n in names)
-        ik, adv = smp["ik"], smp["adversarial"]
-        where = ", ".join(f"{adv['end_effector'][n]:.4g}" for n in names)
-        culled = adv["f_sing_culled"]
-        cell = "[green]yes[/]" if smp["reached"] else "[red]no[/]"
-        if smp.get("reach") == "singularity-limited":  # reachable, only with f_sing above α− (see the verdict)
-            cell = "[yellow]beyond α−[/]"
-        t.add_row(tgt, cell, fmt(ik["residual"], 3),
-                  fmt(ik["f_sing"] if ik["f_sing"] is not None else np.inf, 4), where,
-                  fmt(adv["f_sing"] if adv["f_sing"] is not None else np.inf, 4),
-                  "[red]" + fmt(culled if culled is not None else np.inf, 3) + f" ({adv['kind']})[/]" if (culled is None or culled > 0) else "0")
+    columns = [c for name, term in TERMS.items() if name in rep for c in term.columns(mech, rep["samples"])]
+    for c in columns:
+        t.add_column(c.header, justify="right" if c.right else "left")
+    for i, smp in enumerate(rep["samples"]):
+        t.add_row(", ".join(f"{smp['target'][n]:.4g}" for n in names), *(_cell(*c.cells[i]) for c in columns))
     out.print(t)
     d = rep.get("dense")
     if d is not None:
@@ -277,8 +234,8 @@ def _render_check(mech, rep, level: int) -> None:
                   f"f_sing > α− {d['over_alpha_minus']}, two-way failures {d['two_way_failures']}; "
                   f"min σ_min FK {fmt(d['min_sigma_fk'] or 0, 3)}, min σ_min BK {fmt(d['min_sigma_bk'] or 0, 3)}, "
                   f"max f_sing {fmt(d['max_f_sing'] if d['max_f_sing'] is not None else np.inf, 4)}")
-    out.print(f"f_design = {rep['f_design']:.4g} (reachability {rep['reachability']:.4g}, singularity {rep['singularity']:.4g}); "
-              f"{rep['seconds']:.2f} s")
+    shares = ", ".join(f"{name} {rep[name]:.4g}" for name in TERMS if name in rep)
+    out.print(f"f_design = {rep['f_design']:.4g} ({shares}); {rep['seconds']:.2f} s")
     if "robustness" in rep:
         _render_robustness(mech, rep["robustness"])
     _verdict_line(rep)

@@ -10,17 +10,23 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from ..analysis import EDGE_FRACTION
+from ..analysis import active_terms
 from ..errors import MechanismError
-from ..io import edge_warning, dump_mechanism, load_mechanism, resolve_config, robustness_report
+from ..io import dump_mechanism, load_mechanism, optimize_document, resolve_config
 from ..optimize import (
+    EXECUTOR_LOST,
+    INTERRUPTED,
     CheckpointError,
     RunFolderError,
     RunWriteError,
     check_executor,
+    design_warnings,
+    design_words,
     optimize_design,
+    parts_words,
     prepare_run,
-    write_optimized,
+    standing_words,
+    write_design,
 )
 from .app import EXIT_FAIL, EXIT_INTERRUPT, StopSignals, _guard, app, flag_error
 from .progress import task
@@ -165,13 +171,14 @@ def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, res
         executor = "dask"
     stops = StopSignals("stopping: writing the best design so far …" if level > QUIET else None,
                         "already stopping: the best design is being written" if level > QUIET else None)
-    limit = iterations or int(cfg["optimizer"]["iterations"])
+    limit = iterations or int(cfg.optimizer.iterations)
+    terms = active_terms(mech, cfg)
     with stops.installed(), task(f"optimize {mech.name}", limit, level=level, as_json=as_json) as bar:
         bar.update(0, stage="initial design")
         try:
             res = optimize_design(mech, cfg, workers=workers, iterations=iterations, seed=seed, run_dir=run.run_dir,
                                   resume=resume, executor=executor, scheduler=use_scheduler,
-                                  callback=lambda info: _on_iteration(info, bar),
+                                  callback=lambda info: _on_iteration(info, bar, terms),
                                   on_certify=lambda n: _on_certify(n, bar, mech.name),
                                   certify_progress=bar.callback)
         except RunFolderError as e:
@@ -183,17 +190,15 @@ def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, res
             _fail(f"{e.filename}: cannot write the run's files ({e.strerror}); {kept}")
         bar.close()
         with stops.held():  # a Ctrl-C now must not lose the design
-            best, written, problem = _write_design(run, res, file)
-        interrupted = res.status == 2 or stops.stopped
+            best, written, problem = write_design(run, res, file, dump_mechanism)
+        interrupted = res.status == INTERRUPTED or stops.stopped
         if plots and not interrupted:
             if level > QUIET:
                 err.print(f"writing before/after maps into {run.run_dir} … (Ctrl-C stops it; the design is written)",
                           highlight=False, markup=False)
             _optimize_plots(mech, best, cfg, run)
         with stops.held():
-            data = _outcome(mech, res, run, written)
-            if res.certificate is not None:
-                data["robustness"] = robustness_report(res.mech, res.certificate, cfg)
+            data = optimize_document(mech, res, run.run_dir, written, cfg)
             if as_json:
                 print_json(data)
             else:
@@ -202,45 +207,16 @@ def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, res
         _fail(problem)
     if interrupted:
         raise typer.Exit(EXIT_INTERRUPT)
-    if res.status == 3:  # the executor was lost: the best design so far and the checkpoint are kept
+    if res.status == EXECUTOR_LOST:  # the best design so far and the checkpoint are kept
         _fail(f"command line: {'--scheduler' if use_scheduler else '--executor'}: {res.message}; the best design "
               "so far is written; resume with --resume")
     raise typer.Exit(0 if res.success else EXIT_FAIL)
-
-
-def design_words(d: dict, targets: int | None = None) -> str:
-    """Whether a design passes and, if not, why: ``no: 3 of 9 targets out of reach; forward singularity``."""
-    if d.get("passes"):
-        return "yes"
-    why = []
-    u = int(d.get("unreached") or 0)
-    if u:
-        why.append(f"{u}{f' of {targets}' if targets else ''} target{'s' if u != 1 else ''} out of reach")
-    for kind in d.get("singular") or ():
-        why.append({"fk": "forward", "bk": "backward"}.get(kind, kind) + " singularity in the box")
-    return "no" + (": " + "; ".join(why) if why else "")
 
 
 def _fail(text: str):
     """One line ``error: text`` on stderr, exit 1 (the run's outcome, not bad input)."""
     err.print(f"[bold red]error:[/] {escape(text)}", highlight=False, soft_wrap=True)
     raise typer.Exit(EXIT_FAIL)
-
-
-def _write_design(run, res, file: Path):
-    """(design, path written, a one-line problem or ""): the output, else the run folder, else none."""
-    try:
-        return write_optimized(run.output, res, file, dump_mechanism), run.output, ""
-    except OSError as e:
-        first = f"{run.output}: cannot write the design ({e.strerror or e})"
-    fallback = run.run_dir / run.output.name
-    try:
-        best = write_optimized(fallback, res, file, dump_mechanism)
-        run.record(fallback)
-        return best, fallback, f"{first}; wrote it to {fallback} instead (the checkpoint is kept in {run.run_dir})"
-    except OSError as e:
-        return res.mech, None, (f"{first}, nor into {run.run_dir} ({e.strerror or e}); the checkpoint is kept: "
-                                "make room and run again with --resume to write it")
 
 
 def _eta(info: dict) -> tuple[float, str]:
@@ -252,25 +228,13 @@ def _eta(info: dict) -> tuple[float, str]:
                                   f"({info['stale']}/{info['patience']} iterations without improvement)")
 
 
-def best_words(info: dict, short: bool = False) -> str:
-    """The best design so far as the optimizer ranks it: passing first, then fewer targets out of reach,
-    then the lower objective (`linkopt.optimize.problem` (O3)), so that what it shows only falls.
-    ``short``: for the live line (``2/9 unreached, objective 4.12``)."""
-    if info.get("best_passes"):
-        return f"{'' if short else 'best '}passes, objective {info['best_objective']:.4g}"
-    u, total = int(info.get("best_unreached") or 0), info.get("targets")
-    targets = "" if short else "targets "
-    reach = f"{u}/{total} {targets}unreached, " if u > 0 and total else f"{u} {targets}unreached, " if u > 0 else ""
-    return ("" if short else "best fails: ") + f"{reach}objective {info['best_objective']:.4g}"
-
-
-def _on_iteration(info: dict, bar) -> None:
+def _on_iteration(info: dict, bar, terms) -> None:
     eta, words = _eta(info)
     if bar.mode == "lines":  # piped: a line per iteration (the live line says the same in short)
-        bar.line(f"iteration {info['iteration']}/{info['iterations']}: {best_words(info)} (f_design "
-                 f"{info['best_f_design']:.4g}: reach {info['best_reachability']:.3g}, singular "
-                 f"{info['best_singularity']:.3g}), {info['evaluations_per_second']:.2f} evaluations/s, ETA {words}")
-    bar.update(info["iteration"], info["iterations"], stage="iteration", detail=best_words(info, short=True), eta=eta)
+        bar.line(f"iteration {info['iteration']}/{info['iterations']}: {standing_words(terms, info)} "
+                 f"({parts_words(terms, info)}), {info['evaluations_per_second']:.2f} evaluations/s, ETA {words}")
+    bar.update(info["iteration"], info["iterations"], stage="iteration", detail=standing_words(terms, info, short=True),
+               eta=eta)
 
 
 def _on_certify(trials: int, bar, name: str) -> None:
@@ -289,25 +253,6 @@ def _optimize_plots(before, after, cfg, run) -> None:
     run.record(*write_before_after(before, after, cfg, run.run_dir))
 
 
-def _outcome(mech, res, run, written) -> dict:
-    changed = {d.name: {"before": float(a), "after": float(b), "bounds": list(d.bounds)}
-               for d, a, b in zip(mech.design, mech.parameter_values, res.x)}
-    return {"ok": bool(res.success), "status": res.status, "message": res.message,
-            "output": None if written is None else str(written),
-            "run_dir": str(run.run_dir), "before": _in_file_units(mech, res.initial),
-            "after": {"objective": res.objective, "f_design": res.f_design, "reachability": res.reachability,
-                      "singularity": res.singularity, "passes": res.success},
-            "parameters": changed, "iterations": res.iterations, "evaluations": res.evaluations,
-            "seconds": res.seconds}
-
-
-def _in_file_units(mech, initial: dict) -> dict:
-    """The initial design's record with its reference length in the file's units (the library's is in metres)."""
-    if "reference_length" not in initial:
-        return dict(initial)
-    return {**initial, "reference_length": float(initial["reference_length"] / mech.units.length_scale)}
-
-
 def _render_outcome(mech, res, data: dict, level: int) -> None:
     done = f"{res.message}; {res.iterations} iterations, {res.evaluations} evaluations in {res.seconds:.1f} s"
     if level == QUIET:
@@ -317,14 +262,13 @@ def _render_outcome(mech, res, data: dict, level: int) -> None:
     t.add_column("")
     t.add_column("before", justify="right")
     t.add_column("after", justify="right")
-    for key in ("f_design", "reachability", "singularity"):
+    for key in ("f_design", *res.parts):
         t.add_row(key, fmt(res.initial.get(key, float("nan")), 4), fmt(data["after"][key], 4))
-    after = {"passes": res.success, "unreached": res.unreached, "singular": res.singular}
     if res.certificate is not None and not res.certificate.ok:
         after_words = "passes, but not at its tolerance"
     else:
-        after_words = design_words(after, res.initial.get("targets"))
-    t.add_row("passes", design_words(res.initial, res.initial.get("targets")), after_words)
+        after_words = design_words(res.terms, {**res.best, "passes": res.success}, res.initial.get("targets"))
+    t.add_row("passes", design_words(res.terms, res.initial, res.initial.get("targets")), after_words)
     for name, c in data["parameters"].items():
         mark = "" if abs(c["after"] - c["before"]) < 1e-12 else " *"
         t.add_row(f"{name}{mark}", fmt(c["before"], 6), fmt(c["after"], 6))
@@ -335,6 +279,5 @@ def _render_outcome(mech, res, data: dict, level: int) -> None:
     out.print(done)
     if data["output"] is not None:
         out.print(f"wrote {data['output']} (history and checkpoint in {data['run_dir']})")
-    if res.success and mech.tolerance is None and res.edge < EDGE_FRACTION:
-        err.print("warning: " + edge_warning(mech, res.edge, res.thresholds.alpha_minus), highlight=False,
-                  markup=False, soft_wrap=True)
+    for w in design_warnings(res.terms, mech, {**res.best, "passes": res.success}, res.thresholds):
+        err.print("warning: " + w, highlight=False, markup=False, soft_wrap=True)

@@ -11,7 +11,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..errors import MechanismError
-from ..io import joint_hits, load_mechanism, pose_report
+from ..io import load_mechanism, pose_report
 from ..kinematics import (
     end_effector_values,
     motor_values,
@@ -19,6 +19,7 @@ from ..kinematics import (
     solve_backward_path,
     solve_forward_path,
 )
+from ..model import joint_hits
 from .app import EXIT_FAIL, _guard, app, assigned, flag_error, parsed
 from .render import (
     QUIET,

@@ -5,36 +5,33 @@ from __future__ import annotations
 
 import math
 
-from ..analysis import Certificate, describe_certificate, target_grid, trials_to_show
-from ..model import SINGULARITY_WORD, Mechanism
+from ..analysis import TERMS, Certificate, describe_certificate, target_grid, trials_to_show
+from ..model import Mechanism
+from ..runconfig import RunConfig
 
 __all__ = ["robustness_report"]
 
 
 def _reason(mech: Mechanism, targets, reason: tuple[str, object]) -> dict:
-    what, detail = reason
-    if what == "unreached":
-        b = targets[int(detail)] * mech.ee_scales()
-        point = {v.name: float(x) for v, x in zip(mech.end_effector, b)}
-        text = "target (" + ", ".join(f"{k}={x:.4g}" for k, x in point.items()) + ") out of reach"
-        return {"reason": "unreached", "target": point, "text": text}
-    if what == "singular":
-        word = SINGULARITY_WORD[str(detail)]
-        return {"reason": "singular", "kind": word, "text": f"within α− of a {word} singularity"}
-    return {"reason": "failed", "message": str(detail), "text": str(detail)}
+    """One reason's JSON: the term's that owns it (`Term.reason_document`), else a failed evaluation."""
+    for term in TERMS.values():
+        doc = term.reason_document(mech, targets, reason)
+        if doc is not None:
+            return doc
+    return {"reason": "failed", "message": str(reason[1]), "text": str(reason[1])}
 
 
 def _length(mech: Mechanism, x: float | None) -> float | None:
     return None if x is None else float(x / mech.units.length_scale)
 
 
-def robustness_report(mech: Mechanism, cert: Certificate, config: dict, worst: int = 3) -> dict:
+def robustness_report(mech: Mechanism, cert: Certificate, config: RunConfig, worst: int = 3) -> dict:
     """``check --json``'s ``robustness``: trials, passed, rate, interval, required, ok, the tolerance
     (position, axis), seed, margin (file units; None if not computed), the margin's levels tried,
     reasons [{reason, target | kind | message, text, copies}] most frequent first, the worst copies.
     ``margin_is_lower_bound``: every level tried held (the margin is at least that); ``summary``: one
     sentence (`describe_certificate`)."""
-    targets = target_grid(mech, int(config["sampling"]["per_dimension"]))
+    targets = target_grid(mech, int(config.sampling.per_dimension))
     reasons = sorted(cert.reasons.items(), key=lambda kv: (-kv[1], str(kv[0])))
     lo, hi = cert.interval
     return {

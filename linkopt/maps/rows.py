@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis import sigma_min, sigma_min_bk, sigma_min_fk
+from ..analysis import sigma_min_bk, sigma_min_fk
 from ..kinematics import (
     State,
     end_effector_values,
@@ -33,6 +33,7 @@ from ..kinematics import (
     within_joint_limits,
 )
 from ..model import Mechanism
+from ..solvers import sigma_min
 from .data import RasterSpec, homogenized, space_kind
 
 __all__ = [

@@ -15,10 +15,11 @@ from .checkpoint import (
     mechanism_record,
     problem_record,
 )
-from .driver import OptimizeResult, optimize_design
+from .driver import CONVERGED, EXECUTOR_LOST, INTERRUPTED, ITERATION_LIMIT, OptimizeResult, optimize_design
 from .executors import EXECUTORS, Evaluator, check_executor
 from .folder import LOCK, MANIFEST, RUN_FILES, RunFolderError, output_lock_path
 from .problem import DesignProblem, MotorStart, ParticleResult, WarmStart
+from .summary import design_record, design_warnings, design_words, parts_words, standing_words
 from .pso import (
     PSO,
     PSOConfig,
@@ -39,6 +40,7 @@ from .run import (
     prepare_run,
     read_checkpoint,
     sigterm_as_interrupt,
+    write_design,
     write_optimized,
     write_run_files,
 )
@@ -55,6 +57,15 @@ __all__ = [
     "MotorStart",
     "OptimizeResult",
     "optimize_design",
+    "CONVERGED",
+    "ITERATION_LIMIT",
+    "INTERRUPTED",
+    "EXECUTOR_LOST",
+    "design_record",
+    "design_words",
+    "standing_words",
+    "parts_words",
+    "design_warnings",
     "EXECUTORS",
     "Evaluator",
     "check_executor",
@@ -73,6 +84,7 @@ __all__ = [
     "optimized_header",
     "optimized_description",
     "write_optimized",
+    "write_design",
     "DesignEvaluation",
     "MANIFEST",
     "LOCK",

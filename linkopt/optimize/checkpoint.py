@@ -1,6 +1,6 @@
 """What a checkpoint records of its problem, and the checks made before a run resumes from it.
 
-A checkpoint (format 3) records the mechanism as loaded (every field that can change a result:
+A checkpoint (format 4) records the mechanism as loaded (every field that can change a result:
 bodies, ground, joints, motors, end-effector variables and ranges, design parameters and
 bounds, units, reference length, alpha_minus; not its name, ``source``, ``description`` or
 ``config:`` block, which reaches the run through the resolved configuration) with its SHA-256
@@ -16,8 +16,10 @@ below the iterations already done is refused.
 
 A checkpoint that is truncated, empty, not JSON, lacks keys, has wrong types, non-finite or
 wrong-length positions is refused with what is wrong, as is one written by an older linkopt
-(format 2 ranked failing designs by F alone, format 3 by their unreached targets first: its
-particles' bests would not compare with this run's, so it is not resumed).
+(format 2 ranked failing designs by F alone, format 3 by their unreached targets only, and named
+f_design's two parts by hand; format 4 records each registered term's share and the violations of
+every term that ranks: an older one's particles' bests would not compare with this run's, so it is
+not resumed).
 """
 
 from __future__ import annotations
@@ -32,17 +34,18 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..model import Mechanism
+from ..runconfig import RunConfig
 from .folder import RunFolderError
 from .pso import PSOConfig
 
 __all__ = ["FORMAT", "CheckpointError", "mechanism_record", "problem_record", "load_checkpoint", "check_resume"]
 
-FORMAT = 3
+FORMAT = 4
 #: configuration keys that cannot change the result
 _IGNORED = frozenset({"optimizer.workers"})
 _OWN = frozenset({"optimizer.seed", "optimizer.iterations"})  # compared as the seed and the limit
 _NOT_MECHANISM = frozenset({"_cache", "name", "source", "description", "config"})
-_PARTS = ("objective", "f_design", "reachability", "singularity", "passes", "unreached")
+_PARTS = ("objective", "f_design", "passes")  # every record has these (and its terms' keys)
 
 
 class CheckpointError(RunFolderError):
@@ -83,9 +86,11 @@ def mechanism_record(mech: Mechanism) -> dict:
     return {"digest": digest, "parts": parts}
 
 
-def problem_record(mech: Mechanism, config: dict, seed: int, particles: int, iterations: int) -> dict:
-    """What a checkpoint records of its problem (see the module docstring)."""
-    return {"mechanism": mechanism_record(mech), "config": _json(config), "seed": int(seed),
+def problem_record(mech: Mechanism, config: RunConfig, seed: int, particles: int, iterations: int,
+                   terms: tuple[str, ...] = ()) -> dict:
+    """What a checkpoint records of its problem (see the module docstring); ``terms``: the names of the
+    objective's terms, in order."""
+    return {"mechanism": mechanism_record(mech), "config": _json(config), "terms": list(terms), "seed": int(seed),
             "particles": int(particles), "iterations": int(iterations)}
 
 
@@ -125,8 +130,9 @@ def load_checkpoint(path: Path) -> dict:
     _need(isinstance(data, dict), "it is not a JSON object", path)
     version = data.get("version")
     if version != FORMAT and not (_is_int(version) and version > FORMAT):
-        why = ("which ranked failing designs by F alone, not by their unreached targets first" if version == 2
-               else "without a record of its mechanism and configuration")
+        why = {2: "which ranked failing designs by F alone, not by their unreached targets first",
+               3: "which recorded f_design's two parts by name, not the registered terms of the objective and "
+                  "their violations"}.get(version, "without a record of its mechanism and configuration")
         raise CheckpointError("checkpoint_old", f"it was written by an older linkopt, {why}", file=str(path))
     _need(version == FORMAT, f"it was written by a newer linkopt (format {version}); update linkopt", path)
     _check_record(data, path)
@@ -135,14 +141,16 @@ def load_checkpoint(path: Path) -> dict:
 
 
 def _check_record(data: dict, path: Path) -> None:
-    for key in ("mechanism", "config", "seed", "particles", "iterations", "pso", "warm", "history", "initial",
-                "best", "stale", "seconds", "done"):
+    for key in ("mechanism", "config", "terms", "seed", "particles", "iterations", "pso", "warm", "history",
+                "initial", "best", "stale", "seconds", "done"):
         _need(key in data, f"it lacks the key {key!r}", path)
     m = data["mechanism"]
     _need(isinstance(m, dict) and isinstance(m.get("digest"), str) and isinstance(m.get("parts"), dict),
           "'mechanism' is not a record of a mechanism", path)
     _need(isinstance(data["config"], dict) and all(isinstance(v, dict) for v in data["config"].values()),
           "'config' is not a configuration", path)
+    _need(isinstance(data["terms"], list) and all(isinstance(n, str) for n in data["terms"]),
+          "'terms' is not a list of objective terms", path)
     for key in ("seed", "particles", "iterations", "stale"):
         _need(_is_int(data[key]) and data[key] >= 0, f"{key!r} is not a non-negative integer", path)
     _need(_is_num(data["seconds"]) and data["seconds"] >= 0, "'seconds' is not a non-negative number", path)
@@ -163,7 +171,9 @@ def _check_state(data: dict, path: Path) -> None:
         _need(_matrix(pso[key], n, d, True), f"pso.{key} is not {n} × {d} finite numbers", path)
     _need(_matrix(pso["grad"], n, d, False, nullable=True), f"pso.grad is not {n} × {d} numbers", path)
     _need(_matrix([pso["best_f"]], 1, n, False, nullable=True), f"pso.best_f is not {n} numbers", path)
-    _need(_matrix([pso["best_violation"]], 1, n, False, nullable=True), f"pso.best_violation is not {n} numbers",
+    bv = pso["best_violation"]
+    _need(isinstance(bv, list) and len(bv) == n and bool(bv) and isinstance(bv[0], list)
+          and _matrix(bv, n, len(bv[0]), False, nullable=True), f"pso.best_violation is not {n} rows of numbers",
           path)
     for key in ("want_grad", "best_feasible"):
         v = pso.get(key, [True] * n)
@@ -228,8 +238,8 @@ def _show(v: Any) -> str:
     return "(none)" if v is None else json.dumps(v)
 
 
-def check_resume(saved: dict, mech: Mechanism, config: dict, seed: int | None, iterations: int | None,
-                 path: Path) -> tuple[int, int]:
+def check_resume(saved: dict, mech: Mechanism, config: RunConfig, seed: int | None, iterations: int | None,
+                 path: Path, terms: tuple[str, ...] = ()) -> tuple[int, int]:
     """The seed and iteration limit of resuming ``saved`` (from `load_checkpoint`) with this
     mechanism, configuration, ``seed`` and ``iterations`` (None: the checkpoint's); `CheckpointError`
     naming what changed."""
@@ -243,6 +253,9 @@ def check_resume(saved: dict, mech: Mechanism, config: dict, seed: int | None, i
             if k not in _IGNORED | _OWN and old_cfg.get(k) != new_cfg.get(k)]
     if diff:
         raise CheckpointError("checkpoint_changed", "config: " + ", ".join(diff), file=file)
+    if list(terms) != saved["terms"]:
+        raise CheckpointError("checkpoint_changed", f"the objective's terms changed since the checkpoint "
+                              f"({', '.join(saved['terms']) or 'none'} → {', '.join(terms) or 'none'})", file=file)
     s = _requested(seed, new_cfg.get("optimizer.seed"), old_cfg.get("optimizer.seed"), saved["seed"])
     if s != saved["seed"]:
         rest = f"differs from the checkpoint's seed {saved['seed']}"

@@ -41,6 +41,7 @@ from ..analysis import Certificate, CopyJudge, Thresholds, certify, design_thres
 from ..errors import ParameterError
 from ..jit import is_interrupt
 from ..model import Mechanism
+from ..runconfig import RunConfig
 from .checkpoint import FORMAT, check_resume, load_checkpoint, problem_record
 from .executors import Evaluator, ExecutorLost
 from .problem import DesignProblem, ParticleResult
@@ -48,10 +49,18 @@ from .robust import design_problem, nominal_passes
 from .pso import PSO, PSOConfig, best_of, better
 from .run import CHECKPOINT, write_run_files
 
-__all__ = ["OptimizeResult", "optimize_design"]
+__all__ = ["OptimizeResult", "optimize_design", "CONVERGED", "ITERATION_LIMIT", "INTERRUPTED", "EXECUTOR_LOST"]
 
-_PARTS = ("objective", "f_design", "reachability", "singularity", "passes", "unreached")
-_NONE = 2 ** 31  # U of a best that does not exist yet (violation inf)
+#: `OptimizeResult.status`: the best design passes and stopped improving (patience)
+CONVERGED = 0
+#: the iteration limit was reached
+ITERATION_LIMIT = 1
+#: Ctrl-C or SIGTERM: the best design of the completed iterations; the checkpoint of the last one is kept
+INTERRUPTED = 2
+#: the Dask scheduler or a worker process went away: as INTERRUPTED, and the message names the lost iteration
+EXECUTOR_LOST = 3
+
+_NONE = 2 ** 31  # a violation of a best that does not exist yet
 
 
 @dataclass
@@ -62,11 +71,10 @@ class OptimizeResult:
     mech: Mechanism  # the best design
     objective: float
     f_design: float
-    reachability: float
-    singularity: float
+    parts: dict  # each term's share of the best design's f_design, by name
     success: bool  # the best design passes
-    # 0 converged, 1 iteration limit, 2 interrupted (Ctrl-C, SIGTERM), 3 executor lost (the Dask scheduler
-    # or a worker process went away): with 2 and 3, the best design of the completed iterations, and the
+    # CONVERGED, ITERATION_LIMIT, INTERRUPTED (Ctrl-C, SIGTERM) or EXECUTOR_LOST (the Dask scheduler or a
+    # worker process went away): with the last two, the best design of the completed iterations, and the
     # checkpoint of the last one is kept (resume=True continues it)
     status: int
     message: str
@@ -80,12 +88,11 @@ class OptimizeResult:
     #: a design with a tolerance: the best design's certificate (None if it fails nominally or the run was
     #: interrupted); ``success`` then also needs it to hold
     certificate: Certificate | None = None
-    #: the best design's targets out of reach (U of `linkopt.optimize.problem` (O3))
-    unreached: int = 0
-    #: the kinds of singularity ("fk", "bk") the best design's adversarial samples came within α− of
-    singular: tuple = ()
-    #: the best design's (α− − max adversarial f_sing)/α− (NaN: unknown)
-    edge: float = float("nan")
+    #: the best design's flat record (`linkopt.optimize.design_record`: its parts, the ranking terms'
+    #: violations such as ``unreached``, the terms' facts such as ``singular`` and ``edge``)
+    best: dict = field(default_factory=dict)
+    #: the objective's terms
+    terms: tuple = ()
 
 
 @dataclass
@@ -104,44 +111,46 @@ class _Run:
     record: dict = field(default_factory=dict)  # the problem (`problem_record`), saved with the state
 
 
-def _pso_config(cfg: dict, iterations: int | None) -> PSOConfig:
-    o = cfg["optimizer"]
+def _pso_config(cfg: RunConfig, iterations: int | None) -> PSOConfig:
+    o = cfg.optimizer
     return PSOConfig(
-        particles=int(o["particles"]), iterations=int(iterations or o["iterations"]),
-        inertia=tuple(float(x) for x in o["inertia"]), inertia_iterations=int(o["inertia_iterations"]),
-        c1=float(o["c1"]), c2=float(o["c2"]), learning_rate=float(o["learning_rate"]),
-        gradient_probability=float(o["gradient_probability"]), gradient_step=float(o.get("gradient_step", 0.05)),
-        init_spread=float(o.get("init_spread", 0.1)),
+        particles=int(o.particles), iterations=int(iterations or o.iterations),
+        inertia=tuple(float(x) for x in o.inertia), inertia_iterations=int(o.inertia_iterations),
+        c1=float(o.c1), c2=float(o.c2), learning_rate=float(o.learning_rate),
+        gradient_probability=float(o.gradient_probability), gradient_step=float(o.gradient_step),
+        init_spread=float(o.init_spread),
     )
 
 
-def _rank(pso: PSO) -> tuple[bool, float, float]:
-    """The swarm's best as (passes, U, F), for telling whether an iteration improved it."""
+def _rank(pso: PSO) -> tuple[bool, tuple, float]:
+    """The swarm's best as (passes, V, F), for telling whether an iteration improved it."""
     i = pso.best_index()
-    return bool(pso.best_feasible[i]), float(pso.best_violation[i]), float(pso.best_f[i])
+    return bool(pso.best_feasible[i]), tuple(float(x) for x in pso.best_violation[i]), float(pso.best_f[i])
 
 
-def _unreached(v: float) -> int:
-    return int(v) if np.isfinite(v) else _NONE
+def _violation(problem: DesignProblem, record: dict) -> tuple:
+    """A record's violations (O3), in the ranking terms' order."""
+    return tuple(record[t.violation] for t in problem.ranking)
 
 
-def _start(mech: Mechanism, config: dict, seed: int | None, iterations: int | None, ckpt: Path | None) -> _Run:
+def _start(mech: Mechanism, config: RunConfig, seed: int | None, iterations: int | None, ckpt: Path | None,
+           terms: tuple[str, ...]) -> _Run:
     """A new run, or the one saved in ``ckpt`` (None: start anew), checked to be the same problem
     (`linkopt.optimize.checkpoint`: mechanism, configuration, seed; a new iteration limit is kept)."""
     if ckpt is not None and ckpt.exists():
         saved = load_checkpoint(ckpt)
-        seed, limit = check_resume(saved, mech, config, seed, iterations, ckpt)
+        seed, limit = check_resume(saved, mech, config, seed, iterations, ckpt, terms)
         run = _Run(PSO.from_state_dict(saved["pso"]), saved["warm"], saved["history"], saved["initial"],
                    saved["best"], int(saved["stale"]), float(saved["seconds"]), seed, converged=saved["done"])
     else:
-        seed = _valid_seed(config["optimizer"]["seed"] if seed is None else seed)
+        seed = _valid_seed(config.optimizer.seed if seed is None else seed)
         bounds = mech.parameter_bounds
         pso = PSO(bounds[:, 0], bounds[:, 1], mech.parameter_values, _pso_config(config, iterations), int(seed))
         run = _Run(pso, [None] * pso.cfg.particles, [], None, None, 0, 0.0, int(seed))
         limit = pso.cfg.iterations
     # a converged run has nothing left to do (patience does not depend on the limit)
     run.pso.cfg.iterations = run.pso.iteration if run.converged else int(limit)
-    run.record = problem_record(mech, config, run.seed, run.pso.cfg.particles, int(limit))
+    run.record = problem_record(mech, config, run.seed, run.pso.cfg.particles, int(limit), terms)
     return run
 
 
@@ -159,8 +168,8 @@ def _valid_seed(seed) -> int:
 def _stop_reason(run: _Run, patience: int) -> tuple[int, str]:
     """The status and message of a run that is not interrupted, before its loop."""
     if run.converged:
-        return 0, _converged(patience)
-    return 1, "iteration limit reached"
+        return CONVERGED, _converged(patience)
+    return ITERATION_LIMIT, "iteration limit reached"
 
 
 def _converged(patience: int) -> str:
@@ -169,22 +178,22 @@ def _converged(patience: int) -> str:
 
 def _initial(problem: DesignProblem, th: Thresholds) -> dict:
     r0 = problem.evaluate(problem.mech.parameter_values)
-    return {"objective": r0.objective, "f_design": r0.f_design, "reachability": r0.reachability,
-            "singularity": r0.singularity, "passes": r0.passes, "unreached": r0.unreached,
-            "singular": list(r0.singular), "edge": r0.edge, "targets": problem.n_targets, "alpha_minus": th.alpha_minus, "reference_length": problem.mech.reference_length}
+    return {**problem.record(r0), "targets": problem.n_targets, "alpha_minus": th.alpha_minus,
+            "reference_length": problem.mech.reference_length}
 
 
-def _step(run: _Run, ev_pool: Evaluator, tolerance: float) -> tuple[np.ndarray, list[ParticleResult]]:
+def _step(run: _Run, problem: DesignProblem, ev_pool: Evaluator, tolerance: float) \
+        -> tuple[np.ndarray, list[ParticleResult]]:
     """One PSO iteration: evaluate the swarm, tell the PSO, update warm starts, best and staleness."""
     pso = run.pso
     X, want = pso.ask()
     tasks = [(X[i], run.warm[i], bool(want[i]), float(pso.best_f[i]), bool(pso.best_feasible[i]),
-              _unreached(pso.best_violation[i])) for i in range(len(X))]
+              tuple(float(v) for v in pso.best_violation[i])) for i in range(len(X))]
     results = ev_pool.map(tasks)
     F = np.array([r.objective for r in results])
     G = np.array([r.gradient if r.gradient is not None else [np.nan] * X.shape[1] for r in results])
     passes = np.array([r.passes and not r.partial for r in results])
-    U = np.array([r.unreached for r in results], dtype=float)
+    U = np.array([r.violation if r.violation else (0.0,) for r in results], dtype=float)
     prev_best = _rank(pso)
     pso.tell(F, G, passes, U)
     for i, r in enumerate(results):
@@ -193,10 +202,8 @@ def _step(run: _Run, ev_pool: Evaluator, tolerance: float) -> tuple[np.ndarray, 
     # the best design so far (full evaluations only can be best: partial ones lose by construction)
     i_best = best_of(F, passes, U)
     if run.best is None or better(F[i_best], passes[i_best], run.best["objective"], run.best["passes"],
-                                  U[i_best], run.best["unreached"]):
-        r = results[i_best]
-        run.best = {"x": X[i_best].tolist(), **{k: getattr(r, k) for k in _PARTS}, "singular": list(r.singular),
-                    "edge": r.edge}
+                                  U[i_best], _violation(problem, run.best) or (0.0,)):
+        run.best = {"x": X[i_best].tolist(), **problem.record(results[i_best])}
     now = _rank(pso)
     improved = now[0] > prev_best[0] or (now[0] == prev_best[0] and now[1] < prev_best[1]) or (
         now[:2] == prev_best[:2] and now[2] < prev_best[2] - tolerance * abs(prev_best[2]))
@@ -204,11 +211,11 @@ def _step(run: _Run, ev_pool: Evaluator, tolerance: float) -> tuple[np.ndarray, 
     return want, results
 
 
-def _history_row(run: _Run, mech: Mechanism, want, results, secs: float, t_it: float) -> dict:
-    b = run.best
-    row = {"iteration": run.pso.iteration, "best_objective": b["objective"],
-           "best_f_design": b["f_design"], "best_reachability": b["reachability"],
-           "best_singularity": b["singularity"], "best_passes": b["passes"], "best_unreached": b["unreached"],
+def _history_row(run: _Run, problem: DesignProblem, want, results, secs: float, t_it: float) -> dict:
+    b, mech = run.best, problem.mech
+    row = {"iteration": run.pso.iteration, "best_objective": b["objective"], "best_f_design": b["f_design"],
+           **{f"best_{t.name}": b[t.name] for t in problem.terms}, "best_passes": b["passes"],
+           **{f"best_{t.violation}": b[t.violation] for t in problem.ranking},
            "evaluations": run.pso.evaluations, "rejected_early": int(sum(r.partial for r in results)),
            "gradient_steps": int(want.sum()), "iteration_seconds": round(time.perf_counter() - t_it, 3),
            "seconds": round(secs, 3)}
@@ -233,28 +240,30 @@ def _checkpoint(run: _Run, mech: Mechanism, seed: int, secs: float, done: bool) 
             "seconds": secs, "done": done}
 
 
-def _result(mech: Mechanism, run: _Run, th: Thresholds, status: int, message: str, seed: int,
+def _result(problem: DesignProblem, run: _Run, th: Thresholds, status: int, message: str, seed: int,
             seconds: float) -> OptimizeResult:
-    best_info, initial = run.best, run.initial
+    mech, best_info, initial = problem.mech, run.best, run.initial
     if best_info is None:  # interrupted before the first iteration finished
-        best_info = {"x": mech.parameter_values.tolist(), **{k: initial[k] for k in _PARTS}} if initial else {
-            "x": mech.parameter_values.tolist(), "objective": np.inf, "f_design": np.inf, "reachability": np.inf,
-            "singularity": np.inf, "passes": False, "unreached": _NONE}
+        keep = ("targets", "alpha_minus", "reference_length")
+        best_info = {"x": mech.parameter_values.tolist(), **{k: v for k, v in initial.items() if k not in keep}} \
+            if initial else {"x": mech.parameter_values.tolist(), "objective": np.inf, "f_design": np.inf,
+                             **{t.name: np.inf for t in problem.terms}, "passes": False,
+                             **{t.violation: _NONE for t in problem.ranking}}
     x = np.array(best_info["x"], dtype=float)
     best = replace(mech.with_parameters(x), reference_length_given=True, alpha_minus=th.alpha_minus)
     return OptimizeResult(
         x=x, mech=best, objective=float(best_info["objective"]), f_design=float(best_info["f_design"]),
-        reachability=float(best_info["reachability"]), singularity=float(best_info["singularity"]),
+        parts={t.name: float(best_info[t.name]) for t in problem.terms},
         success=bool(best_info["passes"]), status=status, message=message, iterations=run.pso.iteration,
         evaluations=run.pso.evaluations, seconds=seconds, history=run.history,
-        initial=initial or {}, thresholds=th, seed=seed, unreached=int(best_info["unreached"]),
-        singular=tuple(best_info.get("singular", ())), edge=float(best_info.get("edge", np.nan)),
+        initial=initial or {}, thresholds=th, seed=seed, best={k: v for k, v in best_info.items() if k != "x"},
+        terms=problem.terms,
     )
 
 
 def optimize_design(
     mech: Mechanism,
-    config: dict,
+    config: RunConfig,
     *,
     workers: int | None = None,
     iterations: int | None = None,
@@ -287,16 +296,16 @@ def optimize_design(
     t_start = time.perf_counter()
     if not mech.design:
         raise ValueError("the mechanism has no design parameters to optimize")
-    o = config["optimizer"]
-    n_workers = int(o["workers"] if workers is None else workers) or (os.cpu_count() or 1)
+    o = config.optimizer
+    n_workers = int(o.workers if workers is None else workers) or (os.cpu_count() or 1)
     th = design_thresholds(mech, config)
     problem = design_problem(mech, config, th)
     run_dir = Path(run_dir) if run_dir is not None else None
     ckpt = run_dir / CHECKPOINT if run_dir is not None else None
-    run = _start(mech, config, seed, iterations, ckpt if resume else None)
+    run = _start(mech, config, seed, iterations, ckpt if resume else None, tuple(t.name for t in problem.terms))
     seed = run.seed
-    patience = int(o.get("patience", 5))
-    tolerance = float(o.get("tolerance", 1e-3))
+    patience = int(o.patience)
+    tolerance = float(o.tolerance)
     ev_pool = Evaluator(problem, n_workers if n_workers > 1 else 1, executor, scheduler)
     status, message = _stop_reason(run, patience)
     stop = True  # kill the workers, unless the loop ends by itself
@@ -305,9 +314,9 @@ def optimize_design(
             run.initial = _initial(problem, th)
         while run.pso.iteration < run.pso.cfg.iterations:
             t_it = time.perf_counter()
-            want, results = _step(run, ev_pool, tolerance)
+            want, results = _step(run, problem, ev_pool, tolerance)
             secs = run.elapsed0 + time.perf_counter() - t_start
-            row = _history_row(run, mech, want, results, secs, t_it)
+            row = _history_row(run, problem, want, results, secs, t_it)
             run.history.append(row)
             done = run.best["passes"] and run.stale >= patience
             if run_dir is not None:
@@ -315,17 +324,18 @@ def optimize_design(
             if callback is not None:
                 callback(_info(run, row, secs, patience, problem.n_targets))
             if done:
-                status, message = 0, _converged(patience)
+                status, message = CONVERGED, _converged(patience)
                 break
         stop = False
     except (KeyboardInterrupt, SystemError) as e:  # SystemError: a Ctrl-C inside a compiled call
         status, message = _interrupted(e)
     except ExecutorLost as e:
-        status, message = 3, f"lost {e.what} at iteration {run.pso.iteration + 1} ({e.cause})"
+        status, message = EXECUTOR_LOST, f"lost {e.what} at iteration {run.pso.iteration + 1} ({e.cause})"
     finally:
         _close(ev_pool, stop)
-    res = _result(mech, run, th, status, message, seed, run.elapsed0 + time.perf_counter() - t_start)
-    if mech.tolerance is not None and status in (0, 1) and nominal_passes(res.objective, res.success, config):
+    res = _result(problem, run, th, status, message, seed, run.elapsed0 + time.perf_counter() - t_start)
+    if mech.tolerance is not None and status in (CONVERGED, ITERATION_LIMIT) and \
+            nominal_passes(res.objective, res.success, config):
         # a design that fails nominally has nothing to certify
         _certify_result(res, config, n_workers, on_certify, certify_progress)
         res.seconds = run.elapsed0 + time.perf_counter() - t_start
@@ -336,17 +346,17 @@ def _interrupted(e: BaseException) -> tuple[int, str]:
     """(status, message) of a Ctrl-C (`linkopt.jit.is_interrupt`); any other error goes on."""
     if not is_interrupt(e):
         raise e
-    return 2, "interrupted"
+    return INTERRUPTED, "interrupted"
 
 
-def _certify_result(res: OptimizeResult, config: dict, n_workers: int, on_certify, progress=None) -> None:
+def _certify_result(res: OptimizeResult, config: RunConfig, n_workers: int, on_certify, progress=None) -> None:
     """The best design's certificate (`linkopt.analysis.certify`) into ``res``; success needs it to hold
     and the nominal design to pass. Ctrl-C meanwhile: status 2, no certificate."""
     best = res.mech
-    trials = int(config["robustness"]["trials"])
+    trials = int(config.robustness.trials)
     if on_certify is not None:
         on_certify(trials)
-    judge = CopyJudge(best, config, res.thresholds, best.tolerance.axis, int(config["robustness"]["seed"]))
+    judge = CopyJudge(best, config, res.thresholds, best.tolerance.axis, int(config.robustness.seed))
     pool = Evaluator(judge, max(1, min(n_workers, trials)))
     stop = True
     try:
@@ -356,7 +366,7 @@ def _certify_result(res: OptimizeResult, config: dict, n_workers: int, on_certif
     except (KeyboardInterrupt, SystemError) as e:
         if not is_interrupt(e):
             raise
-        res.status, res.message = 2, "interrupted while certifying the best design at its tolerance"
+        res.status, res.message = INTERRUPTED, "interrupted while certifying the best design at its tolerance"
     finally:
         _close(pool, stop)
     res.success = bool(res.certificate is not None and res.certificate.ok)

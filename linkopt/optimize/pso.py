@@ -18,7 +18,8 @@ rate; a coordinate clipped at a bound has its velocity zeroed). Particle 0
 starts at x0, the others uniformly within ±``init_spread`` (scaled) around it.
 
 Constraints, feasibility first (Deb 2000): `tell` may flag each value as
-*feasible* and give each point a constraint *violation* v ≥ 0 (0 for feasible points). A
+*feasible* and give each point a constraint *violation* v ≥ 0 (0 for feasible points), a number
+or a vector (v_1, …, v_k) compared lexicographically (the first differing component decides). A
 feasible point beats an infeasible one whatever their values; two feasible points compare by
 value; two infeasible points compare by violation first, then by value: the comparison key is
 
@@ -44,24 +45,44 @@ import numpy as np
 __all__ = ["PSOConfig", "PSO", "minimize", "better", "best_of"]
 
 
+def _columns(violation, n: int) -> np.ndarray:
+    """Violations as an ``(n, k)`` array (a number or an ``(n,)`` array: k = 1)."""
+    v = np.asarray(violation, dtype=float)
+    if v.ndim == 0:
+        v = np.full(n, float(v))
+    return v.reshape(n, -1) if v.ndim == 1 else v
+
+
+def _lex_less(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise a < b lexicographically, for ``(n, k)`` arrays (inf == inf)."""
+    differ = a != b
+    first = np.argmax(differ, axis=1)
+    rows = np.arange(a.shape[0])
+    return differ.any(axis=1) & (a[rows, first] < b[rows, first])
+
+
 def better(f, feasible, f_ref, feasible_ref, violation=0, violation_ref=0):
     """Deb's rule (P3), elementwise: is (f, feasible, violation) better than the reference? A
     feasible point beats an infeasible one; two feasible ones compare by value, two infeasible
-    ones by violation, then by value."""
+    ones by violation (lexicographically, for vectors), then by value."""
     f, feasible = np.asarray(f), np.asarray(feasible, dtype=bool)
     feasible_ref = np.asarray(feasible_ref, dtype=bool)
-    v = np.where(feasible, 0.0, np.asarray(violation, dtype=float))
-    v_ref = np.where(feasible_ref, 0.0, np.asarray(violation_ref, dtype=float))
-    same = (feasible == feasible_ref) & (v == v_ref)
-    return (feasible & ~feasible_ref) | ((feasible == feasible_ref) & (v < v_ref)) | (same & (f < np.asarray(f_ref)))
+    n = max(f.size, feasible.size, feasible_ref.size, np.asarray(f_ref).size)
+    fb, rb = np.broadcast_to(feasible, (n,)), np.broadcast_to(feasible_ref, (n,))
+    v = np.where(fb[:, None], 0.0, _columns(np.broadcast_to(violation, np.shape(violation) or (n,)), n))
+    v_ref = np.where(rb[:, None], 0.0, _columns(np.broadcast_to(violation_ref, np.shape(violation_ref) or (n,)), n))
+    less, same = _lex_less(v, v_ref), ~(v != v_ref).any(axis=1)
+    out = (fb & ~rb) | ((fb == rb) & less) | ((fb == rb) & same & (np.broadcast_to(f, (n,)) < np.asarray(f_ref)))
+    return out if np.ndim(f) or np.ndim(f_ref) or np.ndim(feasible) else bool(out[0])
 
 
 def best_of(f, feasible, violation=None) -> int:
-    """Index of the best point by Deb's rule (P3): feasible first, then the least violation,
-    then the lowest value."""
+    """Index of the best point by Deb's rule (P3): feasible first, then the least violation
+    (lexicographically), then the lowest value."""
     feasible = np.asarray(feasible, dtype=bool)
-    v = np.zeros(feasible.shape) if violation is None else np.where(feasible, 0.0, np.asarray(violation, float))
-    return int(np.lexsort((np.asarray(f), v, ~feasible))[0])
+    n = feasible.size
+    v = np.zeros((n, 1)) if violation is None else np.where(feasible[:, None], 0.0, _columns(violation, n))
+    return int(np.lexsort((np.asarray(f), *v.T[::-1], ~feasible))[0])
 
 
 @dataclass
@@ -100,7 +121,7 @@ class PSO:
         self.best_u = self.u.copy()
         self.best_f = np.full(P, np.inf)
         self.best_feasible = np.zeros(P, dtype=bool)
-        self.best_violation = np.full(P, np.inf)  # the bests' constraint violations (P3); none yet: inf
+        self.best_violation = np.full((P, 1), np.inf)  # the bests' constraint violations (P3), (P, k); none: inf
         self.grad = np.full((P, d), np.nan)  # ∇_u F at the last evaluation (NaN: none)
         self.iteration = 0  # completed iterations
         self.evaluations = 0
@@ -136,12 +157,14 @@ class PSO:
     def tell(self, values, gradients=None, feasible=None, violation=None) -> None:
         """Objective values (P,) at the asked positions, gradients ∇_x F (P, d) or NaN rows,
         whether each point is feasible (P,) bool (default: all are) and the infeasible points'
-        constraint violations (P,) ≥ 0 (default 0), ranked as in (P3)."""
+        constraint violations ≥ 0, (P,) or (P, k) (default 0), ranked as in (P3)."""
         f = np.asarray(values, dtype=float)
         f = np.where(np.isfinite(f), f, np.inf)
         feas = np.ones(f.shape, dtype=bool) if feasible is None else np.asarray(feasible, dtype=bool)
-        viol = np.zeros(f.shape) if violation is None else np.asarray(violation, dtype=float)
-        viol = np.where(feas, 0.0, viol)
+        viol = _columns(np.zeros(f.shape) if violation is None else violation, f.size)
+        if viol.shape[1] != self.best_violation.shape[1]:  # the first violations told set k
+            self.best_violation = np.full(viol.shape, np.inf)
+        viol = np.where(feas[:, None], 0.0, viol)
         up = better(f, feas, self.best_f, self.best_feasible, viol, self.best_violation)
         self.best_f[up] = f[up]
         self.best_feasible[up] = feas[up]
@@ -190,7 +213,7 @@ class PSO:
             "rng": self.rng.bit_generator.state, "u": self.u.tolist(), "v": self.v.tolist(),
             "best_u": self.best_u.tolist(), "best_f": [None if not np.isfinite(x) else float(x) for x in self.best_f],
             "best_feasible": self.best_feasible.tolist(),
-            "best_violation": [None if not np.isfinite(x) else float(x) for x in self.best_violation],
+            "best_violation": [[None if not np.isfinite(x) else float(x) for x in row] for row in self.best_violation],
             "grad": [[None if not np.isfinite(x) else float(x) for x in row] for row in self.grad],
             "iteration": self.iteration, "evaluations": self.evaluations,
             "want_grad": self.want_grad.tolist(), "pending": self._pending,
@@ -209,8 +232,8 @@ class PSO:
         self.best_u = np.array(d["best_u"], dtype=float)
         self.best_f = np.array([np.inf if x is None else x for x in d["best_f"]], dtype=float)
         self.best_feasible = np.array(d.get("best_feasible", [True] * len(self.best_f)), dtype=bool)
-        self.best_violation = np.array([np.inf if x is None else x for x in d.get("best_violation", [0.0] * len(
-            self.best_f))], dtype=float)
+        self.best_violation = np.array([[np.inf if x is None else x for x in row] for row in d["best_violation"]],
+                                       dtype=float).reshape(len(self.best_f), -1)
         self.grad = np.array([[np.nan if x is None else x for x in row] for row in d["grad"]], dtype=float)
         self.iteration, self.evaluations = int(d["iteration"]), int(d["evaluations"])
         self.want_grad = np.array(d["want_grad"], dtype=bool)

@@ -10,8 +10,9 @@ numbers, so F stays a deterministic function of p for the PSO. With pen(p) the r
     stage 1, a copy fails:                 F = −1 + q/(1 + q) ∈ [−1, 0),  q = 1/K Σ_k f_design(p; k) + pen(p)   (B1)
     stage 2, all pass (feasible):          F = 1/(K+1) Σ_{d ∈ nominal, copies} h_d + pen(p)                  (B2)
 
-with h_d = max over d's IK and adversarial samples of f_sing / α−, the share of α− that the
-nearest singularity uses (< 1 when d passes): the margin. Stages never overlap (B0 ≥ 2 > B1 ≥ 1
+with h_d the largest share of its allowance a term of f_design uses on design d (`Term.usage`, < 1
+when d passes): for the paper's terms, max over d's IK and adversarial samples of f_sing / α−, the
+share of α− that the nearest singularity uses. The margin. Stages never overlap (B0 ≥ 2 > B1 ≥ 1
 > ... and stage 2 is feasible, which beats any infeasible design, Deb's rule), so a design that
 reaches every target is never traded for one that does not, nor a robust one for a fragile one;
 among feasible designs the margin h outweighs closeness to p0 (pen is ½μ‖Δp/w‖², small
@@ -38,6 +39,7 @@ import numpy as np
 
 from ..analysis import DesignEvaluation, evaluate_design, perturbed_copy
 from ..model import Mechanism
+from ..runconfig import RunConfig
 from .problem import DesignProblem, ParticleResult, WarmStart
 
 __all__ = ["RobustProblem", "design_problem", "nominal_passes", "ROBUST_STREAM", "headroom"]
@@ -48,9 +50,9 @@ _STAGE1 = -1.0
 
 
 def headroom(ev: DesignEvaluation) -> float:
-    """max f_sing / α− over an evaluation's IK and adversarial samples (h of B2; inf if not finite)."""
-    h = ev.max_f_sing / ev.thresholds.alpha_minus
-    return float(h) if math.isfinite(h) else math.inf
+    """h of (B2): the largest share of its allowance a term uses (`Term.usage`; 0 when none has one)."""
+    uses = [u for term in ev.objective if (u := term.usage(ev.terms[term.name])) is not None]
+    return max(uses, default=0.0)
 
 
 @dataclass
@@ -62,14 +64,14 @@ class RobustProblem(DesignProblem):
     seed: int = 0
 
     def evaluate(self, p, warm=None, want_gradient=False, cutoff=np.inf, cutoff_passes=False,
-                 cutoff_unreached=0) -> ParticleResult:
-        """F(p) of (B0)-(B2) and U of (O3); ``cutoff``, ``cutoff_passes``, ``cutoff_unreached``: the
-        particle's best, as in `DesignProblem`."""
+                 cutoff_violation=()) -> ParticleResult:
+        """F(p) of (B0)-(B2) and the violations of (O3); ``cutoff``, ``cutoff_passes``, ``cutoff_violation``:
+        the particle's best, as in `DesignProblem`."""
         t0 = time.perf_counter()
         if cutoff_passes or cutoff < 0:  # the best reaches every target: a design whose first target fails is worse
-            r, nominal = self._evaluated(p, warm, want_gradient, 0.0, False, 0)
+            r, nominal = self._evaluated(p, warm, want_gradient, 0.0, False, ())
         else:
-            r, nominal = self._evaluated(p, warm, want_gradient, cutoff, False, cutoff_unreached)
+            r, nominal = self._evaluated(p, warm, want_gradient, cutoff, False, cutoff_violation)
         if r.partial or not r.passes:
             return r
         mech = self.mech.with_parameters(np.asarray(p, dtype=float))
@@ -96,25 +98,25 @@ class RobustProblem(DesignProblem):
             copy = perturbed_copy(mech, k, self.inflate * tol.position, self.inflate * tol.axis, self.seed,
                                   ROBUST_STREAM)
             try:
-                out.append(evaluate_design(copy, self.config, thresholds=self.thresholds, warm=warm))
+                out.append(evaluate_design(copy, self.config, thresholds=self.thresholds, warm=warm, terms=self.terms))
             except (ValueError, FloatingPointError, np.linalg.LinAlgError):
                 out.append(None)
         return out
 
 
-def design_problem(mech: Mechanism, config: dict, thresholds) -> DesignProblem:
+def design_problem(mech: Mechanism, config: RunConfig, thresholds) -> DesignProblem:
     """The problem of (O1), or the robust one of (B0)-(B2) for a design with a tolerance and
     ``robustness.copies`` > 0."""
-    rc = config["robustness"]
-    if mech.tolerance is None or int(rc["copies"]) == 0:
+    rc = config.robustness
+    if mech.tolerance is None or int(rc.copies) == 0:
         return DesignProblem(mech, config, thresholds)
-    return RobustProblem(mech, config, thresholds, copies=int(rc["copies"]), inflate=float(rc["inflate"]),
-                         seed=int(rc["seed"]))
+    return RobustProblem(mech, config, thresholds, copies=int(rc.copies), inflate=float(rc.inflate),
+                         seed=int(rc.seed))
 
 
-def nominal_passes(objective: float, passes: bool, config: dict) -> bool:
+def nominal_passes(objective: float, passes: bool, config: RunConfig) -> bool:
     """Whether a best design of objective F and feasibility ``passes`` reaches every target free of
     singularities (its nominal design passes): for the robust problem, stage 1 or 2 (F < 0 or feasible)."""
     if passes:
         return True
-    return int(config["robustness"]["copies"]) > 0 and objective < 0
+    return int(config.robustness.copies) > 0 and objective < 0

@@ -30,6 +30,7 @@ from ..version import __version__
 from ..atomic import write_atomic
 from ..analysis import describe_certificate
 from ..model import Mechanism
+from ..runconfig import RunConfig
 from .folder import (
     LOCK,
     RUN_FILES,
@@ -45,7 +46,7 @@ from .folder import (
 
 __all__ = ["CHECKPOINT", "HISTORY", "RunFolder", "RunWriteError", "default_output", "default_run_dir",
            "prepare_run", "read_checkpoint", "write_run_files", "history_csv", "sigterm_as_interrupt",
-           "optimized_header", "optimized_description", "write_optimized"]
+           "optimized_header", "optimized_description", "write_optimized", "write_design"]
 
 CHECKPOINT, HISTORY = RUN_FILES
 
@@ -110,7 +111,7 @@ def _check_paths(file: Path, output: Path | None, run_dir: Path | None, resume: 
 
 
 def prepare_run(file: Path, output: Path | None = None, run_dir: Path | None = None, *,
-                resume: bool = False, force: bool = False, config: dict | None = None,
+                resume: bool = False, force: bool = False, config: RunConfig | None = None,
                 command: str | None = None) -> RunFolder:
     """The run of optimizing ``file``: its paths checked, the output's folder and the run folder
     checked writable, both locked (see `linkopt.optimize.folder`), the run folder created or
@@ -138,7 +139,7 @@ def prepare_run(file: Path, output: Path | None = None, run_dir: Path | None = N
                 raise RunFolderError("checkpoint_exists", f"{rdir} holds a checkpoint of an earlier run", file=str(rdir))
             created = clear_run_folder(rdir, keep=tuple(lock.path.name for lock in locks
                                                         if lock.path.parent.resolve() == rdir.resolve())) or created
-        write_manifest(rdir, created, config=config, command=command)
+        write_manifest(rdir, created, config=None if config is None else config.as_dict(), command=command)
     except BaseException:
         for lock in locks:
             lock.release()
@@ -197,7 +198,7 @@ def optimized_header(file: Path, res) -> str:
     return (f"Optimized by linkopt {__version__} from {file} (seed {res.seed}) on "
             f"{datetime.datetime.now().astimezone().isoformat(timespec='seconds')}.\n"
             f"f_design {res.initial.get('f_design', float('nan')):.6g} -> {res.f_design:.6g} "
-            f"(reachability {res.reachability:.3g}, singularity {res.singularity:.3g}); "
+            f"({', '.join(f'{name} {value:.3g}' for name, value in res.parts.items())}); "
             f"{'passes' if res.success else 'does NOT pass'}; {res.iterations} iterations, {res.evaluations} evaluations, "
             f"{res.seconds:.0f} s.\n"
             "singularity: holds the initial design's reference length and alpha_minus."
@@ -230,3 +231,22 @@ def write_optimized(path: Path, res, origin: Path, dump: Callable[[Mechanism, st
     best = replace(res.mech, source=str(path), description=optimized_description(origin, res))
     write_atomic(path, dump(best, header))
     return best
+
+
+def write_design(run: RunFolder, res, origin: Path, dump: Callable[[Mechanism, str], str]) \
+        -> tuple[Mechanism, Path | None, str]:
+    """The output policy of an optimized design: write it to ``run.output``; if that fails (disk full, no
+    permission), into the run folder instead (recorded in its manifest); if that fails too, nowhere (the
+    checkpoint is kept). Returns ``(the design, where it was written or None, a one-line problem or "")``."""
+    try:
+        return write_optimized(run.output, res, origin, dump), run.output, ""
+    except OSError as e:
+        first = f"{run.output}: cannot write the design ({e.strerror or e})"
+    fallback = run.run_dir / run.output.name
+    try:
+        best = write_optimized(fallback, res, origin, dump)
+        run.record(fallback)
+        return best, fallback, f"{first}; wrote it to {fallback} instead (the checkpoint is kept in {run.run_dir})"
+    except OSError as e:
+        return res.mech, None, (f"{first}, nor into {run.run_dir} ({e.strerror or e}); the checkpoint is kept: "
+                                "make room and run again with --resume to write it")

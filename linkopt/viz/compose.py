@@ -50,7 +50,7 @@ def _yardstick(mech: Mechanism, config: dict | None, samples: bool) -> tuple[flo
     if config is None:
         return None, None
     am = design_thresholds(mech, config).alpha_minus
-    k = int(config["sampling"]["per_dimension"])
+    k = int(config.sampling.per_dimension)
     return am, None if samples else targets_only(target_grid(mech, k), mech)
 
 

@@ -53,7 +53,7 @@ def samples_from_evaluation(ev, mech: Mechanism | None = None) -> Samples:
         adv_f_sing=np.array([s.measure.f_sing for s in ev.adversarial], dtype=float),
         targets=np.asarray(ev.targets, dtype=float).reshape(k, n_b),
         ee_names=tuple(v.name for v in mech.end_effector) if mech is not None else (),
-        reached=np.asarray(ev.reached, bool).reshape(k),
+        reached=np.array([s.reached for s in ev.ik], bool).reshape(k),
     )
 
 

@@ -1,0 +1,23 @@
+"""The registered terms of f_design (`linkopt.analysis.objective`): the paper's reachability (eq. 4) and
+singularity (eq. 5). A new term is one module here (or anywhere: `register_term` at its import) and its
+configuration block or file keys and docs (docs/architecture.md, "Adding an objective term")."""
+
+from ..objective import register_term
+from .reach import ReachabilityTerm, limit_report
+from .singularity import (
+    EDGE_FRACTION,
+    SingularityTerm,
+    adversarial_weights,
+    edge,
+    edge_warning,
+    flagged,
+    locate_singularities,
+    max_f_sing,
+    worst_flagged,
+)
+
+register_term(ReachabilityTerm())
+register_term(SingularityTerm())
+
+__all__ = ["ReachabilityTerm", "SingularityTerm", "EDGE_FRACTION", "adversarial_weights", "edge", "edge_warning",
+           "flagged", "locate_singularities", "max_f_sing", "worst_flagged", "limit_report"]
