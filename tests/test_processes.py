@@ -116,7 +116,8 @@ class Optimize:
 
     def assert_no_orphans(self) -> None:
         assert self.seen, "no child process was seen"
-        _wait_for(lambda: all(_stat(p) is None for p in self.seen), 5, f"the children {sorted(self.seen)} to exit")
+        # they exit within a second of their parent; a loaded machine may schedule them late
+        _wait_for(lambda: all(_stat(p) is None for p in self.seen), 10, f"the children {sorted(self.seen)} to exit")
 
     def cleanup(self) -> None:
         for pid in [self.proc.pid, *self.seen]:
@@ -160,9 +161,9 @@ def test_ctrl_c_twice_exits_130_with_the_best_design_and_no_orphans(optimize_run
     run.signal_group(signal.SIGINT)  # Ctrl-C reaches the whole foreground group
     time.sleep(1)
     run.signal_group(signal.SIGINT)
-    code, stderr = run.finish(timeout=10)
+    code, stderr = run.finish(timeout=30)
     assert code == 130, stderr
-    assert time.monotonic() - t0 < 6
+    assert time.monotonic() - t0 < 15  # issue 20: within 15 s, also on a busy machine
     _clean(stderr)
     run.assert_no_orphans()
     assert lo.load_mechanism(tmp_path / "five_bar.optimized.yaml").name == "five-bar"

@@ -13,7 +13,6 @@ import sys
 import threading
 from contextlib import contextmanager, suppress
 
-import click
 import numpy as np
 import typer
 
@@ -176,7 +175,7 @@ def _without_flag_metavars(group) -> None:
     """No ``<bool>`` beside a flag in the help (typer ≥ 0.20 shows one; a flag takes no value)."""
     for cmd in [group, *getattr(group, "commands", {}).values()]:
         params = list(cmd.params)
-        help_option = cmd.get_help_option(click.Context(cmd))
+        help_option = cmd.get_help_option(typer.Context(cmd))
         for p in params + ([help_option] if help_option is not None else []):
             if getattr(p, "is_flag", False) and p.metavar is None:
                 p.metavar = ""
