@@ -131,10 +131,10 @@ def test_optimize_json_alone_prints_no_progress(tiny):
 
 def test_eta_is_an_upper_bound_then_by_patience():
     info = {"eta": 1620.0, "eta_patience": None, "stale": 0, "patience": 15}
-    assert opt_mod._eta(info) == (1620.0, "≤ 27.0 min (the iteration limit; patience may stop it earlier)")
+    assert opt_mod._eta(info) == (1620.0, "≤", "≤ 27.0 min (the iteration limit; patience may stop it earlier)")
     info.update(eta_patience=150.0, stale=5)
-    assert opt_mod._eta(info) == (150.0, "≈ 2.5 min if the best does not improve again "
-                                         "(5/15 iterations without improvement)")
+    assert opt_mod._eta(info) == (150.0, "≈", "≈ 2.5 min if the best does not improve again "
+                                              "(5/15 iterations without improvement)")
 
 
 def test_the_best_design_is_shown_as_ranked_so_that_it_only_falls():

@@ -92,11 +92,12 @@ def test_the_fewest_trials_that_can_show_the_required_rate():
 @pytest.mark.parametrize("width", [40, 60, 80, 120])
 def test_the_live_line_fits_the_width_and_keeps_what_it_is_first(width):
     t = Task("optimize five-bar", 40, mode="lines")
-    t.update(7, stage="iteration", detail="2/9 unreached, objective 4.12", eta=65.0)
-    text = t.live_text(width).plain
-    assert len(text) < width and text.startswith("optimize five-bar: iteration 7/40"), text
-    if width >= 80:
-        assert "ETA 65 s" in text and "objective 4.12" in text
+    t.update(7, stage="iteration", detail="best fails: 2/9 targets unreached, objective 4.12", eta=65.0, eta_bound="≤")
+    lines = t.live_text(width).plain.split("\n")
+    assert all(len(ln) < width for ln in lines) and lines[0].startswith("optimize five-bar: iteration 7/40"), lines
+    if width >= 60:
+        assert "ETA ≤ 65 s" in lines[0] and "objective 4.12" in lines[-1], lines
+    assert len(lines) == (1 if width >= 120 else 2)  # the details beside the count, or below it
 
 
 def test_piped_commands_print_progress_lines_and_quiet_ones_none(monkeypatch):

@@ -78,8 +78,8 @@ def test_optimize_quick_shows_the_iterations_and_the_outcome(work, tmp_path):
     shutil.copy(work / "five_bar.yaml", tmp_path / "five_bar.yaml")
     r = run_in_terminal(["optimize", "five_bar.yaml", "-c", "five_bar_quick"], tmp_path, timeout=300)
     assert r.code == 0, r.text[-3000:]
-    lines = _fits(r.text, "optimize five-bar: iteration ")
-    assert any("passes, objective" in ln for ln in lines), lines
+    assert _fits(r.text, "optimize five-bar: iteration ")
+    assert _fits(r.text, "  best passes, objective ")  # the live line's second line: the best so far
     assert any("certify five-bar: tolerance" in ln for ln in _fits(r.text, "certify five-bar: ")), r.text[-3000:]
     assert "wrote five_bar.optimized.yaml" in r.text
     assert "no: 6 of 9 targets out of reach" in " ".join(r.text.split())  # why the initial design fails

@@ -243,40 +243,38 @@ def _write_design(run, res, file: Path):
                                 "make room and run again with --resume to write it")
 
 
-def _eta(info: dict) -> tuple[float, str]:
-    """(seconds, words) of the time left, honestly: that of the iteration limit is an upper bound
-    (patience may stop earlier); once the best passes, the time left if it does not improve again."""
+def _eta(info: dict) -> tuple[float, str, str]:
+    """(seconds, "≤" or "≈", words) of the time left, honestly: that of the iteration limit is an upper
+    bound (patience may stop earlier); once the best passes, the time left if it does not improve again."""
     if info.get("eta_patience") is None:
-        return info["eta"], f"≤ {duration(info['eta'])} (the iteration limit; patience may stop it earlier)"
-    return info["eta_patience"], (f"≈ {duration(info['eta_patience'])} if the best does not improve again "
-                                  f"({info['stale']}/{info['patience']} iterations without improvement)")
+        return info["eta"], "≤", f"≤ {duration(info['eta'])} (the iteration limit; patience may stop it earlier)"
+    return info["eta_patience"], "≈", (f"≈ {duration(info['eta_patience'])} if the best does not improve again "
+                                       f"({info['stale']}/{info['patience']} iterations without improvement)")
 
 
-def best_words(info: dict, short: bool = False) -> str:
+def best_words(info: dict) -> str:
     """The best design so far as the optimizer ranks it: passing first, then fewer targets out of reach,
-    then the lower objective (`linkopt.optimize.problem` (O3)), so that what it shows only falls.
-    ``short``: for the live line (``2/9 unreached, objective 4.12``)."""
+    then the lower objective (`linkopt.optimize.problem` (O3)), so that what it shows only falls."""
     if info.get("best_passes"):
-        return f"{'' if short else 'best '}passes, objective {info['best_objective']:.4g}"
+        return f"best passes, objective {info['best_objective']:.4g}"
     u, total = int(info.get("best_unreached") or 0), info.get("targets")
-    targets = "" if short else "targets "
-    reach = f"{u}/{total} {targets}unreached, " if u > 0 and total else f"{u} {targets}unreached, " if u > 0 else ""
-    return ("" if short else "best fails: ") + f"{reach}objective {info['best_objective']:.4g}"
+    reach = f"{u}/{total} targets unreached, " if u > 0 and total else f"{u} targets unreached, " if u > 0 else ""
+    return f"best fails: {reach}objective {info['best_objective']:.4g}"
 
 
 def _on_iteration(info: dict, bar) -> None:
-    eta, words = _eta(info)
+    eta, bound, words = _eta(info)
     if bar.mode == "lines":  # piped: a line per iteration (the live line says the same in short)
         bar.line(f"iteration {info['iteration']}/{info['iterations']}: {best_words(info)} (f_design "
                  f"{info['best_f_design']:.4g}: reach {info['best_reachability']:.3g}, singular "
                  f"{info['best_singularity']:.3g}), {info['evaluations_per_second']:.2f} evaluations/s, ETA {words}")
-    bar.update(info["iteration"], info["iterations"], stage="iteration", detail=best_words(info, short=True), eta=eta)
+    bar.update(info["iteration"], info["iterations"], stage="iteration", detail=best_words(info),
+               eta=eta, eta_bound=bound)
 
 
 def _on_certify(trials: int, bar, name: str) -> None:
     bar.line(f"certifying the best design at its tolerance ({trials} perturbed copies) …")
-    bar.title, bar.detail, bar.unit = f"certify {name}", "", "copies"
-    bar.update(0, trials, stage="tolerance")
+    bar.restart(f"certify {name}", trials, "copies", stage="tolerance")
 
 
 def _optimize_plots(before, after, cfg, run) -> None:

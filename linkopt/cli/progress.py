@@ -41,8 +41,8 @@ def progress_mode(level: int, as_json: bool = False) -> str:
     return "live"
 
 
-def _eta_text(seconds: float | None) -> str:
-    return "" if seconds is None else f"ETA {duration(max(0.0, seconds))}"
+def _eta_text(seconds: float | None, bound: str = "") -> str:
+    return "" if seconds is None else f"ETA {bound + ' ' if bound else ''}{duration(max(0.0, seconds))}"
 
 
 class _Line:
@@ -61,7 +61,7 @@ class Task:
 
     def __init__(self, title: str, total: int | None = None, unit: str = "", mode: str = "lines"):
         self.title, self.total, self.unit, self.mode = title, total, unit, mode
-        self.done, self.stage, self.detail, self.eta = 0, "", "", None
+        self.done, self.stage, self.detail, self.eta, self.eta_bound = 0, "", "", None, ""
         self.t0 = self._last = time.monotonic()
         self._base = (self.t0, 0)  # where the current stage's rate is measured from
         self._lined = False
@@ -75,8 +75,9 @@ class Task:
 
     # ------------------------------------------------------------------ reporting
     def update(self, done: int | None = None, total: int | None = None, stage: str | None = None,
-               detail: str | None = None, eta: float | None = None) -> None:
-        """Record progress (any of the fields); piped, a line if one is due."""
+               detail: str | None = None, eta: float | None = None, eta_bound: str = "") -> None:
+        """Record progress (any of the fields); piped, a line if one is due. ``eta``: the caller's time left
+        (else the rate's), ``eta_bound`` how to read it ("≤": at most, "≈": about)."""
         if (stage is not None and stage != self.stage) or (total is not None and total != self.total):
             self._base = (time.monotonic(), 0 if done is None else int(done))
         if done is not None:
@@ -87,7 +88,7 @@ class Task:
             self.stage = stage
         if detail is not None:
             self.detail = detail
-        self.eta = eta
+        self.eta, self.eta_bound = eta, eta_bound if eta is not None else ""
         if self.mode == "lines":
             now = time.monotonic()
             if now - self._last >= (EVERY if self._lined else FIRST_LINE):
@@ -103,6 +104,13 @@ class Task:
             return
         self._last, self._lined = time.monotonic(), True
         err.print(text if text is not None else self.plain_text(), highlight=False, markup=False, soft_wrap=True)
+
+    def restart(self, title: str, total: int | None = None, unit: str = "", stage: str = "") -> None:
+        """A new step in the same line (the certificate after the optimizer): its own clock and counts."""
+        self.title, self.unit, self.detail = title, unit, ""
+        self.t0 = time.monotonic()
+        self._base = (self.t0, 0)
+        self.update(0, total, stage)
 
     def close(self) -> None:
         if self._live is not None:
@@ -131,29 +139,31 @@ class Task:
     def plain_text(self) -> str:
         """``title: stage 12/40 cells, 10 s, ETA 25 s; detail``."""
         head = f"{self.title}: " + " ".join(p for p in (self.stage, self._count()) if p)
-        times = ", ".join(p for p in (duration(self.elapsed()), _eta_text(self.time_left())) if p)
+        times = ", ".join(p for p in (duration(self.elapsed()), _eta_text(self.time_left(), self.eta_bound)) if p)
         return head + (f", {times}" if times else "") + (f"; {self.detail}" if self.detail else "")
 
     def live_text(self, width: int) -> Text:
-        """The live line within ``width`` columns: what it is and how far first, then the time left,
-        the bar and the details as room allows."""
+        """The live line within ``width`` columns: what it is and how far first, then the time left and the
+        bar as room allows; the details on the same line if they fit, else on a second line."""
         head = f"{self.title}: " + " ".join(p for p in (self.stage, self._count()) if p)
-        eta = _eta_text(self.time_left())
+        eta = _eta_text(self.time_left(), self.eta_bound)
         clock = duration(self.elapsed())
         bar = ""
         if self.total:
             filled = int(round(_BAR * min(1.0, self.done / self.total)))
             bar = "━" * filled + "╺" + "─" * max(0, _BAR - filled - 1) if filled < _BAR else "━" * _BAR
-        for parts in ((head, bar, clock, eta, self.detail), (head, eta, self.detail), (head, self.detail),
-                      (head, eta), (head,)):
-            text = "  ".join(p for p in parts if p)
-            if len(text) <= width - 1:
+        room = width - 1
+        for parts in ((head, bar, clock, eta), (head, clock, eta), (head, eta), (head,)):
+            first = "  ".join(p for p in parts if p)
+            if len(first) <= room:
                 break
         else:
-            text = head[: max(1, width - 2)] + "…"
-        line = Text(text)
-        if bar and bar in text:
-            i = text.index(bar)
+            first = head[: max(1, room - 1)] + "…"
+        detail = self.detail if len(self.detail) + 2 <= room else self.detail[: max(1, room - 3)] + "…"
+        one_line = f"{first}  {detail}" if detail else first
+        line = Text(one_line if len(one_line) <= room else f"{first}\n  {detail}")
+        if bar and bar in first:
+            i = first.index(bar)
             line.stylize("cyan", i, i + len(bar))
         line.stylize("bold", 0, len(self.title) + 1)
         return line
