@@ -117,7 +117,7 @@ def plot(
     sl = _slice(mech, slice_) if slice_ else {}
     poses = [(None, _pose(mech, motors))] if motors is not None else []  # titled "pose at motor_l = 10°, …"
     configs = {"config": resolve_config(mech, None), "before_config": None if orig is None else resolve_config(orig)}
-    with task(f"plot {mech.name}", unit="half-maps") as bar:
+    with task(f"plot {mech.name}", unit="map halves") as bar:
         fig, rasters = design_figure(mech, spaces, resolution, slice=sl, sections=sections, workers=workers,
                                      samples=samples, draw=draw, poses=poses, before=orig, progress=bar.callback,
                                      **configs)
