@@ -213,7 +213,7 @@ class Term:
         """Why a design fails, for a summary (``record``: a flat record of the design, `linkopt.optimize`)."""
         return []
 
-    def progress_words(self, info: Mapping[str, Any], short: bool) -> str:
+    def progress_words(self, info: Mapping[str, Any]) -> str:
         """A failing best design's standing before its objective in a progress line ("" if nothing)."""
         return ""
 

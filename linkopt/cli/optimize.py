@@ -219,28 +219,27 @@ def _fail(text: str):
     raise typer.Exit(EXIT_FAIL)
 
 
-def _eta(info: dict) -> tuple[float, str]:
-    """(seconds, words) of the time left, honestly: that of the iteration limit is an upper bound
-    (patience may stop earlier); once the best passes, the time left if it does not improve again."""
+def _eta(info: dict) -> tuple[float, str, str]:
+    """(seconds, "≤" or "≈", words) of the time left, honestly: that of the iteration limit is an upper
+    bound (patience may stop earlier); once the best passes, the time left if it does not improve again."""
     if info.get("eta_patience") is None:
-        return info["eta"], f"≤ {duration(info['eta'])} (the iteration limit; patience may stop it earlier)"
-    return info["eta_patience"], (f"≈ {duration(info['eta_patience'])} if the best does not improve again "
-                                  f"({info['stale']}/{info['patience']} iterations without improvement)")
+        return info["eta"], "≤", f"≤ {duration(info['eta'])} (the iteration limit; patience may stop it earlier)"
+    return info["eta_patience"], "≈", (f"≈ {duration(info['eta_patience'])} if the best does not improve again "
+                                       f"({info['stale']}/{info['patience']} iterations without improvement)")
 
 
 def _on_iteration(info: dict, bar, terms) -> None:
-    eta, words = _eta(info)
+    eta, bound, words = _eta(info)
     if bar.mode == "lines":  # piped: a line per iteration (the live line says the same in short)
         bar.line(f"iteration {info['iteration']}/{info['iterations']}: {standing_words(terms, info)} "
                  f"({parts_words(terms, info)}), {info['evaluations_per_second']:.2f} evaluations/s, ETA {words}")
-    bar.update(info["iteration"], info["iterations"], stage="iteration", detail=standing_words(terms, info, short=True),
-               eta=eta)
+    bar.update(info["iteration"], info["iterations"], stage="iteration", detail=standing_words(terms, info),
+               eta=eta, eta_bound=bound)
 
 
 def _on_certify(trials: int, bar, name: str) -> None:
     bar.line(f"certifying the best design at its tolerance ({trials} perturbed copies) …")
-    bar.title, bar.detail, bar.unit = f"certify {name}", "", "copies"
-    bar.update(0, trials, stage="tolerance")
+    bar.restart(f"certify {name}", trials, "copies", stage="tolerance")
 
 
 def _optimize_plots(before, after, cfg, run) -> None:

@@ -31,15 +31,14 @@ def design_words(terms: tuple[Term, ...], record: Mapping[str, Any], n_targets: 
     return "no" + (": " + "; ".join(why) if why else "")
 
 
-def standing_words(terms: tuple[Term, ...], info: Mapping[str, Any], short: bool = False) -> str:
+def standing_words(terms: tuple[Term, ...], info: Mapping[str, Any]) -> str:
     """The best design so far as the optimizer ranks it: passing first, then the ranking terms' standing (fewer
     targets out of reach), then the lower objective (`linkopt.optimize.problem` (O3)), so that what it shows
-    only falls. ``info``: an iteration's callback dict; ``short``: for the live line (``2/9 unreached,
-    objective 4.12``)."""
+    only falls: ``best fails: 2/9 targets unreached, objective 4.12``. ``info``: an iteration's callback dict."""
     if info.get("best_passes"):
-        return f"{'' if short else 'best '}passes, objective {info['best_objective']:.4g}"
-    standing = "".join(t.progress_words(info, short) for t in terms)
-    return ("" if short else "best fails: ") + f"{standing}objective {info['best_objective']:.4g}"
+        return f"best passes, objective {info['best_objective']:.4g}"
+    standing = "".join(t.progress_words(info) for t in terms)
+    return f"best fails: {standing}objective {info['best_objective']:.4g}"
 
 
 def parts_words(terms: tuple[Term, ...], info: Mapping[str, Any]) -> str:

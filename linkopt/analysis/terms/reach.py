@@ -85,10 +85,9 @@ class ReachabilityTerm(Term):
             return []
         return [f"{u}{f' of {n_targets}' if n_targets else ''} target{'s' if u != 1 else ''} out of reach"]
 
-    def progress_words(self, info: Mapping[str, Any], short: bool) -> str:
-        u, total = int(info.get("best_unreached") or 0), info.get("targets")
-        targets = "" if short else "targets "
-        return f"{u}/{total} {targets}unreached, " if u > 0 and total else f"{u} {targets}unreached, " if u > 0 else ""
+    def progress_words(self, info: Mapping[str, Any]) -> str:
+        u, total = int(info.get(f"best_{self.violation}") or 0), info.get("targets")
+        return f"{u}/{total} targets unreached, " if u > 0 and total else f"{u} targets unreached, " if u > 0 else ""
 
     # -- check -----------------------------------------------------------------------------------
     def detail(self, mech: Mechanism, ev) -> ReachSummary:
