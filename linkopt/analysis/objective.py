@@ -76,11 +76,19 @@ class Setting:
         lo_ok = self.low is None or (x >= self.low if self.low_in else x > self.low)
         hi_ok = self.high is None or (x <= self.high if self.high_in else x < self.high)
         if not (lo_ok and hi_ok):
-            lo = "-∞" if self.low is None else f"{self.low:g}"
-            hi = "∞" if self.high is None else f"{self.high:g}"
-            raise ParameterError(key, f"expected a number in {'[' if self.low_in else '('}{lo}, {hi}"
-                                      f"{']' if self.high_in else ')'}, got {x:g}")
+            raise ParameterError(key, f"expected {self.text()}, got {x:g}")
         return float(x)
+
+    def text(self) -> str:
+        """``a number ≥ 0``, ``a number in (0, 1]``, ``a number``."""
+        if self.low is None and self.high is None:
+            return "a number"
+        if self.high is None:
+            return f"a number {'≥' if self.low_in else '>'} {self.low:g}"
+        if self.low is None:
+            return f"a number {'≤' if self.high_in else '<'} {self.high:g}"
+        return (f"a number in {'[' if self.low_in else '('}{self.low:g}, {self.high:g}"
+                f"{']' if self.high_in else ')'}")
 
 
 @dataclass(frozen=True)
