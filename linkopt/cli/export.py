@@ -9,14 +9,15 @@ import typer
 from rich.markup import escape
 
 from ..errors import MechanismError
-from ..io import load_mechanism, mjcf_document, urdf_document
+from ..io import EXPORT_FORMATS, export_design, load_mechanism, suffix_problem
 from .app import _guard, app, flag_error
 from .outputs import check_output, write_output
 from .render import out
 
 __all__ = ["export"]
 
-_SUFFIXES = {"--mjcf": (".xml", ".mjcf"), "--urdf": (".urdf", ".xml")}
+#: flag → export format (`linkopt.io.EXPORT_FORMATS`)
+_FLAGS = {"--mjcf": "mjcf", "--urdf": "urdf"}
 
 
 @app.command(epilog="Examples:\n\n- `linkopt export mechanisms/optimized/five_bar.yaml --mjcf five_bar.xml`\n- `linkopt export FILE --urdf tree.urdf`")
@@ -45,22 +46,21 @@ def export(
     if not outputs:
         raise MechanismError("nothing to export: give --mjcf OUT.xml and/or --urdf OUT.urdf", file="command line")
     for flag, path in outputs:
-        if path.suffix.lower() not in _SUFFIXES[flag]:
-            raise flag_error(f"cannot tell the format from {path.name!r}; name it "
-                             f"{' or '.join('OUT' + s for s in _SUFFIXES[flag])}", flag)
-        check_output(path, flag, "OUT" + _SUFFIXES[flag][0])
+        problem = suffix_problem(path, _FLAGS[flag])
+        if problem:
+            raise flag_error(problem, flag)
+        check_output(path, flag, "OUT" + EXPORT_FORMATS[_FLAGS[flag]].suffixes[0])
         if path.exists() and not force:
             raise flag_error(f"{path} exists; use --force to overwrite it", flag)
     if mjcf is not None and urdf is not None and mjcf.absolute() == urdf.absolute():
         raise flag_error("--mjcf and --urdf name the same file; name two files", "--urdf")
     mech = load_mechanism(file)
     for flag, path in outputs:
-        text, closures = (mjcf_document if flag == "--mjcf" else urdf_document)(mech)  # and one line per loop closure
+        fmt = EXPORT_FORMATS[_FLAGS[flag]]
+        text, notes = export_design(mech, fmt.name)  # and one line per loop closure
         write_output(path, text, flag)
-        out.print(f"wrote {escape(str(path))} ({'MJCF, MuJoCo' if flag == '--mjcf' else 'URDF, tree only'})",
-                  highlight=False)
-        if closures:
-            head = "loop closures" if flag == "--mjcf" else "joints left out of the URDF (add these loop closures)"
-            out.print(f"  {head}:", highlight=False)
-            for line in closures:
+        out.print(f"wrote {escape(str(path))} ({fmt.title})", highlight=False)
+        if notes:
+            out.print(f"  {fmt.notes}:", highlight=False)
+            for line in notes:
                 out.print(f"    {escape(line)}", highlight=False, soft_wrap=True)

@@ -11,10 +11,11 @@ from typing import Optional
 
 import numpy as np
 import typer
+from rich.markup import escape
 
-from ..analysis import design_thresholds, trace_path
 from ..errors import MechanismError
 from ..io import format_table, load_mechanism, read_table, resolve_config
+from ..usecases import refusal, trace_rows, variables
 from .app import EXIT_FAIL, _guard, app
 from .outputs import check_output, write_output
 from .progress import task
@@ -62,12 +63,11 @@ def trace(
                 raise MechanismError(f"{path} exists; use --force to overwrite it", file=str(path))
     mech = load_mechanism(file)
     kind = "bk" if ee is not None else "fk"
-    ins, outs = _columns(mech, kind), _columns(mech, "fk" if kind == "bk" else "bk")
+    ins, outs = variables(mech, kind), variables(mech, "fk" if kind == "bk" else "bk")
     table = read_table(ee if ee is not None else motors, ins[0],
                        "end-effector variables" if kind == "bk" else "motors")
-    am = design_thresholds(mech, resolve_config(mech)).alpha_minus
     with task(f"trace {mech.name}", len(table.values)) as bar:
-        res = trace_path(mech, table.values / ins[1], am, kind, progress=bar.callback)
+        res = trace_rows(mech, resolve_config(mech), table.values, kind, progress=bar.callback)
     rows = len(table.values) if res.ok else (res.done if partial else 0)
     if rows and (res.ok or partial):
         text = format_table(outs[0], res.outputs[:rows] * outs[1],
@@ -79,55 +79,14 @@ def trace(
     if plot is not None:
         _plot(mech, table, ins, res, plot, resolution)
     if not res.ok:
-        err.print(f"[red]refused:[/] {_refusal(mech, table, ins, outs, res)}", highlight=False, soft_wrap=True,
+        err.print(f"[red]refused:[/] {escape(refusal(mech, table, res))}", highlight=False, soft_wrap=True,
                   markup=True)
         raise typer.Exit(EXIT_FAIL)
     if output is not None:
         fmax = float(np.max(res.f_sing)) if len(res.f_sing) else 0.0
-        out.print(f"[green]traced[/] {len(table.values)} rows to {output}: f_sing ≤ {fmt(fmax)} (α− = {fmt(am)})",
+        out.print(f"[green]traced[/] {len(table.values)} rows to {output}: f_sing ≤ {fmt(fmax)} "
+                  f"(α− = {fmt(res.alpha_minus)})",
                   highlight=False, soft_wrap=True)
-
-
-def _columns(mech, kind: str) -> tuple[list, np.ndarray, list]:
-    """(names, SI → file scale, units) of the end-effector variables ("bk") or motors ("fk")."""
-    lu, au = mech.units.length, mech.units.angle
-    if kind == "bk":
-        return ([v.name for v in mech.end_effector], mech.ee_scales(),
-                [lu if v.is_length else au for v in mech.end_effector])
-    return [m.name for m in mech.motors], mech.motor_scales(), [au if m.kind == "angle" else lu for m in mech.motors]
-
-
-def _values(names, values, units) -> str:
-    return ", ".join(f"{n}={v:.6g}{'°' if u == 'deg' else ' ' + u}" for n, v, u in zip(names, values, units))
-
-
-def _refusal(mech, table, ins, outs, res) -> str:
-    """One line: the row, its line and time, its values, and why it was refused."""
-    i = res.done
-    where = f"row {i + 1} ({table.file}:{table.lines[i]}"
-    where += f", {table.time_name}={table.time[i]:g})" if table.time is not None else ")"
-    where += f" {_values(ins[0], table.values[i], ins[2])}"
-    before = "the rows before it went through" if i else "it is the first row"
-    m = res.measure
-    near = "a forward (FK)" if m.kind == "fk" else "a backward (BK)"
-    if res.failure == "unreachable":
-        prev = "the previous row" if i else "the rest pose"
-        return (f"{where} cannot be reached from {prev}: the continuation stopped {100 * res.fraction:.3g}% of the "
-                f"way ({res.message}; f_sing = {fmt(m.f_sing)} there); the path leaves the reachable set or runs "
-                f"into {near[2:]} singularity; {before}")
-    if res.failure == "singular":
-        return (f"{where} is within α− of {near} singularity: f_sing = {fmt(m.f_sing)} > α− = "
-                f"{fmt(res.alpha_minus)}; {before}")
-    if res.failure == "joint_limit":
-        prev = "the previous row" if i else "the rest pose"
-        joints = ", ".join(f"joints.{h.name}.{mech.joints[h.index].spec.limit_key}" for h in res.joints)
-        return (f"{where} lies beyond a joint limit: the path from {prev} is {res.message} "
-                f"({joints}; f_sing = {fmt(m.f_sing)} there); {before}")
-    motor = mech.motors[res.motor]
-    scale = mech.motor_scales()[res.motor]
-    lo, hi = (x * scale for x in motor.range)
-    return (f"{where} needs motor {motor.name} beyond its range [{lo:g}, {hi:g}] "
-            f"(joints.{mech.joints[motor.joint].name}.motor.range); {before}")
 
 
 def _plot(mech, table, ins, res, path: Path, resolution: int) -> None:

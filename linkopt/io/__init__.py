@@ -15,6 +15,7 @@ from .examples import (
     shipped_config,
     shipped_example,
 )
+from .exporters import EXPORT_FORMATS, ExportFormat, export_design, register_export_format, suffix_problem
 from .mjcf import (
     mjcf_document,
 )
@@ -72,6 +73,11 @@ __all__ = [
     "format_table",
     "write_table",
     "mjcf_document",
+    "EXPORT_FORMATS",
+    "ExportFormat",
+    "export_design",
+    "register_export_format",
+    "suffix_problem",
     "urdf_document",
     "Example",
     "DOCUMENTS",

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import BODY_ROTATIONS, GROUND, Mechanism, spanning_tree
+from .exporters import ExportFormat, register_export_format
 
 __all__ = ["Closure", "mjcf_document", "closure_text"]
 
@@ -278,3 +279,6 @@ def mjcf_document(mech: Mechanism) -> tuple[str, list[str]]:
     root, closures = _Writer(mech).document()
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n", closure_text(closures)
+
+
+register_export_format(ExportFormat("mjcf", (".xml", ".mjcf"), "MJCF, MuJoCo", "loop closures", mjcf_document))

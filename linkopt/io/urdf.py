@@ -19,6 +19,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from ..model import GROUND, Mechanism, TreeEdge, spanning_tree
+from .exporters import ExportFormat, register_export_format
 
 __all__ = ["urdf_document"]
 
@@ -139,3 +140,7 @@ def urdf_document(mech: Mechanism) -> tuple[str, list[str]]:
     root, cuts = _Urdf(mech).document()
     ET.indent(root)
     return '<?xml version="1.0"?>\n' + ET.tostring(root, encoding="unicode") + "\n", cuts
+
+
+register_export_format(ExportFormat("urdf", (".urdf", ".xml"), "URDF, tree only",
+                                    "joints left out of the URDF (add these loop closures)", urdf_document))
