@@ -10,6 +10,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..io import info_report, load_mechanism, resolve_config
+from ..model import joint_spec
 from .app import _guard, app
 from .render import fmt, out, print_json
 
@@ -47,10 +48,11 @@ def _render(rep: dict) -> None:
     out.print(f"units: {u['length']}, {u['angle']}; ground {escape(rep['ground'])}; "
               f"{len(rep['bodies'])} moving bodies: {escape(', '.join(rep['bodies']))}", soft_wrap=True)
     t = Table(title=f"{len(rep['joints'])} joints", header_style="bold")
-    for c in ("joint", "type", "bodies", "motor"):
+    for c in ("joint", "type", "allows", "bodies", "motor"):
         t.add_column(c)
     for j in rep["joints"]:
-        t.add_row(escape(j["name"]), j["type"], escape(" → ".join(j["bodies"])), escape(j["motor"] or "-"))
+        t.add_row(escape(j["name"]), j["type"], joint_spec(j["type"]).allows, escape(" → ".join(j["bodies"])),
+                  escape(j["motor"] or "-"))
     out.print(t)
     t = Table(title="motors and end effector", header_style="bold")
     for c in ("", "name", "kind", "range"):

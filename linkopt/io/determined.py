@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..kinematics import RANK_TOL, evaluate, layout, null_space, rest_state
-from ..model import Mechanism, faulty_loop_axis, loop_joints
+from ..model import JOINT_SPECS, Mechanism, faulty_loop_axis, loop_joints
 from .checks import Context
 from .messages import count_noun
 
@@ -71,10 +71,11 @@ def check_determined(mech: Mechanism, root: Context, doc: dict) -> None:
         where = cj if kind == "fk" else root.child(doc, "end_effector")
         for b in involved:
             bi = mech.bodies.index(b)
-            balls = [j.name for j in mech.joints if j.type == "spherical" and bi in (j.body_a, j.body_b)]
+            balls = [j.name for j in mech.joints if _free_to_spin(j.spec) and bi in (j.body_a, j.body_b)]
             if len(balls) >= 2:
-                msg += (f". {b} has spherical joints at both ends ({', '.join(balls)}) and can spin about its "
-                        "own axis: make one of them a universal joint")
+                msg += (f". {b} has {mech.joints[mech.joint_index(balls[0])].type} joints at both ends "
+                        f"({', '.join(balls)}) and can spin about its own axis: make one of them a "
+                        f"{_two_rotations()} joint")
                 where = cj.child(doc["joints"], balls[-1])
                 break
         else:
@@ -84,8 +85,26 @@ def check_determined(mech: Mechanism, root: Context, doc: dict) -> None:
                         "from the workspace boundary")
             else:
                 msg += ("; add joints or change joint types so that locking the motors holds every body "
-                        "(a spherical joint allows 3 rotations, a universal 2, a revolute 1)")
+                        f"({_freedoms()})")
         raise where.error(msg)
+
+
+def _free_to_spin(spec) -> bool:
+    """Three rotations about a point and nothing else (a ball joint): two of them let a body spin."""
+    return spec.rotations == 3 and spec.translations == 0
+
+
+def _two_rotations() -> str:
+    return next((t for t, s in JOINT_SPECS.items() if s.rotations == 2 and s.translations == 0), "universal")
+
+
+def _freedoms() -> str:
+    """``a spherical joint allows 3 rotations, a universal 2, a revolute 1``: the rotating types, by how many."""
+    rotating = sorted((s for s in JOINT_SPECS.values() if s.rotations and not s.translations), key=lambda s: -s.rotations)
+    words = [f"a {s.name} {s.rotations}" for s in rotating]
+    if words:
+        words[0] = f"a {rotating[0].name} joint allows {rotating[0].rotations} rotations"
+    return ", ".join(words)
 
 
 def _mobility(mech: Mechanism, s0, cj: Context, doc: dict) -> int:

@@ -36,13 +36,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import BODY_ROTATIONS, GROUND, Mechanism, spanning_tree
+from ..model import BODY_ROTATIONS, GROUND, Mechanism, joint_vector, spanning_tree
 from .exporters import ExportFormat, register_export_format
 
 __all__ = ["Closure", "mjcf_document", "closure_text"]
 
 _OMEGA = 2 * np.pi * 20.0  # rad/s: the motors' bandwidth (position gains)
-_CLOSURE = {"spherical": "connect", "revolute": "2 connect", "fixed": "weld"}  # else "closure body + weld"
 
 
 @dataclass(frozen=True)
@@ -59,10 +58,17 @@ def _v(x) -> str:
 
 
 def _closure_kind(mech: Mechanism, i: int) -> str:
-    t = mech.joints[i].type
+    """How a cut joint closes its loop: its type's (`JointSpec.mjcf_closure`), or its MuJoCo joints on a closure
+    body welded to body B (a motor always: its actuator needs its joint)."""
     if any(m.joint == i for m in mech.motors):
         return "closure body + weld"
-    return _CLOSURE.get(t, "closure body + weld")
+    return mech.joints[i].spec.mjcf_closure or "closure body + weld"
+
+
+def _mj_names(joint) -> list[str]:
+    """The MuJoCo joints of a file joint, by angle: ``NAME`` for one, ``NAME_0``, ``NAME_1``, … for several."""
+    n = len(joint.spec.mjcf)
+    return [joint.name] if n == 1 else [f"{joint.name}_{k}" for k in range(n)]
 
 
 class _Writer:
@@ -117,37 +123,34 @@ class _Writer:
             ET.SubElement(el, "geom", name=f"{name}_{n}", fromto=_v(np.concatenate([pts[p], pts[q]])))
 
     def _chain(self, parent: ET.Element, i: int, forward: bool, name: str) -> ET.Element:
-        """Body ``name`` under ``parent``, moving by file joint ``i``'s MuJoCo joints (a universal
-        puts its first hinge on an intermediate body ``JOINT_cross``); returns the body."""
+        """Body ``name`` under ``parent``, moving by file joint ``i``'s MuJoCo joints (`JointSpec.mjcf`; with
+        ``mjcf_cross``, the first on an intermediate body ``JOINT_cross``, in tree order); returns the body."""
         j = self.mech.joints[i]
-        s = 1.0 if forward else -1.0
+        spec, s = j.spec, 1.0 if forward else -1.0
         motor = next((m for m in self.mech.motors if m.joint == i), None)
         rng = {"range": _v(motor.range)} if motor is not None and motor.range is not None else {}
-        at = _v(j.at)
-        if j.type == "universal":
-            first, second = (0, 1) if forward else (1, 0)
+        at, names = _v(j.at), _mj_names(j)
+        self.mj_joints[i] = names
+        order = list(range(len(spec.mjcf))) if forward or not spec.mjcf_cross else list(reversed(range(len(spec.mjcf))))
+        if spec.mjcf_cross:
             cross = ET.SubElement(parent, "body", name=f"{j.name}_cross", pos="0 0 0")
             self._inertial(cross, j.at)
-            ET.SubElement(cross, "joint", name=f"{j.name}_{first}", type="hinge", pos=at, axis=_v(s * j.axes[first]))
+            self._joint(cross, j, order[0], names, s, at, {})
             body = ET.SubElement(cross, "body", name=name, pos="0 0 0")
-            ET.SubElement(body, "joint", name=f"{j.name}_{second}", type="hinge", pos=at, axis=_v(s * j.axes[second]))
-            self.mj_joints[i] = [f"{j.name}_0", f"{j.name}_1"]
+            for k in order[1:]:
+                self._joint(body, j, k, names, s, at, {})
             return body
         body = ET.SubElement(parent, "body", name=name, pos="0 0 0")
-        if j.type in ("revolute", "prismatic"):
-            kind = "hinge" if j.type == "revolute" else "slide"
-            ET.SubElement(body, "joint", name=j.name, type=kind, pos=at, axis=_v(s * j.axis), **rng)
-            self.mj_joints[i] = [j.name]
-        elif j.type == "cylindrical":
-            for k, kind in enumerate(("slide", "hinge")):
-                ET.SubElement(body, "joint", name=f"{j.name}_{k}", type=kind, pos=at, axis=_v(s * j.axis))
-            self.mj_joints[i] = [f"{j.name}_0", f"{j.name}_1"]
-        elif j.type == "spherical":
-            ET.SubElement(body, "joint", name=j.name, type="ball", pos=at)
-            self.mj_joints[i] = [j.name]
-        else:
-            self.mj_joints[i] = []
+        for k in order:
+            self._joint(body, j, k, names, s, at, rng if len(names) == 1 else {})
         return body
+
+    @staticmethod
+    def _joint(body: ET.Element, j, k: int, names: list[str], s: float, at: str, extra: dict) -> None:
+        """MuJoCo joint ``k`` of file joint ``j`` (its axis negated by ``s`` where the tree runs from B to A)."""
+        sim = j.spec.mjcf[k]
+        attrs = {} if sim.axis is None else {"axis": _v(s * joint_vector(j, sim.axis))}
+        ET.SubElement(body, "joint", name=names[k], type=sim.kind, pos=at, **attrs, **extra)
 
     def _fill(self, el: ET.Element, b: int) -> None:
         """Body ``b``'s geometry, sites, children in the tree and closure bodies, into ``el``."""
@@ -216,15 +219,12 @@ class _Writer:
         return lines
 
     def _mj_names(self, i: int) -> list[str]:
-        j = self.mech.joints[i]
-        n = {"universal": 2, "cylindrical": 2}.get(j.type, 1)
-        return [j.name] if n == 1 else [f"{j.name}_{k}" for k in range(n)]
+        return _mj_names(self.mech.joints[i])
 
     def _actuators(self, act: ET.Element) -> None:
         lengths = [1.0 if m.kind == "angle" else 1.0 / self.L for m in self.mech.motors]
         for m, scale in zip(self.mech.motors, lengths):
-            j = self.mech.joints[m.joint]
-            target = j.name if j.type in ("revolute", "prismatic") else self._mj_names(m.joint)[0]
+            target = self._mj_names(m.joint)[0]
             inertia = self.inertia * scale ** 2
             kp, kv = inertia * _OMEGA ** 2, 2.0 * inertia * _OMEGA  # critically damped at _OMEGA
             attrs = {"ctrlrange": _v(m.range)} if m.range is not None else {}

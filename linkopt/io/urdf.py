@@ -3,11 +3,11 @@
 The tree is `linkopt.model.spanning_tree`'s (the same joints are cut as in the MJCF export).
 Links are named as the bodies, the ground being the root; each link's frame sits at its tree
 joint's location with the world's orientation (lengths in metres, angles in radians, the file's
-rest pose at zero joint values). Joints: revolute → ``revolute`` (with the motor's range as its
-limits) or ``continuous``; prismatic → ``prismatic`` (limits: the motor's range, else ±10 L);
-cylindrical → prismatic + continuous, universal → two continuous, spherical → three continuous
-about x, y, z (URDF has no ball joint), through intermediate links ``JOINT_link0``, ``JOINT_link1``;
-fixed → ``fixed``. The values of a joint are the file's angles (axes negated where the tree runs
+rest pose at zero joint values). Joints, as each type's `JointSpec.urdf` says: revolute → ``revolute``
+(with the motor's range as its limits) or ``continuous``; prismatic → ``prismatic`` (limits: the
+motor's range, else ±10 L); cylindrical → prismatic + continuous, universal → two continuous,
+spherical → three continuous about x, y, z (URDF has no ball joint), through intermediate links
+``JOINT_link0``, ``JOINT_link1``; fixed → ``fixed``. The values of a joint are the file's angles (axes negated where the tree runs
 from B to A), except a spherical joint's three angles. The cut joints (one per loop) are listed in
 an XML comment: a simulator must add them as loop constraints.
 """
@@ -18,7 +18,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from ..model import GROUND, Mechanism, TreeEdge, spanning_tree
+from ..model import GROUND, Mechanism, TreeEdge, joint_vector, spanning_tree
 from .exporters import ExportFormat, register_export_format
 
 __all__ = ["urdf_document"]
@@ -29,21 +29,24 @@ def _v(x) -> str:
 
 
 def _dofs(mech: Mechanism, edge: TreeEdge) -> list[tuple[str, np.ndarray]]:
-    """The URDF joints of a tree joint: (type, axis) in order from parent to child."""
+    """The URDF joints of a tree joint (`JointSpec.urdf`): (type, axis) in order from parent to child; the
+    joint's own axes negated where the tree runs from B to A (and, about different axes, their order
+    reversed), world axes kept."""
     j = mech.joints[edge.joint]
     s = 1.0 if edge.forward else -1.0
-    if j.type == "revolute":
-        return [("revolute", s * j.axis)]
-    if j.type == "prismatic":
-        return [("prismatic", s * j.axis)]
-    if j.type == "cylindrical":
-        return [("prismatic", s * j.axis), ("continuous", s * j.axis)]
-    if j.type == "universal":
-        order = (0, 1) if edge.forward else (1, 0)
-        return [("continuous", s * j.axes[k]) for k in order]
-    if j.type == "spherical":
-        return [("continuous", e) for e in np.eye(3)]
-    return [("fixed", np.zeros(3))]
+    axes = {sim.axis for sim in j.spec.urdf}
+    turns = not edge.forward and len(axes) > 1 and not axes & set(_WORLD)  # B to A: the last axis comes first
+    sims = tuple(reversed(j.spec.urdf)) if turns else j.spec.urdf
+    out = []
+    for sim in sims:
+        if sim.axis is None:
+            out.append((sim.kind, np.zeros(3)))
+        else:
+            out.append((sim.kind, (1.0 if sim.axis in _WORLD else s) * joint_vector(j, sim.axis)))
+    return out
+
+
+_WORLD = ("x", "y", "z")
 
 
 class _Urdf:
@@ -96,8 +99,8 @@ class _Urdf:
         mech, j = self.mech, self.mech.joints[e.joint]
         motor = next((m for m in mech.motors if m.joint == e.joint), None)
         dofs = _dofs(mech, e)
-        if j.type == "revolute" and (motor is None or motor.range is None):
-            dofs = [("continuous", dofs[0][1])]
+        if j.spec.urdf_free and (motor is None or motor.range is None):
+            dofs = [(j.spec.urdf_free, dofs[0][1])] + dofs[1:]
         parent, xyz = mech.body_name(e.parent), self.frame[e.child] - self.frame[e.parent]
         for k, (kind, axis) in enumerate(dofs):
             last = k == len(dofs) - 1
@@ -129,7 +132,7 @@ def cut_text(mech: Mechanism, cuts: list[int]) -> list[str]:
     lines = []
     for i in cuts:
         j = mech.joints[i]
-        axes = f", axes [{'; '.join(_v(a) for a in j.axes)}]" if j.type not in ("spherical", "fixed") else ""
+        axes = f", axes [{'; '.join(_v(a) for a in j.axes)}]" if j.spec.axes_required else ""
         lines.append(f"{j.name} ({j.type}) between {mech.body_name(j.body_a)} and {mech.body_name(j.body_b)} "
                      f"at [{_v(j.at)}] m{axes}")
     return lines

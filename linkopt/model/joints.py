@@ -1,9 +1,12 @@
 r"""Joint types: one `JointSpec` per type in the registry `JOINT_SPECS`.
 
 Everything that depends on a joint's type is read from here: the loader (keys,
-axes, motor, angles, movable fields), the constraint builder (rows, angle
-readings) and the drawings (planarity, drawn axes). Adding a joint type means
-adding one entry.
+axes, motor, angles, movable fields, limits), the constraint builder (rows, angle
+readings), the topology (which joints a spanning tree takes first), the exports
+(its MuJoCo and URDF joints, how a cut one closes its loop), the drawings (planarity,
+drawn axes, marker) and ``info``'s wording (what it allows). Adding a joint type means
+one entry (`register_joint_type`); a type that is not registered is refused everywhere
+(`joint_spec`).
 
 Vectors of a joint are named by symbols (`joint_vector`): ``a`` its axis
 (``axes[0]``), ``a0 a1 a2`` its axes, ``u w`` the basis perpendicular to ``a``
@@ -41,8 +44,11 @@ if TYPE_CHECKING:
 
 __all__ = [
     "AngleReading",
+    "SimJoint",
     "JointSpec",
     "JOINT_SPECS",
+    "joint_spec",
+    "register_joint_type",
     "JOINT_ROWS",
     "JOINT_TYPES",
     "AT_FIELDS",
@@ -76,6 +82,17 @@ class AngleReading:
 
 
 @dataclass(frozen=True)
+class SimJoint:
+    """One simulator joint of a linkopt joint: its ``kind`` (MJCF: ``hinge``, ``slide``, ``ball``; URDF:
+    ``revolute``, ``prismatic``, ``continuous``, ``fixed``) and the symbol of its axis (`joint_vector`;
+    None: none). The joint's own axes are negated where a tree runs from body B to A; world axes
+    (``x y z``) are not."""
+
+    kind: str
+    axis: str | None = None
+
+
+@dataclass(frozen=True)
 class JointSpec:
     """One joint type.
 
@@ -87,6 +104,15 @@ class JointSpec:
     ``planar``: when it keeps a drawing in the z plane: ``"normal"`` (axis ±z),
     ``"in_plane"`` (axis ⟂ z), ``"any"`` or ``"never"``. ``drawn_axes``: the axes
     drawn in 3-D views, ``"a"``/``"b"`` for the body each turns with (axis i).
+    ``allows``: what it lets body B do relative to A, in words (``info``); ``rotations``,
+    ``translations``: how many. ``tree_priority``: lower joins a spanning tree first (spherical
+    last, so that they are the cut joints). ``marker``: (marker, colour, size) of its drawing.
+    ``mjcf``: its MuJoCo joints (`SimJoint`), in order (``mjcf_cross``: the first on an
+    intermediate body ``NAME_cross``); ``mjcf_closure``: how a cut one closes its loop
+    (``"connect"`` at its centre, ``"2 connect"`` on its axis, ``"weld"``; None: its MuJoCo joints
+    on a body ``NAME_closure`` welded to body B). ``urdf``: its URDF joints (through intermediate
+    links); ``urdf_free``: the URDF kind its first joint takes without a motor range (a revolute
+    without limits is ``continuous``), None: keep it.
     """
 
     name: str
@@ -99,6 +125,16 @@ class JointSpec:
     planar: str
     drawn_axes: tuple[str, ...]
     limit_key: str | None = None  # "range" | "ranges" | "cone" (module docstring) or None
+    allows: str = ""
+    rotations: int = 0
+    translations: int = 0
+    tree_priority: int = 1
+    marker: tuple[str, str, int] = ("o", "k", 7)
+    mjcf: tuple[SimJoint, ...] = ()
+    mjcf_cross: bool = False
+    mjcf_closure: str | None = None
+    urdf: tuple[SimJoint, ...] = (SimJoint("fixed"),)
+    urdf_free: str | None = None
 
     @property
     def rows(self) -> int:
@@ -138,37 +174,85 @@ class JointSpec:
 
 
 def _spec(name, constraints, axes_key, n_axes, angles, planar, drawn_axes, *, axes_required=True, motor=False,
-          limit=None):
-    return JointSpec(name, constraints, axes_key, n_axes, axes_required, motor, angles, planar, drawn_axes, limit)
+          limit=None, **kw):
+    return JointSpec(name, constraints, axes_key, n_axes, axes_required, motor, angles, planar, drawn_axes, limit,
+                     **kw)
 
 
 _HINGE = AngleReading("atan2", ("w", "u", "u", "u"))
 _SLIDE = AngleReading("slide", ("a",))
 
+_S = SimJoint
+
 JOINT_SPECS: dict[str, JointSpec] = {s.name: s for s in (
     _spec("revolute", (("coincide",), ("dot", "u", "a"), ("dot", "w", "a")), "axis", 1,
-          (_HINGE,), "normal", ("a",), motor=True, limit="range"),
+          (_HINGE,), "normal", ("a",), motor=True, limit="range",
+          allows="1 rotation about its axis", rotations=1, tree_priority=2, marker=("o", "#1f77b4", 7),
+          mjcf=(_S("hinge", "a"),), mjcf_closure="2 connect", urdf=(_S("revolute", "a"),), urdf_free="continuous"),
     _spec("prismatic", (("slide", "u"), ("slide", "w"), ("dot", "a", "u"), ("dot", "a", "w"), ("dot", "u", "w")),
-          "axis", 1, (_SLIDE,), "in_plane", ("a",), motor=True, limit="range"),
+          "axis", 1, (_SLIDE,), "in_plane", ("a",), motor=True, limit="range",
+          allows="1 translation along its axis", translations=1, marker=("s", "#2ca02c", 7),
+          mjcf=(_S("slide", "a"),), urdf=(_S("prismatic", "a"),)),
     _spec("cylindrical", (("slide", "u"), ("slide", "w"), ("dot", "u", "a"), ("dot", "w", "a")), "axis", 1,
-          (_SLIDE, _HINGE), "normal", ("a",), limit="ranges"),
+          (_SLIDE, _HINGE), "normal", ("a",), limit="ranges",
+          allows="1 translation along and 1 rotation about its axis", rotations=1, translations=1,
+          marker=("D", "#17becf", 7), mjcf=(_S("slide", "a"), _S("hinge", "a")),
+          urdf=(_S("prismatic", "a"), _S("continuous", "a"))),
     _spec("universal", (("coincide",), ("dot", "a0", "a1")), "axes", 2,
           (AngleReading("atan2", ("n", "a1", "a1", "a1")), AngleReading("atan2", ("a0", "n", "a0", "a0"))),
-          "never", ("a", "b"), limit="ranges"),
+          "never", ("a", "b"), limit="ranges",
+          allows="2 rotations, about its two axes", rotations=2, marker=("^", "#ff7f0e", 8),
+          mjcf=(_S("hinge", "a0"), _S("hinge", "a1")), mjcf_cross=True,
+          urdf=(_S("continuous", "a0"), _S("continuous", "a1"))),
     _spec("spherical", (("coincide",),), "axes", 3,
           (AngleReading("atan2", ("-a1", "n", "n", "n")),
            AngleReading("atan2", ("a0", "n", "a0", "a0", "a0", "a1")),
            AngleReading("atan2", ("-a0", "a1", "a0", "a0"), "handed")),
-          "never", (), axes_required=False, limit="cone"),
+          "never", (), axes_required=False, limit="cone",
+          allows="3 rotations about its centre", rotations=3, tree_priority=3, marker=("o", "#d62728", 9),
+          mjcf=(_S("ball"),), mjcf_closure="connect",
+          urdf=(_S("continuous", "x"), _S("continuous", "y"), _S("continuous", "z"))),
     _spec("fixed", (("coincide",), ("dot", "z", "x"), ("dot", "z", "y"), ("dot", "x", "y")), None, 0,
-          (), "any", (), axes_required=False),
+          (), "any", (), axes_required=False,
+          allows="no motion (the bodies are welded)", marker=("X", "#333333", 8), mjcf_closure="weld"),
 )}
 
-#: joint type -> number of constraint rows (format spec, "Joints")
-JOINT_ROWS = {name: s.rows for name, s in JOINT_SPECS.items()}
-JOINT_TYPES = tuple(JOINT_SPECS)
+#: joint type -> number of constraint rows (format spec, "Joints"); kept up to date by `register_joint_type`
+JOINT_ROWS: dict[str, int] = {}
+#: the joint types, in registration order
+JOINT_TYPES: list[str] = []
 #: the keys that limit a joint's motion, and the joint types that take each
-LIMIT_KEYS = {k: tuple(t for t, s in JOINT_SPECS.items() if s.limit_key == k) for k in ("range", "ranges", "cone")}
+LIMIT_KEYS: dict[str, tuple[str, ...]] = {}
+
+
+def _derive() -> None:
+    JOINT_ROWS.clear()
+    JOINT_ROWS.update({name: s.rows for name, s in JOINT_SPECS.items()})
+    JOINT_TYPES[:] = list(JOINT_SPECS)
+    LIMIT_KEYS.clear()
+    LIMIT_KEYS.update({k: tuple(t for t, s in JOINT_SPECS.items() if s.limit_key == k)
+                       for k in ("range", "ranges", "cone")})
+
+
+def register_joint_type(spec: JointSpec) -> JointSpec:
+    """Add (or replace) a joint type: the loader, the constraints, the exports and the drawings read it from here."""
+    for c in spec.constraints:
+        if c[0] not in _ROW_COUNTS:
+            raise ValueError(f"joint type {spec.name!r}: unknown constraint primitive {c[0]!r}")
+    JOINT_SPECS[spec.name] = spec
+    _derive()
+    return spec
+
+
+def joint_spec(name: str) -> JointSpec:
+    """The `JointSpec` of joint type ``name``; a type that is not registered is an error naming the known ones."""
+    try:
+        return JOINT_SPECS[name]
+    except KeyError:
+        raise ValueError(f"unknown joint type {name!r}; linkopt knows {', '.join(JOINT_SPECS)}") from None
+
+
+_derive()
 
 
 def joint_vector(joint: Joint, symbol: str) -> np.ndarray:
@@ -193,7 +277,7 @@ def joint_angle(joint: Joint, angle: int):
 
     ``x2`` is ``(vx2, wx2)`` or None; ``sign`` is ±1.0 (see `AngleReading`).
     """
-    readings = JOINT_SPECS[joint.type].angles
+    readings = joint_spec(joint.type).angles
     if not 0 <= angle < len(readings):
         raise ValueError(f"joint {joint.name!r} of type {joint.type} has no angle {angle}")
     reading = readings[angle]
@@ -215,7 +299,7 @@ def cone_reading(joint: Joint):
 
 def is_planar_joint(joint: Joint, tol: float = 1e-9) -> bool:
     """Whether ``joint`` keeps motion in planes z = const (its type's ``planar`` rule, axis within ``tol``)."""
-    rule = JOINT_SPECS[joint.type].planar
+    rule = joint_spec(joint.type).planar
     if rule == "normal":
         return bool(abs(abs(joint.axis[2]) - 1.0) <= tol)
     if rule == "in_plane":

@@ -23,7 +23,7 @@ from typing import Any, Callable, Hashable, Mapping, TypeVar
 
 import numpy as np
 
-from .joints import JOINT_SPECS, JointSpec
+from .joints import JointSpec, joint_spec
 from .spatial import axis_angle_matrix
 
 _T = TypeVar("_T")
@@ -113,7 +113,7 @@ class Joint:
     @property
     def spec(self) -> JointSpec:
         """What its type allows and implies (`linkopt.model.joints`)."""
-        return JOINT_SPECS[self.type]
+        return joint_spec(self.type)
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,10 @@
 r"""The topology of a mechanism: its joint graph (bodies are nodes, the ground one of them), a spanning tree
 grown from the ground, the joints on closed loops, and the loop axis that keeps a loop from moving.
 
-Spanning tree (`spanning_tree`): grown from the ground, taking motors first, then fixed, prismatic,
-cylindrical and universal joints, then revolute, and spherical joints last, so that the joints left
-out (the *cuts*, one per loop) are spherical where possible (the simulators' exports, `linkopt.io`).
+Spanning tree (`spanning_tree`): grown from the ground, taking motors first, then the joints by their
+type's ``tree_priority`` (`JointSpec`: fixed, prismatic, cylindrical and universal joints, then
+revolute, and spherical joints last), so that the joints left out (the *cuts*, one per loop) are
+spherical where possible (the simulators' exports, `linkopt.io`).
 
 Loops (`loop_joints`): the joints that are not bridges of the body graph. A loop binds
 (`faulty_loop_axis`) where its revolute axes show it: all axes of a loop but one parallel (a planar
@@ -22,10 +23,6 @@ from .mechanism import GROUND, Mechanism
 
 __all__ = ["TreeEdge", "spanning_tree", "loop_joints", "faulty_loop_axis"]
 
-# the order in which joints join the tree: lower first (spherical last, so they are the cuts)
-_PRIORITY = {"fixed": 1, "prismatic": 1, "cylindrical": 1, "universal": 1, "revolute": 2, "spherical": 3}
-
-
 @dataclass(frozen=True)
 class TreeEdge:
     """Joint ``joint`` (index) in the tree, from body ``parent`` to ``child``; ``forward``: parent is body A."""
@@ -40,7 +37,7 @@ def spanning_tree(mech: Mechanism) -> tuple[list[TreeEdge], list[int]]:
     """The tree edges (parents before children, from the ground) and the cut joints (indices)."""
     motor_joints = {m.joint for m in mech.motors}
     order = sorted(range(len(mech.joints)),
-                   key=lambda i: (0 if i in motor_joints else _PRIORITY[mech.joints[i].type], i))
+                   key=lambda i: (0 if i in motor_joints else mech.joints[i].spec.tree_priority, i))
     root = {}
 
     def find(b):
@@ -96,7 +93,7 @@ def loop_joints(mech: Mechanism) -> list[int]:
 
 def faulty_loop_axis(mech: Mechanism, loops: list[int]):
     """``(joint index, reason)`` of a revolute axis at odds with the others of the loops, or None."""
-    rev = [i for i in loops if mech.joints[i].type == "revolute"]
+    rev = [i for i in loops if _is_hinge(mech.joints[i].spec)]
     if len(rev) < 3:
         return None
     d = np.array([mech.joints[i].axis for i in rev])
@@ -124,6 +121,11 @@ def faulty_loop_axis(mech: Mechanism, loops: list[int]):
                        f"loop meet, by {miss / ls:.4g} {unit}: a spherical loop moves only with every axis "
                        "through one centre")
     return None
+
+
+def _is_hinge(spec) -> bool:
+    """One rotation about one axis, nothing else (a revolute joint)."""
+    return spec.rotations == 1 and spec.translations == 0 and spec.n_axes == 1
 
 
 def _vec(v) -> str:

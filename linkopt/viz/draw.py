@@ -19,8 +19,8 @@ from matplotlib.patches import Polygon, Rectangle
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from ..kinematics import State, motor_values, rest_state
-from ..model import GROUND, Mechanism, is_planar_joint
-from .style import BODY_COLOURS, GROUND_COLOUR, JOINT_STYLE, MAGENTA, with_unit
+from ..model import GROUND, Mechanism, is_planar_joint, joint_spec
+from .style import BODY_COLOURS, GROUND_COLOUR, MAGENTA, with_unit
 
 __all__ = ["is_planar", "draw_mechanism", "mechanism_figure", "limits_of", "state_title", "add_mech_axes",
            "pose_label"]
@@ -139,7 +139,7 @@ def _draw_joints(ax, mech: Mechanism, state: State, planar: bool, s: float, moto
     seen_types = []
     for ji, j in enumerate(mech.joints):
         p = _world(state, j.body_b, j.at)
-        mk, col, ms = JOINT_STYLE.get(j.type, ("o", "k", 7))
+        mk, col, ms = j.spec.marker
         if j.type not in seen_types:
             seen_types.append(j.type)
         kw = dict(marker=mk, ms=ms, mfc=col, mec="black", mew=0.8, ls="", zorder=6)
@@ -177,8 +177,8 @@ def _set_view(ax, mech: Mechanism, planar: bool, limits: np.ndarray | None, s: f
 
 def _mechanism_legend(ax, mech: Mechanism, state: State, planar: bool, seen_types: list, motor_joints: set,
                       ghost: State | None, box: bool) -> None:
-    hs = [Line2D([], [], ls="", marker=JOINT_STYLE[t][0], ms=JOINT_STYLE[t][2], mfc=JOINT_STYLE[t][1],
-                 mec="black", label=t) for t in seen_types]
+    hs = [Line2D([], [], ls="", marker=joint_spec(t).marker[0], ms=joint_spec(t).marker[2],
+                 mfc=joint_spec(t).marker[1], mec="black", label=t) for t in seen_types]
     if motor_joints:
         hs.append(Line2D([], [], ls="", marker="o", ms=13, mfc="none", mec="black", mew=1.6, label="motor"))
     if _ee_points(mech, state):

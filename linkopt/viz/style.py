@@ -14,7 +14,6 @@ from matplotlib.colors import ListedColormap, LogNorm
 
 __all__ = [
     "MAGENTA",
-    "JOINT_STYLE",
     "BODY_COLOURS",
     "GROUND_COLOUR",
     "f_sing_cmap",
@@ -25,15 +24,6 @@ __all__ = [
 
 MAGENTA = "#ff00ff"
 
-#: joint type -> (marker, colour, size)
-JOINT_STYLE = {
-    "revolute": ("o", "#1f77b4", 7),
-    "prismatic": ("s", "#2ca02c", 7),
-    "cylindrical": ("D", "#17becf", 7),
-    "universal": ("^", "#ff7f0e", 8),
-    "spherical": ("o", "#d62728", 9),
-    "fixed": ("X", "#333333", 8),
-}
 BODY_COLOURS = ["#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b3", "#937860", "#da8bc3", "#8c8c8c",
                 "#ccb974", "#64b5cd"]
 GROUND_COLOUR = "#7f7f7f"
