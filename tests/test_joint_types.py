@@ -21,7 +21,8 @@ from linkopt.cli import app  # noqa: E402
 from linkopt.errors import MechanismError  # noqa: E402
 from linkopt.io import load_mechanism, mjcf_document, parse_mechanism, urdf_document  # noqa: E402
 from linkopt.kinematics import evaluate, layout, rest_state, solve_forward_path  # noqa: E402
-from linkopt.model import JOINT_SPECS, JOINT_TYPES, SimJoint, joint_spec, register_joint_type, spanning_tree  # noqa: E402
+from linkopt.model import JOINT_SPECS, JOINT_TYPES, joint_spec, spanning_tree
+from linkopt.model.joints import SimJoint, register_joint_type  # noqa: E402
 from linkopt.viz import mechanism_figure  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,17 +1,20 @@
-"""The package's layout rules, checked on the source (issue 10): layers import only downwards,
-through each subpackage's public seam; third-party libraries stay in their layer; modules and
-functions stay short enough to read."""
+"""The package's layout rules, checked on the source (issues 10, 21): layers import only downwards, through each
+unit's public seam (its ``__all__``: at most 40 names, written out); third-party libraries stay in their
+layer; modules and functions stay short enough to read; imports sit at module tops. One test per rule, over
+every module: each failure names the module and line (``linkopt/x/y.py:12: …``)."""
 
 from __future__ import annotations
 
 import ast
+import functools
+import subprocess
+import sys
 from pathlib import Path
-
-import pytest
 
 PKG = Path(__file__).resolve().parents[1] / "linkopt"
 
-#: low to high; a module may import from its own layer and the ones before it
+#: low to high; a module may import from its own layer and the ones before it; the package's entry
+#: points (``import linkopt``, ``python -m linkopt``) are the top
 LAYERS = [
     {"errors", "atomic", "jit", "version", "runconfig", "solvers"},
     {"model"},
@@ -22,13 +25,22 @@ LAYERS = [
     {"io", "viz"},
     {"bench"},
     {"cli"},
+    {"__init__", "__main__"},
 ]
 RANK = {name: i for i, group in enumerate(LAYERS) for name in group}
 #: third-party packages that only one layer may import
 OWNER = {"yaml": "io", "matplotlib": "viz", "typer": "cli", "rich": "cli"}
 MAX_MODULE_LINES = 420
 MAX_FUNCTION_LINES = 80
-MODULES = sorted(p for p in PKG.rglob("*.py"))
+MAX_SEAM_NAMES = 40
+#: imports that may wait until a function needs them: heavy optional libraries (matplotlib, through
+#: viz and bench, costs ~0.3 s of start-up; distributed is an extra; rich.progress only for a live bar)
+LAZY = {"viz", "bench", "matplotlib", "distributed", "dask", "mujoco", "rich.progress", "rich.live", "rich.markdown"}
+MODULES = sorted(PKG.rglob("*.py"))
+
+
+def _rel(path: Path) -> str:
+    return str(path.relative_to(PKG.parent))
 
 
 def _unit(path: Path) -> str:
@@ -37,10 +49,15 @@ def _unit(path: Path) -> str:
     return rel.parts[0] if len(rel.parts) > 1 else rel.stem
 
 
-def _imports(tree: ast.AST, path: Path):
-    """(unit imported, names, node) for every import of linkopt code in the module."""
+@functools.lru_cache(maxsize=None)
+def _tree(path: Path) -> ast.Module:
+    return ast.parse(path.read_text())
+
+
+def _imports(path: Path):
+    """(target parts, names, node) for every import of linkopt code in the module."""
     pkg_parts = list(path.relative_to(PKG).parts[:-1])
-    for node in ast.walk(tree):
+    for node in ast.walk(_tree(path)):
         if isinstance(node, ast.ImportFrom):
             if node.level:
                 base = pkg_parts[: len(pkg_parts) - (node.level - 1)] if node.level > 1 else pkg_parts
@@ -56,81 +73,165 @@ def _imports(tree: ast.AST, path: Path):
                     yield [a.name], [], node
 
 
-def _rel(path: Path) -> str:
-    return str(path.relative_to(PKG.parent))
+def _seam_file(unit: str) -> Path:
+    return PKG / unit / "__init__.py" if (PKG / unit).is_dir() else PKG / f"{unit}.py"
 
 
-#: the package's entry points (``import linkopt``, ``python -m linkopt``) sit above every layer
-ENTRY_POINTS = {PKG / "__init__.py", PKG / "__main__.py"}
+@functools.lru_cache(maxsize=None)
+def _seam(unit: str) -> tuple[list[str] | None, int]:
+    """A unit's ``__all__`` as written (a list of strings, or ``list(NAME)`` of a dict written in the module),
+    and its line; None where it is not written out."""
+    tree = _tree(_seam_file(unit))
+    dicts = {n.targets[0].id: n.value for n in tree.body
+             if isinstance(n, ast.Assign) and isinstance(n.targets[0], ast.Name) and isinstance(n.value, ast.Dict)}
+    for n in tree.body:
+        if isinstance(n, (ast.Assign, ast.AnnAssign)) and getattr(n, "targets", [getattr(n, "target", None)])[0].id == "__all__":
+            v = n.value
+            if isinstance(v, (ast.List, ast.Tuple)) and all(isinstance(e, ast.Constant) for e in v.elts):
+                return [e.value for e in v.elts], n.lineno
+            if (isinstance(v, ast.Call) and getattr(v.func, "id", "") == "list" and len(v.args) == 1
+                    and isinstance(v.args[0], ast.Name) and v.args[0].id in dicts):
+                return [k.value for k in dicts[v.args[0].id].keys], n.lineno
+            return None, n.lineno
+    return None, 1
 
 
-@pytest.mark.parametrize("path", [p for p in MODULES if p not in ENTRY_POINTS], ids=_rel)
-def test_imports_go_down_the_layers_through_public_seams(path):
-    tree = ast.parse(path.read_text())
-    unit = _unit(path)
-    for target, names, node in _imports(tree, path):
-        dest = target[0]
-        assert dest in RANK, f"{_rel(path)}:{node.lineno} imports unknown linkopt unit {dest!r}"
-        assert RANK[dest] <= RANK[unit], \
-            f"{_rel(path)}:{node.lineno}: {unit} (layer {RANK[unit]}) imports {dest} (layer {RANK[dest]}), a higher layer"
-        if dest != unit:
+def _report(problems: list[str]) -> None:
+    assert not problems, f"{len(problems)} problem(s):\n" + "\n".join(problems)
+
+
+def test_imports_go_down_the_layers_through_public_seams():
+    problems = []
+    for path in MODULES:
+        unit = _unit(path)
+        for target, names, node in _imports(path):
+            where, dest = f"{_rel(path)}:{node.lineno}", target[0]
+            if dest not in RANK:
+                problems.append(f"{where}: imports unknown linkopt unit {dest!r}")
+                continue
+            if RANK[dest] > RANK[unit]:
+                problems.append(f"{where}: {unit} (layer {RANK[unit]}) imports {dest} (layer {RANK[dest]}), a higher layer")
+            if dest == unit:
+                continue
+            if len(target) > 1:
+                problems.append(f"{where}: imports linkopt.{'.'.join(target)}, inside {dest}: import from {dest}'s seam")
+                continue
             private = [n for n in names if n.startswith("_") and not (n.startswith("__") and n.endswith("__"))]
-            assert not private, f"{_rel(path)}:{node.lineno} imports private {private} from another layer unit {dest}"
+            if private:
+                problems.append(f"{where}: imports private {private} from {dest}")
+            seam = _seam(dest)[0]
+            outside = [n for n in names if seam is not None and n not in seam and n not in private]
+            if outside:
+                problems.append(f"{where}: imports {outside} from {dest}, not in its seam (__all__)")
+    _report(problems)
 
 
-@pytest.mark.parametrize("path", MODULES, ids=_rel)
-def test_third_party_libraries_stay_in_their_layer(path):
-    tree = ast.parse(path.read_text())
-    unit = _unit(path)
-    for node in ast.walk(tree):
-        mods = []
-        if isinstance(node, ast.Import):
-            mods = [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
-            mods = [node.module]
-        for m in mods:
-            owner = OWNER.get(m.split(".")[0])
-            assert owner is None or owner == unit, f"{_rel(path)}:{node.lineno} imports {m}, which belongs in {owner}/"
-
-
-@pytest.mark.parametrize("path", MODULES, ids=_rel)
-def test_modules_and_functions_are_short(path):
-    text = path.read_text()
-    n = text.count("\n")
-    assert n <= MAX_MODULE_LINES, f"{_rel(path)} has {n} lines (at most {MAX_MODULE_LINES})"
-    for node in ast.walk(ast.parse(text)):
-        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-            length = node.end_lineno - node.lineno + 1
-            assert length <= MAX_FUNCTION_LINES, \
-                f"{_rel(path)}:{node.lineno} {node.name} has {length} lines (at most {MAX_FUNCTION_LINES})"
-
-
-@pytest.mark.parametrize("path", MODULES, ids=_rel)
-def test_all_is_declared_once(path):
-    tree = ast.parse(path.read_text())
-    augmented = [n.lineno for n in ast.walk(tree) if isinstance(n, ast.AugAssign)
-                 and isinstance(n.target, ast.Name) and n.target.id == "__all__"]
-    assert not augmented, f"{_rel(path)}: __all__ extended at lines {augmented}; declare it once"
-
-
-#: imports that may wait until a function needs them: heavy optional libraries (matplotlib, through
-#: viz and bench, costs ~0.3 s of start-up; distributed is an extra; rich.progress only for a live bar)
-LAZY = {"viz", "bench", "matplotlib", "distributed", "dask", "mujoco", "rich.progress", "rich.live", "rich.markdown"}
-
-
-@pytest.mark.parametrize("path", MODULES, ids=_rel)
-def test_imports_are_at_module_top_unless_heavy_and_optional(path):
-    tree = ast.parse(path.read_text())
-    for fn in ast.walk(tree):
-        if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+def test_every_seam_is_short_and_written_out():
+    problems = []
+    for unit in sorted(RANK):
+        if unit in ("__init__", "__main__") or not _seam_file(unit).exists():
             continue
-        for node in ast.walk(fn):
+        names, line = _seam(unit)
+        where = f"{_rel(_seam_file(unit))}:{line}"
+        if names is None:
+            problems.append(f"{where}: __all__ is not written out (a list of names)")
+        elif (PKG / unit).is_dir() and len(names) > MAX_SEAM_NAMES:
+            problems.append(f"{where}: __all__ has {len(names)} names (at most {MAX_SEAM_NAMES})")
+        elif len(set(names)) != len(names):
+            problems.append(f"{where}: __all__ names {sorted(n for n in names if names.count(n) > 1)} twice")
+    _report(problems)
+
+
+def test_third_party_libraries_stay_in_their_layer():
+    problems = []
+    for path in MODULES:
+        unit = _unit(path)
+        for node in ast.walk(_tree(path)):
+            mods = []
             if isinstance(node, ast.Import):
                 mods = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom):
-                mods = [node.module or node.names[0].name]
-            else:
-                continue
+            elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+                mods = [node.module]
             for m in mods:
-                assert m in LAZY or m.split(".")[0] in LAZY, \
-                    f"{_rel(path)}:{node.lineno} imports {m} inside {fn.name}; import it at the module top"
+                owner = OWNER.get(m.split(".")[0])
+                if owner is not None and owner != unit:
+                    problems.append(f"{_rel(path)}:{node.lineno}: imports {m}, which belongs in {owner}/")
+    _report(problems)
+
+
+def test_modules_and_functions_are_short():
+    problems = []
+    for path in MODULES:
+        n = path.read_text().count("\n")
+        if n > MAX_MODULE_LINES:
+            problems.append(f"{_rel(path)}:1: {n} lines (at most {MAX_MODULE_LINES})")
+        for node in ast.walk(_tree(path)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                length = node.end_lineno - node.lineno + 1
+                if length > MAX_FUNCTION_LINES:
+                    problems.append(f"{_rel(path)}:{node.lineno}: {node.name} has {length} lines "
+                                    f"(at most {MAX_FUNCTION_LINES})")
+    _report(problems)
+
+
+def test_all_is_declared_once():
+    problems = []
+    for path in MODULES:
+        augmented = [n.lineno for n in ast.walk(_tree(path)) if isinstance(n, ast.AugAssign)
+                     and isinstance(n.target, ast.Name) and n.target.id == "__all__"]
+        problems += [f"{_rel(path)}:{line}: __all__ extended; declare it once" for line in augmented]
+    _report(problems)
+
+
+def test_imports_are_at_module_top_unless_heavy_and_optional():
+    problems = []
+    for path in MODULES:
+        for fn in ast.walk(_tree(path)):
+            if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            for node in ast.walk(fn):
+                if isinstance(node, ast.Import):
+                    mods = [a.name for a in node.names]
+                elif isinstance(node, ast.ImportFrom):
+                    mods = [node.module or node.names[0].name]
+                else:
+                    continue
+                problems += [f"{_rel(path)}:{node.lineno}: imports {m} inside {fn.name}; import it at the module top"
+                             for m in mods if not (m in LAZY or m.split(".")[0] in LAZY)]
+    _report(problems)
+
+
+def test_kernels_are_private_modules():
+    """The compiled kernels (what `linkopt.jit` compiles) live in ``_kernels.py`` modules, behind their
+    subpackage's seam, and the readiness stamp keys on each of them."""
+    problems = []
+    for path in MODULES:
+        compiles = any(target == ["jit"] and "njit" in names for target, names, _ in _imports(path))
+        if compiles and path.name != "_kernels.py":
+            problems.append(f"{_rel(path)}:1: compiles kernels (linkopt.jit.njit): it must be a private _kernels.py")
+        if path.name == "_kernels.py":
+            dotted = "linkopt." + ".".join(path.relative_to(PKG).with_suffix("").parts)
+            if dotted not in (PKG / "jit.py").read_text():
+                problems.append(f"{_rel(path)}:1: not in linkopt.jit.KERNEL_MODULES (the compiled-kernels stamp)")
+    _report(problems)
+
+
+def _loaded_by(statement: str) -> set[str]:
+    code = f"import sys; {statement}; print('\\n'.join(sorted(sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    return set(out.split())
+
+
+def test_a_low_layer_loads_nothing_above_it():
+    """``import linkopt.solvers`` loads no yaml, io or kinematics (the top level and each seam load lazily
+    what they must); the model loads no compiler either. numba itself imports PyYAML (its config reader),
+    so the compiled kernels bring yaml only through numba, nothing of linkopt above them."""
+    loaded = _loaded_by("import linkopt.solvers")
+    assert not {m for m in loaded if m == "yaml" or m.startswith(("yaml.", "numba", "linkopt.io", "linkopt.kinematics",
+                                                                 "linkopt.model", "linkopt.analysis"))}, loaded
+    assert {m for m in loaded if m.startswith("linkopt")} == {"linkopt", "linkopt.version", "linkopt.solvers"}
+    loaded = _loaded_by("import linkopt.model")
+    assert not {m for m in loaded if m == "yaml" or m.startswith(("numba", "linkopt.io", "linkopt.kinematics"))}
+    kernels = _loaded_by("from linkopt.solvers import sigma_min")
+    with_numba = _loaded_by("import numba")
+    assert not {m for m in kernels - with_numba if m.startswith(("yaml", "linkopt.io", "linkopt.kinematics"))}

@@ -15,13 +15,8 @@ from typer.testing import CliRunner
 from linkopt.analysis import trace_path
 from linkopt.cli import app
 from linkopt.io import load_mechanism, parse_mechanism, resolve_config
-from linkopt.kinematics import (
-    end_effector_values,
-    follow_within_limits,
-    joint_limit_values,
-    rest_state,
-    solve_backward_path,
-)
+from linkopt.kinematics import end_effector_values, joint_limit_values, rest_state, solve_backward_path
+from linkopt.kinematics.limited import follow_within_limits
 from linkopt.optimize import optimize_design
 from linkopt.maps import trace_box
 

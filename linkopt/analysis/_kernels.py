@@ -1,20 +1,22 @@
 r"""Compiled kernels of the samplers (numba): the local quantities at a state (`local`), the
 derivatives of σ_min (G1), and the minimizer of the IK sample's model (eq. 4', T1).
 
-    J_F = ∂C_FK/∂s, J_B = ∂C_BK/∂s,  ds/da = −(J_FᵀJ_F)⁻¹ J_Fᵀ G (eq. 2),  σ_F, σ_B = σ_min  (L)
+    J_F = ∂C_FK/∂s, J_B = ∂C_BK/∂s,  ds/da = −(J_FᵀJ_F)⁻¹ J_Fᵀ G (eq. 2),  σ_F, σ_B = σ_min  (LQ)
     ∂σ/∂t_i = uᵀ (J(s ⊕ h D_i) − J) w / h,   h = 10⁻⁷ / ‖D_i‖∞                         (G1)
     m(δ) = ½‖C + J_r δ‖² + f_c(F(δ)),  F(δ) = 1/√(σ_F² + c_F·δ) + 1/(σ_B + g_B·δ)          (4')
     c_F = 2σ_F ∂σ_F/∂ã;  f_c the culled metric (eq. 7) between α− and α+
 
 `minimize_ik_model_k` is (T1) of `solvers.trust_region` (projected Newton with backtracking) on that
 model, the model being `samples._IKModel` (without the singular term when ``full`` is False).
-Layouts are passed packed (`kinematics._kernels` docstring); shapes: C (m,), J_r (m, k),
-δ (k,) homogenized motors, D (6n, k).
+The FK and BK systems come as `linkopt.kinematics` ``System`` s and the state as a ``Pose``; σ_min's
+singular vectors as a `Singular` (J, u, w), the model of eq. 4' as an `IKModel`. Shapes: C (m,),
+J_r (m, k), δ (k,) homogenized motors, D (6n, k).
 """
 
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 
@@ -22,20 +24,25 @@ from ..jit import njit
 from ..kinematics import constraints_k, retract_k
 from ..solvers import min_singular_triplet_k, sensitivity_k
 
-__all__ = ["local_k", "sigma_gradients_k", "culled3_k", "ik_model_k", "minimize_ik_model_k"]
+__all__ = ["Singular", "IKModel", "local_k", "sigma_gradients_k", "culled3_k", "ik_model_k", "minimize_ik_model_k"]
+
+#: a Jacobian with σ_min's singular vectors (u, w empty: none)
+Singular = namedtuple("Singular", "J u w")
+#: the model of eq. 4': C, J_r, whether the singular term is in (``full``), σ_F, σ_B, c_F, g_B, α−, α+
+IKModel = namedtuple("IKModel", "C Jr full sf sb cf gb am ap")
 
 _FD_STEP = 1e-7  # tangent step of the forward differences of J in (G1)
 
 
 @njit
-def local_k(kif, kff, aif, aff, ndf, L, kib, kfb, aib, afb, ndb, pos, quat, a, nb_zero, G, Jf, has_f, Jb, has_b):
-    """(L) at ``(pos, quat)`` with motors ``a``: ``(Jf, Jb, ds/da, (σ_F, u_F, w_F), (σ_B, u_B,
-    w_B))`` with σ_min's singular vectors (empty where J has fewer rows than columns, σ = 0);
-    the Jacobians given (``has_f``, ``has_b``) are used as they are."""
-    if not has_f:
-        Jf = constraints_k(kif, kff, aif, aff, ndf, L, pos, quat, a, True)[1]
-    if not has_b:
-        Jb = constraints_k(kib, kfb, aib, afb, ndb, L, pos, quat, nb_zero, True)[1]
+def local_k(fk, bk, pose, a, G, Jf, Jb):
+    """(LQ) at ``pose`` with motors ``a``: ``(Jf, Jb, ds/da, (σ_F, u_F, w_F), (σ_B, u_B, w_B))`` with
+    σ_min's singular vectors (empty where J has fewer rows than columns, σ = 0); a Jacobian given
+    (one with rows) is used as it is."""
+    if Jf.shape[0] == 0:
+        Jf = constraints_k(fk, pose, a, True)[1]
+    if Jb.shape[0] == 0:
+        Jb = constraints_k(bk, pose, np.zeros(bk.nt), True)[1]
     return Jf, Jb, sensitivity_k(Jf, G), _triplet(Jf), _triplet(Jb)
 
 
@@ -47,13 +54,13 @@ def _triplet(J):
 
 
 @njit
-def sigma_gradients_k(kif, kff, aif, aff, ndf, L, kib, kfb, aib, afb, ndb, pos, quat, D, Jf, uf, wf, Jb, ub, wb,
-                      nf_zero, nb_zero):
-    """(G1) of σ_F and σ_B along each column of D ``(6n, k)``, given their singular vectors:
+def sigma_gradients_k(fk, bk, pose, D, f, b):
+    """(G1) of σ_F and σ_B along each column of D ``(6n, k)``, given their `Singular` s ``f``, ``b``:
     ``(∂σ_F/∂t, ∂σ_B/∂t)`` (a zero derivative where the vectors are empty)."""
     k = D.shape[1]
     gf, gb = np.zeros(k), np.zeros(k)
-    okf, okb = uf.shape[0] > 0, ub.shape[0] > 0
+    okf, okb = f.u.shape[0] > 0, b.u.shape[0] > 0
+    nf_zero, nb_zero = np.zeros(fk.nt), np.zeros(bk.nt)
     for i in range(k):
         d = np.ascontiguousarray(D[:, i])
         nd = 0.0
@@ -62,13 +69,13 @@ def sigma_gradients_k(kif, kff, aif, aff, ndf, L, kib, kfb, aib, afb, ndb, pos, 
         if nd == 0.0:
             continue
         h = _FD_STEP / nd
-        sp, sq = retract_k(pos, quat, h * d, L)
+        moved = retract_k(pose, h * d, fk.L)
         if okf:
-            Jp = constraints_k(kif, kff, aif, aff, ndf, L, sp, sq, nf_zero, True)[1]
-            gf[i] = np.dot(uf, (Jp - Jf) @ wf) / h
+            Jp = constraints_k(fk, moved, nf_zero, True)[1]
+            gf[i] = np.dot(f.u, (Jp - f.J) @ f.w) / h
         if okb:
-            Jp = constraints_k(kib, kfb, aib, afb, ndb, L, sp, sq, nb_zero, True)[1]
-            gb[i] = np.dot(ub, (Jp - Jb) @ wb) / h
+            Jp = constraints_k(bk, moved, nb_zero, True)[1]
+            gb[i] = np.dot(b.u, (Jp - b.J) @ b.w) / h
     return gf, gb
 
 
@@ -91,11 +98,13 @@ def culled3_k(x, am, ap):
 
 
 @njit
-def ik_model_k(d, C, Jr, JtJ, full, sf, sb, cf, gb, am, ap):
-    """m(δ) of eq. 4' with its gradient and Hessian (value ∞ where a modelled σ reaches 0)."""
+def ik_model_k(d, model, JtJ):
+    """m(δ) of eq. 4' for the `IKModel` (J_rᵀJ_r given) with its gradient and Hessian (value ∞ where a
+    modelled σ reaches 0)."""
+    C, Jr, sf, sb, cf, gb, am, ap = model.C, model.Jr, model.sf, model.sb, model.cf, model.gb, model.am, model.ap
     r = C + Jr @ d
     g = np.ascontiguousarray(Jr.T) @ r
-    if not full:
+    if not model.full:
         return 0.5 * np.dot(r, r), g, JtJ.copy(), True
     qf = sf * sf + np.dot(cf, d)
     lb = sb + np.dot(gb, d)
@@ -114,12 +123,12 @@ def ik_model_k(d, C, Jr, JtJ, full, sf, sb, cf, gb, am, ap):
 
 
 @njit
-def minimize_ik_model_k(C, Jr, full, sf, sb, cf, gb, am, ap, lo, hi, max_iter):
-    """(T1), projected Newton with backtracking, on the model of `ik_model_k` over [lo, hi] ∋ 0: ``(δ, m(0) − m(δ))``."""
+def minimize_ik_model_k(model, lo, hi, max_iter):
+    """(T1), projected Newton with backtracking, on the `IKModel` over [lo, hi] ∋ 0: ``(δ, m(0) − m(δ))``."""
     n = lo.size
-    JtJ = np.ascontiguousarray(Jr.T) @ Jr
+    JtJ = np.ascontiguousarray(model.Jr.T) @ model.Jr
     x = np.zeros(n)
-    f0, g, H, _ = ik_model_k(x, C, Jr, JtJ, full, sf, sb, cf, gb, am, ap)
+    f0, g, H, _ = ik_model_k(x, model, JtJ)
     f = f0
     for _ in range(max_iter):
         free = np.empty(n, dtype=np.bool_)
@@ -156,7 +165,7 @@ def minimize_ik_model_k(C, Jr, full, sf, sb, cf, gb, am, ap, lo, hi, max_iter):
         accepted = False
         for _ in range(40):
             xn = np.minimum(np.maximum(x + t * p, lo), hi)
-            fn, gn, Hn, ok = ik_model_k(xn, C, Jr, JtJ, full, sf, sb, cf, gb, am, ap)
+            fn, gn, Hn, ok = ik_model_k(xn, model, JtJ)
             if ok and fn <= f + 1e-4 * np.dot(g, xn - x) and fn < math.inf:
                 accepted = True
                 break

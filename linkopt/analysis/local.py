@@ -19,11 +19,12 @@ from ..kinematics import (
     evaluate,
     homogenization,
     layout,
+    pose_of,
     retract,
 )
 from ..model import Mechanism
 from ..solvers import reciprocal
-from ._kernels import local_k, sigma_gradients_k
+from ._kernels import Singular, local_k, sigma_gradients_k
 from .singularity import SingularityMeasure
 
 __all__ = ["LocalQuantities", "sigma_derivatives", "measure_with_gradient", "ee_residual"]
@@ -32,10 +33,6 @@ __all__ = ["LocalQuantities", "sigma_derivatives", "measure_with_gradient", "ee_
 #: tangent step of the forward differences of J in (G1): truncation ~ h, rounding ~ 1e-16/h
 _FD_STEP = 1e-7
 _NONE = np.zeros((0, 0))
-
-
-def _state(s: State) -> tuple[np.ndarray, np.ndarray]:
-    return np.ascontiguousarray(s.positions, dtype=float), np.ascontiguousarray(s.quaternions, dtype=float)
 
 
 def sigma_derivatives(mech: Mechanism, s: State, D: np.ndarray, pairs) -> list[np.ndarray]:
@@ -70,9 +67,8 @@ class LocalQuantities:
         self.mech, self.s, self.a = mech, s, np.asarray(a, dtype=float)
         self.v = homogenization(lay_f)
         self.Jf, self.Jb, self.dsda, self._tf, self._tb = local_k(
-            *lay_f.packed, *lay_b.packed[:5], *_state(s), self.a, lay_b.no_targets, lay_f.G,
-            _NONE if Jf is None else np.ascontiguousarray(Jf), Jf is not None,
-            _NONE if Jb is None else np.ascontiguousarray(Jb), Jb is not None)  # SI ds/da; σ's vectors on demand
+            lay_f.packed, lay_b.packed, pose_of(s), self.a, lay_f.G, _NONE if Jf is None else np.ascontiguousarray(Jf),
+            _NONE if Jb is None else np.ascontiguousarray(Jb))  # SI ds/da; σ's vectors on demand
         self.dsdat = self.dsda / self.v
         self.sf, self.sb = float(self._tf[0]), float(self._tb[0])
         self.f = reciprocal(self.sf) + reciprocal(self.sb)
@@ -86,9 +82,8 @@ class LocalQuantities:
         """(∂σ_F/∂ã, ∂σ_B/∂ã), (G1): forward differences of both Jacobians along each ds/dã_i."""
         if self._g is None:
             lay_f, lay_b = layout(self.mech, "fk"), layout(self.mech, "bk")
-            self._g = sigma_gradients_k(*lay_f.packed, *lay_b.packed[:5], *_state(self.s),
-                                        np.ascontiguousarray(self.dsdat), self.Jf, *self._tf[1:], self.Jb,
-                                        *self._tb[1:], lay_f.no_targets, lay_b.no_targets)
+            self._g = sigma_gradients_k(lay_f.packed, lay_b.packed, pose_of(self.s), np.ascontiguousarray(self.dsdat),
+                                        Singular(self.Jf, *self._tf[1:]), Singular(self.Jb, *self._tb[1:]))
         return self._g
 
     def f_gradient(self) -> np.ndarray:

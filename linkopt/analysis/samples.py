@@ -63,7 +63,7 @@ from ..kinematics import (
 from ..kinematics import motor_values as motor_values_of
 from ..model import Mechanism
 from ..solvers import minimize_bfgs, trust_region
-from ._kernels import ik_model_k, minimize_ik_model_k
+from ._kernels import IKModel, ik_model_k, minimize_ik_model_k
 from .local import LocalQuantities, ee_residual
 from .singularity import SingularityMeasure
 from .thresholds import Thresholds, barrier, barrier_grad
@@ -175,18 +175,18 @@ class _IKModel:
     def __init__(self, C: np.ndarray, Jr: np.ndarray, sing: _SingModel | None, th: Thresholds):
         self.C, self.Jr, self.sing, self.th = C, np.ascontiguousarray(Jr), sing, th
         k = Jr.shape[1]
-        self._args = (sing is not None, sing.sf if sing else 1.0, sing.sb if sing else 1.0,
-                      sing.cf if sing else np.zeros(k), sing.gb if sing else np.zeros(k), th.alpha_minus,
-                      th.alpha_plus)
+        self.model = IKModel(C, self.Jr, sing is not None, float(sing.sf) if sing else 1.0,
+                             float(sing.sb) if sing else 1.0, sing.cf if sing else np.zeros(k),
+                             sing.gb if sing else np.zeros(k), float(th.alpha_minus), float(th.alpha_plus))
 
     def __call__(self, d: np.ndarray):
         JtJ = self.Jr.T @ self.Jr
-        val, g, H, ok = ik_model_k(np.ascontiguousarray(d, dtype=float), self.C, self.Jr, JtJ, *self._args)
+        val, g, H, ok = ik_model_k(np.ascontiguousarray(d, dtype=float), self.model, JtJ)
         return (val, g, H) if ok else (math.inf, None, None)
 
     def minimize(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, float]:
         """(T1) on this model over [lo, hi]: projected Newton with backtracking (compiled)."""
-        d, pred = minimize_ik_model_k(self.C, self.Jr, *self._args, np.ascontiguousarray(lo, dtype=float),
+        d, pred = minimize_ik_model_k(self.model, np.ascontiguousarray(lo, dtype=float),
                                       np.ascontiguousarray(hi, dtype=float), 30)
         return d, float(pred)
 

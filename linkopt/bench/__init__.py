@@ -1,10 +1,47 @@
-"""`linkopt bench`: kinematics (with their anchors), sampling and map benchmarks, and the paper's Table I."""
+"""`linkopt bench`: kinematics (with their anchors: a closed-form five-bar, MuJoCo's Gauss–Newton), sampling and
+map benchmarks, and the paper's Table I."""
 
-from . import anchors, kinematics, paper
+from .anchors import (
+    GN_TOL,
+    MujocoLoop,
+    NotFiveBar,
+    closed_form_anchor,
+    five_bar_geometry,
+    five_bar_tip,
+    mujoco_anchor,
+    mujoco_loop,
+)
+from .kinematics import (
+    BENCH_CASES,
+    anchors_benchmark,
+    interleaved_medians,
+    kinematics_benchmark,
+    plot_benchmark,
+    sampling_benchmark,
+    shipped,
+    time_median,
+)
+from .paper import PAPER_TABLE_I, example_config, optimization_benchmark, table_one
 
-# the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
-__all__ = [*anchors.__all__, *kinematics.__all__, *paper.__all__]
-
-from .anchors import *  # noqa: E402,F401,F403
-from .kinematics import *  # noqa: E402,F401,F403
-from .paper import *  # noqa: E402,F401,F403
+__all__ = [
+    "kinematics_benchmark",
+    "sampling_benchmark",
+    "plot_benchmark",
+    "anchors_benchmark",
+    "optimization_benchmark",
+    "table_one",
+    "PAPER_TABLE_I",
+    "BENCH_CASES",
+    "shipped",
+    "example_config",
+    "time_median",
+    "interleaved_medians",
+    "closed_form_anchor",
+    "mujoco_anchor",
+    "mujoco_loop",
+    "MujocoLoop",
+    "NotFiveBar",
+    "five_bar_geometry",
+    "five_bar_tip",
+    "GN_TOL",
+]

@@ -1,83 +1,44 @@
-"""Reading and writing: mechanism files, run configurations, JSON reports."""
+"""Reading and writing (yaml lives here only): mechanism files, run configurations, trajectory tables, the JSON
+documents of the commands, the shipped examples, the export formats (MJCF, URDF)."""
 
-from .config import (
-    DEFAULT_CONFIG,
-    load_config,
-    merge_config,
-    resolve_config,
-)
-from .examples import (
-    DOCUMENTS,
-    Example,
-    document_path,
-    examples_dir,
-    list_examples,
-    shipped_config,
-    shipped_example,
-)
+from .config import DEFAULT_CONFIG, load_config, resolve_config
+from .examples import DOCUMENTS, Example, document_path, examples_dir, list_examples, shipped_config, shipped_example
 from .exporters import EXPORT_FORMATS, ExportFormat, export_design, register_export_format, suffix_problem
-from .mjcf import (
-    mjcf_document,
-)
-from .reader import (
-    load_mechanism,
-    parse_mechanism,
-)
-from .report import (
-    check_document,
-    dense_rows,
-    info_report,
-    optimize_document,
-    parse_assignments,
-    pose_report,
-)
-from .robustness_report import (
-    robustness_report,
-)
-from .table import (
-    TIME_COLUMNS,
-    Table,
-    csv_text,
-    format_table,
-    parse_table,
-    read_table,
-    write_table,
-)
-from .urdf import (
-    urdf_document,
-)
-from .writer import (
-    dump_mechanism,
-)
+from .mjcf import mjcf_document
+from .reader import load_mechanism, parse_mechanism
+from .report import check_document, dense_rows, info_report, optimize_document, parse_assignments, pose_report
+from .robustness_report import robustness_report
+from .table import TIME_COLUMNS, Table, csv_text, format_table, parse_table, read_table, write_table
+from .urdf import urdf_document
+from .writer import dump_mechanism
 
 __all__ = [
-    "DEFAULT_CONFIG",
-    "merge_config",
     "load_mechanism",
     "parse_mechanism",
     "dump_mechanism",
+    "DEFAULT_CONFIG",
     "load_config",
     "resolve_config",
-    "pose_report",
-    "parse_assignments",
     "check_document",
     "optimize_document",
-    "csv_text",
-    "dense_rows",
     "info_report",
+    "pose_report",
     "robustness_report",
+    "dense_rows",
+    "parse_assignments",
     "Table",
     "TIME_COLUMNS",
     "read_table",
     "parse_table",
     "format_table",
     "write_table",
-    "mjcf_document",
+    "csv_text",
     "EXPORT_FORMATS",
     "ExportFormat",
     "export_design",
     "register_export_format",
     "suffix_problem",
+    "mjcf_document",
     "urdf_document",
     "Example",
     "DOCUMENTS",

@@ -18,7 +18,7 @@ from ..kinematics import (
     motor_values,
     rest_state,
 )
-from ..model import Mechanism, ee_values, finite_or_none, named
+from ..model import Mechanism, ee_values, finite_or_none, motor_values_named
 from ..runconfig import RunConfig
 from ..usecases import CheckReport
 from .robustness_report import robustness_report
@@ -31,11 +31,9 @@ def pose_report(mech: Mechanism, state: State) -> dict:
     """Motors, end effector, f_sing, both σ_min and body poses of a state (file units)."""
     sm = singularity_measure(mech, state)
     ls = mech.units.length_scale
-    a = motor_values(mech, state) * mech.motor_scales()
-    b = end_effector_values(mech, state) * mech.ee_scales()
     return {
-        "motors": named([m.name for m in mech.motors], a),
-        "end_effector": named([v.name for v in mech.end_effector], b),
+        "motors": motor_values_named(mech, motor_values(mech, state)),
+        "end_effector": ee_values(mech, end_effector_values(mech, state)),
         "f_sing": float(sm.f_sing),
         "sigma_min_fk": float(sm.sigma_min_fk),
         "sigma_min_bk": float(sm.sigma_min_bk),

@@ -1,17 +1,65 @@
-"""Maximal-coordinate kinematics: states, constraints, FK/BK solves, continuation (one
-predictor–corrector step, `StepRules`) and sensitivities."""
+"""Maximal-coordinate kinematics: states, constraints (and their compiled kernels), FK/BK solves, continuation
+(one predictor–corrector step, `StepRules`), the joint limits along a path, sensitivities, mobility."""
 
-from . import constraints, continuation, _kernels, limited, limits, mobility, sensitivity, solve, state
+from ._kernels import constraints_k, retract_k
+from .constraints import (
+    end_effector_values,
+    evaluate,
+    homogenization,
+    layout,
+    Layout,
+    measure,
+    motor_values,
+    target_jacobian,
+)
+from .continuation import Continuation, CONTINUATION_RULES, PathResult, tangent_prediction
+from .limits import (
+    joint_limit_jacobian,
+    joint_limit_margins,
+    joint_limit_values,
+    LIMIT_NEAR,
+    limit_phrase,
+    within_joint_limits,
+)
+from .mobility import free_motions, mobility, null_space, RANK_TOL
+from .sensitivity import ds_da, ds_db
+from .solve import solve_backward, solve_backward_path, solve_forward, solve_forward_path
+from .state import difference, pose_of, rest_state, retract, State
 
-# the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
-__all__ = [*constraints.__all__, *continuation.__all__, *_kernels.__all__, *limited.__all__, *limits.__all__, *mobility.__all__, *sensitivity.__all__, *solve.__all__, *state.__all__]
-
-from .constraints import *  # noqa: E402,F401,F403
-from .continuation import *  # noqa: E402,F401,F403
-from ._kernels import *  # noqa: E402,F401,F403
-from .limited import *  # noqa: E402,F401,F403
-from .limits import *  # noqa: E402,F401,F403
-from .mobility import *  # noqa: E402,F401,F403
-from .sensitivity import *  # noqa: E402,F401,F403
-from .solve import *  # noqa: E402,F401,F403
-from .state import *  # noqa: E402,F401,F403
+__all__ = [
+    "CONTINUATION_RULES",
+    "Continuation",
+    "LIMIT_NEAR",
+    "RANK_TOL",
+    "State",
+    "constraints_k",
+    "difference",
+    "ds_da",
+    "end_effector_values",
+    "evaluate",
+    "free_motions",
+    "homogenization",
+    "joint_limit_jacobian",
+    "joint_limit_margins",
+    "joint_limit_values",
+    "layout",
+    "limit_phrase",
+    "measure",
+    "motor_values",
+    "null_space",
+    "rest_state",
+    "pose_of",
+    "retract",
+    "retract_k",
+    "solve_backward",
+    "solve_backward_path",
+    "solve_forward",
+    "solve_forward_path",
+    "tangent_prediction",
+    "target_jacobian",
+    "within_joint_limits",
+    "PathResult",
+    "ds_db",
+    "Layout",
+    "mobility",
+]

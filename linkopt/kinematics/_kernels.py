@@ -6,20 +6,28 @@ continuation step and the loops made of it. The Python functions of `constraints
     angle rows  sign·atan2(y, x) − t wrapped to [−π, π),  x = √(x1² + x2²) where given      (P4)
     ∂β/∂x̃_B = Lγ f = −∂β/∂x̃_A,  ∂β/∂θ_B = G_B × f,  ∂β/∂θ_A = f × (G_A + [F = A] g)
     retract (T2): x ← x + L δx̃,  q ← normalize(exp(δθ) ⊗ q);  difference: its inverse
-    LM (L1): (JᵀJ + λI) δ = −Jᵀr, Nielsen's λ update (Nielsen 1999; a plain Python copy is the tests' reference)
+    LM (LM1): (JᵀJ + λI) δ = −Jᵀr, Nielsen's λ update (Nielsen 1999; a plain Python copy is the tests' reference)
     continuation step (K1-K5) and path / `Continuation` loops (K6), continuation.py
 
-Packed layout (`constraints.Layout.packed`): ``ki (K, 4)`` int64 ``[F, A, B, target]`` per base
-row (body index n = the ground, target index n_t = none), ``kf (K, 12)`` ``[u, r^A, r^B, γ, c, τ]``,
-``ai (na, 4)`` int64 ``[y, x1, x2 (−1: none), target]`` base-row indices of the angle rows,
-``af (na,)`` their signs, ``nd`` the number of direct rows, ``L`` the reference length.
-States are ``pos (n, 3)``, ``quat (n, 4)`` ``[w, x, y, z]``; targets ``tg (n_t,)`` SI.
-Rules ``rules = [β, κ, Δ_s, ℓ_max, ℓ_min, tol]`` (`StepRules`) and ``iters`` its corrector budget.
+The kernels take a few named tuples (one numba type each, so one compilation per kernel):
+
+* `System` — a constraint system as `constraints.Layout.packed`: ``ki (K, 4)`` int64
+  ``[F, A, B, target]`` per base row (body index n = the ground, target index ``nt`` = none),
+  ``kf (K, 12)`` ``[u, r^A, r^B, γ, c, τ]``, ``ai (na, 4)`` int64 ``[y, x1, x2 (−1: none), target]``
+  base-row indices of the angle rows, ``af (na,)`` their signs, ``nd`` the number of direct rows,
+  ``L`` the reference length, ``nt`` the number of targets;
+* `Pose` — a state: ``pos (n, 3)``, ``quat (n, 4)`` ``[w, x, y, z]``; targets are ``tg (nt,)`` SI;
+* `Rules` — a continuation step's rules (`StepRules`): β, κ, Δ_s, ℓ_max, ℓ_min, tol and the
+  corrector's iteration budget; `LMSettings` — a Levenberg–Marquardt solve's (tol, gtol, budget, λ0, cap);
+* `Tangent` — how a step predicts (K1): by ``dsdv`` (if ``use_dsdv``) or by the normal equations of
+  ``J``, ``G``; `Segment` — the targets' straight line ``start`` → ``end``, ``step`` = end − start,
+  ``length`` its homogenized length.
 """
 
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 
@@ -27,6 +35,12 @@ from ..jit import njit
 from ..solvers import sensitivity_k, sigma_min_k, solve_k, solve_spd_k
 
 __all__ = [
+    "System",
+    "Pose",
+    "Rules",
+    "LMSettings",
+    "Tangent",
+    "Segment",
     "constraints_k",
     "retract_k",
     "difference_k",
@@ -35,6 +49,13 @@ __all__ = [
     "walk_k",
     "continue_k",
 ]
+
+System = namedtuple("System", "ki kf ai af nd L nt")
+Pose = namedtuple("Pose", "pos quat")
+Rules = namedtuple("Rules", "branch kappa max_state_step max_step min_step tol iters")
+LMSettings = namedtuple("LMSettings", "tol gtol max_iter lam0 max_step")
+Tangent = namedtuple("Tangent", "dsdv use_dsdv J G")
+Segment = namedtuple("Segment", "start end step length")
 
 
 @njit
@@ -63,8 +84,10 @@ def _wrap(x):
 
 
 @njit
-def constraints_k(ki, kf, ai, af, nd, L, pos, quat, tg, want_jac):
-    """``(C (m,), J (m, 6n))`` (J is ``(0, 6n)`` unless ``want_jac``)."""
+def constraints_k(sys, pose, tg, want_jac):
+    """(B1), (P4) of the `System` at the `Pose`: ``(C (m,), J (m, 6n))`` (J is ``(0, 6n)`` unless ``want_jac``)."""
+    ki, kf, ai, af, nd, L = sys.ki, sys.kf, sys.ai, sys.af, sys.nd, sys.L
+    pos, quat = pose.pos, pose.quat
     K, na, n = ki.shape[0], ai.shape[0], pos.shape[0]
     nt = tg.shape[0]
     R = _rotations(quat)
@@ -132,8 +155,9 @@ def _hamilton(p0, p1, p2, p3, q0, q1, q2, q3):
 
 
 @njit
-def retract_k(pos, quat, delta, L):
-    """(T2) for a homogenized tangent step ``delta (6n,)``: new ``(pos, quat)``."""
+def retract_k(pose, delta, L):
+    """(T2) for a homogenized tangent step ``delta (6n,)``: the new `Pose`."""
+    pos, quat = pose.pos, pose.quat
     n = pos.shape[0]
     P = np.empty((n, 3))
     Q = np.empty((n, 4))
@@ -149,12 +173,13 @@ def retract_k(pos, quat, delta, L):
         w, x, y, z = _hamilton(p0, p1, p2, p3, q0, q1, q2, q3)
         nq = math.sqrt(w * w + x * x + y * y + z * z)
         Q[i, 0], Q[i, 1], Q[i, 2], Q[i, 3] = w / nq, x / nq, y / nq, z / nq
-    return P, Q
+    return Pose(P, Q)
 
 
 @njit
-def difference_k(pos1, quat1, pos0, quat0, L):
-    """The homogenized δ ``(6n,)`` with retract(s0, δ) = s1 (shortest rotations)."""
+def difference_k(pose1, pose0, L):
+    """The homogenized δ ``(6n,)`` with retract(pose0, δ) = pose1 (shortest rotations)."""
+    pos1, quat1, pos0, quat0 = pose1.pos, pose1.quat, pose0.pos, pose0.quat
     n = pos1.shape[0]
     out = np.empty(6 * n)
     for i in range(n):
@@ -181,13 +206,14 @@ def _amax(v):
 
 
 @njit
-def lm_k(ki, kf, ai, af, nd, L, pos, quat, tg, tol, gtol, max_iter, lam0, max_step):
-    """Levenberg–Marquardt (L1) on C(tg, s) = 0 from (pos, quat); ``max_step ≤ 0``: no cap.
-    Returns ``(pos, quat, status, residual, cost, nit, nfev, r, J)`` (status: `linkopt.solvers.STATUS`)."""
-    r, J = constraints_k(ki, kf, ai, af, nd, L, pos, quat, tg, True)
+def lm_k(sys, pose, tg, lm):
+    """Levenberg–Marquardt (LM1) on C(tg, s) = 0 from ``pose``, by the `LMSettings` ``lm`` (``max_step ≤ 0``:
+    no cap). Returns ``(pose, status, residual, cost, nit, nfev, r, J)`` (status: `linkopt.solvers.STATUS`)."""
+    tol, gtol, max_iter, lam0, max_step = lm.tol, lm.gtol, lm.max_iter, lm.lam0, lm.max_step
+    r, J = constraints_k(sys, pose, tg, True)
     nfev = 1
     if not np.all(np.isfinite(r)):
-        return pos, quat, 4, np.inf, np.inf, 0, nfev, r, J
+        return pose, 4, np.inf, np.inf, 0, nfev, r, J
     cost = 0.5 * np.dot(r, r)
     lam, nu, it, status = -1.0, 2.0, 0, 1
     n = J.shape[1]
@@ -222,14 +248,14 @@ def lm_k(ki, kf, ai, af, nd, L, pos, quat, tg, tol, gtol, max_iter, lam0, max_st
                 big = _amax(delta)
                 if max_step > 0 and big > max_step:
                     delta *= max_step / big
-                p_new, q_new = retract_k(pos, quat, delta, L)
-                r_new, J_new = constraints_k(ki, kf, ai, af, nd, L, p_new, q_new, tg, True)
+                new = retract_k(pose, delta, sys.L)
+                r_new, J_new = constraints_k(sys, new, tg, True)
                 nfev += 1
                 cost_new = 0.5 * np.dot(r_new, r_new) if np.all(np.isfinite(r_new)) else np.inf
                 pred = -np.dot(g, delta) - 0.5 * np.dot(delta, A @ delta)
                 rho = (cost - cost_new) / pred if pred > 0 else -1.0
             if rho > 0:
-                pos, quat, cost, r, J = p_new, q_new, cost_new, r_new, J_new
+                pose, cost, r, J = new, cost_new, r_new, J_new
                 lam *= max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
                 nu = 2.0
                 break
@@ -237,47 +263,46 @@ def lm_k(ki, kf, ai, af, nd, L, pos, quat, tg, tol, gtol, max_iter, lam0, max_st
             nu *= 2.0
             if lam > 1e16 * max(1.0, dmax):
                 status = 2 if gmax <= 1e-8 else 3
-                return pos, quat, status, res, cost, it, nfev, r, J
-    return pos, quat, status, _amax(r), cost, it, nfev, r, J
+                return pose, status, res, cost, it, nfev, r, J
+    return pose, status, _amax(r), cost, it, nfev, r, J
 
 
 @njit
-def step_k(ki, kf, ai, af, nd, L, pos, quat, dv, tg, rules, iters, dsdv, use_dsdv, J, G, tol, exempt):
-    """One continuation step (K1-K5) by ``dv`` to the targets ``tg``: predicted by ``dsdv @ dv``
-    if ``use_dsdv`` else by the normal equations of J, G. Returns ``(accepted, corrected, pos,
-    quat, status, residual, cost, nit, nfev, J)`` (``corrected``: the corrector ran; the state is its
-    result)."""
-    if use_dsdv:
-        pred = dsdv @ dv
+def step_k(sys, pose, dv, tg, rules, tangent, tol, exempt):
+    """One continuation step (K1-K5) by ``dv`` to the targets ``tg``: predicted by the `Tangent` (``dsdv @ dv``
+    if ``use_dsdv``, else the normal equations of J, G). Returns ``(accepted, corrected, pose, status,
+    residual, cost, nit, nfev, J)`` (``corrected``: the corrector ran; the pose is its result)."""
+    if tangent.use_dsdv:
+        pred = tangent.dsdv @ dv
     else:
-        Jt = np.ascontiguousarray(J.T)
-        pred, ok = solve_k(Jt @ J, Jt @ (G @ dv))
+        Jt = np.ascontiguousarray(tangent.J.T)
+        pred, ok = solve_k(Jt @ tangent.J, Jt @ (tangent.G @ dv))
         if ok:
             pred = -pred
         else:
             pred[:] = np.inf
     pred_norm = _amax(pred)
-    if not (pred_norm <= rules[2] or exempt):
-        return False, False, pos, quat, 1, np.inf, np.inf, 0, 0, J
-    sp, sq = retract_k(pos, quat, pred, L)
-    p1, q1, status, res, cost, nit, nfev, r, J1 = lm_k(ki, kf, ai, af, nd, L, sp, sq, tg, tol, 1e-10, iters,
-                                                       1e-8, rules[2])
+    if not (pred_norm <= rules.max_state_step or exempt):
+        return False, False, pose, 1, np.inf, np.inf, 0, 0, tangent.J
+    guess = retract_k(pose, pred, sys.L)
+    new, status, res, cost, nit, nfev, r, J1 = lm_k(sys, guess, tg, LMSettings(tol, 1e-10, rules.iters, 1e-8,
+                                                                                 rules.max_state_step))
     if status != 0:
-        return False, True, p1, q1, status, res, cost, nit, nfev, J1
-    corr = _amax(difference_k(p1, q1, sp, sq, L))
-    moved = _amax(difference_k(p1, q1, pos, quat, L))
-    ok = corr <= max(rules[1] * pred_norm, 1e-9) and moved <= 1.5 * rules[2]
-    return ok, True, p1, q1, status, res, cost, nit, nfev, J1
+        return False, True, new, status, res, cost, nit, nfev, J1
+    corr = _amax(difference_k(new, guess, sys.L))
+    moved = _amax(difference_k(new, pose, sys.L))
+    ok = corr <= max(rules.kappa * pred_norm, 1e-9) and moved <= 1.5 * rules.max_state_step
+    return ok, True, new, status, res, cost, nit, nfev, J1
 
 
 @njit
-def walk_k(ki, kf, ai, af, nd, L, pos, quat, J, sig, v0, D, total, G, rules, iters, max_steps, min_sigma):
+def walk_k(sys, pose, J, sig, seg, G, rules, max_steps, min_sigma):
     """The path loop of `continuation.follow_path` (K6, step halving and doubling) from an assembled
-    ``(pos, quat)`` with Jacobian J and σ_min ``sig`` at v0, along v0 + t D. Returns ``(pos, quat,
-    J, sig, t, status, reason, steps, rejected, nit, nfev)``; reason 0 done, 1 below the σ floor,
-    2 step budget, 3 at a singular configuration, 4 could not continue."""
-    beta, lmin = rules[0], rules[4]
-    h = h_max = min(1.0, rules[3] / total)
+    ``pose`` with Jacobian J and σ_min ``sig`` at ``seg.start``, along start + t step (the `Segment`).
+    Returns ``(pose, J, sig, t, status, reason, steps, rejected, nit, nfev)``; reason 0 done, 1 below the
+    σ floor, 2 step budget, 3 at a singular configuration, 4 could not continue."""
+    beta, lmin, total = rules.branch, rules.min_step, seg.length
+    h = h_max = min(1.0, rules.max_step / total)
     t, steps, rejected, nit, nfev, status, reason = 0.0, 0, 0, 0, 0, 0, 0
     dummy = np.zeros((1, 1))
     while t < 1.0:
@@ -294,12 +319,13 @@ def walk_k(ki, kf, ai, af, nd, L, pos, quat, J, sig, v0, D, total, G, rules, ite
                 break
             h = beta * sig / total
             continue
-        ok, ran, p1, q1, st, rs, cs, it, nf, J1 = step_k(ki, kf, ai, af, nd, L, pos, quat, (t1 - t) * D, v0 + t1 * D,
-                                                 rules, iters, dummy, False, J, G, rules[5], h * total <= lmin)
+        ok, ran, new, st, rs, cs, it, nf, J1 = step_k(sys, pose, (t1 - t) * seg.step, seg.start + t1 * seg.step,
+                                                      rules, Tangent(dummy, False, J, G), rules.tol,
+                                                      h * total <= lmin)
         nit += it
         nfev += nf
         if ok:
-            pos, quat, J, t = p1, q1, J1, t1
+            pose, J, t = new, J1, t1
             sig = sigma_min_k(J)
             steps += 1
             if it <= 3:
@@ -310,30 +336,30 @@ def walk_k(ki, kf, ai, af, nd, L, pos, quat, J, sig, v0, D, total, G, rules, ite
         if h * total < lmin:
             status, reason = 1, 4
             break
-    return pos, quat, J, sig, t, status, reason, steps, rejected, nit, nfev
+    return pose, J, sig, t, status, reason, steps, rejected, nit, nfev
 
 
 @njit
-def continue_k(ki, kf, ai, af, nd, L, pos, quat, sig, dsdv, x0, x, total, G, rules, iters, carry_tol, fast_steps):
-    """The reusing steps of `Continuation` from the accepted (x0, state) towards x, reusing σ_min
-    and ds/dv. Returns ``(t, pos, quat, done, J)``: ``done`` when x was reached (J there)."""
-    D = x - x0
+def continue_k(sys, pose, sig, dsdv, seg, G, rules, carry_tol, fast_steps):
+    """The reusing steps of `Continuation` from the accepted (seg.start, pose) towards seg.end, reusing σ_min
+    and ds/dv. Returns ``(t, pose, done, J)``: ``done`` when the end was reached (J there)."""
+    total = seg.length
     t = 0.0
-    J = np.zeros((0, 6 * pos.shape[0]))
+    J = np.zeros((0, 6 * pose.pos.shape[0]))
     for _ in range(fast_steps):
-        if rules[0] * sig < rules[4]:
+        if rules.branch * sig < rules.min_step:
             break
-        h = min(1.0 - t, rules[0] * sig / total, rules[3] / total)
+        h = min(1.0 - t, rules.branch * sig / total, rules.max_step / total)
         t1 = 1.0 if t + h >= 1.0 - 1e-12 else t + h
-        target = x if t1 == 1.0 else x0 + t1 * D
-        ok, ran, p1, q1, st, rs, cs, it, nf, J1 = step_k(ki, kf, ai, af, nd, L, pos, quat, (t1 - t) * D, target, rules,
-                                                 iters, dsdv, True, J, G, rules[5] if t1 == 1.0 else carry_tol,
-                                                 False)
+        target = seg.end if t1 == 1.0 else seg.start + t1 * seg.step
+        ok, ran, new, st, rs, cs, it, nf, J1 = step_k(sys, pose, (t1 - t) * seg.step, target, rules,
+                                                      Tangent(dsdv, True, J, G),
+                                                      rules.tol if t1 == 1.0 else carry_tol, False)
         if not ok:
             break
-        pos, quat, t = p1, q1, t1
+        pose, t = new, t1
         if t1 == 1.0:
-            return t, pos, quat, True, J1
+            return t, pose, True, J1
         sig = sigma_min_k(J1)
         dsdv = sensitivity_k(J1, G)
-    return t, pos, quat, False, J
+    return t, pose, False, J

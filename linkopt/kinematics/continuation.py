@@ -67,9 +67,9 @@ from .constraints import (
     layout,
     measure,
 )
-from ._kernels import continue_k, lm_k, step_k, walk_k
+from ._kernels import LMSettings, Rules, Segment, Tangent, continue_k, lm_k, step_k, walk_k
 from .limits import within_joint_limits
-from .state import State, rest_state
+from .state import State, pose_of, rest_state
 
 __all__ = [
     "solve_layout",
@@ -106,13 +106,10 @@ class StepRules:
     corrector_iterations: int = 8
 
 
-def _rules_array(rules: StepRules) -> np.ndarray:
-    return np.array([rules.branch_factor, rules.kappa, rules.max_state_step, rules.max_step, rules.min_step,
-                     rules.tol])
-
-
-def _state(s: State) -> tuple[np.ndarray, np.ndarray]:
-    return np.ascontiguousarray(s.positions, dtype=float), np.ascontiguousarray(s.quaternions, dtype=float)
+def _kernel_rules(rules: StepRules) -> Rules:
+    """The rules as the kernels take them (`_kernels.Rules`)."""
+    return Rules(float(rules.branch_factor), float(rules.kappa), float(rules.max_state_step), float(rules.max_step),
+                 float(rules.min_step), float(rules.tol), int(rules.corrector_iterations))
 
 
 def solve_layout(lay: Layout, values, start: State, *, tol: float = 1e-12, gtol: float = 1e-10,
@@ -120,10 +117,9 @@ def solve_layout(lay: Layout, values, start: State, *, tol: float = 1e-12, gtol:
     """C(values, s) = 0 by Levenberg–Marquardt from ``start`` (Nielsen's damping and
     the stopping rules of `linkopt.solvers.SolveResult`'s statuses, compiled: `_kernels.lm_k`); ``x`` is the `State`."""
     tg = np.ascontiguousarray(values, dtype=float)
-    P, Q, status, res, cost, nit, nfev, r, J = lm_k(*lay.packed, *_state(start), tg, float(tol), float(gtol),
-                                                    int(max_iter), float(lam0),
-                                                    -1.0 if max_step is None else float(max_step))
-    return SolveResult(State(P, Q), status == 0, int(status), STATUS[int(status)], float(res), float(cost), int(nit),
+    settings = LMSettings(float(tol), float(gtol), int(max_iter), float(lam0), -1.0 if max_step is None else float(max_step))
+    pose, status, res, cost, nit, nfev, r, J = lm_k(lay.packed, pose_of(start), tg, settings)
+    return SolveResult(State(*pose), status == 0, int(status), STATUS[int(status)], float(res), float(cost), int(nit),
                        int(nfev), r, J)
 
 
@@ -160,16 +156,15 @@ def continuation_step(mech: Mechanism, lay: Layout, s: State, dv: np.ndarray, va
     steps of at most ``min_step``). The branch guard K6 is the caller's.
     """
     use = dsdv is not None
-    ok, ran, P, Q, status, res, cost, nit, nfev, Jn = step_k(
-        *lay.packed, *_state(s), np.ascontiguousarray(dv, dtype=float), np.ascontiguousarray(values, dtype=float),
-        _rules_array(rules), int(rules.corrector_iterations),
-        np.ascontiguousarray(dsdv, dtype=float) if use else _NO_MATRIX,
-        use, _NO_MATRIX if use else np.ascontiguousarray(J, dtype=float),
-        _NO_MATRIX if use else np.ascontiguousarray(G, dtype=float), float(rules.tol if tol is None else tol),
-        bool(exempt))
+    tangent = Tangent(np.ascontiguousarray(dsdv, dtype=float) if use else _NO_MATRIX, use,
+                      _NO_MATRIX if use else np.ascontiguousarray(J, dtype=float),
+                      _NO_MATRIX if use else np.ascontiguousarray(G, dtype=float))
+    ok, ran, pose, status, res, cost, nit, nfev, Jn = step_k(
+        lay.packed, pose_of(s), np.ascontiguousarray(dv, dtype=float), np.ascontiguousarray(values, dtype=float),
+        _kernel_rules(rules), tangent, float(rules.tol if tol is None else tol), bool(exempt))
     if not ran:
         return StepResult(False, None)
-    return StepResult(bool(ok), SolveResult(State(P, Q), status == 0, int(status), STATUS[int(status)], float(res),
+    return StepResult(bool(ok), SolveResult(State(*pose), status == 0, int(status), STATUS[int(status)], float(res),
                                             float(cost), int(nit), int(nfev), None, Jn))
 
 
@@ -211,10 +206,10 @@ def follow_path(mech: Mechanism, kind: str, target, start: State | None, start_v
     lay, s, v0, D, total = _path_start(mech, kind, target, start, start_values)
     if total == 0.0:
         return _in_place(lay, s, v0, np.asarray(target, dtype=float), rules.tol)
-    P, Q, J, sig, t, status, reason, steps, rejected, nit, nfev = _walk(lay, s, v0, D, total, rules, max_steps,
+    pose, J, sig, t, status, reason, steps, rejected, nit, nfev = _walk(lay, s, v0, D, total, rules, max_steps,
                                                                         min_sigma)
     frac = t if status else 1.0
-    return PathResult(State(P, Q), v0 + frac * D, frac, status == 0, int(status),
+    return PathResult(State(*pose), v0 + frac * D, frac, status == 0, int(status),
                       _path_message(int(reason), t, sig, max_steps, min_sigma), int(steps), int(rejected), int(nit),
                       int(nfev), J)
 
@@ -233,10 +228,11 @@ def _path_start(mech: Mechanism, kind: str, target, start: State | None, start_v
 def _walk(lay: Layout, s: State, v0: np.ndarray, D: np.ndarray, total: float, rules: StepRules, max_steps: int,
           min_sigma: float) -> tuple:
     """`_kernels.walk_k` from ``s`` at ``v0`` along ``D`` (``total`` its homogenized length):
-    ``(P, Q, J, σ_min, t, status, reason, steps, rejected, nit, nfev)``."""
+    ``(pose, J, σ_min, t, status, reason, steps, rejected, nit, nfev)``."""
     _, J = evaluate(lay, s, v0)
-    return walk_k(*lay.packed, *_state(s), J, sigma_min_k(J), np.ascontiguousarray(v0), np.ascontiguousarray(D),
-                  total, lay.G, _rules_array(rules), int(rules.corrector_iterations), int(max_steps), float(min_sigma))
+    v0, D = np.ascontiguousarray(v0, dtype=float), np.ascontiguousarray(D, dtype=float)
+    return walk_k(lay.packed, pose_of(s), J, sigma_min_k(J), Segment(v0, v0 + D, D, float(total)), lay.G,
+                  _kernel_rules(rules), int(max_steps), float(min_sigma))
 
 
 def _path_message(reason: int, t: float, sig: float, max_steps: int, min_sigma: float) -> str:
@@ -288,7 +284,7 @@ class Continuation:
         self.v = homogenization(self.lay)  # homogenized units per SI unit
         self.min_step, self.corrector_iterations = min_step, corrector_iterations
         self.rules = replace(CONTINUATION_RULES, min_step=min_step)
-        self._rules = _rules_array(self.rules)
+        self._rules = _kernel_rules(self.rules)
         self.path_rules = StepRules(min_step=min_step, corrector_iterations=corrector_iterations)
         self.sigma_floor = sigma_floor
         self.solves = 0
@@ -350,9 +346,9 @@ class Continuation:
         """The continuation steps from the accepted state, reusing its J, σ_min and ds/dv
         (compiled: `_kernels.continue_k`). Returns ``(t, state at t, None)`` where a step is
         refused (the path takes over from there), or ``(1, state, (state, J))``."""
-        t, P, Q, done, J = continue_k(*self.lay.packed, *_state(self.s), self.sigma,
-                                      np.ascontiguousarray(self.dsdv), self.x, np.ascontiguousarray(x), total,
-                                      self.lay.G,
-                                      self._rules, int(self.rules.corrector_iterations), _CARRY_TOL, _FAST_STEPS)
-        s = State(P, Q)
+        x = np.ascontiguousarray(x, dtype=float)
+        t, pose, done, J = continue_k(self.lay.packed, pose_of(self.s), self.sigma, np.ascontiguousarray(self.dsdv),
+                                      Segment(self.x, x, x - self.x, float(total)), self.lay.G, self._rules,
+                                      _CARRY_TOL, _FAST_STEPS)
+        s = State(*pose)
         return t, s, ((s, J) if done else None)

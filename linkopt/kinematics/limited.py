@@ -55,10 +55,10 @@ def follow_within_limits(mech: Mechanism, kind: str, target, start: State | None
     J = None
     for i in range(n):
         a = v0 + (i / n) * D
-        P, Q, J1, sig, t, status, reason, *counts = _walk(lay, s, a, D / n, total / n, rules,
+        pose, J1, sig, t, status, reason, *counts = _walk(lay, s, a, D / n, total / n, rules,
                                                           max_steps - int(tally[:2].sum()), min_sigma)
         tally += counts
-        end = State(P, Q)
+        end = State(*pose)
         hits = limits_crossed(mech, end)
         if hits:
             return _locate(mech, lay, (v0, D, total), (i, n, s), (t if status else 1.0, _margin(mech, end)), hits,
@@ -93,10 +93,10 @@ def _locate(mech: Mechanism, lay, path: tuple, seg: tuple, out: tuple, hits, tal
         if m_in <= LIMIT_TOL or t_out - t_in <= 2.0 ** -40:
             break
         t = t_in + (t_out - t_in) * min(max(f_in / (f_in - f_out), 0.01), 0.99)
-        P, Q, J, _, tr, status, _, *counts = _walk(lay, s_in, at(t_in), at(t) - at(t_in), (t - t_in) * total / n,
+        pose, J, _, tr, status, _, *counts = _walk(lay, s_in, at(t_in), at(t) - at(t_in), (t - t_in) * total / n,
                                                    rules, 20000, 0.0)
         tally += counts
-        mid, t = State(P, Q), (t_in + tr * (t - t_in) if status else t)
+        mid, t = State(*pose), (t_in + tr * (t - t_in) if status else t)
         m = _margin(mech, mid)
         crossed = limits_crossed(mech, mid)
         if crossed:

@@ -19,11 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import Mechanism
-from ..model.spatial import quat_to_matrix
-from ._kernels import difference_k, retract_k
+from ..model import Mechanism, quat_to_matrix
+from ._kernels import Pose, difference_k, retract_k
 
-__all__ = ["State", "rest_state", "retract", "difference"]
+__all__ = ["State", "rest_state", "retract", "difference", "pose_of"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,15 +51,17 @@ def rest_state(mech: Mechanism) -> State:
     return State(np.zeros((n, 3)), q)
 
 
+def pose_of(state: State) -> Pose:
+    """The state as the kernels take it (`_kernels.Pose`: contiguous float arrays)."""
+    return Pose(np.ascontiguousarray(state.positions, dtype=float), np.ascontiguousarray(state.quaternions, dtype=float))
+
+
 def retract(mech: Mechanism, state: State, delta: np.ndarray) -> State:
     """Apply a homogenized tangent step (T2); returns a new State."""
-    P, Q = retract_k(np.ascontiguousarray(state.positions), np.ascontiguousarray(state.quaternions),
-                     np.ascontiguousarray(delta, dtype=float).ravel(), mech.reference_length)
+    P, Q = retract_k(pose_of(state), np.ascontiguousarray(delta, dtype=float).ravel(), mech.reference_length)
     return State(P, Q)
 
 
 def difference(mech: Mechanism, s1: State, s0: State) -> np.ndarray:
     """The homogenized tangent vector δ with ``retract(s0, δ) == s1`` (6n,)."""
-    return difference_k(np.ascontiguousarray(s1.positions), np.ascontiguousarray(s1.quaternions),
-                        np.ascontiguousarray(s0.positions), np.ascontiguousarray(s0.quaternions),
-                        mech.reference_length)
+    return difference_k(pose_of(s1), pose_of(s0), mech.reference_length)

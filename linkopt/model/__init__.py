@@ -1,13 +1,46 @@
-"""Spatial algebra (rotations, quaternions) and the immutable mechanism model (parsed once, never changed; a new design is `Mechanism.with_parameters`)."""
+"""What a design is: spatial algebra (rotations, quaternions), joint types (`JointSpec`), the immutable mechanism
+model (parsed once, never changed; a new design is `Mechanism.with_parameters`), its topology (spanning tree,
+loops), the vocabulary of kinds, and values in a file's units."""
 
-from . import file_units, joints, kinds, mechanism, spatial, topology
+from .file_units import ee_values, finite_or_none, joint_hits, motor_values_named, number_text, point_text
+from .joints import (
+    AT_FIELDS,
+    JOINT_SPECS,
+    JOINT_TYPES,
+    LIMIT_KEYS,
+    JointSpec,
+    cone_reading,
+    is_planar_joint,
+    joint_angle,
+    joint_spec,
+    joint_vector,
+)
+from .kinds import SINGULARITY_WORD, SYSTEMS, System
+from .mechanism import (
+    ANGLE_UNITS,
+    GROUND,
+    LENGTH_UNITS,
+    DesignParameter,
+    EndEffectorVar,
+    Joint,
+    JointLimit,
+    Mechanism,
+    Motor,
+    Move,
+    Tolerance,
+    Units,
+    frozen_array,
+)
+from .spatial import BODY_ROTATIONS, body_rotation_reading, quat_to_matrix
+from .topology import TreeEdge, faulty_loop_axis, loop_joints, spanning_tree
 
-# the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
-__all__ = [*file_units.__all__, *joints.__all__, *kinds.__all__, *mechanism.__all__, *spatial.__all__, *topology.__all__]
-
-from .file_units import *  # noqa: E402,F401,F403
-from .joints import *  # noqa: E402,F401,F403
-from .kinds import *  # noqa: E402,F401,F403
-from .mechanism import *  # noqa: E402,F401,F403
-from .spatial import *  # noqa: E402,F401,F403
-from .topology import *  # noqa: E402,F401,F403
+__all__ = [
+    "Mechanism", "Joint", "JointLimit", "Motor", "EndEffectorVar", "DesignParameter", "Move", "Tolerance", "Units",
+    "GROUND", "LENGTH_UNITS", "ANGLE_UNITS", "frozen_array",
+    "JointSpec", "JOINT_SPECS", "JOINT_TYPES", "LIMIT_KEYS", "AT_FIELDS", "joint_spec", "joint_vector",
+    "joint_angle", "cone_reading", "is_planar_joint",
+    "System", "SYSTEMS", "SINGULARITY_WORD",
+    "BODY_ROTATIONS", "body_rotation_reading", "quat_to_matrix",
+    "TreeEdge", "spanning_tree", "loop_joints", "faulty_loop_axis",
+    "ee_values", "motor_values_named", "point_text", "finite_or_none", "number_text", "joint_hits",
+]

@@ -7,22 +7,21 @@ import numpy as np
 
 from .mechanism import Mechanism
 
-__all__ = ["named", "ee_values", "motor_values_named", "point_text", "finite_or_none", "motor_unit", "number_text",
-           "joint_hits"]
+__all__ = ["ee_values", "motor_values_named", "point_text", "finite_or_none", "number_text", "joint_hits"]
 
 
-def named(names, values) -> dict[str, float]:
+def _named(names, values) -> dict[str, float]:
     return {n: float(v) for n, v in zip(names, values)}
 
 
 def ee_values(mech: Mechanism, b) -> dict[str, float]:
     """End-effector values ``b`` (SI) by name, in file units."""
-    return named([v.name for v in mech.end_effector], np.asarray(b) * mech.ee_scales())
+    return _named([v.name for v in mech.end_effector], np.asarray(b) * mech.ee_scales())
 
 
 def motor_values_named(mech: Mechanism, a) -> dict[str, float]:
     """Motor values ``a`` (SI) by name, in file units."""
-    return named([m.name for m in mech.motors], np.asarray(a) * mech.motor_scales())
+    return _named([m.name for m in mech.motors], np.asarray(a) * mech.motor_scales())
 
 
 def point_text(mech: Mechanism, b) -> str:
@@ -33,12 +32,6 @@ def point_text(mech: Mechanism, b) -> str:
 def finite_or_none(x: float) -> float | None:
     """``x`` as a JSON number, None where it is not finite."""
     return float(x) if np.isfinite(x) else None
-
-
-def motor_unit(mech: Mechanism, i: int) -> str:
-    """Motor i's unit as written after a value: "°" for degrees, else " unit"."""
-    u = mech.units.length if mech.motors[i].kind == "displacement" else mech.units.angle
-    return "°" if u == "deg" else f" {u}"
 
 
 def number_text(x: float | None, digits: int = 6) -> str:

@@ -1,99 +1,66 @@
 """The design optimizer: a generic PSO and the driver that runs it on a mechanism (paper §V).
 
-`problem` (F(p) of one particle), `executors` (where particles are evaluated), `run` (the run
-folder: checkpoint, history, the optimized file), `folder` (the run folder's manifest and locks),
-`checkpoint` (what a checkpoint records of its problem; the checks before resuming), `driver`
-(`optimize_design`), `pso`.
+`problem` (F(p) of one particle), `robust` (the objective of a design with a tolerance), `summary` (a
+design's record and words), `executors` (where particles are evaluated), `run` (the run folder:
+checkpoint, history, the optimized file and its output policy), `folder` (the run folder's manifest and
+locks), `checkpoint` (what a checkpoint records of its problem; the checks before resuming), `driver`
+(`optimize_design` and its statuses), `pso`.
 """
 
-from ..analysis import DesignEvaluation
-from .checkpoint import (
-    FORMAT,
-    CheckpointError,
-    check_resume,
-    load_checkpoint,
-    mechanism_record,
-    problem_record,
-)
+from .checkpoint import FORMAT, CheckpointError
 from .driver import CONVERGED, EXECUTOR_LOST, INTERRUPTED, ITERATION_LIMIT, OptimizeResult, optimize_design
 from .executors import EXECUTORS, Evaluator, check_executor
-from .folder import LOCK, MANIFEST, RUN_FILES, RunFolderError, output_lock_path
-from .problem import DesignProblem, MotorStart, ParticleResult, WarmStart
-from .summary import design_record, design_warnings, design_words, parts_words, standing_words
-from .pso import (
-    PSO,
-    PSOConfig,
-    best_of,
-    better,
-    minimize,
-)
+from .folder import LOCK, MANIFEST, RunFolderError, output_lock_path
+from .problem import DesignProblem, ParticleResult
+from .pso import PSO, PSOConfig, best_of, better, minimize
 from .run import (
     CHECKPOINT,
     HISTORY,
     RunFolder,
     RunWriteError,
-    default_output,
-    default_run_dir,
-    history_csv,
-    optimized_description,
     optimized_header,
     prepare_run,
     read_checkpoint,
-    sigterm_as_interrupt,
     write_design,
     write_optimized,
-    write_run_files,
 )
+from .summary import design_record, design_warnings, design_words, parts_words, standing_words
 
 __all__ = [
-    "PSOConfig",
-    "PSO",
-    "minimize",
-    "better",
-    "best_of",
-    "DesignProblem",
-    "ParticleResult",
-    "WarmStart",
-    "MotorStart",
-    "OptimizeResult",
     "optimize_design",
+    "OptimizeResult",
     "CONVERGED",
     "ITERATION_LIMIT",
     "INTERRUPTED",
     "EXECUTOR_LOST",
+    "DesignProblem",
+    "ParticleResult",
     "design_record",
     "design_words",
     "standing_words",
     "parts_words",
     "design_warnings",
-    "EXECUTORS",
     "Evaluator",
+    "EXECUTORS",
     "check_executor",
+    "RunFolder",
+    "prepare_run",
+    "write_design",
+    "write_optimized",
+    "optimized_header",
+    "read_checkpoint",
     "CHECKPOINT",
     "HISTORY",
-    "RunFolder",
-    "RunWriteError",
-    "RunFolderError",
-    "default_output",
-    "default_run_dir",
-    "prepare_run",
-    "read_checkpoint",
-    "write_run_files",
-    "history_csv",
-    "sigterm_as_interrupt",
-    "optimized_header",
-    "optimized_description",
-    "write_optimized",
-    "write_design",
-    "DesignEvaluation",
     "MANIFEST",
     "LOCK",
-    "RUN_FILES",
     "output_lock_path",
     "FORMAT",
+    "RunFolderError",
+    "RunWriteError",
     "CheckpointError",
-    "load_checkpoint",
-    "check_resume",
-    "mechanism_record",
-    "problem_record",
+    "PSO",
+    "PSOConfig",
+    "best_of",
+    "better",
+    "minimize",
 ]

@@ -1,13 +1,42 @@
-"""Generic numerical solvers (no mechanism knowledge; from linkopt only the compiler, `linkopt.jit`): σ_min,
-Levenberg–Marquardt, projected BFGS, a model trust region, and their compiled kernels."""
+"""Generic numerical solvers (no mechanism knowledge; from linkopt only the compiler, `linkopt.jit`): σ_min and
+eq. 2 (`linalg`), projected BFGS (`bfgs`), a model trust region (`trust_region`), the least-squares result
+(`results`) and the compiled kernels the layers above build on (`_kernels`).
 
-from . import bfgs, _kernels, results, linalg, trust_region
+The seam loads lazily (PEP 562): ``import linkopt.solvers`` loads nothing else; a name's module is
+imported when the name is first used (the kernels bring numba, ≈1 s and LLVM).
+"""
 
-# the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
-__all__ = [*bfgs.__all__, *_kernels.__all__, *results.__all__, *linalg.__all__, *trust_region.__all__]
+import importlib as _importlib
 
-from .bfgs import *  # noqa: E402,F401,F403
-from ._kernels import *  # noqa: E402,F401,F403
-from .results import *  # noqa: E402,F401,F403
-from .linalg import *  # noqa: E402,F401,F403
-from .trust_region import *  # noqa: E402,F401,F403
+#: the seam: name -> its module
+_SEAM = {
+    "SolveResult": "results",
+    "STATUS": "results",
+    "sigma_min": "linalg",
+    "min_singular_triplet": "linalg",
+    "sensitivity_matrix": "linalg",
+    "reciprocal": "linalg",
+    "minimize_bfgs": "bfgs",
+    "trust_region": "trust_region",
+    "TrustRegionResult": "trust_region",
+    "prime": "_kernels",
+    "sigma_min_k": "_kernels",
+    "min_singular_triplet_k": "_kernels",
+    "sensitivity_k": "_kernels",
+    "solve_k": "_kernels",
+    "solve_spd_k": "_kernels",
+}
+
+__all__ = list(_SEAM)
+
+
+def __getattr__(name: str):
+    if name in _SEAM:
+        value = getattr(_importlib.import_module(f".{_SEAM[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted([*globals(), *_SEAM])

@@ -18,7 +18,7 @@ __all__ = ["evaluate_reference"]
 
 def evaluate_reference(lay: Layout, state: State, targets: np.ndarray | None = None):
     """``(C (m,), J (m, 6n))`` like `constraints.evaluate`, in numpy."""
-    ki, kf, ai, af, nd, L = lay.packed
+    ki, kf, ai, af, nd, L = lay.packed[:6]
     n = state.positions.shape[0]
     R = np.concatenate([quat_to_matrix(state.quaternions), np.eye(3)[None]])
     X = np.concatenate([state.positions, np.zeros((1, 3))])

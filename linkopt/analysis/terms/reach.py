@@ -24,9 +24,7 @@ from ...model import (
     ee_values,
     finite_or_none,
     joint_hits,
-    motor_unit,
     motor_values_named,
-    named,
     number_text,
     point_text,
 )
@@ -100,7 +98,7 @@ class ReachabilityTerm(Term):
             "reached": bool(ik.reached), "reach": diag.reach, "limit": limit_report(mech, diag),
             "ik": {"motors": motor_values_named(mech, ik.a), "end_effector": ee_values(mech, ik.b),
                    "residual": float(np.linalg.norm(res)),
-                   "residual_by_variable": named([v.name for v in mech.end_effector], res),
+                   "residual_by_variable": ee_values(mech, ik.residual),
                    "f_bk": float(ik.f_bk), "f_sing": finite_or_none(ik.measure.f_sing),
                    "sigma_min_fk": float(ik.measure.sigma_min_fk), "sigma_min_bk": float(ik.measure.sigma_min_bk)},
         }
@@ -159,6 +157,12 @@ class ReachabilityTerm(Term):
         return {"reason": "unreached", "target": point, "text": text}
 
 
+def _motor_unit(mech: Mechanism, i: int) -> str:
+    """Motor i's unit as written after a value: "°" for degrees, else " unit"."""
+    u = mech.units.length if mech.motors[i].kind == "displacement" else mech.units.angle
+    return "°" if u == "deg" else f" {u}"
+
+
 def _inf(x):
     return math.inf if x is None else x
 
@@ -188,7 +192,7 @@ def _limit_words(mech: Mechanism, d: ReachDiagnosis) -> str:
     """What stopped an out-of-reach target, in words (the group key of the verdict)."""
     if d.limit in ("motor_range", "joint_limit"):
         ms = mech.motor_scales()
-        hits = [f"{h.name} at its range bound {h.value * ms[h.index]:.4g}{motor_unit(mech, h.index)}"
+        hits = [f"{h.name} at its range bound {h.value * ms[h.index]:.4g}{_motor_unit(mech, h.index)}"
                 for h in d.motors]
         hits += [limit_phrase(mech, h) for h in d.joints]
         return " and ".join(hits)
