@@ -235,3 +235,20 @@ def test_a_low_layer_loads_nothing_above_it():
     kernels = _loaded_by("from linkopt.solvers import sigma_min")
     with_numba = _loaded_by("import numba")
     assert not {m for m in kernels - with_numba if m.startswith(("yaml", "linkopt.io", "linkopt.kinematics"))}
+
+
+def test_equation_labels_are_unique_across_the_package():
+    """An equation label, ``(B1)`` at the end of a docstring's equation line, names one equation: it is defined in
+    one subpackage only (a kernel module may restate its wrapper's equations, in the same subpackage)."""
+    import re
+
+    label = re.compile(r"\(([A-Z][A-Za-z]?[0-9]+'?)\)\s*$")
+    defined: dict[str, dict[str, str]] = {}
+    for path in MODULES:
+        for i, line in enumerate(path.read_text().splitlines(), 1):
+            m = label.search(line)
+            if m and not line.lstrip().startswith(("#", "return", "raise")):
+                defined.setdefault(m.group(1), {}).setdefault(_unit(path), f"{_rel(path)}:{i}")
+    problems = [f"({name}) is defined in {len(units)} units: {', '.join(units.values())}"
+                for name, units in sorted(defined.items()) if len(units) > 1]
+    _report(problems)

@@ -6,7 +6,7 @@ derivatives of σ_min (G1), and the minimizer of the IK sample's model (eq. 4', 
     m(δ) = ½‖C + J_r δ‖² + f_c(F(δ)),  F(δ) = 1/√(σ_F² + c_F·δ) + 1/(σ_B + g_B·δ)          (4')
     c_F = 2σ_F ∂σ_F/∂ã;  f_c the culled metric (eq. 7) between α− and α+
 
-`minimize_ik_model_k` is (T1) of `solvers.trust_region` (projected Newton with backtracking) on that
+`minimize_ik_model_k` is (TR1) of `solvers.trust_region` (projected Newton with backtracking) on that
 model, the model being `samples._IKModel` (without the singular term when ``full`` is False).
 The FK and BK systems come as `linkopt.kinematics` ``System`` s and the state as a ``Pose``; σ_min's
 singular vectors as a `Singular` (J, u, w), the model of eq. 4' as an `IKModel`. Shapes: C (m,),
@@ -124,7 +124,7 @@ def ik_model_k(d, model, JtJ):
 
 @njit
 def minimize_ik_model_k(model, lo, hi, max_iter):
-    """(T1), projected Newton with backtracking, on the `IKModel` over [lo, hi] ∋ 0: ``(δ, m(0) − m(δ))``."""
+    """(TR1), projected Newton with backtracking, on the `IKModel` over [lo, hi] ∋ 0: ``(δ, m(0) − m(δ))``."""
     n = lo.size
     JtJ = np.ascontiguousarray(model.Jr.T) @ model.Jr
     x = np.zeros(n)

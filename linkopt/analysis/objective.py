@@ -18,7 +18,7 @@ A term is one `Term` object in its own module, registered with `register_term`. 
 * what a check says (`Term.detail`, `Term.verdict`, `Term.document`, `Term.sample_document`,
   `Term.warnings`, `Term.columns`), what a failing copy's reasons are (`Term.reasons`,
   `Term.reason_document`), the share of its allowance a passing design uses (`Term.usage`, the margin
-  of the robust objective, `linkopt.optimize.robust` (B2)), and the words of a design's summary
+  of the robust objective, `linkopt.optimize.robust` (RB2)), and the words of a design's summary
   (`Term.failure_words`, `Term.progress_words`);
 * its run-configuration block (``settings``: ``terms: {NAME: {...}}``, `check_term_settings`) and
   whether it applies at all (`Term.applies`: a term absent from a design costs nothing).

@@ -15,7 +15,7 @@ restarted from rest); f = f_sing (eq. 3), σ_F, σ_B its two σ_min; f_c, ψ the
 attractive metrics (eq. 7-8), β the box barriers (eq. 9-10). ds/dã by the implicit function
 theorem (eq. 2), ∂σ/∂ã by (G1) (`LocalQuantities` of `local`), no extra FK solve.
 
-IK sample, eq. (4): the model trust region of `linkopt.solvers.trust_region` (T1-T2) in ã,
+IK sample, eq. (4): the model trust region of `linkopt.solvers.trust_region` (TR1-TR2) in ã,
 motor ranges as bounds, the step capped at ``max_step`` (‖δ‖∞, radians or L) so that one step
 cannot leap across a singularity, on the model (4'), which keeps f_c exact as a function of
 linearized singular values (F = ∞ where a modelled σ reaches 0; σ_F² is the linear one because
@@ -185,7 +185,7 @@ class _IKModel:
         return (val, g, H) if ok else (math.inf, None, None)
 
     def minimize(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, float]:
-        """(T1) on this model over [lo, hi]: projected Newton with backtracking (compiled)."""
+        """(TR1) on this model over [lo, hi]: projected Newton with backtracking (compiled)."""
         d, pred = minimize_ik_model_k(self.model, np.ascontiguousarray(lo, dtype=float),
                                       np.ascontiguousarray(hi, dtype=float), 30)
         return d, float(pred)

@@ -12,7 +12,7 @@ have exactly one per motor. DOF < n_motors is *locked*: the message names the
 bodies that cannot move (no share in the free motions), the motors that cannot
 turn (motor row g_k with g_k · v = 0 for every free motion v), the joints of its
 closed loops and, where the loop's revolute axes show it, the joint at fault
-(`linkopt.model.loop_joints`, `linkopt.model.faulty_loop_axis`, (T3)).
+(`linkopt.model.loop_joints`, `linkopt.model.faulty_loop_axis`, (TP1)).
 DOF > n_motors is *over-mobile*: the free motions left with the motors locked
 (the FK rank check below) name the bodies.
 """

@@ -3,7 +3,7 @@ r"""Joint limits of passive joints: their readings at a state and the margins to
 A limit (`linkopt.model.JointLimit`) bounds one reading q of a joint: an angle or a slide of
 the joint's relative motion R_Aᵀ R_B (the readings of the motors and of the end-effector joint
 angles, constraints (P3)/(P4)), or the tilt τ = π/2 − e of a spherical joint's third axis
-(`linkopt.model.joints` (L1)). The readings are the rows of a third `Layout` (kind
+(`linkopt.model.joints` (C1)). The readings are the rows of a third `Layout` (kind
 ``"limits"``: no joint rows, one target row per limit, evaluated at zero targets by the same
 compiled kernel), so that ``measure`` returns q (SI). The margin of limit k, homogenized
 (w = 1 for angles, 1/L for lengths, as the targets of `homogenization`),

@@ -27,7 +27,7 @@ Limits (``limit_key``): ``range`` limits angle 0 (revolute: an angle, prismatic:
 ``cone`` the tilt τ of a spherical joint's third axis a2 (the ball joint's shank: turning about
 a2 does not tilt it), τ = ∠(R_A a2, R_B a2) ∈ [0, π], read as (`cone_reading`)
 
-    e = atan2((R_A a2)·(R_B a2), √(((R_A a0)·(R_B a2))² + ((R_A a1)·(R_B a2))²)),  τ = π/2 − e.   (L1)
+    e = atan2((R_A a2)·(R_B a2), √(((R_A a0)·(R_B a2))² + ((R_A a1)·(R_B a2))²)),  τ = π/2 − e.   (C1)
 """
 
 from __future__ import annotations
@@ -291,7 +291,7 @@ def joint_angle(joint: Joint, angle: int):
 
 
 def cone_reading(joint: Joint):
-    """The elevation e of (L1) as an angle reading ``(vy, wy, vx, wx, (vx2, wx2), 1.0)`` (see
+    """The elevation e of (C1) as an angle reading ``(vy, wy, vx, wx, (vx2, wx2), 1.0)`` (see
     `joint_angle`): the tilt of a spherical joint's third axis is π/2 − e."""
     a0, a1, a2 = joint.axes[0], joint.axes[1], joint.axes[2]
     return a2, a2, a0, a2, (a1, a2), 1.0

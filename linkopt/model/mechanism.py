@@ -79,7 +79,7 @@ class Units:
 class JointLimit:
     """A limit of a passive joint (SI): ``kind == "range"``: angle ``angle`` of the joint (a length
     if ``is_length``) stays in [``lower``, ``upper``]; ``kind == "cone"``: the tilt of a spherical
-    joint's third axis stays in [0, ``upper``] (`linkopt.model.joints` (L1)). Rest (0) is inside."""
+    joint's third axis stays in [0, ``upper``] (`linkopt.model.joints` (C1)). Rest (0) is inside."""
 
     kind: str  # "range" | "cone"
     angle: int

@@ -9,7 +9,7 @@ spherical where possible (the simulators' exports, `linkopt.io`).
 Loops (`loop_joints`): the joints that are not bridges of the body graph. A loop binds
 (`faulty_loop_axis`) where its revolute axes show it: all axes of a loop but one parallel (a planar
 loop), or all but one through one point c (a spherical loop, c the least-squares point of the other
-axis lines, Σ (I − d dᵀ)(c − p) = 0).                                                              (T3)
+axis lines, Σ (I − d dᵀ)(c − p) = 0).                                                              (TP1)
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ and α− (so every candidate is judged by one yardstick). Its partial gradient
 
     ∇F = ∇_p f_design|frozen + μ (p − p0) / w².                                        (O2)
 
-Ranking (what the PSO compares, Deb's rule with a violation, `linkopt.optimize.pso` (P3)):
+Ranking (what the PSO compares, Deb's rule with a violation, `linkopt.optimize.pso` (PS3)):
 a design's key is
 
     (fails?, V(p), F(p)),   V = the violations of the terms that rank (`Term.violation`), in term order (O3)

@@ -6,12 +6,12 @@ Generic: knows nothing of linkages. Minimizes F(x) over a box [lower, upper]
 Per iteration k, each particle i either (probability ``gradient_probability``,
 when its last evaluation came with a gradient) takes a gradient step
 
-    u_i ← clip(u_i − η_g ∇_u F(u_i)),   ‖η_g ∇_u F‖ capped at ``gradient_step``     (P1)
+    u_i ← clip(u_i − η_g ∇_u F(u_i)),   ‖η_g ∇_u F‖ capped at ``gradient_step``     (PS1)
 
 or a PSO step with inertia w_k decreasing linearly from w_0 to w_1 over
 ``inertia_iterations``:
 
-    v_i ← w_k v_i + c1 r1 (p_i − u_i) + c2 r2 (g − u_i),   u_i ← clip(u_i + λ v_i)   (P2)
+    v_i ← w_k v_i + c1 r1 (p_i − u_i) + c2 r2 (g − u_i),   u_i ← clip(u_i + λ v_i)   (PS2)
 
 (r1, r2 ~ U(0,1)^d, p_i the particle's best, g the swarm's best, λ the learning
 rate; a coordinate clipped at a bound has its velocity zeroed). Particle 0
@@ -23,7 +23,7 @@ or a vector (v_1, …, v_k) compared lexicographically (the first differing comp
 feasible point beats an infeasible one whatever their values; two feasible points compare by
 value; two infeasible points compare by violation first, then by value: the comparison key is
 
-    (infeasible, v, F)   compared lexicographically, smaller is better.                   (P3)
+    (infeasible, v, F)   compared lexicographically, smaller is better.                   (PS3)
 
 Without flags every point is feasible and this is plain minimization; without violations every
 infeasible point has v = 0 and compares by value.
@@ -62,7 +62,7 @@ def _lex_less(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def better(f, feasible, f_ref, feasible_ref, violation=0, violation_ref=0):
-    """Deb's rule (P3), elementwise: is (f, feasible, violation) better than the reference? A
+    """Deb's rule (PS3), elementwise: is (f, feasible, violation) better than the reference? A
     feasible point beats an infeasible one; two feasible ones compare by value, two infeasible
     ones by violation (lexicographically, for vectors), then by value."""
     f, feasible = np.asarray(f), np.asarray(feasible, dtype=bool)
@@ -77,7 +77,7 @@ def better(f, feasible, f_ref, feasible_ref, violation=0, violation_ref=0):
 
 
 def best_of(f, feasible, violation=None) -> int:
-    """Index of the best point by Deb's rule (P3): feasible first, then the least violation
+    """Index of the best point by Deb's rule (PS3): feasible first, then the least violation
     (lexicographically), then the lowest value."""
     feasible = np.asarray(feasible, dtype=bool)
     n = feasible.size
@@ -121,7 +121,7 @@ class PSO:
         self.best_u = self.u.copy()
         self.best_f = np.full(P, np.inf)
         self.best_feasible = np.zeros(P, dtype=bool)
-        self.best_violation = np.full((P, 1), np.inf)  # the bests' constraint violations (P3), (P, k); none: inf
+        self.best_violation = np.full((P, 1), np.inf)  # the bests' constraint violations (PS3), (P, k); none: inf
         self.grad = np.full((P, d), np.nan)  # ∇_u F at the last evaluation (NaN: none)
         self.iteration = 0  # completed iterations
         self.evaluations = 0
@@ -157,7 +157,7 @@ class PSO:
     def tell(self, values, gradients=None, feasible=None, violation=None) -> None:
         """Objective values (P,) at the asked positions, gradients ∇_x F (P, d) or NaN rows,
         whether each point is feasible (P,) bool (default: all are) and the infeasible points'
-        constraint violations ≥ 0, (P,) or (P, k) (default 0), ranked as in (P3)."""
+        constraint violations ≥ 0, (P,) or (P, k) (default 0), ranked as in (PS3)."""
         f = np.asarray(values, dtype=float)
         f = np.where(np.isfinite(f), f, np.inf)
         feas = np.ones(f.shape, dtype=bool) if feasible is None else np.asarray(feasible, dtype=bool)

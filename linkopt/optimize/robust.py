@@ -6,13 +6,13 @@ of `linkopt.analysis.copy_directions` (stream `ROBUST_STREAM`, not the certifica
 ``inflate`` × the file's tolerance (R1, R2 of `linkopt.analysis.robustness`): common random
 numbers, so F stays a deterministic function of p for the PSO. With pen(p) the regularizer of (O1):
 
-    stage 0, the nominal design fails:     F = f_design(p) + pen(p)       (≥ 0; (O1) unchanged)   (B0)
-    stage 1, a copy fails:                 F = −1 + q/(1 + q) ∈ [−1, 0),  q = 1/K Σ_k f_design(p; k) + pen(p)   (B1)
-    stage 2, all pass (feasible):          F = 1/(K+1) Σ_{d ∈ nominal, copies} h_d + pen(p)                  (B2)
+    stage 0, the nominal design fails:     F = f_design(p) + pen(p)       (≥ 0; (O1) unchanged)   (RB0)
+    stage 1, a copy fails:                 F = −1 + q/(1 + q) ∈ [−1, 0),  q = 1/K Σ_k f_design(p; k) + pen(p)   (RB1)
+    stage 2, all pass (feasible):          F = 1/(K+1) Σ_{d ∈ nominal, copies} h_d + pen(p)                  (RB2)
 
 with h_d the largest share of its allowance a term of f_design uses on design d (`Term.usage`, < 1
 when d passes): for the paper's terms, max over d's IK and adversarial samples of f_sing / α−, the
-share of α− that the nearest singularity uses. The margin. Stages never overlap (B0 ≥ 2 > B1 ≥ 1
+share of α− that the nearest singularity uses. The margin. Stages never overlap (RB0 ≥ 2 > RB1 ≥ 1
 > ... and stage 2 is feasible, which beats any infeasible design, Deb's rule), so a design that
 reaches every target is never traded for one that does not, nor a robust one for a fragile one;
 among feasible designs the margin h outweighs closeness to p0 (pen is ½μ‖Δp/w‖², small
@@ -25,7 +25,7 @@ a target, as above.
 
 Early rejection works in stage 0 as in `DesignProblem`; a particle whose best is in stage 1
 or 2 rejects a design whose first target is out of reach (it is in stage 0). The gradient is
-the nominal one in stage 0 (B0 is (O1)); stages 1 and 2 take PSO steps. Until a design reaches
+the nominal one in stage 0 (RB0 is (O1)); stages 1 and 2 take PSO steps. Until a design reaches
 every target, the run is the plain one of (O1), value for value.
 """
 
@@ -50,14 +50,14 @@ _STAGE1 = -1.0
 
 
 def headroom(ev: DesignEvaluation) -> float:
-    """h of (B2): the largest share of its allowance a term uses (`Term.usage`; 0 when none has one)."""
+    """h of (RB2): the largest share of its allowance a term uses (`Term.usage`; 0 when none has one)."""
     uses = [u for term in ev.objective if (u := term.usage(ev.terms[term.name])) is not None]
     return max(uses, default=0.0)
 
 
 @dataclass
 class RobustProblem(DesignProblem):
-    """F(p) of (B0)-(B2) for one initial design with a tolerance; picklable like `DesignProblem`."""
+    """F(p) of (RB0)-(RB2) for one initial design with a tolerance; picklable like `DesignProblem`."""
 
     copies: int = 4
     inflate: float = 1.5
@@ -65,7 +65,7 @@ class RobustProblem(DesignProblem):
 
     def evaluate(self, p, warm=None, want_gradient=False, cutoff=np.inf, cutoff_passes=False,
                  cutoff_violation=()) -> ParticleResult:
-        """F(p) of (B0)-(B2) and the violations of (O3); ``cutoff``, ``cutoff_passes``, ``cutoff_violation``:
+        """F(p) of (RB0)-(RB2) and the violations of (O3); ``cutoff``, ``cutoff_passes``, ``cutoff_violation``:
         the particle's best, as in `DesignProblem`."""
         t0 = time.perf_counter()
         if cutoff_passes or cutoff < 0:  # the best reaches every target: a design whose first target fails is worse
@@ -105,7 +105,7 @@ class RobustProblem(DesignProblem):
 
 
 def design_problem(mech: Mechanism, config: RunConfig, thresholds) -> DesignProblem:
-    """The problem of (O1), or the robust one of (B0)-(B2) for a design with a tolerance and
+    """The problem of (O1), or the robust one of (RB0)-(RB2) for a design with a tolerance and
     ``robustness.copies`` > 0."""
     rc = config.robustness
     if mech.tolerance is None or int(rc.copies) == 0:

@@ -1,12 +1,12 @@
 r"""Compiled dense linear algebra of the hot path (numba; called from other kernels).
 
-    σ_min(J) = σ_n(J) of an m × n matrix (0 if m < n), by (S3)                          (S1)
+    σ_min(J) = σ_n(J) of an m × n matrix (0 if m < n), by (SV3)                          (SV1)
     x = (JᵀJ)⁻¹ Jᵀ G, or lstsq(J, G) where JᵀJ is singular                          (eq. 2)
     x = A⁻¹ b (LU, dgesv), with a flag instead of an exception where A is singular
-    (λ_min, v) of a symmetric A: LAPACK dsyevx for the first eigenpair only             (S2)
-    (σ_min, u, v) of J from (S2) on JᵀJ, u = J v / σ; the SVD where σ² < 10⁻¹⁰ tr(JᵀJ)   (S3)
+    (λ_min, v) of a symmetric A: LAPACK dsyevx for the first eigenpair only             (SV2)
+    (σ_min, u, v) of J from (SV2) on JᵀJ, u = J v / σ; the SVD where σ² < 10⁻¹⁰ tr(JᵀJ)   (SV3)
 
-(S3) costs half an SVD (18 µs against 35 µs at 27 × 24, 50 against 75 at 42 × 42, measured
+(SV3) costs half an SVD (18 µs against 35 µs at 27 × 24, 50 against 75 at 42 × 42, measured
 in a compiled loop).
 """
 
@@ -35,7 +35,7 @@ _dsyevx = types.ExternalFunction(
 
 @njit
 def sigma_min_k(J):
-    """σ_min of an m × n matrix (0 if m < n), by (S3)."""
+    """σ_min of an m × n matrix (0 if m < n), by (SV3)."""
     m, n = J.shape
     if m < n:
         return 0.0
@@ -97,7 +97,7 @@ def sensitivity_k(J, G):
 
 @njit
 def min_eigenpair_k(A):
-    """(S2): the smallest eigenvalue of a symmetric n × n A and its unit eigenvector (dsyevx,
+    """(SV2): the smallest eigenvalue of a symmetric n × n A and its unit eigenvector (dsyevx,
     range 'I', il = iu = 1, lower triangle, abstol 0: what scipy's ``eigh(subset_by_index=[0, 0],
     driver="evx")`` calls). ``(nan, nan…)`` if LAPACK reports a failure."""
     n = A.shape[0]
@@ -130,7 +130,7 @@ def min_eigenpair_k(A):
 
 @njit
 def min_singular_triplet_k(J):
-    """(S3): ``(σ_min, u (m,), v (n,))`` of an m × n J (m ≥ n), J v = σ u.
+    """(SV3): ``(σ_min, u (m,), v (n,))`` of an m × n J (m ≥ n), J v = σ u.
 
     v is the smallest eigenvector of JᵀJ and σ = ‖J v‖, not √λ: the eigenvalue of the squared
     matrix carries a relative error ε κ² (κ = ‖J‖/σ), ‖J v‖ one of ε + θ² (θ the angle error of

@@ -4,11 +4,11 @@ Minimizes f(x) over the box [lower, upper] from x0 (x (n,)): search direction p 
 free variables (those not pushing out of an active bound), ‖p‖∞ ≤ ``max_step``, an Armijo
 backtracking line search on the projected path x(α) = clip(x + α p),
 
-    f(x(α)) ≤ f(x) + 10⁻⁴ ∇fᵀ(x(α) − x),   α = 1, ½, ¼, …                   (B1)
+    f(x(α)) ≤ f(x) + 10⁻⁴ ∇fᵀ(x(α) − x),   α = 1, ½, ¼, …                   (BF1)
 
 and the inverse-Hessian update (Nocedal & Wright eq. 6.17)
 
-    H ← (I − ρ s yᵀ) H (I − ρ y sᵀ) + ρ s sᵀ,   ρ = 1/(yᵀs),   s = Δx, y = Δ∇f   (B2)
+    H ← (I − ρ s yᵀ) H (I − ρ y sᵀ) + ρ s sᵀ,   ρ = 1/(yᵀs),   s = Δx, y = Δ∇f   (BF2)
 
 skipped unless yᵀs > 10⁻¹⁰‖s‖‖y‖. f = ∞ marks a point that cannot be evaluated (a wall the
 line search backs away from).

@@ -3,7 +3,7 @@ solve of the implicit function theorem (eq. 2); 1/σ.
 
 For an m × n matrix J (m ≥ n), σ_min = σ_n(J) and its singular vectors u (m,), v (n,) satisfy
 
-    J v = σ_min u,   Jᵀ u = σ_min v,   σ_min² = λ_min(JᵀJ)                     (S1)
+    J v = σ_min u,   Jᵀ u = σ_min v,   σ_min² = λ_min(JᵀJ)                     (SV1)
 
 σ_min = 0 (no vectors) when m < n: J is then rank-deficient. f_sing (eq. 3) is made of two of
 these; their derivatives (G1) need u and v.

@@ -8,12 +8,12 @@ model m(δ) ≈ φ(x̃ + δ) (`ModelFunction`; for the IK sample of `linkopt.ana
 4'), and its ``minimize`` minimizes it in the box of radius r, ‖δ‖∞ ≤ r ≤ ``max_step`` (one
 step cannot leap across a singularity),
 
-    δ* = argmin m(δ)   s.t.   max(−r, l̃ − x̃) ≤ δ ≤ min(r, h̃ − x̃)                    (T1)
+    δ* = argmin m(δ)   s.t.   max(−r, l̃ − x̃) ≤ δ ≤ min(r, h̃ − x̃)                    (TR1)
 
 by projected Newton steps with backtracking (indefinite Hessians made positive: eigenvalues by
 absolute value, floored; no solves). The trial x̃ + δ* is solved and accepted on the gain ratio
 
-    ρ = (φ(x̃) − φ(x̃ + δ*)) / (m(0) − m(δ*))                                          (T2)
+    ρ = (φ(x̃) − φ(x̃ + δ*)) / (m(0) − m(δ*))                                          (TR2)
 
 when φ decreased and ρ > 10⁻⁴. Radius rules (s = ‖δ*‖∞): accepted, r ← min(max_step, 2r) on
 ρ > 0.75 with the step at the boundary (s ≥ 0.99 r), r ← s/2 on ρ < 0.25; rejected, r ← s/4 if
@@ -84,7 +84,7 @@ class PointFunction(Protocol):
 
 class Model(Protocol):
     """``m(δ)`` → ``(value, gradient, Hessian)`` (value ∞, None, None where it is undefined), and
-    ``minimize(lo, hi)`` → ``(δ, m(0) − m(δ))``: (T1) over the box [lo, hi] ∋ 0 (for the IK sample's
+    ``minimize(lo, hi)`` → ``(δ, m(0) − m(δ))``: (TR1) over the box [lo, hi] ∋ 0 (for the IK sample's
     model, compiled: `linkopt.analysis` ``minimize_ik_model_k``; a numpy version is the tests' reference)."""
 
     def __call__(self, d: np.ndarray) -> tuple[float, np.ndarray | None, np.ndarray | None]: ...
@@ -133,7 +133,7 @@ def trust_region(solver: TrialSolver, x0: np.ndarray, point: PointFunction, mode
                  barrier: Callable[[PointData], bool] | None = None,
                  rtol: float = 1e-9, xtol: float = 1e-10) -> TrustRegionResult:
     """Minimize φ(x) over [lo, hi] from ``x0`` (the solver's accepted point): the model trust
-    region of the module docstring, (T1)–(T2).
+    region of the module docstring, (TR1)–(TR2).
 
     ``barrier(data)``: whether a rejected trial ran into a term the reduced model leaves out
     (the model is then rebuilt in full); ``done(φ)`` → a message to stop with, or None.

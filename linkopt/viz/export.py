@@ -68,8 +68,12 @@ def maps_csv(rasters) -> str:
     return buf.getvalue()
 
 
+#: map data format -> its writer (a new format: one function and its entry here)
+_WRITERS = {"npz": maps_npz, "csv": maps_csv}
+
+
 def map_data(rasters, fmt_: str) -> bytes | str:
-    """The maps' arrays in ``fmt_`` ("npz" or "csv")."""
-    if fmt_ not in DATA_FORMATS:
-        raise ValueError(f"unknown map data format {fmt_!r}; expected npz or csv")
-    return maps_npz(rasters) if fmt_ == "npz" else maps_csv(rasters)
+    """The maps' arrays in ``fmt_`` (one of `DATA_FORMATS`)."""
+    if fmt_ not in _WRITERS:
+        raise ValueError(f"unknown map data format {fmt_!r}; expected {' or '.join(_WRITERS)}")
+    return _WRITERS[fmt_](rasters)

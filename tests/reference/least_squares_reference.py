@@ -5,7 +5,7 @@ Minimizes f(s) = ½‖r(s)‖² for a residual r (m,) with Jacobian J = ∂r/∂
 (m, n) taken in a tangent space, where a step δ is applied by a retraction
 ``s ⊕ δ`` (for mechanisms: state.retract). Each iteration solves
 
-    (JᵀJ + λ I) δ = −Jᵀ r                                            (L1)
+    (JᵀJ + λ I) δ = −Jᵀ r                                            (LM1)
 
 and accepts δ if the gain ratio ρ = (f(s) − f(s ⊕ δ)) / (−gᵀδ − ½ δᵀJᵀJδ) > 0,
 updating λ as in Nielsen (1999): λ ← λ·max(1/3, 1 − (2ρ − 1)³) on success,

@@ -1,4 +1,4 @@
-r"""Minimizing a small smooth model over a box in plain numpy (T1 of `linkopt.solvers.trust_region`): the
+r"""Minimizing a small smooth model over a box in plain numpy (TR1 of `linkopt.solvers.trust_region`): the
 independent reference of the compiled minimizer of the IK sample's model (`linkopt.analysis`
 ``minimize_ik_model_k``); it was linkopt.solvers.minimize_model."""
 
@@ -13,7 +13,7 @@ __all__ = ["minimize_model"]
 
 def minimize_model(model: Model, lo: np.ndarray, hi: np.ndarray, max_iter: int = 30) -> tuple[np.ndarray, float]:
     """Minimize a small smooth model over the box [lo, hi] ∋ 0: projected Newton with backtracking
-    (T1). Indefinite Hessians are made positive (eigenvalues by absolute value, floored).
+    (TR1). Indefinite Hessians are made positive (eigenvalues by absolute value, floored).
 
     Returns ``(δ, m(0) − m(δ))``.
     """

@@ -8,7 +8,7 @@ it: the term needs the reachability term's samples), with the regularizer scales
 `AdversarialWeights` from the spread of the IK samples. dJ/dp is a central difference of the
 Jacobians of the designs p ± h eᵢ at the tangent-moved states s ⊕ ±h ds/dpᵢ. It passes when no
 sample comes within α− of a singularity (a culled f_sing > 0); it ranks failing designs by F
-only. Its margin (B2) is h = max f_sing / α− over the IK and adversarial samples; a design that
+only. Its margin (RB2) is h = max f_sing / α− over the IK and adversarial samples; a design that
 passes by less than `EDGE_FRACTION` of α− sits on the edge of failing. A check locates the
 singular point nearest the worst flagged sample of each kind (`linkopt.analysis.locate`, (L1)).
 """
@@ -82,7 +82,7 @@ class SingularityTerm(Term):
 
     # -- optimization ----------------------------------------------------------------------------
     def usage(self, result: TermResult) -> float | None:
-        """h of (B2): max f_sing / α− over the IK and adversarial samples (inf if not finite)."""
+        """h of (RB2): max f_sing / α− over the IK and adversarial samples (inf if not finite)."""
         h = result.max_f_sing / result.alpha_minus
         return float(h) if math.isfinite(h) else math.inf
 
