@@ -6,7 +6,6 @@ calls; the registered terms must give them bit for bit (floats compared with ==)
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from linkopt.analysis import certify, design_thresholds, evaluate_design, partial_gradient

@@ -430,6 +430,16 @@ def test_a_checkpoint_of_an_older_linkopt_is_refused(saved, mech, cfg):
     assert e.value.reason == "checkpoint_old" and "older linkopt" in e.value.message
 
 
+def test_a_format_3_checkpoint_is_refused_naming_the_terms(saved, mech, cfg):
+    """Format 3 (before issue 21) named f_design's two parts by hand and ranked by one number: refused, saying so."""
+    ck = json.loads((saved / CHECKPOINT).read_text())
+    ck["version"] = 3
+    (saved / CHECKPOINT).write_text(json.dumps(ck))
+    with pytest.raises(CheckpointError) as e:
+        optimize_design(mech, cfg, run_dir=saved, resume=True)
+    assert e.value.reason == "checkpoint_old" and "registered terms" in e.value.message and FORMAT == 4
+
+
 # --------------------------------------------------------------------------- item 5: corrupt checkpoints
 def _mutate(path: Path, how: str) -> None:
     text = path.read_text()

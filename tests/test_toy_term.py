@@ -120,7 +120,7 @@ def test_the_toy_gradient_agrees_with_finite_differences_through_fk(toy, tmp_pat
     ev = evaluate_design(mech, cfg)
     term, result = TERMS["toy"], ev.terms["toy"]
     got = sum(term.partial_gradient(FrozenDesign(mech, ev.thresholds), result))
-    L, w, T = mech.reference_length, 3.0, len(result.samples)
+    L, w = mech.reference_length, 3.0
     h = 1e-4
     want = []
     for i in range(len(mech.design)):

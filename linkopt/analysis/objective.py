@@ -41,7 +41,7 @@ from ..runconfig import RunConfig
 from ..solvers import sensitivity_matrix
 from .thresholds import Thresholds
 
-__all__ = ["Term", "TermResult", "TERMS", "register_term", "unregister_term", "active_terms", "term_named",
+__all__ = ["Term", "TermResult", "TERMS", "register_term", "unregister_term", "active_terms",
            "check_term_settings", "EvaluationContext", "FrozenDesign", "CheckContext", "Setting", "Column"]
 
 
@@ -283,10 +283,6 @@ def unregister_term(name: str) -> None:
     if users:
         raise ValueError(f"term {name!r} is needed by {', '.join(users)}")
     TERMS.pop(name, None)
-
-
-def term_named(name: str) -> Term:
-    return TERMS[name]
 
 
 def active_terms(mech: Mechanism, config: RunConfig) -> tuple[Term, ...]:

@@ -54,7 +54,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import GROUND, Mechanism, body_rotation_reading, cone_reading, joint_angle, joint_vector
-from ._kernels import Pose, System, constraints_k
+from ._kernels import System, constraints_k
 from .state import State, pose_of
 
 __all__ = [

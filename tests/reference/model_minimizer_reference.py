@@ -11,7 +11,7 @@ import numpy as np
 __all__ = ["minimize_model"]
 
 
-def minimize_model(model: Model, lo: np.ndarray, hi: np.ndarray, max_iter: int = 30) -> tuple[np.ndarray, float]:
+def minimize_model(model, lo: np.ndarray, hi: np.ndarray, max_iter: int = 30) -> tuple[np.ndarray, float]:
     """Minimize a small smooth model over the box [lo, hi] ∋ 0: projected Newton with backtracking
     (TR1). Indefinite Hessians are made positive (eigenvalues by absolute value, floored).
 

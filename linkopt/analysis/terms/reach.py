@@ -30,7 +30,7 @@ from ...model import (
 )
 from ..objective import CheckContext, Column, EvaluationContext, FrozenDesign, Term, TermResult
 from ..reach import ReachDiagnosis, ReachSummary, diagnose_reach
-from ..samples import REACH_TOL, ik_sample
+from ..samples import ik_sample
 
 __all__ = ["ReachabilityTerm", "limit_report"]
 
