@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from linkopt.analysis._kernels import IKModel, minimize_ik_model_k
+from linkopt.analysis._kernels import minimize_ik_model_k
 from linkopt.io import load_mechanism
 from linkopt.jit import cache_dir
 from constraints_reference import evaluate_reference
@@ -174,7 +174,7 @@ def test_compiled_ik_model_minimizer_equals_minimize_model():
         am = 1.0 / sf + 1.0 / sb - rng.uniform(-2, 4)  # around f_sing at δ = 0: the barrier active or not
         ap = am + 5.0
         lo, hi = -rng.uniform(0.01, 0.2, k), rng.uniform(0.01, 0.2, k)
-        d, pred = minimize_ik_model_k(IKModel(C, Jr, full, float(sf), float(sb), cf, gb, float(am), float(ap)), lo, hi, 30)
+        d, pred = minimize_ik_model_k((C, Jr, full, float(sf), float(sb), cf, gb, float(am), float(ap)), lo, hi, 30)
         dr, pr = minimize_model(_numpy_ik_model(C, Jr, full, sf, sb, cf, gb, am, ap), lo, hi)
         # the same iterates up to rounding: where the minimum is flat, where the iteration stops
         # differs by ~1e-10 (of a box of ~0.1) while the decrease agrees to 1e-14

@@ -8,15 +8,16 @@ derivatives of σ_min (G1), and the minimizer of the IK sample's model (eq. 4', 
 
 `minimize_ik_model_k` is (TR1) of `solvers.trust_region` (projected Newton with backtracking) on that
 model, the model being `samples._IKModel` (without the singular term when ``full`` is False).
-The FK and BK systems come as `linkopt.kinematics` ``System`` s and the state as a ``Pose``; σ_min's
-singular vectors as a `Singular` (J, u, w), the model of eq. 4' as an `IKModel`. Shapes: C (m,),
-J_r (m, k), δ (k,) homogenized motors, D (6n, k).
+The FK and BK systems come as the kinematics kernels' ``system`` tuples and the state as a ``pose``
+(`linkopt.kinematics` ``_kernels`` docstring); a Jacobian with σ_min's singular vectors as a ``singular``
+tuple ``(J, u, w)`` (u, w empty: none), the model of eq. 4' as a ``model`` tuple ``(C, J_r, full, σ_F,
+σ_B, c_F, g_B, α−, α+)`` (``full``: the singular term is in). Each is unpacked into named locals at
+the kernel's top. Shapes: C (m,), J_r (m, k), δ (k,) homogenized motors, D (6n, k).
 """
 
 from __future__ import annotations
 
 import math
-from collections import namedtuple
 
 import numpy as np
 
@@ -24,12 +25,8 @@ from ..jit import njit
 from ..kinematics import constraints_k, retract_k
 from ..solvers import min_singular_triplet_k, sensitivity_k
 
-__all__ = ["Singular", "IKModel", "local_k", "sigma_gradients_k", "culled3_k", "ik_model_k", "minimize_ik_model_k"]
+__all__ = ["local_k", "sigma_gradients_k", "culled3_k", "ik_model_k", "minimize_ik_model_k"]
 
-#: a Jacobian with σ_min's singular vectors (u, w empty: none)
-Singular = namedtuple("Singular", "J u w")
-#: the model of eq. 4': C, J_r, whether the singular term is in (``full``), σ_F, σ_B, c_F, g_B, α−, α+
-IKModel = namedtuple("IKModel", "C Jr full sf sb cf gb am ap")
 
 _FD_STEP = 1e-7  # tangent step of the forward differences of J in (G1)
 
@@ -42,7 +39,7 @@ def local_k(fk, bk, pose, a, G, Jf, Jb):
     if Jf.shape[0] == 0:
         Jf = constraints_k(fk, pose, a, True)[1]
     if Jb.shape[0] == 0:
-        Jb = constraints_k(bk, pose, np.zeros(bk.nt), True)[1]
+        Jb = constraints_k(bk, pose, np.zeros(bk[6]), True)[1]
     return Jf, Jb, sensitivity_k(Jf, G), _triplet(Jf), _triplet(Jb)
 
 
@@ -55,12 +52,14 @@ def _triplet(J):
 
 @njit
 def sigma_gradients_k(fk, bk, pose, D, f, b):
-    """(G1) of σ_F and σ_B along each column of D ``(6n, k)``, given their `Singular` s ``f``, ``b``:
+    """(G1) of σ_F and σ_B along each column of D ``(6n, k)``, given their ``singular`` tuples ``f``, ``b``:
     ``(∂σ_F/∂t, ∂σ_B/∂t)`` (a zero derivative where the vectors are empty)."""
     k = D.shape[1]
     gf, gb = np.zeros(k), np.zeros(k)
-    okf, okb = f.u.shape[0] > 0, b.u.shape[0] > 0
-    nf_zero, nb_zero = np.zeros(fk.nt), np.zeros(bk.nt)
+    Jf, uf, wf = f
+    Jb, ub, wb = b
+    okf, okb = uf.shape[0] > 0, ub.shape[0] > 0
+    nf_zero, nb_zero, L = np.zeros(fk[6]), np.zeros(bk[6]), fk[5]
     for i in range(k):
         d = np.ascontiguousarray(D[:, i])
         nd = 0.0
@@ -69,13 +68,13 @@ def sigma_gradients_k(fk, bk, pose, D, f, b):
         if nd == 0.0:
             continue
         h = _FD_STEP / nd
-        moved = retract_k(pose, h * d, fk.L)
+        moved = retract_k(pose, h * d, L)
         if okf:
             Jp = constraints_k(fk, moved, nf_zero, True)[1]
-            gf[i] = np.dot(f.u, (Jp - f.J) @ f.w) / h
+            gf[i] = np.dot(uf, (Jp - Jf) @ wf) / h
         if okb:
             Jp = constraints_k(bk, moved, nb_zero, True)[1]
-            gb[i] = np.dot(b.u, (Jp - b.J) @ b.w) / h
+            gb[i] = np.dot(ub, (Jp - Jb) @ wb) / h
     return gf, gb
 
 
@@ -99,12 +98,12 @@ def culled3_k(x, am, ap):
 
 @njit
 def ik_model_k(d, model, JtJ):
-    """m(δ) of eq. 4' for the `IKModel` (J_rᵀJ_r given) with its gradient and Hessian (value ∞ where a
+    """m(δ) of eq. 4' for the ``model`` (J_rᵀJ_r given) with its gradient and Hessian (value ∞ where a
     modelled σ reaches 0)."""
-    C, Jr, sf, sb, cf, gb, am, ap = model.C, model.Jr, model.sf, model.sb, model.cf, model.gb, model.am, model.ap
+    C, Jr, full, sf, sb, cf, gb, am, ap = model
     r = C + Jr @ d
     g = np.ascontiguousarray(Jr.T) @ r
-    if not model.full:
+    if not full:
         return 0.5 * np.dot(r, r), g, JtJ.copy(), True
     qf = sf * sf + np.dot(cf, d)
     lb = sb + np.dot(gb, d)
@@ -124,9 +123,10 @@ def ik_model_k(d, model, JtJ):
 
 @njit
 def minimize_ik_model_k(model, lo, hi, max_iter):
-    """(TR1), projected Newton with backtracking, on the `IKModel` over [lo, hi] ∋ 0: ``(δ, m(0) − m(δ))``."""
+    """(TR1), projected Newton with backtracking, on the ``model`` over [lo, hi] ∋ 0: ``(δ, m(0) − m(δ))``."""
     n = lo.size
-    JtJ = np.ascontiguousarray(model.Jr.T) @ model.Jr
+    Jr = model[1]
+    JtJ = np.ascontiguousarray(Jr.T) @ Jr
     x = np.zeros(n)
     f0, g, H, _ = ik_model_k(x, model, JtJ)
     f = f0

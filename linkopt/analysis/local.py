@@ -24,7 +24,7 @@ from ..kinematics import (
 )
 from ..model import Mechanism
 from ..solvers import reciprocal
-from ._kernels import Singular, local_k, sigma_gradients_k
+from ._kernels import local_k, sigma_gradients_k
 from .singularity import SingularityMeasure
 
 __all__ = ["LocalQuantities", "sigma_derivatives", "measure_with_gradient", "ee_residual"]
@@ -83,7 +83,7 @@ class LocalQuantities:
         if self._g is None:
             lay_f, lay_b = layout(self.mech, "fk"), layout(self.mech, "bk")
             self._g = sigma_gradients_k(lay_f.packed, lay_b.packed, pose_of(self.s), np.ascontiguousarray(self.dsdat),
-                                        Singular(self.Jf, *self._tf[1:]), Singular(self.Jb, *self._tb[1:]))
+                                        (self.Jf, *self._tf[1:]), (self.Jb, *self._tb[1:]))
         return self._g
 
     def f_gradient(self) -> np.ndarray:

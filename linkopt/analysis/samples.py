@@ -63,7 +63,7 @@ from ..kinematics import (
 from ..kinematics import motor_values as motor_values_of
 from ..model import Mechanism
 from ..solvers import minimize_bfgs, trust_region
-from ._kernels import IKModel, ik_model_k, minimize_ik_model_k
+from ._kernels import ik_model_k, minimize_ik_model_k
 from .local import LocalQuantities, ee_residual
 from .singularity import SingularityMeasure
 from .thresholds import Thresholds, barrier, barrier_grad
@@ -175,9 +175,10 @@ class _IKModel:
     def __init__(self, C: np.ndarray, Jr: np.ndarray, sing: _SingModel | None, th: Thresholds):
         self.C, self.Jr, self.sing, self.th = C, np.ascontiguousarray(Jr), sing, th
         k = Jr.shape[1]
-        self.model = IKModel(C, self.Jr, sing is not None, float(sing.sf) if sing else 1.0,
-                             float(sing.sb) if sing else 1.0, sing.cf if sing else np.zeros(k),
-                             sing.gb if sing else np.zeros(k), float(th.alpha_minus), float(th.alpha_plus))
+        # the kernels' model of eq. 4': (C, J_r, full, σ_F, σ_B, c_F, g_B, α−, α+)
+        self.model = (C, self.Jr, sing is not None, float(sing.sf) if sing else 1.0,
+                      float(sing.sb) if sing else 1.0, sing.cf if sing else np.zeros(k),
+                      sing.gb if sing else np.zeros(k), float(th.alpha_minus), float(th.alpha_plus))
 
     def __call__(self, d: np.ndarray):
         JtJ = self.Jr.T @ self.Jr

@@ -9,25 +9,27 @@ continuation step and the loops made of it. The Python functions of `constraints
     LM (LM1): (JᵀJ + λI) δ = −Jᵀr, Nielsen's λ update (Nielsen 1999; a plain Python copy is the tests' reference)
     continuation step (K1-K5) and path / `Continuation` loops (K6), continuation.py
 
-The kernels take a few named tuples (one numba type each, so one compilation per kernel):
+The kernels take a few tuples, each unpacked into named locals at the kernel's top (plain tuples:
+numba types them by its fast fingerprint path, where a namedtuple argument costs a microsecond
+more per call; one numba type each, so one compilation per kernel):
 
-* `System` — a constraint system as `constraints.Layout.packed`: ``ki (K, 4)`` int64
-  ``[F, A, B, target]`` per base row (body index n = the ground, target index ``nt`` = none),
-  ``kf (K, 12)`` ``[u, r^A, r^B, γ, c, τ]``, ``ai (na, 4)`` int64 ``[y, x1, x2 (−1: none), target]``
-  base-row indices of the angle rows, ``af (na,)`` their signs, ``nd`` the number of direct rows,
-  ``L`` the reference length, ``nt`` the number of targets;
-* `Pose` — a state: ``pos (n, 3)``, ``quat (n, 4)`` ``[w, x, y, z]``; targets are ``tg (nt,)`` SI;
-* `Rules` — a continuation step's rules (`StepRules`): β, κ, Δ_s, ℓ_max, ℓ_min, tol and the
-  corrector's iteration budget; `LMSettings` — a Levenberg–Marquardt solve's (tol, gtol, budget, λ0, cap);
-* `Tangent` — how a step predicts (K1): by ``dsdv`` (if ``use_dsdv``) or by the normal equations of
-  ``J``, ``G``; `Segment` — the targets' straight line ``start`` → ``end``, ``step`` = end − start,
-  ``length`` its homogenized length.
+* ``system`` — a constraint system, `constraints.Layout.packed`: ``(ki, kf, ai, af, nd, L, nt)``:
+  ``ki (K, 4)`` int64 ``[F, A, B, target]`` per base row (body index n = the ground, target index
+  ``nt`` = none), ``kf (K, 12)`` ``[u, r^A, r^B, γ, c, τ]``, ``ai (na, 4)`` int64
+  ``[y, x1, x2 (−1: none), target]`` base-row indices of the angle rows, ``af (na,)`` their signs,
+  ``nd`` the number of direct rows, ``L`` the reference length, ``nt`` the number of targets;
+* ``pose`` — a state, ``(pos (n, 3), quat (n, 4) [w, x, y, z])``; targets are ``tg (nt,)`` SI;
+* ``rules`` — a continuation step's rules (`StepRules`): ``(β, κ, Δ_s, ℓ_max, ℓ_min, tol, iters)``,
+  iters the corrector's budget; ``settings`` — a Levenberg–Marquardt solve's ``(tol, gtol, max_iter,
+  λ0, max_step)``;
+* ``tangent`` — how a step predicts (K1): ``(dsdv, use_dsdv, J, G)``, by ``dsdv`` if ``use_dsdv``,
+  else by the normal equations of J, G; ``segment`` — the targets' straight line ``(start, end, step,
+  length)``, step = end − start, length its homogenized length.
 """
 
 from __future__ import annotations
 
 import math
-from collections import namedtuple
 
 import numpy as np
 
@@ -35,12 +37,6 @@ from ..jit import njit
 from ..solvers import sensitivity_k, sigma_min_k, solve_k, solve_spd_k
 
 __all__ = [
-    "System",
-    "Pose",
-    "Rules",
-    "LMSettings",
-    "Tangent",
-    "Segment",
     "constraints_k",
     "retract_k",
     "difference_k",
@@ -50,12 +46,6 @@ __all__ = [
     "continue_k",
 ]
 
-System = namedtuple("System", "ki kf ai af nd L nt")
-Pose = namedtuple("Pose", "pos quat")
-Rules = namedtuple("Rules", "branch kappa max_state_step max_step min_step tol iters")
-LMSettings = namedtuple("LMSettings", "tol gtol max_iter lam0 max_step")
-Tangent = namedtuple("Tangent", "dsdv use_dsdv J G")
-Segment = namedtuple("Segment", "start end step length")
 
 
 @njit
@@ -84,10 +74,10 @@ def _wrap(x):
 
 
 @njit
-def constraints_k(sys, pose, tg, want_jac):
-    """(B1), (P4) of the `System` at the `Pose`: ``(C (m,), J (m, 6n))`` (J is ``(0, 6n)`` unless ``want_jac``)."""
-    ki, kf, ai, af, nd, L = sys.ki, sys.kf, sys.ai, sys.af, sys.nd, sys.L
-    pos, quat = pose.pos, pose.quat
+def constraints_k(system, pose, tg, want_jac):
+    """(B1), (P4) of the ``system`` at the ``pose``: ``(C (m,), J (m, 6n))`` (J is ``(0, 6n)`` unless ``want_jac``)."""
+    ki, kf, ai, af, nd, L, _ = system
+    pos, quat = pose
     K, na, n = ki.shape[0], ai.shape[0], pos.shape[0]
     nt = tg.shape[0]
     R = _rotations(quat)
@@ -156,8 +146,8 @@ def _hamilton(p0, p1, p2, p3, q0, q1, q2, q3):
 
 @njit
 def retract_k(pose, delta, L):
-    """(T2) for a homogenized tangent step ``delta (6n,)``: the new `Pose`."""
-    pos, quat = pose.pos, pose.quat
+    """(T2) for a homogenized tangent step ``delta (6n,)``: the new ``pose``."""
+    pos, quat = pose
     n = pos.shape[0]
     P = np.empty((n, 3))
     Q = np.empty((n, 4))
@@ -173,13 +163,13 @@ def retract_k(pose, delta, L):
         w, x, y, z = _hamilton(p0, p1, p2, p3, q0, q1, q2, q3)
         nq = math.sqrt(w * w + x * x + y * y + z * z)
         Q[i, 0], Q[i, 1], Q[i, 2], Q[i, 3] = w / nq, x / nq, y / nq, z / nq
-    return Pose(P, Q)
+    return P, Q
 
 
 @njit
 def difference_k(pose1, pose0, L):
     """The homogenized δ ``(6n,)`` with retract(pose0, δ) = pose1 (shortest rotations)."""
-    pos1, quat1, pos0, quat0 = pose1.pos, pose1.quat, pose0.pos, pose0.quat
+    (pos1, quat1), (pos0, quat0) = pose1, pose0
     n = pos1.shape[0]
     out = np.empty(6 * n)
     for i in range(n):
@@ -206,11 +196,12 @@ def _amax(v):
 
 
 @njit
-def lm_k(sys, pose, tg, lm):
-    """Levenberg–Marquardt (LM1) on C(tg, s) = 0 from ``pose``, by the `LMSettings` ``lm`` (``max_step ≤ 0``:
-    no cap). Returns ``(pose, status, residual, cost, nit, nfev, r, J)`` (status: `linkopt.solvers.STATUS`)."""
-    tol, gtol, max_iter, lam0, max_step = lm.tol, lm.gtol, lm.max_iter, lm.lam0, lm.max_step
-    r, J = constraints_k(sys, pose, tg, True)
+def lm_k(system, pose, tg, settings):
+    """Levenberg–Marquardt (LM1) on C(tg, s) = 0 from ``pose``, by ``settings`` (``max_step ≤ 0``: no cap).
+    Returns ``(pose, status, residual, cost, nit, nfev, r, J)`` (status: `linkopt.solvers.STATUS`)."""
+    tol, gtol, max_iter, lam0, max_step = settings
+    L = system[5]
+    r, J = constraints_k(system, pose, tg, True)
     nfev = 1
     if not np.all(np.isfinite(r)):
         return pose, 4, np.inf, np.inf, 0, nfev, r, J
@@ -248,8 +239,8 @@ def lm_k(sys, pose, tg, lm):
                 big = _amax(delta)
                 if max_step > 0 and big > max_step:
                     delta *= max_step / big
-                new = retract_k(pose, delta, sys.L)
-                r_new, J_new = constraints_k(sys, new, tg, True)
+                new = retract_k(pose, delta, L)
+                r_new, J_new = constraints_k(system, new, tg, True)
                 nfev += 1
                 cost_new = 0.5 * np.dot(r_new, r_new) if np.all(np.isfinite(r_new)) else np.inf
                 pred = -np.dot(g, delta) - 0.5 * np.dot(delta, A @ delta)
@@ -268,41 +259,44 @@ def lm_k(sys, pose, tg, lm):
 
 
 @njit
-def step_k(sys, pose, dv, tg, rules, tangent, tol, exempt):
-    """One continuation step (K1-K5) by ``dv`` to the targets ``tg``: predicted by the `Tangent` (``dsdv @ dv``
+def step_k(system, pose, dv, tg, rules, tangent, tol, exempt):
+    """One continuation step (K1-K5) by ``dv`` to the targets ``tg``: predicted by the ``tangent`` (``dsdv @ dv``
     if ``use_dsdv``, else the normal equations of J, G). Returns ``(accepted, corrected, pose, status,
     residual, cost, nit, nfev, J)`` (``corrected``: the corrector ran; the pose is its result)."""
-    if tangent.use_dsdv:
-        pred = tangent.dsdv @ dv
+    beta, kappa, max_state_step, max_step, min_step, rule_tol, iters = rules
+    dsdv, use_dsdv, J, G = tangent
+    L = system[5]
+    if use_dsdv:
+        pred = dsdv @ dv
     else:
-        Jt = np.ascontiguousarray(tangent.J.T)
-        pred, ok = solve_k(Jt @ tangent.J, Jt @ (tangent.G @ dv))
+        Jt = np.ascontiguousarray(J.T)
+        pred, ok = solve_k(Jt @ J, Jt @ (G @ dv))
         if ok:
             pred = -pred
         else:
             pred[:] = np.inf
     pred_norm = _amax(pred)
-    if not (pred_norm <= rules.max_state_step or exempt):
-        return False, False, pose, 1, np.inf, np.inf, 0, 0, tangent.J
-    guess = retract_k(pose, pred, sys.L)
-    new, status, res, cost, nit, nfev, r, J1 = lm_k(sys, guess, tg, LMSettings(tol, 1e-10, rules.iters, 1e-8,
-                                                                                 rules.max_state_step))
+    if not (pred_norm <= max_state_step or exempt):
+        return False, False, pose, 1, np.inf, np.inf, 0, 0, J
+    guess = retract_k(pose, pred, L)
+    new, status, res, cost, nit, nfev, r, J1 = lm_k(system, guess, tg, (tol, 1e-10, iters, 1e-8, max_state_step))
     if status != 0:
         return False, True, new, status, res, cost, nit, nfev, J1
-    corr = _amax(difference_k(new, guess, sys.L))
-    moved = _amax(difference_k(new, pose, sys.L))
-    ok = corr <= max(rules.kappa * pred_norm, 1e-9) and moved <= 1.5 * rules.max_state_step
+    corr = _amax(difference_k(new, guess, L))
+    moved = _amax(difference_k(new, pose, L))
+    ok = corr <= max(kappa * pred_norm, 1e-9) and moved <= 1.5 * max_state_step
     return ok, True, new, status, res, cost, nit, nfev, J1
 
 
 @njit
-def walk_k(sys, pose, J, sig, seg, G, rules, max_steps, min_sigma):
+def walk_k(system, pose, J, sig, segment, G, rules, max_steps, min_sigma):
     """The path loop of `continuation.follow_path` (K6, step halving and doubling) from an assembled
-    ``pose`` with Jacobian J and σ_min ``sig`` at ``seg.start``, along start + t step (the `Segment`).
+    ``pose`` with Jacobian J and σ_min ``sig`` at the ``segment``'s start, along start + t step.
     Returns ``(pose, J, sig, t, status, reason, steps, rejected, nit, nfev)``; reason 0 done, 1 below the
     σ floor, 2 step budget, 3 at a singular configuration, 4 could not continue."""
-    beta, lmin, total = rules.branch, rules.min_step, seg.length
-    h = h_max = min(1.0, rules.max_step / total)
+    beta, kappa, max_state_step, max_step, lmin, tol, iters = rules
+    start, end, step, total = segment
+    h = h_max = min(1.0, max_step / total)
     t, steps, rejected, nit, nfev, status, reason = 0.0, 0, 0, 0, 0, 0, 0
     dummy = np.zeros((1, 1))
     while t < 1.0:
@@ -319,9 +313,8 @@ def walk_k(sys, pose, J, sig, seg, G, rules, max_steps, min_sigma):
                 break
             h = beta * sig / total
             continue
-        ok, ran, new, st, rs, cs, it, nf, J1 = step_k(sys, pose, (t1 - t) * seg.step, seg.start + t1 * seg.step,
-                                                      rules, Tangent(dummy, False, J, G), rules.tol,
-                                                      h * total <= lmin)
+        ok, ran, new, st, rs, cs, it, nf, J1 = step_k(system, pose, (t1 - t) * step, start + t1 * step, rules,
+                                                      (dummy, False, J, G), tol, h * total <= lmin)
         nit += it
         nfev += nf
         if ok:
@@ -340,21 +333,21 @@ def walk_k(sys, pose, J, sig, seg, G, rules, max_steps, min_sigma):
 
 
 @njit
-def continue_k(sys, pose, sig, dsdv, seg, G, rules, carry_tol, fast_steps):
-    """The reusing steps of `Continuation` from the accepted (seg.start, pose) towards seg.end, reusing σ_min
-    and ds/dv. Returns ``(t, pose, done, J)``: ``done`` when the end was reached (J there)."""
-    total = seg.length
+def continue_k(system, pose, sig, dsdv, segment, G, rules, carry_tol, fast_steps):
+    """The reusing steps of `Continuation` from the accepted (start, pose) towards the ``segment``'s end,
+    reusing σ_min and ds/dv. Returns ``(t, pose, done, J)``: ``done`` when the end was reached (J there)."""
+    beta, kappa, max_state_step, max_step, min_step, tol, iters = rules
+    start, end, step, total = segment
     t = 0.0
-    J = np.zeros((0, 6 * pose.pos.shape[0]))
+    J = np.zeros((0, 6 * pose[0].shape[0]))
     for _ in range(fast_steps):
-        if rules.branch * sig < rules.min_step:
+        if beta * sig < min_step:
             break
-        h = min(1.0 - t, rules.branch * sig / total, rules.max_step / total)
+        h = min(1.0 - t, beta * sig / total, max_step / total)
         t1 = 1.0 if t + h >= 1.0 - 1e-12 else t + h
-        target = seg.end if t1 == 1.0 else seg.start + t1 * seg.step
-        ok, ran, new, st, rs, cs, it, nf, J1 = step_k(sys, pose, (t1 - t) * seg.step, target, rules,
-                                                      Tangent(dsdv, True, J, G),
-                                                      rules.tol if t1 == 1.0 else carry_tol, False)
+        target = end if t1 == 1.0 else start + t1 * step
+        ok, ran, new, st, rs, cs, it, nf, J1 = step_k(system, pose, (t1 - t) * step, target, rules, (dsdv, True, J, G),
+                                                      tol if t1 == 1.0 else carry_tol, False)
         if not ok:
             break
         pose, t = new, t1

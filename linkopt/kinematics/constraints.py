@@ -54,7 +54,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import GROUND, Mechanism, body_rotation_reading, cone_reading, joint_angle, joint_vector
-from ._kernels import System, constraints_k
+from ._kernels import constraints_k
 from .state import State, pose_of
 
 __all__ = [
@@ -90,7 +90,7 @@ class Layout:
     pre-divided by L: γ = 1/L, r = at/L); angle rows (P4) combine two or three
     auxiliary base rows. Rows ``0 … n_direct−1`` of C are base rows, the rest
     are angle rows. Body index ``n_bodies`` stands for the ground (identity,
-    origin). ``packed`` is what the compiled kernels take (a `System`, `_kernels` docstring).
+    origin). ``packed`` is what the compiled kernels take (their ``system``, `_kernels` docstring).
     """
 
     kind: str
@@ -98,7 +98,7 @@ class Layout:
     n: int
     L: float
     n_direct: int
-    packed: System  # (ki (K, 4), kf (K, 12), ai (na, 4), af (na,), n_direct, L, n_targets)
+    packed: tuple  # (ki (K, 4), kf (K, 12), ai (na, 4), af (na,), n_direct, L, n_targets)
     no_targets: np.ndarray  # zeros (n_targets,)
     # targets
     target_rows: np.ndarray  # rows that carry a target, in target order
@@ -213,7 +213,7 @@ def _build(mech: Mechanism, kind: str) -> Layout:
     G[target_rows, np.arange(n_t)] = target_scale
     return Layout(
         kind=kind, m=nd + na, n=6 * b.nb, L=b.L, n_direct=nd,
-        packed=System(ki, kf, ai, af, nd, float(b.L), n_t),
+        packed=(ki, kf, ai, af, nd, float(b.L), n_t),
         no_targets=np.zeros(n_t),
         target_rows=target_rows,
         target_scale=target_scale,

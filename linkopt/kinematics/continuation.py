@@ -67,7 +67,7 @@ from .constraints import (
     layout,
     measure,
 )
-from ._kernels import LMSettings, Rules, Segment, Tangent, continue_k, lm_k, step_k, walk_k
+from ._kernels import continue_k, lm_k, step_k, walk_k
 from .limits import within_joint_limits
 from .state import State, pose_of, rest_state
 
@@ -106,10 +106,10 @@ class StepRules:
     corrector_iterations: int = 8
 
 
-def _kernel_rules(rules: StepRules) -> Rules:
-    """The rules as the kernels take them (`_kernels.Rules`)."""
-    return Rules(float(rules.branch_factor), float(rules.kappa), float(rules.max_state_step), float(rules.max_step),
-                 float(rules.min_step), float(rules.tol), int(rules.corrector_iterations))
+def _kernel_rules(rules: StepRules) -> tuple:
+    """The rules as the kernels take them: ``(β, κ, Δ_s, ℓ_max, ℓ_min, tol, corrector iterations)``."""
+    return (float(rules.branch_factor), float(rules.kappa), float(rules.max_state_step), float(rules.max_step),
+            float(rules.min_step), float(rules.tol), int(rules.corrector_iterations))
 
 
 def solve_layout(lay: Layout, values, start: State, *, tol: float = 1e-12, gtol: float = 1e-10,
@@ -117,7 +117,7 @@ def solve_layout(lay: Layout, values, start: State, *, tol: float = 1e-12, gtol:
     """C(values, s) = 0 by Levenberg–Marquardt from ``start`` (Nielsen's damping and
     the stopping rules of `linkopt.solvers.SolveResult`'s statuses, compiled: `_kernels.lm_k`); ``x`` is the `State`."""
     tg = np.ascontiguousarray(values, dtype=float)
-    settings = LMSettings(float(tol), float(gtol), int(max_iter), float(lam0), -1.0 if max_step is None else float(max_step))
+    settings = (float(tol), float(gtol), int(max_iter), float(lam0), -1.0 if max_step is None else float(max_step))
     pose, status, res, cost, nit, nfev, r, J = lm_k(lay.packed, pose_of(start), tg, settings)
     return SolveResult(State(*pose), status == 0, int(status), STATUS[int(status)], float(res), float(cost), int(nit),
                        int(nfev), r, J)
@@ -156,9 +156,9 @@ def continuation_step(mech: Mechanism, lay: Layout, s: State, dv: np.ndarray, va
     steps of at most ``min_step``). The branch guard K6 is the caller's.
     """
     use = dsdv is not None
-    tangent = Tangent(np.ascontiguousarray(dsdv, dtype=float) if use else _NO_MATRIX, use,
-                      _NO_MATRIX if use else np.ascontiguousarray(J, dtype=float),
-                      _NO_MATRIX if use else np.ascontiguousarray(G, dtype=float))
+    tangent = (np.ascontiguousarray(dsdv, dtype=float) if use else _NO_MATRIX, use,
+               _NO_MATRIX if use else np.ascontiguousarray(J, dtype=float),
+               _NO_MATRIX if use else np.ascontiguousarray(G, dtype=float))
     ok, ran, pose, status, res, cost, nit, nfev, Jn = step_k(
         lay.packed, pose_of(s), np.ascontiguousarray(dv, dtype=float), np.ascontiguousarray(values, dtype=float),
         _kernel_rules(rules), tangent, float(rules.tol if tol is None else tol), bool(exempt))
@@ -231,7 +231,7 @@ def _walk(lay: Layout, s: State, v0: np.ndarray, D: np.ndarray, total: float, ru
     ``(pose, J, σ_min, t, status, reason, steps, rejected, nit, nfev)``."""
     _, J = evaluate(lay, s, v0)
     v0, D = np.ascontiguousarray(v0, dtype=float), np.ascontiguousarray(D, dtype=float)
-    return walk_k(lay.packed, pose_of(s), J, sigma_min_k(J), Segment(v0, v0 + D, D, float(total)), lay.G,
+    return walk_k(lay.packed, pose_of(s), J, sigma_min_k(J), (v0, v0 + D, D, float(total)), lay.G,
                   _kernel_rules(rules), int(max_steps), float(min_sigma))
 
 
@@ -348,7 +348,7 @@ class Continuation:
         refused (the path takes over from there), or ``(1, state, (state, J))``."""
         x = np.ascontiguousarray(x, dtype=float)
         t, pose, done, J = continue_k(self.lay.packed, pose_of(self.s), self.sigma, np.ascontiguousarray(self.dsdv),
-                                      Segment(self.x, x, x - self.x, float(total)), self.lay.G, self._rules,
+                                      (self.x, x, x - self.x, float(total)), self.lay.G, self._rules,
                                       _CARRY_TOL, _FAST_STEPS)
         s = State(*pose)
         return t, s, ((s, J) if done else None)

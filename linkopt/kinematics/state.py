@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import Mechanism, quat_to_matrix
-from ._kernels import Pose, difference_k, retract_k
+from ._kernels import difference_k, retract_k
 
 __all__ = ["State", "rest_state", "retract", "difference", "pose_of"]
 
@@ -51,9 +51,9 @@ def rest_state(mech: Mechanism) -> State:
     return State(np.zeros((n, 3)), q)
 
 
-def pose_of(state: State) -> Pose:
-    """The state as the kernels take it (`_kernels.Pose`: contiguous float arrays)."""
-    return Pose(np.ascontiguousarray(state.positions, dtype=float), np.ascontiguousarray(state.quaternions, dtype=float))
+def pose_of(state: State) -> tuple[np.ndarray, np.ndarray]:
+    """The state as the kernels take it: their ``pose`` (positions, quaternions), contiguous float arrays."""
+    return np.ascontiguousarray(state.positions, dtype=float), np.ascontiguousarray(state.quaternions, dtype=float)
 
 
 def retract(mech: Mechanism, state: State, delta: np.ndarray) -> State:
