@@ -175,10 +175,10 @@ class _IKModel:
     def __init__(self, C: np.ndarray, Jr: np.ndarray, sing: _SingModel | None, th: Thresholds):
         self.C, self.Jr, self.sing, self.th = C, np.ascontiguousarray(Jr), sing, th
         k = Jr.shape[1]
-        # the kernels' model of eq. 4': (C, J_r, full, σ_F, σ_B, c_F, g_B, α−, α+)
-        self.model = (C, self.Jr, sing is not None, float(sing.sf) if sing else 1.0,
-                      float(sing.sb) if sing else 1.0, sing.cf if sing else np.zeros(k),
-                      sing.gb if sing else np.zeros(k), float(th.alpha_minus), float(th.alpha_plus))
+        self.model = (  # the kernels' model of eq. 4': (C, J_r, full, σ_F, σ_B, c_F, g_B, α−, α+)
+            C, self.Jr, sing is not None, float(sing.sf) if sing else 1.0, float(sing.sb) if sing else 1.0,
+            sing.cf if sing else np.zeros(k), sing.gb if sing else np.zeros(k), float(th.alpha_minus),
+            float(th.alpha_plus))
 
     def __call__(self, d: np.ndarray):
         JtJ = self.Jr.T @ self.Jr
