@@ -170,15 +170,13 @@ class _SingModel:
 class _IKModel:
     """m(δ) = ½‖C + J_r δ‖² + f_c(F(δ))  (see module docstring); without ``sing``, Gauss–Newton
     for f_BK alone (where f_sing is far below α−). Evaluated and minimized by compiled kernels
-    (`_kernels.ik_model_k`, `_kernels.minimize_ik_model_k`)."""
+    (`_kernels.ik_model_k`, `_kernels.minimize_ik_model_k`) on ``model``: (C, J_r, full, σ_F, σ_B, c_F, g_B, α−, α+)."""
 
     def __init__(self, C: np.ndarray, Jr: np.ndarray, sing: _SingModel | None, th: Thresholds):
         self.C, self.Jr, self.sing, self.th = C, np.ascontiguousarray(Jr), sing, th
-        k = Jr.shape[1]
-        self.model = (  # the kernels' model of eq. 4': (C, J_r, full, σ_F, σ_B, c_F, g_B, α−, α+)
-            C, self.Jr, sing is not None, float(sing.sf) if sing else 1.0, float(sing.sb) if sing else 1.0,
-            sing.cf if sing else np.zeros(k), sing.gb if sing else np.zeros(k), float(th.alpha_minus),
-            float(th.alpha_plus))
+        z = np.zeros(Jr.shape[1])
+        self.model = (C, self.Jr, sing is not None, float(sing.sf) if sing else 1.0, float(sing.sb) if sing else 1.0,
+                      sing.cf if sing else z, sing.gb if sing else z, float(th.alpha_minus), float(th.alpha_plus))
 
     def __call__(self, d: np.ndarray):
         JtJ = self.Jr.T @ self.Jr
