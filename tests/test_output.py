@@ -102,7 +102,7 @@ def test_optimize_quiet_prints_only_the_result_line(tiny):
     assert r.exit_code == 1, r.output  # one iteration does not make it pass
     assert r.stderr == ""
     lines = r.stdout.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("iteration limit reached; 1 iterations"), r.stdout
+    assert len(lines) == 1 and lines[0].startswith("iteration limit reached; 1 iteration,"), r.stdout
     assert lines[0].endswith("wrote " + str(file.with_name("five_bar.optimized.yaml")))
 
 

@@ -112,13 +112,16 @@ def busy_cores():
         h.wait()
 
 
-@pytest.mark.parametrize("presses", [1, 2])
-def test_ctrl_c_in_the_terminal_writes_the_best_design_and_leaves_nothing_behind(tmp_path, busy_cores, presses):
+@pytest.mark.parametrize("presses, gap", [(1, 1.0), (2, 1.0), (120, 0.05)], ids=["once", "twice", "held down"])
+def test_ctrl_c_in_the_terminal_writes_the_best_design_and_leaves_nothing_behind(tmp_path, busy_cores, presses,
+                                                                                  gap):
+    """Once, twice 1 s apart, and held down (a Ctrl-C every 50 ms until it has ended, so that one lands in
+    every stage of stopping and exiting: writing the design, releasing the locks, the interpreter's exit)."""
     shutil.copy(MECHS / "five_bar.yaml", tmp_path / "five_bar.yaml")
     (tmp_path / "long.yaml").write_text(LONG)
     checkpoint = tmp_path / "five_bar.optimized.run" / "checkpoint.json"
     r = run_in_terminal(["optimize", "five_bar.yaml", "-c", "long.yaml", "--workers", "2"], tmp_path, timeout=240,
-                        interrupt=lambda text, t: checkpoint.exists(), interrupts=presses, interrupt_gap=1.0)
+                        interrupt=lambda text, t: checkpoint.exists(), interrupts=presses, interrupt_gap=gap)
     assert r.code == 130, r.text[-3000:]
     pressed = r.events[0][0]
     assert r.seconds - pressed < 15, (r.seconds, pressed)

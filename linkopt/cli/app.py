@@ -158,8 +158,11 @@ class StopSignals:
         try:
             yield self
         finally:
-            for s, h in old.items():
-                signal.signal(s, signal.SIG_DFL if h is None else h)
+            if self.count and _PROCESS["cli"]:  # stopped: from here to the exit, more stops change nothing
+                ignore_stops()
+            else:
+                for s, h in old.items():
+                    signal.signal(s, signal.SIG_DFL if h is None else h)
 
     @contextmanager
     def held(self):
@@ -190,3 +193,5 @@ def main() -> None:  # console script
     except KeyboardInterrupt:  # a Ctrl-C outside any command (while starting or exiting): not a traceback
         ignore_stops()
         sys.exit(EXIT_INTERRUPT)
+    finally:  # the interpreter's exit is not interrupted either: a Ctrl-C there died by the signal (-2)
+        ignore_stops()

@@ -307,7 +307,8 @@ def _in_file_units(mech, initial: dict) -> dict:
 
 
 def _render_outcome(mech, res, data: dict, level: int) -> None:
-    done = f"{res.message}; {res.iterations} iterations, {res.evaluations} evaluations in {res.seconds:.1f} s"
+    done = (f"{res.message}; {res.iterations} iteration{'' if res.iterations == 1 else 's'}, {res.evaluations} "
+            f"evaluations in {res.seconds:.1f} s")
     if level == QUIET:
         out.print(done + ("" if data["output"] is None else f"; wrote {data['output']}"), highlight=False)
         return
