@@ -20,7 +20,11 @@ def _num(x: float) -> str:
     v = float(f"{x:.12g}")
     if v == int(v) and abs(v) < 1e15:
         return str(int(v))
-    return repr(v)
+    text = repr(v)
+    mantissa, e, exponent = text.partition("e")
+    if e and "." not in mantissa:  # YAML 1.1 reads 1e-14 as text: write 1.0e-14
+        text = f"{mantissa}.0e{exponent if exponent[0] in '+-' else '+' + exponent}"
+    return text
 
 
 def _flow(obj) -> str:
