@@ -7,6 +7,7 @@ Singularity kinds are the systems' names, "fk" (forward) and "bk" (backward) (`l
 """
 
 from . import (
+    box,
     budget,
     design,
     grid,
@@ -24,10 +25,11 @@ from . import (
 )
 
 # the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
-__all__ = [*budget.__all__, *design.__all__, *grid.__all__, *kernels.__all__, *local.__all__, *locate.__all__,
+__all__ = [*box.__all__, *budget.__all__, *design.__all__, *grid.__all__, *kernels.__all__, *local.__all__, *locate.__all__,
            *reach.__all__, *robustness.__all__, *samples.__all__, *singularity.__all__, *sweep.__all__,
            *thresholds.__all__, *trace.__all__, *warmup.__all__]
 
+from .box import *  # noqa: E402,F401,F403
 from .budget import *  # noqa: E402,F401,F403
 from .design import *  # noqa: E402,F401,F403
 from .grid import *  # noqa: E402,F401,F403

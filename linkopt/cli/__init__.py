@@ -5,7 +5,7 @@
 """
 
 # isort: off
-from . import solve, optimize, check, plot, bench, trace, export, info, new, examples  # noqa: F401
+from . import solve, optimize, check, plot, bench, trace, export, import_, info, new, examples  # noqa: F401
 # isort: on
 from .app import app, main
 

@@ -13,6 +13,13 @@ from .examples import (
     shipped_config,
     shipped_example,
 )
+from .closures_yaml import (
+    find_closures_file,
+)
+from .import_mechanism import (
+    ImportResult,
+    import_mechanism,
+)
 from .mjcf import (
     mjcf_document,
     spanning_tree,
@@ -76,6 +83,9 @@ __all__ = [
     "parse_table",
     "format_table",
     "write_table",
+    "find_closures_file",
+    "ImportResult",
+    "import_mechanism",
     "mjcf_document",
     "spanning_tree",
     "urdf_document",

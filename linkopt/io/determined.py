@@ -21,6 +21,8 @@ DOF > n_motors is *over-mobile*: the free motions left with the motors locked
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..kinematics import evaluate, layout, rest_state
@@ -28,7 +30,38 @@ from ..model import Mechanism
 from .checks import Context
 from .messages import count_noun
 
-__all__ = ["check_determined"]
+__all__ = ["check_determined", "Mobility", "mobility"]
+
+
+@dataclass(frozen=True)
+class Mobility:
+    """The free motions at rest (module docstring): ``free`` with the motors free (the joints' rows
+    only), ``locked`` with them locked (C_FK), each an orthonormal basis ``(k, 6n)`` of tangent
+    vectors (`linkopt.kinematics`: ``[δx/L, δθ]`` per body)."""
+
+    free: np.ndarray
+    locked: np.ndarray
+
+    @property
+    def dof(self) -> int:
+        """Degrees of freedom with the motors free (DOF = 6n − rank of the joints' rows)."""
+        return int(self.free.shape[0])
+
+    @property
+    def uncontrolled(self) -> int:
+        """Free motions left with the motors locked: motions no motor controls."""
+        return int(self.locked.shape[0])
+
+
+def mobility(mech: Mechanism) -> Mobility:
+    """The rest pose's free motions with the motors free and locked (the loader's rank rule)."""
+    s0 = rest_state(mech)
+    lay = layout(mech, "fk")
+    with np.errstate(all="ignore"):
+        J = evaluate(lay, s0, None)[1]
+    if not np.all(np.isfinite(J)):
+        raise np.linalg.LinAlgError("the constraint Jacobian at rest is not finite")
+    return Mobility(_null_space(np.delete(J, lay.target_rows, axis=0)), _null_space(J))
 
 
 def check_determined(mech: Mechanism, root: Context, doc: dict) -> None:

@@ -1,0 +1,207 @@
+"""What `linkopt import` reads from a robot description, before it is a mechanism file.
+
+A reader (`linkopt.io.urdf_import`, `linkopt.io.mjcf_import`) turns its format into an
+`ImportedModel`: rigid bodies (links or MuJoCo bodies joined by fixed joints merged into one),
+joints between two bodies at their rest location in world coordinates (metres; unit axes), the
+motors in order, the loop closures it made joints of, the named frames a user may pick as the end
+effector, and notes on what it changed or left out. `to_mechanism` builds the `Mechanism` (the
+file's units are mm and degrees); it is the one place that knows the model layer's constructors.
+
+`JOINT_TYPES` is the one table mapping each source's joint kinds to linkopt's joint types (None:
+refused), so that it can move to `linkopt.model.JointSpec` with the rest of joint-type knowledge.
+
+Rest geometry is cleaned the same way for every source (`clean`): coordinates within 1e-9 L of
+zero become zero and axis components within 1e-9 of zero become zero (then renormalized), so that
+the rounding noise of a CAD export (2.8e-17 m) neither prints nor breaks the parallelism a planar
+loop needs (`linkopt.model.is_planar_joint` allows 1e-9).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..model import (
+    GROUND,
+    EndEffectorVar,
+    Joint,
+    JointLimit,
+    Mechanism,
+    Motor,
+    Units,
+    frozen_array,
+    JOINT_SPECS,
+)
+
+__all__ = ["JOINT_TYPES", "ImportJoint", "Frame", "Closure", "ImportedModel", "to_mechanism", "clean",
+           "EeChoice"]
+
+#: (source, kind) -> linkopt joint type, or None for a kind linkopt refuses (a floating base has no
+#: place in a linkage fixed to its ground)
+JOINT_TYPES: dict[tuple[str, str], str | None] = {
+    ("urdf", "revolute"): "revolute",
+    ("urdf", "continuous"): "revolute",
+    ("urdf", "prismatic"): "prismatic",
+    ("urdf", "fixed"): "fixed",
+    ("urdf", "floating"): None,
+    ("urdf", "planar"): None,
+    ("closure", "3d"): "spherical",  # a point contact: the two frames' origins coincide
+    ("closure", "6d"): "fixed",  # the two frames coincide: a weld
+    ("closure-yaml", "SPHERICAL"): "spherical",  # joint_type: a URDF joint made a ball joint
+    ("closure-yaml", "CARDAN"): "universal",  # ... two hinges about its frame's x then y
+    ("closure-yaml", "FIXED"): "fixed",
+    ("mjcf", "hinge"): "revolute",
+    ("mjcf", "slide"): "prismatic",
+    ("mjcf", "ball"): "spherical",
+    ("mjcf", "free"): None,
+    ("mjcf", "connect"): "spherical",
+    ("mjcf", "weld"): "fixed",
+}
+
+
+@dataclass
+class ImportJoint:
+    """A joint of the import: ``b`` moves relative to ``a`` (body names); ``at`` (m) and unit ``axes``
+    in world coordinates at rest; ``limits`` of a passive joint (SI); ``motor``: actuated, with
+    ``motor_range`` (SI) or None; ``origin``: where it comes from (for messages and comments);
+    ``closure``: index of the loop closure it makes (`ImportedModel.closures`), or None."""
+
+    name: str
+    type: str
+    a: str
+    b: str
+    at: np.ndarray
+    axes: np.ndarray
+    limits: tuple = ()
+    motor: bool = False
+    motor_range: tuple | None = None
+    origin: str = ""
+    closure: int | None = None
+    comment: str = ""  # what the importer changed about it (written beside it in the file)
+
+
+@dataclass
+class Frame:
+    """A named frame a user may give as the end effector: on ``body``, its origin ``position`` (m) and
+    ``rotation`` (3, 3) in world coordinates at rest; ``kind``: link, joint, site or body."""
+
+    name: str
+    body: str
+    position: np.ndarray
+    rotation: np.ndarray
+    kind: str
+
+
+@dataclass
+class Closure:
+    """A loop closure as the description gives it: the two frames, its kind (``3d``/``6d``, ``connect``/
+    ``weld``), the distance between the frames' origins at rest (m) and the joint it became."""
+
+    frames: tuple[str, str]
+    kind: str
+    gap: float
+    joint: str
+    origin: str = ""
+
+
+@dataclass
+class ImportedModel:
+    """A robot description read by `import` (module docstring). Lengths in metres."""
+
+    name: str
+    source: str
+    ground: str
+    bodies: list[str]
+    joints: list[ImportJoint]
+    frames: dict[str, Frame]
+    motor_order: list[str] = field(default_factory=list)  # motor joints, in the description's order
+    closures: list[Closure] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)  # what was left out or changed, one line each
+    format: str = ""  # "URDF" or "MJCF"
+
+    def joint(self, name: str) -> ImportJoint:
+        return next(j for j in self.joints if j.name == name)
+
+    def size(self) -> float:
+        """The rest diameter (m): the largest distance between two joint locations (1 if none)."""
+        P = np.array([j.at for j in self.joints]).reshape(-1, 3)
+        d = float(np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1)).max()) if len(P) > 1 else 0.0
+        return d if d > 0 else 1.0
+
+
+@dataclass(frozen=True)
+class EeChoice:
+    """An end-effector variable to build: ``kind`` point (``coordinate`` 0-2 of ``at`` on ``body``) or
+    rotation (``angle`` 0 roll, 1 pitch, 2 yaw of ``body``)."""
+
+    name: str
+    kind: str
+    body: str
+    index: int
+    at: tuple | None = None
+
+
+def clean(model: ImportedModel) -> None:
+    """Snap rounding noise out of the rest geometry (module docstring), in place."""
+    L = model.size()
+    for j in model.joints:
+        j.at = np.where(np.abs(j.at) < 1e-9 * L, 0.0, j.at)
+        if len(j.axes):
+            ax = np.where(np.abs(j.axes) < 1e-9, 0.0, j.axes)
+            j.axes = ax / np.linalg.norm(ax, axis=1, keepdims=True)
+    for f in model.frames.values():
+        f.position = np.where(np.abs(f.position) < 1e-9 * L, 0.0, f.position)
+
+
+def _ordered(model: ImportedModel) -> list[ImportJoint]:
+    """The joints in the description's order, the motors' slots holding them in `motor_order`
+    (a file's motor order is the order of its motor joints)."""
+    joints = list(model.joints)
+    slots = [i for i, j in enumerate(joints) if j.motor]
+    order = [n for n in model.motor_order if any(j.name == n and j.motor for j in joints)]
+    order += [joints[i].name for i in slots if joints[i].name not in order]
+    by_name = {j.name: j for j in joints}
+    for i, name in zip(slots, order):
+        joints[i] = by_name[name]
+    return joints
+
+
+def to_mechanism(model: ImportedModel, ee: tuple[EeChoice, ...] = (), ranges=None,
+                 joints: list[ImportJoint] | None = None) -> Mechanism:
+    """The `Mechanism` of ``model`` (mm, degrees), with end-effector variables ``ee`` (ranges SI,
+    default ±1 of their unit around 0: a placeholder for analysis); ``joints`` replaces the model's."""
+    moving = [b for b in model.bodies if b != model.ground]
+    index = {b: i for i, b in enumerate(moving)}
+    index[model.ground] = GROUND
+    src = _ordered(model if joints is None else replace(model, joints=joints))
+    out, motors = [], []
+    for k, j in enumerate(src):
+        n_axes = JOINT_SPECS[j.type].n_axes
+        axes = np.eye(3)[:n_axes] if j.type == "spherical" else np.asarray(j.axes, dtype=float)[:n_axes]
+        limits = tuple(j.limits) if not j.motor else ()
+        out.append(Joint(j.name, j.type, index[j.a], index[j.b], frozen_array(j.at),
+                         frozen_array(axes.reshape(n_axes, 3)), limits))
+        if j.motor:
+            kind = JOINT_SPECS[j.type].motor_kind
+            motors.append(Motor(j.name, k, kind, j.motor_range))
+    variables = []
+    for i, v in enumerate(ee):
+        rng = tuple(ranges[i]) if ranges is not None else (-1.0, 1.0)
+        if v.kind == "point":
+            variables.append(EndEffectorVar(v.name, "point", rng, body=index[v.body], at=frozen_array(v.at),
+                                            coordinate=v.index, is_length=True))
+        else:
+            variables.append(EndEffectorVar(v.name, "rotation", rng, body=index[v.body], angle=v.index))
+    mech = Mechanism(name=model.name, bodies=tuple(moving), ground=model.ground, joints=tuple(out),
+                     motors=tuple(motors), end_effector=tuple(variables), units=Units("mm", "deg"),
+                     source=model.source)
+    return replace(mech, reference_length=mech.rest_diameter())
+
+
+def limit(angle: int, lo: float, hi: float, is_length: bool) -> JointLimit | None:
+    """A passive joint's range as linkopt takes it (rest inside, an angle within ±π), None if empty."""
+    if not is_length:
+        lo, hi = max(lo, -np.pi), min(hi, np.pi)
+    lo, hi = min(lo, 0.0), max(hi, 0.0)
+    return JointLimit("range", angle, float(lo), float(hi), is_length) if hi - lo > 1e-12 else None

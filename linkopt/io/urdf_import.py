@@ -1,0 +1,307 @@
+r"""A URDF with loop closures as an `ImportedModel` (the standard library's XML: no new dependency).
+
+Rest pose: every joint value 0. A link's world frame is its parent's composed with the joint's
+``<origin xyz rpy>``, R = Rz(yaw) Ry(pitch) Rx(roll) (URDF's fixed-axis convention), from the root
+link (the one that is nobody's child), which is the ground. A joint sits at its child link's origin;
+its world axis is R_child · axis (normalized; default x).
+
+Joints (`linkopt.io.imported.JOINT_TYPES`): revolute and continuous → revolute, prismatic → prismatic,
+fixed → the two links are one rigid body (named after the link nearer the root); floating and planar
+are refused with their line. ``<limit lower upper>`` is a motor's range, or a passive joint's range
+(made to hold the rest value 0, an angle within ±180°); a zero-length or missing limit is no limit,
+as is a continuous joint's. A ``<mimic>`` joint is imported as a passive joint (linkopt has no
+coupled joints; the loops decide its motion). Meshes, inertial, visual and collision blocks are not
+read: linkopt models kinematics.
+
+Loop closures (`linkopt.io.closures_yaml`): each pair of frames (a link's origin, or a joint's, which
+is its child link's origin) becomes a joint between the two frames' bodies at frame A's origin: ``3d``
+a spherical joint, ``6d`` a fixed one (its repair, when it over-constrains, is `loop_repair`'s). The
+distance between the two origins at rest is measured; ``joint_name``/``joint_type`` change a URDF
+joint into a spherical joint (SPHERICAL), a universal joint about its frame's x then y (CARDAN) or a
+fixed one (FIXED). ``name_mot`` are the motors; without a closure file every movable joint is a motor
+(a serial robot).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import MechanismError
+from ..model import axis_angle_matrix
+from .assembly import assemble
+from .closures_yaml import ClosureSpec, find_closures_file, read_closures
+from .imported import JOINT_TYPES, Closure, Frame, ImportedModel, ImportJoint, clean, limit
+from .urdf_parse import UrdfFile, did_you_mean, number_attribute, rotation_vector, rpy_matrix, vector_attribute
+from .xml_source import read_xml
+
+__all__ = ["read_urdf"]
+
+
+def read_urdf(path: str | os.PathLike, closures: str | os.PathLike | None = None) -> ImportedModel:
+    """Read a URDF and its closure file (module docstring; default: the one beside it, if any)."""
+    tree = read_xml(path, "URDF")
+    urdf = UrdfFile(tree)
+    cfile = str(closures) if closures is not None else find_closures_file(path)
+    spec = read_closures(cfile) if cfile is not None else None
+    return _Builder(urdf, spec).model(str(path))
+
+
+@dataclass
+class _TreeJoint:
+    """A URDF joint of the tree: its local origin (R0, p0) in the parent link, kind, local axis, values."""
+
+    name: str
+    parent: str
+    child: str
+    R0: np.ndarray
+    p0: np.ndarray
+    kind: str
+    axis: np.ndarray
+    dims: int
+    el: ET.Element
+
+    def motion(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The joint's own motion (R, p) at values ``q`` (``dims``,)."""
+        if self.kind == "revolute":
+            return axis_angle_matrix(self.axis, float(q[0])), np.zeros(3)
+        if self.kind == "prismatic":
+            return np.eye(3), self.axis * float(q[0])
+        if self.kind == "universal":
+            return axis_angle_matrix(np.eye(3)[0], float(q[0])) @ axis_angle_matrix(np.eye(3)[1], float(q[1])), \
+                np.zeros(3)
+        if self.kind == "spherical":
+            n = float(np.linalg.norm(q))
+            return (axis_angle_matrix(q / n, n) if n > 0 else np.eye(3)), np.zeros(3)
+        return np.eye(3), np.zeros(3)
+
+
+_DIMS = {"revolute": 1, "prismatic": 1, "universal": 2, "spherical": 3, "fixed": 0}
+
+
+class _Builder:
+    def __init__(self, urdf: UrdfFile, spec: ClosureSpec | None):
+        self.urdf, self.spec, self.tree = urdf, spec, urdf.tree
+        self.notes: list[str] = []
+        self.changed = {}  # joint name -> (type, SPHERICAL | CARDAN | FIXED)
+        for n, t in (spec.joint_types if spec else []):
+            if n.name not in urdf.joints:
+                self.notes.append(f"{spec.file}:{n.line}: joint_name {n.name!r} is not a joint of the URDF: ignored")
+            else:
+                self.changed[n.name] = (JOINT_TYPES["closure-yaml", t], t)
+        self.root, self.order, lost = urdf.reach()
+        if lost:
+            self.notes.append(f"links not connected to the root link {self.root!r} by joints, left out: "
+                              f"{', '.join(lost)}")
+        self.tjoints = [self._tree_joint(urdf.parent_of[link]) for link in self.order[1:]]
+        self.offset = np.cumsum([0] + [t.dims for t in self.tjoints])
+        self.group = {self.root: self.root}
+        for t in self.tjoints:  # parents before children: links joined by fixed joints are one body
+            self.group[t.child] = self.group[t.parent] if t.kind == "fixed" else t.child
+
+    def _tree_joint(self, jname: str) -> _TreeJoint:
+        tree, el = self.tree, self.urdf.joints[jname]
+        origin = el.find("origin")
+        xyz = vector_attribute(tree, origin, "xyz", (0, 0, 0), f"joint {jname!r} origin")
+        rpy = vector_attribute(tree, origin, "rpy", (0, 0, 0), f"joint {jname!r} origin")
+        kind = self.changed[jname][0] if jname in self.changed else JOINT_TYPES["urdf", el.get("type")]
+        axis = vector_attribute(tree, el.find("axis"), "xyz", (1, 0, 0), f"joint {jname!r} axis")
+        if kind in ("revolute", "prismatic"):
+            n = float(np.linalg.norm(axis))
+            if n < 1e-12:
+                raise tree.error(f"joint {jname!r}: its axis is zero; give a direction", el.find("axis"))
+            axis = axis / n
+        return _TreeJoint(jname, el.find("parent").get("link"), el.find("child").get("link"), rpy_matrix(rpy), xyz,
+                          kind, axis, _DIMS[kind], el)
+
+    def frames(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Every link's world frame (R, p) at joint values ``q``."""
+        out = {self.root: (np.eye(3), np.zeros(3))}
+        for t, k in zip(self.tjoints, self.offset):
+            R, p = out[t.parent]
+            Rm, pm = t.motion(q[k:k + t.dims])
+            Ro = R @ t.R0
+            out[t.child] = (Ro @ Rm, p + R @ t.p0 + Ro @ pm)
+        return out
+
+    def _frame(self, n, links) -> Frame:
+        """The frame named ``n`` (a link, or a joint: its child link) at the link frames ``links``."""
+        urdf = self.urdf
+        if n.name in urdf.links and n.name in links:
+            R, p = links[n.name]
+            return Frame(n.name, self.group[n.name], p, R, "link")
+        if n.name in urdf.joints and urdf.joints[n.name].find("child").get("link") in links:
+            child = urdf.joints[n.name].find("child").get("link")
+            R, p = links[child]
+            return Frame(n.name, self.group[child], p, R, "joint")
+        names = list(urdf.links) + list(urdf.joints)
+        raise self.spec.error(f"closed_loop: unknown frame {n.name!r}: not a link or joint of the URDF"
+                              f"{did_you_mean(n.name, names)}", n.line)
+
+    def _assemble(self, motors: list[str]) -> np.ndarray:
+        """Joint values at which the loops close (`linkopt.io.assembly`); notes what it moved."""
+        loops = self.spec.loops if self.spec else []
+        n = int(self.offset[-1])
+        if not loops or n == 0:
+            return np.zeros(n)
+        L = max(1e-3, max(float(np.linalg.norm(p)) for _, p in self.frames(np.zeros(n)).values()))
+
+        def residual(q):
+            links = self.frames(q)
+            r = []
+            for na, nb, kind in loops:
+                fa, fb = self._frame(na, links), self._frame(nb, links)
+                r.append((fa.position - fb.position) / L)
+                if kind == "6d":
+                    r.append(rotation_vector(fa.rotation.T @ fb.rotation))
+            return np.concatenate(r)
+
+        r0 = residual(np.zeros(n))
+        if np.max(np.abs(r0)) <= 1e-10:
+            return np.zeros(n)
+        asm = None
+        for motor_weight in (0.0, 0.01):  # the motors kept at their zero if the passive joints close the loops
+            w = np.concatenate([np.full(t.dims, motor_weight if t.name in motors else 1.0) for t in self.tjoints])
+            asm = assemble(residual, n, w, tol=1e-12)
+            if asm.success:
+                break
+        if not asm.success:
+            raise MechanismError(f"the loops do not close: at zero joint values their frames are up to "
+                                 f"{np.max(np.abs(r0)) * L * 1e3:.4g} mm (or the rotation in rad) apart, and no joint "
+                                 f"values nearby bring them together (left: {asm.residual * L * 1e3:.3g}); check "
+                                 "the closure frames in the closure file", file=self.spec.file)
+        moved = sorted(((abs(float(asm.q[k])), t.name) for t, k in zip(self.tjoints, self.offset) if t.dims == 1),
+                       reverse=True)
+        self.notes.append("the URDF's zero joint values do not close its loops (" + ", ".join(
+            f"{na.name}-{nb.name} {self._gap(na, nb)}" for na, nb, _ in loops) + "); assembled by moving the joints "
+            "(least motion, the motors last) in " + f"{asm.iterations} steps: " + ", ".join(
+            f"{name} {math.degrees(v) if self._kind_of(name) == 'revolute' else v * 1e3:.4g}"
+            f"{' deg' if self._kind_of(name) == 'revolute' else ' mm'}" for v, name in moved[:6] if v > 1e-9))
+        return asm.q
+
+    def _gap(self, na, nb) -> str:
+        links = self.frames(np.zeros(int(self.offset[-1])))
+        d = float(np.linalg.norm(self._frame(na, links).position - self._frame(nb, links).position))
+        return f"{d * 1e3:.4g} mm apart"
+
+    def _kind_of(self, name: str) -> str:
+        return next(t.kind for t in self.tjoints if t.name == name)
+
+
+    def _joints(self, q: np.ndarray, links: dict) -> dict[str, ImportJoint]:
+        """The movable tree joints at the assembled values ``q`` (rest), in world coordinates."""
+        out = {}
+        for t, k in zip(self.tjoints, self.offset):
+            if t.kind == "fixed":
+                continue
+            R, p = links[t.parent]
+            Ro = R @ t.R0
+            at = links[t.child][1] if t.kind != "prismatic" else p + R @ t.p0
+            if t.kind in ("revolute", "prismatic"):
+                axes = (Ro @ t.axis)[None]
+            elif t.kind == "universal":
+                axes = np.array([Ro[:, 0], Ro @ axis_angle_matrix(np.eye(3)[0], float(q[k])) @ np.eye(3)[1]])
+            else:
+                axes = np.eye(3)
+            raw = t.el.get("type")
+            made = f", made {self.changed[t.name][1]}" if t.name in self.changed else ""
+            out[t.name] = ImportJoint(t.name, t.kind, self.group[t.parent], self.group[t.child], np.array(at), axes,
+                                      origin=f"URDF joint {t.name} ({raw}{made}), line {self.tree.line(t.el)}")
+            if t.el.find("mimic") is not None and not any(t.name in n and "mimics" in n for n in self.notes):
+                self.notes.append(f"joint {t.name!r} mimics {t.el.find('mimic').get('joint')!r} in the URDF (line "
+                                  f"{self.tree.line(t.el.find('mimic'))}): linkopt has no coupled joints, so it is "
+                                  "passive")
+        return out
+
+    def _motors(self, joints: dict[str, ImportJoint]) -> list[str]:
+        spec = self.spec
+        if spec is None or spec.motors is None:
+            names = [n for n, j in joints.items() if j.type in ("revolute", "prismatic")]
+            self.notes.append("no name_mot in a closure file: every movable joint is a motor ("
+                              f"{', '.join(names) or 'none'})")
+            return names
+        out = []
+        for m in spec.motors:
+            if m.name not in self.urdf.joints:
+                raise spec.error(f"name_mot: {m.name!r} is not a joint of the URDF{did_you_mean(m.name, self.urdf.joints)}",
+                                 m.line)
+            j = joints.get(m.name)
+            if j is None or j.type not in ("revolute", "prismatic"):
+                kind = "fixed" if j is None else j.type
+                raise spec.error(f"name_mot: joint {m.name!r} is {kind}; a motor must be a revolute, continuous or "
+                                 "prismatic joint", m.line)
+            out.append(m.name)
+        return out
+
+    def _limits(self, joints: dict[str, ImportJoint], motors: list[str], q: np.ndarray) -> None:
+        """URDF limits, measured from the rest values ``q``, as motor ranges or passive joints' ranges."""
+        for t, k in zip(self.tjoints, self.offset):
+            j = joints.get(t.name)
+            if j is None:
+                continue
+            j.motor = t.name in motors
+            lim = t.el.find("limit")
+            if lim is None or t.el.get("type") not in ("revolute", "prismatic") or j.type != t.el.get("type"):
+                continue
+            lo, hi = number_attribute(self.tree, lim, "lower"), number_attribute(self.tree, lim, "upper")
+            if lo is None or hi is None or hi <= lo:
+                continue  # missing or zero-length: no limit (what Onshape exports write)
+            lo, hi = lo - float(q[k]), hi - float(q[k])
+            if not lo <= 0.0 <= hi:
+                self.notes.append(f"joint {t.name!r}: its URDF limits leave out its rest value: widened to include it")
+            if j.motor:
+                j.motor_range = (min(lo, 0.0), max(hi, 0.0))
+            else:
+                rng = limit(0, lo, hi, j.type == "prismatic")
+                j.limits = (rng,) if rng is not None else ()
+
+    def _closures(self, joints: dict[str, ImportJoint], links: dict, gaps: dict) -> list[Closure]:
+        out = []
+        for na, nb, kind in (self.spec.loops if self.spec else []):
+            fa, fb = self._frame(na, links), self._frame(nb, links)
+            if fa.body == fb.body:
+                self.notes.append(f"loop closure {na.name}-{nb.name} joins two frames of one rigid body "
+                                  f"({fa.body}): nothing to close, left out")
+                continue
+            name = f"{na.name}_{nb.name}"
+            while name in joints:
+                name += "_loop"
+            jtype = JOINT_TYPES["closure", kind]
+            where = f"{self.spec.file}:{na.line}"
+            joints[name] = ImportJoint(name, jtype, fa.body, fb.body, np.array(fa.position, dtype=float),
+                                       np.eye(3) if jtype == "spherical" else np.zeros((0, 3)),
+                                       origin=f"loop closure {na.name}-{nb.name} ({kind}), {where}", closure=len(out))
+            out.append(Closure((na.name, nb.name), kind, gaps[na.name, nb.name], name, where))
+        return out
+
+    def model(self, source: str) -> ImportedModel:
+        n = int(self.offset[-1])
+        zero = self.frames(np.zeros(n))
+        gaps = {(na.name, nb.name): float(np.linalg.norm(self._frame(na, zero).position -
+                                                          self._frame(nb, zero).position))
+                for na, nb, _ in (self.spec.loops if self.spec else [])}
+        motors = self._motors(self._joints(np.zeros(n), zero))
+        q = self._assemble(motors)
+        links = self.frames(q)
+        joints = self._joints(q, links)
+        self._limits(joints, motors, q)
+        frames = {name: Frame(name, self.group[name], p, R, "link") for name, (R, p) in links.items()}
+        for t in self.tjoints:
+            R, p = links[t.child]
+            frames.setdefault(t.name, Frame(t.name, self.group[t.child], p, R, "joint"))
+        model = ImportedModel(name=self.tree.root.get("name") or os.path.splitext(os.path.basename(source))[0],
+                              source=source, ground=self.root, bodies=list(dict.fromkeys(self.group.values())),
+                              joints=[], frames=frames, motor_order=motors, notes=self.notes, format="URDF")
+        model.closures = self._closures(joints, links, gaps)
+        model.joints = list(joints.values())
+        if self.spec is not None and self.spec.ignored:
+            self.notes.append(f"{self.spec.file}: keys not read: {', '.join(self.spec.ignored)}")
+        if self.spec is not None and self.spec.defaulted:
+            self.notes.append(f"{self.spec.file}: {self.spec.defaulted} loop(s) without a type taken as 6d")
+        clean(model)
+        return model
+
