@@ -251,8 +251,10 @@ class _Builder:
             if lo is None or hi is None or hi <= lo:
                 continue  # missing or zero-length: no limit (what Onshape exports write)
             lo, hi = lo - float(q[k]), hi - float(q[k])
-            if not lo <= 0.0 <= hi:
-                self.notes.append(f"joint {t.name!r}: its URDF limits leave out its rest value: widened to include it")
+            if not lo < 0.0 < hi:  # a bound at (or past) rest would stop every path from rest
+                self.notes.append(f"joint {t.name!r}: its URDF limits [{lo:.4g}, {hi:.4g}] (from rest) do not hold its "
+                                  "rest value inside: left out")
+                continue
             if j.motor:
                 j.motor_range = (min(lo, 0.0), max(hi, 0.0))
             else:
