@@ -5,11 +5,12 @@ For a mechanism whose end-effector variables have no range yet (`linkopt import`
 B(h) = [b₀ − h, b₀ + h]. A target is *reached* as ``check`` reaches it: its IK sample (eq. 4,
 `linkopt.analysis.ik_sample` with the design's thresholds α−, α+, from rest) meets it,
 ½‖C_BK‖² ≤ `REACH_TOL`, within the motors' ranges and the joints' limits, f_sing kept below α−
-by the barrier. Two searches, each a bisection of at most ``steps`` halvings:
+by the barrier. Two searches, each starting at 2^-steps of its largest value, doubling while
+reached, then halving the bracket ``steps`` times:
 
-1. per variable i, the largest h_i ∈ (0, h_max,i] with both b₀ ± h_i e_i reached (h_max: the
+1. per variable i, the largest h_i ∈ [2^-steps h_max,i, h_max,i] with both b₀ ± h_i e_i reached (h_max: the
    reference length for a coordinate; 85° for a pitch, 170° for a roll, a yaw or a joint angle);
-2. then the largest t ∈ (0, 1] with every corner and every face centre of B(t h) reached
+2. then the largest t ∈ [2^-steps, 1] with every corner and every face centre of B(t h) reached
    (2^d + 2d targets).
 
 Every level tried is a set of IK samples from rest; the search stops at ``seconds`` (the last box
@@ -87,11 +88,22 @@ class _Search:
         return True
 
     def bisect(self, ok, hi: float, steps: int) -> tuple[float, bool]:
-        """The largest x in (0, hi] with ok(x) found by halving: (x, finished within the time)."""
-        if ok(hi):
-            return hi, True
-        lo = 0.0
-        for _ in range(steps):
+        """The largest x in (0, hi] with ok(x): from hi / 2^steps, doubled while ok, then halving the
+        bracket (small steps first: they are quick, so a cut-short search still has a box):
+        (x, finished within the time)."""
+        x = hi / 2 ** steps
+        if not ok(x):
+            return 0.0, True
+        lo = x
+        while lo < hi:
+            if self.late():
+                return lo, False
+            x = min(2 * lo, hi)
+            if not ok(x):
+                hi = x
+                break
+            lo = x
+        for _ in range(steps if lo < hi else 0):
             if self.late():
                 return lo, False
             mid = 0.5 * (lo + hi)
