@@ -143,13 +143,31 @@ def test_loops_open_at_zero_joint_values_are_assembled_and_the_gap_reported(tmp_
     assert mobility(res.mechanism).dof == 2
 
 
-def test_mjcf_connect_apart_at_qpos0_is_refused_with_the_distance(tmp_path):
+def test_mjcf_not_assembled_at_qpos0_is_assembled_like_its_urdf_twin(tmp_path):
+    """One engine for both readers: the five-bar with its right rod's tip 5 mm longer, as MJCF (the site
+    connect 5 mm apart at qpos0) and as URDF (the closure frames apart at zero), assembled to one mechanism."""
     xml = tmp_path / "fb.xml"
     xml.write_text((MODELS / "five_bar.xml").read_text().replace('<site name="tip_r" pos="0.04 0.04 0"/>',
                                                                  '<site name="tip_r" pos="0.04 0.045 0"/>'))
-    res = runner.invoke(app, ["import", str(xml), "--ee", "tip:x,y", "-o", str(tmp_path / "o.yaml")])
-    assert res.exit_code == 2 and "connect 'tip': its anchors are 5 mm apart at qpos0" in res.output
-    assert len(res.output.strip().splitlines()) == 1
+    urdf = _five_bar_urdf(tmp_path)
+    urdf.write_text(urdf.read_text().replace('<origin xyz="0.04 0.04 0"/>\n    <parent link="rod_r"/>',
+                                             '<origin xyz="0.04 0.045 0"/>\n    <parent link="rod_r"/>'))
+    a = import_mechanism(xml, ["tip:x,y"], box="x=-10..10,y=90..110")
+    b = import_mechanism(urdf, ["tip_l:x,y"], box="x=-10..10,y=90..110")
+    note = next(n for n in a.model.notes if "qpos0 does not close its loops" in n)
+    assert "connect 'tip' 5 mm apart" in note and "the motors kept at qpos0" in note
+    assert "5 mm apart" in next(n for n in b.model.notes if "do not close its loops" in n)
+    assert mobility(a.mechanism).dof == 2 and a.changes == []
+    L = b.mechanism.reference_length
+    for j in b.mechanism.joints:  # the same rest pose: every joint where its twin is
+        twin = next(k for k in a.mechanism.joints if {a.mechanism.body_name(k.body_a), a.mechanism.body_name(k.body_b)}
+                    == {b.mechanism.body_name(j.body_a), b.mechanism.body_name(j.body_b)})
+        assert np.abs(twin.at - j.at).max() < 1e-9 * L
+    assert _fk_error(b.mechanism, a.mechanism, n=6) < 1e-9
+    m = mujoco.MjModel.from_xml_string(mjcf_document(a.mechanism)[0])  # the export closes at qpos = 0
+    d = mujoco.MjData(m)
+    mujoco.mj_fwdPosition(m, d)
+    assert np.abs(d.efc_pos[d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY]).max() < 1e-9 * L
 
 
 def test_mjcf_five_bar_and_mujoco_settles_on_linkopts_poses(tmp_path):
@@ -178,12 +196,16 @@ def test_cli_ee_frame_alone_chooses_the_variables_and_proposes_a_box(tmp_path):
     out = tmp_path / "fb.linkopt.yaml"
     res = runner.invoke(app, ["import", str(urdf), "--ee", "tip_l", "-o", str(out)])
     assert res.exit_code == 0, res.output
-    assert "y, x, chosen for 2 motors" in res.output and "target box (proposed" in res.output
+    assert "y, x, chosen for 2 motors" in res.output and "proposed by IK samples from rest" in res.output
+    assert "Reach from rest: y: below" in res.output and "(singularity barrier)" in res.output
     assert "degrees of freedom at rest: 2 with the motors free (2 motors), 0 with them locked" in res.output
     mech = load_mechanism(out)
     assert [v.name for v in mech.end_effector] == ["y", "x"]
-    for v in mech.end_effector:  # centred at rest (x = 0, y = 100 mm), not empty
-        assert v.range[0] < v.range[1] and abs(sum(v.range) / 2 - (0.1 if v.name == "y" else 0.0)) < 1e-6
+    for v in mech.end_effector:  # around rest (x = 0, y = 100 mm), not empty
+        rest = 0.1 if v.name == "y" else 0.0
+        assert v.range[0] < rest < v.range[1] and v.range[1] - v.range[0] > 0.005
+    x = next(v for v in mech.end_effector if v.name == "x")
+    assert abs(x.range[0] + x.range[1]) < 1e-6  # the five-bar is symmetric in x: so is its box
     info = runner.invoke(app, ["info", str(out)])
     assert "2 with the motors free, 0 with them locked" in info.output
     again = runner.invoke(app, ["import", str(urdf), "--ee", "tip_l", "-o", str(out)])

@@ -8,7 +8,7 @@ from typing import List, Optional
 import typer
 from rich.markup import escape
 
-from ..io import find_closures_file, import_mechanism, info_report, resolve_config
+from ..io import box_sentence, find_closures_file, import_mechanism, info_report, resolve_config
 from .app import _guard, app, flag_error
 from .outputs import check_output, write_output
 from .render import out
@@ -25,7 +25,7 @@ def import_(
     box: Optional[str] = typer.Option(None, "--box", help="Target ranges in mm and deg, x=-10..10,y=...: default, the largest box centred at rest that check reaches."),
     design: Optional[str] = typer.Option(None, "--design", help="JOINT,...: joints whose locations the optimizer may move (default: none)."),
     closures: Optional[Path] = typer.Option(None, "--closures", help="The URDF's loop-closure file (closed_loop, type, name_mot), if not beside it."),
-    box_seconds: float = typer.Option(60.0, "--box-seconds", min=1.0, help="Time limit of the proposed box's search (s)."),
+    box_seconds: float = typer.Option(30.0, "--box-seconds", min=1.0, help="Time limit of the proposed box's search (s)."),
     force: bool = typer.Option(False, "--force", help="Overwrite the output file if it exists."),
 ):
     """Import a closed-loop robot: a URDF with its loop closures (the extended-URDF convention for parallel
@@ -35,7 +35,7 @@ def import_(
     relaxed, a joint that turns with no motor to drive it is tightened; each change is printed and
     written beside the joint). Then `linkopt info`, `check` or `export --mjcf` the file. Exit 0, or 2
     for bad input (a missing file, malformed XML, an unknown frame, a floating joint: one line, with
-    file:line where known); MJCF needs MuJoCo (pip install "linkopt[mujoco]").
+    file:line where known); MJCF needs MuJoCo (pip install "linkopt\\[mujoco]").
     """
     if not ee:
         raise flag_error("name the end effector: --ee FRAME (variables chosen for you), --ee FRAME:x,y,z "
@@ -67,10 +67,8 @@ def import_(
     u = mech.units
     ranges = ", ".join(f"{v.name} {v.range[0] * s:.6g}..{v.range[1] * s:.6g} {u.length if v.is_length else u.angle}"
                        for v, s in zip(mech.end_effector, mech.ee_scales()))
-    how = "given" if res.box is None else (f"proposed: the largest centred at rest whose corners and face centres "
-                                          f"check reaches ({res.box.samples} IK samples, {res.box.seconds:.1f} s"
-                                          f"{'' if res.box.complete else ', cut short'})")
-    out.print(f"  target box ({how}): {escape(ranges)}", highlight=False, soft_wrap=True)
+    how = "given" if res.box is None else box_sentence(mech, res.box)
+    out.print(f"  target box: {escape(ranges)}; {escape(how)}", highlight=False, soft_wrap=True)
     dof = info_report(mech, resolve_config(mech))["dof"]
     out.print(f"  degrees of freedom at rest: {dof['motors_free']} with the motors free ({mech.n_motors} motors), "
               f"{dof['motors_locked']} with them locked", highlight=False)

@@ -18,6 +18,7 @@ from .closures_yaml import (
 )
 from .import_mechanism import (
     ImportResult,
+    box_sentence,
     import_mechanism,
 )
 from .mjcf import (
@@ -85,6 +86,7 @@ __all__ = [
     "write_table",
     "find_closures_file",
     "ImportResult",
+    "box_sentence",
     "import_mechanism",
     "mjcf_document",
     "spanning_tree",

@@ -7,10 +7,12 @@ a YAML mapping beside ``robot.urdf``, usually ``robot.yaml``::
     type: ['6d', '3d']                                      # per loop: a weld, or a point contact
     name_mot: [mot1, mot2]                                  # the actuated joints, in order
     joint_name: [spherical_free1]                           # optional: URDF joints whose type changes
-    joint_type: [SPHERICAL]                                 #   SPHERICAL, CARDAN (x then y) or FIXED
+    joint_type: [SPHERICAL]                                 #   SPHERICAL, UJOINT_XY (CARDAN), ..., FIXED
 
 Frames are link or joint names of the URDF. A loop without a type is ``6d`` (what Pinocchio's
-loader assumes); types are case-insensitive (``3D``). Every other key is kept out and listed in a
+loader assumes); types are case-insensitive (``3D``). ``name_mot`` may be a single string (the
+convention's first files); `linkopt.io.urdf_import` reads an entry that names no joint as the
+joints whose name contains it, as the convention's loader does. Every other key is kept out and listed in a
 note. `read_closures` checks the shapes and returns a `ClosureSpec` whose entries carry their
 lines, so that a name the URDF lacks is reported at its line.
 """
@@ -28,7 +30,8 @@ __all__ = ["ClosureSpec", "Named", "read_closures", "find_closures_file", "CLOSU
 
 CLOSURE_KEYS = ("closed_loop", "type", "name_mot", "joint_name", "joint_type")
 _TYPES = ("3d", "6d")
-_JOINT_TYPES = ("SPHERICAL", "CARDAN", "FIXED")
+#: a universal joint UJOINT_AB turns about its frame's axis A, then about B (CARDAN: UJOINT_XY)
+_JOINT_TYPES = ("SPHERICAL", "CARDAN", "FIXED") + tuple(f"UJOINT_{a}{b}" for a in "XYZ" for b in "XYZ" if a != b)
 
 
 @dataclass(frozen=True)
@@ -70,6 +73,8 @@ def _names(spec: ClosureSpec, doc, key: str) -> list[Named]:
     line = doc.key_lines.get(key)
     if v is None:
         return []
+    if isinstance(v, str) and key == "name_mot":  # name_mot: mot (the joints named ...mot...)
+        return [Named(v, line)] if v else []
     if not isinstance(v, list):
         raise spec.error(f"{key}: expected a list of names, got {describe(v)}", line)
     out = []

@@ -36,7 +36,7 @@ from .reader import parse_mechanism
 from .urdf_import import read_urdf
 from .writer import dump_mechanism
 
-__all__ = ["ImportResult", "import_mechanism", "read_description", "parse_box"]
+__all__ = ["ImportResult", "import_mechanism", "read_description", "parse_box", "box_sentence"]
 
 
 @dataclass
@@ -107,7 +107,7 @@ def _design(mech: Mechanism, joints: list[str]) -> tuple[DesignParameter, ...]:
 
 
 def import_mechanism(path, ee: list[str], *, box: str | None = None, design: list[str] = (),
-                     closures=None, box_seconds: float = 60.0) -> ImportResult:
+                     closures=None, box_seconds: float = 30.0) -> ImportResult:
     """Import a description (module docstring). Bad input is a `MechanismError` (a `ParameterError`
     names ``ee``, ``box``, ``design`` or ``closures``)."""
     specs = parse_ee_specs(list(ee))
@@ -126,11 +126,11 @@ def import_mechanism(path, ee: list[str], *, box: str | None = None, design: lis
         ranges = [(given[v.name][0] / s, given[v.name][1] / s) for v, s in zip(mech.end_effector, scales)]
     else:
         proposal = propose_box(mech, resolve_config(mech), seconds=box_seconds)
-        flat = [v.name for v, h in zip(mech.end_effector, proposal.upper - proposal.lower) if not h > 0]
+        flat = [v.name for v, lo, hi in zip(mech.end_effector, proposal.lower, proposal.upper) if not hi > lo]
         if flat:
             raise MechanismError(f"no target box to propose: check reaches no target away from rest along "
-                                 f"{', '.join(flat)} (the rest pose is at a singularity or a limit for it); "
-                                 "choose other variables (--ee FRAME:...) or give --box", file=model.source)
+                                 f"{', '.join(flat)} ({_stops(mech, proposal, flat)}); choose other variables "
+                                 "(--ee FRAME:...) or give --box", file=model.source)
         ranges = _rounded(proposal, scales)
     mech = to_mechanism(model, choice, ranges)
     n_loops = len(model.closures)
@@ -150,15 +150,45 @@ def import_mechanism(path, ee: list[str], *, box: str | None = None, design: lis
 
 
 def _rounded(p: BoxProposal, scales: np.ndarray) -> list[tuple[float, float]]:
-    """The proposed box, its half-widths rounded down to 3 significant digits in file units (SI out)."""
+    """The proposed box, each side's reach from rest rounded down to 3 significant digits in file
+    units (SI out)."""
+    def down(h):
+        if not h > 0:
+            return 0.0
+        digits = 2 - int(np.floor(np.log10(h)))
+        return float(np.floor(h * 10 ** digits) / 10 ** digits)
+
+    return [(b0 - down((b0 - lo) * s) / s, b0 + down((hi - b0) * s) / s)
+            for b0, lo, hi, s in zip(p.rest, p.lower, p.upper, scales)]
+
+
+def _stops(mech: Mechanism, p: BoxProposal, names=None) -> str:
+    """Per variable, how far each side reaches from rest and what stopped it, in file units."""
+    u = mech.units
     out = []
-    for b0, h, s in zip(p.rest, p.upper - p.rest, scales):
-        hf = float(h * s)
-        if hf > 0:
-            digits = 2 - int(np.floor(np.log10(hf)))
-            hf = np.floor(hf * 10 ** digits) / 10 ** digits
-        out.append((b0 - hf / s, b0 + hf / s))
-    return out
+    for i, (v, s) in enumerate(zip(mech.end_effector, mech.ee_scales())):
+        if names is not None and v.name not in names:
+            continue
+        unit = u.length if v.is_length else u.angle
+        sides = [f"{w} {h * s:.3g} {unit} ({BoxProposal.why(stop)})" for w, h, stop in
+                 zip(("below", "above"), (p.below[i], p.above[i]), p.stops[i])]
+        out.append(f"{v.name}: " + ", ".join(sides))
+    return "; ".join(out)
+
+
+def box_sentence(mech: Mechanism, p: BoxProposal) -> str:
+    """How the proposed box was found, and where the rest pose is near a singularity, in one sentence."""
+    text = (f"proposed by IK samples from rest as check takes them (the singularity barrier at alpha-, the motor "
+            f"ranges, the joint limits): each variable's reach below and above rest (what stopped it: the "
+            f"singularity barrier, a motor range, a joint limit, the workspace edge, or the search limit of L/2, "
+            f"60 deg pitch, 90 deg other angles), then the largest common scale ({p.scale:.3g}) at which every "
+            f"corner and face centre of the box is reached; {p.samples} samples, {p.seconds:.1f} s"
+            f"{'' if p.complete else ', cut short by the time limit'}. Reach from rest: {_stops(mech, p)}")
+    if p.near_singular:
+        names = ", ".join(f"{mech.end_effector[i].name} {side}" for i, side in p.near_singular)
+        text += (f". The rest pose is near a singularity ({names}: that side reaches under an eighth of the "
+                 "other), so the box leans away from it")
+    return text
 
 
 def _text(model: ImportedModel, mech: Mechanism, changes, ee_lines, proposal) -> str:
@@ -176,10 +206,7 @@ def _text(model: ImportedModel, mech: Mechanism, changes, ee_lines, proposal) ->
     if proposal is None:
         head.append("target box: given with --box")
     else:
-        head.append(f"target box: proposed, the largest centred at rest whose corners and face centres check "
-                    f"reaches (IK samples from rest within alpha-, bisection: {proposal.samples} samples, "
-                    f"{proposal.seconds:.1f} s{'' if proposal.complete else ', cut short by the time limit'}); "
-                    "edit the ranges to the box your robot must serve")
+        head.append(f"target box: {box_sentence(mech, proposal)}; edit the ranges to the box your robot must serve")
     if mech.config:
         head.append("config: 2 targets per variable (2^d), so that check takes minutes for this many motors")
     out = dump_mechanism(mech, "\n".join(head))

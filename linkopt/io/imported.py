@@ -50,6 +50,7 @@ JOINT_TYPES: dict[tuple[str, str], str | None] = {
     ("closure", "6d"): "fixed",  # the two frames coincide: a weld
     ("closure-yaml", "SPHERICAL"): "spherical",  # joint_type: a URDF joint made a ball joint
     ("closure-yaml", "CARDAN"): "universal",  # ... two hinges about its frame's x then y
+    **{("closure-yaml", f"UJOINT_{a}{b}"): "universal" for a in "XYZ" for b in "XYZ" if a != b},  # A then B
     ("closure-yaml", "FIXED"): "fixed",
     ("mjcf", "hinge"): "revolute",
     ("mjcf", "slide"): "prismatic",

@@ -2,8 +2,10 @@
 
 MuJoCo (an optional extra, ``pip install "linkopt[mujoco]"``) parses and compiles the file
 (`mujoco.MjSpec.from_file`, then ``compile``), so defaults, frames, orientations and includes mean
-what they mean to MuJoCo. The rest pose is ``qpos0``: the bodies' world poses there
-(``mj_kinematics``) give every joint's location (``xanchor``) and axis (``xaxis``).
+what they mean to MuJoCo. The rest pose is ``qpos0`` if every connect and weld holds there, else
+the pose `linkopt.io.mjcf_assembly` assembles from it (the URDF reader's engine, with a note of the
+joints it moved); the bodies' world poses there (``mj_kinematics``) give every joint's location
+(``xanchor``) and axis (``xaxis``).
 
 * Bodies: a body without joints is welded to its parent (MuJoCo's ``body_weldid``) and merged into
   it; the world body is the ground (named ``ground`` unless a body has that name).
@@ -17,10 +19,10 @@ what they mean to MuJoCo. The rest pose is ``qpos0``: the bodies' world poses th
   bodies: a revolute joint on the line through them; three or more: fixed), ``weld`` → fixed, or,
   when one side is a childless body ``NAME_closure`` carrying joints (``linkopt export``'s closure
   bodies), those joints between its parent and the other side. The distance between a connect's two anchors at
-  ``qpos0`` is measured: beyond 1e-6 of the size the model is refused, naming it (linkopt's rest pose
-  must be assembled). Other equalities (joint, tendon) are left out, with a note.
+  ``qpos0`` is kept with the closure (`Closure.gap`). Other equalities (joint, tendon) are left out,
+  with a note.
 * Motors: actuators on a joint, in their order, named as the joint; range: a ``position``
-  actuator's ``ctrlrange`` / gear, else the joint's ``range``, from ``qpos0``. Passive joints' ranges
+  actuator's ``ctrlrange`` / gear, else the joint's ``range``, from the rest pose. Passive joints' ranges
   are joint limits (a ball joint's range is left out: linkopt's cone is the tilt of an axis).
 * Frames for ``--ee``: sites and bodies.
 """
@@ -33,6 +35,7 @@ import numpy as np
 
 from ..errors import MechanismError
 from .imported import JOINT_TYPES, Closure, Frame, ImportedModel, ImportJoint, clean, limit
+from .mjcf_assembly import assembled_qpos
 from .xml_source import read_xml
 
 __all__ = ["read_mjcf", "MUJOCO_MISSING"]
@@ -71,6 +74,12 @@ class _Reader:
         self.mj, self.m, self.d = _compiled(path)
         self.lines = _lines(path)
         self.notes: list[str] = []
+        self.gap0 = {e: self.gap(e) for e in range(self.m.neq)}  # connects' anchor distances at qpos0
+        self.qrest, note = assembled_qpos(self.mj, self.m, path, self.lines)
+        if note is not None:
+            self.notes.append(note)
+            self.d.qpos[:] = self.qrest
+            self.mj.mj_kinematics(self.m, self.d)
         m = self.m
         names = [m.body(i).name or f"body{i}" for i in range(m.nbody)]
         self.ground = "ground" if "ground" not in names[1:] else "world"
@@ -166,7 +175,7 @@ class _Reader:
         lims = []
         for angle, k in enumerate(ids):
             if m.jnt_limited[k] and m.jnt_type[k] in (2, 3):
-                q0 = float(m.qpos0[m.jnt_qposadr[k]])
+                q0 = float(self.qrest[m.jnt_qposadr[k]])
                 lim = limit(0 if jtype in ("revolute", "prismatic") else angle, m.jnt_range[k][0] - q0,
                             m.jnt_range[k][1] - q0, m.jnt_type[k] == 2)
                 if lim is not None and jtype in ("revolute", "prismatic", "universal"):
@@ -187,7 +196,13 @@ class _Reader:
         local = m.eq_data[e][0:3] if side == 0 else m.eq_data[e][3:6]
         return obj, d.xpos[obj] + d.xmat[obj].reshape(3, 3) @ local
 
-    def closures(self, L: float) -> list[Closure]:
+    def gap(self, e: int) -> float:
+        """The distance between a connect's anchors in the current pose (0 for another equality)."""
+        if int(self.m.eq_type[e]) != int(self.mj.mjtEq.mjEQ_CONNECT):
+            return 0.0
+        return float(np.linalg.norm(self._anchor(e, 0)[1] - self._anchor(e, 1)[1]))
+
+    def closures(self) -> list[Closure]:
         m, mj = self.m, self.mj
         connects: dict[tuple, list] = {}
         out = []
@@ -199,12 +214,7 @@ class _Reader:
             kind = int(m.eq_type[e])
             if kind == int(mj.mjtEq.mjEQ_CONNECT):
                 (b1, p1), (b2, p2) = self._anchor(e, 0), self._anchor(e, 1)
-                gap = float(np.linalg.norm(p1 - p2))
-                if gap > 1e-6 * L:
-                    raise MechanismError(f"connect {name!r}: its anchors are {gap * 1e3:.4g} mm apart at qpos0; "
-                                         "linkopt's rest pose must be assembled: set the joints' ref (or qpos0) to a "
-                                         "pose where every loop closes", file=self.path,
-                                         line=self.lines.get(("connect", name)))
+                gap = self.gap0[e]
                 key = (self.group[b1], self.group[b2])
                 connects.setdefault(key, []).append((name, p1, gap))
             elif kind == int(mj.mjtEq.mjEQ_WELD):
@@ -271,7 +281,7 @@ class _Reader:
                 self.notes.append(f"actuator {m.actuator(k).name!r} drives joint {m.joint(jid).name!r}, which "
                                   "linkopt cannot drive (only hinges and slides of their own): left out")
                 continue
-            q0 = float(m.qpos0[m.jnt_qposadr[jid]])
+            q0 = float(self.qrest[m.jnt_qposadr[jid]])
             position = int(m.actuator_biastype[k]) == 1 and m.actuator_biasprm[k][1] != 0
             rng = None
             if position and m.actuator_ctrllimited[k]:
@@ -308,8 +318,7 @@ def read_mjcf(path: str | os.PathLike) -> ImportedModel:
     for b in range(1, m.nbody):
         if m.body_jntnum[b] and b not in r.absorbed and not any(j == b for j in r.absorbed.values()):
             r.body_joints(b)
-    size = max([float(np.linalg.norm(j.at)) for j in r.joints] + [1e-3])
-    closures = r.closures(size)
+    closures = r.closures()
     motors = r.motors()
     bodies = [r.ground] + list(dict.fromkeys(r.gname(b) for b in range(1, m.nbody) if r.group[b] != 0))
     bodies = [b for b in bodies if b == r.ground or any(b in (j.a, j.b) for j in r.joints)]

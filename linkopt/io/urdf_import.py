@@ -17,8 +17,8 @@ Loop closures (`linkopt.io.closures_yaml`): each pair of frames (a link's origin
 is its child link's origin) becomes a joint between the two frames' bodies at frame A's origin: ``3d``
 a spherical joint, ``6d`` a fixed one (its repair, when it over-constrains, is `loop_repair`'s). The
 distance between the two origins at rest is measured; ``joint_name``/``joint_type`` change a URDF
-joint into a spherical joint (SPHERICAL), a universal joint about its frame's x then y (CARDAN) or a
-fixed one (FIXED). ``name_mot`` are the motors; without a closure file every movable joint is a motor
+joint into a spherical joint (SPHERICAL), a universal joint about its frame's axis A then B
+(UJOINT_AB, e.g. UJOINT_ZY; CARDAN is UJOINT_XY) or a fixed one (FIXED). ``name_mot`` are the motors; without a closure file every movable joint is a motor
 (a serial robot).
 """
 
@@ -36,7 +36,7 @@ from ..model import axis_angle_matrix
 from .assembly import assemble
 from .closures_yaml import ClosureSpec, find_closures_file, read_closures
 from .imported import JOINT_TYPES, Closure, Frame, ImportedModel, ImportJoint, clean, limit
-from .urdf_parse import UrdfFile, did_you_mean, number_attribute, rotation_vector, rpy_matrix, vector_attribute
+from .urdf_parse import UrdfFile, did_you_mean, number_attribute, rpy_matrix, vector_attribute
 from .xml_source import read_xml
 
 __all__ = ["read_urdf"]
@@ -71,8 +71,8 @@ class _TreeJoint:
             return axis_angle_matrix(self.axis, float(q[0])), np.zeros(3)
         if self.kind == "prismatic":
             return np.eye(3), self.axis * float(q[0])
-        if self.kind == "universal":
-            return axis_angle_matrix(np.eye(3)[0], float(q[0])) @ axis_angle_matrix(np.eye(3)[1], float(q[1])), \
+        if self.kind == "universal":  # axis (2, 3): about the first, then the (turned) second
+            return axis_angle_matrix(self.axis[0], float(q[0])) @ axis_angle_matrix(self.axis[1], float(q[1])), \
                 np.zeros(3)
         if self.kind == "spherical":
             n = float(np.linalg.norm(q))
@@ -86,8 +86,8 @@ _DIMS = {"revolute": 1, "prismatic": 1, "universal": 2, "spherical": 3, "fixed":
 class _Builder:
     def __init__(self, urdf: UrdfFile, spec: ClosureSpec | None):
         self.urdf, self.spec, self.tree = urdf, spec, urdf.tree
-        self.notes: list[str] = []
-        self.changed = {}  # joint name -> (type, SPHERICAL | CARDAN | FIXED)
+        self.notes: list[str] = list(urdf.notes)
+        self.changed = {}  # joint name -> (type, SPHERICAL | CARDAN | UJOINT_AB | FIXED)
         for n, t in (spec.joint_types if spec else []):
             if n.name not in urdf.joints:
                 self.notes.append(f"{spec.file}:{n.line}: joint_name {n.name!r} is not a joint of the URDF: ignored")
@@ -115,6 +115,9 @@ class _Builder:
             if n < 1e-12:
                 raise tree.error(f"joint {jname!r}: its axis is zero; give a direction", el.find("axis"))
             axis = axis / n
+        if kind == "universal":
+            pair = "XY" if self.changed[jname][1] == "CARDAN" else self.changed[jname][1][-2:]
+            axis = np.eye(3)[["XYZ".index(c) for c in pair]]
         return _TreeJoint(jname, el.find("parent").get("link"), el.find("child").get("link"), rpy_matrix(rpy), xyz,
                           kind, axis, _DIMS[kind], el)
 
@@ -142,14 +145,8 @@ class _Builder:
         raise self.spec.error(f"closed_loop: unknown frame {n.name!r}: not a link or joint of the URDF"
                               f"{did_you_mean(n.name, names)}", n.line)
 
-    def _assemble(self, motors: list[str]) -> np.ndarray:
-        """Joint values at which the loops close (`linkopt.io.assembly`); notes what it moved."""
-        loops = self.spec.loops if self.spec else []
-        n = int(self.offset[-1])
-        if not loops or n == 0:
-            return np.zeros(n)
-        L = max(1e-3, max(float(np.linalg.norm(p)) for _, p in self.frames(np.zeros(n)).values()))
-
+    def _residual(self, loops, L: float):
+        """r(q) of the loops (`linkopt.io.assembly`): origins' offset / L; a 6d pair's (R_A − R_B)/√2."""
         def residual(q):
             links = self.frames(q)
             r = []
@@ -157,40 +154,49 @@ class _Builder:
                 fa, fb = self._frame(na, links), self._frame(nb, links)
                 r.append((fa.position - fb.position) / L)
                 if kind == "6d":
-                    r.append(rotation_vector(fa.rotation.T @ fb.rotation))
+                    r.append((fa.rotation - fb.rotation).ravel() / math.sqrt(2.0))
             return np.concatenate(r)
+        return residual
 
-        r0 = residual(np.zeros(n))
-        if np.max(np.abs(r0)) <= 1e-10:
+    def _assemble(self, motors: list[str]) -> np.ndarray:
+        """Joint values at which the loops close (`linkopt.io.assembly`); notes what it moved."""
+        loops = self.spec.loops if self.spec else []
+        n = int(self.offset[-1])
+        if not loops or n == 0:
             return np.zeros(n)
-        asm = None
-        for motor_weight in (0.0, 0.01):  # the motors kept at their zero if the passive joints close the loops
-            w = np.concatenate([np.full(t.dims, motor_weight if t.name in motors else 1.0) for t in self.tjoints])
-            asm = assemble(residual, n, w, tol=1e-12)
-            if asm.success:
-                break
+        L = max(1e-3, max(float(np.linalg.norm(p)) for _, p in self.frames(np.zeros(n)).values()))
+        residual = self._residual(loops, L)
+        mask = np.concatenate([np.full(t.dims, t.name in motors) for t in self.tjoints])
+        spread = np.concatenate([np.full(t.dims, 0.25 * L if t.kind == "prismatic" else np.pi) for t in self.tjoints])
+        asm = assemble(residual, n, mask, tol=1e-12, spread=np.where(mask, 0.0, spread))
         if not asm.success:
-            raise MechanismError(f"the loops do not close: at zero joint values their frames are up to "
-                                 f"{np.max(np.abs(r0)) * L * 1e3:.4g} mm (or the rotation in rad) apart, and no joint "
-                                 f"values nearby bring them together (left: {asm.residual * L * 1e3:.3g}); check "
-                                 "the closure frames in the closure file", file=self.spec.file)
-        moved = sorted(((abs(float(asm.q[k])), t.name) for t, k in zip(self.tjoints, self.offset) if t.dims == 1),
-                       reverse=True)
-        self.notes.append("the URDF's zero joint values do not close its loops (" + ", ".join(
-            f"{na.name}-{nb.name} {self._gap(na, nb)}" for na, nb, _ in loops) + "); assembled by moving the joints "
-            "(least motion, the motors last) in " + f"{asm.iterations} steps: " + ", ".join(
-            f"{name} {math.degrees(v) if self._kind_of(name) == 'revolute' else v * 1e3:.4g}"
-            f"{' deg' if self._kind_of(name) == 'revolute' else ' mm'}" for v, name in moved[:6] if v > 1e-9))
+            gaps = ", ".join(f"{na.name}-{nb.name} {self._gap(na, nb)}" for na, nb, _ in loops)
+            raise MechanismError(f"the loops do not close: at zero joint values their frames are apart ({gaps}), "
+                                 "and no joint values close them all (left: "
+                                 f"{asm.residual * L * 1e3:.3g} mm, or rad x size); check the closure frames and "
+                                 "joint_type (a rod that needs ball joints: SPHERICAL)", file=self.spec.file)
+        if asm.how:
+            moved = []
+            for t, k in zip(self.tjoints, self.offset):
+                v = float(np.linalg.norm(asm.q[k:k + t.dims])) if t.dims else 0.0
+                if v > 1e-9:
+                    moved.append((v if t.kind != "prismatic" else v / L, t.name,
+                                  f"{v * 1e3:.4g} mm" if t.kind == "prismatic" else f"{math.degrees(v):.4g} deg"))
+            moved.sort(reverse=True)
+            who = ("the passive joints (the motors kept at zero)" if asm.how == "passive joints" else
+                   "the joints, motors too (the passive joints alone could not)" if asm.how == "motors too" else
+                   "the joints from a restart (none closed the loops from zero)")
+            self.notes.append("the URDF's zero joint values do not close its loops (" + ", ".join(
+                f"{na.name}-{nb.name} {self._gap(na, nb)}" for na, nb, _ in loops) + f"); assembled by moving {who}, "
+                f"least motion first, in {asm.iterations} steps: " + ", ".join(f"{n} {w}" for _, n, w in moved[:6])
+                + (f" and {len(moved) - 6} more" if len(moved) > 6 else ""))
         return asm.q
 
     def _gap(self, na, nb) -> str:
         links = self.frames(np.zeros(int(self.offset[-1])))
-        d = float(np.linalg.norm(self._frame(na, links).position - self._frame(nb, links).position))
+        fa, fb = self._frame(na, links), self._frame(nb, links)
+        d = float(np.linalg.norm(fa.position - fb.position))
         return f"{d * 1e3:.4g} mm apart"
-
-    def _kind_of(self, name: str) -> str:
-        return next(t.kind for t in self.tjoints if t.name == name)
-
 
     def _joints(self, q: np.ndarray, links: dict) -> dict[str, ImportJoint]:
         """The movable tree joints at the assembled values ``q`` (rest), in world coordinates."""
@@ -204,7 +210,7 @@ class _Builder:
             if t.kind in ("revolute", "prismatic"):
                 axes = (Ro @ t.axis)[None]
             elif t.kind == "universal":
-                axes = np.array([Ro[:, 0], Ro @ axis_angle_matrix(np.eye(3)[0], float(q[k])) @ np.eye(3)[1]])
+                axes = np.array([Ro @ t.axis[0], Ro @ axis_angle_matrix(t.axis[0], float(q[k])) @ t.axis[1]])
             else:
                 axes = np.eye(3)
             raw = t.el.get("type")
@@ -226,15 +232,22 @@ class _Builder:
             return names
         out = []
         for m in spec.motors:
-            if m.name not in self.urdf.joints:
-                raise spec.error(f"name_mot: {m.name!r} is not a joint of the URDF{did_you_mean(m.name, self.urdf.joints)}",
-                                 m.line)
-            j = joints.get(m.name)
-            if j is None or j.type not in ("revolute", "prismatic"):
-                kind = "fixed" if j is None else j.type
-                raise spec.error(f"name_mot: joint {m.name!r} is {kind}; a motor must be a revolute, continuous or "
-                                 "prismatic joint", m.line)
-            out.append(m.name)
+            names = [m.name]
+            if m.name not in self.urdf.joints:  # the convention's loader: the joints whose name contains it
+                names = [n for n, j in joints.items() if m.name in n and j.type in ("revolute", "prismatic")]
+                if not names:
+                    raise spec.error(f"name_mot: {m.name!r} is not a joint of the URDF, nor part of a movable joint's "
+                                     f"name{did_you_mean(m.name, self.urdf.joints)}", m.line)
+                self.notes.append(f"{spec.file}:{m.line}: name_mot {m.name!r} names no joint: taken as the joints whose "
+                                  f"name contains it, as the convention's loader does: {', '.join(names)}")
+            for name in names:
+                j = joints.get(name)
+                if j is None or j.type not in ("revolute", "prismatic"):
+                    kind = "fixed" if j is None else j.type
+                    raise spec.error(f"name_mot: joint {name!r} is {kind}; a motor must be a revolute, continuous or "
+                                     "prismatic joint", m.line)
+                if name not in out:
+                    out.append(name)
         return out
 
     def _limits(self, joints: dict[str, ImportJoint], motors: list[str], q: np.ndarray) -> None:

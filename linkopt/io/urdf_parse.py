@@ -1,8 +1,10 @@
 """Parsing a URDF file (the standard library's XML with line numbers): links, joints, numbers, rotations.
 
-`UrdfFile` checks the structure (a ``<robot>`` of uniquely named links and joints, each joint with
-a known type, a parent and a child link, every link the child of at most one joint) and refuses a
-floating or planar joint at its line; `linkopt.io.urdf_import` builds the mechanism from it.
+`UrdfFile` checks the structure (a ``<robot>`` of named links and uniquely named joints, each joint
+with a known type, a parent and a child link, every link the child of at most one joint) and refuses
+a floating or planar joint at its line. Two slips of CAD exports are read past with a note (the
+published Digit leg has both): a link defined twice is one link, a joint from a link to itself is
+left out; `linkopt.io.urdf_import` builds the mechanism from it.
 """
 
 from __future__ import annotations
@@ -16,8 +18,7 @@ from .imported import JOINT_TYPES
 from .messages import suggest
 from .xml_source import XmlTree
 
-__all__ = ["UrdfFile", "rpy_matrix", "vector_attribute", "number_attribute", "rotation_vector", "rotation_angle",
-           "did_you_mean"]
+__all__ = ["UrdfFile", "rpy_matrix", "vector_attribute", "number_attribute", "did_you_mean"]
 
 
 def rpy_matrix(rpy) -> np.ndarray:
@@ -64,12 +65,15 @@ class UrdfFile:
         if root.tag != "robot":
             raise tree.error(f"not a URDF: the root element is <{root.tag}>, expected <robot>", root)
         self.links: dict[str, ET.Element] = {}
+        self.notes: list[str] = []  # what was read past (a CAD export's slips), one line each
         for el in root.findall("link"):
             name = el.get("name")
             if not name:
                 raise tree.error("<link> without a name", el)
-            if name in self.links:
-                raise tree.error(f"duplicate link {name!r} (also line {tree.line(self.links[name])})", el)
+            if name in self.links:  # an Onshape export names a frame link like its part: one link
+                self.notes.append(f"link {name!r} is defined twice (lines {tree.line(self.links[name])} and "
+                                  f"{tree.line(el)}): read as one link")
+                continue
             self.links[name] = el
         self.joints: dict[str, ET.Element] = {}
         self.parent_of: dict[str, str] = {}  # child link -> joint name
@@ -97,6 +101,9 @@ class UrdfFile:
             if link not in self.links:
                 raise tree.error(f"joint {name!r}: unknown {tag} link {link!r}{did_you_mean(link, self.links)}", sub)
         child = el.find("child").get("link")
+        if child == el.find("parent").get("link"):
+            self.notes.append(f"joint {name!r} (line {tree.line(el)}) joins link {child!r} to itself: left out")
+            return
         if child in self.parent_of:
             raise tree.error(f"link {child!r} is the child of two joints ({self.parent_of[child]!r} and {name!r}); "
                              "a URDF is a tree: give the second as a loop closure in the closure file", el)
@@ -126,25 +133,7 @@ class UrdfFile:
         return root, order, [n for n in self.links if n not in set(order)]
 
 
-def rotation_vector(R: np.ndarray) -> np.ndarray:
-    """The rotation vector of ``R`` (its axis times its angle)."""
-    angle = rotation_angle(R)
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if angle < 1e-9:
-        return 0.5 * w
-    if np.pi - angle < 1e-6:  # near a half turn: the axis from R + I
-        k = int(np.argmax(np.diag(R)))
-        v = (R[:, k] + np.eye(3)[k]) / math.sqrt(max(2.0 * (1.0 + R[k, k]), 1e-300))
-        return angle * v
-    return angle / (2.0 * math.sin(angle)) * w
-
-
 def did_you_mean(word: str, options) -> str:
     """``; did you mean 'x'?`` or nothing."""
     hint = suggest(word, options)
     return f"; did you mean {hint!r}?" if hint else ""
-
-
-def rotation_angle(R: np.ndarray) -> float:
-    """The rotation angle of ``R``."""
-    return float(math.acos(max(-1.0, min(1.0, (np.trace(R) - 1.0) / 2.0))))
