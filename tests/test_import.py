@@ -2,10 +2,12 @@
 
 References: the shipped mechanisms (every example exported to MJCF and imported back: bodies,
 joints, motors and FK at random motor values to 1e-9 of the size); hand-written twins in
-tests/models/ of the five-bar (URDF + closure YAML, MJCF) and of a leg with a knee four-bar
-(knee_leg_linkopt.yaml, and its URDF and MJCF whose 6d closure / weld over-constrains the loop and is
-repaired), compared by FK with the linkopt file they mirror; MuJoCo settling the imported five-bar's
-export on linkopt's poses (the drive of tests/test_export.py).
+tests/models/ of the five-bar (URDF + closure YAML, MJCF), of the Clavel delta with parallelogram
+forearms (URDF + closure YAML with CARDAN/UJOINT_XY/SPHERICAL joint types, MJCF with connects) and of
+a leg with a knee four-bar (knee_leg_linkopt.yaml, and its URDF and MJCF whose 6d closure / weld
+over-constrains the loop and is repaired), compared by FK with the linkopt file they mirror; MuJoCo
+settling the imported five-bar's export, and the hand-written MJCF delta itself, on linkopt's poses
+(the drive of tests/test_export.py); the URDF closure residual's Jacobian against central differences.
 """
 
 from __future__ import annotations
@@ -259,3 +261,83 @@ def test_writer_writes_tiny_numbers_the_loader_reads():
     assert "1.0e-14" in dump_mechanism(tiny)
     assert parse_mechanism(dump_mechanism(tiny)).joints[2].at[2] == pytest.approx(1e-17)
     assert linkopt.load_mechanism  # the public loader reads it as well
+
+
+def _delta_files(tmp_path) -> Path:
+    for f in ("delta.urdf", "delta.yaml", "delta.xml"):
+        shutil.copy(MODELS / f, tmp_path / f)
+    return tmp_path
+
+
+@pytest.mark.parametrize("model", ["delta.urdf", "delta.xml"])
+def test_hand_written_delta_with_parallelogram_forearms_matches_the_shipped_one(tmp_path, model):
+    """The Clavel delta written by hand as URDF + closure YAML (CARDAN and UJOINT_XY universal joints, one as two
+    revolute joints on a cross link, the platform on a SPHERICAL joint, five 3d balls) and as MJCF (two hinges per
+    elbow, connect balls): no repair needed, DOF 3, the shipped delta's FK, and MuJoCo's own model settles where
+    linkopt puts it."""
+    res = import_mechanism(_delta_files(tmp_path) / model, ["tool:x,y,z"], box="x=-20..20,y=-20..20,z=-150..-115")
+    mech, ref = res.mechanism, load_mechanism(ROOT / "mechanisms" / "delta.yaml")
+    assert res.changes == [] and mobility(mech).dof == 3 and mobility(mech).uncontrolled == 0
+    assert [m.name for m in mech.motors] == ["motor_a", "motor_b", "motor_c"]
+    assert np.allclose([m.range for m in mech.motors], [(-np.pi / 2, np.pi / 2)] * 3)
+    assert not any("do not close" in n or "qpos0 does not" in n for n in res.model.notes)  # 1e-11 m is rounding
+    types = {j.name: j.type for j in mech.joints}
+    assert types["elbow_a1"] == types["elbow_b2"] == "universal" and types["ball_a1"] == "spherical"
+    assert _fk_error(ref, mech, n=6) < 1e-9
+    if model != "delta.xml":
+        return
+    m = mujoco.MjModel.from_xml_path(str(tmp_path / model))  # the user's own model, not linkopt's export
+    d = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d)
+    rest = {b: d.xpos[m.body(b).id].copy() for b in mech.bodies}
+    for target in ([10.0, -5.0, -140.0], [-15.0, 12.0, -125.0]):
+        bk = solve_backward_path(mech, np.array(target) * 1e-3, rest_state(mech))
+        assert bk.success
+        mujoco.mj_resetData(m, d)
+        from test_export import _settle
+
+        _settle(m, d, np.zeros(3), motor_values(mech, bk.x))
+        R = bk.x.rotations()
+        for i, body in enumerate(mech.bodies):
+            want = bk.x.positions[i] + R[i] @ rest[body]
+            assert np.abs(d.xpos[m.body(body).id] - want).max() < 1e-6 * mech.reference_length, body
+
+
+def test_urdf_closure_residual_jacobian_matches_central_differences():
+    """∂r/∂q of urdf_tree.Tree.residual (revolute, universal, spherical, prismatic joints; 3d and 6d pairs)."""
+    from linkopt.io.closures_yaml import ClosureSpec, read_closures
+    from linkopt.io.urdf_import import _Builder
+    from linkopt.io.urdf_parse import UrdfFile
+    from linkopt.io.xml_source import parse_xml, read_xml
+
+    b = _Builder(UrdfFile(read_xml(MODELS / "delta.urdf")), read_closures(MODELS / "delta.yaml"))
+    text = (MODELS / "five_bar.urdf").read_text().replace('<joint name="elbow_r" type="revolute">',
+                                                          '<joint name="elbow_r" type="prismatic">')
+    k = _Builder(UrdfFile(parse_xml(text)), ClosureSpec("none"))
+    rng = np.random.default_rng(3)
+    for builder, pairs in ((b, [(a.name, c.name, kind) for a, c, kind in b.spec.loops] + [("rod_b1", "platform", "6d")]),
+                           (k, [("tip_l", "tip_r", "6d")])):
+        res = builder.kin.residual(pairs, 0.2)
+        for _ in range(3):
+            q = rng.uniform(-1.5, 1.5, builder.kin.n)
+            r, J = res(q, True)
+            num = np.array([(res(q + h) - res(q - h)) / 2e-6 for h in np.eye(builder.kin.n) * 1e-6]).T
+            assert np.abs(J - num).max() < 1e-7 * max(1.0, np.abs(J).max())
+
+
+def test_proposed_box_of_a_rest_pose_near_a_singularity_leans_away_and_says_so(tmp_path):
+    """The five-bar's shipped pose moved to 1 mm below its stretched limit (the tip at 0.6 L from the base):
+    the box is not empty, reaches far above rest and little below, and the sentence says the rest pose is near a
+    singularity."""
+    from linkopt.analysis import propose_box
+    from linkopt.io import box_sentence, resolve_config
+
+    urdf = _five_bar_urdf(tmp_path)
+    urdf.write_text(urdf.read_text().replace('<origin xyz="0.04 0.04 0"/>', '<origin xyz="0.1 0.1 0"/>'))
+    res = import_mechanism(urdf, ["tip_l:x,y"], box="x=-1..1,y=180..190")
+    mech = res.mechanism
+    p = propose_box(mech, resolve_config(mech), seconds=20)
+    y = [v.name for v in mech.end_effector].index("y")
+    assert p.upper[y] > p.rest[y] > p.lower[y] and p.below[y] > 8 * p.above[y]
+    assert (y, "above") in p.near_singular and p.stops[y][1] == "singularity"
+    assert "near a singularity (y above" in box_sentence(mech, p)

@@ -11,9 +11,10 @@ below α− by the barrier. Two searches:
    h_max,i / 16 doubling while reached up to h_max,i (half the reference length L for a
    coordinate, 60° for a pitch, 90° for a roll, a yaw or a joint angle: a box a robot serves),
    then ``steps`` (3) bisections of the bracket, each sample started from the side's last reached
-   one (a continuation along the axis: a guide only, step 2 samples from rest); a side whose first step is not reached is halved down to h_max,i · 2⁻²⁰ before its
-   reach is taken as 0 (rest at a singularity or a limit on that side). Why a side stopped is read
-   off its first unreached IK sample: the singularity barrier (f_c active, or f_sing ≥ α−), a
+   one (a continuation along the axis: a guide only, step 2 samples from rest); a side whose
+   first step is not reached is halved down to h_max,i · 2⁻²⁰ before its reach is taken as 0
+   (rest at a singularity or a limit on that side). Why a side stopped is read off its first
+   unreached IK sample: the singularity barrier (f_c active, or f_sing ≥ α−), a
    motor at a bound of its range, a joint limit (margin ≤ `LIMIT_NEAR`), else the edge of the
    workspace on the rest pose's assembly branch;
 2. the largest t ∈ (0, 1] with every corner and every face centre of B(t) reached (2^d + 2d
@@ -23,10 +24,11 @@ The box is centred at rest where the reach is symmetric and leans to the side th
 reaches where it is not: a rest pose near a singularity (one side's reach under an eighth of the
 other's, stopped by the singularity barrier) is named in ``near_singular`` and still gets the box
 it reaches. Every level tried is a set of IK samples from rest (the targets of a level stop at the
-first unreached one, and the next level tries that one first). After ``seconds`` (30) only the searches still without a reached level go on
-(halving from their first step, a few samples each, so that the box is never empty for a mechanism
-that moves; the diagnoses are skipped) and the result says it was cut short. The box returned is one whose tested targets were all reached; its interior is
-what ``check`` then samples.
+first unreached one, and the next level tries that one first). After ``seconds`` (30) only the
+searches still without a reached level go on, by eighths instead of halves, and only one side of
+each variable not yet searched (so that the box is never empty for a mechanism that moves); the
+result says it was cut short, and which sides the time limit stopped. The box returned is one
+whose tested targets were all reached; its interior is what ``check`` then samples.
 """
 
 from __future__ import annotations
@@ -137,11 +139,11 @@ class _Search:
         """The largest x in (0, hi] whose targets ``targets_of(x)`` are reached: from ``start``, halved
         down until reached, then (``up``, if ``start`` was) doubled while reached, then ``steps``
         bisections of the bracket: (x or 0, finished in time)."""
-        x = start
-        for k in range(_DEEP + 1):
+        x, k = start, 0
+        while x >= start * 2.0 ** -_DEEP:
             if self.reached(targets_of(x)):
                 break
-            hi, x = x, 0.5 * x
+            hi, x, k = x, x / (8.0 if self.late() else 2.0), k + 1  # late: fewer, coarser levels
         else:
             return 0.0, True
         lo = x
@@ -196,7 +198,10 @@ def propose_box(mech: Mechanism, config: dict, *, steps: int = 3, seconds: float
     below, above, stops, complete = np.zeros(d), np.zeros(d), [], True
     for i in range(d):
         below[i], done_b, stop_b = _side(search, b0, i, -1.0, hmax[i], steps)
-        above[i], done_a, stop_a = _side(search, b0, i, 1.0, hmax[i], steps)
+        if below[i] > 0 and search.late():  # cut short: one side per variable keeps the box from being empty
+            above[i], done_a, stop_a = 0.0, False, "time"
+        else:
+            above[i], done_a, stop_a = _side(search, b0, i, 1.0, hmax[i], steps)
         stops.append((stop_b, stop_a))
         complete &= done_b and done_a
     near = []

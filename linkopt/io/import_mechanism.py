@@ -3,7 +3,8 @@
 `import_mechanism` runs the steps in order and returns an `ImportResult` (the file's text, the
 mechanism loaded back from it, and what was done, in sentences):
 
-1. read the description (`linkopt.io.urdf_import`, `linkopt.io.mjcf_import`), loops assembled;
+1. read the description (`linkopt.io.urdf_import`, `linkopt.io.mjcf_import`), loops assembled; the
+   branches hanging off the linkage away from the end effector left out (`linkopt.io.imported.prune`);
 2. mend the loop closures so that DOF = motors (`linkopt.io.loop_repair`);
 3. the end effector from the ``--ee`` specs (`linkopt.io.import_ee`);
 4. the target box: ``--box x=-10..10,...`` (file units: mm, deg), or proposed
@@ -28,7 +29,7 @@ from ..analysis import BoxProposal, propose_box
 from ..errors import MechanismError, ParameterError
 from ..model import DesignParameter, Mechanism, Move, is_planar_joint
 from .config import resolve_config
-from .imported import ImportedModel, to_mechanism
+from .imported import ImportedModel, prune, to_mechanism
 from .import_ee import parse_ee_specs, resolve_ee
 from .loop_repair import repair_loops
 from .mjcf_import import read_mjcf
@@ -115,6 +116,10 @@ def import_mechanism(path, ee: list[str], *, box: str | None = None, design: lis
     if not any(j.motor for j in model.joints):
         raise MechanismError("no motors: name the actuated joints (name_mot in the closure file; MJCF actuators)",
                              file=model.source)
+    prune(model, {model.frames[f].body for f, _ in specs if f in model.frames})
+    if not any(j.motor for j in model.joints):
+        raise MechanismError("no motor moves the end effector's linkage (every motor drives a branch hanging off "
+                             "it)", file=model.source)
     changes = repair_loops(model)
     mech = to_mechanism(model)
     choice, ee_lines = resolve_ee(model, mech, specs)

@@ -35,7 +35,7 @@ from ..model import (
 )
 
 __all__ = ["JOINT_TYPES", "ImportJoint", "Frame", "Closure", "ImportedModel", "to_mechanism", "clean",
-           "EeChoice"]
+           "EeChoice", "prune"]
 
 #: (source, kind) -> linkopt joint type, or None for a kind linkopt refuses (a floating base has no
 #: place in a linkage fixed to its ground)
@@ -153,6 +153,36 @@ def clean(model: ImportedModel) -> None:
             j.axes = ax / np.linalg.norm(ax, axis=1, keepdims=True)
     for f in model.frames.values():
         f.position = np.where(np.abs(f.position) < 1e-9 * L, 0.0, f.position)
+
+
+def prune(model: ImportedModel, keep: set[str]) -> None:
+    """Leave out, in place, the branches that hang off the linkage: a body other than the ground and
+    ``keep`` (the end effector's bodies) with a single joint is removed with that joint, until none
+    is left (a CAD export's loose actuator rod, a tool branch the end effector is not on). What was
+    removed is noted; a motor removed so is no longer one (it moved nothing the linkage carries)."""
+    gone, motors = [], []
+    while True:
+        degree: dict[str, int] = {}
+        for j in model.joints:
+            for b in {j.a, j.b}:
+                degree[b] = degree.get(b, 0) + 1
+        leaf = next((j for j in model.joints if (j.a != j.b) and any(
+            degree.get(b) == 1 and b != model.ground and b not in keep for b in (j.a, j.b))), None)
+        if leaf is None:
+            break
+        body = next(b for b in (j for j in (leaf.a, leaf.b)) if degree.get(b) == 1 and b != model.ground
+                    and b not in keep)
+        model.joints = [j for j in model.joints if j is not leaf]
+        model.bodies = [b for b in model.bodies if b != body]
+        gone.append(body)
+        if leaf.motor:
+            motors.append(leaf.name)
+    if gone:
+        model.motor_order = [m for m in model.motor_order if m not in motors]
+        model.notes.append(f"left out: {', '.join(gone)}, hanging off the linkage by one joint each (no loop closes "
+                           f"them and the end effector is not on them)" + (
+                               f"; so {', '.join(motors)} {'is' if len(motors) == 1 else 'are'} no longer a motor "
+                               "(it moved only them)" if motors else ""))
 
 
 def _ordered(model: ImportedModel) -> list[ImportJoint]:

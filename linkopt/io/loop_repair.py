@@ -15,10 +15,11 @@ one change at a time, until DOF = motors and no free motion is left with the mot
   three-dimensional. The first that raises DOF without adding a motion the motors do not control
   is kept.
 * a free motion with the motors locked (a body spinning on two coaxial revolute joints, a rod with
-  ball joints at both ends): a passive joint the motion turns is tightened: a revolute joint made
-  fixed, a spherical joint made universal about two axes perpendicular to the spin, a universal
-  joint made revolute, the first that removes that motion alone (DOF falls by as much as the
-  uncontrolled motions do).
+  ball joints at both ends): a passive joint the motion turns is tightened, the least change first:
+  a spherical joint made universal about two axes perpendicular to the spin, then a universal
+  joint made revolute, then a revolute joint made fixed; the first that removes that motion alone
+  (DOF falls by as much as the uncontrolled motions do). If DOF then falls below the motors (a
+  motor whose motion the spin had taken), a weld is relaxed by the first rule.
 
 What it changes is returned, one sentence per change, and written beside the joint in the file.
 A mechanism it cannot mend is left as it is: the loader's own message then says why.
@@ -137,6 +138,19 @@ def _describe(j: ImportJoint) -> str:
         else f"joint {j.name} ({j.type})"
 
 
+def _spun_down(model: ImportedModel, joints, j: ImportJoint, new: Mobility, words: str):
+    """A weld relaxed to a spherical joint that lets its body spin (a rod between two ball joints):
+    the universal joint perpendicular to the spin instead, if that stops it."""
+    trial = replace(model, joints=joints)
+    k = next(x for x in joints if x.name == j.name)
+    for jtype, axes, more in _tightenings(trial, to_mechanism(trial), new, k):
+        better = _with(trial, k, jtype, axes)
+        got = _mob(model, better)
+        if got.uncontrolled < new.uncontrolled:
+            return better, got, more
+    return joints, new, words
+
+
 def _step(model: ImportedModel, mob: Mobility, n_motors: int) -> str | None:
     """One change (module docstring), applied to ``model``; its sentence, or None if none helps."""
     if mob.dof < n_motors:
@@ -144,20 +158,24 @@ def _step(model: ImportedModel, mob: Mobility, n_motors: int) -> str | None:
             for jtype, axes, words in _relaxations(model, j):
                 joints = _with(model, j, jtype, axes)
                 new = _mob(model, joints)
+                if mob.dof < new.dof and new.uncontrolled > mob.uncontrolled and jtype == "spherical":
+                    joints, new, words = _spun_down(model, joints, j, new, words)
                 if mob.dof < new.dof <= n_motors and new.uncontrolled <= mob.uncontrolled:
                     why = (f"{_describe(j)} is a weld that over-constrains its loop (DOF {mob.dof} for "
                            f"{n_motors} motors): made {words} (DOF {new.dof})")
                     model.joints = joints
                     next(x for x in joints if x.name == j.name).comment = why
                     return why
-        return None
+        if mob.uncontrolled == 0:
+            return None
     mech = to_mechanism(model)
-    for j in [x for x in model.joints if not x.motor]:
+    rank = {"spherical": 0, "universal": 1, "revolute": 2}  # the least change first: a spin before a hinge
+    for j in sorted([x for x in model.joints if not x.motor], key=lambda x: rank.get(x.type, 3)):
         for jtype, axes, words in _tightenings(model, mech, mob, j):
             joints = _with(model, j, jtype, axes)
             new = _mob(model, joints)
             removed = mob.uncontrolled - new.uncontrolled
-            if removed > 0 and mob.dof - new.dof == removed and new.dof >= n_motors:
+            if removed > 0 and mob.dof - new.dof == removed:  # DOF < motors then: a weld is relaxed next
                 why = (f"{_describe(j)} turned with no motor to control it ({mob.uncontrolled} such free "
                        f"motion{'s' if mob.uncontrolled > 1 else ''} at rest, DOF {mob.dof} for {n_motors} "
                        f"motors): made {words} (DOF {new.dof})")
@@ -167,20 +185,45 @@ def _step(model: ImportedModel, mob: Mobility, n_motors: int) -> str | None:
     return None
 
 
-def repair_loops(model: ImportedModel) -> list[str]:
-    """Mend ``model`` in place so that DOF = motors (module docstring); the changes, one line each."""
-    n_motors = sum(1 for j in model.joints if j.motor)
+def _mend(model: ImportedModel, n_motors: int) -> tuple[list[str], bool]:
+    """The one-change-at-a-time repair (module docstring): (changes, DOF = motors reached)."""
     changes: list[str] = []
     for _ in range(2 * len(model.joints) + 2):
         try:
             mob = mobility(to_mechanism(model))
         except np.linalg.LinAlgError:
-            break
+            return changes, False
         if mob.dof == n_motors and mob.uncontrolled == 0:
-            break
-        if mob.dof < n_motors or mob.uncontrolled > 0:
-            why = _step(model, mob, n_motors)
-            if why is None:
-                break
-            changes.append(why)
+            return changes, True
+        why = _step(model, mob, n_motors)
+        if why is None:
+            return changes, False
+        changes.append(why)
+    return changes, False
+
+
+def repair_loops(model: ImportedModel) -> list[str]:
+    """Mend ``model`` in place so that DOF = motors (module docstring); the changes, one line each.
+
+    Welds over-constraining each other (two welded rods holding one foot) need two relaxations
+    before DOF rises, which one change at a time cannot see: if the repair stops short, it starts
+    again from every weld closure held as a point contact (a spherical joint, as the convention's
+    ``3d``), then tightens; whichever reaches DOF = motors is kept (the first if both stop short,
+    for the loader to name what is locked)."""
+    n_motors = sum(1 for j in model.joints if j.motor)
+    start = list(model.joints)
+    changes, done = _mend(model, n_motors)
+    welds = [j for j in start if j.closure is not None and j.type == "fixed"]
+    if done or not welds:
+        return changes
+    first = list(model.joints)
+    model.joints = [replace(j, type="spherical", axes=np.eye(3)) if j in welds else j for j in start]
+    for j in model.joints:
+        if j.closure is not None and any(j.name == w.name for w in welds):
+            j.comment = "a weld of the description, held as a point contact (its welds lock each other)"
+    again, done = _mend(model, n_motors)
+    if done:
+        return [f"the welds {', '.join(_describe(w) for w in welds)} lock each other (one at a time, no relaxation "
+                "raises DOF): each held as a point contact (a spherical joint)"] + again
+    model.joints = first
     return changes

@@ -26,6 +26,7 @@ from .assembly import assemble
 __all__ = ["assembled_qpos"]
 
 _TOL = 1e-12
+_CLOSED = 1e-9  # as `linkopt.io.assembly`: a residual of rounding
 
 
 def _rows(mj, m, d, eqs: list[int]) -> tuple[np.ndarray, np.ndarray]:
@@ -60,7 +61,7 @@ def assembled_qpos(mj, m, path: str, lines: dict) -> tuple[np.ndarray, str | Non
         return d.efc_pos[rows] * np.where(is_length, 1.0 / L, 1.0), rows
 
     r0, rows0 = violations(m.qpos0)
-    if r0.size == 0 or float(np.max(np.abs(r0))) <= _TOL:
+    if r0.size == 0 or float(np.max(np.abs(r0))) <= _CLOSED:  # within rounding: qpos0 is assembled
         return m.qpos0.copy(), None
     offsets: dict[int, list] = {}
     for k, v, is_len in zip(rows0, r0, _rows(mj, mc, d, eqs)[1]):

@@ -26,8 +26,6 @@ from __future__ import annotations
 
 import math
 import os
-import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -37,6 +35,7 @@ from .assembly import assemble
 from .closures_yaml import ClosureSpec, find_closures_file, read_closures
 from .imported import JOINT_TYPES, Closure, Frame, ImportedModel, ImportJoint, clean, limit
 from .urdf_parse import UrdfFile, did_you_mean, number_attribute, rpy_matrix, vector_attribute
+from .urdf_tree import DIMS, Tree, TreeJoint
 from .xml_source import read_xml
 
 __all__ = ["read_urdf"]
@@ -51,42 +50,11 @@ def read_urdf(path: str | os.PathLike, closures: str | os.PathLike | None = None
     return _Builder(urdf, spec).model(str(path))
 
 
-@dataclass
-class _TreeJoint:
-    """A URDF joint of the tree: its local origin (R0, p0) in the parent link, kind, local axis, values."""
-
-    name: str
-    parent: str
-    child: str
-    R0: np.ndarray
-    p0: np.ndarray
-    kind: str
-    axis: np.ndarray
-    dims: int
-    el: ET.Element
-
-    def motion(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The joint's own motion (R, p) at values ``q`` (``dims``,)."""
-        if self.kind == "revolute":
-            return axis_angle_matrix(self.axis, float(q[0])), np.zeros(3)
-        if self.kind == "prismatic":
-            return np.eye(3), self.axis * float(q[0])
-        if self.kind == "universal":  # axis (2, 3): about the first, then the (turned) second
-            return axis_angle_matrix(self.axis[0], float(q[0])) @ axis_angle_matrix(self.axis[1], float(q[1])), \
-                np.zeros(3)
-        if self.kind == "spherical":
-            n = float(np.linalg.norm(q))
-            return (axis_angle_matrix(q / n, n) if n > 0 else np.eye(3)), np.zeros(3)
-        return np.eye(3), np.zeros(3)
-
-
-_DIMS = {"revolute": 1, "prismatic": 1, "universal": 2, "spherical": 3, "fixed": 0}
-
-
 class _Builder:
     def __init__(self, urdf: UrdfFile, spec: ClosureSpec | None):
         self.urdf, self.spec, self.tree = urdf, spec, urdf.tree
         self.notes: list[str] = list(urdf.notes)
+        self.relaxed: set[int] = set()  # the 6d closures the assembly held as point contacts
         self.changed = {}  # joint name -> (type, SPHERICAL | CARDAN | UJOINT_AB | FIXED)
         for n, t in (spec.joint_types if spec else []):
             if n.name not in urdf.joints:
@@ -98,12 +66,13 @@ class _Builder:
             self.notes.append(f"links not connected to the root link {self.root!r} by joints, left out: "
                               f"{', '.join(lost)}")
         self.tjoints = [self._tree_joint(urdf.parent_of[link]) for link in self.order[1:]]
-        self.offset = np.cumsum([0] + [t.dims for t in self.tjoints])
+        self.kin = Tree(self.root, self.tjoints)
+        self.offset, self.frames = self.kin.offset, self.kin.frames
         self.group = {self.root: self.root}
         for t in self.tjoints:  # parents before children: links joined by fixed joints are one body
             self.group[t.child] = self.group[t.parent] if t.kind == "fixed" else t.child
 
-    def _tree_joint(self, jname: str) -> _TreeJoint:
+    def _tree_joint(self, jname: str) -> TreeJoint:
         tree, el = self.tree, self.urdf.joints[jname]
         origin = el.find("origin")
         xyz = vector_attribute(tree, origin, "xyz", (0, 0, 0), f"joint {jname!r} origin")
@@ -118,18 +87,8 @@ class _Builder:
         if kind == "universal":
             pair = "XY" if self.changed[jname][1] == "CARDAN" else self.changed[jname][1][-2:]
             axis = np.eye(3)[["XYZ".index(c) for c in pair]]
-        return _TreeJoint(jname, el.find("parent").get("link"), el.find("child").get("link"), rpy_matrix(rpy), xyz,
-                          kind, axis, _DIMS[kind], el)
-
-    def frames(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        """Every link's world frame (R, p) at joint values ``q``."""
-        out = {self.root: (np.eye(3), np.zeros(3))}
-        for t, k in zip(self.tjoints, self.offset):
-            R, p = out[t.parent]
-            Rm, pm = t.motion(q[k:k + t.dims])
-            Ro = R @ t.R0
-            out[t.child] = (Ro @ Rm, p + R @ t.p0 + Ro @ pm)
-        return out
+        return TreeJoint(jname, el.find("parent").get("link"), el.find("child").get("link"), rpy_matrix(rpy), xyz,
+                         kind, axis, DIMS[kind], el)
 
     def _frame(self, n, links) -> Frame:
         """The frame named ``n`` (a link, or a joint: its child link) at the link frames ``links``."""
@@ -145,18 +104,17 @@ class _Builder:
         raise self.spec.error(f"closed_loop: unknown frame {n.name!r}: not a link or joint of the URDF"
                               f"{did_you_mean(n.name, names)}", n.line)
 
+    def _link(self, n, links) -> str:
+        """The link whose origin is the frame named ``n`` (a link, or a joint: its child link)."""
+        if n.name in self.urdf.links and n.name in links:
+            return n.name
+        self._frame(n, links)  # a joint's child link, or the error naming the frame
+        return self.urdf.joints[n.name].find("child").get("link")
+
     def _residual(self, loops, L: float):
-        """r(q) of the loops (`linkopt.io.assembly`): origins' offset / L; a 6d pair's (R_A − R_B)/√2."""
-        def residual(q):
-            links = self.frames(q)
-            r = []
-            for na, nb, kind in loops:
-                fa, fb = self._frame(na, links), self._frame(nb, links)
-                r.append((fa.position - fb.position) / L)
-                if kind == "6d":
-                    r.append((fa.rotation - fb.rotation).ravel() / math.sqrt(2.0))
-            return np.concatenate(r)
-        return residual
+        """r(q, jac=False) of the loops (`linkopt.io.urdf_tree.Tree.residual`)."""
+        links = self.frames(np.zeros(self.kin.n))
+        return self.kin.residual([(self._link(na, links), self._link(nb, links), kind) for na, nb, kind in loops], L)
 
     def _assemble(self, motors: list[str]) -> np.ndarray:
         """Joint values at which the loops close (`linkopt.io.assembly`); notes what it moved."""
@@ -168,13 +126,21 @@ class _Builder:
         residual = self._residual(loops, L)
         mask = np.concatenate([np.full(t.dims, t.name in motors) for t in self.tjoints])
         spread = np.concatenate([np.full(t.dims, 0.25 * L if t.kind == "prismatic" else np.pi) for t in self.tjoints])
-        asm = assemble(residual, n, mask, tol=1e-12, spread=np.where(mask, 0.0, spread))
+        groups, six, row = [], [], 0  # the rotation rows of each 6d pair, which the assembly may relax
+        for i, (_, _, kind) in enumerate(loops):
+            if kind == "6d":
+                groups.append(np.arange(row + 3, row + 12))
+                six.append(i)
+            row += 12 if kind == "6d" else 3
+        asm = assemble(residual, n, mask, tol=1e-12, spread=np.where(mask, 0.0, spread),
+                       jacobian=lambda q: residual(q, True), orientation=groups)
         if not asm.success:
             gaps = ", ".join(f"{na.name}-{nb.name} {self._gap(na, nb)}" for na, nb, _ in loops)
             raise MechanismError(f"the loops do not close: at zero joint values their frames are apart ({gaps}), "
                                  "and no joint values close them all (left: "
                                  f"{asm.residual * L * 1e3:.3g} mm, or rad x size); check the closure frames and "
                                  "joint_type (a rod that needs ball joints: SPHERICAL)", file=self.spec.file)
+        self.relaxed = {six[g] for g in asm.relaxed}
         if asm.how:
             moved = []
             for t, k in zip(self.tjoints, self.offset):
@@ -276,8 +242,14 @@ class _Builder:
 
     def _closures(self, joints: dict[str, ImportJoint], links: dict, gaps: dict) -> list[Closure]:
         out = []
-        for na, nb, kind in (self.spec.loops if self.spec else []):
+        for i, (na, nb, kind) in enumerate(self.spec.loops if self.spec else []):
             fa, fb = self._frame(na, links), self._frame(nb, links)
+            if i in self.relaxed:
+                angle = math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(fa.rotation.T @ fb.rotation) - 1) / 2))))
+                self.notes.append(f"loop closure {na.name}-{nb.name} (6d): no pose near zero closes every loop with "
+                                  f"these frames' orientations equal too; the loops are closed at the frames' origins "
+                                  f"and the weld holds the two bodies as they are there, {angle:.3g} deg from the "
+                                  "orientations the frames give (the loop repair then relaxes it as any weld)")
             if fa.body == fb.body:
                 self.notes.append(f"loop closure {na.name}-{nb.name} joins two frames of one rigid body "
                                   f"({fa.body}): nothing to close, left out")
