@@ -341,3 +341,38 @@ def test_proposed_box_of_a_rest_pose_near_a_singularity_leans_away_and_says_so(t
     assert p.upper[y] > p.rest[y] > p.lower[y] and p.below[y] > 8 * p.above[y]
     assert (y, "above") in p.near_singular and p.stops[y][1] == "singularity"
     assert "near a singularity (y above" in box_sentence(mech, p)
+
+
+def test_legacy_closure_file_and_a_branch_off_the_linkage(tmp_path):
+    """The convention's first files: ``name_mot: motor`` (the joints whose name contains it) and ``type: ['3D']``;
+    a motor that drives a loose rod no loop closes (a CAD export's actuator left unattached) is left out with it,
+    so that DOF equals the motors that move the linkage."""
+    urdf = _five_bar_urdf(tmp_path)
+    urdf.write_text(urdf.read_text().replace("</robot>", '''  <link name="loose_rod"/>
+  <joint name="motor_loose" type="revolute"><origin xyz="0 0.03 0"/><parent link="crank_l"/><child link="loose_rod"/>
+    <axis xyz="0 0 1"/></joint>
+</robot>'''))
+    (tmp_path / "five_bar.yaml").write_text("closed_loop: [['tip_l', 'tip_r']]\ntype: ['3D']\nname_mot: motor\n")
+    res = import_mechanism(urdf, ["tip_l"], box="x=-30..30,y=50..110")
+    notes = " ".join(res.model.notes)
+    assert "name_mot 'motor' names no joint: taken as the joints whose name contains it" in notes
+    assert "left out: loose_rod" in notes and "motor_loose is no longer a motor" in notes
+    mech = res.mechanism
+    assert [m.name for m in mech.motors] == ["motor_l", "motor_r"] and mobility(mech).dof == 2
+    assert _fk_error(load_mechanism(ROOT / "mechanisms" / "five_bar.yaml"), mech) < 1e-9
+
+
+def test_a_weld_whose_frames_cannot_align_is_kept_where_the_loop_closes_then_relaxed(tmp_path):
+    """tip_r's frame tilted 0.3 rad out of the five-bar's plane: no pose makes the 6d pair's orientations equal.
+    The assembly closes the loop at the frames' origins, says so, and the repair relaxes the weld as any weld."""
+    urdf = _five_bar_urdf(tmp_path)
+    urdf.write_text(urdf.read_text().replace('<origin xyz="0.04 0.04 0"/>\n    <parent link="rod_r"/>',
+                                             '<origin xyz="0.04 0.04 0" rpy="0.3 0 0"/>\n    <parent link="rod_r"/>'))
+    (tmp_path / "five_bar.yaml").write_text("closed_loop: [['tip_l', 'tip_r']]\ntype: ['6d']\n"
+                                            "name_mot: ['motor_l', 'motor_r']\n")
+    res = import_mechanism(urdf, ["tip_l:x,y"], box="x=-30..30,y=50..110")
+    note = next(n for n in res.model.notes if "tip_l-tip_r (6d)" in n)
+    assert "the loops are closed at the frames' origins" in note and "deg from the orientations the frames give" in note
+    assert len(res.changes) == 1 and "made a revolute joint about [0, 0, 1]" in res.changes[0]
+    assert mobility(res.mechanism).dof == 2
+    assert _fk_error(load_mechanism(ROOT / "mechanisms" / "five_bar.yaml"), res.mechanism) < 1e-9

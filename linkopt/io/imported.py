@@ -11,9 +11,11 @@ file's units are mm and degrees); it is the one place that knows the model layer
 refused), so that it can move to `linkopt.model.JointSpec` with the rest of joint-type knowledge.
 
 Rest geometry is cleaned the same way for every source (`clean`): coordinates within 1e-9 L of
-zero become zero and axis components within 1e-9 of zero become zero (then renormalized), so that
-the rounding noise of a CAD export (2.8e-17 m) neither prints nor breaks the parallelism a planar
-loop needs (`linkopt.model.is_planar_joint` allows 1e-9).
+zero become zero and axis components within 2e-5 of zero become zero (then renormalized), so that
+the rounding noise of a CAD export neither prints nor breaks the parallelism a planar loop needs
+(`linkopt.model.is_planar_joint` allows 1e-9): 2.8e-17 m in a 17-digit Onshape export, and the
+3.7e-6 of an axis turned by ``rpy="1.5708 0 1.5708"`` in one written to 6 digits (a 5-bar whose
+axes are 4e-6 rad from parallel is rigid in space: its planar mobility is the design's).
 """
 
 from __future__ import annotations
@@ -149,38 +151,54 @@ def clean(model: ImportedModel) -> None:
     for j in model.joints:
         j.at = np.where(np.abs(j.at) < 1e-9 * L, 0.0, j.at)
         if len(j.axes):
-            ax = np.where(np.abs(j.axes) < 1e-9, 0.0, j.axes)
+            ax = np.where(np.abs(j.axes) < 2e-5, 0.0, j.axes)
             j.axes = ax / np.linalg.norm(ax, axis=1, keepdims=True)
     for f in model.frames.values():
         f.position = np.where(np.abs(f.position) < 1e-9 * L, 0.0, f.position)
 
 
 def prune(model: ImportedModel, keep: set[str]) -> None:
-    """Leave out, in place, the branches that hang off the linkage: a body other than the ground and
-    ``keep`` (the end effector's bodies) with a single joint is removed with that joint, until none
-    is left (a CAD export's loose actuator rod, a tool branch the end effector is not on). What was
-    removed is noted; a motor removed so is no longer one (it moved nothing the linkage carries)."""
+    """Leave out, in place, what does not carry the end effector (``keep``: its bodies): the linkages
+    hanging from the ground apart from it (a biped's other leg: the connected parts of the body graph
+    without the ground that hold no ``keep`` body), then, repeatedly, a body other than the ground
+    and ``keep`` with a single joint, with that joint (a CAD export's loose actuator rod, a tool
+    branch). What was removed is noted; a motor removed so is no longer one."""
+    if not keep:
+        return
     gone, motors = [], []
+
+    def drop(joints_out, bodies_out):
+        gone.extend(bodies_out)
+        motors.extend(j.name for j in joints_out if j.motor)
+        model.joints = [j for j in model.joints if j not in joints_out]
+        model.bodies = [b for b in model.bodies if b not in bodies_out]
+
+    reach, todo = set(keep), list(keep)  # the end effector's part, the ground not crossed
+    while todo:
+        b = todo.pop()
+        for j in model.joints:
+            if b in (j.a, j.b):
+                o = j.b if b == j.a else j.a
+                if o != model.ground and o not in reach:
+                    reach.add(o)
+                    todo.append(o)
+    apart = [b for b in model.bodies if b != model.ground and b not in reach]
+    drop([j for j in model.joints if j.a in apart or j.b in apart], apart)
     while True:
         degree: dict[str, int] = {}
         for j in model.joints:
             for b in {j.a, j.b}:
                 degree[b] = degree.get(b, 0) + 1
-        leaf = next((j for j in model.joints if (j.a != j.b) and any(
-            degree.get(b) == 1 and b != model.ground and b not in keep for b in (j.a, j.b))), None)
-        if leaf is None:
+        loose = [b for b, n in degree.items() if n == 1 and b != model.ground and b not in keep]
+        if not loose:
             break
-        body = next(b for b in (j for j in (leaf.a, leaf.b)) if degree.get(b) == 1 and b != model.ground
-                    and b not in keep)
-        model.joints = [j for j in model.joints if j is not leaf]
-        model.bodies = [b for b in model.bodies if b != body]
-        gone.append(body)
-        if leaf.motor:
-            motors.append(leaf.name)
+        drop([j for j in model.joints if loose[0] in (j.a, j.b)], [loose[0]])
     if gone:
         model.motor_order = [m for m in model.motor_order if m not in motors]
-        model.notes.append(f"left out: {', '.join(gone)}, hanging off the linkage by one joint each (no loop closes "
-                           f"them and the end effector is not on them)" + (
+        names = {j.name for j in model.joints}
+        model.closures = [c for c in model.closures if c.joint in names]
+        model.notes.append(f"left out: {', '.join(gone)} (linkages and branches that do not carry the end effector: "
+                           "hanging from the ground apart from it, or off it by one joint)" + (
                                f"; so {', '.join(motors)} {'is' if len(motors) == 1 else 'are'} no longer a motor "
                                "(it moved only them)" if motors else ""))
 
