@@ -22,18 +22,19 @@ def import_(
     model: Path = typer.Argument(..., help="The robot: a URDF (its loop closures in NAME.yaml or robot.yaml beside it) or an MJCF model (.xml)."),
     ee: List[str] = typer.Option([], "--ee", help="The end effector: FRAME (variables chosen for you), FRAME:x,y,z (a point's coordinates) or BODY:roll,pitch,yaw; repeat for several frames."),
     output: Optional[Path] = typer.Option(None, "--output", "-o", help="The mechanism file to write (default: MODEL's name + .linkopt.yaml beside it)."),
-    box: Optional[str] = typer.Option(None, "--box", help="Target ranges in mm and deg, x=-10..10,y=...: default, the largest box centred at rest that check reaches."),
+    box: Optional[str] = typer.Option(None, "--box", help="Target ranges in mm and deg, x=-10..10,y=...: default, the largest box around rest whose corners and faces check reaches."),
     design: Optional[str] = typer.Option(None, "--design", help="JOINT,...: joints whose locations the optimizer may move (default: none)."),
     closures: Optional[Path] = typer.Option(None, "--closures", help="The URDF's loop-closure file (closed_loop, type, name_mot), if not beside it."),
     box_seconds: float = typer.Option(30.0, "--box-seconds", min=1.0, help="Time limit of the proposed box's search (s)."),
     force: bool = typer.Option(False, "--force", help="Overwrite the output file if it exists."),
 ):
     """Import a closed-loop robot: a URDF with its loop closures (the extended-URDF convention for parallel
-    robots: closed_loop, type 3d/6d, name_mot) or an MJCF model (loops closed by equality connect/weld,
-    motors its actuators). Writes a commented linkopt mechanism file (mm, deg) whose rest pose is the
-    robot's assembled pose, after making DOF equal the motors (a weld that over-constrains its loop is
-    relaxed, a joint that turns with no motor to drive it is tightened; each change is printed and
-    written beside the joint). Then `linkopt info`, `check` or `export --mjcf` the file. Exit 0, or 2
+    robots: closed_loop, type 3d/6d, name_mot, joint_name/joint_type) or an MJCF model (loops closed by
+    equality connect/weld, motors its actuators). Writes a commented linkopt mechanism file (mm, deg)
+    whose rest pose is the robot's assembled pose (loops that do not close at zero joint values, or at
+    qpos0, are assembled), without what does not carry the end effector (a biped's other leg), after
+    making DOF equal the motors (a weld that over-constrains its loop is relaxed, a joint that turns
+    with no motor to drive it is tightened; each change is printed and written beside the joint). Then `linkopt info`, `check` or `export --mjcf` the file. Exit 0, or 2
     for bad input (a missing file, malformed XML, an unknown frame, a floating joint: one line, with
     file:line where known); MJCF needs MuJoCo (pip install "linkopt\\[mujoco]").
     """
