@@ -106,8 +106,9 @@ def _maximum(mech: Mechanism) -> np.ndarray:
 
 
 class _Search:
-    def __init__(self, mech: Mechanism, config: dict, seconds: float):
+    def __init__(self, mech: Mechanism, config: dict, seconds: float, progress=None):
         self.mech, self.th = mech, design_thresholds(mech, config)
+        self.progress, self.stage = progress, "box"
         self.deadline = time.perf_counter() + seconds
         self.samples = 0
         self.failed = None  # the last unreached IK sample
@@ -125,6 +126,8 @@ class _Search:
             if stoppable and self.late():
                 return False
             self.samples += 1
+            if self.progress is not None:
+                self.progress(self.samples, None, self.stage)
             warm = self.warm if self.warm is not None and len(targets) == 1 else None
             s = ik_sample(self.mech, targets[k], self.th, start_a=None if warm is None else warm.a,
                           start_state=None if warm is None else warm.state)
@@ -166,6 +169,7 @@ def _side(search: _Search, b0: np.ndarray, i: int, sign: float, hmax: float, ste
     """Step 1 for one variable and side: (reach, finished in time, stop key)."""
     e = np.eye(len(b0))[i] * sign
     search.failed = search.warm = None
+    search.stage = f"box: {search.mech.end_effector[i].name} {'below' if sign < 0 else 'above'} rest"
     h, done = search.largest(lambda x: [b0 + x * e], hmax / 16, hmax, steps, up=True)
     stop = None
     if h < hmax and search.late():
@@ -188,10 +192,12 @@ def _stopped_by(mech: Mechanism, s, th) -> str:
     return "workspace_boundary"
 
 
-def propose_box(mech: Mechanism, config: dict, *, steps: int = 3, seconds: float = 30.0) -> BoxProposal:
-    """The proposed box of ``mech`` (module docstring); ``config``: a resolved run configuration."""
+def propose_box(mech: Mechanism, config: dict, *, steps: int = 3, seconds: float = 30.0,
+                progress=None) -> BoxProposal:
+    """The proposed box of ``mech`` (module docstring); ``config``: a resolved run configuration;
+    ``progress(samples, None, stage)`` after each IK sample."""
     t0 = time.perf_counter()
-    search = _Search(mech, config, seconds)
+    search = _Search(mech, config, seconds, progress)
     b0 = end_effector_values(mech, rest_state(mech))
     d = len(b0)
     hmax = _maximum(mech)
@@ -211,6 +217,7 @@ def propose_box(mech: Mechanism, config: dict, *, steps: int = 3, seconds: float
         if stop_a == "singularity" and above[i] < below[i] / 8:
             near.append((i, "above"))
     scale = 0.0
+    search.stage = "box: corners and faces"
     if np.all(below + above > 0):
         scale, done = search.largest(lambda t: box_targets(b0 - t * below, b0 + t * above), 1.0, 1.0, steps, up=False)
         complete &= done

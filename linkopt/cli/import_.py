@@ -11,6 +11,7 @@ from rich.markup import escape
 from ..io import box_sentence, find_closures_file, import_mechanism, info_report, resolve_config
 from .app import _guard, app, flag_error
 from .outputs import check_output, write_output
+from .progress import task
 from .render import out
 
 __all__ = ["import_"]
@@ -52,7 +53,9 @@ def import_(
     if target.exists() and not force:
         raise flag_error(f"{target} exists; use --force to overwrite it", "-o")
     joints = [j.strip() for j in (design or "").split(",") if j.strip()]
-    res = import_mechanism(model, ee, box=box, design=joints, closures=closures, box_seconds=box_seconds)
+    with task(f"import {model}", unit="IK samples") as bar:
+        res = import_mechanism(model, ee, box=box, design=joints, closures=closures, box_seconds=box_seconds,
+                               progress=bar.callback)
     mech = res.mechanism
     write_output(target, res.text, "-o")
     m = res.model

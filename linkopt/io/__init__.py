@@ -7,7 +7,9 @@ from .config import (
     resolve_config,
 )
 from .examples import (
+    DOCUMENTS,
     Example,
+    document_path,
     examples_dir,
     list_examples,
     shipped_config,
@@ -32,6 +34,7 @@ from .reader import (
 from .report import (
     check_report,
     dense_rows,
+    edge_warning,
     free_motions,
     info_report,
     joint_hits,
@@ -73,6 +76,7 @@ __all__ = [
     "check_report",
     "csv_text",
     "dense_rows",
+    "edge_warning",
     "free_motions",
     "info_report",
     "joint_hits",
@@ -92,6 +96,8 @@ __all__ = [
     "spanning_tree",
     "urdf_document",
     "Example",
+    "DOCUMENTS",
+    "document_path",
     "examples_dir",
     "list_examples",
     "shipped_config",

@@ -108,10 +108,13 @@ def _design(mech: Mechanism, joints: list[str]) -> tuple[DesignParameter, ...]:
 
 
 def import_mechanism(path, ee: list[str], *, box: str | None = None, design: list[str] = (),
-                     closures=None, box_seconds: float = 30.0) -> ImportResult:
+                     closures=None, box_seconds: float = 30.0, progress=None) -> ImportResult:
     """Import a description (module docstring). Bad input is a `MechanismError` (a `ParameterError`
-    names ``ee``, ``box``, ``design`` or ``closures``)."""
+    names ``ee``, ``box``, ``design`` or ``closures``). ``progress(done, total, stage)`` is told of
+    each step (the box search: of each IK sample)."""
+    say = progress if progress is not None else (lambda *_: None)
     specs = parse_ee_specs(list(ee))
+    say(0, None, "reading, assembling the loops")
     model = read_description(path, closures)
     if not any(j.motor for j in model.joints):
         raise MechanismError("no motors: name the actuated joints (name_mot in the closure file; MJCF actuators)",
@@ -120,6 +123,7 @@ def import_mechanism(path, ee: list[str], *, box: str | None = None, design: lis
     if not any(j.motor for j in model.joints):
         raise MechanismError("no motor moves the end effector's linkage (every motor drives a branch hanging off "
                              "it)", file=model.source)
+    say(0, None, "making DOF equal the motors")
     changes = repair_loops(model)
     mech = to_mechanism(model)
     choice, ee_lines = resolve_ee(model, mech, specs)
@@ -130,7 +134,7 @@ def import_mechanism(path, ee: list[str], *, box: str | None = None, design: lis
         given = parse_box(box, [v.name for v in mech.end_effector])
         ranges = [(given[v.name][0] / s, given[v.name][1] / s) for v, s in zip(mech.end_effector, scales)]
     else:
-        proposal = propose_box(mech, resolve_config(mech), seconds=box_seconds)
+        proposal = propose_box(mech, resolve_config(mech), seconds=box_seconds, progress=progress)
         flat = [v.name for v, lo, hi in zip(mech.end_effector, proposal.lower, proposal.upper) if not hi > lo]
         if flat:
             raise MechanismError(f"no target box to propose: check reaches no target away from rest along "
