@@ -10,7 +10,9 @@ found by the one engine the URDF reader uses (`linkopt.io.assembly.assemble`) on
     r(v) = efc_pos(qpos0 ⊕ v) of those rows, offsets / L,     v (nv,) (`mujoco.mj_integratePos`),
 
 L the largest distance of a joint anchor from the world origin at qpos0; the actuated joints'
-degrees of freedom are the motors (kept at ``qpos0`` if the passive joints close the loops).
+degrees of freedom are the motors (kept at ``qpos0`` if the passive joints close the loops); a
+weld's orientation rows may be relaxed as a URDF 6d pair's (the weld then holds its bodies as they
+are at rest, which the importer's fixed joint does anyway).
 """
 
 from __future__ import annotations
@@ -80,7 +82,11 @@ def assembled_qpos(mj, m, path: str, lines: dict) -> tuple[np.ndarray, str | Non
             motors[m.jnt_dofadr[j]] = True
     spread = np.array([0.25 * L if m.jnt_type[m.dof_jntid[i]] == int(mj.mjtJoint.mjJNT_SLIDE) else math.pi
                        for i in range(m.nv)])
-    asm = assemble(lambda v: violations(qpos_of(v))[0], m.nv, motors, tol=_TOL, spread=np.where(motors, 0.0, spread))
+    ids, is_len = np.array([int(d.efc_id[k]) for k in rows0]), _rows(mj, mc, d, eqs)[1]
+    welds = [e for e in gaps if _kind(mj, m, e) == "weld"]
+    groups = [np.flatnonzero((ids == e) & ~is_len) for e in welds]  # a weld's orientation rows: relaxable
+    asm = assemble(lambda v: violations(qpos_of(v))[0], m.nv, motors, tol=_TOL, spread=np.where(motors, 0.0, spread),
+                   orientation=groups)
     where = ", ".join(f"{_kind(mj, m, e)} {m.equality(e).name or e!r} {p * 1e3:.4g} mm"
                       + (f" and {a:.3g} (orientation error)" if a > _TOL else "") for e, (p, a) in gaps.items())
     if not asm.success:
@@ -99,6 +105,9 @@ def assembled_qpos(mj, m, path: str, lines: dict) -> tuple[np.ndarray, str | Non
     note = (f"the model's qpos0 does not close its loops ({where} apart); assembled by "
             f"moving {who}, least motion first, in {asm.iterations} steps: {', '.join(words)}"
             + (f" and {len(moved) - 6} more" if len(moved) > 6 else ""))
+    if asm.relaxed:
+        note += ("; the welds " + ", ".join(repr(m.equality(welds[g]).name) for g in asm.relaxed) + " could not hold "
+                 "their orientations too: welded as their bodies are at the anchors (the loop repair relaxes a weld)")
     return qpos, note
 
 

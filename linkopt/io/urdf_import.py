@@ -1,7 +1,9 @@
 r"""A URDF with loop closures as an `ImportedModel` (the standard library's XML: no new dependency).
 
-Rest pose: every joint value 0. A link's world frame is its parent's composed with the joint's
-``<origin xyz rpy>``, R = Rz(yaw) Ry(pitch) Rx(roll) (URDF's fixed-axis convention), from the root
+Rest pose: the joint values that close the loops, found from every joint value 0 by
+`linkopt.io.assembly` (0 itself where the loops close there; a note says what moved). A link's
+world frame is its parent's composed with the joint's ``<origin xyz rpy>`` and the joint's motion,
+R = Rz(yaw) Ry(pitch) Rx(roll) (URDF's fixed-axis convention; `linkopt.io.urdf_tree`), from the root
 link (the one that is nobody's child), which is the ground. A joint sits at its child link's origin;
 its world axis is R_child · axis (normalized; default x).
 
@@ -16,10 +18,12 @@ read: linkopt models kinematics.
 Loop closures (`linkopt.io.closures_yaml`): each pair of frames (a link's origin, or a joint's, which
 is its child link's origin) becomes a joint between the two frames' bodies at frame A's origin: ``3d``
 a spherical joint, ``6d`` a fixed one (its repair, when it over-constrains, is `loop_repair`'s). The
-distance between the two origins at rest is measured; ``joint_name``/``joint_type`` change a URDF
-joint into a spherical joint (SPHERICAL), a universal joint about its frame's axis A then B
-(UJOINT_AB, e.g. UJOINT_ZY; CARDAN is UJOINT_XY) or a fixed one (FIXED). ``name_mot`` are the motors; without a closure file every movable joint is a motor
-(a serial robot).
+distance between the two origins at zero is measured; a 6d pair whose orientations the assembly
+could not make equal is welded as its bodies are at rest, with a note. ``joint_name``/``joint_type``
+change a URDF joint into a spherical joint (SPHERICAL), a universal joint about its frame's axis A
+then B (UJOINT_AB, e.g. UJOINT_ZY; CARDAN is UJOINT_XY) or a fixed one (FIXED). ``name_mot`` are
+the motors (an entry naming no joint: the movable joints whose name contains it); without a closure
+file every movable joint is a motor (a serial robot).
 """
 
 from __future__ import annotations
@@ -54,7 +58,7 @@ class _Builder:
     def __init__(self, urdf: UrdfFile, spec: ClosureSpec | None):
         self.urdf, self.spec, self.tree = urdf, spec, urdf.tree
         self.notes: list[str] = list(urdf.notes)
-        self.relaxed: set[int] = set()  # the 6d closures the assembly held as point contacts
+        self.relaxed: set[int] = set()  # the 6d closures whose orientations the assembly left unequal
         self.changed = {}  # joint name -> (type, SPHERICAL | CARDAN | UJOINT_AB | FIXED)
         for n, t in (spec.joint_types if spec else []):
             if n.name not in urdf.joints:
