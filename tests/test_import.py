@@ -376,3 +376,17 @@ def test_a_weld_whose_frames_cannot_align_is_kept_where_the_loop_closes_then_rel
     assert len(res.changes) == 1 and "made a revolute joint about [0, 0, 1]" in res.changes[0]
     assert mobility(res.mechanism).dof == 2
     assert _fk_error(load_mechanism(ROOT / "mechanisms" / "five_bar.yaml"), res.mechanism) < 1e-9
+
+
+def test_mjcf_weld_whose_relpose_cannot_hold_is_relaxed_like_a_urdf_6d_pair(tmp_path):
+    """knee_leg.xml's weld given a relpose tilted out of the leg's plane: qpos0 does not close it, no pose makes
+    its orientation hold, so the same engine closes the anchors, welds the bodies as they are, and the repair
+    relaxes the weld to the loop's revolute joint."""
+    xml = tmp_path / "leg.xml"
+    xml.write_text((MODELS / "knee_leg.xml").read_text().replace(
+        'anchor="0.005 0.1 0"/>', 'anchor="0.005 0.1 0" relpose="0.02 -0.1 0 0.98 0.2 0 0"/>'))
+    res = import_mechanism(xml, ["foot:x,yaw"], box="x=-10..10,yaw=-10..10")
+    note = next(n for n in res.model.notes if "qpos0 does not close its loops" in n)
+    assert "weld 'rod_top'" in note and "could not hold their orientations too" in note
+    assert len(res.changes) == 1 and "made a revolute joint about [0, 0, 1]" in res.changes[0]
+    assert mobility(res.mechanism).dof == 2 and mobility(res.mechanism).uncontrolled == 0
