@@ -15,6 +15,14 @@ from .examples import (
     shipped_config,
     shipped_example,
 )
+from .closures_yaml import (
+    find_closures_file,
+)
+from .import_mechanism import (
+    ImportResult,
+    box_sentence,
+    import_mechanism,
+)
 from .mjcf import (
     mjcf_document,
     spanning_tree,
@@ -80,6 +88,10 @@ __all__ = [
     "parse_table",
     "format_table",
     "write_table",
+    "find_closures_file",
+    "ImportResult",
+    "box_sentence",
+    "import_mechanism",
     "mjcf_document",
     "spanning_tree",
     "urdf_document",
