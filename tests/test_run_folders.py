@@ -283,16 +283,16 @@ def test_a_read_only_output_folder_is_refused_before_any_work(tmp_path, monkeypa
 
 
 def _full_disk(monkeypatch, full: set[Path]):
-    import linkopt.cli.optimize as opt_mod
+    import linkopt.optimize.run as run_mod
 
-    real = opt_mod.write_optimized
+    real = run_mod.write_optimized
 
     def write(path, *a, **k):
         if Path(path).parent in full:
             raise OSError(errno.ENOSPC, "No space left on device", str(path))
         return real(path, *a, **k)
 
-    monkeypatch.setattr(opt_mod, "write_optimized", write)
+    monkeypatch.setattr(run_mod, "write_optimized", write)
 
 
 def test_a_full_disk_at_the_end_writes_the_design_into_the_run_folder(tmp_path, monkeypatch):

@@ -141,9 +141,9 @@ def _check_csv(path: Path, files: list, dense: int | None) -> None:
         raise flag_error("the CSV holds the dense check's cells: add --dense N (e.g. --dense 30)", "--csv")
     if len(files) != 1:
         raise flag_error(f"one CSV per check: give one mechanism file, got {len(files)}", "--csv")
-    if path.exists() and not path.is_dir():
-        raise flag_error(f"{path} exists and check has no --force: remove it or name another file", "--csv")
     check_output(path, "--csv", example="cells.csv")
+    if path.exists():
+        raise flag_error(f"{path} exists and check has no --force: remove it or name another file", "--csv")
 
 
 def _request(tolerance: bool, position: float | None, trials: int | None, samples: int | None):

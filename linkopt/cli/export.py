@@ -45,10 +45,10 @@ def export(
     if not outputs:
         raise MechanismError("nothing to export: give --mjcf OUT.xml and/or --urdf OUT.urdf", file="command line")
     for flag, path in outputs:
+        check_output(path, flag, "OUT" + _SUFFIXES[flag][0])  # first: "." is a folder, not a name without a suffix
         if path.suffix.lower() not in _SUFFIXES[flag]:
             raise flag_error(f"cannot tell the format from {path.name!r}; name it "
                              f"{' or '.join('OUT' + s for s in _SUFFIXES[flag])}", flag)
-        check_output(path, flag, "OUT" + _SUFFIXES[flag][0])
         if path.exists() and not force:
             raise flag_error(f"{path} exists; use --force to overwrite it", flag)
     if mjcf is not None and urdf is not None and mjcf.absolute() == urdf.absolute():

@@ -69,14 +69,17 @@ def new(
     if not stem or "/" in stem or "\\" in stem or any(c < " " for c in stem):
         raise flag_error(f"expected a name without folders or control characters, got {name!r}; name the folder "
                          "with -o DIR", "NAME")
+    if stem.startswith("."):  # ".." or "." would write a hidden "...yaml"
+        raise flag_error(f"expected a name, got {name!r}: a name starting with '.' makes a hidden file "
+                         f"({stem}.yaml); to write into a folder, name it with -o DIR", "NAME")
     examples = _example_mechanisms()
     if example not in examples:
         raise flag_error(f"unknown example {example!r}; expected one of: {', '.join(examples) or 'none found'}",
                          "--from")
     path = Path(folder) / f"{stem}.yaml"
+    check_output(path, "-o", example=f"{stem}.yaml")
     if path.exists() and not force:
         raise flag_error(f"{path} exists; add --force to overwrite it, or choose another NAME or -o DIR", "NAME")
-    check_output(path, "-o", example=f"{stem}.yaml")
     text = template_text(examples[example].read_text(encoding="utf-8"), stem, example, path.name)
     parse_mechanism(text, str(path))  # the template must load: a MechanismError here would be linkopt's bug
     write_output(path, text.encode("utf-8"), "-o")

@@ -23,7 +23,7 @@ from ..optimize import (
     optimize_design,
     prepare_run,
     sigterm_as_interrupt,
-    write_optimized,
+    write_design,
 )
 from .app import EXIT_FAIL, EXIT_INTERRUPT, _guard, app, flag_error
 from .render import (
@@ -51,6 +51,8 @@ RUN_HINTS = {
     "output_is_input": "; name it with -o",
     "output_exists": "; use --force to overwrite it (or -o to write elsewhere)",
     "output_is_folder": "; name a file with -o",
+    "output_not_a_file": "; name a file with -o",
+    "bad_name": "; name it shorter (-o, --run-dir)",
     "run_dir_is_file": "; name a folder with --run-dir",
     "not_writable": "; make it writable or write elsewhere (-o, --run-dir)",
     "checkpoint_exists": "; use --resume to continue it or --force to start over",
@@ -137,7 +139,8 @@ def optimize(
                                                        "--resume": resume, "--force": force, "--plots": plots,
                                                        "--executor": None if executor == "local" else executor,
                                                        "--scheduler": scheduler, "--json": as_json,
-                                                       "--quiet": quiet, "--verbose": verbose}))
+                                                       "--quiet": quiet, "--verbose": verbose}),
+                          writes=_plot_files() if plots else ())
     except RunFolderError as e:
         raise _run_error(e) from None
     with run:
@@ -208,19 +211,16 @@ def _fail(text: str):
 
 
 def _write_design(run, res, file: Path):
-    """(design, path written, a one-line problem or ""): the output, else the run folder, else none."""
-    try:
-        return write_optimized(run.output, res, file, dump_mechanism), run.output, ""
-    except OSError as e:
-        first = f"{run.output}: cannot write the design ({e.strerror or e})"
-    fallback = run.run_dir / run.output.name
-    try:
-        best = write_optimized(fallback, res, file, dump_mechanism)
-        run.record(fallback)
-        return best, fallback, f"{first}; wrote it to {fallback} instead (the checkpoint is kept in {run.run_dir})"
-    except OSError as e:
-        return res.mech, None, (f"{first}, nor into {run.run_dir} ({e.strerror or e}); the checkpoint is kept: "
-                                "make room and run again with --resume to write it")
+    """(design, path written, a one-line problem or ""): the output, else a new file in the run folder, else none."""
+    w = write_design(run, res, file, dump_mechanism)
+    if w.error is None:
+        return w.best, w.path, ""
+    first = f"{run.output}: cannot write the design ({w.error.strerror or w.error})"
+    if w.path is not None:
+        return w.best, w.path, f"{first}; wrote it to {w.path} instead (the checkpoint is kept in {run.run_dir})"
+    e = w.fallback_error
+    return w.best, None, (f"{first}, nor into {run.run_dir} ({e.strerror or e}); the checkpoint is kept: "
+                          "make room and run again with --resume to write it")
 
 
 @contextmanager
@@ -301,6 +301,15 @@ def _on_certify(trials: int, progress, show: bool) -> None:
     if show:
         err.print(f"certifying the best design at its tolerance ({trials} perturbed copies) …",
                   highlight=False, markup=False)
+
+
+def _plot_files() -> tuple[str, ...]:
+    """The files --plots writes into the run folder (checked before the run: none of the user's is replaced)."""
+    try:
+        from ..viz import BEFORE_AFTER
+    except ImportError:  # pragma: no cover - plots module missing
+        return ()
+    return (BEFORE_AFTER,)
 
 
 def _optimize_plots(before, after, cfg, run) -> None:

@@ -200,7 +200,7 @@ def load_config(path: str | os.PathLike | None) -> dict:
 def _not_shipped(path) -> str:
     """For a bare name that is no file: that it is no shipped configuration either, and which are."""
     text = os.fspath(path)
-    if "/" in text or os.sep in text or os.path.exists(text):
+    if "/" in text or os.sep in text or os.path.exists(text) or len(os.fsencode(text)) > 255:
         return ""
     names = ", ".join(p.stem for p in sorted(examples_dir("configs").glob("*.yaml")))
     return f"; nor is {text!r} a shipped configuration (shipped: {names}; linkopt examples lists them)"

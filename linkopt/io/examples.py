@@ -57,14 +57,20 @@ def shipped_example(name: str, kind: str = "mechanisms") -> Path | None:
     if not name or os.sep in name or "/" in name:
         return None
     path = examples_dir(kind) / _file_name(name)
-    return path if path.is_file() else None
+    try:
+        return path if path.is_file() else None
+    except OSError:  # a name too long to look up is no shipped example
+        return None
 
 
 def shipped_config(name: str | os.PathLike) -> Path | None:
     """A configuration given as a bare name (``five_bar_quick``, ``five_bar_quick.yaml``) that is not an
     existing file: the shipped configuration of that name, or None."""
     text = os.fspath(name)
-    if Path(text).exists():
+    try:
+        if Path(text).exists():
+            return None
+    except OSError:  # a name too long to look up: reading it will say so
         return None
     return shipped_example(text, "configs")
 

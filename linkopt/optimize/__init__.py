@@ -39,6 +39,8 @@ from .run import (
     prepare_run,
     read_checkpoint,
     sigterm_as_interrupt,
+    DesignWritten,
+    write_design,
     write_optimized,
     write_run_files,
 )
@@ -73,6 +75,8 @@ __all__ = [
     "optimized_header",
     "optimized_description",
     "write_optimized",
+    "write_design",
+    "DesignWritten",
     "DesignEvaluation",
     "MANIFEST",
     "LOCK",

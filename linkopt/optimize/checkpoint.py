@@ -31,6 +31,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ..atomic import read_regular
 from ..model import Mechanism
 from .folder import RunFolderError
 from .pso import PSOConfig
@@ -113,7 +114,7 @@ def load_checkpoint(path: Path) -> dict:
     """The checkpoint at ``path``, its record and shape checked (`CheckpointError` if unusable)."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_regular(path).decode("utf-8")  # a FIFO is refused, never read (it would block)
     except (OSError, UnicodeDecodeError) as e:
         raise CheckpointError("checkpoint_corrupt", f"cannot read it ({getattr(e, 'strerror', None) or e})",
                               file=str(path)) from None

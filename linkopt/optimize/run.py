@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Callable, Iterator
 
 from .. import __version__
-from ..atomic import write_atomic
+from ..atomic import check_name, file_kind, read_regular, write_atomic
 from ..analysis import describe_certificate
 from ..model import Mechanism
 from .folder import (
@@ -37,15 +37,18 @@ from .folder import (
     RunFolderError,
     acquire_lock,
     add_to_manifest,
+    check_run_folder,
     clear_run_folder,
     output_lock_path,
     probe_writable,
+    record_output,
     write_manifest,
+    wrote_output,
 )
 
 __all__ = ["CHECKPOINT", "HISTORY", "RunFolder", "RunWriteError", "default_output", "default_run_dir",
            "prepare_run", "read_checkpoint", "write_run_files", "history_csv", "sigterm_as_interrupt",
-           "optimized_header", "optimized_description", "write_optimized"]
+           "optimized_header", "optimized_description", "write_optimized", "write_design", "DesignWritten"]
 
 CHECKPOINT, HISTORY = RUN_FILES
 
@@ -89,20 +92,52 @@ def default_run_dir(output: Path) -> Path:
     return output.with_name(output.name.removesuffix(".yaml") + ".run")
 
 
-def _check_paths(file: Path, output: Path | None, run_dir: Path | None, resume: bool, force: bool) -> RunFolder:
+def _path_error(e: OSError, path: Path, flag_reason: str = "bad_name") -> RunFolderError:
+    return RunFolderError(flag_reason, f"cannot use this path: {e.strerror or e}", file=str(path))
+
+
+def _check_paths(file: Path, output: Path | None, run_dir: Path | None, resume: bool, force: bool,
+                 writes: tuple[str, ...] = ()) -> RunFolder:
     """The paths of the run, checked before anything is created."""
     out_path = output if output is not None else default_output(file)
-    if output is None and out_path.resolve() == file.resolve():
+    run = RunFolder(out_path, run_dir if run_dir is not None else default_run_dir(out_path))
+    for path in (run.output, run.run_dir, output_lock_path(run.output)):
+        try:
+            check_name(path)
+        except OSError as e:
+            raise _path_error(e, path) from None
+    try:
+        return _check_kinds(file, run, output is not None, resume, force, writes)
+    except OSError as e:  # a path that cannot even be looked up (no permission on a folder on the way)
+        raise _path_error(e, Path(e.filename or run.output), "not_writable") from None
+
+
+def _check_kinds(file: Path, run: RunFolder, named: bool, resume: bool, force: bool, writes: tuple[str, ...]) -> RunFolder:
+    """What the output and the run folder are: a regular file (or nothing) and a folder (or nothing)
+    whose run files are linkopt's (`check_run_folder`); an existing output replaced only if asked
+    (``force``), if it is the input named with -o, or on resume if it is the design this run folder's
+    run wrote and nobody changed since."""
+    out_path = run.output
+    if run.run_dir.is_dir():
+        check_run_folder(run.run_dir, writes)
+    if not named and out_path.resolve() == file.resolve():
         raise RunFolderError("output_is_input", "the default output would overwrite the input", file=str(file))
     if out_path.is_dir():
         raise RunFolderError("output_is_folder", "is a folder, not a file to write the design to",
                              file=str(out_path))
-    run = RunFolder(out_path, run_dir if run_dir is not None else default_run_dir(out_path))
+    if out_path.exists() and not out_path.resolve().is_file():
+        mode = out_path.resolve().stat().st_mode
+        raise RunFolderError("output_not_a_file", f"is {file_kind(mode)}, not a regular file; linkopt writes a design "
+                             "only to a regular file or a new path, even with --force", file=str(out_path))
     if run.run_dir.exists() and not run.run_dir.is_dir():
         raise RunFolderError("run_dir_is_file", "is a file, not a folder for the run",
                              file=str(run.run_dir))
-    if out_path.exists() and not (force or resume or output is not None and out_path.resolve() == file.resolve()):
-        raise RunFolderError("output_exists", f"{out_path} exists", file=str(out_path))
+    theirs = out_path.exists() and not (force or named and out_path.resolve() == file.resolve())
+    if theirs and resume and run.run_dir.is_dir() and wrote_output(run.run_dir, out_path):
+        theirs = False  # the design this run wrote before it was interrupted
+    if theirs:
+        why = " and is not the design this run wrote (or it changed since)" if resume else ""
+        raise RunFolderError("output_exists", f"{out_path} exists{why}", file=str(out_path))
     if resume and not run.checkpoint.exists():
         raise RunFolderError("nothing_to_resume", f"nothing to resume: no checkpoint in {run.run_dir}",
                              file=str(run.run_dir))
@@ -111,15 +146,17 @@ def _check_paths(file: Path, output: Path | None, run_dir: Path | None, resume: 
 
 def prepare_run(file: Path, output: Path | None = None, run_dir: Path | None = None, *,
                 resume: bool = False, force: bool = False, config: dict | None = None,
-                command: str | None = None) -> RunFolder:
+                command: str | None = None, writes: tuple[str, ...] = ()) -> RunFolder:
     """The run of optimizing ``file``: its paths checked, the output's folder and the run folder
     checked writable, both locked (see `linkopt.optimize.folder`), the run folder created or
     started over, its manifest written (with ``config``, the resolved configuration, and
-    ``command``, the command line). An existing output is kept unless ``force`` or ``resume`` (or it is the
-    input, named explicitly); a folder holding a checkpoint is continued with ``resume`` or
-    started over with ``force`` (only linkopt's own files removed). Release the returned run's
-    locks when done (``with prepare_run(...) as run:``)."""
-    run = _check_paths(Path(file), output, run_dir, resume, force)
+    ``command``, the command line). An existing output is kept unless ``force`` (or it is the
+    input, named explicitly; or, on ``resume``, the design this run folder's run wrote, unchanged);
+    a folder holding a checkpoint is continued with ``resume`` or started over with ``force`` (only
+    linkopt's own files removed); a folder holding files of the run's names (`RUN_FILES`, ``writes``:
+    the other files this run will write there) that linkopt did not write is refused. Release the
+    returned run's locks when done (``with prepare_run(...) as run:``)."""
+    run = _check_paths(Path(file), output, run_dir, resume, force, writes)
     rdir = run.run_dir
     probe_writable(run.output.parent)
     created = not rdir.exists()
@@ -133,12 +170,16 @@ def prepare_run(file: Path, output: Path | None = None, run_dir: Path | None = N
         probe_writable(rdir)
         locks.append(acquire_lock(rdir / LOCK, f"the run folder {rdir}"))
         locks.append(acquire_lock(output_lock_path(run.output), f"the output {run.output}"))
+        outputs = None
         if run.checkpoint.exists() and not resume:
             if not force:
                 raise RunFolderError("checkpoint_exists", f"{rdir} holds a checkpoint of an earlier run", file=str(rdir))
-            created = clear_run_folder(rdir, keep=tuple(lock.path.name for lock in locks
-                                                        if lock.path.parent.resolve() == rdir.resolve())) or created
-        write_manifest(rdir, created, config=config, command=command)
+            check_run_folder(rdir)
+            created_before, outputs = clear_run_folder(rdir, keep=tuple(lock.path.name for lock in locks
+                                                                        if lock.path.parent.resolve() == rdir.resolve()))
+            created = created_before or created
+        check_run_folder(rdir, writes)
+        write_manifest(rdir, created, config=config, command=command, outputs=outputs)
     except BaseException:
         for lock in locks:
             lock.release()
@@ -149,8 +190,8 @@ def prepare_run(file: Path, output: Path | None = None, run_dir: Path | None = N
 
 
 def read_checkpoint(path: Path) -> dict:
-    """The state saved by `write_run_files`."""
-    return json.loads(Path(path).read_text())
+    """The state saved by `write_run_files` (a regular file only: a FIFO is refused, never read)."""
+    return json.loads(read_regular(path).decode("utf-8"))
 
 
 def history_csv(rows: list[dict]) -> str:
@@ -222,11 +263,63 @@ def optimized_description(file: Path, res) -> str:
     return first + ("\n" + res.mech.description if res.mech.description else "")
 
 
-def write_optimized(path: Path, res, origin: Path, dump: Callable[[Mechanism, str], str], note: str = "") -> Mechanism:
+def write_optimized(path: Path, res, origin: Path, dump: Callable[[Mechanism, str], str], note: str = "", *,
+                    exclusive: bool = False) -> Mechanism:
     """Write ``res``'s best design (optimized from the file ``origin``) to ``path`` atomically, with
     its header (plus ``note``) and description; ``dump(mech, header)``: the YAML writer
-    (`linkopt.io.dump_mechanism`). Returns the design written."""
+    (`linkopt.io.dump_mechanism`); ``exclusive``: only if no file ``path`` exists (`FileExistsError`).
+    Returns the design written."""
     header = optimized_header(origin, res) + note
     best = replace(res.mech, source=str(path), description=optimized_description(origin, res))
-    write_atomic(path, dump(best, header))
+    write_atomic(path, dump(best, header), exclusive=exclusive)
     return best
+
+
+@dataclass(frozen=True)
+class DesignWritten:
+    """What `write_design` did: the design, where it went (None: nowhere), the output's error (None:
+    written there) and, if the fallback into the run folder failed too, its error."""
+
+    best: Mechanism
+    path: Path | None
+    error: OSError | None = None
+    fallback_error: OSError | None = None
+
+
+def _fallback_names(run: RunFolder):
+    """``OUT.yaml`` in the run folder, then ``OUT-1.yaml``, ``OUT-2.yaml``, …: names to try."""
+    name = run.output.name
+    stem, dot, suffix = name.rpartition(".") if "." in name else (name, "", "")
+    yield run.run_dir / name
+    for i in range(1, 1000):
+        yield run.run_dir / f"{stem}-{i}{dot}{suffix}"
+
+
+def write_design(run: RunFolder, res, origin: Path, dump: Callable[[Mechanism, str], str]) -> DesignWritten:
+    """The optimized design into ``run.output`` (recorded in the run's manifest as written by it), or,
+    if that fails (disk full, read-only), into the run folder under a name nothing has yet (never over
+    an existing file, the input or a file of the user's; listed in the manifest, since linkopt created
+    it)."""
+    try:
+        best = write_optimized(run.output, res, origin, dump)
+    except OSError as e:
+        first = e
+    else:
+        try:
+            record_output(run.run_dir, run.output)
+        except OSError:
+            pass  # the design is written; a resume would then need --force to replace it
+        return DesignWritten(best, run.output)
+    for fallback in _fallback_names(run):
+        try:
+            best = write_optimized(fallback, res, origin, dump, exclusive=True)
+        except FileExistsError:
+            continue
+        except OSError as e:
+            return DesignWritten(res.mech, None, first, e)
+        try:
+            run.record(fallback)
+        except OSError:
+            pass
+        return DesignWritten(best, fallback, first)
+    return DesignWritten(res.mech, None, first, FileExistsError(17, "every fallback name is taken"))

@@ -12,7 +12,7 @@ designs to draw them (design_figure, write_before_after, boundary_motion_gif).
 """
 
 from .animation import motion_gif
-from .compose import boundary_motion_gif, design_figure, write_before_after
+from .compose import BEFORE_AFTER, boundary_motion_gif, design_figure, write_before_after
 from .data import BoxTrace, Raster, RasterSpec
 from .draw import draw_mechanism, is_planar, mechanism_figure, pose_label
 from .export import DATA_FORMATS, map_data, maps_csv, maps_npz
@@ -67,6 +67,7 @@ __all__ = [
     "motion_gif",
     "design_figure",
     "write_before_after",
+    "BEFORE_AFTER",
     "is_planar",
     "boundary_motion_gif",
     "pose_label",

@@ -35,7 +35,10 @@ from .sections import is_grid, map_specs
 from .style import fmt
 from .trace import boundary_states
 
-__all__ = ["design_figure", "write_before_after", "boundary_motion_gif"]
+__all__ = ["design_figure", "write_before_after", "boundary_motion_gif", "BEFORE_AFTER"]
+
+#: the file `write_before_after` writes into the run folder
+BEFORE_AFTER = "before_after.png"
 
 
 def _samples(mech: Mechanism, config: dict | None):
@@ -125,7 +128,7 @@ def write_before_after(before: Mechanism, after: Mechanism, config: dict, folder
         workers = int(config.get("optimizer", {}).get("workers", 1) or 0)
     fig, _ = design_figure(after, ("motor", "ee"), resolution, workers=workers, config=config, samples=True,
                            draw=True, before=before)
-    path = Path(folder) / "before_after.png"
+    path = Path(folder) / BEFORE_AFTER
     write_atomic(path, render(fig, "png"))
     return [path]
 
