@@ -298,6 +298,13 @@ def test_outputs_that_are_not_regular_files_are_refused_even_with_force(tmp_path
         assert stat.S_IFMT(target.stat().st_mode) == kind  # still the FIFO or the device
 
 
+def test_examples_copy_refuses_a_fifo_among_the_copies_even_with_force(tmp_path):
+    os.mkfifo(tmp_path / "five_bar.yaml")
+    r = runner.invoke(app, ["examples", "--copy", str(tmp_path), "--force"])
+    assert "is a FIFO, not a regular file" in one_line(r)
+    assert stat.S_ISFIFO((tmp_path / "five_bar.yaml").lstat().st_mode) and len(list(tmp_path.iterdir())) == 1
+
+
 def test_optimize_refuses_a_device_or_fifo_output_even_with_force(tmp_path):
     src, conf = workdir(tmp_path)
     for target in _special_files(tmp_path, ".yaml"):

@@ -11,7 +11,7 @@ from rich.table import Table
 
 from ..io import examples_dir, list_examples
 from .app import _guard, app, flag_error
-from .outputs import check_folder, write_output
+from .outputs import check_folder, check_output, write_output
 from .render import err, out, print_json
 
 __all__ = ["examples"]
@@ -62,6 +62,8 @@ def _copy(found, folder: Path, force: bool, as_json: bool) -> None:
     check_folder(folder, "--copy")  # a folder or one that can be made, writable, with space left
     pairs = [(e.path, folder / e.copy_to) for e in found]
     existing = [dst for _, dst in pairs if dst.exists()]
+    for dst in existing:  # a device or FIFO among them is refused even with --force
+        check_output(dst, "--copy", dst.name)
     if existing and not force:
         more = f" (and {len(existing) - 1} more)" if len(existing) > 1 else ""
         raise flag_error(f"{existing[0]} exists{more}; nothing was copied: add --force to overwrite, or name "
