@@ -161,7 +161,7 @@ def test_bad_usage_exit_2(tmp_path, circle_csv):
 def test_table_round_trip_and_comments():
     text = format_table(["a", "b"], [[1.0, 0.1 + 0.2], [3.0, -1e-300]], time=[0.0, 0.5])
     t = parse_table("# a comment\n\n" + text, ["b", "a"])
-    assert t.time_name == "t" and list(t.time) == [0.0, 0.5] and t.lines == (4, 5)
+    assert t.time_name == "t" and list(t.time) == [0.0, 0.5] and tuple(t.lines) == (4, 5)
     assert t.values.tolist() == [[0.1 + 0.2, 1.0], [-1e-300, 3.0]]
     with pytest.raises(MechanismError, match=r"give one time column"):
         parse_table("t,time,a\n0,0,1\n", ["a"])

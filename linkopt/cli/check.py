@@ -23,6 +23,7 @@ from ..analysis import (
 from ..errors import MechanismError, ParameterError
 from ..io import (
     check_report,
+    config_error,
     csv_text,
     dense_rows,
     load_mechanism,
@@ -163,7 +164,7 @@ def _load(f: Path, config, over: dict, samples, dense, no_limit: bool, robust):
     if robust:
         mech = _with_tolerance(mech, robust[0])
     if not no_limit:
-        _within_limits(mech, cfg, samples, dense, config, robust[1] if robust else 0)
+        _within_limits(mech, cfg, samples, dense, config, robust[1] if robust else 0, over.get("robustness", {}).get("trials"))
     return mech, cfg
 
 
@@ -196,7 +197,7 @@ def _certify(rep: dict, mech, cfg, th, workers: int) -> None:
 
 
 def _within_limits(mech, cfg, samples: int | None, dense: int | None, config: Path | None,
-                   robust_workers: int = 0) -> None:
+                   robust_workers: int = 0, trials: int | None = None) -> None:
     """Refuse (`MechanismError`) a number of targets, dense cells or copies estimated beyond the limits."""
     d, bodies = len(mech.end_effector), mech.n_bodies
     k = int(cfg["sampling"]["per_dimension"])
@@ -205,19 +206,21 @@ def _within_limits(mech, cfg, samples: int | None, dense: int | None, config: Pa
         message = f"{k} per variable gives, on {mech.name}, {e.describe()}; {NO_LIMIT}"
         if samples:
             raise flag_error(message, "--samples")
-        raise MechanismError(message, file=str(config) if config is not None else mech.source,
-                             path="sampling.per_dimension")
+        raise config_error(mech, config, "sampling.per_dimension", message)
     if dense:
         e = estimate("cells", dense, d, bodies)
         if not e.within:
             raise flag_error(f"{dense} per variable gives, on {mech.name}, {e.describe()}; {NO_LIMIT}", "--dense")
     if robust_workers:
         rc = cfg["robustness"]
-        copies = int(rc["trials"]) * (1 + int(rc["margin_steps"]))
-        e = estimate("targets", k, d, bodies, multiplier=copies, workers=robust_workers)
+        e = estimate("targets", int(rc["trials"]), 1, bodies, multiplier=k ** d * (1 + int(rc["margin_steps"])),
+                     workers=robust_workers, over="", unit="copies", concurrent=robust_workers / int(rc["trials"]))
         if not e.within:
-            raise flag_error(f"{rc['trials']} copies (and the margin's {rc['margin_steps']} levels) give, on "
-                             f"{mech.name}, {e.describe()}; {NO_LIMIT}", "--trials")
+            message = (f"{rc['trials']} copies (each judged on {k ** d} targets, at the margin's "
+                       f"{1 + int(rc['margin_steps'])} tolerance levels) give, on {mech.name}, {e.describe()}; {NO_LIMIT}")
+            if trials:
+                raise flag_error(message, "--trials")
+            raise config_error(mech, config, "robustness.trials", message)
 
 
 def _render_summary(results) -> None:

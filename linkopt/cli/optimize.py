@@ -14,19 +14,22 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..errors import MechanismError
-from ..io import dump_mechanism, load_mechanism, resolve_config, robustness_report
+from ..io import DEFAULT_CONFIG, config_error, dump_mechanism, load_mechanism, resolve_config, robustness_report
 from ..optimize import (
     CheckpointError,
     RunFolderError,
     RunWriteError,
     check_executor,
+    estimate_run,
     optimize_design,
+    over_limit_key,
     prepare_run,
     sigterm_as_interrupt,
     write_design,
 )
 from .app import EXIT_FAIL, EXIT_INTERRUPT, _guard, app, flag_error
 from .render import (
+    NO_LIMIT,
     NORMAL,
     QUIET,
     VERBOSE,
@@ -87,6 +90,7 @@ def optimize(
     executor: str = typer.Option("local", "--executor", help="local (processes on this machine) or dask."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (implies --executor dask). An empty or malformed address, or one where nothing answers within 5 s, is refused before any work; a scheduler lost mid-run keeps the best design so far and the checkpoint (exit 1; continue with --resume)."),
     as_json: bool = typer.Option(False, "--json", help="Print the outcome as JSON."),
+    no_limit: bool = typer.Option(False, "--no-limit", help="Run even an optimization estimated to take over 1 h an iteration (or for its certificate) or 4 GB (refused by default)."),
     quiet: bool = quiet_option(),
     verbose: bool = verbose_option("a line per iteration (instead of the bar on a terminal; with --json too)"),
 ):
@@ -131,6 +135,8 @@ def optimize(
                              file=str(file), path="design")
     check_executor(executor, scheduler)  # before the run folder: nothing is made for a bad or dead executor
     cfg = resolve_config(mech, config, {"optimizer": {} if particles is None else {"particles": particles}})
+    if not no_limit:
+        _within_limits(mech, cfg, config, workers=workers, iterations=iterations, particles=particles)
     try:
         run = prepare_run(file, output, run_dir, resume=resume, force=force, config=cfg,
                           command=_command_line(file, {"-o": output, "--config": config, "--workers": workers,
@@ -146,6 +152,20 @@ def optimize(
     with run:
         _run_and_write(run, mech, cfg, file, workers=workers, iterations=iterations, seed=seed, resume=resume,
                        executor=executor, scheduler=scheduler, plots=plots, as_json=as_json, level=level)
+
+
+def _within_limits(mech, cfg, config, *, workers, iterations, particles) -> None:
+    """Refuse, before anything is made, a run estimated beyond the limits (`linkopt.optimize.estimate_run`),
+    naming the setting at its flag or its file and line."""
+    e = estimate_run(mech, cfg, workers=workers, iterations=iterations)
+    if e.within:
+        return
+    key = over_limit_key(mech, cfg, DEFAULT_CONFIG, workers=workers, iterations=iterations)
+    block, name = key.split(".")
+    message = f"{name} {cfg[block][name]} gives, on {mech.name}, {e.describe()}; {NO_LIMIT}"
+    if key == "optimizer.particles" and particles is not None:
+        raise flag_error(message, "--particles")
+    raise config_error(mech, config, key, message)
 
 
 def _command_line(file: Path, options: dict) -> str:

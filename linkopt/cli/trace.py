@@ -12,12 +12,12 @@ from typing import Optional
 import numpy as np
 import typer
 
-from ..analysis import design_thresholds, trace_path
+from ..analysis import design_thresholds, estimate, trace_path
 from ..errors import MechanismError
-from ..io import format_table, load_mechanism, read_table, resolve_config
+from ..io import count_lines, format_table, load_mechanism, read_table, resolve_config
 from .app import EXIT_FAIL, _guard, app
 from .outputs import check_output, write_output
-from .render import busy, err, fmt, out
+from .render import NO_LIMIT, busy, err, fmt, out
 
 __all__ = ["trace"]
 
@@ -33,6 +33,7 @@ def trace(
     partial: bool = typer.Option(False, "--partial", help="On a refused path, still write the rows before the failing one."),
     resolution: int = typer.Option(40, "--resolution", min=4, help="Cells per axis of the --plot map."),
     force: bool = typer.Option(False, "--force", help="Overwrite existing output files."),
+    no_limit: bool = typer.Option(False, "--no-limit", help="Trace even a CSV estimated to take over 1 h or 4 GB (refused by default)."),
 ):
     """Map a trajectory to motor commands (--ee) or motor commands to the end effector (--motors).
 
@@ -62,6 +63,8 @@ def trace(
     mech = load_mechanism(file)
     kind = "bk" if ee is not None else "fk"
     ins, outs = _columns(mech, kind), _columns(mech, "fk" if kind == "bk" else "bk")
+    if not no_limit:
+        _within_limits(mech, ee if ee is not None else motors)
     table = read_table(ee if ee is not None else motors, ins[0],
                        "end-effector variables" if kind == "bk" else "motors")
     am = design_thresholds(mech, resolve_config(mech)).alpha_minus
@@ -85,6 +88,18 @@ def trace(
         fmax = float(np.max(res.f_sing)) if len(res.f_sing) else 0.0
         out.print(f"[green]traced[/] {len(table.values)} rows to {output}: f_sing ≤ {fmt(fmax)} (α− = {fmt(am)})",
                   highlight=False, soft_wrap=True)
+
+
+def _within_limits(mech, path: Path) -> None:
+    """Refuse, before it is parsed, a CSV whose rows (at most its lines) are estimated beyond the limits."""
+    try:
+        lines = count_lines(path)
+    except OSError:
+        return  # reading it will say why
+    e = estimate("trace rows", max(lines - 1, 0), 1, mech.n_bodies, over="", unit="rows")
+    if not e.within:
+        raise MechanismError(f"up to {e.n} rows give, on {mech.name}, {e.describe()}; split the path or {NO_LIMIT}",
+                             file=str(path))
 
 
 def _columns(mech, kind: str) -> tuple[list, np.ndarray, list]:

@@ -2,6 +2,8 @@
 
 from .config import (
     DEFAULT_CONFIG,
+    config_error,
+    config_origin,
     load_config,
     merge_config,
     resolve_config,
@@ -40,6 +42,7 @@ from .table import (
     Table,
     csv_text,
     format_table,
+    count_lines,
     parse_table,
     read_table,
     write_table,
@@ -59,6 +62,8 @@ __all__ = [
     "dump_mechanism",
     "load_config",
     "resolve_config",
+    "config_error",
+    "config_origin",
     "pose_report",
     "named",
     "parse_assignments",
@@ -74,6 +79,7 @@ __all__ = [
     "TIME_COLUMNS",
     "read_table",
     "parse_table",
+    "count_lines",
     "format_table",
     "write_table",
     "mjcf_document",

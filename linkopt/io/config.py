@@ -23,7 +23,8 @@ from .examples import examples_dir, shipped_config
 from .messages import describe
 from .yaml_source import read_text_file, read_yaml
 
-__all__ = ["DEFAULT_CONFIG", "CONFIG_RANGES", "merge_config", "check_config", "load_config", "resolve_config"]
+__all__ = ["DEFAULT_CONFIG", "CONFIG_RANGES", "merge_config", "check_config", "load_config", "resolve_config",
+           "config_origin", "config_error"]
 
 DEFAULT_CONFIG: dict[str, Any] = {
     "sampling": {
@@ -216,3 +217,50 @@ def resolve_config(mech: Mechanism, config_path=None, overrides: dict | None = N
             f"M = {bar['M']:g} from the configuration file and the mechanism's config block together",
             file=mech.source if config_path is None else str(config_path), path="sampling.barrier")
     return merge_config(cfg, overrides)
+
+
+def _key_line(file, keys: list[str]) -> int | None:
+    """The line of the key path ``keys`` in the YAML file ``file`` (None if it cannot be read or lacks it)."""
+    try:
+        node = read_yaml(read_text_file(file), str(file))
+    except (OSError, UnicodeDecodeError, MechanismError):
+        return None
+    line = None
+    for k in keys:
+        if not isinstance(node, dict) or k not in node:
+            return None
+        line = getattr(node, "key_lines", {}).get(k)
+        node = node[k]
+    return line
+
+
+def _sets(d, keys: list[str]) -> bool:
+    for k in keys:
+        if not isinstance(d, Mapping) or k not in d:
+            return False
+        d = d[k]
+    return True
+
+
+def config_origin(mech: Mechanism, config_path, key: str) -> tuple[str, int | None] | None:
+    """Where the resolved configuration's ``key`` (``"robustness.trials"``) was set: (file, line) of the
+    mechanism file's ``config:`` block, else of the configuration file (a shipped name resolved), else
+    None (the default). The file is read again for the line: only on the way to an error."""
+    keys = key.split(".")
+    if _sets(mech.config, keys):
+        return mech.source, _key_line(mech.source, ["config", *keys])
+    if config_path is not None:
+        path = shipped_config(config_path) or config_path
+        line = _key_line(path, keys)
+        if line is not None:
+            return str(config_path), line
+    return None
+
+
+def config_error(mech: Mechanism, config_path, key: str, message: str) -> MechanismError:
+    """A `MechanismError` about the configuration value ``key``, at the file and line that set it (the
+    mechanism file, without a line, for a default)."""
+    where = config_origin(mech, config_path, key)
+    file, line = where if where is not None else (mech.source, None)
+    return MechanismError(message, file=file, path=key if where is None or not where[0] == mech.source
+                          else f"config.{key}", line=line)

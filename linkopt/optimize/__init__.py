@@ -15,7 +15,7 @@ from .checkpoint import (
     mechanism_record,
     problem_record,
 )
-from .driver import OptimizeResult, optimize_design
+from .driver import OptimizeResult, estimate_run, optimize_design, over_limit_key
 from .executors import EXECUTORS, Evaluator, check_executor
 from .folder import LOCK, MANIFEST, RUN_FILES, RunFolderError, output_lock_path
 from .problem import DesignProblem, MotorStart, ParticleResult, WarmStart
@@ -57,6 +57,8 @@ __all__ = [
     "MotorStart",
     "OptimizeResult",
     "optimize_design",
+    "estimate_run",
+    "over_limit_key",
     "EXECUTORS",
     "Evaluator",
     "check_executor",

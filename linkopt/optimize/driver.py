@@ -37,7 +37,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..analysis import Certificate, CopyJudge, Thresholds, certify, design_thresholds
+from ..analysis import Certificate, CopyJudge, RunEstimate, Thresholds, certify, design_thresholds, run_estimate
 from ..errors import ParameterError
 from ..jit import is_interrupt
 from ..model import Mechanism
@@ -48,7 +48,7 @@ from .robust import design_problem, nominal_passes
 from .pso import PSO, PSOConfig, best_of, better
 from .run import CHECKPOINT, write_run_files
 
-__all__ = ["OptimizeResult", "optimize_design"]
+__all__ = ["OptimizeResult", "optimize_design", "estimate_run", "over_limit_key"]
 
 _PARTS = ("objective", "f_design", "reachability", "singularity", "passes", "unreached")
 _NONE = 2 ** 31  # U of a best that does not exist yet (violation inf)
@@ -321,6 +321,41 @@ def optimize_design(
         _certify_result(res, config, n_workers, on_certify)  # a design that fails nominally has nothing to certify
         res.seconds = run.elapsed0 + time.perf_counter() - t_start
     return res
+
+
+def estimate_run(mech: Mechanism, config: dict, *, workers: int | None = None,
+                 iterations: int | None = None) -> RunEstimate:
+    """The time and memory `optimize_design` with these arguments would take (`linkopt.analysis.run_estimate`):
+    the iteration's designs (the particles, each with ``robustness.copies`` perturbed copies for a file
+    with a tolerance), the iteration limit, the certificate's copies and the workers."""
+    o, rc = config["optimizer"], config["robustness"]
+    robust = mech.tolerance is not None
+    return run_estimate(int(config["sampling"]["per_dimension"]), len(mech.end_effector), mech.n_bodies,
+                        len(mech.motors), particles=int(o["particles"]),
+                        iterations=int(iterations or o["iterations"]), copies=int(rc["copies"]) if robust else 0,
+                        trials=int(rc["trials"]) if robust else 0, margin_steps=int(rc["margin_steps"]),
+                        workers=int(o["workers"] if workers is None else workers) or (os.cpu_count() or 1))
+
+
+#: the settings that make an optimization large, most often the culprit first
+_SIZE_KEYS = ("sampling.per_dimension", "optimizer.particles", "robustness.copies", "robustness.trials")
+
+
+def over_limit_key(mech: Mechanism, config: dict, defaults: dict, **kw) -> str:
+    """The setting to name when `estimate_run` is beyond its limits: the first of `_SIZE_KEYS` that,
+    put back to its value in ``defaults``, brings the estimate within them (else the first that
+    differs from ``defaults``; else ``sampling.per_dimension``). ``kw``: `estimate_run`'s."""
+    def get(cfg, key):
+        block, name = key.split(".")
+        return cfg[block][name]
+
+    changed = [k for k in _SIZE_KEYS if get(config, k) != get(defaults, k)]
+    for key in changed:
+        block, name = key.split(".")
+        trial = {**config, block: {**config[block], name: get(defaults, key)}}
+        if estimate_run(mech, trial, **kw).within:
+            return key
+    return changed[0] if changed else _SIZE_KEYS[0]
 
 
 def _interrupted(e: BaseException) -> tuple[int, str]:

@@ -21,6 +21,7 @@ import logging
 import os
 import signal
 import socket
+import struct
 import threading
 import time
 from contextlib import contextmanager, suppress
@@ -30,7 +31,8 @@ from typing import Iterator
 from ..errors import ParameterError
 from .problem import DesignProblem, ParticleResult
 
-__all__ = ["EXECUTORS", "SCHEDULER_SCHEMES", "CONNECT_TIMEOUT", "ExecutorLost", "Evaluator", "check_executor"]
+__all__ = ["EXECUTORS", "SCHEDULER_SCHEMES", "CONNECT_TIMEOUT", "PROBE_TIMEOUT", "ExecutorLost", "Evaluator",
+           "check_executor"]
 
 #: the executors `Evaluator` knows
 EXECUTORS = ("local", "dask")
@@ -40,6 +42,9 @@ SCHEDULER_SCHEMES = ("tcp", "tls", "inproc", "ucx", "ws", "wss")
 
 #: seconds to wait for a Dask scheduler to answer
 CONNECT_TIMEOUT = 5.0
+#: seconds the check before any work waits for a scheduler's greeting (connect included)
+PROBE_TIMEOUT = 3.0
+_MAX_GREETING = 1 << 16  # bytes: a handshake is about 60
 
 _POLL = 0.5  # seconds between a worker's checks that its parent is alive
 _STOPS = {signal.SIGINT, signal.SIGTERM}
@@ -63,8 +68,9 @@ class ExecutorLost(Exception):
 def check_executor(executor: str, scheduler: str | None = None) -> None:
     """Before any work: ``executor`` is one of `EXECUTORS`; Dask (asked for, or implied by a
     ``scheduler`` address) is installed; the address is well formed (``SCHEME://HOST:PORT``,
-    a scheme of `SCHEDULER_SCHEMES`) and, for a TCP-based scheme, something listens there
-    (within `CONNECT_TIMEOUT`). ``ParameterError("executor" | "scheduler", ...)`` otherwise."""
+    a scheme of `SCHEDULER_SCHEMES`) and, for a TCP-based scheme, something listens there and, for
+    ``tcp://``, greets like a Dask scheduler (all within `PROBE_TIMEOUT`).
+    ``ParameterError("executor" | "scheduler", ...)`` otherwise."""
     if executor not in EXECUTORS:
         raise ParameterError("executor", f"unknown executor {executor!r}; expected local or dask")
     if executor == "dask" or scheduler is not None:
@@ -98,13 +104,94 @@ def _parse_address(address: str) -> tuple[str, str, str, int | None]:
 
 
 def _probe(address: str, scheme: str, host: str, port: int | None) -> None:
-    """A TCP connection to a tcp/tls/ws scheduler, so a dead one is found in seconds."""
+    """A TCP connection to a tcp/tls/ws scheduler, so a dead one is found in seconds; on ``tcp://``, the
+    scheduler's greeting too (`_greeting`), so that a port where something else listens (a silent
+    service, an HTTP server, the scheduler's dashboard) is refused within `PROBE_TIMEOUT` rather than
+    hanging in Dask's handshake, which has no timeout of its own."""
     if scheme not in ("tcp", "tls", "ws", "wss"):
         return
+    deadline = time.monotonic() + PROBE_TIMEOUT
     try:
-        socket.create_connection((host, port), timeout=CONNECT_TIMEOUT).close()
+        sock = socket.create_connection((host, port), timeout=PROBE_TIMEOUT)
     except OSError as e:
         raise _unreachable(address, e) from None
+    with sock:
+        if scheme == "tcp":
+            _greeting(sock, address, deadline)
+
+
+def _recv(sock: socket.socket, n: int, deadline: float) -> bytes:
+    """``n`` bytes, or fewer if the peer closes or ``deadline`` (monotonic) passes first."""
+    data = b""
+    while len(data) < n:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            break
+        sock.settimeout(left)
+        try:
+            chunk = sock.recv(n - len(data))
+        except (socket.timeout, TimeoutError):
+            break
+        except OSError:
+            break
+        if not chunk:
+            break
+        data += chunk
+    return data
+
+
+def _greeting(sock: socket.socket, address: str, deadline: float) -> None:
+    """Read the handshake a Dask scheduler sends every new connection at once (distributed's TCP comm: an
+    8-byte length, then the frame count, each frame's length and the frames: a small msgpack mapping of
+    ``compression``, ``python``, ``pickle-protocol``) and check its shape, before `deadline`;
+    `ParameterError` naming what answered instead."""
+    head = _recv(sock, 8, deadline)
+    if len(head) < 8:
+        if not head and time.monotonic() < deadline:
+            raise _not_dask(address, "it closed the connection without a word")
+        if not head:
+            raise _not_dask(address, f"something accepts connections there but said nothing within "
+                                     f"{PROBE_TIMEOUT:g} s (a Dask scheduler greets every connection at once)")
+        raise _not_dask(address, f"it answered {_shown(head)}")
+    (size,) = struct.unpack("Q", head)
+    if not 16 <= size <= _MAX_GREETING:
+        raise _not_dask(address, f"it answered {_shown(head + _recv(sock, 64, min(deadline, time.monotonic() + 0.2)))}")
+    body = _recv(sock, size, deadline)
+    if len(body) < size or not _is_handshake(body):
+        raise _not_dask(address, f"it answered {_shown(head + body)}")
+
+
+def _is_handshake(body: bytes) -> bool:
+    """Whether ``body`` holds frames that decode to distributed's handshake mapping."""
+    try:
+        (n,) = struct.unpack_from("Q", body)
+        if not 1 <= n <= 64:
+            return False
+        lengths = struct.unpack_from(f"{n}Q", body, 8)
+        start = 8 * (1 + n)
+        if start + sum(lengths) != len(body):
+            return False
+        frames = []
+        for length in lengths:
+            frames.append(body[start:start + length])
+            start += length
+        from distributed.protocol import loads
+
+        msg = loads(frames, deserialize=False)
+    except Exception:  # noqa: BLE001 - anything that is not a handshake
+        return False
+    return isinstance(msg, dict) and "python" in msg and "compression" in msg
+
+
+def _shown(data: bytes) -> str:
+    text = data[:60].decode("latin-1")
+    return repr(text.split("\r\n")[0] if text.startswith("HTTP/") else text) + (
+        " (an HTTP server, not a Dask scheduler)" if text.startswith("HTTP/") else " (not a Dask scheduler's greeting)")
+
+
+def _not_dask(address: str, why: str) -> ParameterError:
+    return ParameterError("scheduler", f"{address} is not a Dask scheduler: {why}; give the scheduler's own port "
+                                       "(8786 by default; 8787 is its dashboard's)")
 
 
 def _unreachable(address: str, e: BaseException) -> ParameterError:
