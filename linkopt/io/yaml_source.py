@@ -74,18 +74,29 @@ class _Loader(yaml.SafeLoader):
             self.path.pop()
 
 
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+
+
 def _construct_mapping(loader: _Loader, node: yaml.MappingNode):
+    """A `YamlMap`: a key given twice is refused, except that a key written in the mapping overrides one
+    it merges in (``<<: *anchor``), as YAML's merge keys mean (of several merged mappings, the first
+    listed wins: `flatten_mapping` puts it later)."""
     out = YamlMap()
     out.line = node.start_mark.line + 1
     out.key_lines = {}
-    loader.flatten_mapping(node)
+    own = {id(k) for k, _ in node.value if k.tag != _MERGE_TAG}
+    loader.flatten_mapping(node)  # the merged pairs first, then the mapping's own: the later wins
+    written: set = set()
     for key_node, value_node in node.value:
         key = loader.construct_object(key_node, deep=True)
         if not isinstance(key, (str, int, float, bool)):
             raise loader.error(f"mapping keys must be plain names, got {describe(key)}", key_node)
-        if key in out:
+        mine = id(key_node) in own
+        if mine and key in written:
             raise loader.error(f"duplicate key {short_repr(key, 80)} (first given on line {out.key_lines[key]})", key_node,
                                str(key))
+        if mine:
+            written.add(key)
         out.key_lines[key] = key_node.start_mark.line + 1
         out[key] = loader.construct_child(str(key), value_node)
     return out
@@ -98,6 +109,22 @@ def _construct_sequence(loader: _Loader, node: yaml.SequenceNode):
     return out
 
 
+def _construct_int(loader: _Loader, node: yaml.ScalarNode):
+    try:
+        return yaml.constructor.SafeConstructor.construct_yaml_int(loader, node)
+    except ValueError:  # Python refuses to convert more than 4300 digits
+        digits = sum(c.isdigit() for c in str(node.value))
+        raise loader.error(f"a whole number of {digits} digits is too large to use", node) from None
+
+
+def _construct_timestamp(loader: _Loader, node: yaml.ScalarNode) -> str:
+    """A date or time (YAML 1.1 reads ``2021-02-30`` so) is kept as the text written: no value of a
+    mechanism or configuration file is a date, and a name may look like one."""
+    return loader.construct_scalar(node)
+
+
+_Loader.add_constructor("tag:yaml.org,2002:int", _construct_int)
+_Loader.add_constructor("tag:yaml.org,2002:timestamp", _construct_timestamp)
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
 
