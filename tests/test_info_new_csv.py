@@ -16,7 +16,8 @@ import linkopt.cli.new  # noqa: F401
 from linkopt.analysis import dense_check, design_thresholds
 from linkopt.cli import app
 from linkopt.io import load_mechanism, parse_mechanism, resolve_config
-from linkopt.io.report import dense_rows, free_motions
+from linkopt.io.report import dense_rows
+from linkopt.kinematics import free_motions
 from linkopt.io.table import csv_text
 
 ROOT = Path(__file__).parent.parent

@@ -19,13 +19,27 @@ a fold of the FK). Then
                            (g = (J_BK ds/dã)ᵀ C_BK; lower bound: g_i > 0, upper: g_i < 0)
       joint limit:         a limit of a passive joint with margin m_k ≤ LIMIT_NEAR at a_D   (D3)
                            (`linkopt.kinematics.joint_limit_margins` (M1)) that the descent −g
-                           would cross: (∂m_k/∂δ · ds/dã) · g > 0
+                           would cross: (∂m_k/∂δ · ds/dã) · g > 0 (where m_k has no slope,
+                           a cone at its apex τ = 0: a small step down −g, measured, lowers it)
       workspace boundary:  f_sing(s(a_D)) > α+, a singular configuration of the chain: the
                            nearer kind by σ_min (backward: σ_min BK → 0, the end effector
                            cannot move on; forward: the FK folds, the continuation stops)
       local minimum:       none of these (f_BK stationary at a regular pose inside the range).
 
 Only unreached targets are diagnosed; a diagnosis costs about one IK sample.
+
+A backward solve (end effector → pose, `kinematics.solve_backward_path`) continues C_BK from
+rest with the motors passive: it does not see the forward system, and goes through a fold of the
+FK (a type II singularity, σ_min FK → 0) without a word, to a pose on another assembly branch, or
+stops on one. `judge_backward` says whether the pose it found is one the motors give (the check's
+meaning of reached), in this order:
+
+      singular:     J_FK or J_BK at the pose loses rank (`kinematics.free_motions`, the loader's
+                    rank rule): the motors (or the end effector) do not hold it there;
+      reached:      the FK continued from rest to the pose's motors ends where f_BK(b^t) ≤ REACH_TOL;
+      not reached:  the motors drive the mechanism from rest elsewhere (the mirror pose beyond a
+                    fold) or cannot; the target then gets the check's own verdict (`ik_sample` from
+                    rest, `diagnose_target`): out of reach, and what stopped it.
 """
 
 from __future__ import annotations
@@ -36,14 +50,26 @@ from typing import Literal
 
 import numpy as np
 
-from ..kinematics import LIMIT_NEAR, evaluate, joint_limit_jacobian, joint_limit_values, layout
+from ..kinematics import (
+    LIMIT_NEAR,
+    State,
+    evaluate,
+    free_motions,
+    joint_limit_jacobian,
+    joint_limit_margins,
+    joint_limit_values,
+    layout,
+    motor_values,
+    retract,
+    solve_forward_path,
+)
 from ..model import Mechanism, System
 from .design import REACH_TOL, DesignEvaluation
 from .samples import IKSample, ik_sample
 from .thresholds import Thresholds
 
 __all__ = ["Reach", "LimitKind", "BoundHit", "ReachDiagnosis", "ReachSummary", "diagnose_target", "diagnose_reach",
-           "REACH_WORDS", "LIMIT_KINDS", "DIAGNOSIS_ITERATIONS"]
+           "REACH_WORDS", "LIMIT_KINDS", "DIAGNOSIS_ITERATIONS", "BackwardJudgement", "judge_backward"]
 
 #: what a check says of a target
 Reach = Literal["reached", "singularity-limited", "out-of-reach"]
@@ -138,14 +164,32 @@ def _joints_at_limits(mech: Mechanism, s: IKSample, g: np.ndarray) -> tuple[Boun
         return ()
     m, dm = joint_limit_jacobian(mech, s.state)
     q = joint_limit_values(mech, s.state)
-    push = (dm @ s.local.dsdat) @ g  # > 0: the descent −g lowers the margin
+    dmda = dm @ s.local.dsdat
+    push = dmda @ g  # > 0: the descent −g lowers the margin
+    apex = _apex_push(mech, s, g, m) if np.any(np.linalg.norm(dmda, axis=1) < _FLAT) else None
     out = []
     for k, (ji, lim) in enumerate(mech.joint_limits):
-        if m[k] <= LIMIT_NEAR and push[k] > 0:
+        flat = np.linalg.norm(dmda[k]) < _FLAT  # no first-order reading (a cone at zero tilt, its apex)
+        if m[k] <= LIMIT_NEAR and (push[k] > 0 if not flat else apex[k] > 0):
             upper = lim.kind == "cone" or lim.upper - q[k] <= q[k] - lim.lower
             out.append(BoundHit(mech.joints[ji].name, ji, "upper" if upper else "lower",
                                 float(lim.upper if upper else lim.lower), lim.kind, lim.angle, lim.is_length))
     return tuple(out)
+
+
+_FLAT = 1e-9  # ‖∂m_k/∂ã‖ below this: the margin has no first-order slope there
+_PROBE = 1e-6  # the descent's probe step where it has none (homogenized)
+
+
+def _apex_push(mech: Mechanism, s: IKSample, g: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """How much a small step down −g lowers each margin, measured (for a margin without a slope: a cone's
+    tilt τ ≥ 0 at τ = 0 grows whichever way the axis tilts, so a cone narrower than `LIMIT_NEAR` holds
+    every pose near rest, and the first-order test of (D3) sees nothing)."""
+    norm = float(np.linalg.norm(g))
+    if not norm > 0:
+        return np.zeros_like(m)
+    step = retract(mech, s.state, s.local.dsdat @ (-_PROBE * g / norm))
+    return m - joint_limit_margins(mech, step)
 
 
 def diagnose_target(mech: Mechanism, ik: IKSample, th: Thresholds, *,
@@ -180,3 +224,33 @@ def diagnose_reach(mech: Mechanism, ev: DesignEvaluation, *, max_iter: int = DIA
     t0 = time.perf_counter()
     out = [diagnose_target(mech, ik, ev.thresholds, max_iter=max_iter) for ik in ev.ik]
     return ReachSummary(out, time.perf_counter() - t0)
+
+
+@dataclass
+class BackwardJudgement:
+    """`judge_backward`'s verdict on a backward solve's pose. ``ok``: the motors give it from rest;
+    ``singular``: "fk"/"bk" where that Jacobian loses rank at the pose (else None); ``motors_pose``: where
+    the pose's motors take the mechanism from rest by FK (None if that path stops short); ``diagnosis``:
+    the check's verdict on the target where the motors do not reach it (else None)."""
+
+    ok: bool
+    singular: System | None = None
+    motors_pose: State | None = None
+    diagnosis: ReachDiagnosis | None = None
+
+
+def judge_backward(mech: Mechanism, target: np.ndarray, state: State, th: Thresholds) -> BackwardJudgement:
+    """Whether the pose ``state`` a backward solve found for ``target`` (SI) is one the motors reach from
+    rest (module docstring: singular, reached, not reached with the check's diagnosis)."""
+    for kind in ("fk", "bk"):
+        _, J = evaluate(layout(mech, kind), state, None)
+        if not np.all(np.isfinite(J)) or free_motions(J) > 0:
+            return BackwardJudgement(False, singular=kind)
+    fk = solve_forward_path(mech, motor_values(mech, state), limits=True)
+    pose = fk.x if fk.success else None
+    if pose is not None:
+        C = evaluate(layout(mech, "bk"), pose, np.asarray(target, dtype=float), jac=False)[0]
+        if 0.5 * float(C @ C) <= REACH_TOL:
+            return BackwardJudgement(True, motors_pose=pose)
+    d = diagnose_target(mech, ik_sample(mech, np.asarray(target, dtype=float), th), th)
+    return BackwardJudgement(False, motors_pose=pose, diagnosis=d)

@@ -14,7 +14,14 @@ not depend on which process evaluates it, on the other copies, or on D (`copy_di
 Verdict. A copy passes when `evaluate_design` says so with the *nominal* design's thresholds
 (α−) and reference length: every target reached, no adversarial sample beyond α−, exactly
 ``linkopt check``'s verdict. A failing copy's reasons: the targets out of reach, the kinds of
-singularity flagged ("fk" forward, "bk" backward), or an evaluation that failed.
+singularity flagged ("fk" forward, "bk" backward), or an evaluation that failed. A copy that has
+fewer free motions with its motors free than it has motors (`kinematics.mobility`) is *locked*: a
+closed loop binds, and it is judged so without sampling. This is what becomes of every copy of a
+rigid spherical loop (all revolute axes through one centre, `concurrent_axes`): a joint off its
+place takes its axis off the centre, and the rigid-body copy cannot move at all, so a position
+tolerance cannot be judged on it by such copies (a built one moves by its joints' play, which the
+model does not have); the certificate says so (`Certificate.rigid_loop`, `describe_certificate`)
+instead of calling its targets out of reach, and computes no margin when every copy is locked.
 
 Pass rate p̂ = k/n with its 95 % Wilson interval (z = 1.959964):
 
@@ -39,12 +46,14 @@ from typing import Callable
 import numpy as np
 
 from ..errors import ParameterError
+from ..kinematics import mobility
 from ..model import SYSTEMS, Mechanism, Tolerance
 from .design import design_thresholds, evaluate_design
 from .thresholds import Thresholds
 
 __all__ = ["CopyVerdict", "CopyJudge", "Certificate", "copy_directions", "perturbed_copy", "wilson_interval",
-           "certify", "describe_certificate", "CERTIFICATE_STREAM"]
+           "certify", "describe_certificate", "CERTIFICATE_STREAM", "concurrent_axes", "rigid_loop",
+           "locked_tolerance"]
 
 #: the random stream of the certificate's copies (an optimizer's own copies use another)
 CERTIFICATE_STREAM = 0
@@ -100,11 +109,13 @@ class CopyVerdict:
     unreached: tuple[int, ...] = ()
     singular: tuple[str, ...] = ()
     error: str = ""
+    locked: bool = False  # fewer free motions than motors (a loop binds): not sampled
 
     @property
     def reasons(self) -> list[tuple[str, object]]:
-        """``("unreached", target index)``, ``("singular", kind)``, ``("failed", message)``."""
-        out: list[tuple[str, object]] = [("unreached", t) for t in self.unreached]
+        """``("locked", None)``, ``("unreached", target index)``, ``("singular", kind)``, ``("failed", message)``."""
+        out: list[tuple[str, object]] = [("locked", None)] if self.locked else []
+        out += [("unreached", t) for t in self.unreached]
         out += [("singular", k) for k in self.singular]
         return out + ([("failed", self.error)] if self.error else [])
 
@@ -123,6 +134,8 @@ class CopyJudge:
     def evaluate(self, index: int, position: float) -> CopyVerdict:
         """Copy ``index`` at position tolerance ``position`` (m), judged like ``check``."""
         copy = perturbed_copy(self.mech, index, position, self.axis, self.seed, self.stream)
+        if 0 <= mobility(copy) < copy.n_motors:  # its loop binds: it cannot move at all
+            return CopyVerdict(index, position, False, math.inf, locked=True)
         try:
             ev = evaluate_design(copy, self.config, thresholds=self.thresholds)
         except (ValueError, FloatingPointError, np.linalg.LinAlgError) as e:  # a degenerate copy
@@ -144,6 +157,12 @@ class Certificate:
     verdicts: list[CopyVerdict]
     margin: float | None = None  # m; None: not computed
     levels: list[tuple[float, bool]] = field(default_factory=list)  # (D, rate(D) ≥ required) tried
+    rigid_loop: str = ""  # the nominal design's loops: "spherical", "planar" or "" (`rigid_loop`)
+
+    @property
+    def locked(self) -> int:
+        """The copies that are locked (their loop binds: `CopyVerdict.locked`)."""
+        return sum(v.locked for v in self.verdicts)
 
     @property
     def trials(self) -> int:
@@ -225,9 +244,9 @@ def certify(mech: Mechanism, config: dict, *, position: float | None = None, tri
     mapper = mapper or (lambda tasks: [judge.evaluate(*a) for a in tasks])
     required = float(rc["required"])
     verdicts = mapper([(i, t) for i in range(n)])
-    cert = Certificate(t, tol.axis, required, seed, list(verdicts))
+    cert = Certificate(t, tol.axis, required, seed, list(verdicts), rigid_loop=rigid_loop(mech))
     steps = int(rc["margin_steps"])
-    if margin and steps > 0:
+    if margin and steps > 0 and not (cert.locked == n and t > 0):  # all locked: a smaller D binds them too
         cert.margin, cert.levels = _margin(judge, mapper, n, required, t or 1e-3 * mech.reference_length,
                                            cert.ok if t > 0 else None, steps, max(1, batch))
     return cert
@@ -259,4 +278,69 @@ def describe_certificate(cert: Certificate, mech: Mechanism) -> str:
             f"{100 * lo:.1f}–{100 * hi:.1f} %; required {100 * cert.required:.4g} %)")
     if cert.margin is not None:
         text += f"; margin {'≥ ' if cert.margin_is_lower_bound else ''}±{cert.margin / u.length_scale:.3g} {u.length}"
+    if cert.locked:
+        text += f"; {_locked_words(cert.locked, cert.trials, cert.rigid_loop)}"
+        if cert.locked == cert.trials and cert.margin is None:
+            text += "; no margin (a smaller error locks a copy too)"
     return text
+
+
+def _locked_words(locked: int, trials: int | None, loop: str) -> str:
+    """Why copies are locked, and what that means for the certificate (``trials`` None: one probe copy)."""
+    if trials is None:
+        head = "a copy built to this tolerance is locked"
+    elif locked == trials:
+        head = "every copy is locked"
+    else:
+        head = f"{locked} of {trials} copies {'is' if locked == 1 else 'are'} locked"
+    if loop == "spherical":
+        return (f"{head}, cannot move with its motors free: its joint axes miss the common centre (a rigid spherical "
+                "loop moves only while every axis passes through one point, and a joint off its place takes its axis "
+                "off it), so a position tolerance cannot be judged on a rigid spherical loop by rigid copies (a built "
+                "one moves by its joints' play)")
+    if loop == "planar":
+        return (f"{head}, cannot move with its motors free: its joint axes are no longer parallel (a rigid planar loop "
+                "binds when they tilt), so an axis tolerance cannot be judged on a rigid planar loop by rigid copies "
+                "(a built one moves by its joints' play)")
+    return f"{head}, cannot move with its motors free: a closed loop binds (linkopt info on such a copy says which)"
+
+
+def concurrent_axes(mech: Mechanism, tol: float = 1e-6) -> np.ndarray | None:
+    """The point (m) every revolute axis of ``mech`` passes through (least squares of the axis lines,
+    within ``tol`` × the reference length), or None (fewer than three, parallel, or no common point)."""
+    rev = [j for j in mech.joints if j.type == "revolute"]
+    if len(rev) < 3:
+        return None
+    d = np.array([j.axis for j in rev])
+    p = np.array([j.at for j in rev])
+    P = np.eye(3)[None] - d[:, :, None] * d[:, None, :]
+    A, b = P.sum(0), np.einsum("kij,kj->i", P, p)
+    if np.linalg.eigvalsh(A)[0] < 1e-6:
+        return None
+    c = np.linalg.solve(A, b)
+    miss = np.linalg.norm(np.einsum("kij,kj->ki", P, c - p), axis=1)
+    return c if float(miss.max()) <= tol * mech.reference_length else None
+
+
+def rigid_loop(mech: Mechanism) -> str:
+    """"spherical" (every revolute axis through one point), "planar" (every revolute axis parallel, three
+    or more), or ""."""
+    if concurrent_axes(mech) is not None:
+        return "spherical"
+    d = np.array([j.axis for j in mech.joints if j.type == "revolute"])
+    if len(d) >= 3 and np.abs(np.cross(d, d[0])).max() < 1e-9:
+        return "planar"
+    return ""
+
+
+def locked_tolerance(mech: Mechanism, config: dict) -> str | None:
+    """Why ``mech``'s tolerance cannot be judged by perturbed copies (its first copy, at the tolerance, is
+    locked: `describe_certificate`'s words), or None; for a front end to refuse an optimization that
+    could never pass."""
+    tol = mech.tolerance
+    if tol is None or (tol.position <= 0 and tol.axis <= 0):
+        return None
+    copy = perturbed_copy(mech, 0, tol.position, tol.axis, int(config["robustness"]["seed"]))
+    if not 0 <= mobility(copy) < copy.n_motors:
+        return None
+    return _locked_words(1, None, rigid_loop(mech))

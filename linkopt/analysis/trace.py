@@ -15,7 +15,11 @@ The path is refused at the first row that
   ``motor_ranges=False``; or
 * lies beyond a passive joint's limit (``failure == "joint_limit"``; joints.NAME.range, ranges,
   cone), unless ``joint_limits=False``: the continuation into the row stops at the first limit
-  it crosses (`kinematics.follow_within_limits`), so a limit passed between two rows counts too.
+  it crosses (`kinematics.follow_within_limits`), so a limit passed between two rows counts too; or
+* (end-effector rows) lies beyond a fold of the FK (``failure == "fold"``): the backward
+  continuation goes through a forward singularity without seeing it, to the mirror assembly,
+  where the motors would not take the mechanism; det(da/db) changes sign between the rows
+  (`kinematics.fold_sign`, K3).
 
 Values are SI (rad, m) in model order; reading and writing files is the io layer's business.
 """
@@ -30,6 +34,7 @@ from ..errors import ParameterError
 from ..kinematics import (
     State,
     end_effector_values,
+    fold_sign,
     motor_values,
     rest_state,
     solve_backward_path,
@@ -48,8 +53,8 @@ class TraceResult:
     ``kind``: "bk" (end-effector rows in, motors out) or "fk" (motor rows in, end effector out).
     ``inputs`` ``(N, k)``; ``outputs`` ``(N, n_out)``, NaN from the failing row on; ``f_sing``
     ``(N,)`` at each row's state (NaN where not reached); ``done``: the rows that went through
-    (all N when ``ok``); ``failure``: None, "unreachable", "singular", "motor_range" or
-    "joint_limit" (at row ``done``); ``motor``: the index of the motor beyond its range
+    (all N when ``ok``); ``failure``: None, "unreachable", "singular", "motor_range",
+    "joint_limit" or "fold" (at row ``done``); ``motor``: the index of the motor beyond its range
     ("motor_range"); ``joints``: the limits crossed ("joint_limit": `kinematics.LimitHit` s);
     ``fraction``: how far the continuation into the failing row got; ``message``: the
     continuation's own message; ``measure``: f_sing and both σ_min at the failing row's state
@@ -104,6 +109,7 @@ def trace_path(mech: Mechanism, rows, alpha_minus: float, kind: str = "bk", star
     outputs, fs = np.full((N, n_out), np.nan), np.full(N, np.nan)
     s = rest_state(mech) if start is None else start
     v = read_in(mech, s)
+    fold = fold_sign(mech, s) if kind == "bk" else 0
     for i, row in enumerate(rows):
         res = follow(mech, row, s, v, limits=joint_limits)
         if res.limits:
@@ -112,6 +118,11 @@ def trace_path(mech: Mechanism, rows, alpha_minus: float, kind: str = "bk", star
         if not res.success:
             return TraceResult(kind, rows, outputs, fs, i, "unreachable", float(res.fraction), res.message,
                                singularity_measure(mech, res.x), float(alpha_minus))
+        if fold:
+            now = fold_sign(mech, res.x)
+            if now != fold:
+                return TraceResult(kind, rows, outputs, fs, i, "fold", 1.0, res.message,
+                                   singularity_measure(mech, res.x), float(alpha_minus))
         s, v = res.x, np.array(row)
         m = singularity_measure(mech, s)
         if not m.f_sing <= alpha_minus:

@@ -14,7 +14,8 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..errors import MechanismError
-from ..io import DEFAULT_CONFIG, config_error, dump_mechanism, load_mechanism, resolve_config, robustness_report
+from ..analysis import locked_tolerance
+from ..io import DEFAULT_CONFIG, config_error, dump_mechanism, key_line, load_mechanism, resolve_config, robustness_report
 from ..optimize import (
     CheckpointError,
     RunFolderError,
@@ -135,6 +136,11 @@ def optimize(
                              file=str(file), path="design")
     check_executor(executor, scheduler)  # before the run folder: nothing is made for a bad or dead executor
     cfg = resolve_config(mech, config, {"optimizer": {} if particles is None else {"particles": particles}})
+    locked = locked_tolerance(mech, cfg)
+    if locked is not None:  # every robust copy would be locked: the run could never pass
+        raise MechanismError(f"{locked}: a robust optimization cannot work on it; remove the tolerance: block to "
+                             "optimize the design without one", file=str(file), path="tolerance",
+                             line=key_line(file, ["tolerance"]))
     if not no_limit:
         _within_limits(mech, cfg, config, workers=workers, iterations=iterations, particles=particles)
     try:
@@ -349,7 +355,7 @@ def _outcome(mech, res, run, written) -> dict:
             "output": None if written is None else str(written),
             "run_dir": str(run.run_dir), "before": _in_file_units(mech, res.initial),
             "after": {"objective": res.objective, "f_design": res.f_design, "reachability": res.reachability,
-                      "singularity": res.singularity, "passes": res.success},
+                      "singularity": res.singularity, "passes": res.success, "passes_nominally": res.nominal},
             "parameters": changed, "iterations": res.iterations, "evaluations": res.evaluations,
             "seconds": res.seconds}
 

@@ -11,7 +11,8 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..errors import MechanismError
-from ..io import joint_hits, load_mechanism, pose_report
+from ..analysis import design_thresholds, judge_backward
+from ..io import backward_report, joint_hits, load_mechanism, pose_report, resolve_config
 from ..kinematics import (
     end_effector_values,
     motor_values,
@@ -79,8 +80,13 @@ def solve(
     data = {"ok": bool(res.success), "kind": kind, **rep}
     data["f_sing"] = finite(rep["f_sing"])
     data["fraction"] = float(res.fraction)
-    if not res.success:
-        data["message"] = res.message
+    if res.success and kind == "backward":  # the BK path does not see the FK's folds: do its motors give the pose?
+        judged = judge_backward(mech, target, res.x, design_thresholds(mech, resolve_config(mech)))
+        if not judged.ok:
+            data["ok"], data["branch"] = False, backward_report(mech, judged, res.x)
+            data["message"] = data["branch"]["text"]
+    if not data["ok"]:
+        data.setdefault("message", res.message)
         data["target"] = {n: float(v) for n, v in zip(names, target * scale)}
     if res.limits:
         data["limit"] = {"kind": "joint_limit", "joints": joint_hits(mech, res.limits)}
@@ -91,7 +97,7 @@ def solve(
         print_json(data)
     else:
         _render_solve(mech, data, level)
-    raise typer.Exit(0 if res.success else EXIT_FAIL)
+    raise typer.Exit(0 if data["ok"] else EXIT_FAIL)
 
 
 def _outside(value: float, lo: float, hi: float) -> bool:
@@ -161,6 +167,10 @@ def _result_line(data) -> None:
         if "limit" in data:
             out.print(f"[red]not solved:[/] {data['message']} on the way to {tgt} (the pose shown is the one at "
                       "the limit)")
+            return
+        if "branch" in data:
+            out.print(f"[red]not solved:[/] {escape(data['message'])} (target {tgt}; the pose shown is the one the "
+                      "backward path found)", soft_wrap=True)
             return
         out.print(f"[red]not solved:[/] {data['message']}; reached {100 * data['fraction']:.4g}% of the way to {tgt} "
                   "(the pose shown is the last one reached)")

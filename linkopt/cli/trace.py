@@ -132,6 +132,11 @@ def _refusal(mech, table, ins, outs, res) -> str:
     if res.failure == "singular":
         return (f"{where} is within α− of {near} singularity: f_sing = {fmt(m.f_sing)} > α− = "
                 f"{fmt(res.alpha_minus)}; {before}")
+    if res.failure == "fold":
+        prev = "the previous row" if i else "the rest pose"
+        return (f"{where} lies beyond a forward singularity: the path from {prev} crosses a fold of the FK (the "
+                f"motors' response to the end effector, det da/db, changes sign), so the motors would not take the "
+                f"mechanism there; {before}")
     if res.failure == "joint_limit":
         prev = "the previous row" if i else "the rest pose"
         joints = ", ".join(f"joints.{h.name}.{mech.joints[h.index].spec.limit_key}" for h in res.joints)

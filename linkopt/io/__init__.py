@@ -1,5 +1,6 @@
 """Reading and writing: mechanism files, run configurations, JSON reports."""
 
+from .yaml_source import key_line
 from .config import (
     DEFAULT_CONFIG,
     config_error,
@@ -24,9 +25,9 @@ from .reader import (
     parse_mechanism,
 )
 from .report import (
+    backward_report,
     check_report,
     dense_rows,
-    free_motions,
     info_report,
     joint_hits,
     named,
@@ -64,13 +65,14 @@ __all__ = [
     "resolve_config",
     "config_error",
     "config_origin",
+    "key_line",
     "pose_report",
     "named",
     "parse_assignments",
     "check_report",
+    "backward_report",
     "csv_text",
     "dense_rows",
-    "free_motions",
     "info_report",
     "joint_hits",
     "verdict",

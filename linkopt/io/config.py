@@ -21,7 +21,7 @@ from ..model import Mechanism
 from .checks import Context, expect_keys, expect_mapping, expect_number, expect_vector
 from .examples import examples_dir, shipped_config
 from .messages import describe
-from .yaml_source import read_text_file, read_yaml
+from .yaml_source import key_line, read_text_file, read_yaml
 
 __all__ = ["DEFAULT_CONFIG", "CONFIG_RANGES", "merge_config", "check_config", "load_config", "resolve_config",
            "config_origin", "config_error"]
@@ -219,21 +219,6 @@ def resolve_config(mech: Mechanism, config_path=None, overrides: dict | None = N
     return merge_config(cfg, overrides)
 
 
-def _key_line(file, keys: list[str]) -> int | None:
-    """The line of the key path ``keys`` in the YAML file ``file`` (None if it cannot be read or lacks it)."""
-    try:
-        node = read_yaml(read_text_file(file), str(file))
-    except (OSError, UnicodeDecodeError, MechanismError):
-        return None
-    line = None
-    for k in keys:
-        if not isinstance(node, dict) or k not in node:
-            return None
-        line = getattr(node, "key_lines", {}).get(k)
-        node = node[k]
-    return line
-
-
 def _sets(d, keys: list[str]) -> bool:
     for k in keys:
         if not isinstance(d, Mapping) or k not in d:
@@ -248,10 +233,10 @@ def config_origin(mech: Mechanism, config_path, key: str) -> tuple[str, int | No
     None (the default). The file is read again for the line: only on the way to an error."""
     keys = key.split(".")
     if _sets(mech.config, keys):
-        return mech.source, _key_line(mech.source, ["config", *keys])
+        return mech.source, key_line(mech.source, ["config", *keys])
     if config_path is not None:
         path = shipped_config(config_path) or config_path
-        line = _key_line(path, keys)
+        line = key_line(path, keys)
         if line is not None:
             return str(config_path), line
     return None

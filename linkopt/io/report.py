@@ -13,6 +13,7 @@ from ..kinematics import (
     State,
     end_effector_values,
     evaluate,
+    free_motions,
     layout,
     limit_phrase,
     motor_values,
@@ -22,8 +23,8 @@ from ..model import SINGULARITY_WORD, SYSTEMS, Mechanism
 from .writer import limits_document
 
 __all__ = ["pose_report", "named", "parse_assignments", "check_report", "verdict", "limit_report", "joint_hits",
-           "info_report",
-           "free_motions", "dense_rows"]
+           "backward_report",
+           "info_report", "dense_rows"]
 
 
 def named(names, values) -> dict[str, float]:
@@ -217,7 +218,8 @@ def _limit_phrase(mech: Mechanism, d: ReachDiagnosis) -> str:
         return "the workspace boundary (a backward singularity: σ_min BK → 0)"
     if d.limit == "workspace_boundary":
         return "a forward singularity (the FK folds: σ_min FK → 0; the target lies beyond it on this assembly branch)"
-    return "no limit (f_BK stationary at a regular pose: no path from rest found)"
+    return ("a local minimum of the distance to it (f_BK stationary at a regular pose, no motor, joint limit or "
+            "singularity there: no path from rest found)")
 
 
 def _reach_sentences(mech: Mechanism, ev, reach: ReachSummary) -> list[str]:
@@ -245,13 +247,32 @@ def _reach_sentences(mech: Mechanism, ev, reach: ReachSummary) -> list[str]:
     return out
 
 
-def free_motions(J: np.ndarray) -> int:
-    """Columns − rank of ``J``, the rank as in the loader's check (σ < 1e-9 · max(1, σ_max) is zero)."""
-    n = J.shape[1]
-    if J.shape[0] == 0:
-        return n
-    sv = np.linalg.svd(J, compute_uv=False)
-    return n - int(np.sum(sv >= 1e-9 * max(1.0, float(sv[0]))))
+def backward_report(mech: Mechanism, judgement, state: State) -> dict:
+    """A backward solve's pose that its motors do not give (`analysis.judge_backward`, not ok), file units:
+    ``{reason: singular | crossed, text, ...}``: the singular kind and σ_min, or where the pose's motors take
+    the mechanism from rest and the check's verdict on the target (``limit`` as `limit_report`)."""
+    sm = singularity_measure(mech, state)
+    if judgement.singular is not None:
+        word, sigma = SINGULARITY_WORD[judgement.singular], (sm.sigma_min_fk if judgement.singular == "fk"
+                                                            else sm.sigma_min_bk)
+        what = "the motors do not hold it there" if judgement.singular == "fk" else "the end effector cannot move on"
+        return {"reason": "singular", "kind": word, "sigma_min": float(sigma),
+                "text": f"the pose found is a {word} singularity (σ_min {judgement.singular.upper()} {sigma:.2g}, "
+                        f"f_sing {sm.f_sing:.3g}): {what}"}
+    out = {"reason": "crossed", "motors": _motors(mech, motor_values(mech, state)),
+           "motors_give": None if judgement.motors_pose is None else _ee(mech, end_effector_values(mech, judgement.motors_pose))}
+    give = ("cannot be followed from rest" if judgement.motors_pose is None else
+            f"take it from rest to {_pt(mech, end_effector_values(mech, judgement.motors_pose))} instead")
+    text = (f"the backward path from rest crossed a forward singularity (the FK folds there): the pose found lies on "
+            f"another assembly branch, its motors ({', '.join(f'{k}={v:.4g}' for k, v in out['motors'].items())}) "
+            f"{give}")
+    d = judgement.diagnosis
+    if d is not None and d.reach != "reached":
+        out["limit"] = limit_report(mech, d)
+        text += (f"; check calls the target {d.reach.replace('-', ' ')}" +
+                 (f": stopped by {_limit_phrase(mech, d)}" if d.reach == "out-of-reach" else ""))
+    out["text"] = text
+    return out
 
 
 def _summary(description: str) -> str:

@@ -13,6 +13,8 @@ __all__ = ["robustness_report"]
 
 def _reason(mech: Mechanism, targets, reason: tuple[str, object]) -> dict:
     what, detail = reason
+    if what == "locked":
+        return {"reason": "locked", "text": "locked: it cannot move with its motors free (a closed loop binds)"}
     if what == "unreached":
         b = targets[int(detail)] * mech.ee_scales()
         point = {v.name: float(x) for v, x in zip(mech.end_effector, b)}
@@ -45,6 +47,7 @@ def robustness_report(mech: Mechanism, cert: Certificate, config: dict, worst: i
         # no level failed: the margin is only a lower bound (the bisection never bracketed it)
         "margin_is_lower_bound": cert.margin_is_lower_bound,
         "margin_levels": [{"position": _length(mech, d), "holds": h} for d, h in cert.levels],
+        "locked": cert.locked, "rigid_loop": cert.rigid_loop or None,
         "summary": describe_certificate(cert, mech),
         "reasons": [{**_reason(mech, targets, r), "copies": n} for r, n in reasons],
         "worst": [{"copy": v.index, "f_design": v.f_design if math.isfinite(v.f_design) else None,

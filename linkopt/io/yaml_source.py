@@ -32,6 +32,7 @@ __all__ = [
     "MAX_ALIAS_NODES",
     "read_text_file",
     "read_yaml",
+    "key_line",
 ]
 
 MAX_FILE_BYTES = 1_000_000  # a mechanism or configuration file, on disk
@@ -236,3 +237,19 @@ def _children(node: yaml.Node) -> list[yaml.Node]:
     if isinstance(node, yaml.MappingNode):
         return [n for pair in node.value for n in pair]
     return []
+
+
+def key_line(file, keys: list[str]) -> int | None:
+    """The line of the key path ``keys`` (``["config", "sampling", "per_dimension"]``) in the YAML file
+    ``file``; None if the file cannot be read or lacks it (the file is read again: for a message)."""
+    try:
+        node = read_yaml(read_text_file(file), str(file))
+    except (OSError, UnicodeDecodeError, MechanismError):
+        return None
+    line = None
+    for k in keys:
+        if not isinstance(node, dict) or k not in node:
+            return None
+        line = getattr(node, "key_lines", {}).get(k)
+        node = node[k]
+    return line

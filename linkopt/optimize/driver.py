@@ -82,6 +82,10 @@ class OptimizeResult:
     certificate: Certificate | None = None
     #: the best design's targets out of reach (U of `linkopt.optimize.problem` (O3))
     unreached: int = 0
+    #: the best design passes linkopt check (nominally: every target reached, no singularity within α−)
+    nominal: bool = False
+    #: a design with a tolerance whose certificate was started and interrupted (Ctrl-C, SIGTERM)
+    certificate_interrupted: bool = False
 
 
 @dataclass
@@ -317,9 +321,12 @@ def optimize_design(
     finally:
         _close(ev_pool, stop)
     res = _result(mech, run, th, status, message, seed, run.elapsed0 + time.perf_counter() - t_start)
-    if mech.tolerance is not None and status in (0, 1) and nominal_passes(res.objective, res.success, config):
-        _certify_result(res, config, n_workers, on_certify)  # a design that fails nominally has nothing to certify
-        res.seconds = run.elapsed0 + time.perf_counter() - t_start
+    res.nominal = nominal_passes(res.objective, res.success, config) if mech.tolerance is not None else res.success
+    if mech.tolerance is not None:
+        if status in (0, 1) and res.nominal:
+            _certify_result(res, config, n_workers, on_certify)  # a design that fails nominally has nothing to certify
+            res.seconds = run.elapsed0 + time.perf_counter() - t_start
+        res.success = bool(res.certificate is not None and res.certificate.ok)  # not certified: not a pass
     return res
 
 
@@ -383,6 +390,7 @@ def _certify_result(res: OptimizeResult, config: dict, n_workers: int, on_certif
         if not is_interrupt(e):
             raise
         res.status, res.message = 2, "interrupted while certifying the best design at its tolerance"
+        res.certificate_interrupted = True
     finally:
         _close(pool, stop)
     res.success = bool(res.certificate is not None and res.certificate.ok)

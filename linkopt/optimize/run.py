@@ -239,10 +239,29 @@ def optimized_header(file: Path, res) -> str:
             f"{datetime.datetime.now().astimezone().isoformat(timespec='seconds')}.\n"
             f"f_design {res.initial.get('f_design', float('nan')):.6g} -> {res.f_design:.6g} "
             f"(reachability {res.reachability:.3g}, singularity {res.singularity:.3g}); "
-            f"{'passes' if res.success else 'does NOT pass'}; {res.iterations} iterations, {res.evaluations} evaluations, "
+            f"{_verdict(res)}; {res.iterations} iterations, {res.evaluations} evaluations, "
             f"{res.seconds:.0f} s.\n"
             "singularity: holds the initial design's reference length and alpha_minus."
             + _certificate_line(res))
+
+
+def _uncertified(res) -> str | None:
+    """Why a design with a tolerance that passes nominally has no certificate ("": it has one, or fails)."""
+    if getattr(res, "certificate", None) is not None or res.mech.tolerance is None or not getattr(res, "nominal", False):
+        return None
+    if getattr(res, "certificate_interrupted", False):
+        return "its tolerance certificate was interrupted"
+    if res.status == 2:
+        return "the run was interrupted before its tolerance certificate"
+    return f"the run stopped before its tolerance certificate ({res.message})"
+
+
+def _verdict(res) -> str:
+    """The header's verdict: passes, does NOT pass, or passes nominally with the certificate not made."""
+    why = _uncertified(res)
+    if why is not None:
+        return f"passes nominally, but {why}: run linkopt check --tolerance on it"
+    return "passes" if res.success else "does NOT pass"
 
 
 def _certificate_line(res) -> str:
@@ -258,6 +277,9 @@ def optimized_description(file: Path, res) -> str:
     if cert is not None:
         verdict = ("passes linkopt check --tolerance (at its fabrication tolerance)" if res.success else
                    "does NOT pass linkopt check --tolerance (at its fabrication tolerance) yet")
+    why = _uncertified(res)
+    if why is not None:
+        verdict = f"passes linkopt check, but {why}: run linkopt check --tolerance on it"
     first = (f"The design of {file}, optimized by linkopt ({res.iterations} iterations); it {verdict}. "
              "What follows describes the initial design.")
     return first + ("\n" + res.mech.description if res.mech.description else "")

@@ -14,6 +14,12 @@ Planar 3-RRR (mechanisms/planar_3rrr.yaml): leg i = motor A_i, elbow B_i, platfo
   concurrent or parallel: det [n_i,x  n_i,y  ((C_i − p) × n_i)_z]_i = 0.
   FK of the 3-RRR has no closed form (up to 6 assembly modes); it is checked by the IK.
 
+Planar 3-RPR (tests/reference/planar_3rpr.yaml): leg i = base pivot A_i (revolute), prismatic motor
+  along A_i → C_i, platform joint C_i (platform origin at rest = 0, c_i = C_i0).
+  IK (x, y, φ): C_i = (x, y) + Rz(φ) c_i, motor d_i = |C_i − A_i| − |C_i0 − A_i| (unique).
+  Type II: the leg lines through C_i along n_i = (C_i − A_i)/|C_i − A_i| concurrent or parallel:
+  det [n_i,x  n_i,y  ((C_i − p) × n_i)_z]_i = 0.
+
 Delta (mechanisms/delta.yaml): motor i at A_i about t_i (its axis), upper-arm elbow midpoint
   E_i (midpoint of the two universal joints), effector ball midpoint P_i, platform point p0.
   With the platform translating only, the parallelogram keeps |E_i − P_i| = l2:
@@ -45,7 +51,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-__all__ = ["joints_of", "rot_zyx", "rrr_ik", "rrr_type1", "rrr_type2", "rrr_bodies", "delta_ik", "delta_fk",
+__all__ = ["joints_of", "rot_zyx", "rrr_ik", "rrr_type1", "rrr_type2", "rrr_bodies", "rpr_ik", "rpr_type2",
+           "delta_ik", "delta_fk",
            "wrist_ik", "stewart_ik", "stewart_jacobian"]
 
 
@@ -255,3 +262,25 @@ def rrr_bodies(J, x, y, phi_deg):
             out.append((ang, r - np.array([[c, -s], [s, c]]) @ r0))
     out.append((phi, np.array([x, y], float)))
     return out
+
+
+def _rpr(J, x, y, phi_deg):
+    """Per leg (A_i, C_i at the pose, C_i0) of the 3-RPR (legs a, b, c)."""
+    R = _rot([0, 0, 1], np.radians(phi_deg))
+    p = np.array([x, y, 0.0])
+    return [(J[f"base_{k}"][0], p + R @ J[f"top_{k}"][0], J[f"top_{k}"][0]) for k in "abc"]
+
+
+def rpr_ik(J, x, y, phi_deg):
+    """The three prismatic motors (mm, from rest) of the 3-RPR at (x, y, φ)."""
+    return np.array([np.linalg.norm(C - A) - np.linalg.norm(C0 - A) for A, C, C0 in _rpr(J, x, y, phi_deg)])
+
+
+def rpr_type2(J, x, y, phi_deg):
+    """The type II determinant of the 3-RPR at (x, y, φ) (zero: the leg lines concurrent or parallel)."""
+    p = np.array([x, y, 0.0])
+    rows = []
+    for A, C, _ in _rpr(J, x, y, phi_deg):
+        n = (C - A) / np.linalg.norm(C - A)
+        rows.append([n[0], n[1], _cross2(C - p, n)])
+    return float(np.linalg.det(np.array(rows)))
