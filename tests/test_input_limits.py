@@ -20,6 +20,7 @@ from linkopt.errors import MechanismError
 from linkopt.io import determined as determined_module
 from linkopt.io import load_config, load_mechanism, parse_mechanism, resolve_config
 from linkopt.io.checks import Context
+from linkopt.io.yaml_source import read_yaml
 from linkopt.io.messages import describe, short_repr, unknown
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -324,8 +325,15 @@ def test_huge_axis_is_normalised_without_overflow():
     assert np.allclose(mech.joints[4].axes, [[0, 0, 1]])
 
 
-def test_context_error_is_a_mechanism_error():
-    assert isinstance(Context(FILE, "a", 1).error("x"), MechanismError)
+def test_context_error_names_the_file_path_and_line():
+    """What a Context's error carries: file, YAML path (a child's joined), line (a child's own key line)."""
+    e = Context(FILE, "a", 1).error("x")
+    assert (e.file, e.path, e.line, e.message, str(e)) == (FILE, "a", 1, "x", f"{FILE}:1: a: x")
+    doc = read_yaml("joints:\n  tip:\n    at: [0, 1]\n", FILE)
+    c = Context(FILE, "", 1).child(doc, "joints").child(doc["joints"], "tip").child(doc["joints"]["tip"], "at")
+    e = c.child(doc["joints"]["tip"]["at"], 1).error("expected 3 numbers", line=None)
+    assert (e.path, e.line) == ("joints.tip.at[1]", 3)
+    assert str(Context(FILE, "a").error("y", sub="b", line=7)) == f"{FILE}:7: a.b: y"
 
 
 def test_barrier_m_and_m_from_two_files_must_agree(tmp_path):

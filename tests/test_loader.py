@@ -351,7 +351,7 @@ def test_yaml_python_tag_is_refused():
     check(err, "", line_of(text, "name: !!python"), "not valid YAML")
 
 
-@pytest.mark.parametrize("value", ["2021-02-30", "!!binary 'not base64!'", "!!int 12x"])
+@pytest.mark.parametrize("value", ["!!binary 'not base64!'", "!!int 12x"])  # a date is its text (issue 23)
 def test_yaml_scalar_that_cannot_be_converted(value):
     text = edit(FIVE, "name: five-bar", f"name: {value}")
     err = parse_error(text)

@@ -84,14 +84,20 @@ def test_design_parameters_move_the_model(mech):
 def test_check_runs(mech):
     """`linkopt check`'s evaluation on a coarse grid (2 targets per variable): finite parts,
     one IK and one adversarial sample per target, each with a state on the mechanism."""
-    from linkopt.analysis import evaluate_design
+    from linkopt.analysis import evaluate_design, singularity_measure
     from linkopt.io import resolve_config
 
     cfg = resolve_config(mech, None, {"sampling": {"per_dimension": 2}})
     ev = evaluate_design(mech, cfg)
     assert len(ev.targets) == len(ev.ik) == len(ev.adversarial) == 2 ** len(mech.end_effector)
-    assert np.isfinite(ev.f_design) and ev.reachability >= 0 and ev.singularity >= 0
-    assert ev.f_design == pytest.approx(ev.reachability + ev.singularity)
+    assert np.isfinite(ev.f_design) and ev.f_design == pytest.approx(ev.reachability + ev.singularity)
+    # the parts are what eq. 6 says, recomputed from the samples' states: the mean f_BK = ½‖C_BK(b^t, s)‖² of
+    # the IK samples, and the mean culled f_sing (f_sing of the state, through the thresholds) of the adversarial
+    f_bk = [0.5 * float(np.sum(evaluate(layout(mech, "bk"), s.state, s.target, jac=False)[0] ** 2)) for s in ev.ik]
+    assert ev.reachability == pytest.approx(np.mean(f_bk), rel=1e-9, abs=1e-15)
+    culled = [float(ev.thresholds.culled(singularity_measure(mech, s.state).f_sing)) for s in ev.adversarial]
+    assert ev.singularity == pytest.approx(np.mean(culled), rel=1e-9, abs=1e-12)
+    assert np.array_equal(ev.reached, np.array(f_bk) <= 1e-10)
     for s in ev.ik + ev.adversarial:
         C, _ = evaluate(layout(mech, "fk"), s.state, s.a, jac=False)
         assert np.max(np.abs(C)) < 1e-9  # assembled, at its motor values

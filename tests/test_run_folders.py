@@ -84,6 +84,15 @@ def workdir(tmp_path: Path) -> tuple[Path, Path]:
     return src, conf
 
 
+def completed(r, iterations: int = 1) -> None:
+    """The run went through to its iteration limit, not refused: exit 1 (after SMALL's iterations the
+    five-bar does not pass yet; seeds 3 and 11 alike), the last line saying so, the design written."""
+    assert r.exit_code == 1, r.output
+    assert "Traceback" not in r.output and "error:" not in r.stderr, r.output
+    last = r.stdout.strip().splitlines()[-1]
+    assert last.startswith("wrote ") and f"iteration limit reached; {iterations} iterations" in r.stdout, r.stdout
+
+
 def snapshot(folder: Path) -> dict:
     return {str(p.relative_to(folder)): (p.read_bytes() if p.is_file() else None) for p in sorted(folder.rglob("*"))}
 
@@ -97,7 +106,7 @@ def test_force_on_the_working_folder_never_deletes_the_input_or_anything_else(tm
     (tmp_path / "sub" / "data.csv").write_text("1,2\n")
     monkeypatch.chdir(tmp_path)
     r = runner.invoke(app, ["optimize", "five_bar.yaml", "-c", "small.yaml", "--run-dir", "."])
-    assert r.exit_code in (0, 1), r.output
+    completed(r)
     manifest = json.loads((tmp_path / MANIFEST).read_text())
     assert manifest["created_folder"] is False and CHECKPOINT in manifest["files"] and "linkopt" in manifest
     before = snapshot(tmp_path)
@@ -113,7 +122,7 @@ def test_force_on_the_working_folder_never_deletes_the_input_or_anything_else(tm
 def test_force_removes_only_the_files_the_manifest_lists(tmp_path):
     src, conf = workdir(tmp_path)
     args = ["optimize", str(src), "-c", str(conf)]
-    assert runner.invoke(app, args).exit_code in (0, 1)
+    completed(runner.invoke(app, args))
     rdir = tmp_path / "five_bar.optimized.run"
     assert {p.name for p in rdir.iterdir()} == {CHECKPOINT, HISTORY, MANIFEST}
     manifest = json.loads((rdir / MANIFEST).read_text())
@@ -125,7 +134,7 @@ def test_force_removes_only_the_files_the_manifest_lists(tmp_path):
     assert (rdir / "my_notes.txt").read_text() == "keep me" and (rdir / CHECKPOINT).exists()
     (rdir / "my_notes.txt").unlink()
     r = runner.invoke(app, [*args, "--force"])  # only linkopt's files: started over
-    assert r.exit_code in (0, 1), r.output
+    completed(r)
     assert len(json.loads((rdir / MANIFEST).read_text())["commands"]) == 1  # the old run's files went
 
 
@@ -143,7 +152,7 @@ def test_force_on_a_run_folder_of_an_older_linkopt(tmp_path):
     assert (rdir / "results.txt").exists() and (rdir / CHECKPOINT).read_text() == '{"version": 1}'
     (rdir / "results.txt").unlink()
     r = runner.invoke(app, args)
-    assert r.exit_code in (0, 1), r.output
+    completed(r)
     assert json.loads((rdir / CHECKPOINT).read_text())["version"] == FORMAT and (rdir / MANIFEST).exists()
 
 
@@ -383,12 +392,12 @@ def test_resume_refuses_a_changed_config(saved, mech, change, what):
 def test_resume_refuses_another_seed_and_the_header_keeps_the_checkpoints(tmp_path):
     src, conf = workdir(tmp_path)
     args = ["optimize", str(src), "-c", str(conf), "--seed", "3"]
-    assert runner.invoke(app, args).exit_code in (0, 1)
+    completed(runner.invoke(app, args))
     r = runner.invoke(app, ["optimize", str(src), "-c", str(conf), "--resume", "--seed", "99"])
     assert r.exit_code == 2
     assert "cannot resume: --seed 99 differs from the checkpoint's seed 3; start over with --force" in r.stderr
     r = runner.invoke(app, ["optimize", str(src), "-c", str(conf), "--resume", "--iterations", "2"])
-    assert r.exit_code in (0, 1), r.output
+    completed(r, iterations=2)
     assert "(seed 3)" in (tmp_path / "five_bar.optimized.yaml").read_text()  # not the config's 11
     commands = json.loads((tmp_path / "five_bar.optimized.run" / MANIFEST).read_text())["commands"]
     assert len(commands) == 3 and commands[0].endswith("--seed 3") and commands[2].endswith("--iterations 2 --resume")
@@ -484,7 +493,7 @@ def test_a_corrupt_checkpoint_is_refused_saying_what_is_wrong(saved, mech, cfg, 
 @pytest.mark.parametrize("how", ["truncated", "nan position"])
 def test_the_cli_says_a_corrupt_checkpoint_in_one_line(tmp_path, how):
     src, conf = workdir(tmp_path)
-    assert runner.invoke(app, ["optimize", str(src), "-c", str(conf)]).exit_code in (0, 1)
+    completed(runner.invoke(app, ["optimize", str(src), "-c", str(conf)]))
     ck = tmp_path / "five_bar.optimized.run" / CHECKPOINT
     _mutate(ck, how)
     r = runner.invoke(app, ["optimize", str(src), "-c", str(conf), "--resume"])

@@ -117,11 +117,32 @@ def test_library_trace_without_time_and_stdout_output(tmp_path):
                        np.degrees(res.outputs), atol=1e-9)
 
 
-def test_plot_draws_the_path(tmp_path, circle_csv):
+def test_plot_draws_the_path(tmp_path, circle_csv, monkeypatch):
+    """The figure written holds the CSV's path (every row, in the file's units) and a cross at the refused
+    row, on each end-effector map; the PNG is that figure."""
+    import matplotlib.image
+
+    import linkopt.viz as viz
+
+    drawn, real_render = [], viz.render
+    monkeypatch.setattr(viz, "render", lambda fig, fmt: drawn.append(fig) or real_render(fig, fmt))
     png = tmp_path / "path.png"
     r = run("trace", FIVE_BAR, "--ee", circle_csv, "--plot", png, "--resolution", "8")
     assert r.exit_code == 1  # refused, but the plot shows where
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    row = int(r.stderr.split("refused: row ")[1].split()[0]) - 1  # as the message names it (1-based)
+    pts = circle()
+    (fig,) = drawn
+    axes = [ax for ax in fig.axes if any(ln.get_label() == "path" for ln in ax.get_lines())]
+    assert axes
+    for ax in axes:
+        lines = {ln.get_label(): ln for ln in ax.get_lines()}
+        np.testing.assert_allclose(np.c_[lines["path"].get_xdata(), lines["path"].get_ydata()], pts, atol=1e-9)
+        np.testing.assert_allclose([lines["refused here"].get_xdata()[0], lines["refused here"].get_ydata()[0]],
+                                   pts[row], atol=1e-9)
+    image = matplotlib.image.imread(png)
+    width, height = fig.get_size_inches() * fig.dpi
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and image.shape[0] > 100 and image.shape[1] > 100
+    assert abs(image.shape[1] / image.shape[0] - width / height) < 0.02  # the figure's aspect
 
 
 @pytest.mark.parametrize("text, where, words", [

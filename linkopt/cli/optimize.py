@@ -136,13 +136,7 @@ def optimize(
                              file=str(file), path="design")
     check_executor(executor, scheduler)  # before the run folder: nothing is made for a bad or dead executor
     cfg = resolve_config(mech, config, {"optimizer": {} if particles is None else {"particles": particles}})
-    locked = locked_tolerance(mech, cfg)
-    if locked is not None:  # every robust copy would be locked: the run could never pass
-        raise MechanismError(f"{locked}: a robust optimization cannot work on it; remove the tolerance: block to "
-                             "optimize the design without one", file=str(file), path="tolerance",
-                             line=key_line(file, ["tolerance"]))
-    if not no_limit:
-        _within_limits(mech, cfg, config, workers=workers, iterations=iterations, particles=particles)
+    _before_work(mech, cfg, file, config, no_limit, workers=workers, iterations=iterations, particles=particles)
     try:
         run = prepare_run(file, output, run_dir, resume=resume, force=force, config=cfg,
                           command=_command_line(file, {"-o": output, "--config": config, "--workers": workers,
@@ -158,6 +152,18 @@ def optimize(
     with run:
         _run_and_write(run, mech, cfg, file, workers=workers, iterations=iterations, seed=seed, resume=resume,
                        executor=executor, scheduler=scheduler, plots=plots, as_json=as_json, level=level)
+
+
+def _before_work(mech, cfg, file: Path, config, no_limit: bool, **kw) -> None:
+    """Refuse a run that could never pass (a tolerance no copy of which can move) or, unless ``no_limit``,
+    one beyond the limits (`_within_limits`), before anything is made."""
+    locked = locked_tolerance(mech, cfg)
+    if locked is not None:  # every robust copy would be locked: the run could never pass
+        raise MechanismError(f"{locked}: a robust optimization cannot work on it; remove the tolerance: block to "
+                             "optimize the design without one", file=str(file), path="tolerance",
+                             line=key_line(file, ["tolerance"]))
+    if not no_limit:
+        _within_limits(mech, cfg, config, **kw)
 
 
 def _within_limits(mech, cfg, config, *, workers, iterations, particles) -> None:

@@ -76,6 +76,7 @@ class _Loader(yaml.SafeLoader):
 
 
 _MERGE_TAG = "tag:yaml.org,2002:merge"
+_INT_DIGITS = 4300  # Python's int() converts at most this many digits (sys.get_int_max_str_digits)
 
 
 def _construct_mapping(loader: _Loader, node: yaml.MappingNode):
@@ -113,8 +114,10 @@ def _construct_sequence(loader: _Loader, node: yaml.SequenceNode):
 def _construct_int(loader: _Loader, node: yaml.ScalarNode):
     try:
         return yaml.constructor.SafeConstructor.construct_yaml_int(loader, node)
-    except ValueError:  # Python refuses to convert more than 4300 digits
+    except ValueError:
         digits = sum(c.isdigit() for c in str(node.value))
+        if digits <= _INT_DIGITS:
+            raise  # not a number at all (``!!int 12x``): read_yaml's message
         raise loader.error(f"a whole number of {digits} digits is too large to use", node) from None
 
 

@@ -264,6 +264,7 @@ def check_run_folder(folder: Path, writes: tuple[str, ...] = ()) -> None:
 
     linkopt's own: listed in the folder's manifest, or (a folder of an older linkopt, without one)
     ``checkpoint.json`` and ``history.csv`` beside a checkpoint."""
+    present = set()
     for name in (MANIFEST, *RUN_FILES, *writes):
         try:
             mode = os.lstat(folder / name).st_mode
@@ -273,13 +274,14 @@ def check_run_folder(folder: Path, writes: tuple[str, ...] = ()) -> None:
             raise RunFolderError("not_a_file", f"is {file_kind(mode)}, not a file linkopt wrote; a run writes only "
                                  "regular files and leaves this one alone: move it away or choose another run folder",
                                  file=str(folder / name))
-    manifest = _manifest(folder)
+        present.add(name)
+    manifest = _manifest(folder) if MANIFEST in present else None
     if manifest == {}:
         raise RunFolderError("unknown_files", "is not a linkopt manifest; linkopt leaves it alone: move it away or "
                              "choose another run folder", file=str(folder / MANIFEST))
     listed = set(n for n in manifest["files"] if isinstance(n, str)) if manifest else (
-        set(_LEGACY) if (folder / RUN_FILES[0]).exists() else set())
-    theirs = [n for n in (*RUN_FILES, *writes) if (folder / n).exists() and n not in listed]
+        set(_LEGACY) if RUN_FILES[0] in present else set())
+    theirs = [n for n in (*RUN_FILES, *writes) if n in present and n not in listed]
     if theirs:
         raise RunFolderError("unknown_files", f"holds {', '.join(theirs)}, which linkopt did not write (its manifest "
                              f"does not list {'it' if len(theirs) == 1 else 'them'}); a run would overwrite "
