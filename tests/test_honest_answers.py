@@ -205,3 +205,21 @@ def test_trace_refuses_a_row_beyond_the_fold():
     assert res.failure == "fold" and res.done == 1
     ok = trace_path(mech, yaw(0, -10, 20), am)
     assert ok.ok
+
+
+@pytest.mark.parametrize("name", ["five_bar", "finger", "planar_3rrr"])
+def test_solve_ee_agrees_with_check_on_every_target(name):
+    """The shipped initial designs whose boxes cross a fold of the FK (five-bar 1, finger 3, 3-RRR 9 targets
+    that solve --ee used to call solved): a backward solve is ok exactly where check does not call the
+    target out of reach."""
+    from linkopt.analysis import diagnose_reach, evaluate_design, judge_backward
+    from linkopt.kinematics import rest_state, solve_backward_path
+
+    mech = load_mechanism(ROOT / "mechanisms" / f"{name}.yaml")
+    ev = evaluate_design(mech, resolve_config(mech))
+    verdicts = diagnose_reach(mech, ev).diagnoses
+    assert any(d.reach == "out-of-reach" for d in verdicts)
+    for b, d in zip(ev.targets, verdicts):
+        path = solve_backward_path(mech, b, rest_state(mech), limits=True)
+        solved = path.success and judge_backward(mech, b, path.x, ev.thresholds).ok
+        assert solved == (d.reach != "out-of-reach"), (b * mech.ee_scales(), d.reach, d.limit)
