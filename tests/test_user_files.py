@@ -198,6 +198,9 @@ def _race(path: Path, trials: int, contenders: int, Barrier, Value, start_conten
     finally:
         for w in workers:
             w.join(30)
+            if hasattr(w, "kill") and w.is_alive():  # a process stuck in a broken race: not left behind
+                w.kill()
+                w.join(5)
     return counts
 
 
@@ -206,17 +209,20 @@ def _contender(path: str, trials: int, start, done, wins) -> None:
     from linkopt.optimize.folder import RunFolderError, acquire_lock
 
     for _ in range(trials):
-        start.wait(60)
         try:
-            lock = acquire_lock(Path(path), "the run folder")
-        except RunFolderError:
-            lock = None
-        with wins.get_lock():
-            wins.value += lock is not None
-        done.wait(60)
-        if lock is not None:
-            lock.release()
-        done.wait(60)
+            start.wait(60)
+            try:
+                lock = acquire_lock(Path(path), "the run folder")
+            except RunFolderError:
+                lock = None
+            with wins.get_lock():
+                wins.value += lock is not None
+            done.wait(60)
+            if lock is not None:
+                lock.release()
+            done.wait(60)
+        except threading.BrokenBarrierError:  # the race was called off (a contender failed): stop
+            return
 
 
 class _SharedInt:

@@ -134,7 +134,7 @@ class RunEstimate:
                 and self.bytes <= self.max_bytes)
 
     def describe(self) -> str:
-        """``8.1e+06 targets, 20 designs an iteration: about 3.4 days an iteration …; at most …``."""
+        """``100 designs an iteration on 1e+06 targets: about 34.7 days an iteration …; at most …``."""
         over = []
         if self.iteration_seconds > self.max_seconds:
             over.append(f"about {_seconds(self.iteration_seconds)} an iteration")
@@ -146,7 +146,7 @@ class RunEstimate:
                f"at most {self.largest_particles} particles" if self.largest_particles else ""]
         fit = " or ".join(f for f in fit if f) + " with the other settings" if any(fit) else \
             "fewer targets and particles, both"
-        return (f"{self.targets:.3g} targets and {self.evaluations} designs an iteration give {' and '.join(over)} "
+        return (f"{self.evaluations} designs an iteration on {self.targets:.3g} targets: {' and '.join(over)} "
                 f"(the whole run, to its iteration limit, at most {_seconds(self.run_seconds)}); {fit} (to stay "
                 f"within {_seconds(self.max_seconds)} an iteration and {_bytes(self.max_bytes)})")
 
