@@ -10,21 +10,33 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from ..analysis import EDGE_FRACTION
+from ..analysis import EDGE_FRACTION, locked_tolerance
 from ..errors import MechanismError
-from ..io import edge_warning, dump_mechanism, load_mechanism, resolve_config, robustness_report
+from ..io import (
+    DEFAULT_CONFIG,
+    config_error,
+    dump_mechanism,
+    edge_warning,
+    key_line,
+    load_mechanism,
+    resolve_config,
+    robustness_report,
+)
 from ..optimize import (
     CheckpointError,
     RunFolderError,
     RunWriteError,
     check_executor,
+    estimate_run,
     optimize_design,
+    over_limit_key,
     prepare_run,
-    write_optimized,
+    write_design,
 )
 from .app import EXIT_FAIL, EXIT_INTERRUPT, StopSignals, _guard, app, flag_error
 from .progress import task
 from .render import (
+    NO_LIMIT,
     QUIET,
     duration,
     err,
@@ -47,6 +59,8 @@ RUN_HINTS = {
     "output_is_input": "; name it with -o",
     "output_exists": "; use --force to overwrite it (or -o to write elsewhere)",
     "output_is_folder": "; name a file with -o",
+    "output_not_a_file": "; name a file with -o",
+    "bad_name": "; name it shorter (-o, --run-dir)",
     "run_dir_is_file": "; name a folder with --run-dir",
     "not_writable": "; make it writable or write elsewhere (-o, --run-dir)",
     "checkpoint_exists": "; use --resume to continue it or --force to start over",
@@ -82,6 +96,7 @@ def optimize(
     executor: str = typer.Option("local", "--executor", help="local (processes on this machine) or dask."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (implies --executor dask). An empty or malformed address, or one where nothing answers within 5 s, is refused before any work; a scheduler lost mid-run keeps the best design so far and the checkpoint (exit 1; continue with --resume)."),
     as_json: bool = typer.Option(False, "--json", help="Print the outcome as JSON."),
+    no_limit: bool = typer.Option(False, "--no-limit", help="Run even an optimization estimated to take over 1 h an iteration (or for its certificate) or 4 GB (refused by default)."),
     quiet: bool = quiet_option(),
     verbose: bool = verbose_option("a line per iteration (instead of the bar on a terminal; with --json too)"),
 ):
@@ -127,9 +142,9 @@ def optimize(
     if not mech.design:
         raise MechanismError("there is no design: block, so nothing may move; add design parameters (see the format spec)",
                              file=str(file), path="design")
-    check_executor(executor, scheduler)  # before the run folder: nothing is made for a bad or dead executor
     cfg = resolve_config(mech, config, {"optimizer": {**({} if particles is None else {"particles": particles}),
                                                       **({} if patience is None else {"patience": patience})}})
+    _before_work(mech, cfg, file, config, no_limit, (executor, scheduler), (workers, iterations, particles))
     try:
         run = prepare_run(file, output, run_dir, resume=resume, force=force, config=cfg,
                           command=_command_line(file, {"-o": output, "--config": config, "--workers": workers,
@@ -138,12 +153,41 @@ def optimize(
                                                        "--resume": resume, "--force": force, "--plots": plots,
                                                        "--executor": None if executor == "local" else executor,
                                                        "--scheduler": scheduler, "--json": as_json,
-                                                       "--quiet": quiet, "--verbose": verbose}))
+                                                       "--quiet": quiet, "--verbose": verbose}),
+                          writes=_plot_files() if plots else ())
     except RunFolderError as e:
         raise _run_error(e) from None
     with run:
         _run_and_write(run, mech, cfg, file, workers=workers, iterations=iterations, seed=seed, resume=resume,
                        executor=executor, scheduler=scheduler, plots=plots, as_json=as_json, level=level)
+
+
+def _before_work(mech, cfg, file: Path, config, no_limit: bool, executor: tuple, size: tuple) -> None:
+    """Before the run folder, so that nothing is made: refuse a bad or dead executor (``(executor,
+    scheduler)``), a run that could never pass (a tolerance no copy of which can move) and, unless
+    ``no_limit``, one beyond the limits (`_within_limits` of ``(workers, iterations, particles)``)."""
+    check_executor(*executor)
+    locked = locked_tolerance(mech, cfg)
+    if locked is not None:  # every robust copy would be locked: the run could never pass
+        raise MechanismError(f"{locked}: a robust optimization cannot work on it; remove the tolerance: block to "
+                             "optimize the design without one", file=str(file), path="tolerance",
+                             line=key_line(file, ["tolerance"]))
+    if not no_limit:
+        _within_limits(mech, cfg, config, workers=size[0], iterations=size[1], particles=size[2])
+
+
+def _within_limits(mech, cfg, config, *, workers, iterations, particles) -> None:
+    """Refuse, before anything is made, a run estimated beyond the limits (`linkopt.optimize.estimate_run`),
+    naming the setting at its flag or its file and line."""
+    e = estimate_run(mech, cfg, workers=workers, iterations=iterations)
+    if e.within:
+        return
+    key = over_limit_key(mech, cfg, DEFAULT_CONFIG, workers=workers, iterations=iterations)
+    block, name = key.split(".")
+    message = f"{name} {cfg[block][name]} gives, on {mech.name}, {e.describe()}; {NO_LIMIT}"
+    if key == "optimizer.particles" and particles is not None:
+        raise flag_error(message, "--particles")
+    raise config_error(mech, config, key, message)
 
 
 def _command_line(file: Path, options: dict) -> str:
@@ -228,19 +272,16 @@ def _fail(text: str):
 
 
 def _write_design(run, res, file: Path):
-    """(design, path written, a one-line problem or ""): the output, else the run folder, else none."""
-    try:
-        return write_optimized(run.output, res, file, dump_mechanism), run.output, ""
-    except OSError as e:
-        first = f"{run.output}: cannot write the design ({e.strerror or e})"
-    fallback = run.run_dir / run.output.name
-    try:
-        best = write_optimized(fallback, res, file, dump_mechanism)
-        run.record(fallback)
-        return best, fallback, f"{first}; wrote it to {fallback} instead (the checkpoint is kept in {run.run_dir})"
-    except OSError as e:
-        return res.mech, None, (f"{first}, nor into {run.run_dir} ({e.strerror or e}); the checkpoint is kept: "
-                                "make room and run again with --resume to write it")
+    """(design, path written, a one-line problem or ""): the output, else a new file in the run folder, else none."""
+    w = write_design(run, res, file, dump_mechanism)
+    if w.error is None:
+        return w.best, w.path, ""
+    first = f"{run.output}: cannot write the design ({w.error.strerror or w.error})"
+    if w.path is not None:
+        return w.best, w.path, f"{first}; wrote it to {w.path} instead (the checkpoint is kept in {run.run_dir})"
+    e = w.fallback_error
+    return w.best, None, (f"{first}, nor into {run.run_dir} ({e.strerror or e}); the checkpoint is kept: "
+                          "make room and run again with --resume to write it")
 
 
 def _eta(info: dict) -> tuple[float, str, str]:
@@ -277,6 +318,15 @@ def _on_certify(trials: int, bar, name: str) -> None:
     bar.restart(f"certify {name}", trials, "copies", stage="tolerance")
 
 
+def _plot_files() -> tuple[str, ...]:
+    """The files --plots writes into the run folder (checked before the run: none of the user's is replaced)."""
+    try:
+        from ..viz import BEFORE_AFTER
+    except ImportError:  # pragma: no cover - plots module missing
+        return ()
+    return (BEFORE_AFTER,)
+
+
 def _optimize_plots(before, after, cfg, run) -> None:
     """Before/after maps and drawings into the run folder (needs linkopt.viz), listed in its manifest."""
     try:  # matplotlib: imported only when asked for (≈0.3 s of start-up otherwise)
@@ -294,7 +344,7 @@ def _outcome(mech, res, run, written) -> dict:
             "output": None if written is None else str(written),
             "run_dir": str(run.run_dir), "before": _in_file_units(mech, res.initial),
             "after": {"objective": res.objective, "f_design": res.f_design, "reachability": res.reachability,
-                      "singularity": res.singularity, "passes": res.success},
+                      "singularity": res.singularity, "passes": res.success, "passes_nominally": res.nominal},
             "parameters": changed, "iterations": res.iterations, "evaluations": res.evaluations,
             "seconds": res.seconds}
 

@@ -12,13 +12,13 @@ from typing import Optional
 import numpy as np
 import typer
 
-from ..analysis import design_thresholds, trace_path
+from ..analysis import design_thresholds, estimate, trace_path
 from ..errors import MechanismError
-from ..io import format_table, load_mechanism, read_table, resolve_config
+from ..io import count_lines, format_table, load_mechanism, read_table, resolve_config
 from .app import EXIT_FAIL, _guard, app
 from .outputs import check_output, write_output
 from .progress import task
-from .render import err, fmt, out
+from .render import NO_LIMIT, err, fmt, out
 
 __all__ = ["trace"]
 
@@ -34,6 +34,7 @@ def trace(
     partial: bool = typer.Option(False, "--partial", help="On a refused path, still write the rows before the failing one."),
     resolution: int = typer.Option(40, "--resolution", min=4, help="Cells per axis of the --plot map."),
     force: bool = typer.Option(False, "--force", help="Overwrite existing output files."),
+    no_limit: bool = typer.Option(False, "--no-limit", help="Trace even a CSV estimated to take over 1 h or 4 GB (refused by default)."),
 ):
     """Map a trajectory to motor commands (--ee) or motor commands to the end effector (--motors).
 
@@ -63,6 +64,8 @@ def trace(
     mech = load_mechanism(file)
     kind = "bk" if ee is not None else "fk"
     ins, outs = _columns(mech, kind), _columns(mech, "fk" if kind == "bk" else "bk")
+    if not no_limit:
+        _within_limits(mech, ee if ee is not None else motors)
     table = read_table(ee if ee is not None else motors, ins[0],
                        "end-effector variables" if kind == "bk" else "motors")
     am = design_thresholds(mech, resolve_config(mech)).alpha_minus
@@ -86,6 +89,18 @@ def trace(
         fmax = float(np.max(res.f_sing)) if len(res.f_sing) else 0.0
         out.print(f"[green]traced[/] {len(table.values)} rows to {output}: f_sing ≤ {fmt(fmax)} (α− = {fmt(am)})",
                   highlight=False, soft_wrap=True)
+
+
+def _within_limits(mech, path: Path) -> None:
+    """Refuse, before it is parsed, a CSV whose rows (at most its lines) are estimated beyond the limits."""
+    try:
+        lines = count_lines(path)
+    except OSError:
+        return  # reading it will say why
+    e = estimate("trace rows", max(lines - 1, 0), 1, mech.n_bodies, over="", unit="rows")
+    if not e.within:
+        raise MechanismError(f"up to {e.n} rows give, on {mech.name}, {e.describe()}; split the path or {NO_LIMIT}",
+                             file=str(path))
 
 
 def _columns(mech, kind: str) -> tuple[list, np.ndarray, list]:
@@ -118,6 +133,11 @@ def _refusal(mech, table, ins, outs, res) -> str:
     if res.failure == "singular":
         return (f"{where} is within α− of {near} singularity: f_sing = {fmt(m.f_sing)} > α− = "
                 f"{fmt(res.alpha_minus)}; {before}")
+    if res.failure == "fold":
+        prev = "the previous row" if i else "the rest pose"
+        return (f"{where} lies beyond a forward singularity: the path from {prev} crosses a fold of the FK (the "
+                f"motors' response to the end effector, det da/db, changes sign), so the motors would not take the "
+                f"mechanism there; {before}")
     if res.failure == "joint_limit":
         prev = "the previous row" if i else "the rest pose"
         joints = ", ".join(f"joints.{h.name}.{mech.joints[h.index].spec.limit_key}" for h in res.joints)

@@ -1,7 +1,10 @@
 """Reading and writing: mechanism files, run configurations, JSON reports."""
 
+from .yaml_source import key_line
 from .config import (
     DEFAULT_CONFIG,
+    config_error,
+    config_origin,
     load_config,
     merge_config,
     resolve_config,
@@ -32,10 +35,10 @@ from .reader import (
     parse_mechanism,
 )
 from .report import (
+    backward_report,
     check_report,
     dense_rows,
     edge_warning,
-    free_motions,
     info_report,
     joint_hits,
     named,
@@ -51,6 +54,7 @@ from .table import (
     Table,
     csv_text,
     format_table,
+    count_lines,
     parse_table,
     read_table,
     write_table,
@@ -70,14 +74,17 @@ __all__ = [
     "dump_mechanism",
     "load_config",
     "resolve_config",
+    "config_error",
+    "config_origin",
+    "key_line",
     "pose_report",
     "named",
     "parse_assignments",
     "check_report",
+    "backward_report",
     "csv_text",
     "dense_rows",
     "edge_warning",
-    "free_motions",
     "info_report",
     "joint_hits",
     "verdict",
@@ -86,6 +93,7 @@ __all__ = [
     "TIME_COLUMNS",
     "read_table",
     "parse_table",
+    "count_lines",
     "format_table",
     "write_table",
     "find_closures_file",
