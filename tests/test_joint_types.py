@@ -1,7 +1,7 @@
 """A joint type is one `JointSpec` entry (issue 21): a test-only type ``pin`` (a revolute joint that takes no
 motor and no limit, drawn as a purple diamond) registered in one place is read by every place that needs it:
-the loader, the constraint rows, the topology of the exports, the MJCF and URDF documents, the drawing
-and ``info``'s wording; unregistered, it is refused everywhere, loudly."""
+the loader, the constraint rows, the topology of the exports, the MJCF and URDF documents, the drawing,
+``info``'s wording and the importer's type table; unregistered, it is refused everywhere, loudly."""
 
 from __future__ import annotations
 
@@ -19,9 +19,11 @@ from typer.testing import CliRunner  # noqa: E402
 
 from linkopt.cli import app  # noqa: E402
 from linkopt.errors import MechanismError  # noqa: E402
-from linkopt.io import load_mechanism, mjcf_document, parse_mechanism, urdf_document  # noqa: E402
+from linkopt.io import import_mechanism, load_mechanism, mjcf_document, parse_mechanism, urdf_document  # noqa: E402
+from linkopt.io.closures_yaml import read_closures  # noqa: E402
+from linkopt.io.imported import JOINT_TYPES as IMPORTED  # noqa: E402
 from linkopt.kinematics import evaluate, layout, rest_state, solve_forward_path  # noqa: E402
-from linkopt.model import JOINT_SPECS, JOINT_TYPES, joint_spec, spanning_tree
+from linkopt.model import JOINT_SPECS, JOINT_TYPES, joint_spec, spanning_tree  # noqa: E402
 from linkopt.model.joints import SimJoint, register_joint_type  # noqa: E402
 from linkopt.viz import mechanism_figure  # noqa: E402
 
@@ -33,7 +35,8 @@ FIVE_BAR = ROOT / "mechanisms" / "five_bar.yaml"
 def pin():
     spec = dataclasses.replace(JOINT_SPECS["revolute"], name="pin", motor=False, limit_key=None,
                                allows="1 rotation about its pin", marker=("D", "#9467bd", 9),
-                               urdf=(SimJoint("continuous", "a"),), urdf_free=None)
+                               urdf=(SimJoint("continuous", "a"),), urdf_free=None,
+                               imports=(("closure-yaml", "PIN"),))
     register_joint_type(spec)
     assert "pin" in JOINT_TYPES
     yield spec
@@ -83,6 +86,27 @@ def test_a_registered_joint_type_is_read_by_every_place_that_needs_it(pin, tmp_p
     f.write_text(_pinned_five_bar())
     r = CliRunner().invoke(app, ["info", str(f)])
     assert r.exit_code == 0 and "1 rotation about its pin" in r.stdout
+
+
+def test_the_importer_reads_its_table_from_the_joint_types(pin, tmp_path):
+    """A closure file may name the pin (``PIN``: its spec's `imports`); the URDF tree, which models the
+    motions of URDF's joints, refuses it with the joint's file and line."""
+    assert IMPORTED["closure-yaml", "PIN"] == "pin" and IMPORTED["urdf", "continuous"] == "revolute"
+    models = ROOT / "tests" / "models"
+    (tmp_path / "five_bar.urdf").write_text((models / "five_bar.urdf").read_text())
+    closures = (models / "five_bar.yaml").read_text().replace("joint_name: []", "joint_name: [elbow_l]")
+    (tmp_path / "five_bar.yaml").write_text(closures.replace("joint_type: []", "joint_type: [PIN]"))
+    assert read_closures(tmp_path / "five_bar.yaml").joint_types[0][1] == "PIN"
+    with pytest.raises(MechanismError, match=r"five_bar.urdf:\d+: joint 'elbow_l': linkopt's URDF tree has no motion "
+                                             r"for joint type 'pin'"):
+        import_mechanism(tmp_path / "five_bar.urdf", ["tip_l:x,y"])
+    del JOINT_SPECS["pin"]
+    register_joint_type(JOINT_SPECS["revolute"])
+    with pytest.raises(MechanismError, match="joint_type: expected one of CARDAN, .* for joint 'elbow_l', got 'PIN'"):
+        read_closures(tmp_path / "five_bar.yaml")
+    with pytest.raises(KeyError):
+        IMPORTED["closure-yaml", "PIN"]
+    register_joint_type(pin)  # for the fixture's teardown
 
 
 def test_the_loader_reads_what_the_type_allows(pin, tmp_path):

@@ -1,7 +1,7 @@
 """The compiled kernels (issue 11) against independent numpy references, on random poses of every
 shipped mechanism: the constraints and their Jacobian (tests/reference/constraints_reference.py), the
-retraction against the quaternion algebra of `model.spatial`, Levenberg–Marquardt against a plain
-Python solver (tests/reference/least_squares_reference.py, the same algorithm), σ_min and its vectors
+retraction against the quaternion algebra of `model.spatial`, Levenberg–Marquardt against the generic
+Python solver (`solvers.levenberg_marquardt`, the same algorithm written separately), σ_min and its vectors
 against LAPACK's SVD, the SPD solve against numpy, and the IK model's minimizer against a numpy
 minimizer (tests/reference/model_minimizer_reference.py) on a numpy model written from eq. 4'. Also: where numba caches."""
 
@@ -20,7 +20,6 @@ from linkopt.analysis._kernels import minimize_ik_model_k
 from linkopt.io import load_mechanism
 from linkopt.jit import cache_dir
 from constraints_reference import evaluate_reference
-from least_squares_reference import levenberg_marquardt
 from linkopt.kinematics import (
     State,
     difference,
@@ -32,6 +31,7 @@ from linkopt.kinematics import (
 )
 from linkopt.model.spatial import quat_exp, quat_multiply
 from linkopt.solvers import (
+    levenberg_marquardt,
     min_singular_triplet_k,
     sigma_min_k,
     solve_spd_k,

@@ -239,16 +239,23 @@ def test_a_low_layer_loads_nothing_above_it():
 
 def test_equation_labels_are_unique_across_the_package():
     """An equation label, ``(B1)`` at the end of a docstring's equation line, names one equation: it is defined in
-    one subpackage only (a kernel module may restate its wrapper's equations, in the same subpackage)."""
+    one module only (a subpackage's `_kernels` module may restate its wrappers' equations)."""
     import re
 
     label = re.compile(r"\(([A-Z][A-Za-z]?[0-9]+'?)\)\s*$")
-    defined: dict[str, dict[str, str]] = {}
+    defined: dict[str, dict[Path, int]] = {}
     for path in MODULES:
         for i, line in enumerate(path.read_text().splitlines(), 1):
             m = label.search(line)
             if m and not line.lstrip().startswith(("#", "return", "raise")):
-                defined.setdefault(m.group(1), {}).setdefault(_unit(path), f"{_rel(path)}:{i}")
-    problems = [f"({name}) is defined in {len(units)} units: {', '.join(units.values())}"
-                for name, units in sorted(defined.items()) if len(units) > 1]
+                defined.setdefault(m.group(1), {}).setdefault(path, i)
+
+    def clash(where: dict[Path, int]) -> bool:
+        plain = [p for p in where if p.name != "_kernels.py"]
+        units = {_unit(p) for p in where}
+        return len(plain) > 1 or len(units) > 1
+
+    problems = [f"({name}) is defined in {len(where)} modules: "
+                + ", ".join(f"{_rel(p)}:{i}" for p, i in where.items())
+                for name, where in sorted(defined.items()) if clash(where)]
     _report(problems)

@@ -84,7 +84,7 @@ def test_design_parameters_move_the_model(mech):
 def test_check_runs(mech):
     """`linkopt check`'s evaluation on a coarse grid (2 targets per variable): finite parts,
     one IK and one adversarial sample per target, each with a state on the mechanism."""
-    from linkopt.analysis import evaluate_design
+    from linkopt.analysis import evaluate_design, singularity_measure
     from linkopt.io import resolve_config
 
     cfg = resolve_config(mech, None, {"sampling": {"per_dimension": 2}})
@@ -92,6 +92,13 @@ def test_check_runs(mech):
     assert len(ev.targets) == len(ev.ik) == len(ev.adversarial) == 2 ** len(mech.end_effector)
     assert np.isfinite(ev.f_design) and all(v >= 0 for v in ev.parts.values())
     assert ev.f_design == pytest.approx(sum(ev.parts.values()))
+    # the parts are what eq. 6 says, recomputed from the samples' states: the mean f_BK = ½‖C_BK(b^t, s)‖² of
+    # the IK samples, and the mean culled f_sing (f_sing of the state, through the thresholds) of the adversarial
+    f_bk = [0.5 * float(np.sum(evaluate(layout(mech, "bk"), s.state, s.target, jac=False)[0] ** 2)) for s in ev.ik]
+    assert ev.parts["reachability"] == pytest.approx(np.mean(f_bk), rel=1e-9, abs=1e-15)
+    culled = [float(ev.thresholds.culled(singularity_measure(mech, s.state).f_sing)) for s in ev.adversarial]
+    assert ev.parts["singularity"] == pytest.approx(np.mean(culled), rel=1e-9, abs=1e-12)
+    assert np.array_equal([s.reached for s in ev.ik], np.array(f_bk) <= 1e-10)
     for s in ev.ik + ev.adversarial:
         C, _ = evaluate(layout(mech, "fk"), s.state, s.a, jac=False)
         assert np.max(np.abs(C)) < 1e-9  # assembled, at its motor values

@@ -184,7 +184,8 @@ def test_a_passing_design_beats_a_failing_one_whatever_the_regularizer(mech, cfg
     assert pso.best_index() == 1 and pso.global_best[1] == 0.3
     # early rejection never throws away a design that might pass where the particle's best did not:
     # against a failing best, only a design whose first target is out of reach is rejected ...
-    from linkopt.analysis import ik_sample, target_grid
+    from linkopt.analysis import target_grid
+    from linkopt.analysis.samples import ik_sample
     from linkopt.analysis.samples import REACH_TOL
 
     prob = DesignProblem(mech, cfg, serial.thresholds)

@@ -14,7 +14,8 @@ HERE = Path(__file__).resolve().parent
 
 import five_bar_closed_form as cf  # noqa: E402
 
-from linkopt.analysis import Thresholds, design_thresholds, evaluate_design, f_sing, ik_sample, partial_gradient, snake_order, target_grid
+from linkopt.analysis import Thresholds, design_thresholds, evaluate_design, f_sing, partial_gradient, snake_order, target_grid
+from linkopt.analysis.samples import ik_sample
 from linkopt.analysis.samples import AdversarialWeights, adversarial_value, ik_residual
 from linkopt.analysis.local import measure_with_gradient
 from linkopt.analysis.grid import motor_space_scale  # noqa: E402

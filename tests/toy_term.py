@@ -20,8 +20,8 @@ import math
 
 import numpy as np
 
-from linkopt.analysis import Column, Term, TermResult, register_term
-from linkopt.analysis.objective import Setting
+from linkopt.analysis import Term, register_term
+from linkopt.analysis.objective import Column, Setting, TermResult
 from linkopt.kinematics import retract
 from linkopt.model import GROUND, number_text, point_text
 

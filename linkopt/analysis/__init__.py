@@ -8,24 +8,24 @@ The seam below is what the layers above use; a term's author reads `objective` (
 """
 
 from . import terms as _terms  # noqa: F401  (registers the paper's two terms)
-from .budget import Estimate, estimate
+from .box import BoxProposal, propose_box
+from .budget import RunEstimate, estimate, run_estimate
 from .design import DesignEvaluation, design_thresholds, evaluate_design, partial_gradient
 from .grid import snake_order, target_grid
-from .objective import (
-    TERMS,
-    CheckContext,
-    Column,
-    EvaluationContext,
-    Term,
-    TermResult,
-    active_terms,
-    check_term_settings,
-    register_term,
+from .objective import TERMS, CheckContext, EvaluationContext, Term, active_terms, check_term_settings, register_term
+from .reach import judge_backward
+from .robustness import (
+    Certificate,
+    CopyJudge,
+    certify,
+    describe_certificate,
+    locked_tolerance,
+    perturbed_copy,
+    trials_to_show,
 )
-from .robustness import Certificate, CopyJudge, certify, describe_certificate, perturbed_copy, trials_to_show
-from .samples import ik_sample
-from .singularity import SingularityMeasure, f_sing, sigma_min_bk, sigma_min_fk, singularity_measure
+from .singularity import f_sing, sigma_min_bk, sigma_min_fk, singularity_measure
 from .sweep import DenseResult, dense_check, sweep_backward
+from .terms import backward_document
 from .thresholds import Thresholds
 from .trajectory import TraceResult, trace_path
 from .warmup import warm_up
@@ -38,12 +38,9 @@ __all__ = [
     "Thresholds",
     "target_grid",
     "snake_order",
-    "ik_sample",
     "TERMS",
     "Term",
-    "TermResult",
     "EvaluationContext",
-    "Column",
     "CheckContext",
     "register_term",
     "active_terms",
@@ -57,12 +54,17 @@ __all__ = [
     "perturbed_copy",
     "describe_certificate",
     "trials_to_show",
-    "Estimate",
     "estimate",
+    "RunEstimate",
+    "run_estimate",
+    "BoxProposal",
+    "propose_box",
+    "judge_backward",
+    "backward_document",
+    "locked_tolerance",
     "TraceResult",
     "trace_path",
     "warm_up",
-    "SingularityMeasure",
     "f_sing",
     "singularity_measure",
     "sigma_min_fk",

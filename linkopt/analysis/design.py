@@ -1,8 +1,8 @@
 r"""The design objective f_design (paper §IV-C, eq. 6) and its partial gradient (§V), as a sum of terms.
 
-    f_design = 1/#t Σ_t [ f_BK(b^t, s_IK^t) + f_c(s_adv^t) ] + …                  (6), (O4)
+    f_design = 1/#t Σ_t [ f_BK(b^t, s_IK^t) + f_c(s_adv^t) ] + …                  (6)
 
-is the sum of the registered terms that apply (`linkopt.analysis.objective`): the paper's
+is the sum of the registered terms that apply (`linkopt.analysis.objective`, O4): the paper's
 *reachability* (the mean f_BK at the IK samples) and *singularity* (the mean culled f_sing at the
 adversarial samples), and any term registered beyond them. A design passes when every term
 passes: for the paper's two, every target is reached and no sample comes within α− of a singularity.

@@ -14,7 +14,7 @@ from rich.table import Table
 
 from ..analysis import TERMS, estimate
 from ..errors import MechanismError
-from ..io import check_document, csv_text, dense_rows, load_mechanism, resolve_config
+from ..io import check_document, config_error, csv_text, dense_rows, load_mechanism, resolve_config
 from ..model import Tolerance
 from ..usecases import check_design
 from .app import EXIT_FAIL, EXIT_INTERRUPT, EXIT_USAGE, _guard, app, flag_error
@@ -131,9 +131,9 @@ def _check_csv(path: Path, files: list, dense: int | None) -> None:
         raise flag_error("the CSV holds the dense check's cells: add --dense N (e.g. --dense 30)", "--csv")
     if len(files) != 1:
         raise flag_error(f"one CSV per check: give one mechanism file, got {len(files)}", "--csv")
-    if path.exists() and not path.is_dir():
-        raise flag_error(f"{path} exists and check has no --force: remove it or name another file", "--csv")
     check_output(path, "--csv", example="cells.csv")
+    if path.exists():
+        raise flag_error(f"{path} exists and check has no --force: remove it or name another file", "--csv")
 
 
 def _request(tolerance: bool, position: float | None, trials: int | None, samples: int | None):
@@ -153,7 +153,7 @@ def _load(f: Path, config, over: dict, samples, dense, no_limit: bool, robust):
     if robust:
         mech = _with_tolerance(mech, robust[0])
     if not no_limit:
-        _within_limits(mech, cfg, samples, dense, config, robust[1] if robust else 0)
+        _within_limits(mech, cfg, samples, dense, config, robust[1] if robust else 0, over.get("robustness", {}).get("trials"))
     return mech, cfg
 
 
@@ -169,7 +169,7 @@ def _with_tolerance(mech, position: float | None):
 
 
 def _within_limits(mech, cfg, samples: int | None, dense: int | None, config: Path | None,
-                   robust_workers: int = 0) -> None:
+                   robust_workers: int = 0, trials: int | None = None) -> None:
     """Refuse (`MechanismError`) a number of targets, dense cells or copies estimated beyond the limits."""
     d, bodies = len(mech.end_effector), mech.n_bodies
     k = int(cfg.sampling.per_dimension)
@@ -178,19 +178,21 @@ def _within_limits(mech, cfg, samples: int | None, dense: int | None, config: Pa
         message = f"{k} per variable gives, on {mech.name}, {e.describe()}; {NO_LIMIT}"
         if samples:
             raise flag_error(message, "--samples")
-        raise MechanismError(message, file=str(config) if config is not None else mech.source,
-                             path="sampling.per_dimension")
+        raise config_error(mech, config, "sampling.per_dimension", message)
     if dense:
         e = estimate("cells", dense, d, bodies)
         if not e.within:
             raise flag_error(f"{dense} per variable gives, on {mech.name}, {e.describe()}; {NO_LIMIT}", "--dense")
     if robust_workers:
         rc = cfg.robustness
-        copies = int(rc.trials) * (1 + int(rc.margin_steps))
-        e = estimate("targets", k, d, bodies, multiplier=copies, workers=robust_workers)
+        e = estimate("targets", int(rc.trials), 1, bodies, multiplier=k ** d * (1 + int(rc.margin_steps)),
+                     workers=robust_workers, over="", unit="copies", concurrent=robust_workers / int(rc.trials))
         if not e.within:
-            raise flag_error(f"{rc.trials} copies (and the margin's {rc.margin_steps} levels) give, on "
-                             f"{mech.name}, {e.describe()}; {NO_LIMIT}", "--trials")
+            message = (f"{rc.trials} copies (each judged on {k ** d} targets, at the margin's "
+                       f"{1 + int(rc.margin_steps)} tolerance levels) give, on {mech.name}, {e.describe()}; {NO_LIMIT}")
+            if trials:
+                raise flag_error(message, "--trials")
+            raise config_error(mech, config, "robustness.trials", message)
 
 
 _MOODS = {"good": "green", "bad": "red", "warn": "yellow"}

@@ -46,10 +46,10 @@ def export(
     if not outputs:
         raise MechanismError("nothing to export: give --mjcf OUT.xml and/or --urdf OUT.urdf", file="command line")
     for flag, path in outputs:
+        check_output(path, flag, "OUT" + EXPORT_FORMATS[_FLAGS[flag]].suffixes[0])  # first: "." is a folder
         problem = suffix_problem(path, _FLAGS[flag])
         if problem:
             raise flag_error(problem, flag)
-        check_output(path, flag, "OUT" + EXPORT_FORMATS[_FLAGS[flag]].suffixes[0])
         if path.exists() and not force:
             raise flag_error(f"{path} exists; use --force to overwrite it", flag)
     if mjcf is not None and urdf is not None and mjcf.absolute() == urdf.absolute():

@@ -10,9 +10,17 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from ..analysis import active_terms
+from ..analysis import active_terms, locked_tolerance
 from ..errors import MechanismError
-from ..io import dump_mechanism, load_mechanism, optimize_document, resolve_config
+from ..io import (
+    DEFAULT_CONFIG,
+    config_error,
+    dump_mechanism,
+    key_line,
+    load_mechanism,
+    optimize_document,
+    resolve_config,
+)
 from ..optimize import (
     EXECUTOR_LOST,
     INTERRUPTED,
@@ -22,7 +30,9 @@ from ..optimize import (
     check_executor,
     design_warnings,
     design_words,
+    estimate_run,
     optimize_design,
+    over_limit_key,
     parts_words,
     prepare_run,
     standing_words,
@@ -31,6 +41,7 @@ from ..optimize import (
 from .app import EXIT_FAIL, EXIT_INTERRUPT, StopSignals, _guard, app, flag_error
 from .progress import task
 from .render import (
+    NO_LIMIT,
     QUIET,
     duration,
     err,
@@ -53,6 +64,8 @@ RUN_HINTS = {
     "output_is_input": "; name it with -o",
     "output_exists": "; use --force to overwrite it (or -o to write elsewhere)",
     "output_is_folder": "; name a file with -o",
+    "output_not_a_file": "; name a file with -o",
+    "bad_name": "; name it shorter (-o, --run-dir)",
     "run_dir_is_file": "; name a folder with --run-dir",
     "not_writable": "; make it writable or write elsewhere (-o, --run-dir)",
     "checkpoint_exists": "; use --resume to continue it or --force to start over",
@@ -88,6 +101,7 @@ def optimize(
     executor: str = typer.Option("local", "--executor", help="local (processes on this machine) or dask."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (implies --executor dask). An empty or malformed address, or one where nothing answers within 5 s, is refused before any work; a scheduler lost mid-run keeps the best design so far and the checkpoint (exit 1; continue with --resume)."),
     as_json: bool = typer.Option(False, "--json", help="Print the outcome as JSON."),
+    no_limit: bool = typer.Option(False, "--no-limit", help="Run even an optimization estimated to take over 1 h an iteration (or for its certificate) or 4 GB (refused by default)."),
     quiet: bool = quiet_option(),
     verbose: bool = verbose_option("a line per iteration (instead of the bar on a terminal; with --json too)"),
 ):
@@ -133,9 +147,9 @@ def optimize(
     if not mech.design:
         raise MechanismError("there is no design: block, so nothing may move; add design parameters (see the format spec)",
                              file=str(file), path="design")
-    check_executor(executor, scheduler)  # before the run folder: nothing is made for a bad or dead executor
     cfg = resolve_config(mech, config, {"optimizer": {**({} if particles is None else {"particles": particles}),
                                                       **({} if patience is None else {"patience": patience})}})
+    _before_work(mech, cfg, file, config, no_limit, (executor, scheduler), (workers, iterations, particles))
     try:
         run = prepare_run(file, output, run_dir, resume=resume, force=force, config=cfg,
                           command=_command_line(file, {"-o": output, "--config": config, "--workers": workers,
@@ -144,12 +158,41 @@ def optimize(
                                                        "--resume": resume, "--force": force, "--plots": plots,
                                                        "--executor": None if executor == "local" else executor,
                                                        "--scheduler": scheduler, "--json": as_json,
-                                                       "--quiet": quiet, "--verbose": verbose}))
+                                                       "--quiet": quiet, "--verbose": verbose}),
+                          writes=_plot_files() if plots else ())
     except RunFolderError as e:
         raise _run_error(e) from None
     with run:
         _run_and_write(run, mech, cfg, file, workers=workers, iterations=iterations, seed=seed, resume=resume,
                        executor=executor, scheduler=scheduler, plots=plots, as_json=as_json, level=level)
+
+
+def _before_work(mech, cfg, file: Path, config, no_limit: bool, executor: tuple, size: tuple) -> None:
+    """Before the run folder, so that nothing is made: refuse a bad or dead executor (``(executor,
+    scheduler)``), a run that could never pass (a tolerance no copy of which can move) and, unless
+    ``no_limit``, one beyond the limits (`_within_limits` of ``(workers, iterations, particles)``)."""
+    check_executor(*executor)
+    locked = locked_tolerance(mech, cfg)
+    if locked is not None:  # every robust copy would be locked: the run could never pass
+        raise MechanismError(f"{locked}: a robust optimization cannot work on it; remove the tolerance: block to "
+                             "optimize the design without one", file=str(file), path="tolerance",
+                             line=key_line(file, ["tolerance"]))
+    if not no_limit:
+        _within_limits(mech, cfg, config, workers=size[0], iterations=size[1], particles=size[2])
+
+
+def _within_limits(mech, cfg, config, *, workers, iterations, particles) -> None:
+    """Refuse, before anything is made, a run estimated beyond the limits (`linkopt.optimize.estimate_run`),
+    naming the setting at its flag or its file and line."""
+    e = estimate_run(mech, cfg, workers=workers, iterations=iterations)
+    if e.within:
+        return
+    key = over_limit_key(mech, cfg, DEFAULT_CONFIG, workers=workers, iterations=iterations)
+    block, name = key.split(".")
+    message = f"{name} {getattr(getattr(cfg, block), name)} gives, on {mech.name}, {e.describe()}; {NO_LIMIT}"
+    if key == "optimizer.particles" and particles is not None:
+        raise flag_error(message, "--particles")
+    raise config_error(mech, config, key, message)
 
 
 def _command_line(file: Path, options: dict) -> str:
@@ -190,7 +233,8 @@ def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, res
             _fail(f"{e.filename}: cannot write the run's files ({e.strerror}); {kept}")
         bar.close()
         with stops.held():  # a Ctrl-C now must not lose the design
-            best, written, problem = write_design(run, res, file, dump_mechanism)
+            w = write_design(run, res, file, dump_mechanism)
+            best, written, problem = w.best, w.path, w.problem(run)
         interrupted = res.status == INTERRUPTED or stops.stopped
         if plots and not interrupted:
             if level > QUIET:
@@ -242,6 +286,15 @@ def _on_certify(trials: int, bar, name: str) -> None:
     bar.restart(f"certify {name}", trials, "copies", stage="tolerance")
 
 
+def _plot_files() -> tuple[str, ...]:
+    """The files --plots writes into the run folder (checked before the run: none of the user's is replaced)."""
+    try:
+        from ..viz import BEFORE_AFTER
+    except ImportError:  # pragma: no cover - plots module missing
+        return ()
+    return (BEFORE_AFTER,)
+
+
 def _optimize_plots(before, after, cfg, run) -> None:
     """Before/after maps and drawings into the run folder (needs linkopt.viz), listed in its manifest."""
     try:  # matplotlib: imported only when asked for (≈0.3 s of start-up otherwise)
@@ -253,7 +306,8 @@ def _optimize_plots(before, after, cfg, run) -> None:
 
 
 def _render_outcome(mech, res, data: dict, level: int) -> None:
-    done = f"{res.message}; {res.iterations} iterations, {res.evaluations} evaluations in {res.seconds:.1f} s"
+    done = (f"{res.message}; {res.iterations} iteration{'' if res.iterations == 1 else 's'}, {res.evaluations} "
+            f"evaluations in {res.seconds:.1f} s")
     if level == QUIET:
         out.print(done + ("" if data["output"] is None else f"; wrote {data['output']}"), highlight=False)
         return

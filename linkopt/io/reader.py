@@ -19,9 +19,7 @@ from dataclasses import replace
 
 from ..errors import MechanismError
 from ..model import (
-    ANGLE_UNITS,
     GROUND,
-    LENGTH_UNITS,
     Mechanism,
     Tolerance,
     Units,
@@ -127,9 +125,9 @@ def _parse_units(root: Context, doc: dict) -> Units:
     expect_keys(cu, um, ["length", "angle"])
     length = um.get("length", "mm")
     angle = um.get("angle", "deg")
-    if not isinstance(length, str) or length not in LENGTH_UNITS:
+    if not isinstance(length, str) or length not in Units.LENGTHS:
         raise cu.child(um, "length").error(f"expected a length unit m, cm or mm, got {describe(length)}")
-    if not isinstance(angle, str) or angle not in ANGLE_UNITS:
+    if not isinstance(angle, str) or angle not in Units.ANGLES:
         raise cu.child(um, "angle").error(f"expected an angle unit deg or rad, got {describe(angle)}")
     return Units(length, angle)
 

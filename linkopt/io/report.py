@@ -187,7 +187,8 @@ def optimize_document(mech: Mechanism, res, run_dir, written, config: RunConfig)
         before["reference_length"] = float(before["reference_length"] / mech.units.length_scale)
     out = {"ok": bool(res.success), "status": res.status, "message": res.message,
            "output": None if written is None else str(written), "run_dir": str(run_dir), "before": before,
-           "after": {"objective": res.objective, "f_design": res.f_design, **res.parts, "passes": res.success},
+           "after": {"objective": res.objective, "f_design": res.f_design, **res.parts, "passes": res.success,
+                     "passes_nominally": res.nominal},
            "parameters": changed, "iterations": res.iterations, "evaluations": res.evaluations,
            "seconds": res.seconds}
     if res.certificate is not None:

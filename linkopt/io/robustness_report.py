@@ -13,7 +13,10 @@ __all__ = ["robustness_report"]
 
 
 def _reason(mech: Mechanism, targets, reason: tuple[str, object]) -> dict:
-    """One reason's JSON: the term's that owns it (`Term.reason_document`), else a failed evaluation."""
+    """One reason's JSON: a locked copy's, the term's that owns it (`Term.reason_document`), else a failed
+    evaluation."""
+    if reason[0] == "locked":
+        return {"reason": "locked", "text": "locked: it cannot move with its motors free (a closed loop binds)"}
     for term in TERMS.values():
         doc = term.reason_document(mech, targets, reason)
         if doc is not None:
@@ -44,6 +47,7 @@ def robustness_report(mech: Mechanism, cert: Certificate, config: RunConfig, wor
         # no level failed: the margin is only a lower bound (the bisection never bracketed it)
         "margin_is_lower_bound": cert.margin_is_lower_bound,
         "margin_levels": [{"position": _length(mech, d), "holds": h} for d, h in cert.levels],
+        "locked": cert.locked, "rigid_loop": cert.rigid_loop or None,
         "summary": describe_certificate(cert, mech),
         "reasons": [{**_reason(mech, targets, r), "copies": n} for r, n in reasons],
         "worst": [{"copy": v.index, "f_design": v.f_design if math.isfinite(v.f_design) else None,

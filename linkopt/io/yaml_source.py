@@ -32,6 +32,7 @@ __all__ = [
     "MAX_ALIAS_NODES",
     "read_text_file",
     "read_yaml",
+    "key_line",
 ]
 
 MAX_FILE_BYTES = 1_000_000  # a mechanism or configuration file, on disk
@@ -74,18 +75,30 @@ class _Loader(yaml.SafeLoader):
             self.path.pop()
 
 
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+_INT_DIGITS = 4300  # Python's int() converts at most this many digits (sys.get_int_max_str_digits)
+
+
 def _construct_mapping(loader: _Loader, node: yaml.MappingNode):
+    """A `YamlMap`: a key given twice is refused, except that a key written in the mapping overrides one
+    it merges in (``<<: *anchor``), as YAML's merge keys mean (of several merged mappings, the first
+    listed wins: `flatten_mapping` puts it later)."""
     out = YamlMap()
     out.line = node.start_mark.line + 1
     out.key_lines = {}
-    loader.flatten_mapping(node)
+    own = {id(k) for k, _ in node.value if k.tag != _MERGE_TAG}
+    loader.flatten_mapping(node)  # the merged pairs first, then the mapping's own: the later wins
+    written: set = set()
     for key_node, value_node in node.value:
         key = loader.construct_object(key_node, deep=True)
         if not isinstance(key, (str, int, float, bool)):
             raise loader.error(f"mapping keys must be plain names, got {describe(key)}", key_node)
-        if key in out:
+        mine = id(key_node) in own
+        if mine and key in written:
             raise loader.error(f"duplicate key {short_repr(key, 80)} (first given on line {out.key_lines[key]})", key_node,
                                str(key))
+        if mine:
+            written.add(key)
         out.key_lines[key] = key_node.start_mark.line + 1
         out[key] = loader.construct_child(str(key), value_node)
     return out
@@ -98,6 +111,24 @@ def _construct_sequence(loader: _Loader, node: yaml.SequenceNode):
     return out
 
 
+def _construct_int(loader: _Loader, node: yaml.ScalarNode):
+    try:
+        return yaml.constructor.SafeConstructor.construct_yaml_int(loader, node)
+    except ValueError:
+        digits = sum(c.isdigit() for c in str(node.value))
+        if digits <= _INT_DIGITS:
+            raise  # not a number at all (``!!int 12x``): read_yaml's message
+        raise loader.error(f"a whole number of {digits} digits is too large to use", node) from None
+
+
+def _construct_timestamp(loader: _Loader, node: yaml.ScalarNode) -> str:
+    """A date or time (YAML 1.1 reads ``2021-02-30`` so) is kept as the text written: no value of a
+    mechanism or configuration file is a date, and a name may look like one."""
+    return loader.construct_scalar(node)
+
+
+_Loader.add_constructor("tag:yaml.org,2002:int", _construct_int)
+_Loader.add_constructor("tag:yaml.org,2002:timestamp", _construct_timestamp)
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
 
@@ -209,3 +240,19 @@ def _children(node: yaml.Node) -> list[yaml.Node]:
     if isinstance(node, yaml.MappingNode):
         return [n for pair in node.value for n in pair]
     return []
+
+
+def key_line(file, keys: list[str]) -> int | None:
+    """The line of the key path ``keys`` (``["config", "sampling", "per_dimension"]``) in the YAML file
+    ``file``; None if the file cannot be read or lacks it (the file is read again: for a message)."""
+    try:
+        node = read_yaml(read_text_file(file), str(file))
+    except (OSError, UnicodeDecodeError, MechanismError):
+        return None
+    line = None
+    for k in keys:
+        if not isinstance(node, dict) or k not in node:
+            return None
+        line = getattr(node, "key_lines", {}).get(k)
+        node = node[k]
+    return line

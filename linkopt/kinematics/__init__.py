@@ -21,8 +21,8 @@ from .limits import (
     limit_phrase,
     within_joint_limits,
 )
-from .mobility import free_motions, mobility, null_space, RANK_TOL
-from .sensitivity import ds_da, ds_db
+from .mobility import Mobility, free_motions, is_locked, mobility, null_space, RANK_TOL
+from .sensitivity import ds_da, ds_db, fold_sign
 from .solve import solve_backward, solve_backward_path, solve_forward, solve_forward_path
 from .state import difference, pose_of, rest_state, retract, State
 
@@ -60,6 +60,9 @@ __all__ = [
     "within_joint_limits",
     "PathResult",
     "ds_db",
+    "fold_sign",
     "Layout",
     "mobility",
+    "Mobility",
+    "is_locked",
 ]

@@ -6,7 +6,7 @@ continuation step and the loops made of it. The Python functions of `constraints
     angle rows  sign·atan2(y, x) − t wrapped to [−π, π),  x = √(x1² + x2²) where given      (P4)
     ∂β/∂x̃_B = Lγ f = −∂β/∂x̃_A,  ∂β/∂θ_B = G_B × f,  ∂β/∂θ_A = f × (G_A + [F = A] g)
     retract (T2): x ← x + L δx̃,  q ← normalize(exp(δθ) ⊗ q);  difference: its inverse
-    LM (LM1): (JᵀJ + λI) δ = −Jᵀr, Nielsen's λ update (Nielsen 1999; a plain Python copy is the tests' reference)
+    LM (LM1): (JᵀJ + λI) δ = −Jᵀr, Nielsen's λ update (Nielsen 1999; its Python twin: `solvers.least_squares`)
     continuation step (K1-K5) and path / `Continuation` loops (K6), continuation.py
 
 The kernels take a few tuples, each unpacked into named locals at the kernel's top (plain tuples:

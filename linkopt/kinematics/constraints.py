@@ -53,7 +53,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import GROUND, Mechanism, body_rotation_reading, cone_reading, joint_angle, joint_vector
+from ..model import GROUND, Mechanism, body_rotation_reading, joint_vector
 from ._kernels import constraints_k
 from .state import State, pose_of
 
@@ -72,9 +72,9 @@ __all__ = [
 
 def angle_specs(mech: Mechanism, joint_index: int, angle: int):
     """How to read angle ``angle`` of a joint: ``("atan2", (vy, wy, vx, wx, x2, sign))`` meaning (P4)
-    ``sign · atan2((R_A vy)·(R_B wy), (R_A vx)·(R_B wx))`` (x2: see `linkopt.model.joint_angle`), or
+    ``sign · atan2((R_A vy)·(R_B wy), (R_A vx)·(R_B wx))`` (x2: see `linkopt.model.joints.joint_angle`), or
     ``("slide", u)``, the displacement along u fixed in A (P3)."""
-    return joint_angle(mech.joints[joint_index], angle)
+    return mech.joints[joint_index].angle_reading(angle)
 
 
 @dataclass(eq=False)
@@ -180,7 +180,7 @@ def _build(mech: Mechanism, kind: str) -> Layout:
         for t, (ji, lim) in enumerate(mech.joint_limits):
             if lim.kind == "cone":
                 j = mech.joints[ji]
-                b.targets.append(("angle", b.angle_row(j.body_a, j.body_b, cone_reading(j), t), -1.0, True))
+                b.targets.append(("angle", b.angle_row(j.body_a, j.body_b, j.cone_reading(), t), -1.0, True))
             else:
                 b.joint_variable(ji, lim.angle, t)
     elif kind == "fk":

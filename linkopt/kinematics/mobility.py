@@ -13,13 +13,15 @@ spherical loop whose axes miss one centre, `linkopt.model.faulty_loop_axis`).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..model import Mechanism
 from .constraints import evaluate, layout
 from .state import State, rest_state
 
-__all__ = ["RANK_TOL", "null_space", "free_motions", "mobility"]
+__all__ = ["RANK_TOL", "null_space", "free_motions", "Mobility", "mobility", "is_locked"]
 
 #: a singular value below RANK_TOL · max(1, σ_max) counts as zero (M2)
 RANK_TOL = 1e-9
@@ -47,17 +49,42 @@ def free_motions(J: np.ndarray) -> int:
     return n - int(np.sum(sv >= RANK_TOL * max(1.0, float(sv[0]))))
 
 
-def mobility(mech: Mechanism, state: State | None = None) -> int:
-    """The free motions of ``mech`` at ``state`` (default: rest) with its motors free (DOF); −1 if the
-    Jacobian is not finite or its SVD fails (nothing can be said)."""
+@dataclass(frozen=True)
+class Mobility:
+    """The free motions at a state: ``free`` with the motors free (the joints' rows only), ``locked``
+    with them locked (C_FK), each an orthonormal basis ``(k, 6n)`` of tangent vectors (``[δx/L, δθ]``
+    per body), (M2)."""
+
+    free: np.ndarray
+    locked: np.ndarray
+
+    @property
+    def dof(self) -> int:
+        """Degrees of freedom with the motors free (DOF = 6n − rank of the joints' rows)."""
+        return int(self.free.shape[0])
+
+    @property
+    def uncontrolled(self) -> int:
+        """Free motions left with the motors locked: motions no motor controls."""
+        return int(self.locked.shape[0])
+
+
+def mobility(mech: Mechanism, state: State | None = None) -> Mobility:
+    """The free motions of ``mech`` at ``state`` (default: rest) with its motors free and locked.
+    Raises `numpy.linalg.LinAlgError` where the Jacobian is not finite or its SVD fails."""
     s = rest_state(mech) if state is None else state
     lay = layout(mech, "fk")
     with np.errstate(all="ignore"):
         J = evaluate(lay, s, None)[1]
-    J = np.delete(J, lay.target_rows, axis=0)
     if not np.all(np.isfinite(J)):
-        return -1
+        raise np.linalg.LinAlgError("the constraint Jacobian is not finite")
+    return Mobility(null_space(np.delete(J, lay.target_rows, axis=0)), null_space(J))
+
+
+def is_locked(mech: Mechanism) -> bool:
+    """Fewer free motions at rest than motors (a closed loop binds); False where nothing can be said
+    (the Jacobian is not finite or its SVD fails)."""
     try:
-        return free_motions(J)
+        return mobility(mech).dof < mech.n_motors
     except np.linalg.LinAlgError:
-        return -1
+        return False

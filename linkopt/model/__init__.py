@@ -9,17 +9,13 @@ from .joints import (
     JOINT_TYPES,
     LIMIT_KEYS,
     JointSpec,
-    cone_reading,
     is_planar_joint,
-    joint_angle,
     joint_spec,
     joint_vector,
 )
 from .kinds import SINGULARITY_WORD, SYSTEMS, System
 from .mechanism import (
-    ANGLE_UNITS,
     GROUND,
-    LENGTH_UNITS,
     DesignParameter,
     EndEffectorVar,
     Joint,
@@ -31,16 +27,16 @@ from .mechanism import (
     Units,
     frozen_array,
 )
-from .spatial import BODY_ROTATIONS, body_rotation_reading, quat_to_matrix
-from .topology import TreeEdge, faulty_loop_axis, loop_joints, spanning_tree
+from .spatial import BODY_ROTATIONS, axis_angle_matrix, body_rotation_reading, perpendicular_basis, quat_to_matrix, skew
+from .topology import TreeEdge, axes_meeting_point, faulty_loop_axis, loop_joints, spanning_tree
 
 __all__ = [
     "Mechanism", "Joint", "JointLimit", "Motor", "EndEffectorVar", "DesignParameter", "Move", "Tolerance", "Units",
-    "GROUND", "LENGTH_UNITS", "ANGLE_UNITS", "frozen_array",
+    "GROUND", "frozen_array",
     "JointSpec", "JOINT_SPECS", "JOINT_TYPES", "LIMIT_KEYS", "AT_FIELDS", "joint_spec", "joint_vector",
-    "joint_angle", "cone_reading", "is_planar_joint",
+    "is_planar_joint",
     "System", "SYSTEMS", "SINGULARITY_WORD",
-    "BODY_ROTATIONS", "body_rotation_reading", "quat_to_matrix",
-    "TreeEdge", "spanning_tree", "loop_joints", "faulty_loop_axis",
+    "BODY_ROTATIONS", "body_rotation_reading", "quat_to_matrix", "axis_angle_matrix", "perpendicular_basis", "skew",
+    "TreeEdge", "spanning_tree", "loop_joints", "faulty_loop_axis", "axes_meeting_point",
     "ee_values", "motor_values_named", "point_text", "finite_or_none", "number_text", "joint_hits",
 ]

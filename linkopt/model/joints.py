@@ -112,7 +112,10 @@ class JointSpec:
     (``"connect"`` at its centre, ``"2 connect"`` on its axis, ``"weld"``; None: its MuJoCo joints
     on a body ``NAME_closure`` welded to body B). ``urdf``: its URDF joints (through intermediate
     links); ``urdf_free``: the URDF kind its first joint takes without a motor range (a revolute
-    without limits is ``continuous``), None: keep it.
+    without limits is ``continuous``), None: keep it. ``imports``: the (source, kind) pairs a
+    reader of another format imports as this type (``("urdf", "continuous")``, ``("mjcf", "ball")``,
+    a URDF loop closure's ``("closure", "3d")``, its YAML's ``("closure-yaml", "CARDAN")``;
+    `linkopt.io.imported.JOINT_TYPES`).
     """
 
     name: str
@@ -135,6 +138,7 @@ class JointSpec:
     mjcf_closure: str | None = None
     urdf: tuple[SimJoint, ...] = (SimJoint("fixed"),)
     urdf_free: str | None = None
+    imports: tuple[tuple[str, str], ...] = ()
 
     @property
     def rows(self) -> int:
@@ -172,6 +176,11 @@ class JointSpec:
         """Whether angle ``angle`` is a length (a displacement)."""
         return self.angles[angle].is_length
 
+    @property
+    def is_hinge(self) -> bool:
+        """One rotation about one axis and nothing else (a revolute joint): what a loop's axes are judged by."""
+        return self.rotations == 1 and self.translations == 0 and self.n_axes == 1
+
 
 def _spec(name, constraints, axes_key, n_axes, angles, planar, drawn_axes, *, axes_required=True, motor=False,
           limit=None, **kw):
@@ -188,11 +197,12 @@ JOINT_SPECS: dict[str, JointSpec] = {s.name: s for s in (
     _spec("revolute", (("coincide",), ("dot", "u", "a"), ("dot", "w", "a")), "axis", 1,
           (_HINGE,), "normal", ("a",), motor=True, limit="range",
           allows="1 rotation about its axis", rotations=1, tree_priority=2, marker=("o", "#1f77b4", 7),
-          mjcf=(_S("hinge", "a"),), mjcf_closure="2 connect", urdf=(_S("revolute", "a"),), urdf_free="continuous"),
+          mjcf=(_S("hinge", "a"),), mjcf_closure="2 connect", urdf=(_S("revolute", "a"),), urdf_free="continuous",
+          imports=(("urdf", "revolute"), ("urdf", "continuous"), ("mjcf", "hinge"))),
     _spec("prismatic", (("slide", "u"), ("slide", "w"), ("dot", "a", "u"), ("dot", "a", "w"), ("dot", "u", "w")),
           "axis", 1, (_SLIDE,), "in_plane", ("a",), motor=True, limit="range",
           allows="1 translation along its axis", translations=1, marker=("s", "#2ca02c", 7),
-          mjcf=(_S("slide", "a"),), urdf=(_S("prismatic", "a"),)),
+          mjcf=(_S("slide", "a"),), urdf=(_S("prismatic", "a"),), imports=(("urdf", "prismatic"), ("mjcf", "slide"))),
     _spec("cylindrical", (("slide", "u"), ("slide", "w"), ("dot", "u", "a"), ("dot", "w", "a")), "axis", 1,
           (_SLIDE, _HINGE), "normal", ("a",), limit="ranges",
           allows="1 translation along and 1 rotation about its axis", rotations=1, translations=1,
@@ -203,7 +213,9 @@ JOINT_SPECS: dict[str, JointSpec] = {s.name: s for s in (
           "never", ("a", "b"), limit="ranges",
           allows="2 rotations, about its two axes", rotations=2, marker=("^", "#ff7f0e", 8),
           mjcf=(_S("hinge", "a0"), _S("hinge", "a1")), mjcf_cross=True,
-          urdf=(_S("continuous", "a0"), _S("continuous", "a1"))),
+          urdf=(_S("continuous", "a0"), _S("continuous", "a1")),
+          imports=(("closure-yaml", "CARDAN"),  # two hinges about its frame's x then y; UJOINT_AB: A then B
+                   *(("closure-yaml", f"UJOINT_{a}{b}") for a in "XYZ" for b in "XYZ" if a != b))),
     _spec("spherical", (("coincide",),), "axes", 3,
           (AngleReading("atan2", ("-a1", "n", "n", "n")),
            AngleReading("atan2", ("a0", "n", "a0", "a0", "a0", "a1")),
@@ -211,10 +223,13 @@ JOINT_SPECS: dict[str, JointSpec] = {s.name: s for s in (
           "never", (), axes_required=False, limit="cone",
           allows="3 rotations about its centre", rotations=3, tree_priority=3, marker=("o", "#d62728", 9),
           mjcf=(_S("ball"),), mjcf_closure="connect",
-          urdf=(_S("continuous", "x"), _S("continuous", "y"), _S("continuous", "z"))),
+          urdf=(_S("continuous", "x"), _S("continuous", "y"), _S("continuous", "z")),
+          imports=(("closure", "3d"),  # a point contact: the two frames' origins coincide
+                   ("closure-yaml", "SPHERICAL"), ("mjcf", "ball"), ("mjcf", "connect"))),
     _spec("fixed", (("coincide",), ("dot", "z", "x"), ("dot", "z", "y"), ("dot", "x", "y")), None, 0,
           (), "any", (), axes_required=False,
-          allows="no motion (the bodies are welded)", marker=("X", "#333333", 8), mjcf_closure="weld"),
+          allows="no motion (the bodies are welded)", marker=("X", "#333333", 8), mjcf_closure="weld",
+          imports=(("urdf", "fixed"), ("closure", "6d"), ("closure-yaml", "FIXED"), ("mjcf", "weld"))),
 )}
 
 #: joint type -> number of constraint rows (format spec, "Joints"); kept up to date by `register_joint_type`

@@ -21,7 +21,7 @@ import numpy as np
 from ..errors import MechanismError
 from .mechanism import GROUND, Mechanism
 
-__all__ = ["TreeEdge", "spanning_tree", "loop_joints", "faulty_loop_axis"]
+__all__ = ["TreeEdge", "spanning_tree", "loop_joints", "faulty_loop_axis", "axes_meeting_point"]
 
 @dataclass(frozen=True)
 class TreeEdge:
@@ -93,7 +93,7 @@ def loop_joints(mech: Mechanism) -> list[int]:
 
 def faulty_loop_axis(mech: Mechanism, loops: list[int]):
     """``(joint index, reason)`` of a revolute axis at odds with the others of the loops, or None."""
-    rev = [i for i in loops if _is_hinge(mech.joints[i].spec)]
+    rev = [i for i in loops if mech.joints[i].spec.is_hinge]
     if len(rev) < 3:
         return None
     d = np.array([mech.joints[i].axis for i in rev])
@@ -108,12 +108,8 @@ def faulty_loop_axis(mech: Mechanism, loops: list[int]):
                        f"{_vec(d[others[0]])}: a planar loop moves only with parallel axes")
         if len(others) < 3 or par:
             continue
-        P = np.eye(3)[None] - d[others, :, None] * d[others, None, :]
-        A, b = P.sum(0), np.einsum("kij,kj->i", P, p[others])
-        if np.linalg.eigvalsh(A)[0] < 1e-6:
-            continue
-        c = np.linalg.solve(A, b)
-        if np.max(np.linalg.norm(np.einsum("kij,kj->ki", P, c - p[others]), axis=1)) > tol:
+        c = axes_meeting_point(d[others], p[others], tol)
+        if c is None:
             continue
         miss = float(np.linalg.norm((np.eye(3) - np.outer(d[k], d[k])) @ (c - p[k])))
         if miss > tol:
@@ -123,9 +119,15 @@ def faulty_loop_axis(mech: Mechanism, loops: list[int]):
     return None
 
 
-def _is_hinge(spec) -> bool:
-    """One rotation about one axis, nothing else (a revolute joint)."""
-    return spec.rotations == 1 and spec.translations == 0 and spec.n_axes == 1
+def axes_meeting_point(d: np.ndarray, p: np.ndarray, tol: float) -> np.ndarray | None:
+    """The point every line p_k + t d_k passes through within ``tol`` (m), the least-squares point of (TP1)
+    ``(3,)``, or None (no single point: the lines are parallel or miss it)."""
+    P = np.eye(3)[None] - d[:, :, None] * d[:, None, :]
+    A, b = P.sum(0), np.einsum("kij,kj->i", P, p)
+    if np.linalg.eigvalsh(A)[0] < 1e-6:
+        return None
+    c = np.linalg.solve(A, b)
+    return c if float(np.linalg.norm(np.einsum("kij,kj->ki", P, c - p), axis=1).max()) <= tol else None
 
 
 def _vec(v) -> str:

@@ -8,7 +8,16 @@ locks), `checkpoint` (what a checkpoint records of its problem; the checks befor
 """
 
 from .checkpoint import FORMAT, CheckpointError
-from .driver import CONVERGED, EXECUTOR_LOST, INTERRUPTED, ITERATION_LIMIT, OptimizeResult, optimize_design
+from .driver import (
+    CONVERGED,
+    EXECUTOR_LOST,
+    INTERRUPTED,
+    ITERATION_LIMIT,
+    OptimizeResult,
+    estimate_run,
+    optimize_design,
+    over_limit_key,
+)
 from .executors import EXECUTORS, Evaluator, check_executor
 from .folder import LOCK, MANIFEST, RunFolderError, output_lock_path
 from .problem import DesignProblem, ParticleResult
@@ -21,6 +30,7 @@ from .run import (
     optimized_header,
     prepare_run,
     read_checkpoint,
+    DesignWritten,
     write_design,
     write_optimized,
 )
@@ -29,6 +39,9 @@ from .summary import design_record, design_warnings, design_words, parts_words, 
 __all__ = [
     "optimize_design",
     "OptimizeResult",
+    "estimate_run",
+    "over_limit_key",
+    "DesignWritten",
     "CONVERGED",
     "ITERATION_LIMIT",
     "INTERRUPTED",

@@ -13,11 +13,11 @@ gradients G (particles, |p|) (NaN rows where none was asked for or it is not fin
 Passing first: a design that passes beats any that fails, whatever their F
 (feasibility first, Deb 2000, in `linkopt.optimize.pso`); passing designs compare by F,
 which is then the regularizer alone. Of two failing designs, the one that reaches more
-targets ranks first (its violation U, the number of unreached targets, `problem` (O3)), then
-the lower F: the optimizer never buys singularity margin with reach. Without this, F's minimizer sits where
-the regularizer's pull balances a small leftover f_design, just short of
-passing, whenever the initial design fails (the paper stops "with f_design ≃ 0
-and a sufficiently low regularizer value": the same order of priorities).
+targets ranks first (its violation U, the number of unreached targets, `problem` (O3)), then the
+lower F: the optimizer never buys singularity margin with reach. Without this, F's minimizer sits where
+the regularizer's pull balances a small leftover f_design, just short of passing, whenever the initial
+design fails (the paper stops "with f_design ≃ 0 and a sufficiently low regularizer value": the same
+order of priorities).
 
 Stopping: when the best design passes (every target reached, no adversarial
 sample within α−) and F has not improved (fallen by more than the fraction
@@ -37,7 +37,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..analysis import Certificate, CopyJudge, Thresholds, certify, design_thresholds
+from ..analysis import Certificate, CopyJudge, RunEstimate, Thresholds, certify, design_thresholds, run_estimate
 from ..errors import ParameterError
 from ..jit import is_interrupt
 from ..model import Mechanism
@@ -49,7 +49,8 @@ from .robust import design_problem, nominal_passes
 from .pso import PSO, PSOConfig, best_of, better
 from .run import CHECKPOINT, write_run_files
 
-__all__ = ["OptimizeResult", "optimize_design", "CONVERGED", "ITERATION_LIMIT", "INTERRUPTED", "EXECUTOR_LOST"]
+__all__ = ["OptimizeResult", "optimize_design", "estimate_run", "over_limit_key", "CONVERGED", "ITERATION_LIMIT",
+           "INTERRUPTED", "EXECUTOR_LOST"]
 
 #: `OptimizeResult.status`: the best design passes and stopped improving (patience)
 CONVERGED = 0
@@ -73,9 +74,8 @@ class OptimizeResult:
     f_design: float
     parts: dict  # each term's share of the best design's f_design, by name
     success: bool  # the best design passes
-    # CONVERGED, ITERATION_LIMIT, INTERRUPTED (Ctrl-C, SIGTERM) or EXECUTOR_LOST (the Dask scheduler or a
-    # worker process went away): with the last two, the best design of the completed iterations, and the
-    # checkpoint of the last one is kept (resume=True continues it)
+    # CONVERGED, ITERATION_LIMIT, INTERRUPTED or EXECUTOR_LOST (with the last two, the best design of the
+    # completed iterations; the checkpoint of the last one is kept: resume=True continues it)
     status: int
     message: str
     iterations: int
@@ -93,6 +93,10 @@ class OptimizeResult:
     best: dict = field(default_factory=dict)
     #: the objective's terms
     terms: tuple = ()
+    #: the best design passes linkopt check (nominally: every term passes)
+    nominal: bool = False
+    #: a design with a tolerance whose certificate was started and interrupted (Ctrl-C, SIGTERM)
+    certificate_interrupted: bool = False
 
 
 @dataclass
@@ -334,12 +338,47 @@ def optimize_design(
     finally:
         _close(ev_pool, stop)
     res = _result(problem, run, th, status, message, seed, run.elapsed0 + time.perf_counter() - t_start)
-    if mech.tolerance is not None and status in (CONVERGED, ITERATION_LIMIT) and \
-            nominal_passes(res.objective, res.success, config):
-        # a design that fails nominally has nothing to certify
-        _certify_result(res, config, n_workers, on_certify, certify_progress)
-        res.seconds = run.elapsed0 + time.perf_counter() - t_start
+    res.nominal = nominal_passes(res.objective, res.success, config) if mech.tolerance is not None else res.success
+    if mech.tolerance is not None:
+        if status in (CONVERGED, ITERATION_LIMIT) and res.nominal:  # a design that fails nominally: nothing to certify
+            _certify_result(res, config, n_workers, on_certify, certify_progress)
+            res.seconds = run.elapsed0 + time.perf_counter() - t_start
+        res.success = bool(res.certificate is not None and res.certificate.ok)  # not certified: not a pass
     return res
+
+
+def estimate_run(mech: Mechanism, config: RunConfig, *, workers: int | None = None,
+                 iterations: int | None = None) -> RunEstimate:
+    """The time and memory `optimize_design` with these arguments would take (`linkopt.analysis.run_estimate`):
+    the iteration's designs (the particles, each with ``robustness.copies`` perturbed copies for a file
+    with a tolerance), the iteration limit, the certificate's copies and the workers."""
+    o, rc = config.optimizer, config.robustness
+    robust = mech.tolerance is not None
+    return run_estimate(int(config.sampling.per_dimension), len(mech.end_effector), mech.n_bodies,
+                        len(mech.motors), particles=int(o.particles),
+                        iterations=int(iterations or o.iterations), copies=int(rc.copies) if robust else 0,
+                        trials=int(rc.trials) if robust else 0, margin_steps=int(rc.margin_steps),
+                        workers=int(o.workers if workers is None else workers) or (os.cpu_count() or 1))
+
+
+#: the settings that make an optimization large, most often the culprit first
+_SIZE_KEYS = ("sampling.per_dimension", "optimizer.particles", "robustness.copies", "robustness.trials")
+
+
+def over_limit_key(mech: Mechanism, config: RunConfig, defaults: RunConfig, **kw) -> str:
+    """The setting to name when `estimate_run` is beyond its limits: the first of `_SIZE_KEYS` that,
+    put back to its value in ``defaults``, brings the estimate within them (else the first that
+    differs from ``defaults``; else ``sampling.per_dimension``). ``kw``: `estimate_run`'s."""
+    def get(cfg: RunConfig, key: str):
+        block, name = key.split(".")
+        return getattr(getattr(cfg, block), name)
+
+    changed = [k for k in _SIZE_KEYS if get(config, k) != get(defaults, k)]
+    for key in changed:
+        block, name = key.split(".")
+        if estimate_run(mech, config.merged({block: {name: get(defaults, key)}}), **kw).within:
+            return key
+    return changed[0] if changed else _SIZE_KEYS[0]
 
 
 def _interrupted(e: BaseException) -> tuple[int, str]:
@@ -367,6 +406,7 @@ def _certify_result(res: OptimizeResult, config: RunConfig, n_workers: int, on_c
         if not is_interrupt(e):
             raise
         res.status, res.message = INTERRUPTED, "interrupted while certifying the best design at its tolerance"
+        res.certificate_interrupted = True
     finally:
         _close(pool, stop)
     res.success = bool(res.certificate is not None and res.certificate.ok)

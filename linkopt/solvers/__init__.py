@@ -1,6 +1,7 @@
 """Generic numerical solvers (no mechanism knowledge; from linkopt only the compiler, `linkopt.jit`): σ_min and
-eq. 2 (`linalg`), projected BFGS (`bfgs`), a model trust region (`trust_region`), the least-squares result
-(`results`) and the compiled kernels the layers above build on (`_kernels`).
+eq. 2 (`linalg`), a generic Levenberg–Marquardt on callbacks (`least_squares`), projected BFGS (`bfgs`), a
+model trust region (`trust_region`), the least-squares result (`results`) and the compiled kernels the
+layers above build on (`_kernels`).
 
 The seam loads lazily (PEP 562): ``import linkopt.solvers`` loads nothing else; a name's module is
 imported when the name is first used (the kernels bring numba, ≈1 s and LLVM).
@@ -16,6 +17,7 @@ _SEAM = {
     "min_singular_triplet": "linalg",
     "sensitivity_matrix": "linalg",
     "reciprocal": "linalg",
+    "levenberg_marquardt": "least_squares",
     "minimize_bfgs": "bfgs",
     "trust_region": "trust_region",
     "TrustRegionResult": "trust_region",

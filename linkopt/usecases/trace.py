@@ -72,6 +72,10 @@ def refusal(mech: Mechanism, rows: Rows, res: TraceResult) -> str:
     if res.failure == "singular":
         return (f"{where} is within α− of {near} singularity: f_sing = {number_text(m.f_sing)} > α− = "
                 f"{number_text(res.alpha_minus)}; {before}")
+    if res.failure == "fold":
+        return (f"{where} lies beyond a forward singularity: the path from {prev} crosses a fold of the FK (the "
+                f"motors' response to the end effector, det da/db, changes sign), so the motors would not take the "
+                f"mechanism there; {before}")
     if res.failure == "joint_limit":
         joints = ", ".join(f"joints.{h.name}.{mech.joints[h.index].spec.limit_key}" for h in res.joints)
         return (f"{where} lies beyond a joint limit: the path from {prev} is {res.message} "

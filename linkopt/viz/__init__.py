@@ -9,7 +9,7 @@ write_before_after, boundary_motion_gif).
 """
 
 from .animation import motion_gif
-from .compose import boundary_motion_gif, design_figure, write_before_after
+from .compose import BEFORE_AFTER, boundary_motion_gif, design_figure, write_before_after
 from .draw import draw_mechanism, is_planar, mechanism_figure, pose_label
 from .export import DATA_FORMATS, map_data, maps_csv, maps_npz
 from .figures import FORMATS, before_after_figure, overview_figure, render
@@ -22,6 +22,7 @@ from .style import f_sing_cmap, f_sing_norm
 __all__ = [
     "design_figure",
     "write_before_after",
+    "BEFORE_AFTER",
     "boundary_motion_gif",
     "render",
     "FORMATS",

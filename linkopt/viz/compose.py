@@ -8,7 +8,7 @@ samples, eq. 5, under the run configuration it is given) and draws them
 figure into a run folder; `boundary_motion_gif` solves the motion along the
 target box's boundary (BK, `linkopt.maps.contour`) and animates it.
 
-The run configuration is an argument (a resolved config dict, e.g. from
+The run configuration is an argument (a `linkopt.runconfig.RunConfig`, e.g. from
 `linkopt.io.resolve_config`): viz does not read configuration files.
 """
 
@@ -24,6 +24,7 @@ from ..errors import ParameterError
 from ..kinematics import end_effector_values, motor_values, rest_state
 from ..maps import boundary_states, compute_rasters, is_grid, map_specs
 from ..model import Mechanism
+from ..runconfig import RunConfig
 from .animation import motion_gif
 from .draw import mechanism_figure, pose_label
 from .figures import DesignRow, before_after_figure, overview_figure, render
@@ -33,10 +34,13 @@ from .maps import maps_figure
 from .samples import Samples, samples_from_evaluation, targets_only
 from .style import fmt
 
-__all__ = ["design_figure", "write_before_after", "boundary_motion_gif"]
+__all__ = ["design_figure", "write_before_after", "boundary_motion_gif", "BEFORE_AFTER"]
+
+#: the file `write_before_after` writes into the run folder
+BEFORE_AFTER = "before_after.png"
 
 
-def _samples(mech: Mechanism, config: dict | None):
+def _samples(mech: Mechanism, config: RunConfig | None):
     """``(evaluation, Samples)`` of ``mech`` under ``config``."""
     if config is None:
         raise ParameterError("config", "marking the samples needs the run configuration "
@@ -45,7 +49,7 @@ def _samples(mech: Mechanism, config: dict | None):
     return ev, samples_from_evaluation(ev, mech)
 
 
-def _yardstick(mech: Mechanism, config: dict | None, samples: bool) -> tuple[float | None, Samples | None]:
+def _yardstick(mech: Mechanism, config: RunConfig | None, samples: bool) -> tuple[float | None, Samples | None]:
     """``(α−, the target grid to mark without samples)`` of ``mech`` under ``config`` (None, None without)."""
     if config is None:
         return None, None
@@ -79,9 +83,9 @@ def _staged(progress, stage: str):
 
 
 def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, slice: dict | None = None,
-                  sections: int | None = None, workers: int = 1, config: dict | None = None, samples: bool = False,
+                  sections: int | None = None, workers: int = 1, config: RunConfig | None = None, samples: bool = False,
                   draw: bool = False, poses=(), before: Mechanism | None = None, margin: float = 0.25,
-                  before_config: dict | None = None, progress=None):
+                  before_config: RunConfig | None = None, progress=None):
     """Compute what is needed and draw one figure; returns ``(figure, rasters)``.
 
     ``spaces``: maps to draw ("motor", "ee"; empty: only the drawing). ``slice``
@@ -143,15 +147,15 @@ def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, sli
     return maps_figure(mech, rasters, smp, marks, alpha_minus=am, targets=tg), rasters
 
 
-def write_before_after(before: Mechanism, after: Mechanism, config: dict, folder, resolution: int = 60,
+def write_before_after(before: Mechanism, after: Mechanism, config: RunConfig, folder, resolution: int = 60,
                        workers: int | None = None) -> list:
     """Before/after maps (with samples) and drawings as PNG into ``folder``
     (``before_after.png``); returns the paths written. For ``linkopt optimize --plots``."""
     if workers is None:
-        workers = int(config.get("optimizer", {}).get("workers", 1) or 0)
+        workers = int(config.optimizer.workers or 0)
     fig, _ = design_figure(after, ("motor", "ee"), resolution, workers=workers, config=config, samples=True,
                            draw=True, before=before)
-    path = Path(folder) / "before_after.png"
+    path = Path(folder) / BEFORE_AFTER
     write_atomic(path, render(fig, "png"))
     return [path]
 

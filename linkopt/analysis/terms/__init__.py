@@ -3,7 +3,7 @@ singularity (eq. 5). A new term is one module here (or anywhere: `register_term`
 configuration block or file keys and docs (docs/architecture.md, "Adding an objective term")."""
 
 from ..objective import register_term
-from .reach import ReachabilityTerm, limit_report
+from .reach import ReachabilityTerm, backward_document, limit_report
 from .singularity import (
     EDGE_FRACTION,
     SingularityTerm,
@@ -20,4 +20,4 @@ register_term(ReachabilityTerm())
 register_term(SingularityTerm())
 
 __all__ = ["ReachabilityTerm", "SingularityTerm", "EDGE_FRACTION", "adversarial_weights", "edge", "edge_warning",
-           "flagged", "locate_singularities", "max_f_sing", "worst_flagged", "limit_report"]
+           "flagged", "locate_singularities", "max_f_sing", "worst_flagged", "limit_report", "backward_document"]

@@ -17,7 +17,15 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ...kinematics import evaluate, layout, limit_phrase, solve_forward_path, within_joint_limits
+from ...kinematics import (
+    end_effector_values,
+    evaluate,
+    layout,
+    limit_phrase,
+    motor_values,
+    solve_forward_path,
+    within_joint_limits,
+)
 from ...model import (
     SINGULARITY_WORD,
     Mechanism,
@@ -31,8 +39,9 @@ from ...model import (
 from ..objective import CheckContext, Column, EvaluationContext, FrozenDesign, Term, TermResult
 from ..reach import ReachDiagnosis, ReachSummary, diagnose_reach
 from ..samples import ik_sample
+from ..singularity import singularity_measure
 
-__all__ = ["ReachabilityTerm", "limit_report"]
+__all__ = ["ReachabilityTerm", "limit_report", "backward_document"]
 
 
 class ReachabilityTerm(Term):
@@ -200,4 +209,34 @@ def _limit_words(mech: Mechanism, d: ReachDiagnosis) -> str:
         return "the workspace boundary (a backward singularity: σ_min BK → 0)"
     if d.limit == "workspace_boundary":
         return "a forward singularity (the FK folds: σ_min FK → 0; the target lies beyond it on this assembly branch)"
-    return "no limit (f_BK stationary at a regular pose: no path from rest found)"
+    return ("a local minimum of the distance to it (f_BK stationary at a regular pose, no motor, joint limit or "
+            "singularity there: no path from rest found)")
+
+
+def backward_document(mech: Mechanism, judgement, state) -> dict:
+    """A backward solve's pose that its motors do not give (`linkopt.analysis.judge_backward`, not ok), file
+    units: ``{reason: singular | crossed, text, ...}``: the singular kind and σ_min, or where the pose's motors
+    take the mechanism from rest and the check's verdict on the target (``limit`` as `limit_report`)."""
+    sm = singularity_measure(mech, state)
+    if judgement.singular is not None:
+        word, sigma = SINGULARITY_WORD[judgement.singular], (sm.sigma_min_fk if judgement.singular == "fk"
+                                                            else sm.sigma_min_bk)
+        what = "the motors do not hold it there" if judgement.singular == "fk" else "the end effector cannot move on"
+        return {"reason": "singular", "kind": word, "sigma_min": float(sigma),
+                "text": f"the pose found is a {word} singularity (σ_min {judgement.singular.upper()} {sigma:.2g}, "
+                        f"f_sing {sm.f_sing:.3g}): {what}"}
+    gives = judgement.motors_pose
+    out = {"reason": "crossed", "motors": motor_values_named(mech, motor_values(mech, state)),
+           "motors_give": None if gives is None else ee_values(mech, end_effector_values(mech, gives))}
+    give = ("cannot be followed from rest" if gives is None else
+            f"take it from rest to {point_text(mech, end_effector_values(mech, gives))} instead")
+    text = (f"the backward path from rest crossed a forward singularity (the FK folds there): the pose found lies on "
+            f"another assembly branch, its motors ({', '.join(f'{k}={v:.4g}' for k, v in out['motors'].items())}) "
+            f"{give}")
+    d = judgement.diagnosis
+    if d is not None and d.reach != "reached":
+        out["limit"] = limit_report(mech, d)
+        text += (f"; check calls the target {d.reach.replace('-', ' ')}" +
+                 (f": stopped by {_limit_words(mech, d)}" if d.reach == "out-of-reach" else ""))
+    out["text"] = text
+    return out

@@ -1,5 +1,7 @@
-r"""Levenberg–Marquardt on a manifold in plain Python (paper eq. 1; Nocedal & Wright §10.3): the independent
-reference of the compiled solver `linkopt.kinematics` runs (its kernel `lm_k` implements the same algorithm).
+r"""A generic Levenberg–Marquardt on a manifold, in Python, for a residual given as a callback (paper eq. 1;
+Nocedal & Wright §10.3): what `linkopt.io`'s import assembles a robot description's loops with (joint
+values, MuJoCo's residuals). The kinematics of a mechanism run the compiled kernel ``lm_k`` of
+`linkopt.kinematics` (the same algorithm, on the constraint rows); the tests cross-check the two.
 
 Minimizes f(s) = ½‖r(s)‖² for a residual r (m,) with Jacobian J = ∂r/∂δ
 (m, n) taken in a tangent space, where a step δ is applied by a retraction
@@ -25,7 +27,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from linkopt.solvers import STATUS, SolveResult
+from .results import STATUS, SolveResult
 
 __all__ = ["levenberg_marquardt"]
 
