@@ -28,6 +28,7 @@ from .sweep import DenseResult, dense_check, sweep_backward
 from .terms import backward_document
 from .thresholds import Thresholds
 from .trajectory import TraceResult, trace_path
+from .warm import SampleStarts
 from .warmup import warm_up
 
 __all__ = [
@@ -50,6 +51,7 @@ __all__ = [
     "sweep_backward",
     "Certificate",
     "CopyJudge",
+    "SampleStarts",
     "certify",
     "perturbed_copy",
     "describe_certificate",

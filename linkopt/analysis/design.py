@@ -28,6 +28,7 @@ from .grid import target_grid
 from .objective import EvaluationContext, FrozenDesign, Term, TermResult, active_terms
 from .singularity import f_sing
 from .thresholds import Thresholds
+from .warm import SampleStarts
 
 __all__ = ["DesignEvaluation", "design_thresholds", "evaluate_design", "partial_gradient"]
 
@@ -88,13 +89,15 @@ def evaluate_design(
     per_dimension: int | None = None,
     progress: Callable[[int, int, str], None] | None = None,
     terms: tuple[Term, ...] | None = None,
+    starts: SampleStarts | None = None,
 ) -> DesignEvaluation:
     """Every term's samples on the target grid, and f_design (eq. 6).
 
     ``warm``: a previous evaluation (of a nearby design) whose IK motor values seed this one's IK
     samples (their FK is continued from the rest pose). ``progress(done, total, stage)``: told after
     each sample (each term's stage). ``terms``: the objective (default: the registered terms that
-    apply, `active_terms`).
+    apply, `active_terms`). ``starts``: a nearby design's samples (its states too), from which each
+    sample starts (projected, `linkopt.analysis.warm`; a perturbed copy's from its nominal's).
     """
     t0 = time.perf_counter()
     th = design_thresholds(mech, config) if thresholds is None else thresholds
@@ -109,7 +112,7 @@ def evaluate_design(
             if progress is not None:
                 progress(offset + j, total, stage)
 
-        ctx = EvaluationContext(mech, config, th, targets, k, warm, results, tell)
+        ctx = EvaluationContext(mech, config, th, targets, k, warm, results, tell, starts)
         results[term.name] = term.evaluate(ctx)
         done += term.steps(len(targets))
     f = sum(r.value for r in results.values())

@@ -105,7 +105,8 @@ class Column:
 class EvaluationContext:
     """What a term's `Term.evaluate` reads: the design, its run configuration and thresholds, the
     target grid (k per dimension), a previous evaluation's warm start (or None), the results of the
-    terms evaluated before it (by name) and ``tell(k)``: k of its `Term.steps` done."""
+    terms evaluated before it (by name), ``tell(k)``: k of its `Term.steps` done, and ``starts``: the
+    nominal design's samples a perturbed copy's start from (`linkopt.analysis.warm`, or None)."""
 
     mech: Mechanism
     config: RunConfig
@@ -115,6 +116,7 @@ class EvaluationContext:
     warm: Any
     results: dict[str, TermResult]
     tell: Callable[[int], None]
+    starts: Any = None
 
 
 @dataclass

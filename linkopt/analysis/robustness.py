@@ -15,7 +15,8 @@ Verdict. A copy passes when `evaluate_design` says so with the *nominal* design'
 (α−) and reference length: every term of f_design passes (every target reached, no adversarial
 sample beyond α−, …), exactly ``linkopt check``'s verdict. A failing copy's reasons are its terms'
 (`Term.reasons`: the targets out of reach, the kinds of singularity flagged, "fk" forward, "bk"
-backward), or an evaluation that failed. A copy that has fewer free motions with its motors free
+backward), or an evaluation that failed. A copy's samples start from the nominal design's, projected
+onto the copy (`CopyJudge.starts`, `linkopt.analysis.warm`, (W1)), and cold where that fails. A copy that has fewer free motions with its motors free
 than it has motors (`kinematics.is_locked`) is *locked*: a closed loop binds, and it is judged so
 without sampling. This is what becomes of every copy of a rigid spherical loop (all revolute axes
 through one centre, `concurrent_axes`): a joint off its place takes its axis off the centre, and
@@ -53,6 +54,7 @@ from ..runconfig import RunConfig
 from .design import design_thresholds, evaluate_design
 from .objective import Term
 from .thresholds import Thresholds
+from .warm import SampleStarts
 
 __all__ = ["CopyVerdict", "CopyJudge", "Certificate", "copy_directions", "perturbed_copy", "wilson_interval",
            "certify", "describe_certificate", "CERTIFICATE_STREAM", "trials_to_show", "concurrent_axes", "rigid_loop",
@@ -133,6 +135,8 @@ class CopyJudge:
     stream: int = CERTIFICATE_STREAM
     #: the objective (None: the registered terms that apply; given, it travels to the workers)
     terms: tuple[Term, ...] | None = None
+    #: the nominal design's samples, each copy's warm starts (`linkopt.analysis.warm`; None: cold starts)
+    starts: SampleStarts | None = None
 
     def evaluate(self, index: int, position: float) -> CopyVerdict:
         """Copy ``index`` at position tolerance ``position`` (m), judged like ``check``."""
@@ -140,7 +144,7 @@ class CopyJudge:
         if is_locked(copy):  # its loop binds: it cannot move at all
             return CopyVerdict(index, position, False, math.inf, locked=True)
         try:
-            ev = evaluate_design(copy, self.config, thresholds=self.thresholds, terms=self.terms)
+            ev = evaluate_design(copy, self.config, thresholds=self.thresholds, terms=self.terms, starts=self.starts)
         except (ValueError, FloatingPointError, np.linalg.LinAlgError) as e:  # a degenerate copy
             return CopyVerdict(index, position, False, math.inf, error=f"evaluation failed: {e}")
         found = tuple(r for term in ev.objective for r in term.reasons(ev.terms[term.name]))
@@ -259,13 +263,14 @@ def _serial(judge: CopyJudge) -> Mapper:
 def certify(mech: Mechanism, config: RunConfig, *, position: float | None = None, trials: int | None = None,
             seed: int | None = None, thresholds: Thresholds | None = None, mapper: Mapper | None = None,
             judge: CopyJudge | None = None, batch: int = 8, margin: bool = True,
-            progress: Progress | None = None) -> Certificate:
+            progress: Progress | None = None, starts: SampleStarts | None = None) -> Certificate:
     """The certificate of ``mech`` at its tolerance (``position`` m overrides its position part); the
     run configuration's ``robustness`` block gives trials, required, seed and margin_steps.
 
     ``mapper(tasks, done=None)``: evaluates ``judge.evaluate(*task)`` for each task, in order (default:
     here, serially; pass a process pool's, built on ``judge``; see `Mapper`). ``progress(done, total,
-    stage)``: the copies judged, at the tolerance ("tolerance"), then at each margin level. ``ParameterError``
+    stage)``: the copies judged, at the tolerance ("tolerance"), then at each margin level. ``starts``: the
+    nominal's samples, each copy's warm starts (the default judge's; `linkopt.analysis.warm`). ``ParameterError``
     for a negative position, trials < 1, or a design without a tolerance and no ``position``."""
     rc = config.robustness
     tol = mech.tolerance or Tolerance()
@@ -279,7 +284,7 @@ def certify(mech: Mechanism, config: RunConfig, *, position: float | None = None
         raise ParameterError("trials", f"expected a whole number ≥ 1, got {n}")
     seed = int(rc.seed if seed is None else seed)
     th = thresholds if thresholds is not None else design_thresholds(mech, config)
-    judge = judge if judge is not None else CopyJudge(mech, config, th, tol.axis, seed)
+    judge = judge if judge is not None else CopyJudge(mech, config, th, tol.axis, seed, starts=starts)
     mapper = mapper or _serial(judge)
     required = float(rc.required)
     verdicts = _mapped(mapper, [(i, t) for i in range(n)], progress, 0, n, "tolerance")

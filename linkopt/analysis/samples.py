@@ -68,21 +68,9 @@ from .local import LocalQuantities, ee_residual
 from .singularity import SingularityMeasure
 from .thresholds import Thresholds, barrier, barrier_grad
 
-__all__ = [
-    "FKContinuation",
-    "IKSample",
-    "AdversarialSample",
-    "AdversarialWeights",
-    "ik_sample",
-    "ik_residual",
-    "adversarial_sample",
-    "adversarial_value",
-    "adversarial_objective",
-    "adversarial_gradient",
-    "WALL_FACTOR",
-    "ADV_FTOL",
-    "REACH_TOL",
-]
+__all__ = ["FKContinuation", "IKSample", "AdversarialSample", "AdversarialWeights", "ik_sample", "ik_residual",
+           "adversarial_sample", "adversarial_value", "adversarial_objective", "adversarial_gradient", "WALL_FACTOR",
+           "ADV_FTOL", "REACH_TOL"]
 
 #: an IK sample reaches its target when f_BK = ½‖C_BK‖² ≤ REACH_TOL (‖C‖ ≈ 1.4e-5 L)
 REACH_TOL = 1e-10
@@ -126,6 +114,8 @@ class AdversarialSample:
     nit: int = 0
     nfev: int = 0
     message: str = ""
+    #: BFGS's inverse Hessian (in ã) where it stopped: a nearby design's warm start (`linkopt.analysis.warm`)
+    hess_inv: np.ndarray | None = field(default=None, repr=False, compare=False)
 
 
 ADV_FTOL = 1e-8  # adversarial BFGS stops when F decreases by less than this (relative), twice
@@ -371,12 +361,14 @@ def adversarial_value(mech: Mechanism, state: State, a: np.ndarray, a_ik: np.nda
 
 def adversarial_sample(
     mech: Mechanism, ik: IKSample, th: Thresholds, weights: AdversarialWeights, *, max_iter: int = 25,
-    max_step: float = 0.1,
+    max_step: float = 0.1, start: tuple | None = None,
 ) -> AdversarialSample:
-    """Solve eq. (5) from an IK sample: look for a singularity nearby in the box (projected BFGS)."""
+    """Solve eq. (5) from an IK sample: look for a singularity nearby in the box (projected BFGS); ``start``:
+    (motors SI, their state, BFGS's first H or None) to start from instead (a warm start), R1 still about ``ik``."""
     lo, hi = mech.motor_bounds()
-    loc0 = ik.local
-    fk = FKContinuation(mech, ik.a, ik.state, None if loc0 is None else loc0.Jf, th=th)
+    loc0 = ik.local if start is None else None
+    a0, s0, H0 = (ik.a, ik.state, None) if start is None else (np.asarray(start[0], dtype=float), *start[1:])
+    fk = FKContinuation(mech, a0, s0, None if loc0 is None else loc0.Jf, th=th)
     lay_b = layout(mech, "bk")
     v = fk.v
     a_ik = ik.a * v
@@ -405,15 +397,15 @@ def adversarial_sample(
         fk.accept(a, s, J, dsdv=loc.dsda, sigma=loc.sf)
         cache.clear()
 
-    res = minimize_bfgs(fun, a_ik, lower=lo * v, upper=hi * v, max_step=max_step, max_iter=max_iter,
-                        ftol=ADV_FTOL, gtol=1e-5 * max(1.0, th.alpha_t), on_accept=accept)
+    res = minimize_bfgs(fun, a0 * v, lower=lo * v, upper=hi * v, max_step=max_step, max_iter=max_iter,
+                        ftol=ADV_FTOL, gtol=1e-5 * max(1.0, th.alpha_t), on_accept=accept, hess_inv=H0)
     if "x" in last:
         a, s, J, loc, b, F = last["x"]
-    else:  # no step was taken: the IK sample itself
+    else:  # no step was taken: the start itself
         a, s = fk.a, fk.s
         loc = loc0 if loc0 is not None else LocalQuantities(mech, s, a, fk.J)
         b = measure(lay_b, s)
         F = res.cost
     return AdversarialSample(a=a, state=s, b=b, measure=loc.measure, f_sing_culled=float(th.culled3(loc.f)[0]),
-                             objective=float(F), nit=res.nit, nfev=fk.solves, message=res.message)
+                             objective=float(F), nit=res.nit, nfev=fk.solves, message=res.message, hess_inv=res.hess_inv)
 

@@ -38,6 +38,7 @@ def minimize_bfgs(
     gtol: float = 1e-9,
     ftol: float = 1e-12,
     on_accept: Callable[[np.ndarray], None] | None = None,
+    hess_inv: np.ndarray | None = None,
 ) -> SolveResult:
     r"""Projected BFGS with a step cap and a backtracking (Armijo) line search.
 
@@ -47,7 +48,8 @@ def minimize_bfgs(
     one step cannot leap across the space, and projected onto the box
     [lower, upper]. ``on_accept(x)`` is called at every accepted point (to
     move warm starts along). Inverse-Hessian update (Nocedal & Wright eq. 6.17):
-    H ← (I − ρ s yᵀ) H (I − ρ y sᵀ) + ρ s sᵀ, ρ = 1/(yᵀs), skipped if yᵀs ≤ 0.
+    H ← (I − ρ s yᵀ) H (I − ρ y sᵀ) + ρ s sᵀ, ρ = 1/(yᵀs), skipped if yᵀs ≤ 0. ``hess_inv``: the
+    first H (default I; a warm start's, e.g. a nearby problem's ``SolveResult.hess_inv``).
     """
     x = np.array(x0, dtype=float)
     n = x.size
@@ -59,7 +61,8 @@ def minimize_bfgs(
     if not np.isfinite(f) or g is None or not np.all(np.isfinite(g)):
         return SolveResult(x, False, 4, "the start point cannot be evaluated", np.inf, np.inf, 0, nfev)
     with np.errstate(over="ignore", invalid="ignore"):  # huge gradients near a singularity: checked below
-        return _bfgs_loop(fun, x, f, g, lo, hi, max_step, max_iter, gtol, ftol, on_accept, nfev)
+        return _bfgs_loop(fun, x, f, g, lo, hi, max_step, max_iter, gtol, ftol, on_accept, nfev,
+                          np.eye(n) if hess_inv is None else np.array(hess_inv, dtype=float))
 
 
 def _finite(x: float) -> float:
@@ -71,9 +74,8 @@ def _finite(x: float) -> float:
     return x
 
 
-def _bfgs_loop(fun, x, f, g, lo, hi, max_step, max_iter, gtol, ftol, on_accept, nfev) -> SolveResult:
+def _bfgs_loop(fun, x, f, g, lo, hi, max_step, max_iter, gtol, ftol, on_accept, nfev, H) -> SolveResult:
     n = x.size
-    H = np.eye(n)
     it = 0
     status, message = 1, STATUS[1]
     small = 0
@@ -126,4 +128,4 @@ def _bfgs_loop(fun, x, f, g, lo, hi, max_step, max_iter, gtol, ftol, on_accept, 
                 break
         else:
             small = 0
-    return SolveResult(x, status == 0, status, message, float(np.abs(g).max()), float(f), it, nfev, None, g)
+    return SolveResult(x, status == 0, status, message, float(np.abs(g).max()), float(f), it, nfev, None, g, H)

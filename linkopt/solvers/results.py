@@ -26,7 +26,8 @@ class SolveResult:
 
     ``x``: the final point; ``success``; ``status`` (key of `STATUS`); ``message``;
     ``residual`` ‖r‖∞ at x; ``cost`` ½‖r‖²; ``nit`` iterations; ``nfev`` residual
-    evaluations; ``jac`` the Jacobian at x (None if not evaluated); ``fun`` r at x.
+    evaluations; ``jac`` the Jacobian at x (None if not evaluated); ``fun`` r at x; ``hess_inv``
+    a quasi-Newton solver's inverse-Hessian approximation at x (None: not kept).
     """
 
     x: Any
@@ -39,3 +40,4 @@ class SolveResult:
     nfev: int
     fun: np.ndarray | None = None
     jac: np.ndarray | None = None
+    hess_inv: np.ndarray | None = None

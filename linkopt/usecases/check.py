@@ -22,6 +22,7 @@ from ..analysis import (
     Certificate,
     CheckContext,
     CopyJudge,
+    SampleStarts,
     DenseResult,
     DesignEvaluation,
     certify,
@@ -120,7 +121,7 @@ def dense_verdict(mech: Mechanism, dense: DenseResult) -> str:
 def _certified(mech: Mechanism, config: RunConfig, th, workers: int | None, progress, ev) -> Certificate:
     """The certificate, its copies judged in ``workers`` processes (Ctrl-C: the workers are killed at once)."""
     judge = CopyJudge(mech, config, th, (mech.tolerance or Tolerance()).axis, int(config.robustness.seed),
-                      terms=ev.objective)
+                      terms=ev.objective, starts=SampleStarts.of(ev))
     n_workers = workers or os.cpu_count() or 1
     pool = Evaluator(judge, min(n_workers, int(config.robustness.trials)))
     interrupted = True

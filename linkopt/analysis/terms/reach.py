@@ -39,6 +39,7 @@ from ...model import (
 from ..objective import CheckContext, Column, EvaluationContext, FrozenDesign, Term, TermResult
 from ..reach import ReachDiagnosis, ReachSummary, diagnose_reach
 from ..samples import ik_sample
+from ..warm import warm_ik_sample
 from ..singularity import singularity_measure
 
 __all__ = ["ReachabilityTerm", "limit_report", "backward_document"]
@@ -56,6 +57,10 @@ class ReachabilityTerm(Term):
         mech, th, warm = ctx.mech, ctx.thresholds, ctx.warm
         ik = []
         for i, bt in enumerate(ctx.targets):
+            if ctx.starts is not None:
+                ik.append(warm_ik_sample(mech, ctx.starts, i, bt, th))
+                ctx.tell(i + 1)
+                continue
             start_a = start_s = None
             if warm is not None and i < len(warm.ik):
                 path = solve_forward_path(mech, warm.ik[i].a)

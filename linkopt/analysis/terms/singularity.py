@@ -30,6 +30,7 @@ from ..locate import SingularPoint, locate_singularity
 from ..objective import CheckContext, Column, EvaluationContext, FrozenDesign, Term, TermResult
 from ..samples import AdversarialSample, AdversarialWeights, IKSample, adversarial_sample
 from ..thresholds import Thresholds
+from ..warm import warm_adversarial_sample
 
 __all__ = ["SingularityTerm", "SingularityResult", "EDGE_FRACTION", "TIE_RTOL", "flagged", "worst_flagged", "locate_singularities",
            "max_f_sing", "edge", "edge_warning", "adversarial_weights"]
@@ -62,8 +63,9 @@ class SingularityTerm(Term):
         ik = ctx.results["reachability"].samples
         weights = adversarial_weights(mech, ctx.config, ik, ctx.per_dimension)
         adv = []
-        for s in ik:
-            adv.append(adversarial_sample(mech, s, th, weights))
+        for i, s in enumerate(ik):
+            adv.append(adversarial_sample(mech, s, th, weights) if ctx.starts is None
+                       else warm_adversarial_sample(mech, ctx.starts, i, s, th, weights))
             ctx.tell(len(adv))
         kinds = [k for k in SYSTEMS if any(a.f_sing_culled > 0 and a.measure.kind == k for a in adv)]
         worst = max((float(s.measure.f_sing) for s in [*ik, *adv]), default=0.0)
