@@ -132,6 +132,41 @@ def test_spd_solve_equals_numpy_and_refuses_an_indefinite_matrix():
     assert not ok and np.all(x == 0)
 
 
+def test_lapack_kernels_equal_numpy_and_flag_failures():
+    """dgesv, dgelsd, dgesdd and dsyevd called by symbol (no numba np.linalg): numpy's results, and a flag (never
+    an exception) for a singular or non-finite system."""
+    from linkopt.solvers._kernels import eigh_k, lstsq_k, solve_k, solve_matrix_k, svd_k
+
+    rng = np.random.default_rng(5)
+    for m, n in ((3, 3), (9, 6), (42, 42), (50, 42)):
+        A = rng.normal(size=(m, n))
+        B = rng.normal(size=(m, 4))
+        x, ok = lstsq_k(A, B, 1e-15 * max(m, n))
+        assert ok and x.shape == (n, 4) and x.flags.c_contiguous
+        np.testing.assert_allclose(x, np.linalg.lstsq(A, B, rcond=1e-15 * max(m, n))[0], rtol=1e-9, atol=1e-12)
+        U, S, Vt, ok = svd_k(A)
+        U0, S0, Vt0 = np.linalg.svd(A, full_matrices=False)
+        assert ok and U.shape == U0.shape and Vt.shape == Vt0.shape
+        np.testing.assert_allclose(S, S0, rtol=1e-12)
+        np.testing.assert_allclose(U * S @ Vt, A, atol=1e-12 * S0[0])
+        M = A.T @ A
+        w, V, ok = eigh_k(M)
+        assert ok and V.flags.f_contiguous
+        np.testing.assert_allclose(w, np.linalg.eigvalsh(M), rtol=1e-9, atol=1e-12 * w[-1])
+        np.testing.assert_allclose(M @ V, V * w, atol=1e-10 * w[-1])
+        X, ok = solve_matrix_k(M + np.eye(n), A.T @ B)
+        assert ok and X.flags.f_contiguous
+        np.testing.assert_allclose(X, np.linalg.solve(M + np.eye(n), A.T @ B), rtol=1e-9, atol=1e-12)
+        x1, ok = solve_k(M + np.eye(n), B[:n, 0].copy())
+        assert ok
+        np.testing.assert_allclose(x1, np.linalg.solve(M + np.eye(n), B[:n, 0]), rtol=1e-9, atol=1e-12)
+    singular = np.array([[1.0, 2.0], [2.0, 4.0]])
+    assert not solve_k(singular, np.ones(2))[1] and not solve_matrix_k(singular, np.ones((2, 1)))[1]
+    bad = np.array([[1.0, np.nan], [0.0, 1.0]])
+    x, ok = solve_k(bad, np.ones(2))
+    assert not ok and np.all(x == 0)
+
+
 def _numpy_ik_model(C, Jr, full, sf, sb, cf, gb, am, ap):
     """m(δ) of eq. 4' written out in numpy (the culled metric f_c of eq. 7 by its definition)."""
 

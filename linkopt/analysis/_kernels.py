@@ -22,8 +22,8 @@ import math
 import numpy as np
 
 from ..jit import njit
-from ..kinematics import constraints_k, retract_k
-from ..solvers import min_singular_triplet_k, sensitivity_k
+from ..kinematics import constraints_k, retract_k, yes_k
+from ..solvers import eigh_k, min_singular_triplet_k, sensitivity_k
 
 __all__ = ["local_k", "sigma_gradients_k", "culled3_k", "ik_model_k", "minimize_ik_model_k"]
 
@@ -37,9 +37,9 @@ def local_k(fk, bk, pose, a, G, Jf, Jb):
     σ_min's singular vectors (empty where J has fewer rows than columns, σ = 0); a Jacobian given
     (one with rows) is used as it is."""
     if Jf.shape[0] == 0:
-        Jf = constraints_k(fk, pose, a, True)[1]
+        Jf = constraints_k(fk, pose, a, yes_k())[1]
     if Jb.shape[0] == 0:
-        Jb = constraints_k(bk, pose, np.zeros(bk[6]), True)[1]
+        Jb = constraints_k(bk, pose, np.zeros(bk[6]), yes_k())[1]
     return Jf, Jb, sensitivity_k(Jf, G), _triplet(Jf), _triplet(Jb)
 
 
@@ -70,10 +70,10 @@ def sigma_gradients_k(fk, bk, pose, D, f, b):
         h = _FD_STEP / nd
         moved = retract_k(pose, h * d, L)
         if okf:
-            Jp = constraints_k(fk, moved, nf_zero, True)[1]
+            Jp = constraints_k(fk, moved, nf_zero, yes_k())[1]
             gf[i] = np.dot(uf, (Jp - Jf) @ wf) / h
         if okb:
-            Jp = constraints_k(bk, moved, nb_zero, True)[1]
+            Jp = constraints_k(bk, moved, nb_zero, yes_k())[1]
             gb[i] = np.dot(ub, (Jp - Jb) @ wb) / h
     return gf, gb
 
@@ -116,8 +116,12 @@ def ik_model_k(d, model, JtJ):
     H = JtJ.copy()
     if fc1 != 0.0 or fc2 != 0.0:
         g = g + fc1 * dF
-        H = H + max(fc2, 0.0) * np.outer(dF, dF) + fc1 * (0.75 * np.outer(cf, cf) / qf ** 2.5
-                                                           + 2.0 * np.outer(gb, gb) / lb ** 3)
+        s2, q25, l3 = max(fc2, 0.0), qf ** 2.5, lb ** 3
+        n = H.shape[0]
+        for i in range(n):  # the outer products written out (np.outer compiles slowly), in the same order
+            for j in range(n):
+                H[i, j] = H[i, j] + s2 * (dF[i] * dF[j]) + fc1 * (0.75 * (cf[i] * cf[j]) / q25
+                                                                 + 2.0 * (gb[i] * gb[j]) / l3)
     return 0.5 * np.dot(r, r) + fc, g, H, True
 
 
@@ -148,7 +152,7 @@ def minimize_ik_model_k(model, lo, hi, max_iter):
             gf[a] = g[idx[a]]
             for b in range(nfree):
                 Hf[a, b] = H[idx[a], idx[b]]
-        ev, V = np.linalg.eigh(Hf)
+        ev, V, _ = eigh_k(Hf)
         emax = 0.0
         for e in ev:
             emax = max(emax, abs(e))

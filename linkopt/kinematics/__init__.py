@@ -1,7 +1,7 @@
 """Maximal-coordinate kinematics: states, constraints (and their compiled kernels), FK/BK solves, continuation
 (one predictor–corrector step, `StepRules`), the joint limits along a path, sensitivities, mobility."""
 
-from ._kernels import constraints_k, retract_k
+from ._kernels import constraints_k, retract_k, yes_k
 from .constraints import (
     end_effector_values,
     evaluate,
@@ -51,6 +51,7 @@ __all__ = [
     "pose_of",
     "retract",
     "retract_k",
+    "yes_k",
     "solve_backward",
     "solve_backward_path",
     "solve_forward",

@@ -38,6 +38,7 @@ from ..solvers import sensitivity_k, sigma_min_k, solve_k, solve_spd_k
 
 __all__ = [
     "constraints_k",
+    "yes_k",
     "retract_k",
     "difference_k",
     "lm_k",
@@ -46,6 +47,18 @@ __all__ = [
     "continue_k",
 ]
 
+
+
+@njit
+def yes_k():
+    """True as a plain bool: a literal True or False passed to a kernel from another would compile a
+    second specialization of it (numba types a constant argument, and a function returning one, as a literal)."""
+    return math.isfinite(0.0)
+
+
+@njit
+def _no():
+    return not yes_k()
 
 
 @njit
@@ -82,7 +95,8 @@ def constraints_k(system, pose, tg, want_jac):
     nt = tg.shape[0]
     R = _rotations(quat)
     X = np.zeros((n + 1, 3))
-    X[:n] = pos
+    for i in range(n):  # loops, not slice assignments: those compile a shape-formatting error message
+        X[i, 0], X[i, 1], X[i, 2] = pos[i, 0], pos[i, 1], pos[i, 2]
     beta = np.empty(K)
     Jb = np.zeros((K if want_jac else 0, 6 * n))
     f, g, gA, gB = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
@@ -113,10 +127,13 @@ def constraints_k(system, pose, tg, want_jac):
                 Jb[k, 6 * B + 4] = gB[2] * f[0] - gB[0] * f[2]
                 Jb[k, 6 * B + 5] = gB[0] * f[1] - gB[1] * f[0]
     C = np.empty(nd + na)
-    C[:nd] = beta[:nd]
+    for k in range(nd):
+        C[k] = beta[k]
     J = np.empty((nd + na if want_jac else 0, 6 * n))
     if want_jac:
-        J[:nd] = Jb[:nd]
+        for k in range(nd):
+            for c in range(6 * n):
+                J[k, c] = Jb[k, c]
     for a in range(na):
         y, x1 = beta[ai[a, 0]], beta[ai[a, 1]]
         has2 = ai[a, 2] >= 0
@@ -128,9 +145,11 @@ def constraints_k(system, pose, tg, want_jac):
             if has2:  # ∂x = (x1 ∂x1 + x2 ∂x2)/x
                 sx = 1.0 / (x if x != 0.0 else 1.0)
                 cy, c1, c2 = den * x, -den * y * (x1 * sx), -den * y * x2 * sx
-                J[nd + a] = cy * Jb[ai[a, 0]] + c1 * Jb[ai[a, 1]] + c2 * Jb[ai[a, 2]]
+                for c in range(6 * n):
+                    J[nd + a, c] = cy * Jb[ai[a, 0], c] + c1 * Jb[ai[a, 1], c] + c2 * Jb[ai[a, 2], c]
             else:
-                J[nd + a] = (den * x) * Jb[ai[a, 0]] - (den * y) * Jb[ai[a, 1]]
+                for c in range(6 * n):
+                    J[nd + a, c] = (den * x) * Jb[ai[a, 0], c] - (den * y) * Jb[ai[a, 1], c]
     return C, J
 
 
@@ -201,7 +220,7 @@ def lm_k(system, pose, tg, settings):
     Returns ``(pose, status, residual, cost, nit, nfev, r, J)`` (status: `linkopt.solvers.STATUS`)."""
     tol, gtol, max_iter, lam0, max_step = settings
     L = system[5]
-    r, J = constraints_k(system, pose, tg, True)
+    r, J = constraints_k(system, pose, tg, yes_k())
     nfev = 1
     if not np.all(np.isfinite(r)):
         return pose, 4, np.inf, np.inf, 0, nfev, r, J
@@ -240,7 +259,7 @@ def lm_k(system, pose, tg, settings):
                 if max_step > 0 and big > max_step:
                     delta *= max_step / big
                 new = retract_k(pose, delta, L)
-                r_new, J_new = constraints_k(system, new, tg, True)
+                r_new, J_new = constraints_k(system, new, tg, yes_k())
                 nfev += 1
                 cost_new = 0.5 * np.dot(r_new, r_new) if np.all(np.isfinite(r_new)) else np.inf
                 pred = -np.dot(g, delta) - 0.5 * np.dot(delta, A @ delta)
@@ -314,7 +333,7 @@ def walk_k(system, pose, J, sig, segment, G, rules, max_steps, min_sigma):
             h = beta * sig / total
             continue
         ok, ran, new, st, rs, cs, it, nf, J1 = step_k(system, pose, (t1 - t) * step, start + t1 * step, rules,
-                                                      (dummy, False, J, G), tol, h * total <= lmin)
+                                                      (dummy, _no(), J, G), tol, h * total <= lmin)
         nit += it
         nfev += nf
         if ok:
@@ -346,8 +365,8 @@ def continue_k(system, pose, sig, dsdv, segment, G, rules, carry_tol, fast_steps
         h = min(1.0 - t, beta * sig / total, max_step / total)
         t1 = 1.0 if t + h >= 1.0 - 1e-12 else t + h
         target = end if t1 == 1.0 else start + t1 * step
-        ok, ran, new, st, rs, cs, it, nf, J1 = step_k(system, pose, (t1 - t) * step, target, rules, (dsdv, True, J, G),
-                                                      tol if t1 == 1.0 else carry_tol, False)
+        ok, ran, new, st, rs, cs, it, nf, J1 = step_k(system, pose, (t1 - t) * step, target, rules, (dsdv, yes_k(), J, G),
+                                                      tol if t1 == 1.0 else carry_tol, _no())
         if not ok:
             break
         pose, t = new, t1

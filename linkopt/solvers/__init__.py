@@ -27,6 +27,7 @@ _SEAM = {
     "sensitivity_k": "_kernels",
     "solve_k": "_kernels",
     "solve_spd_k": "_kernels",
+    "eigh_k": "_kernels",
 }
 
 __all__ = list(_SEAM)

@@ -8,6 +8,12 @@ r"""Compiled dense linear algebra of the hot path (numba; called from other kern
 
 (SV3) costs half an SVD (18 µs against 35 µs at 27 × 24, 50 against 75 at 42 × 42, measured
 in a compiled loop).
+
+LAPACK is called here directly (scipy's cython_lapack by symbol name: dgesv, dgelsd, dgesdd, dsyevd,
+dsyevx), with the same arguments and workspace queries as numba's ``np.linalg`` wrappers, so the
+results are theirs bit for bit; numba's own wrappers cost seconds of compilation in every kernel
+that reaches them (their checks format exception messages) and resolve LAPACK lazily through
+Python. A failure is a flag (``ok``), never an exception.
 """
 
 from __future__ import annotations
@@ -21,16 +27,57 @@ from numba.extending import get_cython_function_address
 
 from ..jit import njit
 
-__all__ = ["sigma_min_k", "solve_k", "solve_spd_k", "sensitivity_k", "min_eigenpair_k",
-           "min_singular_triplet_k", "prime"]
+__all__ = ["sigma_min_k", "solve_k", "solve_matrix_k", "solve_spd_k", "lstsq_k", "svd_k", "eigh_k", "sensitivity_k",
+           "min_eigenpair_k", "min_singular_triplet_k", "prime"]
 
-# dsyevx from scipy's LAPACK, called by symbol name so that the kernels stay cacheable
+# LAPACK from scipy, called by symbol name so that the kernels stay cacheable
 _P = types.CPointer
-_I, _D = _P(types.int32), _P(types.float64)
-llvm.add_symbol("linkopt_dsyevx", get_cython_function_address("scipy.linalg.cython_lapack", "dsyevx"))
-_C = _P(types.uint8)
-_dsyevx = types.ExternalFunction(
-    "linkopt_dsyevx", types.void(_C, _C, _C, _I, _D, _I, _D, _D, _I, _I, _D, _I, _D, _D, _I, _D, _I, _I, _I, _I))
+_I, _D, _C = _P(types.int32), _P(types.float64), _P(types.uint8)
+
+
+def _lapack(name: str, *args):
+    llvm.add_symbol(f"linkopt_{name}", get_cython_function_address("scipy.linalg.cython_lapack", name))
+    return types.ExternalFunction(f"linkopt_{name}", types.void(*args))
+
+
+_dsyevx = _lapack("dsyevx", _C, _C, _C, _I, _D, _I, _D, _D, _I, _I, _D, _I, _D, _D, _I, _D, _I, _I, _I, _I)
+_dgesv = _lapack("dgesv", _I, _I, _D, _I, _I, _D, _I, _I)  # n nrhs a lda ipiv b ldb info
+_dgelsd = _lapack("dgelsd", _I, _I, _I, _D, _I, _D, _I, _D, _D, _I, _D, _I, _I, _I)  # m n nrhs a lda b ldb s rcond rank work lwork iwork info
+_dgesdd = _lapack("dgesdd", _C, _I, _I, _D, _I, _D, _D, _I, _D, _I, _D, _I, _I, _I)  # jobz m n a lda s u ldu vt ldvt work lwork iwork info
+_dsyevd = _lapack("dsyevd", _C, _C, _I, _D, _I, _D, _D, _I, _I, _I, _I)  # jobz uplo n a lda w work lwork iwork liwork info
+
+
+@njit
+def _fortran(A):
+    """A Fortran-order copy of a 2-D A, as the C array of its transpose (f[j, i] = A[i, j])."""
+    m, n = A.shape
+    f = np.empty((n, m))
+    for i in range(m):
+        for j in range(n):
+            f[j, i] = A[i, j]
+    return f
+
+
+@njit
+def _finite(A):
+    for x in A.ravel():
+        if not math.isfinite(x):
+            return False
+    return True
+
+
+@njit
+def _gesv(A, B):
+    """dgesv on A (n × n) and the columns of B (n × k): ``(X (k, n) rows the solutions, ok)``."""
+    n, k = A.shape[0], B.shape[1]
+    a, b = _fortran(A), _fortran(B)
+    if n == 0:
+        return b, True
+    iv = np.array([n, k, n, n, 0], dtype=np.int32)  # n, nrhs, lda, ldb, info
+    ipiv = np.empty(n, dtype=np.int32)
+    _dgesv(iv[0:].ctypes, iv[1:].ctypes, a.ctypes, iv[2:].ctypes, ipiv.ctypes, b.ctypes, iv[3:].ctypes,
+           iv[4:].ctypes)
+    return b, iv[4] == 0
 
 
 @njit
@@ -44,11 +91,100 @@ def sigma_min_k(J):
 
 @njit
 def solve_k(A, b):
-    """``(A⁻¹ b, True)``, or ``(zeros, False)`` where LU finds A singular."""
-    try:
-        return np.linalg.solve(A, b), True
-    except Exception:  # numba's LinAlgError: singular to machine precision
+    """``(A⁻¹ b, True)`` (b (n,)), or ``(zeros, False)`` where LU finds A singular or A, b are not finite."""
+    if not (_finite(A) and _finite(b)):
         return np.zeros_like(b), False
+    x, ok = _gesv(A, b.reshape((b.shape[0], 1)))
+    if not ok:
+        return np.zeros_like(b), False
+    return x[0].copy(), True
+
+
+@njit
+def solve_matrix_k(A, B):
+    """``(A⁻¹ B, True)`` (B (n, k), the result Fortran-ordered as ``np.linalg.solve``'s), or ``(zeros, False)``."""
+    if not (_finite(A) and _finite(B)):
+        return np.zeros((B.shape[1], B.shape[0])).T, False
+    x, ok = _gesv(A, B)
+    if not ok:
+        return np.zeros((B.shape[1], B.shape[0])).T, False
+    return x.T, True
+
+
+@njit
+def lstsq_k(A, B, rcond):
+    """The minimum-norm least-squares solution of A X = B (m × n, B (m, k)), dgelsd as ``np.linalg.lstsq``;
+    ``(X (n, k), ok)``."""
+    m, n = A.shape
+    k = B.shape[1]
+    big = max(m, n)
+    a = _fortran(A)
+    b = np.zeros((k, big))
+    for i in range(m):
+        for j in range(k):
+            b[j, i] = B[i, j]
+    s = np.empty(min(m, n))
+    fv = np.empty(2)
+    fv[0] = rcond
+    iv = np.array([m, n, k, m, big, 0, -1, 0, 0], dtype=np.int32)  # m, n, nrhs, lda, ldb, rank, lwork, iwork size, info
+    _dgelsd(iv[0:].ctypes, iv[1:].ctypes, iv[2:].ctypes, a.ctypes, iv[3:].ctypes, b.ctypes, iv[4:].ctypes,
+            s.ctypes, fv[0:].ctypes, iv[5:].ctypes, fv[1:].ctypes, iv[6:].ctypes, iv[7:].ctypes, iv[8:].ctypes)
+    iv[6] = int(fv[1])
+    work = np.empty(max(1, iv[6]))
+    iwork = np.empty(max(1, iv[7]), dtype=np.int32)
+    _dgelsd(iv[0:].ctypes, iv[1:].ctypes, iv[2:].ctypes, a.ctypes, iv[3:].ctypes, b.ctypes, iv[4:].ctypes,
+            s.ctypes, fv[0:].ctypes, iv[5:].ctypes, work.ctypes, iv[6:].ctypes, iwork.ctypes, iv[8:].ctypes)
+    x = np.empty((n, k))
+    for i in range(n):
+        for j in range(k):
+            x[i, j] = b[j, i]
+    return x, iv[8] == 0
+
+
+@njit
+def svd_k(A):
+    """The thin SVD of A (m × n) by dgesdd, as ``np.linalg.svd(A, full_matrices=False)``: ``(U, S, Vt, ok)``."""
+    m, n = A.shape
+    r = min(m, n)
+    a = _fortran(A)
+    s = np.empty(r)
+    u = np.empty((r, m))
+    vt = np.empty((n, r))
+    ch = np.empty(1, dtype=np.uint8)
+    ch[0] = 83  # 'S'
+    query = np.empty(1)
+    iv = np.array([m, n, m, m, r, -1, 0], dtype=np.int32)  # m, n, lda, ldu, ldvt, lwork, info
+    iwork = np.empty(8 * r, dtype=np.int32)
+    _dgesdd(ch.ctypes, iv[0:].ctypes, iv[1:].ctypes, a.ctypes, iv[2:].ctypes, s.ctypes, u.ctypes, iv[3:].ctypes,
+            vt.ctypes, iv[4:].ctypes, query.ctypes, iv[5:].ctypes, iwork.ctypes, iv[6:].ctypes)
+    iv[5] = int(query[0])
+    work = np.empty(max(1, iv[5]))
+    _dgesdd(ch.ctypes, iv[0:].ctypes, iv[1:].ctypes, a.ctypes, iv[2:].ctypes, s.ctypes, u.ctypes, iv[3:].ctypes,
+            vt.ctypes, iv[4:].ctypes, work.ctypes, iv[5:].ctypes, iwork.ctypes, iv[6:].ctypes)
+    return u.T, s, vt.T, iv[6] == 0
+
+
+@njit
+def eigh_k(A):
+    """Eigenvalues (ascending) and eigenvectors (columns, Fortran-ordered) of a symmetric A (lower triangle) by
+    dsyevd, as ``np.linalg.eigh``: ``(w, V, ok)``."""
+    n = A.shape[0]
+    a = _fortran(A)
+    w = np.empty(n)
+    if n == 0:
+        return w, a.T, True
+    ch = np.empty(2, dtype=np.uint8)
+    ch[0], ch[1] = 86, 76  # 'V', 'L'
+    query = np.empty(1)
+    iv = np.array([n, n, -1, -1, 0, 0], dtype=np.int32)  # n, lda, lwork, liwork, info, iwork query
+    _dsyevd(ch[0:].ctypes, ch[1:].ctypes, iv[0:].ctypes, a.ctypes, iv[1:].ctypes, w.ctypes, query.ctypes,
+            iv[2:].ctypes, iv[5:].ctypes, iv[3:].ctypes, iv[4:].ctypes)
+    iv[2], iv[3] = int(query[0]), iv[5]
+    work = np.empty(max(1, iv[2]))
+    iwork = np.empty(max(1, iv[3]), dtype=np.int32)
+    _dsyevd(ch[0:].ctypes, ch[1:].ctypes, iv[0:].ctypes, a.ctypes, iv[1:].ctypes, w.ctypes, work.ctypes,
+            iv[2:].ctypes, iwork.ctypes, iv[3:].ctypes, iv[4:].ctypes)
+    return w, a.T, iv[4] == 0
 
 
 @njit
@@ -88,11 +224,11 @@ def solve_spd_k(A, b):
 def sensitivity_k(J, G):
     """−(JᵀJ)⁻¹ Jᵀ G (eq. 2), ``(n, k)``; −lstsq(J, G) where JᵀJ is singular."""
     Jt = np.ascontiguousarray(J.T)
-    x, ok = solve_k(Jt @ J, Jt @ G)
+    x, ok = solve_matrix_k(Jt @ J, Jt @ G)
     if ok:
-        return -x
+        return np.ascontiguousarray(-x)
     m, n = J.shape
-    return -np.linalg.lstsq(J, G, rcond=np.finfo(np.float64).eps * max(m, n))[0]
+    return np.ascontiguousarray(-lstsq_k(J, G, np.finfo(np.float64).eps * max(m, n))[0])
 
 
 @njit
@@ -147,24 +283,22 @@ def min_singular_triplet_k(J):
         Jv = J @ v
         sig = math.sqrt(np.dot(Jv, Jv))
         return sig, Jv / sig, v
-    U, S, Vt = np.linalg.svd(J, full_matrices=False)
+    U, S, Vt, ok = svd_k(J)
     k = S.shape[0] - 1
     return S[k], np.ascontiguousarray(U[:, k]), np.ascontiguousarray(Vt[k])
 
 
 @njit
 def _prime_k():
-    """Call every BLAS and LAPACK routine numba's own wrappers use here, once (see `prime`)."""
+    """Call every BLAS routine numba's own wrappers use here (``@``, ``np.dot``), once (see `prime`);
+    LAPACK is called by symbol, resolved at import."""
     A = np.eye(3) + 0.1
     b = np.ones(3)
-    x = np.linalg.solve(A, b) + np.linalg.lstsq(A, b)[0]
-    U, S, Vt = np.linalg.svd(A, full_matrices=False)
-    w, V = np.linalg.eigh(A)
-    return np.dot(A @ x, b) + (A @ A)[0, 0] + S[0] + w[0] + U[0, 0] + Vt[0, 0] + V[0, 0]
+    return np.dot(A @ b, b) + (A @ A)[0, 0] + (A.T @ A)[0, 0]
 
 
 def prime() -> None:
-    """Resolve numba's BLAS/LAPACK entry points now. numba looks each one up in scipy the first time
+    """Resolve numba's BLAS entry points now. numba looks each one up in scipy the first time
     it is called, through the Python import machinery; a Ctrl-C that arrives during that lookup
     (inside a compiled call) cannot be raised there and comes out as "SystemError: returned a
     result with an exception set" instead of KeyboardInterrupt (`linkopt.jit.is_interrupt` reads that as
