@@ -90,7 +90,8 @@ def completed(r, iterations: int = 1) -> None:
     assert r.exit_code == 1, r.output
     assert "Traceback" not in r.output and "error:" not in r.stderr, r.output
     last = r.stdout.strip().splitlines()[-1]
-    assert last.startswith("wrote ") and f"iteration limit reached; {iterations} iterations" in r.stdout, r.stdout
+    done = f"iteration limit reached; {iterations} iteration{'' if iterations == 1 else 's'},"
+    assert last.startswith("wrote ") and done in r.stdout, r.stdout
 
 
 def snapshot(folder: Path) -> dict:
