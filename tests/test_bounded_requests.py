@@ -21,7 +21,8 @@ import pytest
 from typer.testing import CliRunner
 
 import linkopt.analysis.budget as budget
-from linkopt.analysis import MAX_SECONDS, estimate, run_estimate
+from linkopt.analysis import estimate, run_estimate
+from linkopt.analysis.budget import MAX_SECONDS
 from linkopt.cli import app
 from linkopt.io import count_lines, load_mechanism, read_table, resolve_config
 from linkopt.optimize import estimate_run

@@ -24,7 +24,7 @@ from typer.testing import CliRunner
 import linkopt
 from linkopt.cli import app
 from linkopt.io import dump_mechanism, import_mechanism, load_mechanism, mjcf_document, parse_mechanism
-from linkopt.io.determined import mobility
+from linkopt.kinematics import mobility
 from linkopt.io.imported import to_mechanism
 from linkopt.io.loop_repair import repair_loops
 from linkopt.io.mjcf_import import read_mjcf

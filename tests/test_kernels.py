@@ -1,9 +1,9 @@
 """The compiled kernels (issue 11) against independent numpy references, on random poses of every
-shipped mechanism: the constraints and their Jacobian (`kinematics.evaluate_reference`), the
-retraction against the quaternion algebra of `model.spatial`, Levenberg–Marquardt against the
-generic Python solver (`solvers.levenberg_marquardt`, the same algorithm), σ_min and its vectors
-against LAPACK's SVD, the SPD solve against numpy, and the IK model's minimizer against
-`solvers.minimize_model` on a numpy model written from eq. 4'. Also: where numba caches."""
+shipped mechanism: the constraints and their Jacobian (tests/reference/constraints_reference.py), the
+retraction against the quaternion algebra of `model.spatial`, Levenberg–Marquardt against the generic
+Python solver (`solvers.levenberg_marquardt`, the same algorithm written separately), σ_min and its vectors
+against LAPACK's SVD, the SPD solve against numpy, and the IK model's minimizer against a numpy
+minimizer (tests/reference/model_minimizer_reference.py) on a numpy model written from eq. 4'. Also: where numba caches."""
 
 from __future__ import annotations
 
@@ -16,14 +16,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from linkopt.analysis import minimize_ik_model_k
+from linkopt.analysis._kernels import minimize_ik_model_k
 from linkopt.io import load_mechanism
 from linkopt.jit import cache_dir
+from constraints_reference import evaluate_reference
 from linkopt.kinematics import (
     State,
     difference,
     evaluate,
-    evaluate_reference,
     layout,
     retract,
     solve_forward,
@@ -33,10 +33,10 @@ from linkopt.model.spatial import quat_exp, quat_multiply
 from linkopt.solvers import (
     levenberg_marquardt,
     min_singular_triplet_k,
-    minimize_model,
     sigma_min_k,
     solve_spd_k,
 )
+from model_minimizer_reference import minimize_model
 
 ROOT = Path(__file__).resolve().parents[1]
 FILES = sorted((ROOT / "mechanisms").glob("*.yaml")) + sorted((ROOT / "mechanisms" / "optimized").glob("*.yaml"))
@@ -174,7 +174,7 @@ def test_compiled_ik_model_minimizer_equals_minimize_model():
         am = 1.0 / sf + 1.0 / sb - rng.uniform(-2, 4)  # around f_sing at δ = 0: the barrier active or not
         ap = am + 5.0
         lo, hi = -rng.uniform(0.01, 0.2, k), rng.uniform(0.01, 0.2, k)
-        d, pred = minimize_ik_model_k(C, Jr, full, sf, sb, cf, gb, am, ap, lo, hi, 30)
+        d, pred = minimize_ik_model_k((C, Jr, full, float(sf), float(sb), cf, gb, float(am), float(ap)), lo, hi, 30)
         dr, pr = minimize_model(_numpy_ik_model(C, Jr, full, sf, sb, cf, gb, am, ap), lo, hi)
         # the same iterates up to rounding: where the minimum is flat, where the iteration stops
         # differs by ~1e-10 (of a box of ~0.1) while the decrease agrees to 1e-14

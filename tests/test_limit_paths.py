@@ -15,15 +15,10 @@ from typer.testing import CliRunner
 from linkopt.analysis import trace_path
 from linkopt.cli import app
 from linkopt.io import load_mechanism, parse_mechanism, resolve_config
-from linkopt.kinematics import (
-    end_effector_values,
-    follow_within_limits,
-    joint_limit_values,
-    rest_state,
-    solve_backward_path,
-)
+from linkopt.kinematics import end_effector_values, joint_limit_values, rest_state, solve_backward_path
+from linkopt.kinematics.limited import follow_within_limits
 from linkopt.optimize import optimize_design
-from linkopt.viz import trace_box
+from linkopt.maps import trace_box
 
 ROOT = Path(__file__).resolve().parent.parent
 FIVE_BAR = ROOT / "mechanisms" / "five_bar.yaml"
@@ -209,4 +204,4 @@ def test_the_callback_info_carries_the_best_designs_unreached_count(tmp_path):
     res = optimize_design(mech, resolve_config(mech, None, cfg), workers=1, callback=seen.append)
     assert [i["targets"] for i in seen] == [4, 4]
     assert [i["best_unreached"] for i in seen] == [row["best_unreached"] for row in res.history]
-    assert seen[-1]["best_unreached"] == res.unreached == 2
+    assert seen[-1]["best_unreached"] == res.best["unreached"] == 2

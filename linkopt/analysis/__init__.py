@@ -1,46 +1,72 @@
-"""The paper's analysis: thresholds, f_sing, the target grid, IK and adversarial samples, f_design, the dense sweep;
-why a target was not reached (reach: singularity-limited or out of reach, and the limit); the fabrication-tolerance
-certificate (robustness);
-the time and memory estimates that bound a request (budget).
+"""The paper's analysis of a design: thresholds, f_sing, the target grid, IK and adversarial samples, f_design
+as a sum of registered terms (objective, terms), the dense sweep; why a target was not reached (reach); the
+fabrication-tolerance certificate (robustness); trajectories (trajectory); the time and memory estimates
+that bound a request (budget); the compile warm-up (warmup).
 
 Singularity kinds are the systems' names, "fk" (forward) and "bk" (backward) (`linkopt.model.kinds`).
+The seam below is what the layers above use; a term's author reads `objective` (and `terms`) directly.
 """
 
-from . import (
-    box,
-    budget,
-    design,
-    grid,
-    kernels,
-    local,
-    locate,
-    reach,
-    robustness,
-    samples,
-    singularity,
-    sweep,
-    thresholds,
-    trace,
-    warmup,
+from . import terms as _terms  # noqa: F401  (registers the paper's two terms)
+from .box import BoxProposal, propose_box
+from .budget import RunEstimate, estimate, run_estimate
+from .design import DesignEvaluation, design_thresholds, evaluate_design, partial_gradient
+from .grid import snake_order, target_grid
+from .objective import TERMS, CheckContext, EvaluationContext, Term, active_terms, check_term_settings, register_term
+from .reach import judge_backward
+from .robustness import (
+    Certificate,
+    CopyJudge,
+    certify,
+    describe_certificate,
+    locked_tolerance,
+    perturbed_copy,
+    trials_to_show,
 )
+from .singularity import f_sing, sigma_min_bk, sigma_min_fk, singularity_measure
+from .sweep import DenseResult, dense_check, sweep_backward
+from .terms import backward_document
+from .thresholds import Thresholds
+from .trajectory import TraceResult, trace_path
+from .warmup import warm_up
 
-# the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
-__all__ = [*box.__all__, *budget.__all__, *design.__all__, *grid.__all__, *kernels.__all__, *local.__all__, *locate.__all__,
-           *reach.__all__, *robustness.__all__, *samples.__all__, *singularity.__all__, *sweep.__all__,
-           *thresholds.__all__, *trace.__all__, *warmup.__all__]
-
-from .box import *  # noqa: E402,F401,F403
-from .budget import *  # noqa: E402,F401,F403
-from .design import *  # noqa: E402,F401,F403
-from .grid import *  # noqa: E402,F401,F403
-from .kernels import *  # noqa: E402,F401,F403
-from .local import *  # noqa: E402,F401,F403
-from .locate import *  # noqa: E402,F401,F403
-from .reach import *  # noqa: E402,F401,F403
-from .robustness import *  # noqa: E402,F401,F403
-from .samples import *  # noqa: E402,F401,F403
-from .singularity import *  # noqa: E402,F401,F403
-from .sweep import *  # noqa: E402,F401,F403
-from .thresholds import *  # noqa: E402,F401,F403
-from .trace import *  # noqa: E402,F401,F403
-from .warmup import *  # noqa: E402,F401,F403
+__all__ = [
+    "DesignEvaluation",
+    "evaluate_design",
+    "partial_gradient",
+    "design_thresholds",
+    "Thresholds",
+    "target_grid",
+    "snake_order",
+    "TERMS",
+    "Term",
+    "EvaluationContext",
+    "CheckContext",
+    "register_term",
+    "active_terms",
+    "check_term_settings",
+    "dense_check",
+    "DenseResult",
+    "sweep_backward",
+    "Certificate",
+    "CopyJudge",
+    "certify",
+    "perturbed_copy",
+    "describe_certificate",
+    "trials_to_show",
+    "estimate",
+    "RunEstimate",
+    "run_estimate",
+    "BoxProposal",
+    "propose_box",
+    "judge_backward",
+    "backward_document",
+    "locked_tolerance",
+    "TraceResult",
+    "trace_path",
+    "warm_up",
+    "f_sing",
+    "singularity_measure",
+    "sigma_min_fk",
+    "sigma_min_bk",
+]

@@ -42,8 +42,9 @@ import numpy as np
 
 from ..kinematics import LIMIT_NEAR, end_effector_values, joint_limit_margins, rest_state
 from ..model import Mechanism
-from .design import REACH_TOL, design_thresholds
-from .samples import ik_sample
+from ..runconfig import RunConfig
+from .design import design_thresholds
+from .samples import REACH_TOL, ik_sample
 
 __all__ = ["BoxProposal", "propose_box", "box_targets"]
 
@@ -106,7 +107,7 @@ def _maximum(mech: Mechanism) -> np.ndarray:
 
 
 class _Search:
-    def __init__(self, mech: Mechanism, config: dict, seconds: float, progress=None):
+    def __init__(self, mech: Mechanism, config: RunConfig, seconds: float, progress=None):
         self.mech, self.th = mech, design_thresholds(mech, config)
         self.progress, self.stage = progress, "box"
         self.deadline = time.perf_counter() + seconds
@@ -192,7 +193,7 @@ def _stopped_by(mech: Mechanism, s, th) -> str:
     return "workspace_boundary"
 
 
-def propose_box(mech: Mechanism, config: dict, *, steps: int = 3, seconds: float = 30.0,
+def propose_box(mech: Mechanism, config: RunConfig, *, steps: int = 3, seconds: float = 30.0,
                 progress=None) -> BoxProposal:
     """The proposed box of ``mech`` (module docstring); ``config``: a resolved run configuration;
     ``progress(samples, None, stage)`` after each IK sample."""

@@ -12,16 +12,17 @@ of tilts. u, r, φ come from ``numpy.random.default_rng([seed, stream, i])``: co
 not depend on which process evaluates it, on the other copies, or on D (`copy_directions`).
 
 Verdict. A copy passes when `evaluate_design` says so with the *nominal* design's thresholds
-(α−) and reference length: every target reached, no adversarial sample beyond α−, exactly
-``linkopt check``'s verdict. A failing copy's reasons: the targets out of reach, the kinds of
-singularity flagged ("fk" forward, "bk" backward), or an evaluation that failed. A copy that has
-fewer free motions with its motors free than it has motors (`kinematics.mobility`) is *locked*: a
-closed loop binds, and it is judged so without sampling. This is what becomes of every copy of a
-rigid spherical loop (all revolute axes through one centre, `concurrent_axes`): a joint off its
-place takes its axis off the centre, and the rigid-body copy cannot move at all, so a position
-tolerance cannot be judged on it by such copies (a built one moves by its joints' play, which the
-model does not have); the certificate says so (`Certificate.rigid_loop`, `describe_certificate`)
-instead of calling its targets out of reach, and computes no margin when every copy is locked.
+(α−) and reference length: every term of f_design passes (every target reached, no adversarial
+sample beyond α−, …), exactly ``linkopt check``'s verdict. A failing copy's reasons are its terms'
+(`Term.reasons`: the targets out of reach, the kinds of singularity flagged, "fk" forward, "bk"
+backward), or an evaluation that failed. A copy that has fewer free motions with its motors free
+than it has motors (`kinematics.is_locked`) is *locked*: a closed loop binds, and it is judged so
+without sampling. This is what becomes of every copy of a rigid spherical loop (all revolute axes
+through one centre, `concurrent_axes`): a joint off its place takes its axis off the centre, and
+the rigid-body copy cannot move at all, so a position tolerance cannot be judged on it by such
+copies (a built one moves by its joints' play, which the model does not have); the certificate
+says so (`Certificate.rigid_loop`, `describe_certificate`) instead of calling its targets out of
+reach, and computes no margin when every copy is locked.
 
 Pass rate p̂ = k/n with its 95 % Wilson interval (z = 1.959964):
 
@@ -46,9 +47,11 @@ from typing import Callable
 import numpy as np
 
 from ..errors import ParameterError
-from ..kinematics import mobility
-from ..model import SYSTEMS, Mechanism, Tolerance
+from ..kinematics import is_locked
+from ..model import Mechanism, Tolerance, axes_meeting_point
+from ..runconfig import RunConfig
 from .design import design_thresholds, evaluate_design
+from .objective import Term
 from .thresholds import Thresholds
 
 __all__ = ["CopyVerdict", "CopyJudge", "Certificate", "copy_directions", "perturbed_copy", "wilson_interval",
@@ -100,24 +103,22 @@ def wilson_interval(passed: int, n: int, z: float = _Z95) -> tuple[float, float]
 
 @dataclass(frozen=True)
 class CopyVerdict:
-    """One copy's verdict: ``unreached`` target indices (`target_grid` order), ``singular`` kinds flagged."""
+    """One copy's verdict: ``found`` its terms' reasons (`Term.reasons`, in term order: ``("unreached",
+    target index)`` in `target_grid` order, ``("singular", kind)``, …), ``error`` a failed evaluation."""
 
     index: int
     position: float
     passes: bool
     f_design: float
-    unreached: tuple[int, ...] = ()
-    singular: tuple[str, ...] = ()
+    found: tuple[tuple[str, object], ...] = ()
     error: str = ""
     locked: bool = False  # fewer free motions than motors (a loop binds): not sampled
 
     @property
     def reasons(self) -> list[tuple[str, object]]:
-        """``("locked", None)``, ``("unreached", target index)``, ``("singular", kind)``, ``("failed", message)``."""
+        """``("locked", None)`` (a copy that cannot move), the terms' reasons, then ``("failed", message)``."""
         out: list[tuple[str, object]] = [("locked", None)] if self.locked else []
-        out += [("unreached", t) for t in self.unreached]
-        out += [("singular", k) for k in self.singular]
-        return out + ([("failed", self.error)] if self.error else [])
+        return out + list(self.found) + ([("failed", self.error)] if self.error else [])
 
 
 @dataclass
@@ -125,25 +126,26 @@ class CopyJudge:
     """Judges perturbed copies of one nominal design (picklable: sent once to each worker)."""
 
     mech: Mechanism
-    config: dict
+    config: RunConfig
     thresholds: Thresholds
     axis: float
     seed: int
     stream: int = CERTIFICATE_STREAM
+    #: the objective (None: the registered terms that apply; given, it travels to the workers)
+    terms: tuple[Term, ...] | None = None
 
     def evaluate(self, index: int, position: float) -> CopyVerdict:
         """Copy ``index`` at position tolerance ``position`` (m), judged like ``check``."""
         copy = perturbed_copy(self.mech, index, position, self.axis, self.seed, self.stream)
-        if 0 <= mobility(copy) < copy.n_motors:  # its loop binds: it cannot move at all
+        if is_locked(copy):  # its loop binds: it cannot move at all
             return CopyVerdict(index, position, False, math.inf, locked=True)
         try:
-            ev = evaluate_design(copy, self.config, thresholds=self.thresholds)
+            ev = evaluate_design(copy, self.config, thresholds=self.thresholds, terms=self.terms)
         except (ValueError, FloatingPointError, np.linalg.LinAlgError) as e:  # a degenerate copy
             return CopyVerdict(index, position, False, math.inf, error=f"evaluation failed: {e}")
-        unreached = tuple(int(i) for i in np.flatnonzero(~ev.reached))
-        singular = tuple(k for k in SYSTEMS if ev.flagged(k))
+        found = tuple(r for term in ev.objective for r in term.reasons(ev.terms[term.name]))
         f = float(ev.f_design) if math.isfinite(ev.f_design) else math.inf
-        return CopyVerdict(index, position, bool(ev.passes), f, unreached, singular)
+        return CopyVerdict(index, position, bool(ev.passes), f, found)
 
 
 @dataclass
@@ -254,7 +256,7 @@ def _serial(judge: CopyJudge) -> Mapper:
     return mapper
 
 
-def certify(mech: Mechanism, config: dict, *, position: float | None = None, trials: int | None = None,
+def certify(mech: Mechanism, config: RunConfig, *, position: float | None = None, trials: int | None = None,
             seed: int | None = None, thresholds: Thresholds | None = None, mapper: Mapper | None = None,
             judge: CopyJudge | None = None, batch: int = 8, margin: bool = True,
             progress: Progress | None = None) -> Certificate:
@@ -265,24 +267,24 @@ def certify(mech: Mechanism, config: dict, *, position: float | None = None, tri
     here, serially; pass a process pool's, built on ``judge``; see `Mapper`). ``progress(done, total,
     stage)``: the copies judged, at the tolerance ("tolerance"), then at each margin level. ``ParameterError``
     for a negative position, trials < 1, or a design without a tolerance and no ``position``."""
-    rc = config["robustness"]
+    rc = config.robustness
     tol = mech.tolerance or Tolerance()
     if position is None and mech.tolerance is None:
         raise ParameterError("position", "the design has no tolerance: block; give a position tolerance")
     t = tol.position if position is None else float(position)
     if not (t >= 0 and math.isfinite(t)):
         raise ParameterError("position", f"expected a non-negative length, got {t:g}")
-    n = int(rc["trials"] if trials is None else trials)
+    n = int(rc.trials if trials is None else trials)
     if n < 1:
         raise ParameterError("trials", f"expected a whole number ≥ 1, got {n}")
-    seed = int(rc["seed"] if seed is None else seed)
+    seed = int(rc.seed if seed is None else seed)
     th = thresholds if thresholds is not None else design_thresholds(mech, config)
     judge = judge if judge is not None else CopyJudge(mech, config, th, tol.axis, seed)
     mapper = mapper or _serial(judge)
-    required = float(rc["required"])
+    required = float(rc.required)
     verdicts = _mapped(mapper, [(i, t) for i in range(n)], progress, 0, n, "tolerance")
     cert = Certificate(t, tol.axis, required, seed, list(verdicts), rigid_loop=rigid_loop(mech))
-    steps = int(rc["margin_steps"])
+    steps = int(rc.margin_steps)
     if margin and steps > 0 and not (cert.locked == n and t > 0):  # all locked: a smaller D binds them too
         cert.margin, cert.levels = _margin(judge, mapper, n, required, t or 1e-3 * mech.reference_length,
                                            cert.ok if t > 0 else None, steps, max(1, batch), progress)
@@ -345,19 +347,13 @@ def _locked_words(locked: int, trials: int | None, loop: str) -> str:
 
 def concurrent_axes(mech: Mechanism, tol: float = 1e-6) -> np.ndarray | None:
     """The point (m) every revolute axis of ``mech`` passes through (least squares of the axis lines,
-    within ``tol`` × the reference length), or None (fewer than three, parallel, or no common point)."""
-    rev = [j for j in mech.joints if j.type == "revolute"]
+    within ``tol`` × the reference length, `linkopt.model.axes_meeting_point`), or None (fewer than three,
+    parallel, or no common point)."""
+    rev = [j for j in mech.joints if j.spec.is_hinge]
     if len(rev) < 3:
         return None
-    d = np.array([j.axis for j in rev])
-    p = np.array([j.at for j in rev])
-    P = np.eye(3)[None] - d[:, :, None] * d[:, None, :]
-    A, b = P.sum(0), np.einsum("kij,kj->i", P, p)
-    if np.linalg.eigvalsh(A)[0] < 1e-6:
-        return None
-    c = np.linalg.solve(A, b)
-    miss = np.linalg.norm(np.einsum("kij,kj->ki", P, c - p), axis=1)
-    return c if float(miss.max()) <= tol * mech.reference_length else None
+    return axes_meeting_point(np.array([j.axis for j in rev]), np.array([j.at for j in rev]),
+                              tol * mech.reference_length)
 
 
 def rigid_loop(mech: Mechanism) -> str:
@@ -365,20 +361,20 @@ def rigid_loop(mech: Mechanism) -> str:
     or more), or ""."""
     if concurrent_axes(mech) is not None:
         return "spherical"
-    d = np.array([j.axis for j in mech.joints if j.type == "revolute"])
+    d = np.array([j.axis for j in mech.joints if j.spec.is_hinge])
     if len(d) >= 3 and np.abs(np.cross(d, d[0])).max() < 1e-9:
         return "planar"
     return ""
 
 
-def locked_tolerance(mech: Mechanism, config: dict) -> str | None:
+def locked_tolerance(mech: Mechanism, config: RunConfig) -> str | None:
     """Why ``mech``'s tolerance cannot be judged by perturbed copies (its first copy, at the tolerance, is
     locked: `describe_certificate`'s words), or None; for a front end to refuse an optimization that
     could never pass."""
     tol = mech.tolerance
     if tol is None or (tol.position <= 0 and tol.axis <= 0):
         return None
-    copy = perturbed_copy(mech, 0, tol.position, tol.axis, int(config["robustness"]["seed"]))
-    if not 0 <= mobility(copy) < copy.n_motors:
+    copy = perturbed_copy(mech, 0, tol.position, tol.axis, int(config.robustness.seed))
+    if not is_locked(copy):
         return None
     return _locked_words(1, None, rigid_loop(mech))

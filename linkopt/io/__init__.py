@@ -1,107 +1,51 @@
-"""Reading and writing: mechanism files, run configurations, JSON reports."""
+"""Reading and writing (yaml lives here only): mechanism files, run configurations, trajectory tables, the JSON
+documents of the commands, the shipped examples, the export formats (MJCF, URDF), and the import of robot
+descriptions (URDF with loop closures, MJCF: `linkopt import`)."""
 
+from .closures_yaml import find_closures_file
+from .config import DEFAULT_CONFIG, config_error, load_config, resolve_config
+from .import_mechanism import box_sentence, import_mechanism
+from .examples import DOCUMENTS, Example, document_path, examples_dir, list_examples, shipped_config, shipped_example
+from .exporters import EXPORT_FORMATS, ExportFormat, export_design, register_export_format, suffix_problem
+from .mjcf import mjcf_document
+from .reader import load_mechanism, parse_mechanism
+from .report import check_document, dense_rows, info_report, optimize_document, parse_assignments, pose_report
+from .robustness_report import robustness_report
+from .table import TIME_COLUMNS, Table, count_lines, csv_text, format_table, parse_table, read_table, write_table
+from .urdf import urdf_document
+from .writer import dump_mechanism
 from .yaml_source import key_line
-from .config import (
-    DEFAULT_CONFIG,
-    config_error,
-    config_origin,
-    load_config,
-    merge_config,
-    resolve_config,
-)
-from .examples import (
-    DOCUMENTS,
-    Example,
-    document_path,
-    examples_dir,
-    list_examples,
-    shipped_config,
-    shipped_example,
-)
-from .closures_yaml import (
-    find_closures_file,
-)
-from .import_mechanism import (
-    ImportResult,
-    box_sentence,
-    import_mechanism,
-)
-from .mjcf import (
-    mjcf_document,
-    spanning_tree,
-)
-from .reader import (
-    load_mechanism,
-    parse_mechanism,
-)
-from .report import (
-    backward_report,
-    check_report,
-    dense_rows,
-    edge_warning,
-    info_report,
-    joint_hits,
-    named,
-    parse_assignments,
-    pose_report,
-    verdict,
-)
-from .robustness_report import (
-    robustness_report,
-)
-from .table import (
-    TIME_COLUMNS,
-    Table,
-    csv_text,
-    format_table,
-    count_lines,
-    parse_table,
-    read_table,
-    write_table,
-)
-from .urdf import (
-    urdf_document,
-)
-from .writer import (
-    dump_mechanism,
-)
 
 __all__ = [
-    "DEFAULT_CONFIG",
-    "merge_config",
     "load_mechanism",
     "parse_mechanism",
     "dump_mechanism",
+    "DEFAULT_CONFIG",
     "load_config",
     "resolve_config",
     "config_error",
-    "config_origin",
     "key_line",
-    "pose_report",
-    "named",
-    "parse_assignments",
-    "check_report",
-    "backward_report",
-    "csv_text",
-    "dense_rows",
-    "edge_warning",
+    "check_document",
+    "optimize_document",
     "info_report",
-    "joint_hits",
-    "verdict",
+    "pose_report",
     "robustness_report",
+    "dense_rows",
+    "parse_assignments",
     "Table",
     "TIME_COLUMNS",
     "read_table",
     "parse_table",
-    "count_lines",
     "format_table",
     "write_table",
-    "find_closures_file",
-    "ImportResult",
-    "box_sentence",
-    "import_mechanism",
+    "csv_text",
+    "count_lines",
+    "EXPORT_FORMATS",
+    "ExportFormat",
+    "export_design",
+    "register_export_format",
+    "suffix_problem",
     "mjcf_document",
-    "spanning_tree",
     "urdf_document",
     "Example",
     "DOCUMENTS",
@@ -110,4 +54,7 @@ __all__ = [
     "list_examples",
     "shipped_config",
     "shipped_example",
+    "import_mechanism",
+    "box_sentence",
+    "find_closures_file",
 ]

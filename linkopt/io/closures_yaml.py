@@ -23,15 +23,18 @@ import os
 from dataclasses import dataclass, field
 
 from ..errors import MechanismError
+from .imported import JOINT_TYPES
 from .messages import describe
 from .yaml_source import read_text_file, read_yaml
 
 __all__ = ["ClosureSpec", "Named", "read_closures", "find_closures_file", "CLOSURE_KEYS"]
 
 CLOSURE_KEYS = ("closed_loop", "type", "name_mot", "joint_name", "joint_type")
-_TYPES = ("3d", "6d")
-#: a universal joint UJOINT_AB turns about its frame's axis A, then about B (CARDAN: UJOINT_XY)
-_JOINT_TYPES = ("SPHERICAL", "CARDAN", "FIXED") + tuple(f"UJOINT_{a}{b}" for a in "XYZ" for b in "XYZ" if a != b)
+
+
+def _kinds(source: str) -> tuple[str, ...]:
+    """The kinds of ``source`` a joint type imports (`JointSpec.imports`), in registration order."""
+    return tuple(k for s, k in JOINT_TYPES if s == source and JOINT_TYPES[s, k] is not None)
 
 
 @dataclass(frozen=True)
@@ -101,7 +104,7 @@ def _loops(spec: ClosureSpec, doc) -> None:
         if i < len(types):
             t = types[i]
             tl = getattr(types, "item_lines", [ln] * len(types))[i]
-            if not isinstance(t, str) or t.lower() not in _TYPES:
+            if not isinstance(t, str) or t.lower() not in _kinds("closure"):
                 raise spec.error(f"type[{i}]: expected '3d' (a point contact) or '6d' (a weld), got {describe(t)}", tl)
             kind = t.lower()
         else:
@@ -136,8 +139,9 @@ def read_closures(path: str | os.PathLike) -> ClosureSpec:
             raise spec.error(f"joint_type: expected one type per joint_name ({len(names)}), got {len(types)}",
                              doc.key_lines.get("joint_type", doc.key_lines.get("joint_name")))
         for n, t in zip(names, types):
-            if t.name.upper() not in _JOINT_TYPES:
-                raise spec.error(f"joint_type: expected one of {', '.join(_JOINT_TYPES)} for joint {n.name!r}, "
+            known = _kinds("closure-yaml")
+            if t.name.upper() not in known:
+                raise spec.error(f"joint_type: expected one of {', '.join(known)} for joint {n.name!r}, "
                                  f"got {t.name!r}", t.line)
             spec.joint_types.append((n, t.name.upper()))
     return spec

@@ -1,6 +1,6 @@
 r"""Loop closures the right size: make an imported mechanism's mobility equal its motors.
 
-The mobility check (`linkopt.io.determined.mobility`: DOF = 6n − rank of the joints' rows at rest)
+The mobility check (`linkopt.kinematics.mobility`: DOF = 6n − rank of the joints' rows at rest)
 tells two faults apart, and `repair_loops` mends each by the smallest change of one joint's type,
 one change at a time, until DOF = motors and no free motion is left with the motors locked:
 
@@ -32,7 +32,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..model import GROUND, perpendicular_basis
-from .determined import Mobility, mobility
+from ..kinematics import Mobility, mobility
 from .imported import ImportedModel, ImportJoint, to_mechanism
 
 __all__ = ["repair_loops", "relative_twists"]

@@ -5,7 +5,7 @@ identity rotation at ``qpos = 0``, as in linkopt's rest pose, so MuJoCo's ``xpos
 body are linkopt's state of it, joint positions are the file's ``at`` and ``qpos = 0`` is the
 assembled rest pose.
 
-The tree (`spanning_tree`): a spanning tree of the joint graph grown from the ground, taking
+The tree (`linkopt.model.spanning_tree`): a spanning tree of the joint graph grown from the ground, taking
 motors first, then fixed, prismatic, cylindrical and universal joints, then revolute, and
 spherical joints last, so that the joints left out (the *cuts*, one per loop) are spherical
 where possible. A tree joint becomes MuJoCo joints whose ``qpos`` equals the file's angles
@@ -36,25 +36,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import MechanismError
-from ..model import BODY_ROTATIONS, GROUND, Mechanism
+from ..model import BODY_ROTATIONS, GROUND, Mechanism, joint_vector, spanning_tree
+from .exporters import ExportFormat, register_export_format
 
-__all__ = ["TreeEdge", "Closure", "spanning_tree", "mjcf_document", "closure_text"]
+__all__ = ["Closure", "mjcf_document", "closure_text"]
 
-# the order in which joints join the tree: lower first (spherical last, so they are the cuts)
-_PRIORITY = {"fixed": 1, "prismatic": 1, "cylindrical": 1, "universal": 1, "revolute": 2, "spherical": 3}
 _OMEGA = 2 * np.pi * 20.0  # rad/s: the motors' bandwidth (position gains)
-_CLOSURE = {"spherical": "connect", "revolute": "2 connect", "fixed": "weld"}  # else "closure body + weld"
-
-
-@dataclass(frozen=True)
-class TreeEdge:
-    """Joint ``joint`` (index) in the tree, from body ``parent`` to ``child``; ``forward``: parent is body A."""
-
-    joint: int
-    parent: int
-    child: int
-    forward: bool
 
 
 @dataclass(frozen=True)
@@ -66,54 +53,22 @@ class Closure:
     equality: str
 
 
-def spanning_tree(mech: Mechanism) -> tuple[list[TreeEdge], list[int]]:
-    """The tree edges (parents before children, from the ground) and the cut joints (indices)."""
-    motor_joints = {m.joint for m in mech.motors}
-    order = sorted(range(len(mech.joints)),
-                   key=lambda i: (0 if i in motor_joints else _PRIORITY[mech.joints[i].type], i))
-    root = {}
-
-    def find(b):
-        while root.get(b, b) != b:
-            b = root[b]
-        return b
-
-    tree, cuts = set(), []
-    for i in order:
-        j = mech.joints[i]
-        ra, rb = find(j.body_a), find(j.body_b)
-        if ra == rb:
-            cuts.append(i)
-        else:
-            root[ra] = rb
-            tree.add(i)
-    edges, seen, frontier = [], {GROUND}, [GROUND]
-    while frontier:
-        b = frontier.pop(0)
-        for i in sorted(tree):
-            j = mech.joints[i]
-            if b in (j.body_a, j.body_b):
-                other = j.body_b if b == j.body_a else j.body_a
-                if other not in seen:
-                    seen.add(other)
-                    frontier.append(other)
-                    edges.append(TreeEdge(i, b, other, b == j.body_a))
-    lost = [mech.bodies[k] for k in range(mech.n_bodies) if k not in seen]
-    if lost:
-        raise MechanismError(f"bodies {', '.join(lost)} are not connected to the ground {mech.ground!r} by joints; "
-                             "an MJCF tree must reach every body", file=mech.source, path="joints")
-    return edges, sorted(cuts)
-
-
 def _v(x) -> str:
     return " ".join(f"{float(c):.12g}" for c in np.asarray(x, dtype=float).ravel())
 
 
 def _closure_kind(mech: Mechanism, i: int) -> str:
-    t = mech.joints[i].type
+    """How a cut joint closes its loop: its type's (`JointSpec.mjcf_closure`), or its MuJoCo joints on a closure
+    body welded to body B (a motor always: its actuator needs its joint)."""
     if any(m.joint == i for m in mech.motors):
         return "closure body + weld"
-    return _CLOSURE.get(t, "closure body + weld")
+    return mech.joints[i].spec.mjcf_closure or "closure body + weld"
+
+
+def _mj_names(joint) -> list[str]:
+    """The MuJoCo joints of a file joint, by angle: ``NAME`` for one, ``NAME_0``, ``NAME_1``, … for several."""
+    n = len(joint.spec.mjcf)
+    return [joint.name] if n == 1 else [f"{joint.name}_{k}" for k in range(n)]
 
 
 class _Writer:
@@ -168,37 +123,34 @@ class _Writer:
             ET.SubElement(el, "geom", name=f"{name}_{n}", fromto=_v(np.concatenate([pts[p], pts[q]])))
 
     def _chain(self, parent: ET.Element, i: int, forward: bool, name: str) -> ET.Element:
-        """Body ``name`` under ``parent``, moving by file joint ``i``'s MuJoCo joints (a universal
-        puts its first hinge on an intermediate body ``JOINT_cross``); returns the body."""
+        """Body ``name`` under ``parent``, moving by file joint ``i``'s MuJoCo joints (`JointSpec.mjcf`; with
+        ``mjcf_cross``, the first on an intermediate body ``JOINT_cross``, in tree order); returns the body."""
         j = self.mech.joints[i]
-        s = 1.0 if forward else -1.0
+        spec, s = j.spec, 1.0 if forward else -1.0
         motor = next((m for m in self.mech.motors if m.joint == i), None)
         rng = {"range": _v(motor.range)} if motor is not None and motor.range is not None else {}
-        at = _v(j.at)
-        if j.type == "universal":
-            first, second = (0, 1) if forward else (1, 0)
+        at, names = _v(j.at), _mj_names(j)
+        self.mj_joints[i] = names
+        order = list(range(len(spec.mjcf))) if forward or not spec.mjcf_cross else list(reversed(range(len(spec.mjcf))))
+        if spec.mjcf_cross:
             cross = ET.SubElement(parent, "body", name=f"{j.name}_cross", pos="0 0 0")
             self._inertial(cross, j.at)
-            ET.SubElement(cross, "joint", name=f"{j.name}_{first}", type="hinge", pos=at, axis=_v(s * j.axes[first]))
+            self._joint(cross, j, order[0], names, s, at, {})
             body = ET.SubElement(cross, "body", name=name, pos="0 0 0")
-            ET.SubElement(body, "joint", name=f"{j.name}_{second}", type="hinge", pos=at, axis=_v(s * j.axes[second]))
-            self.mj_joints[i] = [f"{j.name}_0", f"{j.name}_1"]
+            for k in order[1:]:
+                self._joint(body, j, k, names, s, at, {})
             return body
         body = ET.SubElement(parent, "body", name=name, pos="0 0 0")
-        if j.type in ("revolute", "prismatic"):
-            kind = "hinge" if j.type == "revolute" else "slide"
-            ET.SubElement(body, "joint", name=j.name, type=kind, pos=at, axis=_v(s * j.axis), **rng)
-            self.mj_joints[i] = [j.name]
-        elif j.type == "cylindrical":
-            for k, kind in enumerate(("slide", "hinge")):
-                ET.SubElement(body, "joint", name=f"{j.name}_{k}", type=kind, pos=at, axis=_v(s * j.axis))
-            self.mj_joints[i] = [f"{j.name}_0", f"{j.name}_1"]
-        elif j.type == "spherical":
-            ET.SubElement(body, "joint", name=j.name, type="ball", pos=at)
-            self.mj_joints[i] = [j.name]
-        else:
-            self.mj_joints[i] = []
+        for k in order:
+            self._joint(body, j, k, names, s, at, rng if len(names) == 1 else {})
         return body
+
+    @staticmethod
+    def _joint(body: ET.Element, j, k: int, names: list[str], s: float, at: str, extra: dict) -> None:
+        """MuJoCo joint ``k`` of file joint ``j`` (its axis negated by ``s`` where the tree runs from B to A)."""
+        sim = j.spec.mjcf[k]
+        attrs = {} if sim.axis is None else {"axis": _v(s * joint_vector(j, sim.axis))}
+        ET.SubElement(body, "joint", name=names[k], type=sim.kind, pos=at, **attrs, **extra)
 
     def _fill(self, el: ET.Element, b: int) -> None:
         """Body ``b``'s geometry, sites, children in the tree and closure bodies, into ``el``."""
@@ -267,15 +219,12 @@ class _Writer:
         return lines
 
     def _mj_names(self, i: int) -> list[str]:
-        j = self.mech.joints[i]
-        n = {"universal": 2, "cylindrical": 2}.get(j.type, 1)
-        return [j.name] if n == 1 else [f"{j.name}_{k}" for k in range(n)]
+        return _mj_names(self.mech.joints[i])
 
     def _actuators(self, act: ET.Element) -> None:
         lengths = [1.0 if m.kind == "angle" else 1.0 / self.L for m in self.mech.motors]
         for m, scale in zip(self.mech.motors, lengths):
-            j = self.mech.joints[m.joint]
-            target = j.name if j.type in ("revolute", "prismatic") else self._mj_names(m.joint)[0]
+            target = self._mj_names(m.joint)[0]
             inertia = self.inertia * scale ** 2
             kp, kv = inertia * _OMEGA ** 2, 2.0 * inertia * _OMEGA  # critically damped at _OMEGA
             attrs = {"ctrlrange": _v(m.range)} if m.range is not None else {}
@@ -330,3 +279,6 @@ def mjcf_document(mech: Mechanism) -> tuple[str, list[str]]:
     root, closures = _Writer(mech).document()
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n", closure_text(closures)
+
+
+register_export_format(ExportFormat("mjcf", (".xml", ".mjcf"), "MJCF, MuJoCo", "loop closures", mjcf_document))

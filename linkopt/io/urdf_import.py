@@ -91,6 +91,9 @@ class _Builder:
         if kind == "universal":
             pair = "XY" if self.changed[jname][1] == "CARDAN" else self.changed[jname][1][-2:]
             axis = np.eye(3)[["XYZ".index(c) for c in pair]]
+        if kind not in DIMS:  # a registered joint type the tree has no motion for
+            raise tree.error(f"joint {jname!r}: linkopt's URDF tree has no motion for joint type {kind!r} "
+                             f"(it models {', '.join(DIMS)})", el)
         return TreeJoint(jname, el.find("parent").get("link"), el.find("child").get("link"), rpy_matrix(rpy), xyz,
                          kind, axis, DIMS[kind], el)
 

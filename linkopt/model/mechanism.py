@@ -19,11 +19,11 @@ Body indices: the moving bodies are numbered ``0 … n_bodies−1`` in file orde
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any, Callable, Hashable, Mapping, TypeVar
+from typing import Any, Callable, ClassVar, Hashable, Mapping, TypeVar
 
 import numpy as np
 
-from .joints import JOINT_SPECS, JointSpec
+from .joints import JointSpec, cone_reading, joint_angle, joint_spec
 from .spatial import axis_angle_matrix
 
 _T = TypeVar("_T")
@@ -63,6 +63,9 @@ class Units:
 
     length: str = "mm"
     angle: str = "deg"
+    #: the length units a file may name (metres per unit), and the angle units (radians per unit)
+    LENGTHS: ClassVar[Mapping[str, float]] = LENGTH_UNITS
+    ANGLES: ClassVar[Mapping[str, float]] = ANGLE_UNITS
 
     @property
     def length_scale(self) -> float:
@@ -79,7 +82,7 @@ class Units:
 class JointLimit:
     """A limit of a passive joint (SI): ``kind == "range"``: angle ``angle`` of the joint (a length
     if ``is_length``) stays in [``lower``, ``upper``]; ``kind == "cone"``: the tilt of a spherical
-    joint's third axis stays in [0, ``upper``] (`linkopt.model.joints` (L1)). Rest (0) is inside."""
+    joint's third axis stays in [0, ``upper``] (`linkopt.model.joints` (C1)). Rest (0) is inside."""
 
     kind: str  # "range" | "cone"
     angle: int
@@ -113,7 +116,15 @@ class Joint:
     @property
     def spec(self) -> JointSpec:
         """What its type allows and implies (`linkopt.model.joints`)."""
-        return JOINT_SPECS[self.type]
+        return joint_spec(self.type)
+
+    def angle_reading(self, angle: int):
+        """Angle ``angle`` resolved to vectors (`linkopt.model.joints.joint_angle`)."""
+        return joint_angle(self, angle)
+
+    def cone_reading(self):
+        """The elevation of its cone limit (C1) as an angle reading (`linkopt.model.joints.cone_reading`)."""
+        return cone_reading(self)
 
 
 @dataclass(frozen=True)

@@ -26,10 +26,11 @@ from io import StringIO
 from pathlib import Path
 from typing import Callable, Iterator
 
-from .. import __version__
+from ..version import __version__
 from ..atomic import check_name, file_kind, read_regular, write_atomic
 from ..analysis import describe_certificate
 from ..model import Mechanism
+from ..runconfig import RunConfig
 from .folder import (
     LOCK,
     RUN_FILES,
@@ -145,7 +146,7 @@ def _check_kinds(file: Path, run: RunFolder, named: bool, resume: bool, force: b
 
 
 def prepare_run(file: Path, output: Path | None = None, run_dir: Path | None = None, *,
-                resume: bool = False, force: bool = False, config: dict | None = None,
+                resume: bool = False, force: bool = False, config: RunConfig | None = None,
                 command: str | None = None, writes: tuple[str, ...] = ()) -> RunFolder:
     """The run of optimizing ``file``: its paths checked, the output's folder and the run folder
     checked writable, both locked (see `linkopt.optimize.folder`), the run folder created or
@@ -179,7 +180,8 @@ def prepare_run(file: Path, output: Path | None = None, run_dir: Path | None = N
                                                                         if lock.path.parent.resolve() == rdir.resolve()))
             created = created_before or created
         check_run_folder(rdir, writes)
-        write_manifest(rdir, created, config=config, command=command, outputs=outputs)
+        write_manifest(rdir, created, config=None if config is None else config.as_dict(), command=command,
+                       outputs=outputs)
     except BaseException:
         for lock in locks:
             lock.release()
@@ -238,7 +240,7 @@ def optimized_header(file: Path, res) -> str:
     return (f"Optimized by linkopt {__version__} from {file} (seed {res.seed}) on "
             f"{datetime.datetime.now().astimezone().isoformat(timespec='seconds')}.\n"
             f"f_design {res.initial.get('f_design', float('nan')):.6g} -> {res.f_design:.6g} "
-            f"(reachability {res.reachability:.3g}, singularity {res.singularity:.3g}); "
+            f"({', '.join(f'{name} {value:.3g}' for name, value in res.parts.items())}); "
             f"{_verdict(res)}; {res.iterations} iterations, {res.evaluations} evaluations, "
             f"{res.seconds:.0f} s.\n"
             "singularity: holds the initial design's reference length and alpha_minus."
@@ -306,6 +308,18 @@ class DesignWritten:
     path: Path | None
     error: OSError | None = None
     fallback_error: OSError | None = None
+
+    def problem(self, run: RunFolder) -> str:
+        """One line on what went wrong ("" if the design is at the output): written into the run folder
+        instead, or nowhere (the checkpoint is kept)."""
+        if self.error is None:
+            return ""
+        first = f"{run.output}: cannot write the design ({self.error.strerror or self.error})"
+        if self.path is not None:
+            return f"{first}; wrote it to {self.path} instead (the checkpoint is kept in {run.run_dir})"
+        e = self.fallback_error
+        return (f"{first}, nor into {run.run_dir} ({e.strerror or e}); the checkpoint is kept: make room and run "
+                "again with --resume to write it")
 
 
 def _fallback_names(run: RunFolder):

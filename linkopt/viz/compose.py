@@ -1,14 +1,14 @@
 r"""Figures computed from a design: this module **computes** (unlike the drawing modules).
 
-`design_figure` computes the rasters of f_sing (eq. 3, `linkopt.viz.raster`)
+`design_figure` computes the rasters of f_sing (eq. 3, `linkopt.maps.raster`)
 of a design (and of its original), **evaluates the design**
 (`linkopt.analysis.evaluate_design`: IK samples, eq. 4, and adversarial
 samples, eq. 5, under the run configuration it is given) and draws them
 (`linkopt.viz.figures`). `write_before_after` writes such a before/after
 figure into a run folder; `boundary_motion_gif` solves the motion along the
-target box's boundary (BK, `linkopt.viz.trace`) and animates it.
+target box's boundary (BK, `linkopt.maps.contour`) and animates it.
 
-The run configuration is an argument (a resolved config dict, e.g. from
+The run configuration is an argument (a `linkopt.runconfig.RunConfig`, e.g. from
 `linkopt.io.resolve_config`): viz does not read configuration files.
 """
 
@@ -22,18 +22,17 @@ from ..analysis import design_thresholds, evaluate_design, target_grid
 from ..atomic import write_atomic
 from ..errors import ParameterError
 from ..kinematics import end_effector_values, motor_values, rest_state
+from ..maps import boundary_states, compute_rasters, is_grid, map_specs
 from ..model import Mechanism
+from ..runconfig import RunConfig
 from .animation import motion_gif
 from .draw import mechanism_figure, pose_label
 from .figures import DesignRow, before_after_figure, overview_figure, render
 from .grid import grid_figure
 from .line import line_curve, line_figure
 from .maps import maps_figure
-from .raster import compute_rasters
 from .samples import Samples, samples_from_evaluation, targets_only
-from .sections import is_grid, map_specs
 from .style import fmt
-from .trace import boundary_states
 
 __all__ = ["design_figure", "write_before_after", "boundary_motion_gif", "BEFORE_AFTER"]
 
@@ -41,7 +40,7 @@ __all__ = ["design_figure", "write_before_after", "boundary_motion_gif", "BEFORE
 BEFORE_AFTER = "before_after.png"
 
 
-def _samples(mech: Mechanism, config: dict | None):
+def _samples(mech: Mechanism, config: RunConfig | None):
     """``(evaluation, Samples)`` of ``mech`` under ``config``."""
     if config is None:
         raise ParameterError("config", "marking the samples needs the run configuration "
@@ -50,12 +49,12 @@ def _samples(mech: Mechanism, config: dict | None):
     return ev, samples_from_evaluation(ev, mech)
 
 
-def _yardstick(mech: Mechanism, config: dict | None, samples: bool) -> tuple[float | None, Samples | None]:
+def _yardstick(mech: Mechanism, config: RunConfig | None, samples: bool) -> tuple[float | None, Samples | None]:
     """``(α−, the target grid to mark without samples)`` of ``mech`` under ``config`` (None, None without)."""
     if config is None:
         return None, None
     am = design_thresholds(mech, config).alpha_minus
-    k = int(config["sampling"]["per_dimension"])
+    k = int(config.sampling.per_dimension)
     return am, None if samples else targets_only(target_grid(mech, k), mech)
 
 
@@ -84,13 +83,13 @@ def _staged(progress, stage: str):
 
 
 def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, slice: dict | None = None,
-                  sections: int | None = None, workers: int = 1, config: dict | None = None, samples: bool = False,
+                  sections: int | None = None, workers: int = 1, config: RunConfig | None = None, samples: bool = False,
                   draw: bool = False, poses=(), before: Mechanism | None = None, margin: float = 0.25,
-                  before_config: dict | None = None, progress=None):
+                  before_config: RunConfig | None = None, progress=None):
     """Compute what is needed and draw one figure; returns ``(figure, rasters)``.
 
     ``spaces``: maps to draw ("motor", "ee"; empty: only the drawing). ``slice``
-    ({name: SI}), ``sections``: see `linkopt.viz.sections.map_specs`. ``samples``: mark the
+    ({name: SI}), ``sections``: see `linkopt.maps.sections.map_specs`. ``samples``: mark the
     IK and adversarial samples of `linkopt.analysis.evaluate_design` under ``config``
     (the resolved run configuration; required with ``samples``). ``draw``: the mechanism
     at rest, at ``poses`` ([(label, State)], also marked on the maps) and, with samples,
@@ -148,12 +147,12 @@ def design_figure(mech: Mechanism, spaces=("motor", "ee"), resolution=60, *, sli
     return maps_figure(mech, rasters, smp, marks, alpha_minus=am, targets=tg), rasters
 
 
-def write_before_after(before: Mechanism, after: Mechanism, config: dict, folder, resolution: int = 60,
+def write_before_after(before: Mechanism, after: Mechanism, config: RunConfig, folder, resolution: int = 60,
                        workers: int | None = None) -> list:
     """Before/after maps (with samples) and drawings as PNG into ``folder``
     (``before_after.png``); returns the paths written. For ``linkopt optimize --plots``."""
     if workers is None:
-        workers = int(config.get("optimizer", {}).get("workers", 1) or 0)
+        workers = int(config.optimizer.workers or 0)
     fig, _ = design_figure(after, ("motor", "ee"), resolution, workers=workers, config=config, samples=True,
                            draw=True, before=before)
     path = Path(folder) / BEFORE_AFTER

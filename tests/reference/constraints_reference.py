@@ -1,8 +1,8 @@
-r"""The constraints in plain numpy: the cross-check of the compiled kernel (tests only).
+r"""The constraints in plain numpy: the cross-check of the compiled kernel (tests only; it was linkopt.kinematics.reference).
 
 Evaluates the same C(v, s) and J = ∂C/∂δ as `constraints.evaluate` (B1, P4; equations in
 `constraints`), vectorized over the base rows of a `Layout`'s packed arrays, written
-independently of `kernels.constraints_k`: rotation matrices by `spatial.quat_to_matrix`,
+independently of `_kernels.constraints_k`: rotation matrices by `spatial.quat_to_matrix`,
 cross products by ``numpy.cross``, the angle rows' derivative by the quotient rule.
 """
 
@@ -10,16 +10,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model.spatial import quat_to_matrix
-from .constraints import Layout
-from .state import State
+from linkopt.kinematics import Layout, State
+from linkopt.model import quat_to_matrix
 
 __all__ = ["evaluate_reference"]
 
 
 def evaluate_reference(lay: Layout, state: State, targets: np.ndarray | None = None):
     """``(C (m,), J (m, 6n))`` like `constraints.evaluate`, in numpy."""
-    ki, kf, ai, af, nd, L = lay.packed
+    ki, kf, ai, af, nd, L = lay.packed[:6]
     n = state.positions.shape[0]
     R = np.concatenate([quat_to_matrix(state.quaternions), np.eye(3)[None]])
     X = np.concatenate([state.positions, np.zeros((1, 3))])

@@ -1,15 +1,18 @@
 r"""Compiled kernels of the samplers (numba): the local quantities at a state (`local`), the
 derivatives of σ_min (G1), and the minimizer of the IK sample's model (eq. 4', T1).
 
-    J_F = ∂C_FK/∂s, J_B = ∂C_BK/∂s,  ds/da = −(J_FᵀJ_F)⁻¹ J_Fᵀ G (eq. 2),  σ_F, σ_B = σ_min  (L)
+    J_F = ∂C_FK/∂s, J_B = ∂C_BK/∂s,  ds/da = −(J_FᵀJ_F)⁻¹ J_Fᵀ G (eq. 2),  σ_F, σ_B = σ_min  (LQ)
     ∂σ/∂t_i = uᵀ (J(s ⊕ h D_i) − J) w / h,   h = 10⁻⁷ / ‖D_i‖∞                         (G1)
     m(δ) = ½‖C + J_r δ‖² + f_c(F(δ)),  F(δ) = 1/√(σ_F² + c_F·δ) + 1/(σ_B + g_B·δ)          (4')
     c_F = 2σ_F ∂σ_F/∂ã;  f_c the culled metric (eq. 7) between α− and α+
 
-`minimize_ik_model_k` is `solvers.minimize_model` (projected Newton with backtracking) on that
+`minimize_ik_model_k` is (TR1) of `solvers.trust_region` (projected Newton with backtracking) on that
 model, the model being `samples._IKModel` (without the singular term when ``full`` is False).
-Layouts are passed packed (`kinematics.kernels` docstring); shapes: C (m,), J_r (m, k),
-δ (k,) homogenized motors, D (6n, k).
+The FK and BK systems come as the kinematics kernels' ``system`` tuples and the state as a ``pose``
+(`linkopt.kinematics` ``_kernels`` docstring); a Jacobian with σ_min's singular vectors as a ``singular``
+tuple ``(J, u, w)`` (u, w empty: none), the model of eq. 4' as a ``model`` tuple ``(C, J_r, full, σ_F,
+σ_B, c_F, g_B, α−, α+)`` (``full``: the singular term is in). Each is unpacked into named locals at
+the kernel's top. Shapes: C (m,), J_r (m, k), δ (k,) homogenized motors, D (6n, k).
 """
 
 from __future__ import annotations
@@ -24,18 +27,19 @@ from ..solvers import min_singular_triplet_k, sensitivity_k
 
 __all__ = ["local_k", "sigma_gradients_k", "culled3_k", "ik_model_k", "minimize_ik_model_k"]
 
+
 _FD_STEP = 1e-7  # tangent step of the forward differences of J in (G1)
 
 
 @njit
-def local_k(kif, kff, aif, aff, ndf, L, kib, kfb, aib, afb, ndb, pos, quat, a, nb_zero, G, Jf, has_f, Jb, has_b):
-    """(L) at ``(pos, quat)`` with motors ``a``: ``(Jf, Jb, ds/da, (σ_F, u_F, w_F), (σ_B, u_B,
-    w_B))`` with σ_min's singular vectors (empty where J has fewer rows than columns, σ = 0);
-    the Jacobians given (``has_f``, ``has_b``) are used as they are."""
-    if not has_f:
-        Jf = constraints_k(kif, kff, aif, aff, ndf, L, pos, quat, a, True)[1]
-    if not has_b:
-        Jb = constraints_k(kib, kfb, aib, afb, ndb, L, pos, quat, nb_zero, True)[1]
+def local_k(fk, bk, pose, a, G, Jf, Jb):
+    """(LQ) at ``pose`` with motors ``a``: ``(Jf, Jb, ds/da, (σ_F, u_F, w_F), (σ_B, u_B, w_B))`` with
+    σ_min's singular vectors (empty where J has fewer rows than columns, σ = 0); a Jacobian given
+    (one with rows) is used as it is."""
+    if Jf.shape[0] == 0:
+        Jf = constraints_k(fk, pose, a, True)[1]
+    if Jb.shape[0] == 0:
+        Jb = constraints_k(bk, pose, np.zeros(bk[6]), True)[1]
     return Jf, Jb, sensitivity_k(Jf, G), _triplet(Jf), _triplet(Jb)
 
 
@@ -47,13 +51,15 @@ def _triplet(J):
 
 
 @njit
-def sigma_gradients_k(kif, kff, aif, aff, ndf, L, kib, kfb, aib, afb, ndb, pos, quat, D, Jf, uf, wf, Jb, ub, wb,
-                      nf_zero, nb_zero):
-    """(G1) of σ_F and σ_B along each column of D ``(6n, k)``, given their singular vectors:
+def sigma_gradients_k(fk, bk, pose, D, f, b):
+    """(G1) of σ_F and σ_B along each column of D ``(6n, k)``, given their ``singular`` tuples ``f``, ``b``:
     ``(∂σ_F/∂t, ∂σ_B/∂t)`` (a zero derivative where the vectors are empty)."""
     k = D.shape[1]
     gf, gb = np.zeros(k), np.zeros(k)
+    Jf, uf, wf = f
+    Jb, ub, wb = b
     okf, okb = uf.shape[0] > 0, ub.shape[0] > 0
+    nf_zero, nb_zero, L = np.zeros(fk[6]), np.zeros(bk[6]), fk[5]
     for i in range(k):
         d = np.ascontiguousarray(D[:, i])
         nd = 0.0
@@ -62,12 +68,12 @@ def sigma_gradients_k(kif, kff, aif, aff, ndf, L, kib, kfb, aib, afb, ndb, pos, 
         if nd == 0.0:
             continue
         h = _FD_STEP / nd
-        sp, sq = retract_k(pos, quat, h * d, L)
+        moved = retract_k(pose, h * d, L)
         if okf:
-            Jp = constraints_k(kif, kff, aif, aff, ndf, L, sp, sq, nf_zero, True)[1]
+            Jp = constraints_k(fk, moved, nf_zero, True)[1]
             gf[i] = np.dot(uf, (Jp - Jf) @ wf) / h
         if okb:
-            Jp = constraints_k(kib, kfb, aib, afb, ndb, L, sp, sq, nb_zero, True)[1]
+            Jp = constraints_k(bk, moved, nb_zero, True)[1]
             gb[i] = np.dot(ub, (Jp - Jb) @ wb) / h
     return gf, gb
 
@@ -91,8 +97,10 @@ def culled3_k(x, am, ap):
 
 
 @njit
-def ik_model_k(d, C, Jr, JtJ, full, sf, sb, cf, gb, am, ap):
-    """m(δ) of eq. 4' with its gradient and Hessian (value ∞ where a modelled σ reaches 0)."""
+def ik_model_k(d, model, JtJ):
+    """m(δ) of eq. 4' for the ``model`` (J_rᵀJ_r given) with its gradient and Hessian (value ∞ where a
+    modelled σ reaches 0)."""
+    C, Jr, full, sf, sb, cf, gb, am, ap = model
     r = C + Jr @ d
     g = np.ascontiguousarray(Jr.T) @ r
     if not full:
@@ -114,12 +122,13 @@ def ik_model_k(d, C, Jr, JtJ, full, sf, sb, cf, gb, am, ap):
 
 
 @njit
-def minimize_ik_model_k(C, Jr, full, sf, sb, cf, gb, am, ap, lo, hi, max_iter):
-    """`solvers.minimize_model` on the model of `ik_model_k` over [lo, hi] ∋ 0: ``(δ, m(0) − m(δ))``."""
+def minimize_ik_model_k(model, lo, hi, max_iter):
+    """(TR1), projected Newton with backtracking, on the ``model`` over [lo, hi] ∋ 0: ``(δ, m(0) − m(δ))``."""
     n = lo.size
+    Jr = model[1]
     JtJ = np.ascontiguousarray(Jr.T) @ Jr
     x = np.zeros(n)
-    f0, g, H, _ = ik_model_k(x, C, Jr, JtJ, full, sf, sb, cf, gb, am, ap)
+    f0, g, H, _ = ik_model_k(x, model, JtJ)
     f = f0
     for _ in range(max_iter):
         free = np.empty(n, dtype=np.bool_)
@@ -156,7 +165,7 @@ def minimize_ik_model_k(C, Jr, full, sf, sb, cf, gb, am, ap, lo, hi, max_iter):
         accepted = False
         for _ in range(40):
             xn = np.minimum(np.maximum(x + t * p, lo), hi)
-            fn, gn, Hn, ok = ik_model_k(xn, C, Jr, JtJ, full, sf, sb, cf, gb, am, ap)
+            fn, gn, Hn, ok = ik_model_k(xn, model, JtJ)
             if ok and fn <= f + 1e-4 * np.dot(g, xn - x) and fn < math.inf:
                 accepted = True
                 break

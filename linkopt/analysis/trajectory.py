@@ -19,7 +19,7 @@ The path is refused at the first row that
 * (end-effector rows) lies beyond a fold of the FK (``failure == "fold"``): the backward
   continuation goes through a forward singularity without seeing it, to the mirror assembly,
   where the motors would not take the mechanism; det(da/db) changes sign between the rows
-  (`kinematics.fold_sign`, K3).
+  (`kinematics.fold_sign`, FS1).
 
 Values are SI (rad, m) in model order; reading and writing files is the io layer's business.
 """
