@@ -97,3 +97,19 @@ def test_bench_json_reports_the_anchors_beside_the_warm_fk():
         assert gn["status"] == "ok" and gn["residual"] <= GN_TOL and gn["agreement"] < 1e-8
         assert gn["iterations"] >= 1 and gn["seconds"] > 0
         assert gn["linkopt_over"] == pytest.approx(row["warm_fk"] / gn["seconds"])
+
+
+def test_bench_linalg_shows_the_sparse_and_inverse_iteration_kernels_beside_the_current_ones():
+    """Issue 25, item 5: JᵀJ from the nonzeros (SP1) and eq. 2 + σ_min from one Cholesky factor with inverse
+    iteration (SP2), timed beside the kernels in use, and as accurate (against the SVD, against eq. 2 in use)."""
+    r = runner.invoke(app, ["bench", "--only", "linalg", "--repeat", "3", "--json"])
+    assert r.exit_code == 0, r.output
+    rows = json.loads(r.stdout)["linalg"]
+    assert [row["mechanism"] for row in rows] == ["five-bar", "neck-3dof", "stewart-gough"]
+    for row in rows:
+        assert 0 < row["fill"] < 0.2 and row["gram_error"] < 1e-14
+        assert row["sigma_error_new"] is not None and row["sigma_error_new"] < 1e-12 and row["sigma_error_now"] < 1e-12
+        assert row["dsdv_error"] < 1e-10
+        assert all(row[k] > 0 for k in ("gram_dense", "gram_sparse", "sens_sigma_now", "sens_sigma_new"))
+    text = runner.invoke(app, ["bench", "--only", "linalg", "--repeat", "3"])
+    assert text.exit_code == 0 and "JᵀJ sparse (SP1)" in text.output and "inverse iteration (SP2)" in text.output

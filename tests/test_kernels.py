@@ -167,6 +167,42 @@ def test_lapack_kernels_equal_numpy_and_flag_failures():
     assert not ok and np.all(x == 0)
 
 
+@pytest.mark.parametrize("path", FILES, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_sparse_gram_and_inverse_iteration_against_the_svd(path):
+    """(SP1) JᵀJ from the nonzeros equals the dense product; (SP2) from the singular vector of a pose one step
+    away gives σ_min of the SVD and eq. 2 in use, on every shipped mechanism's FK Jacobian at random poses."""
+    from linkopt.solvers import gram_sparse_k, sensitivity_k, sensitivity_sigma_k
+
+    mech = load_mechanism(path)
+    lay = layout(mech, "fk")
+    rng = np.random.default_rng(11)
+    G = np.ascontiguousarray(lay.G)
+    for _ in range(3):
+        s = _random_state(rng, mech.n_bodies)
+        a = rng.uniform(-0.3, 0.3, mech.n_motors)
+        J = evaluate(lay, s, a)[1]
+        assert np.abs(gram_sparse_k(J) - J.T @ J).max() <= 1e-14 * np.abs(J.T @ J).max()
+        if J.shape[0] < J.shape[1]:
+            continue
+        sv = np.linalg.svd(J, compute_uv=False)
+        if sv[-1] < 1e-6 * sv[0]:
+            continue
+        J0 = evaluate(lay, retract(mech, s, 1e-3 * rng.normal(size=6 * mech.n_bodies)), a)[1]
+        v0 = min_singular_triplet_k(J0)[2]
+        dsdv, sig, u, v, iters, ok = sensitivity_sigma_k(J, G, v0, 60, 1e-13)
+        assert ok, (iters, sv[-2:])
+        assert sig == pytest.approx(sv[-1], rel=1e-11) and np.allclose(J @ v, sig * u, atol=1e-12 * sv[0])
+        ref = sensitivity_k(J, G)  # both solve the normal equations: they agree to their conditioning, ε κ²
+        assert np.abs(dsdv - ref).max() <= 100 * np.finfo(float).eps * (sv[0] / sv[-1]) ** 2 * np.abs(ref).max()
+
+
+def test_inverse_iteration_refuses_a_singular_jacobian():
+    from linkopt.solvers import sensitivity_sigma_k
+
+    J = np.eye(4)[:, [0, 1, 2, 2]]  # two equal columns: JᵀJ singular, no Cholesky factor
+    assert not sensitivity_sigma_k(J, np.ones((4, 1)), np.ones(4), 10, 1e-13)[5]
+
+
 def _numpy_ik_model(C, Jr, full, sf, sb, cf, gb, am, ap):
     """m(δ) of eq. 4' written out in numpy (the culled metric f_c of eq. 7 by its definition)."""
 

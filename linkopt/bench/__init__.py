@@ -16,6 +16,8 @@ from .kinematics import (
     anchors_benchmark,
     interleaved_medians,
     kinematics_benchmark,
+    linalg_benchmark,
+    LINALG_CASES,
     plot_benchmark,
     sampling_benchmark,
     shipped,
@@ -26,6 +28,8 @@ from .paper import PAPER_TABLE_I, example_config, optimization_benchmark, table_
 __all__ = [
     "kinematics_benchmark",
     "sampling_benchmark",
+    "linalg_benchmark",
+    "LINALG_CASES",
     "plot_benchmark",
     "anchors_benchmark",
     "optimization_benchmark",

@@ -9,6 +9,8 @@ times the solve's iterations) and their ratio, a cold FK path from rest to a far
 motor value, one f_sing evaluation, one ds/da.
 Sampling: one `evaluate_design` per shipped example and one `dense_check`.
 Maps: the f_sing rasters of `linkopt.viz` per number of workers.
+Linear algebra (per mechanism, the FK Jacobian at an assembled pose): JᵀJ dense against (SP1), eq. 2
+and σ_min by the kernels in use against (SP2) (`linkopt.solvers` ``_kernels``), with their errors.
 """
 
 from __future__ import annotations
@@ -24,11 +26,15 @@ from ..analysis import dense_check, design_thresholds, evaluate_design, f_sing
 from ..io import examples_dir, load_mechanism, resolve_config
 from ..kinematics import ds_da, end_effector_values, evaluate, layout, solve_forward, solve_forward_path
 from ..model import Mechanism
+from ..solvers import gram_sparse_k, min_singular_triplet_k, sensitivity_k, sensitivity_sigma_k
 from ..maps import compute_rasters, ee_spec, motor_spec
 from .anchors import closed_form_anchor, mujoco_anchor
 
 __all__ = ["time_median", "interleaved_medians", "anchors_benchmark", "kinematics_benchmark", "BENCH_CASES", "shipped",
-           "plot_benchmark", "sampling_benchmark"]
+           "plot_benchmark", "sampling_benchmark", "linalg_benchmark", "LINALG_CASES"]
+
+#: the shipped examples of the linear-algebra benchmark (small to large)
+LINALG_CASES = ("five_bar.yaml", "neck_3dof.yaml", "optimized/stewart.yaml")
 
 #: shipped example → far motor values (file units) for the cold path
 BENCH_CASES = {
@@ -183,3 +189,35 @@ def sampling_benchmark(repeat: int = 3, dense_n: int = 50, per_dimension: int = 
         "over_alpha_minus": int(d.over_alpha), "two_way_failures": int(d.two_way_failures),
     }
     return out
+
+
+def linalg_benchmark(mech: Mechanism, repeat: int = 200) -> dict:
+    """Medians (s) of the FK Jacobian's linear algebra at an assembled pose, the kernels in use beside the
+    alternatives of issue 25: JᵀJ dense (BLAS) against sparse (SP1); eq. 2 and σ_min by (SV3) and LU
+    (what `linkopt.analysis` computes at every sample point) against one Cholesky factorization and inverse
+    iteration from the singular vector of a pose one step (1° a motor) before (SP2); with their errors
+    against the SVD and eq. 2 in use."""
+    scale = 1.0 / mech.motor_scales()
+    a0 = np.full(mech.n_motors, 5.0) * scale
+    s0 = solve_forward_path(mech, a0).x
+    a1 = a0 + 1.0 * scale
+    s1 = solve_forward(mech, a1, start=s0).x
+    lay = layout(mech, "fk")
+    J0, J = evaluate(lay, s0, a0)[1], evaluate(lay, s1, a1)[1]
+    G = np.ascontiguousarray(lay.G)
+    v_prev = min_singular_triplet_k(J0)[2]
+    dense = _call_timer(lambda: np.ascontiguousarray(J.T) @ J)
+    sparse = _call_timer(lambda: gram_sparse_k(J))
+    now = _call_timer(lambda: (sensitivity_k(J, G), min_singular_triplet_k(J)))
+    new = _call_timer(lambda: sensitivity_sigma_k(J, G, v_prev, 12, 1e-13))
+    t = interleaved_medians({"gram_dense": dense, "gram_sparse": sparse, "sens_sigma_now": now,
+                             "sens_sigma_new": new}, repeat)
+    sv = np.linalg.svd(J, compute_uv=False)[-1]
+    dsdv, sig, _, _, iters, ok = sensitivity_sigma_k(J, G, v_prev, 12, 1e-13)
+    ref = sensitivity_k(J, G)
+    return {"mechanism": mech.name, "rows": int(J.shape[0]), "cols": int(J.shape[1]),
+            "fill": float(np.count_nonzero(J) / J.size), **t,
+            "gram_error": float(np.abs(gram_sparse_k(J) - J.T @ J).max() / np.abs(J.T @ J).max()),
+            "sigma_error_now": float(abs(min_singular_triplet_k(J)[0] - sv) / sv),
+            "sigma_error_new": float(abs(sig - sv) / sv) if ok else None, "iterations": int(iters),
+            "dsdv_error": float(np.abs(dsdv - ref).max() / np.abs(ref).max())}

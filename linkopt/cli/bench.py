@@ -23,14 +23,14 @@ from .render import duration, err, out, print_json
 
 __all__ = ["bench"]
 
-_PARTS = ("kinematics", "sampling", "plot", "optimize")
+_PARTS = ("kinematics", "sampling", "plot", "optimize", "linalg")
 
 
 @app.command(epilog="Examples:\n\n- `linkopt bench --only kinematics`\n- `linkopt bench --table --examples five_bar --workers 2`")
 @_guard
 def bench(
     repeat: int = typer.Option(200, "--repeat", min=3, help="Repetitions per kinematics timing (medians are reported)."),
-    only: Optional[str] = typer.Option(None, "--only", help="Comma-separated parts: kinematics,sampling,plot,optimize (default: the first three)."),
+    only: Optional[str] = typer.Option(None, "--only", help="Comma-separated parts: kinematics,sampling,plot,optimize,linalg (default: the first three)."),
     optimize: bool = typer.Option(False, "--optimize", help="Also run the full optimization of mechanisms/five_bar.yaml (minutes)."),
     table: bool = typer.Option(False, "--table", help="Reproduce the paper's Table I: optimize every shipped example it has (hours)."),
     examples: Optional[str] = typer.Option(None, "--examples", help="With --table: only these examples, comma-separated (e.g. five_bar,neck_2dof)."),
@@ -51,7 +51,8 @@ def bench(
     parts = set(only.split(",")) if only else (set() if (table or optimize) else {"kinematics", "sampling", "plot"})
     unknown = parts - set(_PARTS)
     if unknown:
-        raise flag_error(f"unknown part {sorted(unknown)[0]!r}; expected kinematics, sampling, plot or optimize", "--only")
+        raise flag_error(f"unknown part {sorted(unknown)[0]!r}; expected kinematics, sampling, plot, optimize or linalg",
+                         "--only")
     if optimize:
         parts.add("optimize")
     result: dict = {"machine": {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(),
@@ -62,6 +63,8 @@ def bench(
         result["sampling"] = _sampling(lb, as_json)
     if "plot" in parts:
         result["plot"] = _plot(lb, workers, as_json)
+    if "linalg" in parts:
+        result["linalg"] = _linalg(lb, repeat, as_json)
     if "optimize" in parts or table:
         rows = _table(lb, examples, write, force, workers, as_json) if table else _five_bar(lb, workers, as_json)
         result["optimization"] = rows
@@ -96,6 +99,29 @@ def _kinematics(lb, repeat: int, as_json: bool) -> list[dict]:
             cells = [f"{r['rows']}×{r['cols']}" if key is None else f(r[key]) for r in rows]
             t.add_row(label, *cells)
         _anchor_rows(t, rows)
+        out.print(t)
+    return rows
+
+
+def _linalg(lb, repeat: int, as_json: bool) -> list[dict]:
+    rows = [lb.linalg_benchmark(load_mechanism(lb.shipped(f)), repeat=repeat) for f in lb.LINALG_CASES]
+    if not as_json:
+        t = Table(title=f"the FK Jacobian's linear algebra (medians of {repeat} interleaved rounds, µs): in use and the "
+                        "alternatives", header_style="bold")
+        t.add_column("")
+        for r in rows:
+            t.add_column(r["mechanism"], justify="right")
+        e = lambda x: "–" if x is None else f"{x:.1e}"  # noqa: E731
+        for label, key, f in [("rows × cols (filled)", None, None), ("JᵀJ dense (BLAS)", "gram_dense", _us),
+                              ("JᵀJ sparse (SP1)", "gram_sparse", _us), ("  its error (relative)", "gram_error", e),
+                              ("ds/dv + σ_min: LU and (SV3), in use", "sens_sigma_now", _us),
+                              ("ds/dv + σ_min: one Cholesky, inverse iteration (SP2)", "sens_sigma_new", _us),
+                              ("  its iterations from the previous pose's vector", "iterations", str),
+                              ("  σ_min error against the SVD: in use", "sigma_error_now", e),
+                              ("  σ_min error against the SVD: (SP2)", "sigma_error_new", e),
+                              ("  ds/dv against eq. 2 in use (relative)", "dsdv_error", e)]:
+            t.add_row(label, *[f"{r['rows']}×{r['cols']} ({100 * r['fill']:.0f} %)" if key is None else f(r[key])
+                               for r in rows])
         out.print(t)
     return rows
 

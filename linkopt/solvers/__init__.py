@@ -28,6 +28,8 @@ _SEAM = {
     "solve_k": "_kernels",
     "solve_spd_k": "_kernels",
     "eigh_k": "_kernels",
+    "gram_sparse_k": "_kernels",
+    "sensitivity_sigma_k": "_kernels",
 }
 
 __all__ = list(_SEAM)

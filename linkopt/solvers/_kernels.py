@@ -5,6 +5,12 @@ r"""Compiled dense linear algebra of the hot path (numba; called from other kern
     x = A⁻¹ b (LU, dgesv), with a flag instead of an exception where A is singular
     (λ_min, v) of a symmetric A: LAPACK dsyevx for the first eigenpair only             (SV2)
     (σ_min, u, v) of J from (SV2) on JᵀJ, u = J v / σ; the SVD where σ² < 10⁻¹⁰ tr(JᵀJ)   (SV3)
+    JᵀJ = Σ_r J_rᵀ J_r over each row's nonzero entries                                       (SP1)
+    L Lᵀ = JᵀJ once: ds/dv = −(L Lᵀ)⁻¹ Jᵀ G and σ_min by inverse iteration v ← (L Lᵀ)⁻¹ v / ‖·‖  (SP2)
+
+(SP1) and (SP2) are the cheaper alternatives of issue 25, timed beside the kernels in use by
+``linkopt bench --only linalg`` (`linkopt.bench.linalg_benchmark`); the hot path keeps (SV3) and
+eq. 2's LU, whose results the tests pin bit for bit.
 
 (SV3) costs half an SVD (18 µs against 35 µs at 27 × 24, 50 against 75 at 42 × 42, measured
 in a compiled loop).
@@ -28,7 +34,8 @@ from numba.extending import get_cython_function_address
 from ..jit import njit
 
 __all__ = ["sigma_min_k", "solve_k", "solve_matrix_k", "solve_spd_k", "lstsq_k", "svd_k", "eigh_k", "sensitivity_k",
-           "min_eigenpair_k", "min_singular_triplet_k", "prime"]
+           "min_eigenpair_k", "min_singular_triplet_k", "prime", "gram_sparse_k", "cholesky_k", "cholesky_solve_k",
+           "sensitivity_sigma_k"]
 
 # LAPACK from scipy, called by symbol name so that the kernels stay cacheable
 _P = types.CPointer
@@ -191,33 +198,10 @@ def eigh_k(A):
 def solve_spd_k(A, b):
     """``(A⁻¹ b, True)`` for a symmetric positive definite A by Cholesky (A = L Lᵀ, lower triangle
     read), or ``(zeros, False)`` where a pivot is not positive (A not numerically SPD)."""
-    n = A.shape[0]
-    L = np.zeros((n, n))
-    for j in range(n):
-        d = A[j, j]
-        for k in range(j):
-            d -= L[j, k] * L[j, k]
-        if not d > 0.0:
-            return np.zeros_like(b), False
-        L[j, j] = math.sqrt(d)
-        for i in range(j + 1, n):
-            t = A[i, j]
-            for k in range(j):
-                t -= L[i, k] * L[j, k]
-            L[i, j] = t / L[j, j]
-    y = np.empty(n)
-    for i in range(n):
-        t = b[i]
-        for k in range(i):
-            t -= L[i, k] * y[k]
-        y[i] = t / L[i, i]
-    x = np.empty(n)
-    for i in range(n - 1, -1, -1):
-        t = y[i]
-        for k in range(i + 1, n):
-            t -= L[k, i] * x[k]
-        x[i] = t / L[i, i]
-    return x, True
+    L, ok = cholesky_k(A)
+    if not ok:
+        return np.zeros_like(b), False
+    return cholesky_solve_k(L, b), True
 
 
 @njit
@@ -286,6 +270,118 @@ def min_singular_triplet_k(J):
     U, S, Vt, ok = svd_k(J)
     k = S.shape[0] - 1
     return S[k], np.ascontiguousarray(U[:, k]), np.ascontiguousarray(Vt[k])
+
+
+@njit
+def gram_sparse_k(J):
+    """JᵀJ from J's nonzero entries only (SP1): per row, the products of its nonzeros, the upper triangle
+    summed row by row and mirrored. The Jacobians of (B1) have at most 12 nonzeros per base row (two
+    bodies), 8–13 % of a row; the dense product multiplies every zero too."""
+    m, n = J.shape
+    A = np.zeros((n, n))
+    idx = np.empty(n, dtype=np.int64)
+    for r in range(m):
+        k = 0
+        for c in range(n):
+            if J[r, c] != 0.0:
+                idx[k] = c
+                k += 1
+        for a in range(k):
+            i = idx[a]
+            x = J[r, i]
+            for b in range(a, k):
+                A[i, idx[b]] += x * J[r, idx[b]]
+    for i in range(n):
+        for j in range(i + 1, n):
+            A[j, i] = A[i, j]
+    return A
+
+
+@njit
+def cholesky_k(A):
+    """``(L, ok)``: A = L Lᵀ (lower triangle of A read); ok False where a pivot is not positive."""
+    n = A.shape[0]
+    L = np.zeros((n, n))
+    for j in range(n):
+        d = A[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        if not d > 0.0:
+            return L, False
+        L[j, j] = math.sqrt(d)
+        for i in range(j + 1, n):
+            t = A[i, j]
+            for k in range(j):
+                t -= L[i, k] * L[j, k]
+            L[i, j] = t / L[j, j]
+    return L, True
+
+
+@njit
+def cholesky_solve_k(L, b):
+    """(L Lᵀ)⁻¹ b for a vector b, by the two triangular solves."""
+    n = L.shape[0]
+    y = np.empty(n)
+    for i in range(n):
+        t = b[i]
+        for k in range(i):
+            t -= L[i, k] * y[k]
+        y[i] = t / L[i, i]
+    x = np.empty(n)
+    for i in range(n - 1, -1, -1):
+        t = y[i]
+        for k in range(i + 1, n):
+            t -= L[k, i] * x[k]
+        x[i] = t / L[i, i]
+    return x
+
+
+@njit
+def sensitivity_sigma_k(J, G, v0, max_iter, rtol):
+    """Eq. 2 and σ_min by (SP2): JᵀJ by (SP1), L Lᵀ = JᵀJ, ds/dv = −(L Lᵀ)⁻¹ Jᵀ G; then inverse iteration
+    v ← (JᵀJ − μI)⁻¹ v / ‖·‖ from ``v0`` (the previous pose's singular vector), σ_k = ‖J v_k‖, shifted by
+    μ = c ρ, ρ = ‖J v0‖²/‖v0‖² ≥ σ_min² (c = 0.99, 0.9, 0.7 or 0.5, the first that factors, else 0: the
+    factor above): a Cholesky factor of JᵀJ − μI exists only if every eigenvalue exceeds μ, so the
+    iteration converges to the smallest one,
+    by q = (σ_min² − μ)/(σ_2² − μ) an iteration in v. σ_k² falls geometrically: stopped once the rest of
+    the series, Δ_k q/(1 − q) with Δ_k = σ_{k−1}² − σ_k², q = Δ_k/Δ_{k−1}, is at most rtol·σ_k² (or Δ_k ≤ 0).
+    Returns ``(ds/dv, σ, u, v, iterations, converged)``; not converged the caller falls back to (SV3)."""
+    m, n = J.shape
+    k = G.shape[1]
+    A = gram_sparse_k(J)
+    L, ok = cholesky_k(A)
+    dsdv = np.zeros((n, k))
+    if not ok:
+        return dsdv, 0.0, np.zeros(m), v0.copy(), 0, False
+    JtG = np.ascontiguousarray(J.T) @ G
+    for c in range(k):
+        x = cholesky_solve_k(L, np.ascontiguousarray(JtG[:, c]))
+        for i in range(n):
+            dsdv[i, c] = -x[i]
+    v = v0 / math.sqrt(np.dot(v0, v0))
+    Jv = J @ v
+    lam = np.dot(Jv, Jv)
+    for c in (0.99, 0.9, 0.7, 0.5):
+        S = A.copy()
+        for i in range(n):
+            S[i, i] -= c * lam
+        Ls, oks = cholesky_k(S)
+        if oks:
+            L = Ls
+            break
+    step = -1.0
+    for it in range(1, max_iter + 1):
+        w = cholesky_solve_k(L, v)
+        v = w / math.sqrt(np.dot(w, w))
+        Jv = J @ v
+        new = np.dot(Jv, Jv)
+        d = lam - new
+        lam = new
+        if d <= 0.0 or (step > 0.0 and d < step and d * (d / step) / (1.0 - d / step) <= rtol * lam):
+            sig = math.sqrt(lam)
+            return dsdv, sig, Jv / sig, v, it, True
+        step = d
+    return dsdv, 0.0, np.zeros(m), v, max_iter, False
 
 
 @njit
