@@ -7,7 +7,7 @@ exceptions (see `linkopt.solvers.SolveResult`).
 
 from __future__ import annotations
 
-__all__ = ["MechanismError", "ParameterError"]
+__all__ = ["MechanismError", "ParameterError", "is_interrupt"]
 
 
 class MechanismError(ValueError):
@@ -37,3 +37,17 @@ class ParameterError(MechanismError):
     def __init__(self, parameter: str, message: str):
         self.parameter = parameter
         super().__init__(message, path=parameter)
+
+
+def is_interrupt(exc: BaseException) -> bool:
+    """A Ctrl-C, also where it landed inside a compiled call: CPython then reports
+    ``SystemError: … returned a result with an exception set`` with the KeyboardInterrupt as its
+    cause (the kernel cannot raise it itself), and callers must treat that as the Ctrl-C it is.
+    (Here, not in `linkopt.jit`, so that the CLI can tell without importing the compiler.)"""
+    while exc is not None:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        if not isinstance(exc, SystemError):
+            return False
+        exc = exc.__cause__ or exc.__context__
+    return False

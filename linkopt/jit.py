@@ -18,6 +18,8 @@ import os
 import sys
 from pathlib import Path
 
+from .errors import is_interrupt  # here too: where linkopt's callers of compiled code look it up
+
 __all__ = ["njit", "cache_dir", "kernels_ready", "mark_kernels_ready", "kernels_stamp", "KERNEL_MODULES",
            "is_interrupt"]
 
@@ -99,16 +101,3 @@ def mark_kernels_ready() -> None:
             stamp.write_text("compiled\n")
         except OSError:
             pass
-
-
-def is_interrupt(exc: BaseException) -> bool:
-    """A Ctrl-C, also where it landed inside a compiled call: CPython then reports
-    ``SystemError: … returned a result with an exception set`` with the KeyboardInterrupt as its
-    cause (the kernel cannot raise it itself), and callers must treat that as the Ctrl-C it is."""
-    while exc is not None:
-        if isinstance(exc, KeyboardInterrupt):
-            return True
-        if not isinstance(exc, SystemError):
-            return False
-        exc = exc.__cause__ or exc.__context__
-    return False

@@ -5,30 +5,55 @@ that bound a request (budget); the compile warm-up (warmup).
 
 Singularity kinds are the systems' names, "fk" (forward) and "bk" (backward) (`linkopt.model.kinds`).
 The seam below is what the layers above use; a term's author reads `objective` (and `terms`) directly.
+It loads lazily (PEP 562): the terms (and what they need) at once, the rest when first used (the
+certificate, the dense sweep, the budget, trajectories, the warm-up).
 """
 
-from . import terms as _terms  # noqa: F401  (registers the paper's two terms)
-from .box import BoxProposal, propose_box
-from .budget import RunEstimate, estimate, run_estimate
-from .design import DesignEvaluation, design_thresholds, evaluate_design, partial_gradient
-from .grid import snake_order, target_grid
-from .objective import TERMS, CheckContext, EvaluationContext, Term, active_terms, check_term_settings, register_term
-from .reach import judge_backward
-from .robustness import (
-    Certificate,
-    CopyJudge,
-    certify,
-    describe_certificate,
-    locked_tolerance,
-    perturbed_copy,
-    trials_to_show,
-)
-from .singularity import f_sing, sigma_min_bk, sigma_min_fk, singularity_measure
-from .sweep import DenseResult, dense_check, sweep_backward
-from .terms import backward_document
-from .thresholds import Thresholds
-from .trajectory import TraceResult, trace_path
-from .warmup import warm_up
+import importlib as _importlib
+
+from . import terms as _terms  # noqa: F401  (registers the paper's two terms, whatever is used first)
+
+#: the seam, loaded on first use (PEP 562): name -> its module
+_SEAM = {
+    "DesignEvaluation": "design",
+    "evaluate_design": "design",
+    "partial_gradient": "design",
+    "design_thresholds": "design",
+    "Thresholds": "thresholds",
+    "target_grid": "grid",
+    "snake_order": "grid",
+    "TERMS": "objective",
+    "Term": "objective",
+    "EvaluationContext": "objective",
+    "CheckContext": "objective",
+    "register_term": "objective",
+    "active_terms": "objective",
+    "check_term_settings": "objective",
+    "dense_check": "sweep",
+    "DenseResult": "sweep",
+    "sweep_backward": "sweep",
+    "Certificate": "robustness",
+    "CopyJudge": "robustness",
+    "certify": "robustness",
+    "perturbed_copy": "robustness",
+    "describe_certificate": "robustness",
+    "trials_to_show": "robustness",
+    "estimate": "budget",
+    "RunEstimate": "budget",
+    "run_estimate": "budget",
+    "BoxProposal": "box",
+    "propose_box": "box",
+    "judge_backward": "reach",
+    "backward_document": "terms",
+    "locked_tolerance": "robustness",
+    "TraceResult": "trajectory",
+    "trace_path": "trajectory",
+    "warm_up": "warmup",
+    "f_sing": "singularity",
+    "singularity_measure": "singularity",
+    "sigma_min_fk": "singularity",
+    "sigma_min_bk": "singularity",
+}
 
 __all__ = [
     "DesignEvaluation",
@@ -70,3 +95,15 @@ __all__ = [
     "sigma_min_fk",
     "sigma_min_bk",
 ]
+
+
+def __getattr__(name: str):
+    if name in _SEAM:
+        value = getattr(_importlib.import_module(f".{_SEAM[name]}", __name__), name)
+        globals()[name] = value  # later lookups skip this hook
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted([*globals(), *_SEAM])

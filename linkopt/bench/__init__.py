@@ -1,5 +1,5 @@
 """`linkopt bench`: kinematics (with their anchors: a closed-form five-bar, MuJoCo's Gauss–Newton), sampling and
-map benchmarks, and the paper's Table I."""
+map benchmarks, the paper's Table I, and start-up (whole processes against a bare Python import)."""
 
 from .anchors import (
     GN_TOL,
@@ -22,6 +22,7 @@ from .kinematics import (
     time_median,
 )
 from .paper import PAPER_TABLE_I, example_config, optimization_benchmark, table_one
+from .startup import startup_benchmark
 
 __all__ = [
     "kinematics_benchmark",
@@ -30,6 +31,7 @@ __all__ = [
     "anchors_benchmark",
     "optimization_benchmark",
     "table_one",
+    "startup_benchmark",
     "PAPER_TABLE_I",
     "BENCH_CASES",
     "shipped",

@@ -3,30 +3,68 @@
 The only layer that prints or exits. Exit status (spec): 0 done / passes,
 1 the design fails or a solve could not be completed, 2 bad input or usage,
 130 interrupted.
+
+Start-up (issue 25): a command module imports typer, rich and the standard library at its top, and the
+layers below (numpy, the kernels, yaml …) inside its command, when it runs. The command modules load
+when the commands are first asked for (`_LazyCommands`); the console script (`main`) loads only the one
+named on its command line, so ``linkopt solve`` does not import the optimizer's or the maps' modules.
 """
 
 from __future__ import annotations
 
+import atexit
 import functools
+import importlib
+import os
 import signal
 import sys
 import threading
 from contextlib import contextmanager, suppress
 
-import numpy as np
 import typer
 
 from ..version import __version__
-from ..errors import MechanismError, ParameterError
-from ..jit import is_interrupt
-from ..io import parse_assignments
-from .compiled import ensure_compiled
+from ..errors import MechanismError, ParameterError, is_interrupt
 from .render import err, print_error
 
 __all__ = ["app", "main", "EXIT_FAIL", "EXIT_USAGE", "EXIT_INTERRUPT", "flag_error", "parsed", "assigned",
            "StopSignals", "ignore_stops"]
 
-app = typer.Typer(
+#: command name -> the module that defines it, in the order of ``linkopt --help``
+COMMANDS = {"solve": "solve", "optimize": "optimize", "check": "check", "plot": "plot", "bench": "bench",
+            "trace": "trace", "export": "export", "import": "import_", "info": "info", "new": "new",
+            "examples": "examples", "docs": "docs"}
+
+
+class _LazyCommands(typer.Typer):
+    """A typer app whose command modules are imported when its commands are first read (building the click
+    group, `typer.main.get_command`), each registering itself there, in the order of `COMMANDS`. `load`
+    imports only some (the console script: the one it runs)."""
+
+    def __init__(self, *args, **kwargs):
+        self._loaded = False  # before typer's __init__ assigns registered_commands
+        super().__init__(*args, **kwargs)
+
+    @property
+    def registered_commands(self):
+        if not self._loaded:
+            self.load(COMMANDS)
+        return self._commands
+
+    @registered_commands.setter
+    def registered_commands(self, value) -> None:
+        self._commands = value
+
+    def load(self, names) -> None:
+        """Import the modules of the commands ``names`` (and no others, from here on)."""
+        self._loaded = True
+        for name in names:
+            importlib.import_module(f"{__package__}.{COMMANDS[name]}")
+        order = {f"{__package__}.{module}": i for i, module in enumerate(COMMANDS.values())}
+        self._commands.sort(key=lambda c: order.get(getattr(c.callback, "__module__", ""), len(order)))
+
+
+app = _LazyCommands(
     add_completion=True,  # --install-completion / --show-completion (bash, zsh, fish, PowerShell)
     no_args_is_help=True,
     # docstrings as Markdown: rich reflows each paragraph to the terminal's width (a hard-wrapped line
@@ -70,6 +108,8 @@ def _guard(fn=None, *, flags: dict[str, str] | None = None, compiles: bool = Tru
         def wrapper(*args, **kwargs):
             try:
                 if compiles:
+                    from .compiled import ensure_compiled  # the layers below load here, not at start-up
+
                     ensure_compiled()
                 return fn(*args, **kwargs)
             except ParameterError as e:
@@ -93,6 +133,7 @@ def _guard(fn=None, *, flags: dict[str, str] | None = None, compiles: bool = Tru
 
 def parsed(text: str, names: list, what: str, flag: str) -> dict:
     """``NAME=V,...`` given with ``flag`` (`linkopt.io.parse_assignments`; its errors name the flag)."""
+    from ..io import parse_assignments
     try:
         return parse_assignments(text, names, what)
     except ValueError as e:
@@ -101,6 +142,7 @@ def parsed(text: str, names: list, what: str, flag: str) -> dict:
 
 def assigned(text: str, names: list, what: str, flag: str, scale, current) -> np.ndarray:
     """SI target values: ``current`` with the ``NAME=V`` (file units) of ``text`` replacing theirs."""
+    import numpy as np
     given = parsed(text, names, what, flag)
     target = np.array(current, dtype=float)
     for i, n in enumerate(names):
@@ -184,14 +226,51 @@ def _without_flag_metavars(group) -> None:
                 p.metavar = ""
 
 
+def _named_command(argv: list[str]) -> str | None:
+    """The command ``linkopt ARGV`` runs, if one alone will do: none for the app's own help or options, an
+    unknown name (click lists the commands) or shell completion (it needs them all)."""
+    if os.environ.get("_LINKOPT_COMPLETE") or not argv or argv[0].startswith("-"):
+        return None
+    return argv[0] if argv[0] in COMMANDS else None
+
+
 def main() -> None:  # console script
     _PROCESS["cli"] = True
     try:
+        name = _named_command(sys.argv[1:])
+        if name is not None:
+            app.load([name])
         command = typer.main.get_command(app)
         _without_flag_metavars(command)
         command()
     except KeyboardInterrupt:  # a Ctrl-C outside any command (while starting or exiting): not a traceback
         ignore_stops()
-        sys.exit(EXIT_INTERRUPT)
+        _leave(EXIT_INTERRUPT)
+    except SystemExit as e:  # how click ends every command
+        ignore_stops()
+        _leave(e.code)
     finally:  # the interpreter's exit is not interrupted either: a Ctrl-C there died by the signal (-2)
         ignore_stops()
+
+
+def _leave(code) -> None:
+    """End the process with ``code`` once its output is flushed and its exit handlers have run, without the
+    interpreter's teardown of every module, which costs numba's ≈0.15–0.2 s of CPU after each command (the
+    operating system frees the memory). Where anything else may still need the interpreter (another
+    thread that is not a daemon, an exit message, an output that cannot be flushed), the ordinary exit."""
+    if code is None:
+        code = 0
+    others = [t for t in threading.enumerate() if t is not threading.current_thread() and not t.daemon]
+    if not isinstance(code, int) or others:
+        raise SystemExit(code)
+    try:
+        for stream in (sys.stdout, sys.stderr):
+            if stream is not None:
+                stream.flush()
+    except (OSError, ValueError):  # a closed pipe: Python's own exit reports it
+        raise SystemExit(code) from None
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):  # what the exit handlers printed
+        with suppress(OSError, ValueError, AttributeError):
+            stream.flush()
+    os._exit(code)

@@ -15,22 +15,20 @@ import typer
 from rich.table import Table
 
 from ..errors import MechanismError
-from ..io import dump_mechanism, examples_dir, load_mechanism, resolve_config
-from ..optimize import write_optimized
 from .app import _guard, app, flag_error
 from .outputs import check_folder, write_output
 from .render import duration, err, out, print_json
 
 __all__ = ["bench"]
 
-_PARTS = ("kinematics", "sampling", "plot", "optimize")
+_PARTS = ("kinematics", "sampling", "plot", "optimize", "startup")
 
 
 @app.command(epilog="Examples:\n\n- `linkopt bench --only kinematics`\n- `linkopt bench --table --examples five_bar --workers 2`")
 @_guard
 def bench(
     repeat: int = typer.Option(200, "--repeat", min=3, help="Repetitions per kinematics timing (medians are reported)."),
-    only: Optional[str] = typer.Option(None, "--only", help="Comma-separated parts: kinematics,sampling,plot,optimize (default: the first three)."),
+    only: Optional[str] = typer.Option(None, "--only", help="Comma-separated parts: kinematics,sampling,plot,optimize,startup (default: the first three)."),
     optimize: bool = typer.Option(False, "--optimize", help="Also run the full optimization of mechanisms/five_bar.yaml (minutes)."),
     table: bool = typer.Option(False, "--table", help="Reproduce the paper's Table I: optimize every shipped example it has (hours)."),
     examples: Optional[str] = typer.Option(None, "--examples", help="With --table: only these examples, comma-separated (e.g. five_bar,neck_2dof)."),
@@ -51,7 +49,8 @@ def bench(
     parts = set(only.split(",")) if only else (set() if (table or optimize) else {"kinematics", "sampling", "plot"})
     unknown = parts - set(_PARTS)
     if unknown:
-        raise flag_error(f"unknown part {sorted(unknown)[0]!r}; expected kinematics, sampling, plot or optimize", "--only")
+        raise flag_error(f"unknown part {sorted(unknown)[0]!r}; expected kinematics, sampling, plot, optimize or "
+                         "startup", "--only")
     if optimize:
         parts.add("optimize")
     result: dict = {"machine": {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(),
@@ -62,6 +61,8 @@ def bench(
         result["sampling"] = _sampling(lb, as_json)
     if "plot" in parts:
         result["plot"] = _plot(lb, workers, as_json)
+    if "startup" in parts:
+        result["startup"] = _startup(lb, as_json)
     if "optimize" in parts or table:
         rows = _table(lb, examples, write, force, workers, as_json) if table else _five_bar(lb, workers, as_json)
         result["optimization"] = rows
@@ -79,6 +80,7 @@ def _us(x: float) -> str:
 
 
 def _kinematics(lb, repeat: int, as_json: bool) -> list[dict]:
+    from ..io import load_mechanism
     rows = [lb.kinematics_benchmark(load_mechanism(lb.shipped(f)), far, repeat=repeat) for f, far in lb.BENCH_CASES.items()]
     if not as_json:
         t = Table(title=f"kinematics (medians of {repeat} runs, µs; the anchors in interleaved rounds with the warm FK)",
@@ -138,6 +140,20 @@ def _plot(lb, workers: int | None, as_json: bool) -> dict:
     return pb
 
 
+def _startup(lb, as_json: bool) -> dict:
+    sb = lb.startup_benchmark(lb.shipped("five_bar.yaml"))
+    if not as_json:
+        t = Table(title=f"start-up: whole processes, medians of {sb['rounds']} interleaved rounds, against "
+                        f"{sb['reference']}", header_style="bold")
+        for c in ("command", "wall (s)", "CPU (s)", "÷ bare import (wall)", "÷ (CPU)", "exit"):
+            t.add_column(c, justify="left" if c == "command" else "right")
+        for label, r in sb["commands"].items():
+            t.add_row(label, f"{r['wall']:.3f}", f"{r['cpu']:.3f}", f"{r['ratio']:.2f}", f"{r['cpu_ratio']:.2f}",
+                      str(r["exit"]))
+        out.print(t)
+    return sb
+
+
 def _progress(as_json: bool):
     def progress(info):
         if not as_json:
@@ -148,6 +164,7 @@ def _progress(as_json: bool):
 
 
 def _five_bar(lb, workers: int | None, as_json: bool) -> list[dict]:
+    from ..io import load_mechanism, resolve_config
     mech = load_mechanism(lb.shipped("five_bar.yaml"))
     rows = [lb.optimization_benchmark(mech, resolve_config(mech), workers=workers, callback=_progress(as_json))]
     rows[0]["file"], rows[0]["paper"] = "five_bar.yaml", lb.PAPER_TABLE_I["five_bar.yaml"]
@@ -155,6 +172,7 @@ def _five_bar(lb, workers: int | None, as_json: bool) -> list[dict]:
 
 
 def _table(lb, examples: str | None, write: Path | None, force: bool, workers: int | None, as_json: bool) -> list[dict]:
+    from ..io import examples_dir, load_mechanism, resolve_config
     only_set = None if not examples else {e.strip().removesuffix(".yaml") for e in examples.split(",") if e.strip()}
     if only_set:
         known = {f.removesuffix(".yaml") for f in lb.PAPER_TABLE_I}
@@ -171,6 +189,8 @@ def _table(lb, examples: str | None, write: Path | None, force: bool, workers: i
         write.mkdir(parents=True, exist_ok=True)
 
         def on_result(fname, res):
+            from ..io import dump_mechanism
+            from ..optimize import write_optimized
             target = write / fname
             write_optimized(target, res, Path("mechanisms") / fname, dump_mechanism,
                             note="\nWritten by linkopt bench --table.")

@@ -7,16 +7,11 @@ from dataclasses import replace
 from pathlib import Path
 from typing import List, Optional
 
-import numpy as np
 import typer
 from rich.markup import escape
 from rich.table import Table
 
-from ..analysis import TERMS, estimate
 from ..errors import MechanismError
-from ..io import check_document, config_error, csv_text, dense_rows, load_mechanism, resolve_config
-from ..model import Tolerance
-from ..usecases import check_design
 from .app import EXIT_FAIL, EXIT_INTERRUPT, EXIT_USAGE, _guard, app, flag_error
 from .outputs import check_output, write_output
 from .progress import task
@@ -76,6 +71,7 @@ def check(
     --quiet prints only the PASS/FAIL line of each file and errors; --verbose adds "checking FILE …" on
     stderr even when piped.
     """
+    from ..io import check_document, csv_text, dense_rows
     level = verbosity(quiet, verbose)
     robust, over = _request(tolerance, tolerance_position, trials, samples)
     if csv_out is not None:
@@ -114,6 +110,7 @@ def check(
 
 def _check_one(f: Path, mech, cfg, dense, robust: bool, workers: int, level: int, as_json: bool):
     """One file's `CheckReport` (`linkopt.usecases.check_design`), with a progress line while it works."""
+    from ..usecases import check_design
     with task(f"check {mech.name}", level=level, as_json=as_json) as bar:
         if level == VERBOSE:
             bar.line(f"checking {f} …")
@@ -138,6 +135,7 @@ def _check_csv(path: Path, files: list, dense: int | None) -> None:
 
 def _request(tolerance: bool, position: float | None, trials: int | None, samples: int | None):
     """(certify?, the configuration's overrides by flags); a negative --tolerance-position refused."""
+    import numpy as np
     if position is not None and not (position >= 0 and np.isfinite(position)):
         raise flag_error(f"expected a non-negative length (file units), got {position:g}", "--tolerance-position")
     over = {**({"robustness": {"trials": trials}} if trials else {}),
@@ -148,6 +146,7 @@ def _request(tolerance: bool, position: float | None, trials: int | None, sample
 def _load(f: Path, config, over: dict, samples, dense, no_limit: bool, robust):
     """(mechanism, resolved configuration) of one file, checked within the limits; ``robust``:
     False, or (the --tolerance-position value, the certificate's workers)."""
+    from ..io import load_mechanism, resolve_config
     mech = load_mechanism(f)
     cfg = resolve_config(mech, config, over or None)
     if robust:
@@ -159,6 +158,7 @@ def _load(f: Path, config, over: dict, samples, dense, no_limit: bool, robust):
 
 def _with_tolerance(mech, position: float | None):
     """``mech`` with the tolerance to certify: its file's, its position part replaced by ``position`` (file units)."""
+    from ..model import Tolerance
     if position is None:
         if mech.tolerance is None:
             raise MechanismError("no tolerance: block to certify; add one, e.g. tolerance: {position: 0.25, "
@@ -171,6 +171,8 @@ def _with_tolerance(mech, position: float | None):
 def _within_limits(mech, cfg, samples: int | None, dense: int | None, config: Path | None,
                    robust_workers: int = 0, trials: int | None = None) -> None:
     """Refuse (`MechanismError`) a number of targets, dense cells or copies estimated beyond the limits."""
+    from ..analysis import estimate
+    from ..io import config_error
     d, bodies = len(mech.end_effector), mech.n_bodies
     k = int(cfg.sampling.per_dimension)
     e = estimate("targets", k, d, bodies)
@@ -203,6 +205,7 @@ def _cell(text: str, mood: str | None) -> str:
 
 
 def _render_summary(results) -> None:
+    from ..analysis import TERMS
     t = Table(title="summary", header_style="bold")
     parts = [name for name in TERMS if any(name in r for _, r in results)]
     for c in ("file", "verdict", "f_design", *parts, "dense"):
@@ -216,6 +219,8 @@ def _render_summary(results) -> None:
 
 
 def _render_check(mech, rep, level: int) -> None:
+    import numpy as np
+    from ..analysis import TERMS
     if level == QUIET:
         _verdict_line(rep)
         return

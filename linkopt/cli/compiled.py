@@ -5,10 +5,7 @@ from __future__ import annotations
 
 import time
 
-from ..analysis import warm_up
 from ..errors import MechanismError
-from ..io import examples_dir, load_mechanism, resolve_config
-from ..jit import cache_dir, kernels_ready, mark_kernels_ready
 from .progress import task
 from .render import NORMAL, err
 
@@ -17,8 +14,11 @@ __all__ = ["ensure_compiled"]
 
 def ensure_compiled(level: int = NORMAL) -> None:
     """Compile and cache every kernel unless this install's are cached already (a stamp says so)."""
+    from ..jit import cache_dir, kernels_ready, mark_kernels_ready
     if kernels_ready():
         return
+    from ..analysis import warm_up  # only to compile: a command with its kernels cached loads only what it runs
+    from ..io import examples_dir, load_mechanism, resolve_config
     where = cache_dir()
     if where is None:  # numba then compiles what each command needs, every time: say so, do not compile all
         err.print("linkopt compiles its kernels as they are first used, in every command (about a minute each): no "

@@ -7,7 +7,6 @@ import sys
 import typer
 
 from ..errors import MechanismError
-from ..io import DOCUMENTS, document_path
 from .app import _guard, app
 from .render import out
 
@@ -27,6 +26,7 @@ def docs(
     On a terminal it is rendered (through a pager when it is longer than the screen); piped, the Markdown
     text is printed as it is.
     """
+    from ..io import DOCUMENTS, document_path
     where = document_path(name)
     if where is None:
         known = ", ".join(DOCUMENTS)

@@ -9,7 +9,6 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from ..io import examples_dir, list_examples
 from .app import _guard, app, flag_error
 from .outputs import check_folder, check_output, write_output
 from .render import err, out, print_json
@@ -37,6 +36,7 @@ def examples(
     NAME exists. --copy refuses (exit 2) to overwrite a file already in DIR unless --force; it
     writes nothing then.
     """
+    from ..io import examples_dir, list_examples
     found = list_examples()
     if force and copy is None:
         raise flag_error("only applies with --copy DIR (copying the examples)", "--force")

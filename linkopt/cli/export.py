@@ -9,7 +9,6 @@ import typer
 from rich.markup import escape
 
 from ..errors import MechanismError
-from ..io import EXPORT_FORMATS, export_design, load_mechanism, suffix_problem
 from .app import _guard, app, flag_error
 from .outputs import check_output, write_output
 from .render import out
@@ -42,6 +41,7 @@ def export(
     must leave out are listed in an XML comment and here (add them as constraints in your simulator).
     An existing output is refused unless --force; exit 2 for bad input.
     """
+    from ..io import EXPORT_FORMATS, export_design, load_mechanism, suffix_problem
     outputs = [(flag, path) for flag, path in (("--mjcf", mjcf), ("--urdf", urdf)) if path is not None]
     if not outputs:
         raise MechanismError("nothing to export: give --mjcf OUT.xml and/or --urdf OUT.urdf", file="command line")

@@ -8,7 +8,6 @@ from typing import List, Optional
 import typer
 from rich.markup import escape
 
-from ..io import box_sentence, find_closures_file, import_mechanism, info_report, resolve_config
 from .app import _guard, app, flag_error
 from .outputs import check_output, write_output
 from .progress import task
@@ -39,6 +38,7 @@ def import_(
     for bad input (a missing file, malformed XML, an unknown frame, a floating joint: one line, with
     file:line where known); MJCF needs MuJoCo (pip install "linkopt\\[mujoco]").
     """
+    from ..io import box_sentence, find_closures_file, import_mechanism, info_report, resolve_config
     if not ee:
         raise flag_error("name the end effector: --ee FRAME (variables chosen for you), --ee FRAME:x,y,z "
                          "or --ee BODY:roll,pitch,yaw", "--ee")

@@ -9,8 +9,6 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from ..io import info_report, load_mechanism, resolve_config
-from ..model import joint_spec
 from .app import _guard, app
 from .render import fmt, out, print_json
 
@@ -29,6 +27,7 @@ def info(
     parameters with their bounds, the degrees of freedom at rest with the motors free and locked, f_sing at
     rest, α− and the reference length (file units). Exit 0, 2 on a file that cannot be read.
     """
+    from ..io import info_report, load_mechanism, resolve_config
     mech = load_mechanism(file)
     rep = info_report(mech, resolve_config(mech, config))
     if as_json:
@@ -42,6 +41,7 @@ def _range(r) -> str:
 
 
 def _render(rep: dict) -> None:
+    from ..model import joint_spec
     u = rep["units"]
     out.print(f"[bold]{escape(rep['name'])}[/] ({escape(str(rep['file']))})" + (f": {escape(rep['description'])}" if rep["description"] else ""),
               soft_wrap=True)

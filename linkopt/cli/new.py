@@ -8,7 +8,6 @@ from pathlib import Path
 
 import typer
 
-from ..io import list_examples, parse_mechanism
 from .app import _guard, app, flag_error
 from .outputs import check_output, write_output
 from .render import out
@@ -35,6 +34,7 @@ _PLAIN = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
 
 def _example_mechanisms() -> dict[str, Path]:
     """The shipped example mechanisms (package data in any install), name (file stem) → path."""
+    from ..io import list_examples
     return {e.name: e.path for e in list_examples() if e.kind == "mechanisms"}
 
 
@@ -65,6 +65,7 @@ def new(
     and pointing at the format (`linkopt docs format`). The example's comments are kept. Exit 0; 2 on an unknown
     example, a NAME with a folder in it, or an existing file without --force.
     """
+    from ..io import parse_mechanism
     stem = re.sub(r"\.ya?ml$", "", name)
     if not stem or "/" in stem or "\\" in stem or any(c < " " for c in stem):
         raise flag_error(f"expected a name without folders or control characters, got {name!r}; name the folder "

@@ -10,34 +10,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from ..analysis import active_terms, locked_tolerance
 from ..errors import MechanismError
-from ..io import (
-    DEFAULT_CONFIG,
-    config_error,
-    dump_mechanism,
-    key_line,
-    load_mechanism,
-    optimize_document,
-    resolve_config,
-)
-from ..optimize import (
-    EXECUTOR_LOST,
-    INTERRUPTED,
-    CheckpointError,
-    RunFolderError,
-    RunWriteError,
-    check_executor,
-    design_warnings,
-    design_words,
-    estimate_run,
-    optimize_design,
-    over_limit_key,
-    parts_words,
-    prepare_run,
-    standing_words,
-    write_design,
-)
 from .app import EXIT_FAIL, EXIT_INTERRUPT, StopSignals, _guard, app, flag_error
 from .progress import task
 from .render import (
@@ -77,6 +50,7 @@ RUN_HINTS = {
 
 def _run_error(e: RunFolderError) -> MechanismError:
     """A library run-folder error in this command's terms (its flags, how to resolve it)."""
+    from ..optimize import CheckpointError
     message = e.message
     if isinstance(e, CheckpointError) and e.parameter and e.argument:
         message = f"cannot resume: {FLAGS[e.parameter]} {e.given} {e.rest}"
@@ -140,6 +114,8 @@ def optimize(
     edge of failure; the best one is certified like check --tolerance (exit 0 only if it holds; the
     certificate is printed, in --json's `robustness` and in the optimized file's header).
     """
+    from ..io import load_mechanism, resolve_config
+    from ..optimize import RunFolderError, prepare_run
     level = verbosity(quiet, verbose)
     if seed is not None and seed < 0:
         raise flag_error("expected a non-negative integer", "--seed")
@@ -171,6 +147,9 @@ def _before_work(mech, cfg, file: Path, config, no_limit: bool, executor: tuple,
     """Before the run folder, so that nothing is made: refuse a bad or dead executor (``(executor,
     scheduler)``), a run that could never pass (a tolerance no copy of which can move) and, unless
     ``no_limit``, one beyond the limits (`_within_limits` of ``(workers, iterations, particles)``)."""
+    from ..analysis import locked_tolerance
+    from ..io import key_line
+    from ..optimize import check_executor
     check_executor(*executor)
     locked = locked_tolerance(mech, cfg)
     if locked is not None:  # every robust copy would be locked: the run could never pass
@@ -184,6 +163,8 @@ def _before_work(mech, cfg, file: Path, config, no_limit: bool, executor: tuple,
 def _within_limits(mech, cfg, config, *, workers, iterations, particles) -> None:
     """Refuse, before anything is made, a run estimated beyond the limits (`linkopt.optimize.estimate_run`),
     naming the setting at its flag or its file and line."""
+    from ..io import DEFAULT_CONFIG, config_error
+    from ..optimize import estimate_run, over_limit_key
     e = estimate_run(mech, cfg, workers=workers, iterations=iterations)
     if e.within:
         return
@@ -209,6 +190,9 @@ def _run_and_write(run, mech, cfg, file: Path, *, workers, iterations, seed, res
 
     Ctrl-C or SIGTERM: the first stops the run (the best design so far is written, exit 130); later ones
     change nothing (`StopSignals`): however busy the machine, the design is written and no worker is left."""
+    from ..analysis import active_terms
+    from ..io import dump_mechanism, optimize_document
+    from ..optimize import EXECUTOR_LOST, INTERRUPTED, RunFolderError, RunWriteError, optimize_design, write_design
     use_scheduler = scheduler  # check_executor refused an empty one
     if use_scheduler is not None:
         executor = "dask"
@@ -273,6 +257,7 @@ def _eta(info: dict) -> tuple[float, str, str]:
 
 
 def _on_iteration(info: dict, bar, terms) -> None:
+    from ..optimize import parts_words, standing_words
     eta, bound, words = _eta(info)
     if bar.mode == "lines":  # piped: a line per iteration (the live line says the same in short)
         bar.line(f"iteration {info['iteration']}/{info['iterations']}: {standing_words(terms, info)} "
@@ -306,6 +291,7 @@ def _optimize_plots(before, after, cfg, run) -> None:
 
 
 def _render_outcome(mech, res, data: dict, level: int) -> None:
+    from ..optimize import design_warnings, design_words
     done = (f"{res.message}; {res.iterations} iteration{'' if res.iterations == 1 else 's'}, {res.evaluations} "
             f"evaluations in {res.seconds:.1f} s")
     if level == QUIET:

@@ -9,14 +9,9 @@ import os
 from pathlib import Path
 from typing import Optional
 
-import numpy as np
 import typer
 
-from ..analysis import estimate
 from ..errors import MechanismError
-from ..io import load_mechanism, resolve_config
-from ..kinematics import motor_values, rest_state, solve_forward_path
-from ..maps import GRID_RESOLUTION, is_grid, map_count
 from .app import EXIT_FAIL, _guard, app, assigned, flag_error, parsed
 from .outputs import check_output, write_output
 from .progress import task
@@ -87,6 +82,8 @@ def plot(
     the target grid alone otherwise). A 1-motor mechanism gets a curve of f_sing along its
     motor and its end-effector variable instead of maps.
     """
+    from ..io import load_mechanism, resolve_config
+    from ..maps import GRID_RESOLUTION, is_grid, map_count
     # matplotlib: see the module docstring
     from ..viz import DATA_FORMATS, FORMATS, boundary_motion_gif, design_figure, map_data, render
 
@@ -164,6 +161,7 @@ def _check_data(data: Path | None, force: bool, maps: bool, formats) -> str | No
 def _within_limits(mech, orig, n_design: int, resolution: int, sections: int | None, workers: int) -> None:
     """Refuse (`MechanismError`) maps estimated beyond the limits (`linkopt.analysis.estimate`);
     ``n_design``: the maps of one design (`linkopt.maps.map_count`)."""
+    from ..analysis import estimate
     n_maps = n_design * (2 if orig is not None else 1)
     maps = n_maps // (sections or 1)
     bodies = max(m.n_bodies for m in (mech, orig) if m is not None)
@@ -192,6 +190,7 @@ def _slice(mech, text: str) -> dict:
 
 def _pose(mech, motors: str):
     """The state at ``--motors`` (by a path from rest); exit 1 if it cannot be reached."""
+    from ..kinematics import motor_values, rest_state, solve_forward_path
     m_names = [m.name for m in mech.motors]
     target = assigned(motors, m_names, "motors", "--motors", mech.motor_scales(), motor_values(mech, rest_state(mech)))
     res = solve_forward_path(mech, target)
@@ -203,6 +202,7 @@ def _pose(mech, motors: str):
 
 
 def _cells(r) -> str:
+    import numpy as np
     feas = r.feasible
     rng = (f", f_sing {fmt(float(np.min(r.f_sing[feas])), 4)} … {fmt(float(np.max(r.f_sing[feas])), 4)}"
            if feas.any() else "")

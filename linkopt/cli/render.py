@@ -8,10 +8,10 @@ spelling of it ("alpha", "sigma"), or "?" for any other: never an encoding error
 from __future__ import annotations
 
 import json
+import math
 import sys
 from contextlib import nullcontext
 
-import numpy as np
 import typer
 from rich.console import Console
 from rich.markup import escape
@@ -141,19 +141,20 @@ def plain_table(table: Table) -> str:
 def fmt(x: float, digits: int = 6) -> str:
     if x is None:
         return "-"
-    if not np.isfinite(x):
+    if not math.isfinite(x):
         return "inf"
     return f"{x:.{digits}g}"
 
 
 def finite(x: float) -> float | None:
-    return float(x) if np.isfinite(x) else None
+    return float(x) if math.isfinite(x) else None
 
 
 def _json_default(o):
-    if isinstance(o, (np.floating, np.integer)):
+    np = sys.modules.get("numpy")  # a numpy value can only be here if numpy is loaded: the CLI does not load it for this
+    if np is not None and isinstance(o, (np.floating, np.integer)):
         return o.item()
-    if isinstance(o, np.ndarray):
+    if np is not None and isinstance(o, np.ndarray):
         return o.tolist()
     raise TypeError(type(o))
 

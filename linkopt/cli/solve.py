@@ -5,22 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Optional
 
-import numpy as np
 import typer
 from rich.markup import escape
 from rich.table import Table
 
 from ..errors import MechanismError
-from ..analysis import backward_document, design_thresholds, judge_backward
-from ..io import load_mechanism, pose_report, resolve_config
-from ..kinematics import (
-    end_effector_values,
-    motor_values,
-    rest_state,
-    solve_backward_path,
-    solve_forward_path,
-)
-from ..model import joint_hits
 from .app import EXIT_FAIL, _guard, app, assigned, flag_error, parsed
 from .render import (
     QUIET,
@@ -59,6 +48,10 @@ def solve(
     --quiet prints only the result line (solved, or how far it got) and errors; --verbose adds a line on
     stderr saying how far the path from rest went. Piped, the tables are plain tab-separated lines.
     """
+    from ..analysis import backward_document, design_thresholds, judge_backward
+    from ..io import load_mechanism, pose_report, resolve_config
+    from ..kinematics import end_effector_values, motor_values, rest_state, solve_backward_path, solve_forward_path
+    from ..model import joint_hits
     level = verbosity(quiet, verbose)
     if (motors is None) == (ee is None):
         raise MechanismError("give exactly one of --motors NAME=V,... or --ee NAME=V,...", file="command line")
@@ -133,6 +126,7 @@ def _warn_outside_box(mech, given: dict) -> None:
 
 
 def _render_solve(mech, data, level: int) -> None:
+    import numpy as np
     if level == QUIET:
         _result_line(data)
         return

@@ -9,14 +9,10 @@ import sys
 from pathlib import Path
 from typing import Optional
 
-import numpy as np
 import typer
 from rich.markup import escape
 
-from ..analysis import estimate
 from ..errors import MechanismError
-from ..io import count_lines, format_table, load_mechanism, read_table, resolve_config
-from ..usecases import refusal, trace_rows, variables
 from .app import EXIT_FAIL, _guard, app
 from .outputs import check_output, write_output
 from .progress import task
@@ -56,6 +52,9 @@ def trace(
     written then, unless --partial: the rows before the failing one. Exit 2: bad input (a CSV
     error names file:line).
     """
+    import numpy as np
+    from ..io import format_table, load_mechanism, read_table, resolve_config
+    from ..usecases import refusal, trace_rows, variables
     if (ee is None) == (motors is None):
         raise MechanismError("give exactly one of --ee PATH.csv or --motors PATH.csv", file="command line")
     for path, flag, example in ((output, "-o", "OUT.csv"), (plot, "--plot", "OUT.png")):
@@ -95,6 +94,8 @@ def trace(
 
 def _within_limits(mech, path: Path) -> None:
     """Refuse, before it is parsed, a CSV whose rows (at most its lines) are estimated beyond the limits."""
+    from ..analysis import estimate
+    from ..io import count_lines
     try:
         lines = count_lines(path)
     except OSError:

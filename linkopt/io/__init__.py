@@ -1,20 +1,55 @@
 """Reading and writing (yaml lives here only): mechanism files, run configurations, trajectory tables, the JSON
 documents of the commands, the shipped examples, the export formats (MJCF, URDF), and the import of robot
-descriptions (URDF with loop closures, MJCF: `linkopt import`)."""
+descriptions (URDF with loop closures, MJCF: `linkopt import`).
 
-from .closures_yaml import find_closures_file
-from .config import DEFAULT_CONFIG, config_error, load_config, resolve_config
-from .import_mechanism import box_sentence, import_mechanism
-from .examples import DOCUMENTS, Example, document_path, examples_dir, list_examples, shipped_config, shipped_example
-from .exporters import EXPORT_FORMATS, ExportFormat, export_design, register_export_format, suffix_problem
-from .mjcf import mjcf_document
-from .reader import load_mechanism, parse_mechanism
-from .report import check_document, dense_rows, info_report, optimize_document, parse_assignments, pose_report
-from .robustness_report import robustness_report
-from .table import TIME_COLUMNS, Table, count_lines, csv_text, format_table, parse_table, read_table, write_table
-from .urdf import urdf_document
-from .writer import dump_mechanism
-from .yaml_source import key_line
+The seam loads lazily (PEP 562): a name's module is imported when the name is first used, so that
+``linkopt docs`` or ``examples`` load no kinematics and no compiler."""
+
+import importlib as _importlib
+
+#: the seam, loaded on first use (PEP 562): name -> its module
+_SEAM = {
+    "load_mechanism": "reader",
+    "parse_mechanism": "reader",
+    "dump_mechanism": "writer",
+    "DEFAULT_CONFIG": "config",
+    "load_config": "config",
+    "resolve_config": "config",
+    "config_error": "config",
+    "key_line": "yaml_source",
+    "check_document": "report",
+    "optimize_document": "report",
+    "info_report": "report",
+    "pose_report": "report",
+    "robustness_report": "robustness_report",
+    "dense_rows": "report",
+    "parse_assignments": "report",
+    "Table": "table",
+    "TIME_COLUMNS": "table",
+    "read_table": "table",
+    "parse_table": "table",
+    "format_table": "table",
+    "write_table": "table",
+    "csv_text": "table",
+    "count_lines": "table",
+    "EXPORT_FORMATS": "exporters",
+    "ExportFormat": "exporters",
+    "export_design": "exporters",
+    "register_export_format": "exporters",
+    "suffix_problem": "exporters",
+    "mjcf_document": "mjcf",
+    "urdf_document": "urdf",
+    "Example": "examples",
+    "DOCUMENTS": "examples",
+    "document_path": "examples",
+    "examples_dir": "examples",
+    "list_examples": "examples",
+    "shipped_config": "examples",
+    "shipped_example": "examples",
+    "import_mechanism": "import_mechanism",
+    "box_sentence": "import_mechanism",
+    "find_closures_file": "closures_yaml",
+}
 
 __all__ = [
     "load_mechanism",
@@ -58,3 +93,22 @@ __all__ = [
     "box_sentence",
     "find_closures_file",
 ]
+
+
+#: the modules that register the shipped export formats: loaded before the registry is first used
+_FORMATS = ("mjcf", "urdf")
+
+
+def __getattr__(name: str):
+    if name in _SEAM:
+        if _SEAM[name] == "exporters":
+            for module in _FORMATS:
+                _importlib.import_module(f".{module}", __name__)
+        value = getattr(_importlib.import_module(f".{_SEAM[name]}", __name__), name)
+        globals()[name] = value  # later lookups skip this hook
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted([*globals(), *_SEAM])

@@ -6,6 +6,8 @@ cells as CSV rows (`dense_rows`, written by `linkopt.io.table.csv_text`).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..analysis import design_thresholds, singularity_measure
@@ -20,9 +22,11 @@ from ..kinematics import (
 )
 from ..model import Mechanism, ee_values, finite_or_none, motor_values_named
 from ..runconfig import RunConfig
-from ..usecases import CheckReport
 from .robustness_report import robustness_report
 from .writer import limits_document
+
+if TYPE_CHECKING:  # an annotation only: the report of a pose (solve) needs no checking machinery
+    from ..usecases import CheckReport
 
 __all__ = ["pose_report", "parse_assignments", "check_document", "optimize_document", "info_report", "dense_rows"]
 

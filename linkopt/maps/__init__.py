@@ -6,21 +6,36 @@ continuation row by row, the target box's contour, a figure's sections (paper Fi
 `sections` (sections of 3 or more variables, a figure's map specs). `linkopt.viz` draws them.
 """
 
-from .contour import boundary_states, trace_box
-from .data import BoxTrace, Raster, RasterSpec, space_kind, space_names, space_scales, space_units
-from .raster import compute_rasters, ee_map, ee_spec, motor_map, motor_span, motor_spec
-from .rows import solve_cell
-from .sections import (
-    GRID_RESOLUTION,
-    GRID_VARIABLES,
-    ee_sections,
-    grid_pairs,
-    is_grid,
-    map_count,
-    map_specs,
-    motor_sections,
-    section_point,
-)
+import importlib as _importlib
+
+#: the seam, loaded on first use (PEP 562): name -> its module
+_SEAM = {
+    "Raster": "data",
+    "RasterSpec": "data",
+    "BoxTrace": "data",
+    "space_kind": "data",
+    "space_names": "data",
+    "space_scales": "data",
+    "space_units": "data",
+    "ee_map": "raster",
+    "motor_map": "raster",
+    "ee_spec": "raster",
+    "motor_spec": "raster",
+    "motor_span": "raster",
+    "compute_rasters": "raster",
+    "solve_cell": "rows",
+    "trace_box": "contour",
+    "boundary_states": "contour",
+    "ee_sections": "sections",
+    "motor_sections": "sections",
+    "map_specs": "sections",
+    "section_point": "sections",
+    "grid_pairs": "sections",
+    "is_grid": "sections",
+    "map_count": "sections",
+    "GRID_RESOLUTION": "sections",
+    "GRID_VARIABLES": "sections",
+}
 
 __all__ = [
     "Raster",
@@ -49,3 +64,15 @@ __all__ = [
     "GRID_RESOLUTION",
     "GRID_VARIABLES",
 ]
+
+
+def __getattr__(name: str):
+    if name in _SEAM:
+        value = getattr(_importlib.import_module(f".{_SEAM[name]}", __name__), name)
+        globals()[name] = value  # later lookups skip this hook
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted([*globals(), *_SEAM])

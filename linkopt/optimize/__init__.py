@@ -7,34 +7,50 @@ locks), `checkpoint` (what a checkpoint records of its problem; the checks befor
 (`optimize_design` and its statuses), `pso`.
 """
 
-from .checkpoint import FORMAT, CheckpointError
-from .driver import (
-    CONVERGED,
-    EXECUTOR_LOST,
-    INTERRUPTED,
-    ITERATION_LIMIT,
-    OptimizeResult,
-    estimate_run,
-    optimize_design,
-    over_limit_key,
-)
-from .executors import EXECUTORS, Evaluator, check_executor
-from .folder import LOCK, MANIFEST, RunFolderError, output_lock_path
-from .problem import DesignProblem, ParticleResult
-from .pso import PSO, PSOConfig, best_of, better, minimize
-from .run import (
-    CHECKPOINT,
-    HISTORY,
-    RunFolder,
-    RunWriteError,
-    optimized_header,
-    prepare_run,
-    read_checkpoint,
-    DesignWritten,
-    write_design,
-    write_optimized,
-)
-from .summary import design_record, design_warnings, design_words, parts_words, standing_words
+import importlib as _importlib
+
+#: the seam, loaded on first use (PEP 562): name -> its module
+_SEAM = {
+    "optimize_design": "driver",
+    "OptimizeResult": "driver",
+    "estimate_run": "driver",
+    "over_limit_key": "driver",
+    "DesignWritten": "run",
+    "CONVERGED": "driver",
+    "ITERATION_LIMIT": "driver",
+    "INTERRUPTED": "driver",
+    "EXECUTOR_LOST": "driver",
+    "DesignProblem": "problem",
+    "ParticleResult": "problem",
+    "design_record": "summary",
+    "design_words": "summary",
+    "standing_words": "summary",
+    "parts_words": "summary",
+    "design_warnings": "summary",
+    "Evaluator": "executors",
+    "EXECUTORS": "executors",
+    "check_executor": "executors",
+    "RunFolder": "run",
+    "prepare_run": "run",
+    "write_design": "run",
+    "write_optimized": "run",
+    "optimized_header": "run",
+    "read_checkpoint": "run",
+    "CHECKPOINT": "run",
+    "HISTORY": "run",
+    "MANIFEST": "folder",
+    "LOCK": "folder",
+    "output_lock_path": "folder",
+    "FORMAT": "checkpoint",
+    "RunFolderError": "folder",
+    "RunWriteError": "run",
+    "CheckpointError": "checkpoint",
+    "PSO": "pso",
+    "PSOConfig": "pso",
+    "best_of": "pso",
+    "better": "pso",
+    "minimize": "pso",
+}
 
 __all__ = [
     "optimize_design",
@@ -77,3 +93,15 @@ __all__ = [
     "better",
     "minimize",
 ]
+
+
+def __getattr__(name: str):
+    if name in _SEAM:
+        value = getattr(_importlib.import_module(f".{_SEAM[name]}", __name__), name)
+        globals()[name] = value  # later lookups skip this hook
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted([*globals(), *_SEAM])
