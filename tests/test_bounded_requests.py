@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+import linkopt.optimize  # where the command looks optimize_design up (inside the command)
 import linkopt.analysis.budget as budget
 from linkopt.analysis import estimate, run_estimate
 from linkopt.analysis.budget import MAX_SECONDS
@@ -49,7 +50,7 @@ def _no_work(monkeypatch):
     def never(*a, **k):
         raise AssertionError("the optimization ran")
 
-    monkeypatch.setattr(opt_mod, "optimize_design", never)
+    monkeypatch.setattr("linkopt.optimize.optimize_design", never)
 
 
 def _five_bar(tmp_path: Path, config_block: str = "") -> Path:
@@ -92,7 +93,7 @@ def test_optimize_no_limit_goes_past_the_limit(tmp_path, monkeypatch):
     def ran(*a, **k):
         raise Ran
 
-    monkeypatch.setattr(opt_mod, "optimize_design", ran)
+    monkeypatch.setattr("linkopt.optimize.optimize_design", ran)
     r = runner.invoke(app, ["optimize", str(_five_bar(tmp_path)), "--particles", "100000", "--no-limit"])
     assert isinstance(r.exception, Ran), r.output
 
@@ -160,7 +161,7 @@ def test_trace_refuses_a_csv_beyond_the_limits_before_parsing_it(tmp_path, monke
     def never(*a, **k):
         raise AssertionError("the CSV was parsed")
 
-    monkeypatch.setattr("linkopt.cli.trace.read_table", never)
+    monkeypatch.setattr("linkopt.io.read_table", never)  # the command reads it from the io seam when it runs
     r = runner.invoke(app, ["trace", str(OPTIMIZED), "--ee", str(path)])
     one_line(r, f"{path}: up to 2000 rows give, on five-bar", "at most 900 rows", "--no-limit")
     monkeypatch.undo()

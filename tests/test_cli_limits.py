@@ -87,7 +87,7 @@ def test_check_no_limit_goes_past_the_limit_and_ctrl_c_exits_130(monkeypatch):
     def interrupted(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli_check, "check_design", interrupted)
+    monkeypatch.setattr("linkopt.usecases.check_design", interrupted)
     r = run("check", FIVE_BAR, "--samples", "10000", "--no-limit")
     assert r.exit_code == 130, r.output
     assert "interrupted" in r.stderr and "Traceback" not in r.output
@@ -97,7 +97,7 @@ def test_check_guard_a_parameter_error_is_one_line_exit_2(monkeypatch):
     def bad(*a, **k):
         raise ParameterError("samples", "a bad value")
 
-    monkeypatch.setattr(cli_check, "check_design", bad)
+    monkeypatch.setattr("linkopt.usecases.check_design", bad)
     r = run("check", FIVE_BAR, "--samples", "2")
     one_line_error(r, "--samples", "a bad value")
 

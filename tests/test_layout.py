@@ -36,6 +36,9 @@ MAX_SEAM_NAMES = 40
 #: imports that may wait until a function needs them: heavy optional libraries (matplotlib, through
 #: viz and bench, costs ~0.3 s of start-up; distributed is an extra; rich.progress only for a live bar)
 LAZY = {"viz", "bench", "matplotlib", "distributed", "dask", "mujoco", "rich.progress", "rich.live", "rich.markdown"}
+#: the command line imports what lies below it inside its commands (issue 25: ``linkopt --help`` loads no
+#: numpy, numba or yaml; ``linkopt solve`` nothing of the optimizer): any linkopt layer, and numpy
+CLI_LAZY = {"numpy"} | {unit for unit in RANK if unit not in ("cli", "__init__", "__main__")}
 MODULES = sorted(PKG.rglob("*.py"))
 
 
@@ -196,8 +199,11 @@ def test_imports_are_at_module_top_unless_heavy_and_optional():
                     mods = [node.module or node.names[0].name]
                 else:
                     continue
+                if isinstance(node, ast.ImportFrom) and node.level:  # relative: the linkopt unit it names
+                    mods = [(node.module or node.names[0].name).split(".")[0]]
+                lazy = LAZY | (CLI_LAZY if _unit(path) == "cli" else set())
                 problems += [f"{_rel(path)}:{node.lineno}: imports {m} inside {fn.name}; import it at the module top"
-                             for m in mods if not (m in LAZY or m.split(".")[0] in LAZY)]
+                             for m in mods if not (m in lazy or m.split(".")[0] in lazy)]
     _report(problems)
 
 

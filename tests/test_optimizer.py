@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+import linkopt.optimize  # where the command looks optimize_design up (inside the command)
 import linkopt as lo
 from linkopt.cli import app
 from linkopt.io import load_mechanism, resolve_config
@@ -133,7 +134,7 @@ def _optimize_stopped_after_one_iteration(tmp_path, monkeypatch, stop):
     """`linkopt optimize` on the five-bar with ``stop()`` called after the first iteration."""
     import linkopt.cli.optimize as opt_mod  # where the command looks optimize_design up
 
-    real = opt_mod.optimize_design
+    real = linkopt.optimize.optimize_design
 
     def stopped(*args, **kwargs):
         cb = kwargs.pop("callback")
@@ -144,7 +145,7 @@ def _optimize_stopped_after_one_iteration(tmp_path, monkeypatch, stop):
 
         return real(*args, callback=after, **kwargs)
 
-    monkeypatch.setattr(opt_mod, "optimize_design", stopped)
+    monkeypatch.setattr("linkopt.optimize.optimize_design", stopped)
     src = tmp_path / "five_bar.yaml"
     src.write_text(FIVE_BAR.read_text())
     return runner.invoke(app, ["optimize", str(src), "--config", str(small_config(tmp_path)), "--iterations", "3"])

@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
+import linkopt.optimize  # where the command looks optimize_design up (inside the command)
 import linkopt.cli.optimize as opt_mod
 from linkopt.analysis import TERMS
 from linkopt.optimize import standing_words
@@ -152,7 +153,7 @@ def test_the_best_design_is_shown_as_ranked_so_that_it_only_falls():
 
 def test_ctrl_c_says_it_is_stopping_and_the_callback_has_patience_fields(tiny, monkeypatch):
     file, cfg = tiny
-    real, seen = opt_mod.optimize_design, []
+    real, seen = linkopt.optimize.optimize_design, []
 
     def interrupted(*args, **kwargs):
         cb = kwargs.pop("callback")
@@ -164,7 +165,7 @@ def test_ctrl_c_says_it_is_stopping_and_the_callback_has_patience_fields(tiny, m
 
         return real(*args, callback=after, **kwargs)
 
-    monkeypatch.setattr(opt_mod, "optimize_design", interrupted)
+    monkeypatch.setattr("linkopt.optimize.optimize_design", interrupted)
     cfg.write_text(cfg.read_text().replace("iterations: 1,", "iterations: 3,"))  # the Ctrl-C lands in the swarm
     r = run("optimize", file, "-c", cfg)
     assert r.exit_code == 130, r.output

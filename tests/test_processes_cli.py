@@ -7,6 +7,7 @@ from pathlib import Path
 
 from typer.testing import CliRunner
 
+import linkopt.optimize  # where the command looks optimize_design up (inside the command)
 import linkopt as lo
 from linkopt.cli import app
 from linkopt.optimize import CHECKPOINT, read_checkpoint
@@ -61,7 +62,7 @@ def test_cli_scheduler_lost_mid_run_writes_the_best_design_and_exits_1(tmp_path,
 
     cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp://",
                                        host="127.0.0.1", scheduler_port=0, dashboard_address=None)
-    real = opt_mod.optimize_design
+    real = linkopt.optimize.optimize_design
 
     def stopped(*args, **kwargs):
         cb = kwargs.pop("callback")
@@ -72,7 +73,7 @@ def test_cli_scheduler_lost_mid_run_writes_the_best_design_and_exits_1(tmp_path,
 
         return real(*args, callback=after, **kwargs)
 
-    monkeypatch.setattr(opt_mod, "optimize_design", stopped)
+    monkeypatch.setattr("linkopt.optimize.optimize_design", stopped)
     (tmp_path / "small.yaml").write_text("sampling: {per_dimension: 2}\noptimizer: {particles: 3, iterations: 3, seed: 11}\n")
     t0 = time.monotonic()
     try:

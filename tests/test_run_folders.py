@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+import linkopt.optimize  # where the command looks optimize_design up (inside the command)
 import linkopt as lo
 from linkopt.cli import app
 from linkopt.errors import ParameterError
@@ -215,7 +216,7 @@ def test_the_cli_releases_its_locks_on_errors(tmp_path, monkeypatch):
     def boom(*a, **k):
         raise RuntimeError("unexpected")
 
-    monkeypatch.setattr(opt_mod, "optimize_design", boom)
+    monkeypatch.setattr("linkopt.optimize.optimize_design", boom)
     src, conf = workdir(tmp_path)
     r = runner.invoke(app, ["optimize", str(src), "-c", str(conf)])
     assert isinstance(r.exception, RuntimeError)
@@ -257,7 +258,7 @@ def _no_work(monkeypatch):
     def never(*a, **k):
         raise AssertionError("the optimization ran")
 
-    monkeypatch.setattr(opt_mod, "optimize_design", never)
+    monkeypatch.setattr("linkopt.optimize.optimize_design", never)
 
 
 def test_output_naming_a_folder_and_run_dir_naming_a_file(tmp_path, monkeypatch):

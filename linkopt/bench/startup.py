@@ -1,7 +1,7 @@
 """What a person waits for before linkopt does anything: whole processes, timed against a bare Python import.
 
     ratio(command) = median wall time of the command / median wall time of
-                     ``python -c "import numpy, scipy.linalg, yaml"``                        (S1)
+                     ``python -c "import numpy, scipy.linalg, yaml"``                       (ST1)
 
 Each round runs every command once, in turn (after one warm-up round that also fills the kernel
 cache), so that the medians share the machine's load; the CPU time (user + system, of the child
@@ -54,7 +54,7 @@ def _run(argv: list[str]) -> tuple[float, float, int]:
 
 def startup_benchmark(mechanism: Path, rounds: int = 7) -> dict:
     """Medians of ``rounds`` interleaved rounds (module docstring): per command its wall and CPU seconds,
-    its exit status and (S1); ``reference`` names the bare import."""
+    its exit status and (ST1); ``reference`` names the bare import."""
     commands = startup_commands(mechanism)
     samples: dict[str, list[tuple[float, float]]] = {k: [] for k in commands}
     status: dict[str, int] = {}

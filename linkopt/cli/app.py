@@ -25,6 +25,7 @@ import typer
 
 from ..version import __version__
 from ..errors import MechanismError, ParameterError, is_interrupt
+from .compiled import ensure_compiled
 from .render import err, print_error
 
 __all__ = ["app", "main", "EXIT_FAIL", "EXIT_USAGE", "EXIT_INTERRUPT", "flag_error", "parsed", "assigned",
@@ -108,8 +109,6 @@ def _guard(fn=None, *, flags: dict[str, str] | None = None, compiles: bool = Tru
         def wrapper(*args, **kwargs):
             try:
                 if compiles:
-                    from .compiled import ensure_compiled  # the layers below load here, not at start-up
-
                     ensure_compiled()
                 return fn(*args, **kwargs)
             except ParameterError as e:

@@ -114,17 +114,11 @@ def optimize(
     edge of failure; the best one is certified like check --tolerance (exit 0 only if it holds; the
     certificate is printed, in --json's `robustness` and in the optimized file's header).
     """
-    from ..io import load_mechanism, resolve_config
     from ..optimize import RunFolderError, prepare_run
     level = verbosity(quiet, verbose)
     if seed is not None and seed < 0:
         raise flag_error("expected a non-negative integer", "--seed")
-    mech = load_mechanism(file)
-    if not mech.design:
-        raise MechanismError("there is no design: block, so nothing may move; add design parameters (see the format spec)",
-                             file=str(file), path="design")
-    cfg = resolve_config(mech, config, {"optimizer": {**({} if particles is None else {"particles": particles}),
-                                                      **({} if patience is None else {"patience": patience})}})
+    mech, cfg = _load_design(file, config, particles, patience)
     _before_work(mech, cfg, file, config, no_limit, (executor, scheduler), (workers, iterations, particles))
     try:
         run = prepare_run(file, output, run_dir, resume=resume, force=force, config=cfg,
@@ -141,6 +135,18 @@ def optimize(
     with run:
         _run_and_write(run, mech, cfg, file, workers=workers, iterations=iterations, seed=seed, resume=resume,
                        executor=executor, scheduler=scheduler, plots=plots, as_json=as_json, level=level)
+
+
+def _load_design(file: Path, config, particles: int | None, patience: int | None):
+    """(the mechanism, its resolved configuration with the flags' overrides); no design: block is bad input."""
+    from ..io import load_mechanism, resolve_config
+    mech = load_mechanism(file)
+    if not mech.design:
+        raise MechanismError("there is no design: block, so nothing may move; add design parameters (see the format spec)",
+                             file=str(file), path="design")
+    cfg = resolve_config(mech, config, {"optimizer": {**({} if particles is None else {"particles": particles}),
+                                                      **({} if patience is None else {"patience": patience})}})
+    return mech, cfg
 
 
 def _before_work(mech, cfg, file: Path, config, no_limit: bool, executor: tuple, size: tuple) -> None:
