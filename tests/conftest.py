@@ -5,7 +5,15 @@ runs one thread per process."""
 import sys
 from pathlib import Path
 
+import os
+
 import linkopt  # noqa: F401  (first, before any test module imports numpy: one BLAS thread)
+
+# A run starts its worker pool only when the work pays for the pool's start-up (linkopt.optimize.pool); the
+# tests' runs are small, and a test that asks for workers means to exercise them: a start-up of 0 s makes
+# every run with 2 workers and 2 tasks or more use its pool (this process and every command it starts).
+# tests/test_pool.py checks the decision itself.
+os.environ.setdefault("LINKOPT_WORKER_START", "0")
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE / "reference"))

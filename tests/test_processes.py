@@ -203,11 +203,11 @@ def test_closing_an_interrupted_batch_kills_the_workers_at_once(monkeypatch):
     mech = load_mechanism(FIVE_BAR)
     cfg = resolve_config(mech, None, {})
     ev = Evaluator(DesignProblem(mech, cfg, design_thresholds(mech, cfg)), 2)
-    pool = ev.pool
     timer = threading.Timer(1.5, _thread.interrupt_main)  # the workers are busy by then
     timer.start()
     with pytest.raises(KeyboardInterrupt):
         ev.map([(mech.parameter_values, None, True, float("inf"), False)] * 64)  # compiled: ~0.1 s each
+    pool = ev.pool  # started by the map
     workers = list(pool._processes.values())
     for p in workers:
         os.kill(p.pid, signal.SIGTERM)
@@ -232,7 +232,7 @@ def test_a_ctrl_c_during_close_waits_until_the_executor_is_closed():
             self.closed = True
 
     ev = Evaluator.__new__(Evaluator)
-    ev.pool, ev.client, ev._quiet = None, Client(), []
+    ev.local, ev.client, ev._quiet = None, Client(), []
     client = ev.client
     with pytest.raises(KeyboardInterrupt):  # held back, then raised once the close is done
         ev.close(cancel=True)

@@ -37,20 +37,20 @@ from typing import Callable
 
 import numpy as np
 
-from ..analysis import Certificate, CopyJudge, RunEstimate, Thresholds, certify, design_thresholds, run_estimate
+from ..analysis import Certificate, CopyJudge, Thresholds, certify, design_thresholds
 from ..errors import ParameterError
 from ..jit import is_interrupt
 from ..model import Mechanism
 from ..runconfig import RunConfig
 from .checkpoint import FORMAT, check_resume, load_checkpoint, problem_record
 from .executors import Evaluator, ExecutorLost
+from .pool import WorkerPool
 from .problem import DesignProblem, ParticleResult
 from .robust import design_problem, nominal_passes
 from .pso import PSO, PSOConfig, best_of, better
 from .run import CHECKPOINT, write_run_files
 
-__all__ = ["OptimizeResult", "optimize_design", "estimate_run", "over_limit_key", "CONVERGED", "ITERATION_LIMIT",
-           "INTERRUPTED", "EXECUTOR_LOST"]
+__all__ = ["OptimizeResult", "optimize_design", "CONVERGED", "ITERATION_LIMIT", "INTERRUPTED", "EXECUTOR_LOST"]
 
 #: `OptimizeResult.status`: the best design passes and stopped improving (patience)
 CONVERGED = 0
@@ -310,12 +310,15 @@ def optimize_design(
     seed = run.seed
     patience = int(o.patience)
     tolerance = float(o.tolerance)
-    ev_pool = Evaluator(problem, n_workers if n_workers > 1 else 1, executor, scheduler)
+    pool = WorkerPool(n_workers) if executor == "local" and scheduler is None and n_workers > 1 else None
+    ev_pool = None if pool else Evaluator(problem, n_workers, executor, scheduler)  # pool: the run's, if it pays
     status, message = _stop_reason(run, patience)
     stop = True  # kill the workers, unless the loop ends by itself
     try:
         if run.initial is None:
             run.initial = _initial(problem, th)
+        if ev_pool is None:  # its first task, evaluated here and timed, says whether the pool pays
+            ev_pool = Evaluator(problem, 1, pool=pool, expected=_tasks_left(run, config, mech.tolerance is not None))
         while run.pso.iteration < run.pso.cfg.iterations:
             t_it = time.perf_counter()
             want, results = _step(run, problem, ev_pool, tolerance)
@@ -336,49 +339,37 @@ def optimize_design(
     except ExecutorLost as e:
         status, message = EXECUTOR_LOST, f"lost {e.what} at iteration {run.pso.iteration + 1} ({e.cause})"
     finally:
-        _close(ev_pool, stop)
+        for open_ in (ev_pool, pool if stop else None):  # the pool stays open for the certificate
+            if open_ is not None:
+                _close(open_, stop)
     res = _result(problem, run, th, status, message, seed, run.elapsed0 + time.perf_counter() - t_start)
+    return _certified(res, mech, config, n_workers, (on_certify, certify_progress), pool,
+                      None if ev_pool is None else ev_pool.seconds, lambda: run.elapsed0 + time.perf_counter() - t_start)
+
+
+def _certified(res: OptimizeResult, mech: Mechanism, config: RunConfig, n_workers: int, hooks: tuple,
+               pool: WorkerPool | None, seconds: float | None, clock: Callable[[], float]) -> OptimizeResult:
+    """``res`` with its best design certified (a design with a tolerance that passes nominally: `_certify_result`,
+    in the run's pool, ``seconds`` an evaluation), then the pool closed; ``clock()``: the run's seconds."""
     res.nominal = nominal_passes(res.objective, res.success, config) if mech.tolerance is not None else res.success
-    if mech.tolerance is not None:
-        if status in (CONVERGED, ITERATION_LIMIT) and res.nominal:  # a design that fails nominally: nothing to certify
-            _certify_result(res, config, n_workers, on_certify, certify_progress)
-            res.seconds = run.elapsed0 + time.perf_counter() - t_start
-        res.success = bool(res.certificate is not None and res.certificate.ok)  # not certified: not a pass
+    try:
+        if mech.tolerance is not None:
+            if res.status in (CONVERGED, ITERATION_LIMIT) and res.nominal:  # fails nominally: nothing to certify
+                _certify_result(res, config, n_workers, *hooks, pool, seconds)
+                res.seconds = clock()
+            res.success = bool(res.certificate is not None and res.certificate.ok)  # not certified: not a pass
+    finally:
+        if pool is not None:
+            _close(pool, res.status == INTERRUPTED)
     return res
 
 
-def estimate_run(mech: Mechanism, config: RunConfig, *, workers: int | None = None,
-                 iterations: int | None = None) -> RunEstimate:
-    """The time and memory `optimize_design` with these arguments would take (`linkopt.analysis.run_estimate`):
-    the iteration's designs (the particles, each with ``robustness.copies`` perturbed copies for a file
-    with a tolerance), the iteration limit, the certificate's copies and the workers."""
-    o, rc = config.optimizer, config.robustness
-    robust = mech.tolerance is not None
-    return run_estimate(int(config.sampling.per_dimension), len(mech.end_effector), mech.n_bodies,
-                        len(mech.motors), particles=int(o.particles),
-                        iterations=int(iterations or o.iterations), copies=int(rc.copies) if robust else 0,
-                        trials=int(rc.trials) if robust else 0, margin_steps=int(rc.margin_steps),
-                        workers=int(o.workers if workers is None else workers) or (os.cpu_count() or 1))
-
-
-#: the settings that make an optimization large, most often the culprit first
-_SIZE_KEYS = ("sampling.per_dimension", "optimizer.particles", "robustness.copies", "robustness.trials")
-
-
-def over_limit_key(mech: Mechanism, config: RunConfig, defaults: RunConfig, **kw) -> str:
-    """The setting to name when `estimate_run` is beyond its limits: the first of `_SIZE_KEYS` that,
-    put back to its value in ``defaults``, brings the estimate within them (else the first that
-    differs from ``defaults``; else ``sampling.per_dimension``). ``kw``: `estimate_run`'s."""
-    def get(cfg: RunConfig, key: str):
-        block, name = key.split(".")
-        return getattr(getattr(cfg, block), name)
-
-    changed = [k for k in _SIZE_KEYS if get(config, k) != get(defaults, k)]
-    for key in changed:
-        block, name = key.split(".")
-        if estimate_run(mech, config.merged({block: {name: get(defaults, key)}}), **kw).within:
-            return key
-    return changed[0] if changed else _SIZE_KEYS[0]
+def _tasks_left(run: _Run, config: RunConfig, certified: bool) -> int:
+    """The evaluations the run may still make: its iterations left, then its certificate's copies at the
+    tolerance and at each margin level (at most: patience and the bisection may stop either earlier)."""
+    rc = config.robustness
+    cert = int(rc.trials) * (1 + int(rc.margin_steps)) if certified else 0
+    return (run.pso.cfg.iterations - run.pso.iteration) * run.pso.cfg.particles + cert
 
 
 def _interrupted(e: BaseException) -> tuple[int, str]:
@@ -388,7 +379,8 @@ def _interrupted(e: BaseException) -> tuple[int, str]:
     return INTERRUPTED, "interrupted"
 
 
-def _certify_result(res: OptimizeResult, config: RunConfig, n_workers: int, on_certify, progress=None) -> None:
+def _certify_result(res: OptimizeResult, config: RunConfig, n_workers: int, on_certify, progress=None,
+                    shared: WorkerPool | None = None, seconds: float | None = None) -> None:
     """The best design's certificate (`linkopt.analysis.certify`) into ``res``; success needs it to hold
     and the nominal design to pass. Ctrl-C meanwhile: status 2, no certificate."""
     best = res.mech
@@ -396,7 +388,9 @@ def _certify_result(res: OptimizeResult, config: RunConfig, n_workers: int, on_c
     if on_certify is not None:
         on_certify(trials)
     judge = CopyJudge(best, config, res.thresholds, best.tolerance.axis, int(config.robustness.seed))
-    pool = Evaluator(judge, max(1, min(n_workers, trials)))
+    rc = config.robustness
+    pool = (Evaluator(judge, 1, pool=shared, expected=trials * (1 + int(rc.margin_steps)), task_seconds=seconds)
+            if shared is not None else Evaluator(judge, max(1, min(n_workers, trials))))
     stop = True
     try:
         res.certificate = certify(best, config, thresholds=res.thresholds, judge=judge, mapper=pool.map,

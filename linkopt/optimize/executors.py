@@ -1,16 +1,16 @@
 """Where particles are evaluated: serially, in local worker processes (``spawn``), or on Dask.
 
-The problem is sent once per worker (the pool's initializer, or Dask's ``scatter``);
-each task is one particle's ``DesignProblem.evaluate`` arguments. Every random draw
+The problem is sent once per worker (its pickled bytes, unpickled by a worker the first time it meets
+them: `linkopt.optimize.pool`, or Dask's ``scatter``); each task is one particle's
+``DesignProblem.evaluate`` arguments. Local workers are a `WorkerPool`: the run's one pool, shared by
+the swarm and the certificate, or the evaluator's own. Every random draw
 is made by the driver, in a fixed order, and a particle's evaluation depends only on
 its position and its own previous samples (the warm start), so one seed gives the
 same run whatever the executor and the number of workers.
 
-Local workers belong to the process that started them: they are started with SIGINT and
-SIGTERM blocked (a Ctrl-C or a batch system's stop is the parent's to handle, even while a
-worker is still unpickling the problem), they exit by themselves within a second when that
-process is gone (``kill -9``: no orphans), and an interrupted run kills them at once rather
-than waiting for their evaluations. A lost executor (the Dask scheduler gone, a worker
+Local workers belong to the process that started them (`linkopt.optimize.pool`: started with
+SIGINT and SIGTERM blocked, gone within a second of their parent, killed at once when a run is
+interrupted). A lost executor (the Dask scheduler gone, a worker
 process killed from outside) raises `ExecutorLost`, so the driver can keep the best design.
 """
 
@@ -18,17 +18,14 @@ from __future__ import annotations
 
 import concurrent.futures  # its .process (the pool, ≈5 ms to import) loads on first use, not at start-up
 import logging
-import os
-import signal
 import socket
 import struct
-import threading
 import time
-from contextlib import contextmanager, suppress
-from multiprocessing import get_context
-from typing import Callable, Iterator
+from contextlib import suppress
+from typing import Callable
 
 from ..errors import ParameterError
+from .pool import WorkerPool, stops_deferred
 from .problem import DesignProblem, ParticleResult
 
 __all__ = ["EXECUTORS", "SCHEDULER_SCHEMES", "CONNECT_TIMEOUT", "PROBE_TIMEOUT", "ExecutorLost", "Evaluator",
@@ -46,9 +43,6 @@ CONNECT_TIMEOUT = 5.0
 PROBE_TIMEOUT = 3.0
 _MAX_GREETING = 1 << 16  # bytes: a handshake is about 60
 
-_POLL = 0.5  # seconds between a worker's checks that its parent is alive
-_STOPS = {signal.SIGINT, signal.SIGTERM}
-_PROBLEM: DesignProblem | None = None
 _DASK_LOG = logging.getLogger("distributed")
 
 
@@ -199,55 +193,8 @@ def _unreachable(address: str, e: BaseException) -> ParameterError:
     return ParameterError("scheduler", f"cannot reach {address}: {why}; is the scheduler running there?")
 
 
-def _watch_parent(parent: int) -> None:
-    while os.getppid() == parent:
-        time.sleep(_POLL)
-    os._exit(1)  # the parent is gone (kill -9): no orphan
-
-
-def _init_worker(problem: DesignProblem, parent: int) -> None:
-    global _PROBLEM
-    # started with SIGINT/SIGTERM blocked (`_stops_blocked`); ignored too, should anything unblock them
-    for s in _STOPS:
-        signal.signal(s, signal.SIG_IGN)
-    threading.Thread(target=_watch_parent, args=(parent,), name="linkopt-parent-watch", daemon=True).start()
-    _PROBLEM = problem
-
-
-def _work(args) -> ParticleResult:
-    return _PROBLEM.evaluate(*args)
-
-
 def _dask_work(problem, args) -> ParticleResult:
     return problem.evaluate(*args)
-
-
-@contextmanager
-def _stops_blocked() -> Iterator[None]:
-    """SIGINT and SIGTERM held back (not lost) in this thread; the processes it starts inherit the mask."""
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, _STOPS)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
-
-
-@contextmanager
-def _stops_deferred() -> Iterator[None]:
-    """SIGINT and SIGTERM recorded, then handled as usual once the block is done (main thread only;
-    the signal mask alone does not hold back a signal the kernel gives to another thread)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    got: list[int] = []
-    old = {s: signal.signal(s, lambda signum, frame: got.append(signum)) for s in _STOPS}
-    try:
-        yield
-    finally:
-        for s, handler in old.items():
-            signal.signal(s, signal.SIG_DFL if handler is None else handler)
-        for s in dict.fromkeys(got):
-            signal.raise_signal(s)
 
 
 def _dask_errors() -> tuple[type[BaseException], ...]:
@@ -262,16 +209,32 @@ class Evaluator:
     ``problem`` is anything picklable with an ``evaluate(*task)`` method: a `DesignProblem`, or the
     certificate's `linkopt.analysis.CopyJudge` (one task per perturbed copy)."""
 
-    def __init__(self, problem: DesignProblem, workers: int, executor: str = "local", scheduler: str | None = None):
+    def __init__(self, problem: DesignProblem, workers: int, executor: str = "local", scheduler: str | None = None,
+                 pool: WorkerPool | None = None, *, expected: int | None = None, task_seconds: float | None = None):
+        """``pool``: the run's `WorkerPool`, left open by `close`, used only if it pays (`WorkerPool.pays`)
+        for the ``expected`` tasks this evaluator (and the run after it) will be given, each of
+        ``task_seconds`` (None: the first task's, evaluated here and timed); else, ``workers`` > 1, a pool
+        of this evaluator's own."""
         self.problem = problem
-        self.pool: concurrent.futures.ProcessPoolExecutor | None = None
+        self.local: WorkerPool | None = None
+        self._own = False
+        self._shared, self._expected, self._seconds = pool, expected, task_seconds
         self.client = None
         if executor == "dask" or scheduler is not None:
             self._connect(problem, workers, scheduler)
-        elif workers > 1:  # the processes start with the first tasks (`map`)
-            self.pool = concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
-                                                               initializer=_init_worker,
-                                                               initargs=(problem, os.getpid()))
+        elif pool is None and workers > 1:  # the processes start with the first tasks (`map`)
+            self.local, self._own = WorkerPool(workers), True
+            self._sent = self.local.problem_key(problem)
+
+    @property
+    def seconds(self) -> float | None:
+        """The seconds of one task, as given or measured (None: not known)."""
+        return self._seconds
+
+    @property
+    def pool(self):
+        """The local process pool evaluating now (None: serial, Dask, or not started yet)."""
+        return None if self.local is None else self.local.executor
 
     def _connect(self, problem: DesignProblem, workers: int, scheduler: str | None) -> None:
         # optional extra linkopt[dask], heavy: imported only when asked for
@@ -307,16 +270,11 @@ class Evaluator:
                 return self.client.gather(futs)
             except _dask_errors() as e:
                 raise ExecutorLost("the Dask scheduler", e) from e
-        if self.pool is not None:
-            # submit, not pool.map: an interrupted map cancels its futures, and a cancelled future
-            # breaks the pool's shutdown (InvalidStateError: CANCELLED) once the workers are killed
+        if self._shared is not None:  # decided once, at the first batch
+            return self._decide(tasks, done)
+        if self.local is not None:
             try:  # a worker killed from outside breaks the pool: at submit if the pool noticed already
-                with _stops_blocked(), _stops_deferred():  # submit starts the worker processes: they inherit the mask
-                    futs = [self.pool.submit(_work, t) for t in tasks]
-                if done is not None:
-                    for k, _ in enumerate(concurrent.futures.as_completed(futs), 1):
-                        done(k)
-                return [f.result() for f in futs]
+                return self.local.map(self._sent, tasks, done)
             except concurrent.futures.BrokenExecutor as e:
                 raise ExecutorLost("a worker process", e) from e
         out = []
@@ -326,32 +284,38 @@ class Evaluator:
                 done(len(out))
         return out
 
+    def _decide(self, tasks: list[tuple], done: Callable[[int], None] | None) -> list[ParticleResult]:
+        """The shared pool's first batch: evaluate here (timing the first task if no time was given), unless
+        the pool pays for the tasks expected (`WorkerPool.pays`); every later batch goes the same way."""
+        shared, self._shared = self._shared, None
+        tasks, head = list(tasks), []
+        if self._seconds is None and tasks and not shared.started:
+            t0 = time.perf_counter()
+            head = [self.problem.evaluate(*tasks.pop(0))]
+            self._seconds = time.perf_counter() - t0
+            if done is not None:
+                done(1)
+        expected = max(len(tasks), int(self._expected or 0) - len(head))
+        if tasks and shared.pays(self._seconds * expected, len(tasks)):
+            self.local, self._sent = shared, shared.problem_key(self.problem)
+        tell = None if done is None or not head else (lambda k: done(k + 1))
+        return head + self.map(tasks, tell if head else done)
+
     def close(self, cancel: bool = False) -> None:
-        """Stop the workers: after their current tasks, or (``cancel``) at once, killing them. A Ctrl-C
-        meanwhile waits until they are stopped (an interrupted close would leave a Dask client that
-        hangs the interpreter's exit)."""
-        with _stops_deferred():
+        """Stop the workers (of its own pool; a shared one stays open): after their current tasks, or
+        (``cancel``) at once, killing them. A Ctrl-C meanwhile waits until they are stopped (an interrupted
+        close would leave a Dask client that hangs the interpreter's exit)."""
+        with stops_deferred():
             self._close(cancel)
 
     def _close(self, cancel: bool) -> None:
-        if self.pool is not None:
-            if cancel:
-                _kill_workers(self.pool)
-            self.pool.shutdown(wait=True)
-            self.pool = None
+        if self.local is not None:
+            local, self.local = self.local, None
+            if self._own:  # a shared pool is its run's to close
+                local.close(cancel)
         if self.client is not None:
             client, self.client = self.client, None
             with suppress(Exception):  # a lost scheduler cannot be told goodbye
                 client.close(timeout=CONNECT_TIMEOUT)
             for h in self._quiet:
                 h.removeFilter(_quiet_dask)
-
-
-def _kill_workers(pool: concurrent.futures.ProcessPoolExecutor) -> None:
-    kill = getattr(pool, "kill_workers", None)  # Python 3.14
-    if kill is not None:
-        kill()
-        return
-    for p in list((getattr(pool, "_processes", None) or {}).values()):
-        with suppress(Exception):
-            p.kill()

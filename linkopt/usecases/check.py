@@ -31,7 +31,7 @@ from ..analysis import (
     evaluate_design,
 )
 from ..model import Mechanism, Tolerance, point_text
-from ..optimize import Evaluator
+from ..optimize import Evaluator, WorkerPool
 from ..runconfig import RunConfig
 
 __all__ = ["CheckReport", "check_design", "dense_verdict"]
@@ -122,15 +122,19 @@ def _certified(mech: Mechanism, config: RunConfig, th, workers: int | None, prog
     judge = CopyJudge(mech, config, th, (mech.tolerance or Tolerance()).axis, int(config.robustness.seed),
                       terms=ev.objective)
     n_workers = workers or os.cpu_count() or 1
-    pool = Evaluator(judge, min(n_workers, int(config.robustness.trials)))
+    rc = config.robustness
+    # the copies' pool, started only if it pays for them (its first copy, judged here, is timed)
+    pool = WorkerPool(min(n_workers, int(rc.trials)))
+    copies = Evaluator(judge, 1, pool=pool, expected=int(rc.trials) * (1 + int(rc.margin_steps)))
     interrupted = True
     try:
-        cert = certify(mech, config, thresholds=th, judge=judge, mapper=pool.map, batch=2 * n_workers,
+        cert = certify(mech, config, thresholds=th, judge=judge, mapper=copies.map, batch=2 * n_workers,
                        progress=progress)
         interrupted = False
     except BaseException as e:
         interrupted = not isinstance(e, ValueError)  # a ParameterError: the workers may end normally
         raise
     finally:
+        copies.close(cancel=interrupted)
         pool.close(cancel=interrupted)
     return cert
