@@ -2,6 +2,8 @@
 
 from pathlib import Path
 
+import pytest
+
 from typer.testing import CliRunner
 
 from linkopt.bench import PAPER_TABLE_I, table_one
@@ -12,6 +14,7 @@ ROOT = Path(__file__).parent.parent
 runner = CliRunner()
 
 
+@pytest.mark.slow
 def test_table_one_uses_the_shipped_run_configuration_and_reports_each_example(tmp_path):
     mechs, configs = tmp_path / "mechanisms", tmp_path / "configs"
     mechs.mkdir()

@@ -175,6 +175,7 @@ def test_a_ten_million_row_trace_is_refused_by_the_estimate():
     assert not e.within and e.seconds > MAX_SECONDS and 1_000_000 < e.largest < 10_000_000
 
 
+@pytest.mark.slow
 def test_a_table_is_parsed_as_it_is_read_into_arrays(tmp_path):
     path = tmp_path / "big.csv"
     path.write_text(_circle_rows(100_000))  # 2.6 MB of text, 2.4 MB of float64 arrays

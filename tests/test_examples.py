@@ -58,6 +58,7 @@ def test_initial_design_fails_for_the_stated_reason(name):
         assert "out of reach" in verdict
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(EXPECTED) + ["planar_3rrr", "delta", "spherical_wrist", "stewart"])
 def test_optimized_design_passes_check(name):
     """(The Stewart platform on its 64 box corners, the configuration it was optimized with:
@@ -75,6 +76,7 @@ def test_optimized_design_passes_check(name):
     assert all(lo_ <= mech.parameter_values) and all(mech.parameter_values <= hi)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name, n", [(f, DENSE) for f in FAST] + [("planar_3rrr", 20), ("spherical_wrist", 20), ("delta", 12)])
 def test_fast_optimized_designs_pass_the_dense_check(name, n):
     mech, th, _ = _evaluate(ROOT / "mechanisms" / "optimized" / f"{name}.yaml", name)

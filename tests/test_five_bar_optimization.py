@@ -5,6 +5,8 @@ import json
 import shutil
 from pathlib import Path
 
+import pytest
+
 from typer.testing import CliRunner
 
 from linkopt.cli import app
@@ -13,6 +15,7 @@ ROOT = Path(__file__).parent.parent
 runner = CliRunner()
 
 
+@pytest.mark.slow
 def test_optimize_turns_a_failing_five_bar_into_a_passing_one(tmp_path):
     src = tmp_path / "five_bar.yaml"
     shutil.copy(ROOT / "mechanisms" / "five_bar.yaml", src)

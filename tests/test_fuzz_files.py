@@ -131,6 +131,7 @@ FUZZ = settings(max_examples=300, deadline=None, derandomize=True, database=None
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 
+@pytest.mark.slow
 @FUZZ
 @given(mutated())
 def test_mutated_files_load_or_give_one_error(case):
@@ -151,6 +152,7 @@ def test_mutated_files_load_or_give_one_error(case):
 
 @settings(max_examples=30, deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.function_scoped_fixture])
+@pytest.mark.slow
 @given(mutated())
 def test_mutated_files_through_check(tmp_path, case):
     name, text = case

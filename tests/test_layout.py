@@ -265,3 +265,24 @@ def test_equation_labels_are_unique_across_the_package():
                 + ", ".join(f"{_rel(p)}:{i}" for p, i in where.items())
                 for name, where in sorted(defined.items()) if clash(where)]
     _report(problems)
+
+
+def test_a_lazy_seam_name_is_never_one_of_its_modules():
+    """A seam that loads its names on first use (PEP 562) must not name a function after the module that holds
+    it: once that module is imported (by a sibling, at any time), the import system binds the package's
+    attribute to the module, and ``from linkopt.unit import name`` gives the module instead of the function."""
+    problems = []
+    for unit in sorted(RANK):
+        seam = _seam_file(unit)
+        if seam.name != "__init__.py" or not seam.exists():
+            continue
+        tree = _tree(seam)
+        lazy = {n.targets[0].id: n.value for n in tree.body if isinstance(n, ast.Assign)
+                and isinstance(n.targets[0], ast.Name) and n.targets[0].id in ("_SEAM", "_LAZY")
+                and isinstance(n.value, ast.Dict)}
+        modules = {p.stem for p in seam.parent.glob("*.py")} | {p.name for p in seam.parent.iterdir() if p.is_dir()}
+        for table in lazy.values():
+            for key in table.keys:
+                if isinstance(key, ast.Constant) and key.value in modules:
+                    problems.append(f"{_rel(seam)}:{key.lineno}: {key.value!r} is both a name of the seam and a module")
+    _report(problems)

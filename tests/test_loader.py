@@ -522,6 +522,7 @@ def _mutations(text: str):
             yield text[: m.start(1)] + jtype + text[m.end(1):]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("base", ["five", "neck"])
 def test_every_mutation_loads_or_gives_one_mechanism_error(base):
     n = 0

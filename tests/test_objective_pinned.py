@@ -226,6 +226,7 @@ def test_f_design_its_parts_gradient_and_verdict_are_unchanged(name):
     assert rep["f_design"] == want["f_design"] and rep["reachability"] == want["reachability"]
 
 
+@pytest.mark.slow
 def test_a_short_optimization_runs_as_before():
     want = PINNED["optimize"]
     mech = load_mechanism(M / "five_bar.yaml")
@@ -238,6 +239,7 @@ def test_a_short_optimization_runs_as_before():
     assert res.initial == want["initial"]
 
 
+@pytest.mark.slow
 def test_the_certificate_and_the_robust_objective_are_unchanged():
     mech = load_mechanism(M / "optimized/five_bar.yaml")
     cfg = resolve_config(mech, None, {"robustness": {"trials": 6, "margin_steps": 2, "copies": 2}})

@@ -213,6 +213,7 @@ def _fresh_venv(tmp: Path) -> Path:
     return python
 
 
+@pytest.mark.slow
 def test_the_wheel_installed_in_a_fresh_venv_runs_its_examples_from_an_empty_folder(tmp_path):
     wheel = _build_wheel(tmp_path)
     with zipfile.ZipFile(wheel) as z:

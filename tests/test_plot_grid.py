@@ -227,6 +227,7 @@ def test_cli_bad_slice_and_budget(mechs, tmp_path):
     assert res.exit_code == 2 and "--resolution" in res.output and "30 maps" in res.output
 
 
+@pytest.mark.slow
 def test_cli_stewart_writes_a_png(tmp_path):
     png = tmp_path / "s.png"
     res = runner.invoke(app, ["plot", str(STEWART), "--resolution", "4", "-o", str(png), "-w", "1"])

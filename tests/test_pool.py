@@ -58,6 +58,7 @@ def _count_pools(monkeypatch) -> list:
     return made
 
 
+@pytest.mark.slow
 def test_one_pool_serves_the_swarm_and_the_certificate(monkeypatch):
     """A design with a tolerance, optimized with 2 workers: one pool, whose workers evaluate the particles and
     then judge the certificate's copies; the same result as one worker, in-process."""
@@ -87,6 +88,7 @@ def test_one_pool_serves_the_swarm_and_the_certificate(monkeypatch):
     assert res.certificate.passed == serial.certificate.passed
 
 
+@pytest.mark.slow
 def test_a_run_too_small_for_a_pool_runs_in_process_with_the_same_result(monkeypatch):
     """With the measured start-up (no override), a two-iteration run of a few particles does not pay for a
     pool: none is started, and the result is the one a pool gives."""
@@ -103,6 +105,7 @@ def test_a_run_too_small_for_a_pool_runs_in_process_with_the_same_result(monkeyp
     assert [r["best_objective"] for r in alone.history] == [r["best_objective"] for r in pooled.history]
 
 
+@pytest.mark.slow
 def test_workers_of_the_console_script_import_only_what_evaluation_needs(tmp_path):
     """``linkopt optimize --workers 2`` (the console script): its two workers load the kernels, and nothing of
     the command line (typer, rich, linkopt.cli), the files (linkopt.io) or the plots (matplotlib)."""

@@ -74,6 +74,7 @@ def test_check_tolerance_counts_the_copies_and_says_when_they_are_too_few(work):
     assert "12 of 12 copies pass; 12 copies cannot show ≥ 95 % at 95 % confidence; use --trials 73 or more" in flat
 
 
+@pytest.mark.slow
 def test_optimize_quick_shows_the_iterations_and_the_outcome(work, tmp_path):
     shutil.copy(work / "five_bar.yaml", tmp_path / "five_bar.yaml")
     r = run_in_terminal(["optimize", "five_bar.yaml", "-c", "five_bar_quick"], tmp_path, timeout=300)
@@ -112,6 +113,7 @@ def busy_cores():
         h.wait()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("presses, gap", [(1, 1.0), (2, 1.0), (120, 0.05)], ids=["once", "twice", "held down"])
 def test_ctrl_c_in_the_terminal_writes_the_best_design_and_leaves_nothing_behind(tmp_path, busy_cores, presses,
                                                                                   gap):

@@ -92,6 +92,7 @@ def test_wilson_interval():
     assert wilson_interval(200, 200)[1] == 1.0 and wilson_interval(200, 200)[0] == pytest.approx(0.9812, abs=1e-4)
 
 
+@pytest.mark.slow
 def test_certificate_matches_a_closed_form_monte_carlo():
     """Same copies, same verdicts (and same unreached targets), same margin."""
     mech = parse_mechanism(five_bar(8, alpha_minus="1.0e+6"), "fb.yaml")
@@ -109,6 +110,7 @@ def test_certificate_matches_a_closed_form_monte_carlo():
     assert cert.margin == pytest.approx(lo * 1e-3)
 
 
+@pytest.mark.slow
 def test_check_tolerance_is_the_same_whatever_the_workers(tmp_path):
     f = tmp_path / "neck.yaml"
     f.write_text(_without_tolerance(OPT_NECK.read_text()) + "tolerance: {position: 0.25}\n"

@@ -21,7 +21,7 @@ _SEAM = {
     "optimize_document": "report",
     "info_report": "report",
     "pose_report": "report",
-    "robustness_report": "robustness_report",
+    "robustness_report": "certificate_report",
     "dense_rows": "report",
     "parse_assignments": "report",
     "Table": "table",
@@ -46,8 +46,8 @@ _SEAM = {
     "list_examples": "examples",
     "shipped_config": "examples",
     "shipped_example": "examples",
-    "import_mechanism": "import_mechanism",
-    "box_sentence": "import_mechanism",
+    "import_mechanism": "importer",
+    "box_sentence": "importer",
     "find_closures_file": "closures_yaml",
 }
 

@@ -22,7 +22,7 @@ from ..kinematics import (
 )
 from ..model import Mechanism, ee_values, finite_or_none, motor_values_named
 from ..runconfig import RunConfig
-from .robustness_report import robustness_report
+from .certificate_report import robustness_report
 from .writer import limits_document
 
 if TYPE_CHECKING:  # an annotation only: the report of a pose (solve) needs no checking machinery

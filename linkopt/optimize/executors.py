@@ -259,6 +259,9 @@ class Evaluator:
     def map(self, tasks: list[tuple], done: Callable[[int], None] | None = None) -> list[ParticleResult]:
         """The tasks' results, in order; `ExecutorLost` if the executor went away. ``done(k)``: told each
         time a task is finished (k of them so far), for a progress display."""
+        return self._map(tasks, done)
+
+    def _map(self, tasks: list[tuple], done: Callable[[int], None] | None) -> list[ParticleResult]:
         if self.client is not None:
             try:
                 futs = [self.client.submit(_dask_work, self._remote, t, pure=False) for t in tasks]
@@ -299,7 +302,7 @@ class Evaluator:
         if tasks and shared.pays(self._seconds * expected, len(tasks)):
             self.local, self._sent = shared, shared.problem_key(self.problem)
         tell = None if done is None or not head else (lambda k: done(k + 1))
-        return head + self.map(tasks, tell if head else done)
+        return head + self._map(tasks, tell if head else done)
 
     def close(self, cancel: bool = False) -> None:
         """Stop the workers (of its own pool; a shared one stays open): after their current tasks, or

@@ -1,7 +1,7 @@
 """Generic numerical solvers (no mechanism knowledge; from linkopt only the compiler, `linkopt.jit`): σ_min and
 eq. 2 (`linalg`), a generic Levenberg–Marquardt on callbacks (`least_squares`), projected BFGS (`bfgs`), a
-model trust region (`trust_region`), the least-squares result (`results`) and the compiled kernels the
-layers above build on (`_kernels`).
+model trust region (`trust_region`, in `model_trust_region`), the least-squares result (`results`) and the
+compiled kernels the layers above build on (`_kernels`).
 
 The seam loads lazily (PEP 562): ``import linkopt.solvers`` loads nothing else; a name's module is
 imported when the name is first used (the kernels bring numba, ≈1 s and LLVM).
@@ -19,8 +19,8 @@ _SEAM = {
     "reciprocal": "linalg",
     "levenberg_marquardt": "least_squares",
     "minimize_bfgs": "bfgs",
-    "trust_region": "trust_region",
-    "TrustRegionResult": "trust_region",
+    "trust_region": "model_trust_region",
+    "TrustRegionResult": "model_trust_region",
     "prime": "_kernels",
     "sigma_min_k": "_kernels",
     "min_singular_triplet_k": "_kernels",
