@@ -48,13 +48,13 @@ def solve(
     --quiet prints only the result line (solved, or how far it got) and errors; --verbose adds a line on
     stderr saying how far the path from rest went. Piped, the tables are plain tab-separated lines.
     """
+    level = verbosity(quiet, verbose)
+    if (motors is None) == (ee is None):  # before the layers below load: a usage error is answered at once
+        raise MechanismError("give exactly one of --motors NAME=V,... or --ee NAME=V,...", file="command line")
     from ..analysis import backward_document, design_thresholds, judge_backward
     from ..io import load_mechanism, pose_report, resolve_config
     from ..kinematics import end_effector_values, motor_values, rest_state, solve_backward_path, solve_forward_path
     from ..model import joint_hits
-    level = verbosity(quiet, verbose)
-    if (motors is None) == (ee is None):
-        raise MechanismError("give exactly one of --motors NAME=V,... or --ee NAME=V,...", file="command line")
     mech = load_mechanism(file)
     s0 = rest_state(mech)
     if motors is not None:
@@ -126,7 +126,6 @@ def _warn_outside_box(mech, given: dict) -> None:
 
 
 def _render_solve(mech, data, level: int) -> None:
-    import numpy as np
     if level == QUIET:
         _result_line(data)
         return
@@ -140,7 +139,7 @@ def _render_solve(mech, data, level: int) -> None:
         t.add_row(f"motor {m.name}", fmt(data["motors"][m.name]), au if m.kind == "angle" else lu)
     for v in mech.end_effector:
         t.add_row(f"end effector {v.name}", fmt(data["end_effector"][v.name]), lu if v.is_length else au)
-    t.add_row("f_sing", fmt(data["f_sing"] if data["f_sing"] is not None else np.inf), "")
+    t.add_row("f_sing", fmt(data["f_sing"] if data["f_sing"] is not None else float("inf")), "")
     t.add_row("σ_min FK", fmt(data["sigma_min_fk"]), "")
     t.add_row("σ_min BK", fmt(data["sigma_min_bk"]), "")
     out.print(t)
