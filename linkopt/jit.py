@@ -59,7 +59,8 @@ def njit(fn):
 
 
 #: the modules that hold kernels (their sources key the readiness stamp)
-KERNEL_MODULES = ("linkopt.solvers.kernels", "linkopt.kinematics.kernels", "linkopt.analysis.kernels")
+KERNEL_MODULES = ("linkopt.solvers.kernels", "linkopt.kinematics.kernels", "linkopt.analysis.kernels",
+                  "linkopt.analysis._physical_kernels")
 
 
 def cache_dir() -> Path | None:

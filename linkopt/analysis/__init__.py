@@ -8,7 +8,9 @@ Singularity kinds are the systems' names, "fk" (forward) and "bk" (backward) (`l
 
 from . import (
     budget,
+    clearance,
     design,
+    efforts,
     grid,
     kernels,
     local,
@@ -21,15 +23,18 @@ from . import (
     thresholds,
     trace,
     warmup,
+    worst_pose,
 )
 
 # the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
-__all__ = [*budget.__all__, *design.__all__, *grid.__all__, *kernels.__all__, *local.__all__, *locate.__all__,
+__all__ = [*budget.__all__, *clearance.__all__, *design.__all__, *efforts.__all__, *grid.__all__, *kernels.__all__, *local.__all__, *locate.__all__,
            *reach.__all__, *robustness.__all__, *samples.__all__, *singularity.__all__, *sweep.__all__,
-           *thresholds.__all__, *trace.__all__, *warmup.__all__]
+           *thresholds.__all__, *trace.__all__, *warmup.__all__, *worst_pose.__all__]
 
 from .budget import *  # noqa: E402,F401,F403
+from .clearance import *  # noqa: E402,F401,F403
 from .design import *  # noqa: E402,F401,F403
+from .efforts import *  # noqa: E402,F401,F403
 from .grid import *  # noqa: E402,F401,F403
 from .kernels import *  # noqa: E402,F401,F403
 from .local import *  # noqa: E402,F401,F403
@@ -42,3 +47,4 @@ from .sweep import *  # noqa: E402,F401,F403
 from .thresholds import *  # noqa: E402,F401,F403
 from .trace import *  # noqa: E402,F401,F403
 from .warmup import *  # noqa: E402,F401,F403
+from .worst_pose import *  # noqa: E402,F401,F403

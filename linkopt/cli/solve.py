@@ -142,6 +142,12 @@ def _render_solve(mech, data, level: int) -> None:
     t.add_row("f_sing", fmt(data["f_sing"] if data["f_sing"] is not None else np.inf), "")
     t.add_row("σ_min FK", fmt(data["sigma_min_fk"]), "")
     t.add_row("σ_min BK", fmt(data["sigma_min_bk"]), "")
+    if "clearance" in data:
+        c = data["clearance"]
+        pair = f" ({c['bodies'][0]} and {c['bodies'][1]})" if c["bodies"] else " (no pair to check)"
+        t.add_row(f"clearance{pair}", fmt(c["min"] if c["min"] is not None else np.inf), lu)
+    for m in mech.motors if "efforts" in data else ():
+        t.add_row(f"effort {m.name}", fmt(data["efforts"][m.name]), "N·m" if m.kind == "angle" else "N")
     out.print(t)
     b = Table(title="body poses", header_style="bold")
     b.add_column("body")

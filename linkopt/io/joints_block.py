@@ -172,8 +172,8 @@ def _parse_motor(sc: Scope, cjj: Context, jd: dict, spec: JointSpec, ji: int) ->
     md = jd["motor"]
     if md is None:
         md = {}
-    md = expect_mapping(cm, md, "a mapping {} or {range: [lo, hi]}")
-    expect_keys(cm, md, ["range"])
+    md = expect_mapping(cm, md, "a mapping {} or {range: [lo, hi]} (and effort: e, the largest effort it can exert)")
+    expect_keys(cm, md, ["range", "effort"])
     kind = spec.motor_kind
     rng = None
     if "range" in md:
@@ -181,4 +181,11 @@ def _parse_motor(sc: Scope, cjj: Context, jd: dict, spec: JointSpec, ji: int) ->
         unit, what = (sc.units.angle, "angle") if kind == "angle" else (sc.units.length, "length")
         lo, hi = expect_bounded(cm.child(md, "range"), md["range"], s, unit, what, n=2)
         rng = (lo * s, hi * s)
-    return Motor(sc.joints[ji].name, ji, kind, rng)
+    effort = None
+    if "effort" in md:
+        unit = "N·m" if kind == "angle" else "N"
+        effort = expect_number(cm.child(md, "effort"), md["effort"], f"a positive effort ({unit})")
+        if effort <= 0:
+            raise cm.child(md, "effort").error(f"expected a positive effort ({unit}): the largest effort the "
+                                               f"motor can exert, got {describe(md['effort'])}")
+    return Motor(sc.joints[ji].name, ji, kind, rng, effort)

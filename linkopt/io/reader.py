@@ -8,7 +8,7 @@ converts back to the file's units.
 
 `parse_mechanism` is a pipeline, one step per top-level block in file order
 (header, units, bodies, joints with their motors, end effector, design,
-singularity, tolerance, config), then the rank check (`linkopt.io.determined`). The steps
+singularity, tolerance, geometry and clearance, load, config), then the rank check (`linkopt.io.determined`). The steps
 share a `Scope` (`linkopt.io.scope`): what later blocks refer to.
 """
 
@@ -39,6 +39,7 @@ from .config import check_config
 from .design_block import parse_design
 from .determined import check_determined
 from .end_effector_block import parse_end_effector
+from .geometry_block import parse_geometry, parse_load
 from .joints_block import parse_joints
 from .messages import count_noun, describe
 from .scope import Scope
@@ -50,7 +51,7 @@ __all__ = [
 ]
 
 _TOP = ["linkopt", "name", "description", "units", "bodies", "ground", "joints", "end_effector", "design",
-        "singularity", "tolerance", "config"]
+        "singularity", "tolerance", "geometry", "clearance", "load", "config"]
 _TOP_REQUIRED = ["linkopt", "name", "bodies", "ground", "joints", "end_effector"]
 
 
@@ -91,13 +92,14 @@ def parse_mechanism(text: str, file: str = "<string>", *, check_rank: bool = Tru
     design = parse_design(sc)
     ref, alpha = _parse_singularity(root, doc, sc.ls, sc.units.length)
     tolerance = _parse_tolerance(root, doc, sc.units)
+    geometry, load = parse_geometry(sc), parse_load(sc)
     config = {}
     if doc.get("config") is not None:
         config = check_config(root.child(doc, "config"), doc["config"])
     mech = Mechanism(
         name=name, bodies=tuple(sc.moving), ground=sc.ground, joints=tuple(sc.joints), motors=tuple(sc.motors),
         end_effector=tuple(sc.ee), design=tuple(design), units=sc.units, description=description.strip(),
-        alpha_minus=alpha, config=config, source=file, tolerance=tolerance,
+        alpha_minus=alpha, config=config, source=file, tolerance=tolerance, geometry=geometry, load=load,
     )
     ref_given = ref is not None
     mech = replace(mech, reference_length=ref if ref_given else mech.rest_diameter(), reference_length_given=ref_given)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis import EDGE_FRACTION, REACH_TOL, ReachDiagnosis, ReachSummary, design_thresholds, diagnose_reach, singularity_measure, worst_flagged
+from ..analysis import EDGE_FRACTION, REACH_TOL, clearance, motor_efforts, ReachDiagnosis, ReachSummary, design_thresholds, diagnose_reach, singularity_measure, worst_flagged
 from ..kinematics import (
     State,
     end_effector_values,
@@ -21,7 +21,7 @@ from ..kinematics import (
 from ..model import SINGULARITY_WORD, SYSTEMS, Mechanism
 from .writer import limits_document
 
-__all__ = ["pose_report", "named", "parse_assignments", "check_report", "verdict", "limit_report", "joint_hits",
+__all__ = ["pose_report", "physical_report", "named", "parse_assignments", "check_report", "verdict", "limit_report", "joint_hits",
            "info_report",
            "free_motions", "dense_rows", "edge_warning"]
 
@@ -30,8 +30,22 @@ def named(names, values) -> dict[str, float]:
     return {n: float(v) for n, v in zip(names, values)}
 
 
+def physical_report(mech: Mechanism, state: State) -> dict:
+    """``clearance`` {min (file length units), bodies [a, b]} with a ``geometry``, ``efforts``
+    {motor: τ} (N·m or N) with a ``load``, at a state (`linkopt.analysis.clearance`, `efforts`)."""
+    out: dict = {}
+    if mech.geometry is not None:
+        c = clearance(mech, state)
+        out["clearance"] = {"min": float(c.value / mech.units.length_scale) if np.isfinite(c.value) else None,
+                            "bodies": None if c.bodies is None else [mech.body_name(i) for i in c.bodies]}
+    if mech.load is not None:
+        out["efforts"] = named([m.name for m in mech.motors], motor_efforts(mech, state))
+    return out
+
+
 def pose_report(mech: Mechanism, state: State) -> dict:
-    """Motors, end effector, f_sing, both σ_min and body poses of a state (file units)."""
+    """Motors, end effector, f_sing, both σ_min and body poses of a state (file units), and its clearance
+    and efforts where the file has solid parts or a load (`physical_report`)."""
     sm = singularity_measure(mech, state)
     ls = mech.units.length_scale
     a = motor_values(mech, state) * mech.motor_scales()
@@ -49,6 +63,7 @@ def pose_report(mech: Mechanism, state: State) -> dict:
             }
             for i, name in enumerate(mech.bodies)
         },
+        **physical_report(mech, state),
     }
 
 

@@ -61,9 +61,47 @@ def mechanism_document(mech: Mechanism) -> dict:
         tol = mech.tolerance
         parts = {"position": tol.position / ls, "axis": tol.axis / mech.units.angle_scale}
         doc["tolerance"] = {k: v for k, v in parts.items() if v} or {"position": 0}  # a key left out is 0
+    doc.update(_physical_document(mech))
     if mech.config:
         doc["config"] = dict(mech.config)
     return doc
+
+
+def _physical_document(mech: Mechanism) -> dict:
+    """The ``geometry``, ``clearance`` and ``load`` blocks (file units; forces in N, torques in N·m)."""
+    ls = mech.units.length_scale
+    out: dict[str, Any] = {}
+    geo = mech.geometry
+    if geo is not None:
+        bodies = {}
+        for bg in geo.bodies:
+            d: dict[str, Any] = {}
+            if bg.radius is not None:
+                d["radius"] = bg.radius / ls
+                if np.any(bg.offset):
+                    d["offset"] = [x / ls for x in bg.offset]
+            if bg.capsules:
+                d["capsules"] = [[mech.joints[e.joint].name if e.joint >= 0 else [x / ls for x in e.point]
+                                  for e in c.ends] + [c.radius / ls] for c in bg.capsules]
+            bodies[mech.body_name(bg.body)] = d
+        out["geometry"] = bodies
+        clear: dict[str, Any] = {"min": geo.clearance_min / ls}
+        if geo.ignore:
+            clear["ignore"] = [[mech.body_name(a), mech.body_name(b)] for a, b in geo.ignore]
+        out["clearance"] = clear
+    load = mech.load
+    if load is not None:
+        ld: dict[str, Any] = {load.kind: list(load.vector)}
+        if load.kind == "torque":
+            ld["body"] = mech.body_name(load.body)
+        elif load.variable < 0:
+            ld["point"] = {"body": mech.body_name(load.body)}
+            if load.joint >= 0:
+                ld["point"]["joint"] = mech.joints[load.joint].name
+            else:
+                ld["point"]["at"] = [x / ls for x in load.at]
+        out["load"] = ld
+    return out
 
 
 def _joint_document(mech: Mechanism, j: Joint, motor: Motor | None) -> dict:
@@ -79,6 +117,8 @@ def _joint_document(mech: Mechanism, j: Joint, motor: Motor | None) -> dict:
     if motor is not None:
         s = an if motor.kind == "angle" else ls
         d["motor"] = {} if motor.range is None else {"range": [motor.range[0] / s, motor.range[1] / s]}
+        if motor.effort is not None:
+            d["motor"]["effort"] = motor.effort
     if j.limits:
         d[spec.limit_key] = limits_document(mech, j)
     return d
@@ -137,11 +177,11 @@ def dump_mechanism(mech: Mechanism, header: str = "") -> str:
         if k == "description":
             lines.append("description: >")
             lines.extend("  " + ln for ln in _wrap_text(v))
-        elif k in ("joints", "end_effector", "design"):
+        elif k in ("joints", "end_effector", "design", "geometry"):
             lines.append(f"{k}:")
             for name, item in v.items():
                 lines.append(f"  {name}: {_flow(item)}")
-        elif k in ("config", "singularity", "tolerance", "units") and isinstance(v, dict):
+        elif k in ("config", "singularity", "tolerance", "units", "clearance", "load") and isinstance(v, dict):
             lines.append(f"{k}: {_flow(v)}")
         else:
             lines.append(f"{k}: {_flow(v)}")

@@ -23,6 +23,7 @@ from typing import Any, Callable, Hashable, Mapping, TypeVar
 
 import numpy as np
 
+from .geometry import Geometry, Load
 from .joints import JOINT_SPECS, JointSpec
 from .spatial import axis_angle_matrix
 
@@ -118,12 +119,14 @@ class Joint:
 
 @dataclass(frozen=True)
 class Motor:
-    """An actuated revolute (angle, rad) or prismatic (displacement, m) joint."""
+    """An actuated revolute (angle, rad) or prismatic (displacement, m) joint; ``effort``: the
+    largest effort it can exert (N·m for an angle, N for a displacement), None: unlimited."""
 
     name: str
     joint: int
     kind: str  # "angle" | "displacement"
     range: tuple[float, float] | None = None
+    effort: float | None = None
 
 
 @dataclass(frozen=True)
@@ -200,6 +203,8 @@ class Mechanism:
     config: Mapping[str, Any] = field(default_factory=dict)
     source: str = "<memory>"
     tolerance: Tolerance | None = None  # the file's fabrication tolerance, if it gives one
+    geometry: Geometry | None = None  # solid parts and the clearance they keep (`linkopt.model.geometry`)
+    load: Load | None = None  # the load the motors hold (`linkopt.model.geometry`)
     #: derived per-model data (`derived`), e.g. compiled constraint layouts; every new model, copy
     #: or unpickled model starts empty
     _cache: dict = field(init=False, default_factory=dict, repr=False, compare=False)

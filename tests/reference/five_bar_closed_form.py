@@ -48,7 +48,7 @@ import numpy as np
 import yaml
 
 __all__ = ["Geometry", "geometry_from_points", "load_geometry", "forward",
-           "backward", "forward_singularity_measure",
+           "backward", "tip_jacobian", "static_torques", "forward_singularity_measure",
            "backward_singularity_measure", "forward_singular_points",
            "workspace_boundary_points"]
 
@@ -189,6 +189,33 @@ def backward(g, x, y):
         return None
     return {"motor_l": _wrap_deg(np.degrees(tl)), "motor_r": _wrap_deg(np.degrees(tr)),
             "elbow_l": E_l, "elbow_r": E_r, "bodies": _bodies(g, tl, tr, E_l, E_r, T)}
+
+
+def tip_jacobian(g, theta_l_deg, theta_r_deg):
+    """dT/dtheta (2 x 2, mm per rad) at motor angles (deg), on the rest FK branch.
+
+    Differentiating the rod constraints |T - E_s|^2 = l2_s^2 with E_s moving on its crank,
+    dE_s = z x (E_s - M_s) dtheta_s:
+        (T - E_s) . dT = (T - E_s) . (z x (E_s - M_s)) dtheta_s,   s = l, r,
+    i.e. A dT = B dtheta with A = [(T - E_l)^T; (T - E_r)^T] and B = diag(b_l, b_r):
+        dT/dtheta = A^-1 B.
+    A is singular when the rods are collinear (forward singularity); b_s = 0 when crank s and
+    rod s are collinear (backward singularity, workspace boundary). None if not assemblable."""
+    f = forward(g, theta_l_deg, theta_r_deg)
+    if f is None:
+        return None
+    T, El, Er = f["tip"], f["elbow_l"], f["elbow_r"]
+    perp = lambda v: np.array([-v[1], v[0]])   # z x v
+    A = np.array([T - El, T - Er])
+    B = np.diag([(T - El) @ perp(El - g.M_l), (T - Er) @ perp(Er - g.M_r)])
+    return np.linalg.solve(A, B)
+
+
+def static_torques(g, theta_l_deg, theta_r_deg, force):
+    """Motor torques (N mm if the geometry is in mm, force in N) that hold ``force`` (2,) at the tip:
+    virtual work tau . dtheta + F . dT = 0, so tau = -(dT/dtheta)^T F."""
+    J = tip_jacobian(g, theta_l_deg, theta_r_deg)
+    return None if J is None else -J.T @ np.asarray(force, float)[:2]
 
 
 def forward_singularity_measure(g, tip, elbow_l, elbow_r):

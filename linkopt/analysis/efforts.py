@@ -1,0 +1,120 @@
+r"""The static motor efforts that hold a load at a pose (issue 22), by virtual work.
+
+With the motors a (n_m,) and the sensitivity ds/da of eq. 2 (6n × n_m, homogenized tangent per SI
+motor unit, `linkopt.kinematics.ds_da`), a force F (N) at a point of body B with local (= rest)
+coordinates r, or a torque T (N·m) on B, is held by the motor efforts
+
+    τ = −(∂p/∂a)ᵀ F,   ∂p/∂a = L D_x − [R_B r]× D_θ           (force at p = x_B + R_B r)    (E1)
+    τ = −(∂ω_B/∂a)ᵀ T,  ∂ω_B/∂a = D_θ                          (torque on B)
+
+(virtual work: τᵀ δa + Fᵀ δp = 0 for every motion the joints allow), D_x, D_θ the rows of ds/da
+of B's position (÷ L) and rotation; τ_i in N·m for a revolute motor (per rad) and N for a
+prismatic one (per m). A load on the ground needs no effort.
+
+Where the motors lose control of the mechanism — a *forward* singularity, σ_min(∂C_FK/∂s) → 0 —
+ds/da grows without bound (eq. 2: JᵀJ becomes singular) and so do the efforts: a load pushing
+along the motion the locked motors no longer hold needs an unbounded effort. At a *backward*
+singularity (the workspace boundary, σ_min(∂C_BK/∂s) → 0) ds/da stays finite, and a load along the
+locked direction is carried by the structure (the five-bar's outstretched leg needs no torque to
+hold a pull along it).
+
+Ratios r_i = τ_i / τ_max,i for the motors with an ``effort`` limit; the pose passes when
+max |r_i| ≤ 1. Smooth maximum for the adversarial search (`SOFT_RATIO`):
+
+    R_τ = τ_s log Σ_i (exp(r_i/τ_s) + exp(−r_i/τ_s))  ≥ max_i |r_i|                       (E2)
+
+and its gradient in the homogenized motors ã by forward differences of τ(s) along each column of
+ds/dã (step 10⁻⁷/‖·‖∞, as (G1) of `local`): no extra FK solve.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..kinematics import State, ds_da, homogenization, layout
+from ..model import GROUND, Mechanism, load_point
+from ._physical_kernels import effort_jacobian_k, efforts_k
+
+__all__ = ["Efforts", "motor_efforts", "efforts_at", "has_effort_limits", "SOFT_RATIO", "effort_limits"]
+
+#: the smooth maximum's width τ_s (E2), in effort ratios
+SOFT_RATIO = 0.02
+
+
+@dataclass(frozen=True)
+class Efforts:
+    """The efforts (E1) at a pose: ``values`` (n_m,) SI; ``ratios`` (n_m,) τ_i/τ_max,i (0 where a
+    motor is unlimited); the motor with the largest |ratio| (``worst``) and that ratio; the smooth
+    maximum ``soft`` (E2) and its gradient in ã when asked for."""
+
+    values: np.ndarray
+    ratios: np.ndarray
+    worst: int
+    ratio: float
+    soft: float
+    gradient: np.ndarray | None = None
+
+
+def effort_limits(mech: Mechanism) -> np.ndarray:
+    """Each motor's effort limit (SI), inf where it has none ``(n_motors,)``."""
+    return np.array([m.effort if m.effort is not None else math.inf for m in mech.motors])
+
+
+def has_effort_limits(mech: Mechanism) -> bool:
+    """Whether the design has a load and a motor with an effort limit."""
+    return mech.load is not None and any(m.effort is not None for m in mech.motors)
+
+
+def _load_args(mech: Mechanism):
+    """(body, torque?, vector, local point) of the load for the kernels (`_physical_kernels`)."""
+    load = mech.load
+    r = np.zeros(3) if load.kind == "torque" else np.asarray(load_point(mech, load), dtype=float)
+    return int(load.body), load.kind == "torque", np.asarray(load.vector, dtype=float), r
+
+
+def motor_efforts(mech: Mechanism, state: State, dsda: np.ndarray | None = None) -> np.ndarray:
+    """τ of (E1) at ``state`` ``(n_motors,)`` SI; ``dsda``: ds/da there if known (else computed).
+    Zero without a load."""
+    load = mech.load
+    if load is None or load.body == GROUND:
+        return np.zeros(mech.n_motors)
+    D = ds_da(mech, state) if dsda is None else dsda
+    return efforts_k(np.ascontiguousarray(state.positions), np.ascontiguousarray(state.quaternions),
+                     np.ascontiguousarray(D), *_load_args(mech), float(mech.reference_length))
+
+
+def _soft(ratios: np.ndarray) -> tuple[float, np.ndarray]:
+    """(E2) and ∂R_τ/∂r."""
+    z = np.concatenate([ratios, -ratios]) / SOFT_RATIO
+    top = float(z.max())
+    e = np.exp(z - top)
+    total = float(e.sum())
+    w = e / total
+    n = len(ratios)
+    return SOFT_RATIO * (top + math.log(total)), w[:n] - w[n:]
+
+
+def efforts_at(mech: Mechanism, state: State, dsda: np.ndarray | None = None, *, gradient: bool = False) -> Efforts:
+    """The efforts, their ratios and (E2) at an assembled ``state``; ``dsda``: ds/da there if known;
+    ``gradient``: ∂R_τ/∂ã too."""
+    lay = layout(mech, "fk")
+    D = ds_da(mech, state) if dsda is None else dsda
+    tau = motor_efforts(mech, state, D)
+    limits = effort_limits(mech)
+    ratios = np.where(np.isfinite(limits), tau / limits, 0.0)
+    n = len(ratios)
+    worst = int(np.argmax(np.abs(ratios))) if n else 0
+    soft, dr = _soft(ratios) if n else (0.0, np.zeros(0))
+    grad = None
+    if gradient:
+        grad = np.zeros(n)
+        if mech.load is not None and mech.load.body != GROUND and n:
+            Dt = np.ascontiguousarray(D / homogenization(lay))
+            dtau = effort_jacobian_k(*lay.packed, np.ascontiguousarray(state.positions),
+                                     np.ascontiguousarray(state.quaternions), lay.G, Dt, *_load_args(mech), tau,
+                                     lay.no_targets)
+            grad = (np.where(np.isfinite(limits), 1.0 / limits, 0.0)[:, None] * dtau).T @ dr
+    return Efforts(tau, ratios, worst, float(abs(ratios[worst])) if n else 0.0, soft, grad)
