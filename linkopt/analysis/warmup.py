@@ -12,9 +12,10 @@ from typing import Callable
 
 import numpy as np
 
-from ..kinematics import rest_state, solve_backward, solve_forward, solve_forward_path
+from ..kinematics import layout, rest_state, solve_backward, solve_forward, solve_forward_path
 from ..model import Mechanism
 from ..solvers import prime
+from ._physical_kernels import clearances_k, effort_jacobian_k, efforts_k
 from .design import design_thresholds, evaluate_design, locate_singularities
 from .singularity import f_sing
 from .sweep import dense_check
@@ -33,6 +34,7 @@ def warm_up(mech: Mechanism, config: dict, progress: Callable[[int, int, str], N
         ("forward kinematics", lambda: solve_forward(mech, np.zeros(mech.n_motors), start=s0)),
         ("backward kinematics", lambda: solve_backward(mech, (mech.target_lower + mech.target_upper) / 2, start=s0)),
         ("continuation", lambda: solve_forward_path(mech, np.full(mech.n_motors, 0.01))),
+        ("clearance and efforts", lambda: _physical(mech)),
     ]
     for i, (stage, step) in enumerate(steps):
         tell(i, len(steps) + 3, stage)
@@ -45,3 +47,17 @@ def warm_up(mech: Mechanism, config: dict, progress: Callable[[int, int, str], N
     tell(len(steps) + 2, len(steps) + 3, "dense check")
     dense_check(mech, th.alpha_minus, 3)
     tell(len(steps) + 3, len(steps) + 3, "done")
+
+
+def _physical(mech: Mechanism) -> None:
+    """The clearance and effort kernels, on one capsule pair and a load on the first body (whatever the
+    file declares: they are compiled once for every design)."""
+    s0 = rest_state(mech)
+    pos, quat = np.ascontiguousarray(s0.positions), np.ascontiguousarray(s0.quaternions)
+    caps = np.zeros((2, 3))
+    clearances_k(np.array([0, -1]), caps, caps + 1.0, np.ones(2), np.array([[0, 1]]), pos, quat, 1.0, True)
+    lay = layout(mech, "fk")
+    D = np.zeros((mech.n_state, mech.n_motors))
+    for torque in (True, False):
+        tau = efforts_k(pos, quat, D, 0, torque, np.ones(3), np.zeros(3), 1.0)
+        effort_jacobian_k(*lay.packed, pos, quat, lay.G, D, 0, torque, np.ones(3), np.zeros(3), tau, lay.no_targets)

@@ -20,7 +20,12 @@ rigidly). A cut closes its loop exactly:
 * prismatic, cylindrical, universal (and a cut motor) → its MuJoCo joints on a small body
   ``NAME_closure`` hanging from body A, ``weld`` ed to body B.
 
-Geometry: capsules between a body's joint points (and end-effector points); a body with one point
+Geometry: a body with solid parts in the file (``geometry:``) gets exactly those capsules as geoms,
+``BODY_part_K`` (K in the order of `linkopt.model.capsule_set`: its capsules of ``radius`` first, then
+its explicit ones; ``fromto`` the rest end points, ``size`` the radius, a zero-length one a sphere),
+so that MuJoCo's distances between them (``mj_geomDistance``) are linkopt's clearances, and the
+``clearance.ignore`` pairs are excluded from contacts. Other bodies: capsules between their joint
+points (and end-effector points); a body with one point
 (a spherical wrist's links) gets a sphere a tenth of L out along one of its joints' axes, so that
 its mass is not where every body turns about (MuJoCo would see no inertia behind the loops'
 connects, regularize them by 1e-15 and diverge). Sites ``ee_NAMES`` at the end-effector points (an angle variable: at its joint on
@@ -37,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import MechanismError
-from ..model import BODY_ROTATIONS, GROUND, Mechanism
+from ..model import BODY_ROTATIONS, GROUND, Mechanism, capsule_set
 
 __all__ = ["TreeEdge", "Closure", "spanning_tree", "mjcf_document", "closure_text"]
 
@@ -146,7 +151,23 @@ class _Writer:
                 out.append(np.asarray(p, dtype=float))
         return out
 
+    def _parts(self, el: ET.Element, b: int) -> bool:
+        """The file's capsules of body ``b`` as geoms (module docstring); False if it has none."""
+        cs = capsule_set(self.mech)
+        rows = [] if cs is None else [k for k in range(len(cs.body)) if cs.body[k] == b]
+        name = self.mech.body_name(b)
+        for n, k in enumerate(rows):
+            size = f"{max(float(cs.radius[k]), 1e-9 * self.L):.12g}"  # MuJoCo needs a positive size
+            if np.linalg.norm(cs.p1[k] - cs.p0[k]) <= 1e-12 * self.L:
+                ET.SubElement(el, "geom", name=f"{name}_part_{n}", type="sphere", size=size, pos=_v(cs.p0[k]))
+            else:
+                ET.SubElement(el, "geom", name=f"{name}_part_{n}", size=size,
+                              fromto=_v(np.concatenate([cs.p0[k], cs.p1[k]])), rgba="0.3 0.5 0.8 1")
+        return bool(rows)
+
     def _geoms(self, el: ET.Element, b: int) -> None:
+        if self._parts(el, b):
+            return
         pts = self._points(b)
         name = self.mech.body_name(b)
         if len(pts) <= 1:
@@ -301,6 +322,11 @@ class _Writer:
         self._fill(world, GROUND)
         if len(eq):
             root.append(eq)
+        if mech.geometry is not None and mech.geometry.ignore:
+            contact = ET.SubElement(root, "contact")
+            for a, b in mech.geometry.ignore:
+                ET.SubElement(contact, "exclude", body1="world" if a == GROUND else mech.body_name(a),
+                              body2="world" if b == GROUND else mech.body_name(b))
         if mech.motors:
             self._actuators(ET.SubElement(root, "actuator"))
         return root, closures
@@ -312,6 +338,9 @@ def _comment(mech: Mechanism, closures: list[Closure], ee_lines: list[str]) -> s
     lines += [f"   {c}" for c in closure_text(closures)] or ["   none (the mechanism is a tree)"]
     lines.append(" End-effector variables:")
     lines += [f"   {t}" for t in ee_lines]
+    if mech.geometry is not None:
+        lines.append(f" Solid parts: geoms BODY_part_K are the file's capsules (clearance.min "
+                     f"{mech.geometry.clearance_min:.6g} m); mj_geomDistance between two is their clearance.")
     lines.append(" Motors: position actuators named as the motors; ctrl is the motor value (rad or m). ")
     return "\n".join(lines)
 
