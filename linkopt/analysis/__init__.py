@@ -15,6 +15,7 @@ from . import (
     kernels,
     local,
     locate,
+    physical,
     reach,
     robustness,
     samples,
@@ -27,7 +28,7 @@ from . import (
 )
 
 # the seam: each module's __all__ (computed before the star imports, which may shadow a module's name)
-__all__ = [*budget.__all__, *clearance.__all__, *design.__all__, *efforts.__all__, *grid.__all__, *kernels.__all__, *local.__all__, *locate.__all__,
+__all__ = [*budget.__all__, *clearance.__all__, *design.__all__, *efforts.__all__, *grid.__all__, *kernels.__all__, *local.__all__, *locate.__all__, *physical.__all__,
            *reach.__all__, *robustness.__all__, *samples.__all__, *singularity.__all__, *sweep.__all__,
            *thresholds.__all__, *trace.__all__, *warmup.__all__, *worst_pose.__all__]
 
@@ -39,6 +40,7 @@ from .grid import *  # noqa: E402,F401,F403
 from .kernels import *  # noqa: E402,F401,F403
 from .local import *  # noqa: E402,F401,F403
 from .locate import *  # noqa: E402,F401,F403
+from .physical import *  # noqa: E402,F401,F403
 from .reach import *  # noqa: E402,F401,F403
 from .robustness import *  # noqa: E402,F401,F403
 from .samples import *  # noqa: E402,F401,F403
