@@ -59,8 +59,14 @@ class Efforts:
 
 
 def effort_limits(mech: Mechanism) -> np.ndarray:
-    """Each motor's effort limit (SI), inf where it has none ``(n_motors,)``."""
-    return np.array([m.effort if m.effort is not None else math.inf for m in mech.motors])
+    """Each motor's effort limit (SI), inf where it has none ``(n_motors,)`` (cached on the model)."""
+    return mech.derived("effort_limits", lambda: np.array([m.effort if m.effort is not None else math.inf
+                                                          for m in mech.motors]))
+
+
+def _inverse_limits(mech: Mechanism) -> np.ndarray:
+    """1/τ_max per motor, 0 where unlimited (cached)."""
+    return mech.derived("inverse_effort_limits", lambda: 1.0 / effort_limits(mech))
 
 
 def has_effort_limits(mech: Mechanism) -> bool:
@@ -69,10 +75,12 @@ def has_effort_limits(mech: Mechanism) -> bool:
 
 
 def _load_args(mech: Mechanism):
-    """(body, torque?, vector, local point) of the load for the kernels (`_physical_kernels`)."""
-    load = mech.load
-    r = np.zeros(3) if load.kind == "torque" else np.asarray(load_point(mech, load), dtype=float)
-    return int(load.body), load.kind == "torque", np.asarray(load.vector, dtype=float), r
+    """(body, torque?, vector, local point) of the load for the kernels (`_physical_kernels`; cached)."""
+    def build():
+        load = mech.load
+        r = np.zeros(3) if load.kind == "torque" else np.array(load_point(mech, load), dtype=float)
+        return int(load.body), load.kind == "torque", np.array(load.vector, dtype=float), r
+    return mech.derived("load_args", build)
 
 
 def motor_efforts(mech: Mechanism, state: State, dsda: np.ndarray | None = None) -> np.ndarray:
@@ -103,8 +111,8 @@ def efforts_at(mech: Mechanism, state: State, dsda: np.ndarray | None = None, *,
     lay = layout(mech, "fk")
     D = ds_da(mech, state) if dsda is None else dsda
     tau = motor_efforts(mech, state, D)
-    limits = effort_limits(mech)
-    ratios = np.where(np.isfinite(limits), tau / limits, 0.0)
+    inv = _inverse_limits(mech)
+    ratios = tau * inv
     n = len(ratios)
     worst = int(np.argmax(np.abs(ratios))) if n else 0
     soft, dr = _soft(ratios) if n else (0.0, np.zeros(0))
@@ -116,5 +124,5 @@ def efforts_at(mech: Mechanism, state: State, dsda: np.ndarray | None = None, *,
             dtau = effort_jacobian_k(*lay.packed, np.ascontiguousarray(state.positions),
                                      np.ascontiguousarray(state.quaternions), lay.G, Dt, *_load_args(mech), tau,
                                      lay.no_targets)
-            grad = (np.where(np.isfinite(limits), 1.0 / limits, 0.0)[:, None] * dtau).T @ dr
+            grad = (inv[:, None] * dtau).T @ dr
     return Efforts(tau, ratios, worst, float(abs(ratios[worst])) if n else 0.0, soft, grad)

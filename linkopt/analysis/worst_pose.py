@@ -37,12 +37,15 @@ from .efforts import efforts_at
 from .samples import AdversarialWeights, FKContinuation, IKSample
 from .thresholds import Thresholds, barrier, barrier_grad
 
-__all__ = ["PoseValue", "PoseSensitivity", "pose_sensitivity", "PoseMeasure", "MAX_ITER", "WorstPose", "worst_pose", "CLEARANCE", "EFFORT", "in_box"]
+__all__ = ["PoseValue", "PoseSensitivity", "pose_sensitivity", "PoseMeasure", "MAX_ITER", "MAX_STEP", "WorstPose", "worst_pose", "CLEARANCE", "EFFORT", "in_box"]
 
 #: relative slack of the target box's bounds for a pose to count as inside it
 _BOX_SLACK = 1e-9
-#: BFGS iterations of one sample of (W1)
-MAX_ITER = 6
+#: BFGS iterations of one sample of (W1), and its step cap in grid spacings (‖Δz‖∞): a quarter of a spacing
+#: per step, two steps: the budget that found every violation a dense grid found on 120 random designs
+#: near the shipped examples, at a quarter of an f_design evaluation of the five-bar for both measures
+MAX_ITER = 2
+MAX_STEP = 0.25
 
 
 @dataclass(frozen=True)
@@ -124,7 +127,7 @@ def in_box(mech: Mechanism, b: np.ndarray) -> bool:
 
 
 def worst_pose(mech: Mechanism, ik: IKSample, th: Thresholds, weights: AdversarialWeights, pm: PoseMeasure, *,
-               max_iter: int = MAX_ITER, max_step: float = 0.5) -> WorstPose:
+               max_iter: int = MAX_ITER, max_step: float = MAX_STEP) -> WorstPose:
     """Solve (W1) for measure ``pm`` from an IK sample (module docstring), in the scaled motors
     z = (ã − ã_IK)/ρ, where R1 is ½ w1 ‖z‖² (BFGS's first step is then the regularized one); the
     step capped at ``max_step`` grid spacings."""
