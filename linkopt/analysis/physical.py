@@ -103,12 +103,14 @@ class MeasureEvaluation:
         return bool(np.all(self.violations == 0.0))
 
     def worst(self) -> tuple[int, MeasureSample] | None:
-        """(target index, sample) of the worst value over the box (the first in grid order on a tie)."""
+        """(target index, sample) of the worst value over the box; values within 1e-9 of the unit of it
+        tie and the first in grid order is taken (mirror-symmetric samples tie to rounding, which alone
+        must not decide which pair or motor a verdict names)."""
         pairs = [(i, s) for i, s in enumerate(self.samples) if s is not None]
         if not pairs:
             return None
         top = min(s.value for _, s in pairs)
-        return next((i, s) for i, s in pairs if s.value <= top)
+        return next((i, s) for i, s in pairs if s.value <= top + 1e-9 * self.unit)
 
     @property
     def margin(self) -> float:
