@@ -18,7 +18,7 @@ coordinates within `COINCIDE` of the joint's location at rest, or made from it w
 moves with that joint when the design changes (``Mechanism.with_parameters``) and when a built
 copy is off (``Mechanism.perturbed``): its rest location is the joint's location plus its offset.
 
-Pairs checked (`checked_pairs`): capsules of two different bodies A, B, except
+Pairs checked (`capsule_set`): capsules of two different bodies A, B, except
 
 * two capsules that both have an end belonging to one joint connecting A and B (they touch at
   the joint by construction), and
@@ -131,7 +131,7 @@ class CapsuleSet:
 
     ``body`` (K,) model indices; ``p0``, ``p1`` (K, 3) rest end points (m); ``radius`` (K,);
     ``touch`` the joints each capsule has an end at (K frozensets); ``pairs`` (P, 2) capsule
-    indices of the checked pairs (`checked_pairs`), ``body_pairs`` (P, 2) their bodies.
+    indices of the checked pairs (module docstring), ``body_pairs`` (P, 2) their bodies.
     """
 
     body: np.ndarray

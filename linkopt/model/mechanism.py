@@ -10,7 +10,9 @@ Units: everything inside is SI (metres, radians). The file's units are kept in
 Geometry is given at the rest pose in world coordinates; at rest every body has
 the identity rotation and its frame at the world origin, so a joint location
 ``at`` is also the anchor's local coordinates on both bodies it connects. The
-rest pose is therefore assembled by construction for every design.
+rest pose is therefore assembled by construction for every design. A design's solid
+parts (capsules on its bodies, the clearance they keep) and the load its motors hold are
+optional (`linkopt.model.geometry`); capsule ends that belong to joints move with them.
 
 Body indices: the moving bodies are numbered ``0 … n_bodies−1`` in file order
 (the ground left out); the ground has index ``GROUND = -1``.
