@@ -1,7 +1,10 @@
 """Reading and writing: mechanism files, run configurations, JSON reports."""
 
+from .yaml_source import key_line
 from .config import (
     DEFAULT_CONFIG,
+    config_error,
+    config_origin,
     load_config,
     merge_config,
     resolve_config,
@@ -15,6 +18,14 @@ from .examples import (
     shipped_config,
     shipped_example,
 )
+from .closures_yaml import (
+    find_closures_file,
+)
+from .import_mechanism import (
+    ImportResult,
+    box_sentence,
+    import_mechanism,
+)
 from .mjcf import (
     mjcf_document,
     spanning_tree,
@@ -24,10 +35,10 @@ from .reader import (
     parse_mechanism,
 )
 from .report import (
+    backward_report,
     check_report,
     dense_rows,
     edge_warning,
-    free_motions,
     info_report,
     joint_hits,
     named,
@@ -43,6 +54,7 @@ from .table import (
     Table,
     csv_text,
     format_table,
+    count_lines,
     parse_table,
     read_table,
     write_table,
@@ -62,14 +74,17 @@ __all__ = [
     "dump_mechanism",
     "load_config",
     "resolve_config",
+    "config_error",
+    "config_origin",
+    "key_line",
     "pose_report",
     "named",
     "parse_assignments",
     "check_report",
+    "backward_report",
     "csv_text",
     "dense_rows",
     "edge_warning",
-    "free_motions",
     "info_report",
     "joint_hits",
     "verdict",
@@ -78,8 +93,13 @@ __all__ = [
     "TIME_COLUMNS",
     "read_table",
     "parse_table",
+    "count_lines",
     "format_table",
     "write_table",
+    "find_closures_file",
+    "ImportResult",
+    "box_sentence",
+    "import_mechanism",
     "mjcf_document",
     "spanning_tree",
     "urdf_document",

@@ -21,9 +21,10 @@ from ..model import Mechanism
 from .checks import Context, expect_keys, expect_mapping, expect_number, expect_vector
 from .examples import examples_dir, shipped_config
 from .messages import describe
-from .yaml_source import read_text_file, read_yaml
+from .yaml_source import key_line, read_text_file, read_yaml
 
-__all__ = ["DEFAULT_CONFIG", "CONFIG_RANGES", "merge_config", "check_config", "load_config", "resolve_config"]
+__all__ = ["DEFAULT_CONFIG", "CONFIG_RANGES", "merge_config", "check_config", "load_config", "resolve_config",
+           "config_origin", "config_error"]
 
 DEFAULT_CONFIG: dict[str, Any] = {
     "sampling": {
@@ -200,7 +201,7 @@ def load_config(path: str | os.PathLike | None) -> dict:
 def _not_shipped(path) -> str:
     """For a bare name that is no file: that it is no shipped configuration either, and which are."""
     text = os.fspath(path)
-    if "/" in text or os.sep in text or os.path.exists(text):
+    if "/" in text or os.sep in text or os.path.exists(text) or len(os.fsencode(text)) > 255:
         return ""
     names = ", ".join(p.stem for p in sorted(examples_dir("configs").glob("*.yaml")))
     return f"; nor is {text!r} a shipped configuration (shipped: {names}; linkopt examples lists them)"
@@ -216,3 +217,35 @@ def resolve_config(mech: Mechanism, config_path=None, overrides: dict | None = N
             f"M = {bar['M']:g} from the configuration file and the mechanism's config block together",
             file=mech.source if config_path is None else str(config_path), path="sampling.barrier")
     return merge_config(cfg, overrides)
+
+
+def _sets(d, keys: list[str]) -> bool:
+    for k in keys:
+        if not isinstance(d, Mapping) or k not in d:
+            return False
+        d = d[k]
+    return True
+
+
+def config_origin(mech: Mechanism, config_path, key: str) -> tuple[str, int | None] | None:
+    """Where the resolved configuration's ``key`` (``"robustness.trials"``) was set: (file, line) of the
+    mechanism file's ``config:`` block, else of the configuration file (a shipped name resolved), else
+    None (the default). The file is read again for the line: only on the way to an error."""
+    keys = key.split(".")
+    if _sets(mech.config, keys):
+        return mech.source, key_line(mech.source, ["config", *keys])
+    if config_path is not None:
+        path = shipped_config(config_path) or config_path
+        line = key_line(path, keys)
+        if line is not None:
+            return str(config_path), line
+    return None
+
+
+def config_error(mech: Mechanism, config_path, key: str, message: str) -> MechanismError:
+    """A `MechanismError` about the configuration value ``key``, at the file and line that set it (the
+    mechanism file, without a line, for a default)."""
+    where = config_origin(mech, config_path, key)
+    file, line = where if where is not None else (mech.source, None)
+    return MechanismError(message, file=file, path=key if where is None or not where[0] == mech.source
+                          else f"config.{key}", line=line)
