@@ -6,7 +6,7 @@ Capsule k of body B_k has rest end points p0_k, p1_k (also its local coordinates
 at a state its end points are P = x_B + R_B p (the ground's stay). For two segments
 S1(s) = P0 + s (P1 − P0), S2(t) = Q0 + t (Q1 − Q0), s, t ∈ [0, 1]:
 
-    d = min_{s,t} ‖S1(s) − S2(t)‖                                                       (C1)
+    d = min_{s,t} ‖S1(s) − S2(t)‖                                                       (CL1)
 
 the minimum of a convex quadratic over the unit square: either its unconstrained minimizer, when
 that lies inside (the lines' common perpendicular, solved only where the segments are not near
@@ -19,10 +19,10 @@ Derivative (envelope theorem: the optimal s, t do not move d to first order), wi
 c2)/d the unit vector between the closest points c1 = S1(s*), c2 = S2(t*), in the homogenized
 tangent δ = [δx/L, δθ] of body A (c1's) and B (c2's):
 
-    ∂d/∂x̃_A = L n,   ∂d/∂θ_A = (c1 − x_A) × n,   ∂d/∂x̃_B = −L n,   ∂d/∂θ_B = −(c2 − x_B) × n   (C2)
+    ∂d/∂x̃_A = L n,   ∂d/∂θ_A = (c1 − x_A) × n,   ∂d/∂x̃_B = −L n,   ∂d/∂θ_B = −(c2 − x_B) × n   (CL2)
 
 (δc = L δx̃ + δθ × (c − x) for a point c on a body turned by δθ); zero where d = 0.
-Efforts (`efforts` (E1)): with D = ds/da (6n × n_m) and the load on body B,
+Efforts (`efforts` (EF1)): with D = ds/da (6n × n_m) and the load on body B,
 τ = −D_θᵀ T (a torque) or τ = −(L D_x − [R_B r]× D_θ)ᵀ F (a force at local point r); their
 derivative along column i of ds/dã by a forward difference of τ(s) (J, and so ds/da, recomputed
 at s ⊕ h D̃_i, h = 10⁻⁷/‖D̃_i‖∞).
@@ -63,7 +63,7 @@ def _point_segment(p, a, b):
 
 @njit
 def segment_distance_k(P0, P1, Q0, Q1):
-    """(C1): ``(d, s*, t*)`` for segments [P0, P1] and [Q0, Q1] (each (3,))."""
+    """(CL1): ``(d, s*, t*)`` for segments [P0, P1] and [Q0, Q1] (each (3,))."""
     best, bs, bt = np.inf, 0.0, 0.0
     d1 = P1 - P0
     d2 = Q1 - Q0
@@ -125,8 +125,8 @@ def _cross(a, b):
 
 @njit
 def clearances_k(body, p0, p1, radius, pairs, pos, quat, L, want_grad):
-    """Every checked pair's clearance c = d − r1 − r2 (C1), its closest points and, if
-    ``want_grad``, ∂c/∂δ (C2) ``(P, 6n)`` (else an empty (P, 0))."""
+    """Every checked pair's clearance c = d − r1 − r2 (CL1), its closest points and, if
+    ``want_grad``, ∂c/∂δ (CL2) ``(P, 6n)`` (else an empty (P, 0))."""
     w0, w1 = _world(body, p0, p1, pos, quat)
     P = pairs.shape[0]
     n = pos.shape[0]

@@ -4,7 +4,7 @@ With the motors a (n_m,) and the sensitivity ds/da of eq. 2 (6n × n_m, homogeni
 motor unit, `linkopt.kinematics.ds_da`), a force F (N) at a point of body B with local (= rest)
 coordinates r, or a torque T (N·m) on B, is held by the motor efforts
 
-    τ = −(∂p/∂a)ᵀ F,   ∂p/∂a = L D_x − [R_B r]× D_θ           (force at p = x_B + R_B r)    (E1)
+    τ = −(∂p/∂a)ᵀ F,   ∂p/∂a = L D_x − [R_B r]× D_θ           (force at p = x_B + R_B r)    (EF1)
     τ = −(∂ω_B/∂a)ᵀ T,  ∂ω_B/∂a = D_θ                          (torque on B)
 
 (virtual work: τᵀ δa + Fᵀ δp = 0 for every motion the joints allow), D_x, D_θ the rows of ds/da
@@ -21,7 +21,7 @@ hold a pull along it).
 Ratios r_i = τ_i / τ_max,i for the motors with an ``effort`` limit; the pose passes when
 max |r_i| ≤ 1. Smooth maximum for the adversarial search (`SOFT_RATIO`):
 
-    R_τ = τ_s log Σ_i (exp(r_i/τ_s) + exp(−r_i/τ_s))  ≥ max_i |r_i|                       (E2)
+    R_τ = τ_s log Σ_i (exp(r_i/τ_s) + exp(−r_i/τ_s))  ≥ max_i |r_i|                       (EF2)
 
 and its gradient in the homogenized motors ã by forward differences of τ(s) along each column of
 ds/dã (step 10⁻⁷/‖·‖∞, as (G1) of `local`): no extra FK solve.
@@ -40,15 +40,15 @@ from ._physical_kernels import effort_jacobian_k, efforts_k
 
 __all__ = ["Efforts", "motor_efforts", "efforts_at", "has_effort_limits", "SOFT_RATIO", "effort_limits"]
 
-#: the smooth maximum's width τ_s (E2), in effort ratios
+#: the smooth maximum's width τ_s (EF2), in effort ratios
 SOFT_RATIO = 0.02
 
 
 @dataclass(frozen=True)
 class Efforts:
-    """The efforts (E1) at a pose: ``values`` (n_m,) SI; ``ratios`` (n_m,) τ_i/τ_max,i (0 where a
+    """The efforts (EF1) at a pose: ``values`` (n_m,) SI; ``ratios`` (n_m,) τ_i/τ_max,i (0 where a
     motor is unlimited); the motor with the largest |ratio| (``worst``) and that ratio; the smooth
-    maximum ``soft`` (E2) and its gradient in ã when asked for."""
+    maximum ``soft`` (EF2) and its gradient in ã when asked for."""
 
     values: np.ndarray
     ratios: np.ndarray
@@ -84,7 +84,7 @@ def _load_args(mech: Mechanism):
 
 
 def motor_efforts(mech: Mechanism, state: State, dsda: np.ndarray | None = None) -> np.ndarray:
-    """τ of (E1) at ``state`` ``(n_motors,)`` SI; ``dsda``: ds/da there if known (else computed).
+    """τ of (EF1) at ``state`` ``(n_motors,)`` SI; ``dsda``: ds/da there if known (else computed).
     Zero without a load."""
     load = mech.load
     if load is None or load.body == GROUND:
@@ -95,7 +95,7 @@ def motor_efforts(mech: Mechanism, state: State, dsda: np.ndarray | None = None)
 
 
 def _soft(ratios: np.ndarray) -> tuple[float, np.ndarray]:
-    """(E2) and ∂R_τ/∂r."""
+    """(EF2) and ∂R_τ/∂r."""
     z = np.concatenate([ratios, -ratios]) / SOFT_RATIO
     top = float(z.max())
     e = np.exp(z - top)
@@ -106,7 +106,7 @@ def _soft(ratios: np.ndarray) -> tuple[float, np.ndarray]:
 
 
 def efforts_at(mech: Mechanism, state: State, dsda: np.ndarray | None = None, *, gradient: bool = False) -> Efforts:
-    """The efforts, their ratios and (E2) at an assembled ``state``; ``dsda``: ds/da there if known;
+    """The efforts, their ratios and (EF2) at an assembled ``state``; ``dsda``: ds/da there if known;
     ``gradient``: ∂R_τ/∂ã too."""
     lay = layout(mech, "fk")
     D = ds_da(mech, state) if dsda is None else dsda

@@ -1,21 +1,21 @@
 r"""A physical measure over the target box (issue 22): the clearance of the solid parts or the motors'
 effort ratio, judged like f_sing (paper §IV): at the IK samples, then at adversarial samples that look
-for the worst pose near each (`worst_pose` (W1)), per target the worse of the two.
+for the worst pose near each (`worst_pose` (WP1)), per target the worse of the two.
 
 With the measure's exact value m (worse when smaller: the clearance c (m), or −max_i |τ_i|/τ_max,i) and
 its limit m* (clearance.min, or −1), target t's value and violation are
 
-    m_t = min(m(s_IK^t), m(s_W^t)),   v_t = max(0, m* − m_t)                                    (P1)
+    m_t = min(m(s_IK^t), m(s_W^t)),   v_t = max(0, m* − m_t)                                    (PM1)
 
 (a sample outside the target box does not count). The design passes when every v_t = 0. The term of
 f_design and its margin once feasible:
 
-    f_m = 1/#t Σ_t (v_t/ℓ)²,     u = ℓ / (ℓ + min_t m_t − m*)   (≤ 1 when it passes)             (P2)
+    f_m = 1/#t Σ_t (v_t/ℓ)²,     u = ℓ / (ℓ + min_t m_t − m*)   (≤ 1 when it passes)             (PM2)
 
 with ℓ the measure's unit: max(clearance.min, 0.01 L) for the clearance, 1 for the ratio. The partial
 gradient with the sample motors frozen (§V), for the state s(a; p) of a frozen motor vector a:
 
-    ∂f_m/∂p = −2/#t Σ_t (v_t/ℓ²) dm_t/dp,   dm/dp_i ≈ (m(p + h e_i, s ⊕ h D_i) − m(p − h e_i, s ⊖ h D_i)) / 2h   (P3)
+    ∂f_m/∂p = −2/#t Σ_t (v_t/ℓ²) dm_t/dp,   dm/dp_i ≈ (m(p + h e_i, s ⊕ h D_i) − m(p − h e_i, s ⊖ h D_i)) / 2h   (PM3)
 
 D = ds/dp = −(JᵀJ)⁻¹ Jᵀ ∂C_FK/∂p (IFT, as in `design`), the designs p ± h e_i evaluated at the state
 moved along D (what the capsules and the load's point do with the design, and how the state follows).
@@ -48,12 +48,12 @@ def physical_measures(mech: Mechanism) -> tuple[PoseMeasure, ...]:
 
 
 def measure_limit(mech: Mechanism, pm: PoseMeasure) -> float:
-    """m* of (P1): clearance.min (m), or −1 (an effort ratio of 1)."""
+    """m* of (PM1): clearance.min (m), or −1 (an effort ratio of 1)."""
     return float(mech.geometry.clearance_min) if pm is CLEARANCE else -1.0
 
 
 def measure_unit(mech: Mechanism, pm: PoseMeasure) -> float:
-    """ℓ of (P2)."""
+    """ℓ of (PM2)."""
     if pm is CLEARANCE:
         return max(float(mech.geometry.clearance_min), 0.01 * mech.reference_length)
     return 1.0
@@ -61,7 +61,7 @@ def measure_unit(mech: Mechanism, pm: PoseMeasure) -> float:
 
 @dataclass
 class MeasureSample:
-    """Target t's worse pose (P1): its motors, state, end effector, value, what is worst there (bodies,
+    """Target t's worse pose (PM1): its motors, state, end effector, value, what is worst there (bodies,
     motor), and whether it came from the IK sample or the adversarial one."""
 
     a: np.ndarray
@@ -75,7 +75,7 @@ class MeasureSample:
 @dataclass
 class MeasureEvaluation:
     """One measure over the box: per target its worse sample (None: no pose of the target in the box),
-    the adversarial samples, the limit and unit; the term, violation and margin of (P1)-(P2)."""
+    the adversarial samples, the limit and unit; the term, violation and margin of (PM1)-(PM2)."""
 
     name: str
     samples: list[MeasureSample | None]
@@ -89,7 +89,7 @@ class MeasureEvaluation:
 
     @property
     def value(self) -> float:
-        """f_m of (P2)."""
+        """f_m of (PM2)."""
         v = self.violations / self.unit
         return float(np.mean(v * v)) if len(v) else 0.0
 
@@ -114,7 +114,7 @@ class MeasureEvaluation:
 
     @property
     def margin(self) -> float:
-        """u of (P2): the share of the allowed room the worst pose uses (1 at the limit, ∞ beyond it)."""
+        """u of (PM2): the share of the allowed room the worst pose uses (1 at the limit, ∞ beyond it)."""
         w = self.worst()
         if w is None:
             return 0.0
@@ -136,7 +136,7 @@ def _sample(ik: IKSample, pm: PoseMeasure, mech: Mechanism, adv: WorstPose) -> M
 
 def evaluate_measure(mech: Mechanism, pm: PoseMeasure, ik: list[IKSample], th: Thresholds,
                      weights: AdversarialWeights) -> MeasureEvaluation:
-    """(P1) over the IK samples of an evaluation: an adversarial sample from each (`worst_pose`)."""
+    """(PM1) over the IK samples of an evaluation: an adversarial sample from each (`worst_pose`)."""
     adv = [worst_pose(mech, s, th, weights, pm) for s in ik]
     return MeasureEvaluation(pm.name, [_sample(s, pm, mech, a) for s, a in zip(ik, adv)], adv,
                              measure_limit(mech, pm), measure_unit(mech, pm))
@@ -148,7 +148,7 @@ def _value_at(mech: Mechanism, pm: PoseMeasure, a: np.ndarray, s: State) -> floa
 
 def measure_gradient(mech: Mechanism, pm: PoseMeasure, ev: MeasureEvaluation, plus: list[Mechanism],
                      minus: list[Mechanism], hs: np.ndarray) -> np.ndarray:
-    """∂f_m/∂p of (P3) with the samples' motors frozen; ``plus``/``minus`` the designs p ± h_i e_i."""
+    """∂f_m/∂p of (PM3) with the samples' motors frozen; ``plus``/``minus`` the designs p ± h_i e_i."""
     n_p = len(hs)
     grad = np.zeros(n_p)
     T = len(ev.samples)

@@ -1,21 +1,21 @@
 r"""Adversarial samples of a pose measure (issue 22): the worst pose near each IK sample, as eq. 5
 looks for the nearest singularity.
 
-For a measure g(s) that is worse when smaller — the clearance's soft minimum c_τ (`clearance` (C4)),
-or −log R_τ of the efforts' smooth maximum ratio (`efforts` (E2)) — the sample solves, from an IK
+For a measure g(s) that is worse when smaller — the clearance's soft minimum c_τ (`clearance` (CL4)),
+or −log R_τ of the efforts' smooth maximum ratio (`efforts` (EF2)) — the sample solves, from an IK
 sample a_IK with the FK state s(a) continued along the way (`samples.FKContinuation`, walls near a
 forward singularity and at joint limits):
 
-    min_ã  g(s(ã)) / ĝ + w1 ½ Σ_i ((ã_i − ã_IK,i)/ρ_i)² + (w2/M) Σ_k β(b_k(s))                  (W1)
+    min_ã  g(s(ã)) / ĝ + w1 ½ Σ_i ((ã_i − ã_IK,i)/ρ_i)² + (w2/M) Σ_k β(b_k(s))                  (WP1)
 
 with the regularizers R1, R2 of eq. 5 (ρ the grid spacing mapped to motor i, β the box barriers of
 eq. 10; `samples` docstring) and the measure's scale ĝ: L · max_i ρ_i for the clearance (the length
 a body of the mechanism's size sweeps over one grid spacing), 1 for −log R_τ (one grid spacing away
 is worth a factor e^½ in effort). Gradient: ∂g/∂ã = ∂g/∂δ · ds/dã (eq. 2) for the clearance, by the
-forward differences of (E2) for the efforts; projected BFGS with a step cap (`solvers.minimize_bfgs`).
+forward differences of (EF2) for the efforts; projected BFGS with a step cap (`solvers.minimize_bfgs`).
 
 The sample is the worst pose *inside the target box* among the IK sample and the accepted iterates,
-by the exact measure (the clearance c of (C3), the largest |τ_i|/τ_max,i): a pose just outside the
+by the exact measure (the clearance c of (CL3), the largest |τ_i|/τ_max,i): a pose just outside the
 box, where R2 lets the search stray, is not held against the design. ``inside`` is False when none
 of them lies in the box (an IK sample that missed a target outside it and a search that never came
 in): the target's reach then fails the design anyway.
@@ -41,7 +41,7 @@ __all__ = ["PoseValue", "PoseSensitivity", "pose_sensitivity", "PoseMeasure", "M
 
 #: relative slack of the target box's bounds for a pose to count as inside it
 _BOX_SLACK = 1e-9
-#: BFGS iterations of one sample of (W1), and its step cap in grid spacings (‖Δz‖∞): a quarter of a spacing
+#: BFGS iterations of one sample of (WP1), and its step cap in grid spacings (‖Δz‖∞): a quarter of a spacing
 #: per step, two steps: the budget that found every violation a dense grid found on 120 random designs
 #: near the shipped examples, at a quarter of an f_design evaluation of the five-bar for both measures
 MAX_ITER = 2
@@ -51,7 +51,7 @@ MAX_STEP = 0.25
 @dataclass(frozen=True)
 class PoseValue:
     """A measure at a pose: ``value`` the exact one (worse when smaller: clearance m, or −ratio),
-    ``smooth`` g of (W1) and its gradient in ã (None if not asked), ``detail`` what is worst there
+    ``smooth`` g of (WP1) and its gradient in ã (None if not asked), ``detail`` what is worst there
     (the pair of bodies, or the motor index)."""
 
     value: float
@@ -62,7 +62,7 @@ class PoseValue:
 
 @dataclass(frozen=True)
 class PoseSensitivity:
-    """What (W1) needs at an assembled state: motors ``a`` (SI), the FK Jacobian ``J``, ds/da (SI,
+    """What (WP1) needs at an assembled state: motors ``a`` (SI), the FK Jacobian ``J``, ds/da (SI,
     eq. 2) and ds/dã = ds/da / v (`linkopt.kinematics.homogenization`)."""
 
     a: np.ndarray
@@ -81,7 +81,7 @@ def pose_sensitivity(mech: Mechanism, a: np.ndarray, state: State, J: np.ndarray
 
 @dataclass(frozen=True)
 class PoseMeasure:
-    """A pose measure for (W1): ``at(mech, state, sensitivity, grad)`` → `PoseValue`;
+    """A pose measure for (WP1): ``at(mech, state, sensitivity, grad)`` → `PoseValue`;
     ``scale(mech, ρ)`` → ĝ."""
 
     name: str
@@ -100,7 +100,7 @@ def _effort_at(mech: Mechanism, state: State, ps: PoseSensitivity, grad: bool) -
     return PoseValue(-e.ratio, -math.log(soft), None if not grad else -e.gradient / soft, e.worst)
 
 
-#: the clearance of (C3): smaller is worse
+#: the clearance of (CL3): smaller is worse
 CLEARANCE = PoseMeasure("clearance", _clearance_at, lambda mech, rho: float(mech.reference_length * np.max(rho)))
 #: the efforts' largest ratio |τ_i|/τ_max,i, as −ratio (smaller is worse)
 EFFORT = PoseMeasure("effort", _effort_at, lambda mech, rho: 1.0)
@@ -108,7 +108,7 @@ EFFORT = PoseMeasure("effort", _effort_at, lambda mech, rho: 1.0)
 
 @dataclass
 class WorstPose:
-    """One adversarial sample of (W1): the worst pose in the box found from an IK sample."""
+    """One adversarial sample of (WP1): the worst pose in the box found from an IK sample."""
 
     a: np.ndarray
     state: State
@@ -128,7 +128,7 @@ def in_box(mech: Mechanism, b: np.ndarray) -> bool:
 
 def worst_pose(mech: Mechanism, ik: IKSample, th: Thresholds, weights: AdversarialWeights, pm: PoseMeasure, *,
                max_iter: int = MAX_ITER, max_step: float = MAX_STEP) -> WorstPose:
-    """Solve (W1) for measure ``pm`` from an IK sample (module docstring), in the scaled motors
+    """Solve (WP1) for measure ``pm`` from an IK sample (module docstring), in the scaled motors
     z = (ã − ã_IK)/ρ, where R1 is ½ w1 ‖z‖² (BFGS's first step is then the regularized one); the
     step capped at ``max_step`` grid spacings."""
     lo, hi = mech.motor_bounds()
