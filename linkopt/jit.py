@@ -59,8 +59,7 @@ def njit(fn):
 
 
 #: the modules that hold kernels (their sources key the readiness stamp)
-KERNEL_MODULES = ("linkopt.solvers.kernels", "linkopt.kinematics.kernels", "linkopt.analysis.kernels",
-                  "linkopt.analysis._physical_kernels")
+KERNEL_MODULES = ("linkopt.solvers._kernels", "linkopt.kinematics._kernels", "linkopt.analysis._kernels")
 
 
 def cache_dir() -> Path | None:

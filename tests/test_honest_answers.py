@@ -13,11 +13,13 @@ import pytest
 from parallel_closed_forms import joints_of, rpr_ik, rpr_type2
 from typer.testing import CliRunner
 
-from linkopt.analysis import CopyJudge, certify, design_thresholds, perturbed_copy, rigid_loop, trace_path
+from linkopt.analysis import CopyJudge, certify, design_thresholds, perturbed_copy, trace_path
+from linkopt.analysis.robustness import rigid_loop
 from linkopt.cli import app
 from linkopt.errors import MechanismError
 from linkopt.io import dump_mechanism, load_mechanism, parse_mechanism, resolve_config
-from linkopt.optimize import optimize_design, optimized_description, optimized_header
+from linkopt.optimize import optimize_design, optimized_header
+from linkopt.optimize.run import optimized_description
 
 ROOT = Path(__file__).parent.parent
 REF = ROOT / "tests" / "reference"
@@ -114,7 +116,7 @@ def test_every_copy_of_a_spherical_five_bar_is_locked_as_the_loader_says_of_it(s
         parse_mechanism(dump_mechanism(copy), "copy.yaml")
     assert "the mechanism is locked at rest: with the motors free it has 0 free motions, it needs 2" in str(e.value)
     verdict = CopyJudge(mech, cfg, design_thresholds(mech, cfg), 0.0, 0).evaluate(0, mech.tolerance.position)
-    assert verdict.locked and not verdict.passes and verdict.unreached == ()
+    assert verdict.locked and not verdict.passes and verdict.found == () and verdict.reasons == [("locked", None)]
 
 
 def test_the_certificate_of_a_spherical_five_bar_says_its_copies_are_locked(spherical):
@@ -212,7 +214,8 @@ def test_solve_ee_agrees_with_check_on_every_target(name):
     """The shipped initial designs whose boxes cross a fold of the FK (five-bar 1, finger 3, 3-RRR 9 targets
     that solve --ee used to call solved): a backward solve is ok exactly where check does not call the
     target out of reach."""
-    from linkopt.analysis import diagnose_reach, evaluate_design, judge_backward
+    from linkopt.analysis import evaluate_design, judge_backward
+    from linkopt.analysis.reach import diagnose_reach
     from linkopt.kinematics import rest_state, solve_backward_path
 
     mech = load_mechanism(ROOT / "mechanisms" / f"{name}.yaml")

@@ -13,7 +13,7 @@ import pytest
 
 from linkopt.errors import MechanismError
 from linkopt.io import dump_mechanism, parse_mechanism
-from linkopt.model import capsule_set
+from linkopt.model.geometry import capsule_set
 
 ROOT = Path(__file__).resolve().parents[1]
 FIVE = (ROOT / "mechanisms" / "five_bar.yaml").read_text(encoding="utf-8")

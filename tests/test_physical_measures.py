@@ -23,10 +23,11 @@ import yaml
 
 import five_bar_closed_form as cf
 import parallel_closed_forms as pcf
-from linkopt.analysis import clearance, efforts_at, motor_efforts
+from linkopt.analysis import clearance, motor_efforts
+from linkopt.analysis.efforts import efforts_at
 from linkopt.io import parse_mechanism, pose_report
 from linkopt.kinematics import end_effector_values, rest_state, retract, solve_backward_path, solve_forward_path
-from linkopt.model import capsule_set
+from linkopt.model.geometry import capsule_set
 
 ROOT = Path(__file__).resolve().parents[1]
 FIVE = (ROOT / "mechanisms" / "five_bar.yaml").read_text(encoding="utf-8")

@@ -11,7 +11,7 @@ import pytest
 from linkopt.analysis import clearance
 from linkopt.io import mjcf_document, parse_mechanism
 from linkopt.kinematics import solve_forward_path
-from linkopt.model import capsule_set
+from linkopt.model.geometry import capsule_set
 
 mujoco = pytest.importorskip("mujoco")
 

@@ -16,7 +16,9 @@ from typer.testing import CliRunner
 
 import linkopt as lo
 import linkopt.cli.progress as progress_mod
-from linkopt.analysis import certify, dense_check, design_thresholds, evaluate_design, trials_to_show, wilson_interval
+from linkopt.analysis import certify, dense_check, design_thresholds, evaluate_design, trials_to_show
+from linkopt.analysis.robustness import wilson_interval
+from linkopt.analysis.terms import max_f_sing
 from linkopt.cli import app
 from linkopt.cli.progress import Task
 from linkopt.io import list_examples, load_mechanism, resolve_config
@@ -121,7 +123,7 @@ def test_the_stamp_changes_with_the_install_path_and_a_touched_source(tmp_path):
     shutil.copytree(ROOT / "linkopt", copy / "linkopt", ignore=shutil.ignore_patterns("__pycache__"))
     there = kernels_stamp(copy)
     assert there != here  # numba keys its cache on the folder: a second install compiles again
-    source = copy / "linkopt" / "analysis" / "kernels.py"
+    source = copy / "linkopt" / "analysis" / "_kernels.py"
     os.utime(source, (source.stat().st_atime, source.stat().st_mtime + 10))
     assert kernels_stamp(copy) != there
 
@@ -195,7 +197,7 @@ def test_patience_on_the_command_line_stops_the_run(tmp_path):
 def test_a_design_on_the_edge_of_alpha_minus_without_a_tolerance_is_warned(tmp_path):
     mech = load_mechanism(OPTIMIZED)
     ev = evaluate_design(mech, resolve_config(mech))
-    worst = ev.max_f_sing
+    worst = max_f_sing(ev)
     assert worst == max(s.measure.f_sing for s in [*ev.ik, *ev.adversarial])
     text = OPTIMIZED.read_text().replace("tolerance: {position: 0.25}", "")
     f = tmp_path / "edge.yaml"  # α− just above the worst adversarial f_sing, no tolerance: it passes by 1 %

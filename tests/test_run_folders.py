@@ -90,7 +90,8 @@ def completed(r, iterations: int = 1) -> None:
     assert r.exit_code == 1, r.output
     assert "Traceback" not in r.output and "error:" not in r.stderr, r.output
     last = r.stdout.strip().splitlines()[-1]
-    assert last.startswith("wrote ") and f"iteration limit reached; {iterations} iterations" in r.stdout, r.stdout
+    done = f"iteration limit reached; {iterations} iteration{'' if iterations == 1 else 's'},"
+    assert last.startswith("wrote ") and done in r.stdout, r.stdout
 
 
 def snapshot(folder: Path) -> dict:
@@ -437,6 +438,16 @@ def test_a_checkpoint_of_an_older_linkopt_is_refused(saved, mech, cfg):
     with pytest.raises(CheckpointError) as e:
         optimize_design(mech, cfg, run_dir=saved, resume=True)
     assert e.value.reason == "checkpoint_old" and "older linkopt" in e.value.message
+
+
+def test_a_format_3_checkpoint_is_refused_naming_the_terms(saved, mech, cfg):
+    """Format 3 (before issue 21) named f_design's two parts by hand and ranked by one number: refused, saying so."""
+    ck = json.loads((saved / CHECKPOINT).read_text())
+    ck["version"] = 3
+    (saved / CHECKPOINT).write_text(json.dumps(ck))
+    with pytest.raises(CheckpointError) as e:
+        optimize_design(mech, cfg, run_dir=saved, resume=True)
+    assert e.value.reason == "checkpoint_old" and "registered terms" in e.value.message and FORMAT == 4
 
 
 # --------------------------------------------------------------------------- item 5: corrupt checkpoints

@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 from linkopt.cli import app
 from linkopt.errors import MechanismError
 from linkopt.io import load_mechanism, parse_mechanism
-from linkopt.optimize import mechanism_record
+from linkopt.optimize.checkpoint import mechanism_record
 from linkopt.io.yaml_source import read_yaml
 
 ROOT = Path(__file__).parent.parent

@@ -5,7 +5,7 @@ touch by construction), the clearance at a state s is
 
     c(s) = min_p c_p(s),   c_p = d_p − r_p1 − r_p2                                        (CL3)
 
-d_p the distance of the pair's segments at s (`_physical_kernels` (CL1)): the smallest gap between
+d_p the distance of the pair's segments at s (`_kernels` (CL1)): the smallest gap between
 the surfaces of the parts of two bodies (negative: they overlap by that much). Where it must be
 differentiated (the adversarial search, the design gradient), the soft minimum
 
@@ -23,9 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..kinematics import State
-from ..model import Mechanism, capsule_set
-from ._physical_kernels import clearances_k
+from ..kinematics import State, pose_of
+from ..model import Mechanism
+from ._kernels import clearances_k
 
 __all__ = ["Clearance", "clearance", "SOFT_FRACTION", "has_clearance"]
 
@@ -48,17 +48,17 @@ class Clearance:
 
 def has_clearance(mech: Mechanism) -> bool:
     """Whether the design has solid parts with at least one pair to check."""
-    cs = capsule_set(mech)
+    cs = mech.capsule_set()
     return cs is not None and len(cs.pairs) > 0
 
 
 def clearance(mech: Mechanism, state: State, gradient: bool = False) -> Clearance:
     """(CL3) and (CL4) at ``state``; ``gradient``: also ∂c_τ/∂δ."""
-    cs = capsule_set(mech)
+    cs = mech.capsule_set()
     if cs is None or len(cs.pairs) == 0:
         return Clearance(math.inf, None, None, math.inf, np.zeros(mech.n_state) if gradient else None)
-    c, pts, G = clearances_k(cs.body, cs.p0, cs.p1, cs.radius, cs.pairs, np.ascontiguousarray(state.positions),
-                             np.ascontiguousarray(state.quaternions), float(mech.reference_length), bool(gradient))
+    c, pts, G = clearances_k((cs.body, cs.p0, cs.p1, cs.radius), cs.pairs, pose_of(state),
+                             float(mech.reference_length), bool(gradient))
     i = int(np.argmin(c))
     tau = SOFT_FRACTION * mech.reference_length
     e = np.exp(-(c - c[i]) / tau)

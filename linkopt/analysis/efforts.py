@@ -34,9 +34,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..kinematics import State, ds_da, homogenization, layout
-from ..model import GROUND, Mechanism, load_point
-from ._physical_kernels import effort_jacobian_k, efforts_k
+from ..kinematics import State, ds_da, homogenization, layout, pose_of
+from ..model import GROUND, Mechanism
+from ._kernels import effort_jacobian_k, efforts_k
 
 __all__ = ["Efforts", "motor_efforts", "efforts_at", "has_effort_limits", "SOFT_RATIO", "effort_limits"]
 
@@ -75,10 +75,10 @@ def has_effort_limits(mech: Mechanism) -> bool:
 
 
 def _load_args(mech: Mechanism):
-    """(body, torque?, vector, local point) of the load for the kernels (`_physical_kernels`; cached)."""
+    """(body, torque?, vector, local point) of the load for the kernels (`_kernels`; cached)."""
     def build():
         load = mech.load
-        r = np.zeros(3) if load.kind == "torque" else np.array(load_point(mech, load), dtype=float)
+        r = np.zeros(3) if load.kind == "torque" else np.array(load.point(mech), dtype=float)
         return int(load.body), load.kind == "torque", np.array(load.vector, dtype=float), r
     return mech.derived("load_args", build)
 
@@ -90,8 +90,7 @@ def motor_efforts(mech: Mechanism, state: State, dsda: np.ndarray | None = None)
     if load is None or load.body == GROUND:
         return np.zeros(mech.n_motors)
     D = ds_da(mech, state) if dsda is None else dsda
-    return efforts_k(np.ascontiguousarray(state.positions), np.ascontiguousarray(state.quaternions),
-                     np.ascontiguousarray(D), *_load_args(mech), float(mech.reference_length))
+    return efforts_k(pose_of(state), np.ascontiguousarray(D), _load_args(mech), float(mech.reference_length))
 
 
 def _soft(ratios: np.ndarray) -> tuple[float, np.ndarray]:
@@ -121,8 +120,6 @@ def efforts_at(mech: Mechanism, state: State, dsda: np.ndarray | None = None, *,
         grad = np.zeros(n)
         if mech.load is not None and mech.load.body != GROUND and n:
             Dt = np.ascontiguousarray(D / homogenization(lay))
-            dtau = effort_jacobian_k(*lay.packed, np.ascontiguousarray(state.positions),
-                                     np.ascontiguousarray(state.quaternions), lay.G, Dt, *_load_args(mech), tau,
-                                     lay.no_targets)
+            dtau = effort_jacobian_k(lay.packed, pose_of(state), lay.G, Dt, _load_args(mech), tau, lay.no_targets)
             grad = (inv[:, None] * dtau).T @ dr
     return Efforts(tau, ratios, worst, float(abs(ratios[worst])) if n else 0.0, soft, grad)

@@ -1,6 +1,7 @@
-r"""A physical measure over the target box (issue 22): the clearance of the solid parts or the motors'
-effort ratio, judged like f_sing (paper §IV): at the IK samples, then at adversarial samples that look
-for the worst pose near each (`worst_pose` (WP1)), per target the worse of the two.
+r"""A physical measure over the target box (issue 22), what the terms of f_design made of it read (the
+clearance of the solid parts, `linkopt.analysis.terms.clearance`, and the motors' effort ratio under the
+load, `linkopt.analysis.terms.effort`; their shared machinery `linkopt.analysis.terms.box_measure`), judged like f_sing (paper §IV): at the IK samples, then at adversarial
+samples that look for the worst pose near each (`worst_pose` (WP1)), per target the worse of the two.
 
 With the measure's exact value m (worse when smaller: the clearance c (m), or −max_i |τ_i|/τ_max,i) and
 its limit m* (clearance.min, or −1), target t's value and violation are
@@ -8,55 +9,36 @@ its limit m* (clearance.min, or −1), target t's value and violation are
     m_t = min(m(s_IK^t), m(s_W^t)),   v_t = max(0, m* − m_t)                                    (PM1)
 
 (a sample outside the target box does not count). The design passes when every v_t = 0. The term of
-f_design and its margin once feasible:
+f_design, its ranking violation and its margin once feasible (`Term.usage`, the robust stage (RB2)):
 
-    f_m = 1/#t Σ_t (v_t/ℓ)²,     u = ℓ / (ℓ + min_t m_t − m*)   (≤ 1 when it passes)             (PM2)
+    f_m = 1/#t Σ_t (v_t/ℓ)²,   V_m = Σ_t v_t/ℓ,   u = ℓ / (ℓ + min_t m_t − m*)  (< 1 when it passes)   (PM2)
 
 with ℓ the measure's unit: max(clearance.min, 0.01 L) for the clearance, 1 for the ratio. The partial
 gradient with the sample motors frozen (§V), for the state s(a; p) of a frozen motor vector a:
 
     ∂f_m/∂p = −2/#t Σ_t (v_t/ℓ²) dm_t/dp,   dm/dp_i ≈ (m(p + h e_i, s ⊕ h D_i) − m(p − h e_i, s ⊖ h D_i)) / 2h   (PM3)
 
-D = ds/dp = −(JᵀJ)⁻¹ Jᵀ ∂C_FK/∂p (IFT, as in `design`), the designs p ± h e_i evaluated at the state
-moved along D (what the capsules and the load's point do with the design, and how the state follows).
+D = ds/dp at frozen motors (`FrozenDesign.state_sensitivity`, IFT as eq. 2), the designs p ± h e_i
+evaluated at the state moved along D (what the capsules and the load's point do with the design, and how
+the state follows). A check's dense sweep (``--dense``) evaluates m at every reached cell too.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from ..kinematics import State, evaluate, layout, retract
+from ..kinematics import retract
 from ..model import Mechanism
-from ..numerics import sensitivity_matrix
-from .clearance import has_clearance
-from .efforts import has_effort_limits
+from .objective import FrozenDesign
 from .samples import AdversarialWeights, IKSample
 from .thresholds import Thresholds
-from .worst_pose import CLEARANCE, EFFORT, PoseMeasure, WorstPose, in_box, pose_sensitivity, worst_pose
+from .worst_pose import PoseMeasure, WorstPose, in_box, pose_sensitivity, worst_pose
 
-__all__ = ["MeasureSample", "MeasureEvaluation", "evaluate_measure", "measure_limit", "measure_unit",
-           "measure_gradient", "physical_measures"]
-
-
-def physical_measures(mech: Mechanism) -> tuple[PoseMeasure, ...]:
-    """The measures a design is judged by: the clearance where it has parts to check, the efforts
-    where it has a load and an effort limit."""
-    return tuple(pm for pm, on in ((CLEARANCE, has_clearance(mech)), (EFFORT, has_effort_limits(mech))) if on)
-
-
-def measure_limit(mech: Mechanism, pm: PoseMeasure) -> float:
-    """m* of (PM1): clearance.min (m), or −1 (an effort ratio of 1)."""
-    return float(mech.geometry.clearance_min) if pm is CLEARANCE else -1.0
-
-
-def measure_unit(mech: Mechanism, pm: PoseMeasure) -> float:
-    """ℓ of (PM2)."""
-    if pm is CLEARANCE:
-        return max(float(mech.geometry.clearance_min), 0.01 * mech.reference_length)
-    return 1.0
+__all__ = ["MeasureSample", "MeasureEvaluation", "evaluate_measure", "measure_gradient"]
 
 
 @dataclass
@@ -65,7 +47,7 @@ class MeasureSample:
     motor), and whether it came from the IK sample or the adversarial one."""
 
     a: np.ndarray
-    state: State
+    state: Any
     b: np.ndarray
     value: float
     detail: object
@@ -95,7 +77,7 @@ class MeasureEvaluation:
 
     @property
     def violation(self) -> float:
-        """Σ_t v_t / ℓ: how much the design violates the limit, for ranking (0 when it passes)."""
+        """V_m of (PM2): how much the design violates the limit, for ranking (0 when it passes)."""
         return float(self.violations.sum() / self.unit)
 
     @property
@@ -135,34 +117,30 @@ def _sample(ik: IKSample, pm: PoseMeasure, mech: Mechanism, adv: WorstPose) -> M
 
 
 def evaluate_measure(mech: Mechanism, pm: PoseMeasure, ik: list[IKSample], th: Thresholds,
-                     weights: AdversarialWeights) -> MeasureEvaluation:
-    """(PM1) over the IK samples of an evaluation: an adversarial sample from each (`worst_pose`)."""
-    adv = [worst_pose(mech, s, th, weights, pm) for s in ik]
-    return MeasureEvaluation(pm.name, [_sample(s, pm, mech, a) for s, a in zip(ik, adv)], adv,
-                             measure_limit(mech, pm), measure_unit(mech, pm))
+                     weights: AdversarialWeights, limit: float, unit: float, tell=None) -> MeasureEvaluation:
+    """(PM1) over the IK samples of an evaluation: an adversarial sample from each (`worst_pose`);
+    ``tell(k)``: k samples done."""
+    adv = []
+    for s in ik:
+        adv.append(worst_pose(mech, s, th, weights, pm))
+        if tell is not None:
+            tell(len(adv))
+    return MeasureEvaluation(pm.name, [_sample(s, pm, mech, a) for s, a in zip(ik, adv)], adv, limit, unit)
 
 
-def _value_at(mech: Mechanism, pm: PoseMeasure, a: np.ndarray, s: State) -> float:
+def _value_at(mech: Mechanism, pm: PoseMeasure, a: np.ndarray, s) -> float:
     return pm.at(mech, s, pose_sensitivity(mech, a, s), False).value
 
 
-def measure_gradient(mech: Mechanism, pm: PoseMeasure, ev: MeasureEvaluation, plus: list[Mechanism],
-                     minus: list[Mechanism], hs: np.ndarray) -> np.ndarray:
-    """∂f_m/∂p of (PM3) with the samples' motors frozen; ``plus``/``minus`` the designs p ± h_i e_i."""
-    n_p = len(hs)
-    grad = np.zeros(n_p)
+def measure_gradient(frozen: FrozenDesign, pm: PoseMeasure, ev: MeasureEvaluation):
+    """∂f_m/∂p of (PM3) with the samples' motors frozen, one contribution ``(n_params,)`` per violating target."""
     T = len(ev.samples)
-    lay = layout(mech, "fk")
+    mech, hs = frozen.mech, frozen.hs
     for s, v in zip(ev.samples, ev.violations):
         if s is None or v == 0.0:
             continue
-        J = evaluate(lay, s.state, s.a)[1]
-        dC = np.stack([(evaluate(layout(plus[i], "fk"), s.state, s.a, jac=False)[0]
-                        - evaluate(layout(minus[i], "fk"), s.state, s.a, jac=False)[0]) / (2 * hs[i])
-                       for i in range(n_p)], axis=1)
-        D = sensitivity_matrix(J, dC)
-        dm = np.array([(_value_at(plus[i], pm, s.a, retract(mech, s.state, hs[i] * D[:, i]))
-                        - _value_at(minus[i], pm, s.a, retract(mech, s.state, -hs[i] * D[:, i]))) / (2 * hs[i])
-                       for i in range(n_p)])
-        grad += -2.0 * v / ev.unit ** 2 * dm / T
-    return grad
+        D = frozen.state_sensitivity(s.state, s.a)
+        dm = np.array([(_value_at(frozen.plus[i], pm, s.a, retract(mech, s.state, hs[i] * D[:, i]))
+                        - _value_at(frozen.minus[i], pm, s.a, retract(mech, s.state, -hs[i] * D[:, i]))) / (2 * hs[i])
+                       for i in range(frozen.n)])
+        yield -2.0 * v / ev.unit ** 2 * dm / T

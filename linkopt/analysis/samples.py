@@ -15,7 +15,7 @@ restarted from rest); f = f_sing (eq. 3), σ_F, σ_B its two σ_min; f_c, ψ the
 attractive metrics (eq. 7-8), β the box barriers (eq. 9-10). ds/dã by the implicit function
 theorem (eq. 2), ∂σ/∂ã by (G1) (`LocalQuantities` of `local`), no extra FK solve.
 
-IK sample, eq. (4): the model trust region of `linkopt.solvers.trust_region` (T1-T2) in ã,
+IK sample, eq. (4): the model trust region of `linkopt.solvers.trust_region` (TR1-TR2) in ã,
 motor ranges as bounds, the step capped at ``max_step`` (‖δ‖∞, radians or L) so that one step
 cannot leap across a singularity, on the model (4'), which keeps f_c exact as a function of
 linearized singular values (F = ∞ where a modelled σ reaches 0; σ_F² is the linear one because
@@ -63,7 +63,7 @@ from ..kinematics import (
 from ..kinematics import motor_values as motor_values_of
 from ..model import Mechanism
 from ..solvers import minimize_bfgs, trust_region
-from .kernels import ik_model_k, minimize_ik_model_k
+from ._kernels import ik_model_k, minimize_ik_model_k
 from .local import LocalQuantities, ee_residual
 from .singularity import SingularityMeasure
 from .thresholds import Thresholds, barrier, barrier_grad
@@ -81,7 +81,11 @@ __all__ = [
     "adversarial_gradient",
     "WALL_FACTOR",
     "ADV_FTOL",
+    "REACH_TOL",
 ]
+
+#: an IK sample reaches its target when f_BK = ½‖C_BK‖² ≤ REACH_TOL (‖C‖ ≈ 1.4e-5 L)
+REACH_TOL = 1e-10
 
 
 @dataclass
@@ -102,6 +106,11 @@ class IKSample:
     message: str = ""
     #: the local quantities at the sample (Jacobians, σ's, ds/dã), reused by the adversarial sample
     local: LocalQuantities | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def reached(self) -> bool:
+        """f_BK ≤ `REACH_TOL`: the sample meets its target."""
+        return bool(self.f_bk <= REACH_TOL)
 
 
 @dataclass
@@ -145,7 +154,7 @@ class FKContinuation(Continuation):
 # --------------------------------------------------------------------------- the local models
 class _SingModel:
     """The data of F(δ) = 1/σ_F(δ) + 1/σ_B(δ), with σ_F(δ)² = σ_F² + 2σ_F g_F·δ and σ_B(δ) =
-    σ_B + g_B·δ (F = ∞ where a modelled σ reaches 0; evaluated in `kernels.ik_model_k`).
+    σ_B + g_B·δ (F = ∞ where a modelled σ reaches 0; evaluated in `_kernels.ik_model_k`).
 
     σ_F² is the linear one because a forward singularity is a fold of the FK in motor space,
     where σ_F ∝ √(distance); a backward one is regular for the FK, σ_B ∝ distance. Both agree
@@ -161,23 +170,22 @@ class _SingModel:
 class _IKModel:
     """m(δ) = ½‖C + J_r δ‖² + f_c(F(δ))  (see module docstring); without ``sing``, Gauss–Newton
     for f_BK alone (where f_sing is far below α−). Evaluated and minimized by compiled kernels
-    (`kernels.ik_model_k`, `kernels.minimize_ik_model_k`)."""
+    (`_kernels.ik_model_k`, `_kernels.minimize_ik_model_k`) on ``model``: (C, J_r, full, σ_F, σ_B, c_F, g_B, α−, α+)."""
 
     def __init__(self, C: np.ndarray, Jr: np.ndarray, sing: _SingModel | None, th: Thresholds):
         self.C, self.Jr, self.sing, self.th = C, np.ascontiguousarray(Jr), sing, th
-        k = Jr.shape[1]
-        self._args = (sing is not None, sing.sf if sing else 1.0, sing.sb if sing else 1.0,
-                      sing.cf if sing else np.zeros(k), sing.gb if sing else np.zeros(k), th.alpha_minus,
-                      th.alpha_plus)
+        z = np.zeros(Jr.shape[1])
+        self.model = (C, self.Jr, sing is not None, float(sing.sf) if sing else 1.0, float(sing.sb) if sing else 1.0,
+                      sing.cf if sing else z, sing.gb if sing else z, float(th.alpha_minus), float(th.alpha_plus))
 
     def __call__(self, d: np.ndarray):
         JtJ = self.Jr.T @ self.Jr
-        val, g, H, ok = ik_model_k(np.ascontiguousarray(d, dtype=float), self.C, self.Jr, JtJ, *self._args)
+        val, g, H, ok = ik_model_k(np.ascontiguousarray(d, dtype=float), self.model, JtJ)
         return (val, g, H) if ok else (math.inf, None, None)
 
     def minimize(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, float]:
-        """`solvers.minimize_model` on this model over [lo, hi] (compiled)."""
-        d, pred = minimize_ik_model_k(self.C, self.Jr, *self._args, np.ascontiguousarray(lo, dtype=float),
+        """(TR1) on this model over [lo, hi]: projected Newton with backtracking (compiled)."""
+        d, pred = minimize_ik_model_k(self.model, np.ascontiguousarray(lo, dtype=float),
                                       np.ascontiguousarray(hi, dtype=float), 30)
         return d, float(pred)
 

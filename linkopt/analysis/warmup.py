@@ -12,18 +12,18 @@ from typing import Callable
 
 import numpy as np
 
-from ..kinematics import layout, rest_state, solve_backward, solve_forward, solve_forward_path
+from ..kinematics import layout, pose_of, rest_state, solve_backward, solve_forward, solve_forward_path
 from ..model import Mechanism
 from ..solvers import prime
-from ._physical_kernels import clearances_k, effort_jacobian_k, efforts_k
-from .design import design_thresholds, evaluate_design, locate_singularities
+from ._kernels import clearances_k, effort_jacobian_k, efforts_k
+from .design import design_thresholds, evaluate_design
 from .singularity import f_sing
 from .sweep import dense_check
 
 __all__ = ["warm_up"]
 
 
-def warm_up(mech: Mechanism, config: dict, progress: Callable[[int, int, str], None] | None = None) -> None:
+def warm_up(mech: Mechanism, config, progress: Callable[[int, int, str], None] | None = None) -> None:
     """Call every kernel once on ``mech`` (any valid design; ``config`` resolved); ``progress(done, total,
     stage)`` is told each step as it starts."""
     tell = progress or (lambda done, total, stage: None)
@@ -43,7 +43,8 @@ def warm_up(mech: Mechanism, config: dict, progress: Callable[[int, int, str], N
     tell(len(steps), len(steps) + 3, "IK and adversarial samples")
     ev = evaluate_design(mech, config, thresholds=th, per_dimension=2)
     tell(len(steps) + 1, len(steps) + 3, "singular points")
-    locate_singularities(mech, ev)
+    for term in ev.objective:  # what a check computes beyond the evaluation (locating singular points, …)
+        term.detail(mech, ev)
     tell(len(steps) + 2, len(steps) + 3, "dense check")
     dense_check(mech, th.alpha_minus, 3)
     tell(len(steps) + 3, len(steps) + 3, "done")
@@ -53,11 +54,12 @@ def _physical(mech: Mechanism) -> None:
     """The clearance and effort kernels, on one capsule pair and a load on the first body (whatever the
     file declares: they are compiled once for every design)."""
     s0 = rest_state(mech)
-    pos, quat = np.ascontiguousarray(s0.positions), np.ascontiguousarray(s0.quaternions)
-    caps = np.zeros((2, 3))
-    clearances_k(np.array([0, -1]), caps, caps + 1.0, np.ones(2), np.array([[0, 1]]), pos, quat, 1.0, True)
+    pose = pose_of(s0)
+    ends = np.zeros((2, 3))
+    clearances_k((np.array([0, -1]), ends, ends + 1.0, np.ones(2)), np.array([[0, 1]]), pose, 1.0, True)
     lay = layout(mech, "fk")
     D = np.zeros((mech.n_state, mech.n_motors))
     for torque in (True, False):
-        tau = efforts_k(pos, quat, D, 0, torque, np.ones(3), np.zeros(3), 1.0)
-        effort_jacobian_k(*lay.packed, pos, quat, lay.G, D, 0, torque, np.ones(3), np.zeros(3), tau, lay.no_targets)
+        load = (0, torque, np.ones(3), np.zeros(3))
+        tau = efforts_k(pose, D, load, 1.0)
+        effort_jacobian_k(lay.packed, pose, lay.G, D, load, tau, lay.no_targets)

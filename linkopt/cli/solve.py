@@ -11,8 +11,8 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..errors import MechanismError
-from ..analysis import design_thresholds, judge_backward
-from ..io import backward_report, joint_hits, load_mechanism, pose_report, resolve_config
+from ..analysis import backward_document, design_thresholds, judge_backward
+from ..io import load_mechanism, pose_report, resolve_config
 from ..kinematics import (
     end_effector_values,
     motor_values,
@@ -20,6 +20,7 @@ from ..kinematics import (
     solve_backward_path,
     solve_forward_path,
 )
+from ..model import joint_hits
 from .app import EXIT_FAIL, _guard, app, assigned, flag_error, parsed
 from .render import (
     QUIET,
@@ -83,7 +84,7 @@ def solve(
     if res.success and kind == "backward":  # the BK path does not see the FK's folds: do its motors give the pose?
         judged = judge_backward(mech, target, res.x, design_thresholds(mech, resolve_config(mech)))
         if not judged.ok:
-            data["ok"], data["branch"] = False, backward_report(mech, judged, res.x)
+            data["ok"], data["branch"] = False, backward_document(mech, judged, res.x)
             data["message"] = data["branch"]["text"]
     if not data["ok"]:
         data.setdefault("message", res.message)

@@ -4,7 +4,7 @@ the motors hold (`linkopt.model.geometry`).
 ``geometry`` maps body names (the ground too) to ``{radius: r, offset: [x, y, z], capsules: [[p0, p1,
 r], ...]}``: ``radius`` puts capsules around the segments joining the body's joint points (shifted by
 ``offset``), ``capsules`` adds explicit ones whose ends are points ``[x, y, z]`` or names of the
-body's joints (an end given by coordinates within `COINCIDE` of one of the body's joints belongs to
+body's joints (an end given by coordinates within `Geometry.COINCIDE` of one of the body's joints belongs to
 that joint too). Radii are non-negative lengths. ``clearance: {min: m, ignore: [[A, B], ...]}``
 needs ``geometry``; ``min`` ≥ 0 (default 0), each ignored pair two distinct bodies. ``load`` is
 ``{force: [Fx, Fy, Fz]}`` (N) at the end-effector point (or ``point: {body: B, joint: J | at: [x, y,
@@ -15,16 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model import (
-    COINCIDE,
-    GROUND,
-    BodyGeometry,
-    Capsule,
-    CapsuleEnd,
-    Geometry,
-    Load,
-    frozen_array,
-)
+from ..model import GROUND, Geometry, Load, frozen_array
 from .checks import (
     Context,
     expect_bounded,
@@ -66,7 +57,7 @@ def _length(sc: Scope, c: Context, v, what: str) -> float:
     return expect_magnitude(c, x, sc.ls, sc.units.length) * sc.ls
 
 
-def _body_geometry(sc: Scope, cb: Context, name, bd) -> BodyGeometry:
+def _body_geometry(sc: Scope, cb: Context, name, bd) -> Geometry.Body:
     body = sc.bindex[expect_name(cb, name, sc.blist, "body")]
     bd = expect_mapping(cb, bd, "a shape {radius: r}, {radius: r, offset: [x, y, z]} or {capsules: [[p0, p1, r]]}")
     expect_keys(cb, bd, ["radius", "offset", "capsules"])
@@ -78,24 +69,24 @@ def _body_geometry(sc: Scope, cb: Context, name, bd) -> BodyGeometry:
         if radius is None:
             raise cb.child(bd, "offset").error("offset shifts the capsules of radius: give radius too")
         offset = expect_bounded(cb.child(bd, "offset"), bd["offset"], sc.ls, sc.units.length) * sc.ls
-    capsules: tuple[Capsule, ...] = ()
+    capsules: tuple[Geometry.Capsule, ...] = ()
     if "capsules" in bd:
         cc, cl = cb.child(bd, "capsules"), bd["capsules"]
         if not isinstance(cl, list) or not cl:
             raise cc.error(f"expected a list of capsules [[p0, p1, r], ...], got {describe(cl)}")
         capsules = tuple(_capsule(sc, cc.child(cl, i), c, body, name) for i, c in enumerate(cl))
-    return BodyGeometry(body, radius, frozen_array(offset), capsules)
+    return Geometry.Body(body, radius, frozen_array(offset), capsules)
 
 
-def _capsule(sc: Scope, cc: Context, v, body: int, bname: str) -> Capsule:
+def _capsule(sc: Scope, cc: Context, v, body: int, bname: str) -> Geometry.Capsule:
     if not isinstance(v, list) or len(v) != 3:
         raise cc.error(f"expected a capsule [p0, p1, radius] (p a point [x, y, z] or a joint of {bname!r}), "
                        f"got {describe(v)}")
     ends = tuple(_end(sc, cc.child(v, i), v[i], body, bname) for i in range(2))
-    return Capsule(ends, _length(sc, cc.child(v, 2), v[2], "radius"))
+    return Geometry.Capsule(ends, _length(sc, cc.child(v, 2), v[2], "radius"))
 
 
-def _end(sc: Scope, ce: Context, v, body: int, bname: str) -> CapsuleEnd:
+def _end(sc: Scope, ce: Context, v, body: int, bname: str) -> Geometry.End:
     """A capsule end: a joint of the body by name, or a point (bound to a joint it coincides with)."""
     if isinstance(v, str):
         ji = sc.jindex[expect_name(ce, v, sc.jindex, "joint")]
@@ -103,12 +94,12 @@ def _end(sc: Scope, ce: Context, v, body: int, bname: str) -> CapsuleEnd:
         if body not in (j.body_a, j.body_b):
             raise ce.error(f"joint {v!r} does not touch body {bname!r} (it connects "
                            f"{sc.jdoc[v]['bodies'][0]!r} and {sc.jdoc[v]['bodies'][1]!r})")
-        return CapsuleEnd(ji, frozen_array(np.zeros(3)))
+        return Geometry.End(ji, frozen_array(np.zeros(3)))
     p = expect_bounded(ce, v, sc.ls, sc.units.length) * sc.ls
     for ji, j in enumerate(sc.joints):
-        if body in (j.body_a, j.body_b) and float(np.linalg.norm(j.at - p)) <= COINCIDE:
-            return CapsuleEnd(ji, frozen_array(np.zeros(3)))
-    return CapsuleEnd(-1, frozen_array(p))
+        if body in (j.body_a, j.body_b) and float(np.linalg.norm(j.at - p)) <= Geometry.COINCIDE:
+            return Geometry.End(ji, frozen_array(np.zeros(3)))
+    return Geometry.End(-1, frozen_array(p))
 
 
 def _clearance(sc: Scope) -> tuple[float, tuple[tuple[int, int], ...]]:

@@ -7,8 +7,8 @@ motors in order, the loop closures it made joints of, the named frames a user ma
 effector, and notes on what it changed or left out. `to_mechanism` builds the `Mechanism` (the
 file's units are mm and degrees); it is the one place that knows the model layer's constructors.
 
-`JOINT_TYPES` is the one table mapping each source's joint kinds to linkopt's joint types (None:
-refused), so that it can move to `linkopt.model.JointSpec` with the rest of joint-type knowledge.
+`JOINT_TYPES` maps each source's joint kinds to linkopt's joint types (None: refused): it reads
+each registered joint type's `linkopt.model.JointSpec.imports`, so that a joint type is one entry.
 
 Rest geometry is cleaned the same way for every source (`clean`): coordinates within 1e-9 L of
 zero become zero and axis components within 2e-5 of zero become zero (then renormalized), so that
@@ -20,6 +20,7 @@ axes are 4e-6 rad from parallel is rigid in space: its planar mobility is the de
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -36,31 +37,37 @@ from ..model import (
     JOINT_SPECS,
 )
 
-__all__ = ["JOINT_TYPES", "ImportJoint", "Frame", "Closure", "ImportedModel", "to_mechanism", "clean",
+__all__ = ["JOINT_TYPES", "REFUSED_KINDS", "ImportJoint", "Frame", "Closure", "ImportedModel", "to_mechanism", "clean",
            "EeChoice", "prune"]
 
-#: (source, kind) -> linkopt joint type, or None for a kind linkopt refuses (a floating base has no
-#: place in a linkage fixed to its ground)
-JOINT_TYPES: dict[tuple[str, str], str | None] = {
-    ("urdf", "revolute"): "revolute",
-    ("urdf", "continuous"): "revolute",
-    ("urdf", "prismatic"): "prismatic",
-    ("urdf", "fixed"): "fixed",
-    ("urdf", "floating"): None,
-    ("urdf", "planar"): None,
-    ("closure", "3d"): "spherical",  # a point contact: the two frames' origins coincide
-    ("closure", "6d"): "fixed",  # the two frames coincide: a weld
-    ("closure-yaml", "SPHERICAL"): "spherical",  # joint_type: a URDF joint made a ball joint
-    ("closure-yaml", "CARDAN"): "universal",  # ... two hinges about its frame's x then y
-    **{("closure-yaml", f"UJOINT_{a}{b}"): "universal" for a in "XYZ" for b in "XYZ" if a != b},  # A then B
-    ("closure-yaml", "FIXED"): "fixed",
-    ("mjcf", "hinge"): "revolute",
-    ("mjcf", "slide"): "prismatic",
-    ("mjcf", "ball"): "spherical",
-    ("mjcf", "free"): None,
-    ("mjcf", "connect"): "spherical",
-    ("mjcf", "weld"): "fixed",
-}
+#: the kinds a source may name that linkopt refuses (a floating base has no place in a linkage fixed to
+#: its ground); every other kind is imported as the joint type whose `JointSpec.imports` lists it
+REFUSED_KINDS = frozenset({("urdf", "floating"), ("urdf", "planar"), ("mjcf", "free")})
+
+
+class _ImportTable(Mapping):
+    """(source, kind) -> linkopt joint type, or None for a refused kind: read from the registered
+    joint types' `JointSpec.imports` at each look-up (a type registered later is found); a kind
+    neither registered nor refused is a KeyError."""
+
+    def __getitem__(self, key: tuple[str, str]) -> str | None:
+        for name, spec in JOINT_SPECS.items():
+            if key in spec.imports:
+                return name
+        if key in REFUSED_KINDS:
+            return None
+        raise KeyError(key)
+
+    def __iter__(self):
+        seen = [k for spec in JOINT_SPECS.values() for k in spec.imports] + sorted(REFUSED_KINDS)
+        return iter(dict.fromkeys(seen))
+
+    def __len__(self) -> int:
+        return sum(1 for _ in self)
+
+
+#: (source, kind) -> linkopt joint type, or None for a kind linkopt refuses
+JOINT_TYPES: Mapping[tuple[str, str], str | None] = _ImportTable()
 
 
 @dataclass
@@ -226,8 +233,9 @@ def to_mechanism(model: ImportedModel, ee: tuple[EeChoice, ...] = (), ranges=Non
     src = _ordered(model if joints is None else replace(model, joints=joints))
     out, motors = [], []
     for k, j in enumerate(src):
-        n_axes = JOINT_SPECS[j.type].n_axes
-        axes = np.eye(3)[:n_axes] if j.type == "spherical" else np.asarray(j.axes, dtype=float)[:n_axes]
+        spec = JOINT_SPECS[j.type]
+        n_axes = spec.n_axes  # a type whose axes a file may omit (spherical) takes the world axes
+        axes = np.eye(3)[:n_axes] if not spec.axes_required else np.asarray(j.axes, dtype=float)[:n_axes]
         limits = tuple(j.limits) if not j.motor else ()
         out.append(Joint(j.name, j.type, index[j.a], index[j.b], frozen_array(j.at),
                          frozen_array(axes.reshape(n_axes, 3)), limits))

@@ -44,7 +44,7 @@ length L and the Jacobian is taken with respect to the homogenized tangent
     ∂P4 = (x ∂y − y ∂x) / (x² + y²),      ∂P5/∂θ_B = (R_B r) × e_k / L.
 
 Shapes: C is (m,), J is (m, 6n) with n moving bodies. The rows are evaluated by
-one compiled kernel (`kernels.constraints_k`) over the packed index arrays of `Layout`.
+one compiled kernel (`_kernels.constraints_k`) over the packed index arrays of `Layout`.
 """
 
 from __future__ import annotations
@@ -53,9 +53,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import GROUND, Mechanism, body_rotation_reading, cone_reading, joint_angle, joint_vector
-from .kernels import constraints_k
-from .state import State
+from ..model import GROUND, Mechanism, body_rotation_reading, joint_vector
+from ._kernels import constraints_k
+from .state import State, pose_of
 
 __all__ = [
     "homogenization",
@@ -72,9 +72,9 @@ __all__ = [
 
 def angle_specs(mech: Mechanism, joint_index: int, angle: int):
     """How to read angle ``angle`` of a joint: ``("atan2", (vy, wy, vx, wx, x2, sign))`` meaning (P4)
-    ``sign · atan2((R_A vy)·(R_B wy), (R_A vx)·(R_B wx))`` (x2: see `linkopt.model.joint_angle`), or
+    ``sign · atan2((R_A vy)·(R_B wy), (R_A vx)·(R_B wx))`` (x2: see `linkopt.model.joints.joint_angle`), or
     ``("slide", u)``, the displacement along u fixed in A (P3)."""
-    return joint_angle(mech.joints[joint_index], angle)
+    return mech.joints[joint_index].angle_reading(angle)
 
 
 @dataclass(eq=False)
@@ -90,7 +90,7 @@ class Layout:
     pre-divided by L: γ = 1/L, r = at/L); angle rows (P4) combine two or three
     auxiliary base rows. Rows ``0 … n_direct−1`` of C are base rows, the rest
     are angle rows. Body index ``n_bodies`` stands for the ground (identity,
-    origin). ``packed`` is what the compiled kernels take (`kernels` docstring).
+    origin). ``packed`` is what the compiled kernels take (their ``system``, `_kernels` docstring).
     """
 
     kind: str
@@ -98,7 +98,7 @@ class Layout:
     n: int
     L: float
     n_direct: int
-    packed: tuple  # (ki (K, 4), kf (K, 12), ai (na, 4), af (na,), n_direct, L)
+    packed: tuple  # (ki (K, 4), kf (K, 12), ai (na, 4), af (na,), n_direct, L, n_targets)
     no_targets: np.ndarray  # zeros (n_targets,)
     # targets
     target_rows: np.ndarray  # rows that carry a target, in target order
@@ -180,7 +180,7 @@ def _build(mech: Mechanism, kind: str) -> Layout:
         for t, (ji, lim) in enumerate(mech.joint_limits):
             if lim.kind == "cone":
                 j = mech.joints[ji]
-                b.targets.append(("angle", b.angle_row(j.body_a, j.body_b, cone_reading(j), t), -1.0, True))
+                b.targets.append(("angle", b.angle_row(j.body_a, j.body_b, j.cone_reading(), t), -1.0, True))
             else:
                 b.joint_variable(ji, lim.angle, t)
     elif kind == "fk":
@@ -213,7 +213,7 @@ def _build(mech: Mechanism, kind: str) -> Layout:
     G[target_rows, np.arange(n_t)] = target_scale
     return Layout(
         kind=kind, m=nd + na, n=6 * b.nb, L=b.L, n_direct=nd,
-        packed=(ki, kf, ai, af, nd, float(b.L)),
+        packed=(ki, kf, ai, af, nd, float(b.L), n_t),
         no_targets=np.zeros(n_t),
         target_rows=target_rows,
         target_scale=target_scale,
@@ -237,11 +237,10 @@ def evaluate(lay: Layout, state: State, targets: np.ndarray | None = None, jac: 
     Base rows (B1) and their derivatives, with f = R_F u, G_B = R_B r^B, G_A = R_A r^A:
     ∂β/∂x̃_B = L γ f = −∂β/∂x̃_A, ∂β/∂θ_B = G_B × f, ∂β/∂θ_A = f × (G_A + [F = A] g).
     Angle rows: ∂(atan2(y, x)) = (x ∂y − y ∂x)/(x² + y²), x = √(x1² + x2²) for spherical angle 1.
-    Compiled (`kernels.constraints_k`); `reference.evaluate_reference` is the numpy cross-check.
+    Compiled (`_kernels.constraints_k`); a numpy version (tests/reference) is its cross-check.
     """
     tg = lay.no_targets if targets is None else np.ascontiguousarray(targets, dtype=float)
-    C, J = constraints_k(*lay.packed, np.ascontiguousarray(state.positions), np.ascontiguousarray(state.quaternions),
-                         tg, bool(jac))
+    C, J = constraints_k(lay.packed, pose_of(state), tg, bool(jac))
     return C, (J if jac else None)
 
 

@@ -12,7 +12,7 @@ On the backward solutions (motors passive), the motors follow the end effector a
 da/db = (∂a/∂δ) ds/db ``(n_m, n_b)``, ∂a/∂δ the motor rows of J_FK (homogenized by a positive
 weight each). A fold of the FK (a forward singularity: σ_min FK → 0) is where det(da/db) passes
 through zero, so its sign (`fold_sign`) flips between two backward poses on either side of one:
-a backward path that crosses a fold, which its own continuation does not see, shows it.   (K3)
+a backward path that crosses a fold, which its own continuation does not see, shows it.   (FS1)
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import Mechanism
-from ..numerics import sensitivity_matrix
+from ..solvers import sensitivity_matrix
 from .constraints import evaluate, layout, target_jacobian
 from .state import State
 
@@ -46,7 +46,7 @@ def ds_db(mech: Mechanism, state: State) -> np.ndarray:
 
 
 def fold_sign(mech: Mechanism, state: State) -> int:
-    """(K3): the sign of det(da/db) at a backward pose, +1 or −1 (0 where it is singular or not finite)."""
+    """(FS1): the sign of det(da/db) at a backward pose, +1 or −1 (0 where it is singular or not finite)."""
     lay = layout(mech, "fk")
     _, J = evaluate(lay, state, None)
     with np.errstate(all="ignore"):

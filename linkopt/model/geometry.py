@@ -42,17 +42,8 @@ import numpy as np
 if TYPE_CHECKING:
     from .mechanism import Mechanism
 
-__all__ = [
-    "COINCIDE",
-    "CapsuleEnd",
-    "Capsule",
-    "BodyGeometry",
-    "Geometry",
-    "Load",
-    "CapsuleSet",
-    "capsule_set",
-    "load_point",
-]
+__all__ = ["COINCIDE", "CapsuleEnd", "Capsule", "BodyGeometry", "Geometry", "Load", "CapsuleSet", "capsule_set",
+           "load_point"]
 
 #: two points closer than this (m) at rest are one point (a capsule end at a joint, coincident joints)
 COINCIDE = 1e-9
@@ -100,6 +91,12 @@ class Geometry:
     clearance_min: float = 0.0
     ignore: tuple[tuple[int, int], ...] = ()
 
+    # the parts a geometry is made of, reachable through the model's seam as Geometry.Body, ...
+    Body = BodyGeometry
+    Capsule = Capsule
+    End = CapsuleEnd
+    COINCIDE = COINCIDE
+
 
 @dataclass(frozen=True)
 class Load:
@@ -113,6 +110,10 @@ class Load:
     variable: int = -1
     joint: int = -1
     at: np.ndarray | None = None
+
+    def point(self, mech: Mechanism) -> np.ndarray:
+        """Where a force acts at rest (m), in design ``mech`` (`load_point`)."""
+        return load_point(mech, self)
 
 
 def load_point(mech: Mechanism, load: Load) -> np.ndarray:

@@ -38,7 +38,7 @@ try:  # POSIX: the kernel's advisory lock (released when its holder dies)
 except ImportError:  # pragma: no cover - Windows: the PID in the file alone
     fcntl = None
 
-from .. import __version__
+from ..version import __version__
 from ..atomic import NAME_MAX, TEMP_PREFIX, existing_ancestor, file_kind, read_regular, write_atomic
 from ..atomic import probe_writable as atomic_probe
 from ..errors import MechanismError

@@ -1,10 +1,13 @@
-r"""Levenberg–Marquardt on a manifold (paper eq. 1; Nocedal & Wright §10.3).
+r"""A generic Levenberg–Marquardt on a manifold, in Python, for a residual given as a callback (paper eq. 1;
+Nocedal & Wright §10.3): what `linkopt.io`'s import assembles a robot description's loops with (joint
+values, MuJoCo's residuals). The kinematics of a mechanism run the compiled kernel ``lm_k`` of
+`linkopt.kinematics` (the same algorithm, on the constraint rows); the tests cross-check the two.
 
 Minimizes f(s) = ½‖r(s)‖² for a residual r (m,) with Jacobian J = ∂r/∂δ
 (m, n) taken in a tangent space, where a step δ is applied by a retraction
 ``s ⊕ δ`` (for mechanisms: state.retract). Each iteration solves
 
-    (JᵀJ + λ I) δ = −Jᵀ r                                            (L1)
+    (JᵀJ + λ I) δ = −Jᵀ r                                            (LM1)
 
 and accepts δ if the gain ratio ρ = (f(s) − f(s ⊕ δ)) / (−gᵀδ − ½ δᵀJᵀJδ) > 0,
 updating λ as in Nielsen (1999): λ ← λ·max(1/3, 1 − (2ρ − 1)³) on success,
@@ -20,42 +23,13 @@ where ‖Jᵀr‖ ≈ σ_min‖r‖ is small but r still shrinks, LM keeps going
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["SolveResult", "levenberg_marquardt", "STATUS"]
+from .results import STATUS, SolveResult
 
-
-STATUS = {
-    0: "converged",
-    1: "maximum number of iterations reached",
-    2: "non-zero local minimum (the constraints cannot be satisfied here)",
-    3: "step rejected repeatedly (damping too large)",
-    4: "non-finite residual",
-}
-
-
-@dataclass
-class SolveResult:
-    """Result of a nonlinear least-squares solve (like ``scipy.optimize.OptimizeResult``).
-
-    ``x``: the final point; ``success``; ``status`` (key of `STATUS`); ``message``;
-    ``residual`` ‖r‖∞ at x; ``cost`` ½‖r‖²; ``nit`` iterations; ``nfev`` residual
-    evaluations; ``jac`` the Jacobian at x (None if not evaluated); ``fun`` r at x.
-    """
-
-    x: Any
-    success: bool
-    status: int
-    message: str
-    residual: float
-    cost: float
-    nit: int
-    nfev: int
-    fun: np.ndarray | None = None
-    jac: np.ndarray | None = None
+__all__ = ["levenberg_marquardt"]
 
 
 def levenberg_marquardt(

@@ -1,4 +1,4 @@
-r"""Solving a raster's cells by continuation, row by row (steps 1-3 of `linkopt.viz.raster`).
+r"""Solving a raster's cells by continuation, row by row (steps 1-3 of `linkopt.maps.raster`).
 
 A cell (r, c) of a `RasterSpec` is the point ``spec.point(r, c)`` (SI, model
 order) of its space; it is solved by a BK (end-effector space) or FK (motor
@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis import sigma_min, sigma_min_bk, sigma_min_fk
+from ..analysis import sigma_min_bk, sigma_min_fk
 from ..kinematics import (
     State,
     end_effector_values,
@@ -33,6 +33,7 @@ from ..kinematics import (
     within_joint_limits,
 )
 from ..model import Mechanism
+from ..solvers import sigma_min
 from .data import RasterSpec, homogenized, space_kind
 
 __all__ = [

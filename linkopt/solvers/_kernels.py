@@ -1,15 +1,13 @@
 r"""Compiled dense linear algebra of the hot path (numba; called from other kernels).
 
-    σ_min(J) = σ_n(J) of an m × n matrix (0 if m < n), by (S3)                          (S1)
+    σ_min(J) = σ_n(J) of an m × n matrix (0 if m < n), by (SV3)                          (SV1)
     x = (JᵀJ)⁻¹ Jᵀ G, or lstsq(J, G) where JᵀJ is singular                          (eq. 2)
     x = A⁻¹ b (LU, dgesv), with a flag instead of an exception where A is singular
-    (λ_min, v) of a symmetric A: LAPACK dsyevx for the first eigenpair only             (S2)
-    (σ_min, u, v) of J from (S2) on JᵀJ, u = J v / σ; the SVD where σ² < 10⁻¹⁰ tr(JᵀJ)   (S3)
+    (λ_min, v) of a symmetric A: LAPACK dsyevx for the first eigenpair only             (SV2)
+    (σ_min, u, v) of J from (SV2) on JᵀJ, u = J v / σ; the SVD where σ² < 10⁻¹⁰ tr(JᵀJ)   (SV3)
 
-(S3) costs half an SVD (18 µs against 35 µs at 27 × 24, 50 against 75 at 42 × 42, measured
-in a compiled loop). `singular_values_k` calls the LAPACK routine numpy's
-``svd(compute_uv=False)`` calls (dgesdd, job 'N', on J in Fortran order), so its values agree
-with numpy's to the last bit.
+(SV3) costs half an SVD (18 µs against 35 µs at 27 × 24, 50 against 75 at 42 × 42, measured
+in a compiled loop).
 """
 
 from __future__ import annotations
@@ -23,15 +21,12 @@ from numba.extending import get_cython_function_address
 
 from ..jit import njit
 
-__all__ = ["sigma_min_k", "singular_values_k", "solve_k", "solve_spd_k", "sensitivity_k", "min_eigenpair_k",
+__all__ = ["sigma_min_k", "solve_k", "solve_spd_k", "sensitivity_k", "min_eigenpair_k",
            "min_singular_triplet_k", "prime"]
 
-# dgesdd from scipy's LAPACK, called by symbol name so that the kernels stay cacheable
-llvm.add_symbol("linkopt_dgesdd", get_cython_function_address("scipy.linalg.cython_lapack", "dgesdd"))
+# dsyevx from scipy's LAPACK, called by symbol name so that the kernels stay cacheable
 _P = types.CPointer
 _I, _D = _P(types.int32), _P(types.float64)
-_dgesdd = types.ExternalFunction(
-    "linkopt_dgesdd", types.void(_P(types.uint8), _I, _I, _D, _I, _D, _D, _I, _D, _I, _D, _I, _I, _I))
 llvm.add_symbol("linkopt_dsyevx", get_cython_function_address("scipy.linalg.cython_lapack", "dsyevx"))
 _C = _P(types.uint8)
 _dsyevx = types.ExternalFunction(
@@ -39,36 +34,8 @@ _dsyevx = types.ExternalFunction(
 
 
 @njit
-def singular_values_k(J):
-    """All min(m, n) singular values of J, descending (dgesdd, no vectors)."""
-    m, n = J.shape
-    k = min(m, n)
-    a = np.empty((n, m))  # J in Fortran order
-    for i in range(m):
-        for j in range(n):
-            a[j, i] = J[i, j]
-    s = np.empty(k)
-    iv = np.empty(6, dtype=np.int32)  # m, n, lda, ld of the unused vectors, lwork, info
-    iv[0], iv[1], iv[2], iv[3], iv[4], iv[5] = m, n, max(m, 1), 1, -1, 0
-    job = np.empty(1, dtype=np.uint8)
-    job[0] = 78  # 'N'
-    unused = np.empty(1)
-    query = np.empty(1)
-    iwork = np.empty(max(8 * k, 1), dtype=np.int32)
-    _dgesdd(job.ctypes, iv[0:].ctypes, iv[1:].ctypes, a.ctypes, iv[2:].ctypes, s.ctypes, unused.ctypes,
-            iv[3:].ctypes, unused.ctypes, iv[3:].ctypes, query.ctypes, iv[4:].ctypes, iwork.ctypes, iv[5:].ctypes)
-    iv[4] = max(int(query[0]), 1)
-    work = np.empty(iv[4])
-    _dgesdd(job.ctypes, iv[0:].ctypes, iv[1:].ctypes, a.ctypes, iv[2:].ctypes, s.ctypes, unused.ctypes,
-            iv[3:].ctypes, unused.ctypes, iv[3:].ctypes, work.ctypes, iv[4:].ctypes, iwork.ctypes, iv[5:].ctypes)
-    if iv[5] != 0:  # no convergence (does not happen on finite input): numpy would raise
-        s[:] = np.nan
-    return s
-
-
-@njit
 def sigma_min_k(J):
-    """σ_min of an m × n matrix (0 if m < n), by (S3)."""
+    """σ_min of an m × n matrix (0 if m < n), by (SV3)."""
     m, n = J.shape
     if m < n:
         return 0.0
@@ -130,7 +97,7 @@ def sensitivity_k(J, G):
 
 @njit
 def min_eigenpair_k(A):
-    """(S2): the smallest eigenvalue of a symmetric n × n A and its unit eigenvector (dsyevx,
+    """(SV2): the smallest eigenvalue of a symmetric n × n A and its unit eigenvector (dsyevx,
     range 'I', il = iu = 1, lower triangle, abstol 0: what scipy's ``eigh(subset_by_index=[0, 0],
     driver="evx")`` calls). ``(nan, nan…)`` if LAPACK reports a failure."""
     n = A.shape[0]
@@ -163,7 +130,7 @@ def min_eigenpair_k(A):
 
 @njit
 def min_singular_triplet_k(J):
-    """(S3): ``(σ_min, u (m,), v (n,))`` of an m × n J (m ≥ n), J v = σ u.
+    """(SV3): ``(σ_min, u (m,), v (n,))`` of an m × n J (m ≥ n), J v = σ u.
 
     v is the smallest eigenvector of JᵀJ and σ = ‖J v‖, not √λ: the eigenvalue of the squared
     matrix carries a relative error ε κ² (κ = ‖J‖/σ), ‖J v‖ one of ε + θ² (θ the angle error of
