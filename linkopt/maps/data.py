@@ -111,10 +111,21 @@ class Raster:
     fixed_units: dict = field(default_factory=dict)  # name -> file unit
     #: (ny, nx) bool: True where no passive joint is beyond its limit (None: all within)
     joints_in_limits: np.ndarray | None = None
+    #: (ny, nx) the solid parts' clearance (SI; NaN where infeasible; None: the file has no parts to check), and
+    #: the file's clearance.min (SI)
+    clearance: np.ndarray | None = None
+    clearance_min: float = 0.0
 
     @property
     def feasible(self) -> np.ndarray:
         return ~np.isnan(self.f_sing)
+
+    @property
+    def colliding(self) -> np.ndarray:
+        """(ny, nx) bool: feasible cells whose solid parts come closer than clearance.min."""
+        if self.clearance is None:
+            return np.zeros(self.f_sing.shape, dtype=bool)
+        return self.feasible & (np.nan_to_num(self.clearance, nan=np.inf) < self.clearance_min)
 
     @property
     def extent(self) -> tuple[float, float, float, float]:

@@ -255,6 +255,8 @@ def _assemble(mech: Mechanism, rw: Rows, seed, tr: BoxTrace | None, dt: float) -
         fixed_scales={k: float(scales[names.index(k)]) for k in fixed},
         fixed_units={k: units[names.index(k)] for k in fixed},
         joints_in_limits=rw.lim.copy() if mech.joint_limits else None,
+        clearance=None if rw.clear is None else rw.clear.copy(),
+        clearance_min=0.0 if mech.geometry is None else float(mech.geometry.clearance_min),
     )
 
 

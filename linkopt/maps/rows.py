@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis import sigma_min_bk, sigma_min_fk
+from ..analysis import clearance, sigma_min_bk, sigma_min_fk
 from ..kinematics import (
     State,
     end_effector_values,
@@ -86,6 +86,9 @@ class Rows:
         self.a = np.full((ny, nx, mech.n_motors), np.nan)
         self.b = np.full((ny, nx, len(mech.end_effector)), np.nan)
         self.lim = np.ones((ny, nx), dtype=bool)  # within the joint limits (`kinematics.joint_limit_margins`)
+        # the solid parts' clearance (m; `analysis.clearance`), where the file has parts to check
+        cs = mech.capsule_set()
+        self.clear = np.full((ny, nx), np.nan) if cs is not None and len(cs.pairs) else None
         self.attempts = 0
         # one continuation step per cell where the cells are up to 0.1 apart (homogenized)
         h = homogenized(mech, spec.space)
@@ -105,6 +108,8 @@ class Rows:
         self.a[r, c] = motor_values(self.mech, s)
         self.b[r, c] = end_effector_values(self.mech, s)
         self.lim[r, c] = within_joint_limits(self.mech, s)
+        if self.clear is not None:
+            self.clear[r, c] = clearance(self.mech, s).value
 
     def try_from(self, r: int, c: int, starts) -> State | None:
         """Solve cell (r, c) from the first of ``starts`` ((state, values) or None) that works."""
@@ -175,6 +180,7 @@ class Half:
     end_effector: np.ndarray
     attempts: int
     within_limits: np.ndarray | None = None  # (k, nx) bool
+    clearance: np.ndarray | None = None  # (k, nx) m
 
     def store(self, into: Rows) -> None:
         """Copy these rows into the raster's arrays."""
@@ -183,6 +189,8 @@ class Half:
             self.f_sing, self.sigma_fk, self.sigma_bk, self.motors, self.end_effector)
         if self.within_limits is not None:
             into.lim[idx] = self.within_limits
+        if self.clearance is not None and into.clear is not None:
+            into.clear[idx] = self.clearance
         into.attempts += self.attempts
 
 
@@ -237,7 +245,8 @@ def solve_half(mech: Mechanism, task: HalfTask) -> Half:
         done.append(r)
         r += task.direction
     idx = np.array(done, dtype=int)
-    return Half(idx, rows.f[idx], rows.sf[idx], rows.sb[idx], rows.a[idx], rows.b[idx], rows.attempts, rows.lim[idx])
+    return Half(idx, rows.f[idx], rows.sf[idx], rows.sb[idx], rows.a[idx], rows.b[idx], rows.attempts, rows.lim[idx],
+                None if rows.clear is None else rows.clear[idx])
 
 
 # --------------------------------------------------------------------------- worker processes

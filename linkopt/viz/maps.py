@@ -5,7 +5,8 @@ pyplot, no global state); the rasters come from `linkopt.maps.raster`. A panel
 shows f_sing = 1/σ_min(FK) + 1/σ_min(BK) (eq. 3) of its ``(ny, nx)`` cells on
 the log colour scale of `linkopt.viz.style` (black: infeasible), motors beyond
 their range hatched (////), passive joints beyond their limits hatched the other
-way (`beyond_limits`), the target box as a **magenta** contour in end-effector
+way (`beyond_limits`), cells whose solid parts come closer than ``clearance.min`` crossed in red
+(xx, outlined), the target box as a **magenta** contour in end-effector
 space (solid: the boundary of its feasible part; dashed: the whole box) and
 its BK image in motor space (dash-dotted), IK samples as **white** markers and
 adversarial samples as **magenta** markers, joined by thin white lines, the
@@ -16,6 +17,7 @@ line on the colour bar). Axes are in the file's units (SI × scale).
 
 from __future__ import annotations
 
+import matplotlib
 import numpy as np
 from matplotlib import patheffects
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -29,7 +31,7 @@ from .samples import Samples, samples_on
 from .style import MAGENTA, f_sing_cmap, f_sing_norm, with_unit
 
 __all__ = ["draw_map", "beyond_limits", "maps_figure", "panel_title", "section_sets", "colourbar", "figure_legend", "LEGEND",
-           "ALPHA_COLOUR"]
+           "ALPHA_COLOUR", "COLLISION_COLOUR"]
 
 #: the legend's labels, in their order
 LEGEND = {"box": "target box", "feasible": "feasible part of the target box",
@@ -37,8 +39,9 @@ LEGEND = {"box": "target box", "feasible": "feasible part of the target box",
           "ik": "IK samples", "adv": "adversarial samples", "pair": "IK sample → its adversarial sample",
           "reached": "target reached", "missed": "target out of reach", "target": "targets of the check",
           "infeasible": "infeasible", "range": "motor beyond its range",
-          "joint_limit": "joint beyond its limit"}
+          "joint_limit": "joint beyond its limit", "collision": "parts closer than clearance.min"}
 ALPHA_COLOUR = "#00e5ff"
+COLLISION_COLOUR = "#ff3030"
 _IMAGE_LS = (0, (6, 2, 1.5, 2))  # dash-dot: the box's image in motor space
 
 
@@ -73,6 +76,14 @@ def _draw_out_of_range(ax, r, handles: list) -> None:
             ax.contourf(0.5 * (X[1:] + X[:-1]), 0.5 * (Y[1:] + Y[:-1]), out.astype(float), levels=[0.5, 1.5],
                         colors="none", hatches=[hatch])
             handles.append(Patch(facecolor="0.55", edgecolor="black", hatch=hatch, label=LEGEND[key]))
+    hit = r.colliding if getattr(r, "clearance", None) is not None else None
+    if hit is not None and hit.any():  # cells where solid parts come closer than clearance.min: red crosses
+        with matplotlib.rc_context({"hatch.color": COLLISION_COLOUR, "hatch.linewidth": 1.2}):
+            ax.contourf(0.5 * (X[1:] + X[:-1]), 0.5 * (Y[1:] + Y[:-1]), hit.astype(float), levels=[0.5, 1.5],
+                        colors="none", hatches=["xx"])
+        ax.contour(0.5 * (X[1:] + X[:-1]), 0.5 * (Y[1:] + Y[:-1]), hit.astype(float), levels=[0.5],
+                   colors=[COLLISION_COLOUR], linewidths=1.2)
+        handles.append(Patch(facecolor="none", edgecolor=COLLISION_COLOUR, hatch="xx", label=LEGEND["collision"]))
 
 
 def _draw_box(ax, r, show_full_box: bool, handles: list) -> None:

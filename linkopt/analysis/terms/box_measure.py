@@ -12,13 +12,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...model import Mechanism
+from ...model import Mechanism, point_text
 from ..objective import CheckContext, EvaluationContext, FrozenDesign, Term, TermResult
 from ..physical import MeasureEvaluation, evaluate_measure, measure_gradient
 from ..worst_pose import PoseMeasure, pose_sensitivity
 from .singularity import adversarial_weights
 
-__all__ = ["PhysicalResult", "PhysicalTerm", "DenseMeasure"]
+__all__ = ["PhysicalResult", "PhysicalTerm", "DenseMeasure", "where_text"]
+
+
+def where_text(mech: Mechanism, b) -> str:
+    """``x=-30, y=50``: a pose's end-effector values, the solver's rounding (below 1e-9 of the box) shown as 0."""
+    b = np.asarray(b, dtype=float)
+    span = mech.target_upper - mech.target_lower
+    return point_text(mech, np.where(np.abs(b) < 1e-9 * span, 0.0, b))[1:-1]
 
 
 @dataclass

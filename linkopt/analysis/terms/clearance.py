@@ -19,12 +19,12 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ...model import Mechanism, ee_values, number_text, point_text
+from ...model import Mechanism, ee_values, number_text
 from ..clearance import has_clearance
 from ..objective import CheckContext, Column, TermResult
 from ..physical import MeasureEvaluation
 from ..worst_pose import CLEARANCE
-from .box_measure import PhysicalTerm
+from .box_measure import PhysicalTerm, where_text
 
 __all__ = ["ClearanceTerm", "gap_words"]
 
@@ -34,10 +34,6 @@ def gap_words(a: str, b: str, gap: float, unit: str) -> str:
     if gap < 0:
         return f"{a} and {b} overlap by {-gap:.3g} {unit}"
     return f"{a} and {b} come within {gap:.3g} {unit} of each other"
-
-
-def _where(mech: Mechanism, b) -> str:
-    return point_text(mech, b)[1:-1]
 
 
 class ClearanceTerm(PhysicalTerm):
@@ -84,8 +80,8 @@ class ClearanceTerm(PhysicalTerm):
         ls, unit = mech.units.length_scale, mech.units.length
         a, b = (mech.body_name(k) for k in s.detail)
         n = int(np.count_nonzero(me.violations))
-        near = "" if s.source == "ik" else f", near target {_where(mech, ctx.ev.targets[i])}"
-        return (f"{gap_words(a, b, s.value / ls, unit)} at {_where(mech, s.b)}{near}; clearance.min is "
+        near = "" if s.source == "ik" else f", near target {where_text(mech, ctx.ev.targets[i])}"
+        return (f"{gap_words(a, b, s.value / ls, unit)} at {where_text(mech, s.b)}{near}; clearance.min is "
                 f"{me.limit / ls:.4g} {unit} ({n} of {len(me.samples)} targets too close)")
 
     def verdict(self, ctx: CheckContext) -> list[str]:
@@ -99,7 +95,7 @@ class ClearanceTerm(PhysicalTerm):
             a, b = (mech.body_name(x) for x in dm.details[k])
             out.append(f"dense check ({ctx.dense.n}^{len(mech.end_effector)} cells): {int(dm.failing.sum())} cells "
                        f"closer than clearance.min {dm.limit / ls:.4g} {unit}, the closest where "
-                       f"{gap_words(a, b, dm.values[k] / ls, unit)} at {_where(mech, ctx.dense.sweep.end_effector[k])}")
+                       f"{gap_words(a, b, dm.values[k] / ls, unit)} at {where_text(mech, ctx.dense.sweep.end_effector[k])}")
         return out
 
     def sample_document(self, ctx: CheckContext, i: int) -> dict:

@@ -21,13 +21,13 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ...model import SINGULARITY_WORD, Mechanism, ee_values, number_text, point_text
+from ...model import SINGULARITY_WORD, Mechanism, ee_values, number_text
 from ..efforts import effort_limits, has_effort_limits
 from ..objective import CheckContext, Column, TermResult
 from ..physical import MeasureEvaluation
 from ..singularity import singularity_measure
 from ..worst_pose import EFFORT
-from .box_measure import PhysicalTerm
+from .box_measure import PhysicalTerm, where_text
 
 __all__ = ["EffortTerm", "NEAR_FRACTION", "effort_unit"]
 
@@ -38,10 +38,6 @@ NEAR_FRACTION = 0.5
 def effort_unit(mech: Mechanism, i: int) -> str:
     """Motor i's effort unit: N·m (revolute) or N (prismatic)."""
     return "N·m" if mech.motors[i].kind == "angle" else "N"
-
-
-def _where(mech: Mechanism, b) -> str:
-    return point_text(mech, b)[1:-1]
 
 
 class EffortTerm(PhysicalTerm):
@@ -107,9 +103,9 @@ class EffortTerm(PhysicalTerm):
             i, s = me.worst()
             k, ratio = int(s.detail), -s.value
             n = int(np.count_nonzero(me.violations))
-            near = "" if s.source == "ik" else f", near target {_where(mech, ctx.ev.targets[i])}"
+            near = "" if s.source == "ik" else f", near target {where_text(mech, ctx.ev.targets[i])}"
             out.append(f"{mech.motors[k].name} needs {ratio * limits[k]:.3g} {effort_unit(mech, k)} to hold the load "
-                       f"at {_where(mech, s.b)}{near}, {ratio:.3g} × its effort limit {limits[k]:.4g} "
+                       f"at {where_text(mech, s.b)}{near}, {ratio:.3g} × its effort limit {limits[k]:.4g} "
                        f"{effort_unit(mech, k)} ({n} of {len(me.samples)} targets over)" + self._near_words(ctx))
         dm = ctx.dense_details.get(self.name)
         if dm is not None and dm.failing.any():
@@ -117,7 +113,7 @@ class EffortTerm(PhysicalTerm):
             k = int(dm.details[c])
             out.append(f"dense check ({ctx.dense.n}^{len(mech.end_effector)} cells): {int(dm.failing.sum())} cells "
                        f"where a motor needs more than its effort limit, the most {mech.motors[k].name} at "
-                       f"{-dm.values[c]:.3g} × its limit at {_where(mech, ctx.dense.sweep.end_effector[c])}")
+                       f"{-dm.values[c]:.3g} × its limit at {where_text(mech, ctx.dense.sweep.end_effector[c])}")
         return out
 
     def sample_document(self, ctx: CheckContext, i: int) -> dict:
