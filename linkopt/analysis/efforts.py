@@ -94,19 +94,18 @@ def motor_efforts(mech: Mechanism, state: State, dsda: np.ndarray | None = None)
 
 
 def _soft(ratios: np.ndarray) -> tuple[float, np.ndarray]:
-    """(EF2) and ∂R_τ/∂r."""
-    z = np.concatenate([ratios, -ratios]) / SOFT_RATIO
-    top = float(z.max())
-    e = np.exp(z - top)
-    total = float(e.sum())
-    w = e / total
-    n = len(ratios)
-    return SOFT_RATIO * (top + math.log(total)), w[:n] - w[n:]
+    """(EF2) and ∂R_τ/∂r (plain floats: a handful of motors, called per iterate of the search)."""
+    z = [float(x) / SOFT_RATIO for x in ratios]
+    top = max(max(z), -min(z))
+    up, down = [math.exp(x - top) for x in z], [math.exp(-x - top) for x in z]
+    total = math.fsum(up) + math.fsum(down)
+    return SOFT_RATIO * (top + math.log(total)), np.array([(u - d) / total for u, d in zip(up, down)])
 
 
-def efforts_at(mech: Mechanism, state: State, dsda: np.ndarray | None = None, *, gradient: bool = False) -> Efforts:
-    """The efforts, their ratios and (EF2) at an assembled ``state``; ``dsda``: ds/da there if known;
-    ``gradient``: ∂R_τ/∂ã too."""
+def efforts_at(mech: Mechanism, state: State, dsda: np.ndarray | None = None, *, gradient: bool = False,
+               dsdat: np.ndarray | None = None) -> Efforts:
+    """The efforts, their ratios and (EF2) at an assembled ``state``; ``dsda``: ds/da there if known (and
+    ``dsdat`` ds/dã); ``gradient``: ∂R_τ/∂ã too."""
     lay = layout(mech, "fk")
     D = ds_da(mech, state) if dsda is None else dsda
     tau = motor_efforts(mech, state, D)
@@ -119,7 +118,7 @@ def efforts_at(mech: Mechanism, state: State, dsda: np.ndarray | None = None, *,
     if gradient:
         grad = np.zeros(n)
         if mech.load is not None and mech.load.body != GROUND and n:
-            Dt = np.ascontiguousarray(D / homogenization(lay))
+            Dt = np.ascontiguousarray(D / homogenization(lay) if dsdat is None else dsdat)
             dtau = effort_jacobian_k(lay.packed, pose_of(state), lay.G, Dt, _load_args(mech), tau, lay.no_targets)
             grad = (inv[:, None] * dtau).T @ dr
     return Efforts(tau, ratios, worst, float(abs(ratios[worst])) if n else 0.0, soft, grad)

@@ -36,7 +36,7 @@ from ..model import Mechanism
 from .objective import FrozenDesign
 from .samples import AdversarialWeights, IKSample
 from .thresholds import Thresholds
-from .worst_pose import PoseMeasure, WorstPose, in_box, pose_sensitivity, worst_pose
+from .worst_pose import PoseMeasure, WorstPose, pose_sensitivity, worst_pose
 
 __all__ = ["MeasureSample", "MeasureEvaluation", "evaluate_measure", "measure_gradient"]
 
@@ -107,10 +107,8 @@ class MeasureEvaluation:
 def _sample(ik: IKSample, pm: PoseMeasure, mech: Mechanism, adv: WorstPose) -> MeasureSample | None:
     """The worse of the IK sample (if in the box) and its adversarial one (if it found a pose in it)."""
     best = None
-    if in_box(mech, ik.b):
-        pv = pm.at(mech, ik.state, pose_sensitivity(mech, ik.a, ik.state, None if ik.local is None else ik.local.Jf),
-                   False)
-        best = MeasureSample(ik.a, ik.state, ik.b, pv.value, pv.detail, "ik")
+    if adv.start_inside:  # the IK sample's value, computed where the search started
+        best = MeasureSample(ik.a, ik.state, ik.b, adv.start.value, adv.start.detail, "ik")
     if adv.inside and (best is None or adv.value.value < best.value):
         best = MeasureSample(adv.a, adv.state, adv.b, adv.value.value, adv.value.detail, "adversarial")
     return best

@@ -35,7 +35,7 @@ from ..solvers import minimize_bfgs, sensitivity_k
 from .clearance import clearance
 from .efforts import efforts_at
 from .samples import AdversarialWeights, FKContinuation, IKSample
-from .thresholds import Thresholds, barrier, barrier_grad
+from .thresholds import Thresholds
 
 __all__ = ["PoseValue", "PoseSensitivity", "pose_sensitivity", "PoseMeasure", "MAX_ITER", "MAX_STEP", "WorstPose", "worst_pose", "CLEARANCE", "EFFORT", "in_box"]
 
@@ -95,7 +95,7 @@ def _clearance_at(mech: Mechanism, state: State, ps: PoseSensitivity, grad: bool
 
 
 def _effort_at(mech: Mechanism, state: State, ps: PoseSensitivity, grad: bool) -> PoseValue:
-    e = efforts_at(mech, state, ps.dsda, gradient=grad)
+    e = efforts_at(mech, state, ps.dsda, gradient=grad, dsdat=ps.dsdat)
     soft = max(e.soft, 1e-300)
     return PoseValue(-e.ratio, -math.log(soft), None if not grad else -e.gradient / soft, e.worst)
 
@@ -117,13 +117,24 @@ class WorstPose:
     inside: bool
     nit: int = 0
     nfev: int = 0
+    #: the measure at the IK sample it started from, and whether that lies in the box
+    start: PoseValue | None = None
+    start_inside: bool = False
+
+
+def _box_bounds(mech: Mechanism) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The target box's bounds widened by `_BOX_SLACK` of its size, as tuples (cached: `in_box` runs per iterate)."""
+    def build():
+        lo, hi = mech.target_lower, mech.target_upper
+        slack = _BOX_SLACK * (hi - lo)
+        return tuple(float(x) for x in lo - slack), tuple(float(x) for x in hi + slack)
+    return mech.derived("box_bounds_slack", build)
 
 
 def in_box(mech: Mechanism, b: np.ndarray) -> bool:
     """Whether end-effector values ``b`` (SI) lie in the target box (within `_BOX_SLACK` of its size)."""
-    lo, hi = mech.target_lower, mech.target_upper
-    slack = _BOX_SLACK * (hi - lo)
-    return bool(np.all(b >= lo - slack) and np.all(b <= hi + slack))
+    lo, hi = _box_bounds(mech)
+    return all(low <= float(x) <= high for x, low, high in zip(b, lo, hi))
 
 
 def worst_pose(mech: Mechanism, ik: IKSample, th: Thresholds, weights: AdversarialWeights, pm: PoseMeasure, *,
@@ -132,16 +143,20 @@ def worst_pose(mech: Mechanism, ik: IKSample, th: Thresholds, weights: Adversari
     z = (ã − ã_IK)/ρ, where R1 is ½ w1 ‖z‖² (BFGS's first step is then the regularized one); the
     step capped at ``max_step`` grid spacings."""
     lo, hi = mech.motor_bounds()
-    ps0 = pose_sensitivity(mech, ik.a, ik.state, None if ik.local is None else ik.local.Jf)
+    loc = ik.local  # the IK sample's local quantities hold J and ds/da there already
+    ps0 = (pose_sensitivity(mech, ik.a, ik.state) if loc is None else
+           PoseSensitivity(np.asarray(ik.a, dtype=float), loc.Jf, loc.dsda, loc.dsdat))
     fk = FKContinuation(mech, ik.a, ik.state, ps0.J, th=th)
     lay_b = layout(mech, "bk")
     v, rho = fk.v, weights.rho
     x_ik = ik.a * v
     scale = pm.scale(mech, rho)
     w1, w2 = weights.w1, weights.w2 / weights.M
-    bar = (weights.lower, weights.upper, weights.eps, weights.m, weights.M)
+    # R2's barriers (eq. 9-10, `thresholds.barrier`): their value and gradient from one pair of exponentials
+    k_bar = np.log(weights.m / weights.M) / np.asarray(weights.eps, dtype=float)
+    lower, upper, M_bar = weights.lower, weights.upper, weights.M
     b0 = measure(lay_b, ik.state)
-    best = WorstPose(ik.a, ik.state, b0, pm.at(mech, ik.state, ps0, False), in_box(mech, b0))
+    best = start = WorstPose(ik.a, ik.state, b0, pm.at(mech, ik.state, ps0, False), in_box(mech, b0))
     cache: dict[bytes, tuple] = {}
 
     def fun(z):
@@ -156,11 +171,12 @@ def worst_pose(mech: Mechanism, ik: IKSample, th: Thresholds, weights: Adversari
         pv = pm.at(mech, s, ps, True)
         C, Jb = evaluate(lay_b, s, None)
         b = C[lay_b.target_rows] / (-lay_b.target_scale)
-        F = pv.smooth / scale + w1 * 0.5 * float(z @ z) + w2 * barrier(b, *bar)
+        e_lo, e_hi = M_bar * np.exp(k_bar * (b - lower)), M_bar * np.exp(k_bar * (upper - b))
+        F = pv.smooth / scale + w1 * 0.5 * float(z @ z) + w2 * float(np.sum(e_lo + e_hi))
         if not (math.isfinite(F) and np.all(np.isfinite(pv.gradient))):
             return math.inf, None
         db = (Jb[lay_b.target_rows] / (-lay_b.target_scale)[:, None]) @ ps.dsdat
-        g = rho * (pv.gradient / scale + w2 * (barrier_grad(b, *bar) @ db)) + w1 * z
+        g = rho * (pv.gradient / scale + w2 * ((k_bar * (e_lo - e_hi)) @ db)) + w1 * z
         cache[z.tobytes()] = (a, s, ps, b, pv)
         return F, g
 
@@ -175,4 +191,5 @@ def worst_pose(mech: Mechanism, ik: IKSample, th: Thresholds, weights: Adversari
     res = minimize_bfgs(fun, np.zeros(len(x_ik)), lower=(lo * v - x_ik) / rho, upper=(hi * v - x_ik) / rho,
                         max_step=max_step, max_iter=max_iter, ftol=1e-4, gtol=1e-4, on_accept=accept)
     best.nit, best.nfev = res.nit, fk.solves
+    best.start, best.start_inside = start.value, start.inside
     return best

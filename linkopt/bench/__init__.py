@@ -1,5 +1,5 @@
 """`linkopt bench`: kinematics (with their anchors: a closed-form five-bar, MuJoCo's Gauss–Newton), sampling and
-map benchmarks, and the paper's Table I."""
+map benchmarks, what the physical terms cost (physical), and the paper's Table I."""
 
 from .anchors import (
     GN_TOL,
@@ -22,11 +22,13 @@ from .kinematics import (
     time_median,
 )
 from .paper import PAPER_TABLE_I, example_config, optimization_benchmark, table_one
+from .physical import physical_benchmark
 
 __all__ = [
     "kinematics_benchmark",
     "sampling_benchmark",
     "plot_benchmark",
+    "physical_benchmark",
     "anchors_benchmark",
     "optimization_benchmark",
     "table_one",

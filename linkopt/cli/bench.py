@@ -23,14 +23,14 @@ from .render import duration, err, out, print_json
 
 __all__ = ["bench"]
 
-_PARTS = ("kinematics", "sampling", "plot", "optimize")
+_PARTS = ("kinematics", "sampling", "physical", "plot", "optimize")
 
 
 @app.command(epilog="Examples:\n\n- `linkopt bench --only kinematics`\n- `linkopt bench --table --examples five_bar --workers 2`")
 @_guard
 def bench(
     repeat: int = typer.Option(200, "--repeat", min=3, help="Repetitions per kinematics timing (medians are reported)."),
-    only: Optional[str] = typer.Option(None, "--only", help="Comma-separated parts: kinematics,sampling,plot,optimize (default: the first three)."),
+    only: Optional[str] = typer.Option(None, "--only", help="Comma-separated parts: kinematics,sampling,physical,plot,optimize (default: the first four)."),
     optimize: bool = typer.Option(False, "--optimize", help="Also run the full optimization of mechanisms/five_bar.yaml (minutes)."),
     table: bool = typer.Option(False, "--table", help="Reproduce the paper's Table I: optimize every shipped example it has (hours)."),
     examples: Optional[str] = typer.Option(None, "--examples", help="With --table: only these examples, comma-separated (e.g. five_bar,neck_2dof)."),
@@ -48,10 +48,10 @@ def bench(
             raise MechanismError(f"{flag} needs --table (it applies to the paper's Table I); add --table",
                                  file="command line")
     # --table / --optimize alone run only the optimizations (hours); --only adds other parts
-    parts = set(only.split(",")) if only else (set() if (table or optimize) else {"kinematics", "sampling", "plot"})
+    parts = set(only.split(",")) if only else (set() if (table or optimize) else {"kinematics", "sampling", "physical", "plot"})
     unknown = parts - set(_PARTS)
     if unknown:
-        raise flag_error(f"unknown part {sorted(unknown)[0]!r}; expected kinematics, sampling, plot or optimize", "--only")
+        raise flag_error(f"unknown part {sorted(unknown)[0]!r}; expected kinematics, sampling, physical, plot or optimize", "--only")
     if optimize:
         parts.add("optimize")
     result: dict = {"machine": {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(),
@@ -60,6 +60,8 @@ def bench(
         result["kinematics"] = _kinematics(lb, repeat, as_json)
     if "sampling" in parts:
         result["sampling"] = _sampling(lb, as_json)
+    if "physical" in parts:
+        result["physical"] = _physical(lb, as_json)
     if "plot" in parts:
         result["plot"] = _plot(lb, workers, as_json)
     if "optimize" in parts or table:
@@ -126,6 +128,23 @@ def _sampling(lb, as_json: bool) -> dict:
                   f"{d['unreachable']} unreachable, {d['over_alpha_minus']} over α−")
         out.print(t)
     return sb
+
+
+def _physical(lb, as_json: bool) -> dict:
+    pb = lb.physical_benchmark()
+    if not as_json:
+        t = Table(title=f"the physical terms: one f_design of {pb['mechanism']} ({pb['targets']} targets; medians of "
+                        f"{pb['repeat']} interleaved runs, s)", header_style="bold")
+        for c in ("f_design with", "seconds", "terms"):
+            t.add_column(c, justify="right" if c == "seconds" else "left")
+        words = {"paper_terms": "the paper's two terms, passed explicitly", "absent": "no solid parts or load",
+                 "present": "solid parts and a load"}
+        for k, label in words.items():
+            t.add_row(label, f"{pb['seconds'][k]:.3f}", ", ".join(pb["terms"][k]))
+        out.print(t)
+        out.print(f"present ÷ absent {pb['present_over_absent']:.3f} (at most 1.3 asked); absent ÷ the paper's terms "
+                  f"{pb['absent_over_paper_terms']:.3f}")
+    return pb
 
 
 def _plot(lb, workers: int | None, as_json: bool) -> dict:

@@ -127,7 +127,8 @@ def clearance_at(doc, g, th_l, th_r):
 def box_survey(path, n=13):
     """Over an n × n grid of the target box: reached (on the rest branch of both legs and of the FK, no
     forward singularity between: the FK side of the rest pose), the smallest clearance and its pair and
-    target, and the largest torque ratio |τ|/effort with its motor and target (if the file has a load)."""
+    target, and the largest torque ratio |τ|/effort with its motor and target (if the file has a load); the
+    counts of cells not reached, closer than clearance.min and with a motor over its effort limit."""
     ref = load(path)
     doc, g = ref["doc"], ref["g"]
     ee = doc["end_effector"]
@@ -136,24 +137,30 @@ def box_survey(path, n=13):
     load_ = doc.get("load")
     F = None if load_ is None else np.array(load_["force"][:2], float)
     effort = {m: (doc["joints"][m].get("motor") or {}).get("effort") for m in ("motor_l", "motor_r")}
-    out = {"reached": True, "clearance": (math.inf, None, None), "ratio": (0.0, None, None), "cells": n * n}
+    c_min = float((doc.get("clearance") or {}).get("min", 0.0))
+    out = {"reached": True, "clearance": (math.inf, None, None), "ratio": (0.0, None, None), "cells": n * n,
+           "colliding": 0, "overloaded": 0, "unreached": 0}
     for x in xs:
         for y in ys:
             bk = cf.backward(g, x, y)
             if bk is None:
                 out["reached"] = False
+                out["unreached"] += 1
                 continue
             side = cf._cross(bk["elbow_r"] - bk["elbow_l"], np.array([x, y]) - bk["elbow_l"])
             if np.sign(side) != g.fk_sign:
                 out["reached"] = False
+                out["unreached"] += 1
                 continue
             th = (float(bk["motor_l"]), float(bk["motor_r"]))
             if doc.get("geometry"):
                 c, pair = clearance_at(doc, g, *th)
+                out["colliding"] += c < c_min
                 if c < out["clearance"][0]:
                     out["clearance"] = (c, pair, (x, y))
             if F is not None:
                 tau = cf.static_torques(g, *th, F) / 1000.0
+                out["overloaded"] += any(effort[m] and abs(t) > effort[m] for t, m in zip(tau, ("motor_l", "motor_r")))
                 for k, m in enumerate(("motor_l", "motor_r")):
                     if effort[m] and abs(tau[k]) / effort[m] > out["ratio"][0]:
                         out["ratio"] = (abs(tau[k]) / effort[m], m, (x, y))
