@@ -147,6 +147,8 @@ def worst_pose(mech: Mechanism, ik: IKSample, th: Thresholds, weights: Adversari
     ps0 = (pose_sensitivity(mech, ik.a, ik.state) if loc is None else
            PoseSensitivity(np.asarray(ik.a, dtype=float), loc.Jf, loc.dsda, loc.dsdat))
     fk = FKContinuation(mech, ik.a, ik.state, ps0.J, th=th)
+    if loc is not None:  # its ds/da and σ_min too, which the first continuation step needs
+        fk.accept(ik.a, ik.state, loc.Jf, dsdv=loc.dsda, sigma=float(loc.sf))
     lay_b = layout(mech, "bk")
     v, rho = fk.v, weights.rho
     x_ik = ik.a * v
@@ -155,7 +157,7 @@ def worst_pose(mech: Mechanism, ik: IKSample, th: Thresholds, weights: Adversari
     # R2's barriers (eq. 9-10, `thresholds.barrier`): their value and gradient from one pair of exponentials
     k_bar = np.log(weights.m / weights.M) / np.asarray(weights.eps, dtype=float)
     lower, upper, M_bar = weights.lower, weights.upper, weights.M
-    b0 = measure(lay_b, ik.state)
+    b0 = measure(lay_b, ik.state) if ik.b is None else np.asarray(ik.b, dtype=float)
     best = start = WorstPose(ik.a, ik.state, b0, pm.at(mech, ik.state, ps0, False), in_box(mech, b0))
     cache: dict[bytes, tuple] = {}
 
