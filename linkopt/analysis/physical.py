@@ -105,7 +105,8 @@ class MeasureEvaluation:
 
 
 def _sample(ik: IKSample, pm: PoseMeasure, mech: Mechanism, adv: WorstPose) -> MeasureSample | None:
-    """The worse of the IK sample (if in the box) and its adversarial one (if it found a pose in it)."""
+    """The worse of the IK sample (if it counts as in the box: `worst_pose`) and its adversarial one (if it found a
+    pose in the box)."""
     best = None
     if adv.start_inside:  # the IK sample's value, computed where the search started
         best = MeasureSample(ik.a, ik.state, ik.b, adv.start.value, adv.start.detail, "ik")

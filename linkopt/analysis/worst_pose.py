@@ -16,7 +16,8 @@ forward differences of (EF2) for the efforts; projected BFGS with a step cap (`s
 
 The sample is the worst pose *inside the target box* among the IK sample and the accepted iterates,
 by the exact measure (the clearance c of (CL3), the largest |τ_i|/τ_max,i): a pose just outside the
-box, where R2 lets the search stray, is not held against the design. ``inside`` is False when none
+box, where R2 lets the search stray, is not held against the design (an IK sample that reached its
+target counts as inside: its target is in the box, its residual may put it a hair outside a corner). ``inside`` is False when none
 of them lies in the box (an IK sample that missed a target outside it and a search that never came
 in): the target's reach then fails the design anyway.
 """
@@ -158,7 +159,8 @@ def worst_pose(mech: Mechanism, ik: IKSample, th: Thresholds, weights: Adversari
     k_bar = np.log(weights.m / weights.M) / np.asarray(weights.eps, dtype=float)
     lower, upper, M_bar = weights.lower, weights.upper, weights.M
     b0 = measure(lay_b, ik.state) if ik.b is None else np.asarray(ik.b, dtype=float)
-    best = start = WorstPose(ik.a, ik.state, b0, pm.at(mech, ik.state, ps0, False), in_box(mech, b0))
+    # a reached target lies in the box, whatever the IK residual puts its pose just outside a corner
+    best = start = WorstPose(ik.a, ik.state, b0, pm.at(mech, ik.state, ps0, False), ik.reached or in_box(mech, b0))
     cache: dict[bytes, tuple] = {}
 
     def fun(z):
