@@ -143,3 +143,41 @@ def test_the_optimized_examples_pass_and_the_closed_form_confirms_them_over_the_
     else:
         assert before["overloaded"] > 0 and after["overloaded"] == 0 and after["ratio"][0] <= 1.0
         assert rep["effort_check"]["ratio"] <= 1.0
+
+
+def test_the_plot_marks_the_cells_the_closed_form_finds_colliding(tmp_path):
+    """The end-effector map's cells (12 × 12 over the box): the colliding ones are those where the closed form's
+    clearance is below clearance.min; the figure is written with them crossed out."""
+    from linkopt.maps import compute_rasters, ee_spec
+    from linkopt.viz.maps import LEGEND, draw_map  # noqa: F401  (the legend names the marks)
+
+    mech = load_mechanism(FRAME)
+    r = compute_rasters(mech, [ee_spec(mech, 12, margin=0.0)])[0]
+    assert r.clearance is not None and r.clearance_min == pytest.approx(0.002)
+    assert "collision" in LEGEND
+    want = np.zeros_like(r.colliding)
+    for i, y in enumerate(r.y * 1000):
+        for j, x in enumerate(r.x * 1000):
+            if r.feasible[i, j]:
+                c, _ = _closed_form_clearance(FRAME, x, y)
+                assert r.clearance[i, j] * 1000 == pytest.approx(c, abs=1e-6)
+                want[i, j] = c < 2.0
+    assert want.any() and (r.colliding == want).all()
+    out = tmp_path / "frame.png"
+    res = runner.invoke(app, ["plot", str(FRAME), "-o", str(out), "--resolution", "20"])
+    assert res.exit_code == 0 and out.stat().st_size > 10_000, res.output
+
+
+def test_bench_physical_reports_medians_and_ratios():
+    """What `linkopt bench --only physical` prints: three medians and their two ratios (the cost itself is a
+    benchmark's figure, not asserted here)."""
+    from linkopt.bench import physical_benchmark
+
+    pb = physical_benchmark(repeat=3)
+    assert pb["terms"]["present"] == ["reachability", "singularity", "clearance", "effort"]
+    assert pb["terms"]["absent"] == pb["terms"]["paper_terms"] == ["reachability", "singularity"]
+    assert pb["f_design"]["absent"] == pb["f_design"]["paper_terms"]  # absent, the terms change nothing
+    assert pb["f_design"]["present"] > pb["f_design"]["absent"]
+    assert pb["present_over_absent"] == pytest.approx(pb["seconds"]["present"] / pb["seconds"]["absent"])
+    r = runner.invoke(app, ["bench", "--only", "physical", "--json"])
+    assert r.exit_code == 0 and json.loads(r.stdout)["physical"]["targets"] == 9
