@@ -178,6 +178,7 @@ def test_bench_physical_reports_medians_and_ratios():
     assert pb["terms"]["absent"] == pb["terms"]["paper_terms"] == ["reachability", "singularity"]
     assert pb["f_design"]["absent"] == pb["f_design"]["paper_terms"]  # absent, the terms change nothing
     assert pb["f_design"]["present"] > pb["f_design"]["absent"]
-    assert pb["present_over_absent"] == pytest.approx(pb["seconds"]["present"] / pb["seconds"]["absent"])
+    assert pb["ratio_of_medians"]["present_over_absent"] == pytest.approx(pb["seconds"]["present"] / pb["seconds"]["absent"])
+    assert pb["present_over_absent"] > 0 and pb["absent_over_paper_terms"] > 0
     r = runner.invoke(app, ["bench", "--only", "physical", "--json"])
     assert r.exit_code == 0 and json.loads(r.stdout)["physical"]["targets"] == 9

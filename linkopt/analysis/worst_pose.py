@@ -160,26 +160,30 @@ def worst_pose(mech: Mechanism, ik: IKSample, th: Thresholds, weights: Adversari
     lower, upper, M_bar = weights.lower, weights.upper, weights.M
     b0 = measure(lay_b, ik.state) if ik.b is None else np.asarray(ik.b, dtype=float)
     # a reached target lies in the box, whatever the IK residual puts its pose just outside a corner
-    best = start = WorstPose(ik.a, ik.state, b0, pm.at(mech, ik.state, ps0, False), ik.reached or in_box(mech, b0))
+    pv0 = pm.at(mech, ik.state, ps0, True)  # the start's value, and its gradient for BFGS's first call
+    best = start = WorstPose(ik.a, ik.state, b0, pv0, ik.reached or in_box(mech, b0))
+    rows, per_si = lay_b.target_rows, -lay_b.target_scale
     cache: dict[bytes, tuple] = {}
 
     def fun(z):
         a = (x_ik + rho * z) / v
         if np.array_equal(a, fk.a):
-            s, ps = fk.s, (ps0 if np.array_equal(fk.a, ik.a) else pose_sensitivity(mech, a, fk.s, fk.J))
+            at_ik = np.array_equal(fk.a, ik.a)
+            s, ps = fk.s, (ps0 if at_ik else pose_sensitivity(mech, a, fk.s, fk.J))
+            pv = pv0 if at_ik else pm.at(mech, s, ps, True)
         else:
             sol = fk.solve(a)
             if sol is None:
                 return math.inf, None
             s, ps = sol[0], pose_sensitivity(mech, a, sol[0], sol[1])
-        pv = pm.at(mech, s, ps, True)
+            pv = pm.at(mech, s, ps, True)
         C, Jb = evaluate(lay_b, s, None)
-        b = C[lay_b.target_rows] / (-lay_b.target_scale)
+        b = C[rows] / per_si
         e_lo, e_hi = M_bar * np.exp(k_bar * (b - lower)), M_bar * np.exp(k_bar * (upper - b))
         F = pv.smooth / scale + w1 * 0.5 * float(z @ z) + w2 * float(np.sum(e_lo + e_hi))
         if not (math.isfinite(F) and np.all(np.isfinite(pv.gradient))):
             return math.inf, None
-        db = (Jb[lay_b.target_rows] / (-lay_b.target_scale)[:, None]) @ ps.dsdat
+        db = (Jb[rows] / per_si[:, None]) @ ps.dsdat
         g = rho * (pv.gradient / scale + w2 * ((k_bar * (e_lo - e_hi)) @ db)) + w1 * z
         cache[z.tobytes()] = (a, s, ps, b, pv)
         return F, g

@@ -10,16 +10,19 @@ f_design evaluation (`linkopt.analysis.evaluate_design`, 3^2 targets) of the fiv
   load: both physical terms (their samples, then the adversarial ones near each).
 
 ``present_over_absent`` is what the two measures add (the issue asks ≤ 1.3), ``absent_over_paper_terms``
-what they cost when a design does not have them (≈ 1).
+what they cost when a design does not have them (≈ 1): each the median over the rounds of the ratio of the
+two evaluations of one round (a shared machine's load drifts slower than a round; the ratio of the medians
+is given too, ``ratio_of_medians``).
 """
 
 from __future__ import annotations
 
 import re
+import statistics
 
 from ..analysis import TERMS, design_thresholds, evaluate_design
 from ..io import examples_dir, parse_mechanism, resolve_config
-from .kinematics import _call_timer, interleaved_medians
+from .kinematics import _call_timer
 
 __all__ = ["physical_benchmark"]
 
@@ -34,7 +37,7 @@ def _designs():
             parse_mechanism(payload + solid, str(folder / "five_bar_payload.yaml")))
 
 
-def physical_benchmark(repeat: int = 9) -> dict:
+def physical_benchmark(repeat: int = 15) -> dict:
     """Medians (s) of the three evaluations of the module docstring, their ratios and what each evaluated."""
     absent, present = _designs()
     cfg_a, cfg_p = resolve_config(absent), resolve_config(present)
@@ -43,10 +46,14 @@ def physical_benchmark(repeat: int = 9) -> dict:
     runs = {"absent": lambda: evaluate_design(absent, cfg_a, thresholds=th_a),
             "paper_terms": lambda: evaluate_design(absent, cfg_a, thresholds=th_a, terms=paper),
             "present": lambda: evaluate_design(present, cfg_p, thresholds=th_p)}
-    med = interleaved_medians({k: _call_timer(f) for k, f in runs.items()}, repeat)
+    timers = {k: _call_timer(f) for k, f in runs.items()}
+    rounds = [{k: t() for k, t in timers.items()} for _ in range(max(1, repeat) + 1)][1:]  # the first warms up
+    med = {k: statistics.median(r[k] for r in rounds) for k in runs}
     evs = {k: f() for k, f in runs.items()}
     return {"mechanism": present.name, "repeat": repeat, "targets": len(evs["present"].targets), "seconds": med,
             "terms": {k: list(ev.terms) for k, ev in evs.items()},
             "f_design": {k: float(ev.f_design) for k, ev in evs.items()},
-            "present_over_absent": med["present"] / med["absent"],
-            "absent_over_paper_terms": med["absent"] / med["paper_terms"]}
+            "present_over_absent": statistics.median(r["present"] / r["absent"] for r in rounds),
+            "absent_over_paper_terms": statistics.median(r["absent"] / r["paper_terms"] for r in rounds),
+            "ratio_of_medians": {"present_over_absent": med["present"] / med["absent"],
+                                 "absent_over_paper_terms": med["absent"] / med["paper_terms"]}}

@@ -134,7 +134,7 @@ def _physical(lb, as_json: bool) -> dict:
     pb = lb.physical_benchmark()
     if not as_json:
         t = Table(title=f"the physical terms: one f_design of {pb['mechanism']} ({pb['targets']} targets; medians of "
-                        f"{pb['repeat']} interleaved runs, s)", header_style="bold")
+                        f"{pb['repeat']} interleaved rounds, s)", header_style="bold")
         for c in ("f_design with", "seconds", "terms"):
             t.add_column(c, justify="right" if c == "seconds" else "left")
         words = {"paper_terms": "the paper's two terms, passed explicitly", "absent": "no solid parts or load",
@@ -143,7 +143,7 @@ def _physical(lb, as_json: bool) -> dict:
             t.add_row(label, f"{pb['seconds'][k]:.3f}", ", ".join(pb["terms"][k]))
         out.print(t)
         out.print(f"present ÷ absent {pb['present_over_absent']:.3f} (at most 1.3 asked); absent ÷ the paper's terms "
-                  f"{pb['absent_over_paper_terms']:.3f}")
+                  f"{pb['absent_over_paper_terms']:.3f} (medians of each round's ratio)")
     return pb
 
 
