@@ -5,7 +5,7 @@ description: >
   on two layers above them, and mounted in a frame whose uprights stand 90 mm either side of the
   centre. As a skeleton it passes: every target reached, no singularity within alpha-. As a
   physical object it does not: towards the bottom corners of the box the cranks swing out to 87 mm
-  from the centre and run into the uprights (12 mm deep at x=-30, y=50); clearance.min asks for
+  from the centre and run into the uprights (they overlap by 6.3 mm at x=-30, y=50); clearance.min asks for
   2 mm. The three symmetric design parameters of the five-bar move the motors, the elbows and the
   tip; the uprights stay.
 units: {length: mm, angle: deg}
