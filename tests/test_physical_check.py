@@ -182,3 +182,22 @@ def test_bench_physical_reports_medians_and_ratios():
     assert pb["present_over_absent"] > 0 and pb["absent_over_paper_terms"] > 0
     r = runner.invoke(app, ["bench", "--only", "physical", "--json"])
     assert r.exit_code == 0 and json.loads(r.stdout)["physical"]["targets"] == 9
+
+
+def test_the_effort_verdict_says_which_singularity_is_near():
+    """Near a forward singularity the efforts grow without bound (test_physical_measures shows it by the closed
+    form); near a backward one they stay bounded: the sentence says which kind the worst pose is near."""
+    from linkopt.analysis import TERMS, evaluate_design
+    from linkopt.analysis.singularity import SingularityMeasure
+    from linkopt.usecases import check_design
+
+    mech = load_mechanism(PAYLOAD)
+    cfg = resolve_config(mech)
+    rep = check_design(mech, cfg, evaluation=evaluate_design(mech, cfg))
+    term, ctx = TERMS["effort"], rep.context
+    assert ctx.details["effort"]["near"] == "fk"
+    ctx.details["effort"] = {"near": "bk", "measure": SingularityMeasure(25.0, 0.5, 0.04)}
+    line = next(v for v in term.verdict(ctx) if "effort limit" in v)
+    assert "near a backward singularity (σ_min BK 0.04, f_sing 25" in line and "efforts stay bounded" in line
+    ctx.details["effort"] = {"near": None, "measure": None}
+    assert "singularity" not in next(v for v in term.verdict(ctx) if "effort limit" in v)
