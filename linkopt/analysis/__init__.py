@@ -1,7 +1,9 @@
 """The paper's analysis of a design: thresholds, f_sing, the target grid, IK and adversarial samples, f_design
 as a sum of registered terms (objective, terms), the dense sweep; why a target was not reached (reach); the
-fabrication-tolerance certificate (robustness); trajectories (trajectory); the time and memory estimates
-that bound a request (budget); the compile warm-up (warmup).
+fabrication-tolerance certificate (robustness); the solid parts' clearance and the motors' efforts under a
+load at a pose (clearance, efforts) and over the box (physical, worst_pose: the clearance and effort terms);
+trajectories (trajectory); the time and memory estimates that bound a request (budget); the compile warm-up
+(warmup).
 
 Singularity kinds are the systems' names, "fk" (forward) and "bk" (backward) (`linkopt.model.kinds`).
 The seam below is what the layers above use; a term's author reads `objective` (and `terms`) directly.
@@ -10,7 +12,9 @@ The seam below is what the layers above use; a term's author reads `objective` (
 from . import terms as _terms  # noqa: F401  (registers the paper's two terms)
 from .box import BoxProposal, propose_box
 from .budget import RunEstimate, estimate, run_estimate
+from .clearance import clearance
 from .design import DesignEvaluation, design_thresholds, evaluate_design, partial_gradient
+from .efforts import motor_efforts
 from .grid import snake_order, target_grid
 from .objective import TERMS, CheckContext, EvaluationContext, Term, active_terms, check_term_settings, register_term
 from .reach import judge_backward
@@ -69,4 +73,6 @@ __all__ = [
     "singularity_measure",
     "sigma_min_fk",
     "sigma_min_bk",
+    "clearance",
+    "motor_efforts",
 ]

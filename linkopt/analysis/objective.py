@@ -15,7 +15,7 @@ A term is one `Term` object in its own module, registered with `register_term`. 
   sample order; `FrozenDesign` holds the shared machinery: designs p ± h eᵢ and ds/dp at frozen motors);
 * whether it ranks failing designs before F in the optimizer's feasibility-first order (O3):
   ``violation`` names its `TermResult.violation`, compared lexicographically in term order;
-* what a check says (`Term.detail`, `Term.verdict`, `Term.document`, `Term.sample_document`,
+* what a check says (`Term.detail`, `Term.dense_detail` and `Term.dense_passes`, `Term.verdict`, `Term.document`, `Term.sample_document`,
   `Term.warnings`, `Term.columns`), what a failing copy's reasons are (`Term.reasons`,
   `Term.reason_document`), the share of its allowance a passing design uses (`Term.usage`, the margin
   of the robust objective, `linkopt.optimize.robust` (RB2)), and the words of a design's summary
@@ -127,6 +127,8 @@ class CheckContext:
     dense: Any = None  # analysis.DenseCheck
     details: dict[str, Any] = field(default_factory=dict)
     passes: bool = False
+    #: each term's `Term.dense_detail` (by name; empty without a dense sweep)
+    dense_details: dict[str, Any] = field(default_factory=dict)
 
     def result(self, name: str) -> TermResult:
         return self.ev.terms[name]
@@ -229,8 +231,17 @@ class Term:
         """What a check computes beyond the evaluation (a diagnosis, located points), or None."""
         return None
 
+    def dense_detail(self, mech: Mechanism, ev, dense) -> Any:
+        """What a check's dense sweep (``dense``, `linkopt.analysis.DenseResult`) says by this term beyond its
+        own cells' reach and f_sing (e.g. the term's measure at every reached cell), or None."""
+        return None
+
+    def dense_passes(self, ctx: CheckContext) -> bool:
+        """Whether the dense sweep's cells pass by this term (`dense_detail` in ``ctx.dense_details``)."""
+        return True
+
     def verdict(self, ctx: CheckContext) -> list[str]:
-        """Why the design fails by this term, in sentences (empty if it passes)."""
+        """Why the design fails by this term, in sentences (empty if it passes), its dense cells included."""
         return []
 
     def document(self, ctx: CheckContext) -> dict:

@@ -89,7 +89,9 @@ def check_design(mech: Mechanism, config: RunConfig, *, dense: int | DenseResult
     if progress is not None:
         progress(0, 0, "locating singular points")
     details = {term.name: term.detail(mech, ev) for term in ev.objective}
-    ctx = CheckContext(mech, ev, dn, details, bool(ev.passes and (dn is None or dn.passes)))
+    dense_details = {} if dn is None else {term.name: term.dense_detail(mech, ev, dn) for term in ev.objective}
+    ctx = CheckContext(mech, ev, dn, details, False, dense_details)
+    ctx.passes = bool(ev.passes and (dn is None or (dn.passes and all(t.dense_passes(ctx) for t in ev.objective))))
     rep = CheckReport(mech, config, ctx)
     rep.verdict = [line for term in ev.objective for line in term.verdict(ctx)]
     if dn is not None and not dn.passes:
