@@ -1,7 +1,9 @@
 """The paper's analysis of a design: thresholds, f_sing, the target grid, IK and adversarial samples, f_design
 as a sum of registered terms (objective, terms), the dense sweep; why a target was not reached (reach); the
-fabrication-tolerance certificate (robustness); trajectories (trajectory); the time and memory estimates
-that bound a request (budget); the compile warm-up (warmup).
+fabrication-tolerance certificate (robustness); the solid parts' clearance and the motors' efforts under a
+load at a pose (clearance, efforts) and over the box (physical, worst_pose: the clearance and effort terms);
+trajectories (trajectory); the time and memory estimates that bound a request (budget); the compile warm-up
+(warmup).
 
 Singularity kinds are the systems' names, "fk" (forward) and "bk" (backward) (`linkopt.model.kinds`).
 The seam below is what the layers above use; a term's author reads `objective` (and `terms`) directly.
@@ -11,7 +13,8 @@ certificate, the dense sweep, the budget, trajectories, the warm-up).
 
 import importlib as _importlib
 
-from . import terms as _terms  # noqa: F401  (registers the paper's two terms, whatever is used first)
+from . import terms as _terms  # noqa: F401  (registers the terms, whatever is used first)
+from .clearance import clearance  # here, not lazily: the terms load the module of that name first
 
 #: the seam, loaded on first use (PEP 562): name -> its module
 _SEAM = {
@@ -53,6 +56,7 @@ _SEAM = {
     "singularity_measure": "singularity",
     "sigma_min_fk": "singularity",
     "sigma_min_bk": "singularity",
+    "motor_efforts": "efforts",
 }
 
 __all__ = [
@@ -94,6 +98,8 @@ __all__ = [
     "singularity_measure",
     "sigma_min_fk",
     "sigma_min_bk",
+    "clearance",
+    "motor_efforts",
 ]
 
 

@@ -1,5 +1,6 @@
 """`linkopt bench`: kinematics (with their anchors: a closed-form five-bar, MuJoCo's Gauss–Newton), sampling and
-map benchmarks, the paper's Table I, and start-up (whole processes against a bare Python import)."""
+map benchmarks, what the physical terms cost (physical), the paper's Table I, and start-up (whole processes against a
+bare Python import)."""
 
 from .anchors import (
     GN_TOL,
@@ -22,12 +23,14 @@ from .kinematics import (
     time_median,
 )
 from .paper import PAPER_TABLE_I, example_config, optimization_benchmark, table_one
+from .physical import physical_benchmark
 from .startup import startup_benchmark
 
 __all__ = [
     "kinematics_benchmark",
     "sampling_benchmark",
     "plot_benchmark",
+    "physical_benchmark",
     "anchors_benchmark",
     "optimization_benchmark",
     "table_one",

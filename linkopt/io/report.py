@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..analysis import design_thresholds, singularity_measure
+from ..analysis import clearance, design_thresholds, motor_efforts, singularity_measure
 from ..kinematics import (
     State,
     end_effector_values,
@@ -28,11 +28,25 @@ from .writer import limits_document
 if TYPE_CHECKING:  # an annotation only: the report of a pose (solve) needs no checking machinery
     from ..usecases import CheckReport
 
-__all__ = ["pose_report", "parse_assignments", "check_document", "optimize_document", "info_report", "dense_rows"]
+__all__ = ["pose_report", "physical_report", "parse_assignments", "check_document", "optimize_document", "info_report", "dense_rows"]
+
+
+def physical_report(mech: Mechanism, state: State) -> dict:
+    """``clearance`` {min (file length units), bodies [a, b]} with a ``geometry``, ``efforts``
+    {motor: τ} (N·m or N) with a ``load``, at a state (`linkopt.analysis.clearance`, `motor_efforts`)."""
+    out: dict = {}
+    if mech.geometry is not None:
+        c = clearance(mech, state)
+        out["clearance"] = {"min": float(c.value / mech.units.length_scale) if np.isfinite(c.value) else None,
+                            "bodies": None if c.bodies is None else [mech.body_name(i) for i in c.bodies]}
+    if mech.load is not None:
+        out["efforts"] = {m.name: float(t) for m, t in zip(mech.motors, motor_efforts(mech, state))}
+    return out
 
 
 def pose_report(mech: Mechanism, state: State) -> dict:
-    """Motors, end effector, f_sing, both σ_min and body poses of a state (file units)."""
+    """Motors, end effector, f_sing, both σ_min and body poses of a state (file units), and its clearance
+    and efforts where the file has solid parts or a load (`physical_report`)."""
     sm = singularity_measure(mech, state)
     ls = mech.units.length_scale
     return {
@@ -48,6 +62,7 @@ def pose_report(mech: Mechanism, state: State) -> dict:
             }
             for i, name in enumerate(mech.bodies)
         },
+        **physical_report(mech, state),
     }
 
 

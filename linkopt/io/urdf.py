@@ -18,7 +18,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from ..model import GROUND, Mechanism, TreeEdge, joint_vector, spanning_tree
+from ..model import GROUND, Mechanism, joint_vector, spanning_tree
 from .exporters import ExportFormat, register_export_format
 
 __all__ = ["urdf_document"]
@@ -28,7 +28,7 @@ def _v(x) -> str:
     return " ".join(f"{float(c):.12g}" for c in np.asarray(x, dtype=float).ravel())
 
 
-def _dofs(mech: Mechanism, edge: TreeEdge) -> list[tuple[str, np.ndarray]]:
+def _dofs(mech: Mechanism, edge) -> list[tuple[str, np.ndarray]]:
     """The URDF joints of a tree joint (`JointSpec.urdf`): (type, axis) in order from parent to child; the
     joint's own axes negated where the tree runs from B to A (and, about different axes, their order
     reversed), world axes kept."""
@@ -95,7 +95,7 @@ class _Urdf:
             lo, hi = motor.range if motor is not None and motor.range is not None else (-10 * self.L, 10 * self.L)
             ET.SubElement(el, "limit", lower=f"{lo:.12g}", upper=f"{hi:.12g}", effort="1000", velocity="100")
 
-    def _edge(self, root: ET.Element, e: TreeEdge) -> None:
+    def _edge(self, root: ET.Element, e) -> None:
         mech, j = self.mech, self.mech.joints[e.joint]
         motor = next((m for m in mech.motors if m.joint == e.joint), None)
         dofs = _dofs(mech, e)

@@ -10,7 +10,9 @@ Units: everything inside is SI (metres, radians). The file's units are kept in
 Geometry is given at the rest pose in world coordinates; at rest every body has
 the identity rotation and its frame at the world origin, so a joint location
 ``at`` is also the anchor's local coordinates on both bodies it connects. The
-rest pose is therefore assembled by construction for every design.
+rest pose is therefore assembled by construction for every design. A design's solid
+parts (capsules on its bodies, the clearance they keep) and the load its motors hold are
+optional (`linkopt.model.geometry`); capsule ends that belong to joints move with them.
 
 Body indices: the moving bodies are numbered ``0 … n_bodies−1`` in file order
 (the ground left out); the ground has index ``GROUND = -1``.
@@ -23,6 +25,7 @@ from typing import Any, Callable, ClassVar, Hashable, Mapping, TypeVar
 
 import numpy as np
 
+from .geometry import CapsuleSet, Geometry, Load, capsule_set
 from .joints import JointSpec, cone_reading, joint_angle, joint_spec
 from .spatial import axis_angle_matrix
 
@@ -129,12 +132,14 @@ class Joint:
 
 @dataclass(frozen=True)
 class Motor:
-    """An actuated revolute (angle, rad) or prismatic (displacement, m) joint."""
+    """An actuated revolute (angle, rad) or prismatic (displacement, m) joint; ``effort``: the
+    largest effort it can exert (N·m for an angle, N for a displacement), None: unlimited."""
 
     name: str
     joint: int
     kind: str  # "angle" | "displacement"
     range: tuple[float, float] | None = None
+    effort: float | None = None
 
 
 @dataclass(frozen=True)
@@ -211,6 +216,8 @@ class Mechanism:
     config: Mapping[str, Any] = field(default_factory=dict)
     source: str = "<memory>"
     tolerance: Tolerance | None = None  # the file's fabrication tolerance, if it gives one
+    geometry: Geometry | None = None  # solid parts and the clearance they keep (`linkopt.model.geometry`)
+    load: Load | None = None  # the load the motors hold (`linkopt.model.geometry`)
     #: derived per-model data (`derived`), e.g. compiled constraint layouts; every new model, copy
     #: or unpickled model starts empty
     _cache: dict = field(init=False, default_factory=dict, repr=False, compare=False)
@@ -352,6 +359,11 @@ class Mechanism:
         return replace(self, joints=tuple(joints))
 
     # -- geometry helpers -----------------------------------------------------
+    def capsule_set(self) -> CapsuleSet | None:
+        """The design's solid parts resolved at rest and the pairs checked (`linkopt.model.geometry`,
+        cached), None without a ``geometry``."""
+        return capsule_set(self)
+
     def rest_points(self) -> np.ndarray:
         """Joint locations and end-effector points at rest, ``(k, 3)`` metres."""
         pts = [j.at for j in self.joints]
