@@ -46,6 +46,7 @@ def _closed_form_clearance(path, x, y):
     return fp.clearance_at(ref["doc"], ref["g"], float(bk["motor_l"]), float(bk["motor_r"]))
 
 
+@pytest.mark.slow
 def test_check_fails_naming_the_pair_and_target_and_the_closed_form_agrees():
     code, rep = _check(FRAME)
     assert code == 1 and not rep["ok"]
@@ -69,6 +70,7 @@ def test_check_fails_naming_the_pair_and_target_and_the_closed_form_agrees():
     assert worst["min"] == pytest.approx(survey["clearance"][0], abs=1e-6)
 
 
+@pytest.mark.slow
 def test_check_dense_counts_the_colliding_cells_the_closed_form_counts():
     n = 15
     code, rep = _check(FRAME, "--dense", n)
@@ -128,6 +130,7 @@ def test_the_optimizer_ranks_reach_first_then_clearance_then_effort(tmp_path):
     assert r.violation[0] == 0 and r.violation[1] > 0 and r.violation[2] > 0 and not r.passes
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name, what", [("five_bar_frame", "clearance"), ("five_bar_payload", "effort")])
 def test_the_optimized_examples_pass_and_the_closed_form_confirms_them_over_the_box(name, what):
     path = ROOT / "mechanisms" / "optimized" / f"{name}.yaml"
@@ -145,6 +148,7 @@ def test_the_optimized_examples_pass_and_the_closed_form_confirms_them_over_the_
         assert rep["effort_check"]["ratio"] <= 1.0
 
 
+@pytest.mark.slow
 def test_the_plot_marks_the_cells_the_closed_form_finds_colliding(tmp_path):
     """The end-effector map's cells (12 × 12 over the box): the colliding ones are those where the closed form's
     clearance is below clearance.min; the figure is written with them crossed out."""
@@ -168,6 +172,7 @@ def test_the_plot_marks_the_cells_the_closed_form_finds_colliding(tmp_path):
     assert res.exit_code == 0 and out.stat().st_size > 10_000, res.output
 
 
+@pytest.mark.slow
 def test_bench_physical_reports_medians_and_ratios():
     """What `linkopt bench --only physical` prints: three medians and their two ratios (the cost itself is a
     benchmark's figure, not asserted here)."""

@@ -90,6 +90,7 @@ def test_solve_json_clearance_matches_the_closed_form_at_random_poses(solid):
     assert len(pairs) >= 2  # more than one pair was the closest
 
 
+@pytest.mark.slow
 def test_check_names_the_pair_the_closed_form_finds_closest(solid, tmp_path):
     cfg = tmp_path / "c.yaml"
     cfg.write_text("sampling: {per_dimension: 2}\n")
