@@ -36,6 +36,9 @@ MAX_SEAM_NAMES = 40
 #: imports that may wait until a function needs them: heavy optional libraries (matplotlib, through
 #: viz and bench, costs ~0.3 s of start-up; distributed is an extra; rich.progress only for a live bar)
 LAZY = {"viz", "bench", "matplotlib", "distributed", "dask", "mujoco", "rich.progress", "rich.live", "rich.markdown"}
+#: the command line imports what lies below it inside its commands (issue 25: ``linkopt --help`` loads no
+#: numpy, numba or yaml; ``linkopt solve`` nothing of the optimizer): any linkopt layer, and numpy
+CLI_LAZY = {"numpy"} | {unit for unit in RANK if unit not in ("cli", "__init__", "__main__")}
 MODULES = sorted(PKG.rglob("*.py"))
 
 
@@ -196,8 +199,11 @@ def test_imports_are_at_module_top_unless_heavy_and_optional():
                     mods = [node.module or node.names[0].name]
                 else:
                     continue
+                if isinstance(node, ast.ImportFrom) and node.level:  # relative: the linkopt unit it names
+                    mods = [(node.module or node.names[0].name).split(".")[0]]
+                lazy = LAZY | (CLI_LAZY if _unit(path) == "cli" else set())
                 problems += [f"{_rel(path)}:{node.lineno}: imports {m} inside {fn.name}; import it at the module top"
-                             for m in mods if not (m in LAZY or m.split(".")[0] in LAZY)]
+                             for m in mods if not (m in lazy or m.split(".")[0] in lazy)]
     _report(problems)
 
 
@@ -258,4 +264,25 @@ def test_equation_labels_are_unique_across_the_package():
     problems = [f"({name}) is defined in {len(where)} modules: "
                 + ", ".join(f"{_rel(p)}:{i}" for p, i in where.items())
                 for name, where in sorted(defined.items()) if clash(where)]
+    _report(problems)
+
+
+def test_a_lazy_seam_name_is_never_one_of_its_modules():
+    """A seam that loads its names on first use (PEP 562) must not name a function after the module that holds
+    it: once that module is imported (by a sibling, at any time), the import system binds the package's
+    attribute to the module, and ``from linkopt.unit import name`` gives the module instead of the function."""
+    problems = []
+    for unit in sorted(RANK):
+        seam = _seam_file(unit)
+        if seam.name != "__init__.py" or not seam.exists():
+            continue
+        tree = _tree(seam)
+        lazy = {n.targets[0].id: n.value for n in tree.body if isinstance(n, ast.Assign)
+                and isinstance(n.targets[0], ast.Name) and n.targets[0].id in ("_SEAM", "_LAZY")
+                and isinstance(n.value, ast.Dict)}
+        modules = {p.stem for p in seam.parent.glob("*.py")} | {p.name for p in seam.parent.iterdir() if p.is_dir()}
+        for table in lazy.values():
+            for key in table.keys:
+                if isinstance(key, ast.Constant) and key.value in modules:
+                    problems.append(f"{_rel(seam)}:{key.lineno}: {key.value!r} is both a name of the seam and a module")
     _report(problems)

@@ -13,8 +13,9 @@ import numpy as np
 import pytest
 
 import linkopt.analysis.warm as warm
-from linkopt.analysis import SampleStarts, certify, design_thresholds, evaluate_design, perturbed_copy
+from linkopt.analysis import certify, design_thresholds, evaluate_design, perturbed_copy
 from linkopt.analysis.robustness import CopyJudge
+from linkopt.analysis.warm import SampleStarts
 from linkopt.io import load_mechanism, parse_mechanism, resolve_config
 
 from test_tolerance import closed_form_passes, five_bar
@@ -49,6 +50,7 @@ def _certificates(mech, cfg):
 SMALLER = {"stewart": {"robustness": {"trials": 2, "margin_steps": 1}, "sampling": {"per_dimension": 2}}}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", OPTIMIZED, ids=lambda p: p.stem)
 def test_warm_and_cold_certificates_agree_copy_by_copy(path):
     """The same copies (at the tolerance and at every margin level tried) get the same verdicts and reasons."""
@@ -88,7 +90,7 @@ def test_a_copy_whose_warm_start_fails_is_judged_cold(monkeypatch):
 
 
 def test_projection_moves_the_nominal_state_onto_the_copy():
-    """(W1): the projected state solves the copy's FK at the nominal motors, a small move from the nominal's."""
+    """(WS1): the projected state solves the copy's FK at the nominal motors, a small move from the nominal's."""
     from linkopt.kinematics import difference, evaluate, layout
 
     mech = load_mechanism(ROOT / "mechanisms" / "optimized" / "neck_3dof.yaml")

@@ -16,8 +16,8 @@ Verdict. A copy passes when `evaluate_design` says so with the *nominal* design'
 sample beyond α−, …), exactly ``linkopt check``'s verdict. A failing copy's reasons are its terms'
 (`Term.reasons`: the targets out of reach, the kinds of singularity flagged, "fk" forward, "bk"
 backward), or an evaluation that failed. A copy's samples start from the nominal design's, projected
-onto the copy (`CopyJudge.starts`, `linkopt.analysis.warm`, (W1)), and cold where that fails. A copy that has fewer free motions with its motors free
-than it has motors (`kinematics.is_locked`) is *locked*: a closed loop binds, and it is judged so
+onto the copy (`CopyJudge.starts`, `linkopt.analysis.warm`, (WS1)), and cold where that fails. A copy
+that has fewer free motions with its motors free than it has motors (`kinematics.is_locked`) is *locked*: a closed loop binds, and it is judged so
 without sampling. This is what becomes of every copy of a rigid spherical loop (all revolute axes
 through one centre, `concurrent_axes`): a joint off its place takes its axis off the centre, and
 the rigid-body copy cannot move at all, so a position tolerance cannot be judged on it by such
@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import InitVar, dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -137,6 +137,12 @@ class CopyJudge:
     terms: tuple[Term, ...] | None = None
     #: the nominal design's samples, each copy's warm starts (`linkopt.analysis.warm`; None: cold starts)
     starts: SampleStarts | None = None
+    #: the nominal design's `DesignEvaluation`, read once into ``starts`` (not kept: the judge travels to workers)
+    nominal: InitVar[object] = None
+
+    def __post_init__(self, nominal):
+        if nominal is not None and self.starts is None:
+            self.starts = SampleStarts.of(nominal)
 
     def evaluate(self, index: int, position: float) -> CopyVerdict:
         """Copy ``index`` at position tolerance ``position`` (m), judged like ``check``."""

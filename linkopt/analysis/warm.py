@@ -4,7 +4,7 @@ A copy differs from its nominal design by a fraction of a millimetre, so each of
 (motors a, state s on the rest pose's assembly branch) is a few Newton steps from the copy's. The
 nominal state is projected onto the copy at the same motors,
 
-    s' = argmin_s ½‖C_FK'(a, s)‖²  from s  (Levenberg–Marquardt, eq. 1 of the copy),            (W1)
+    s' = argmin_s ½‖C_FK'(a, s)‖²  from s  (Levenberg–Marquardt, eq. 1 of the copy),            (WS1)
 
 accepted when it converges, stays within the joint limits and moves the state by at most Δ_s = 0.1
 (homogenized, the continuation's own step bound within which a corrector keeps its branch, K1);
@@ -29,7 +29,7 @@ from .thresholds import Thresholds
 
 __all__ = ["SampleStarts", "projected_state", "warm_ik_sample", "warm_adversarial_sample", "MAX_PROJECTION"]
 
-#: the largest move (‖Δ‖∞, homogenized) of a projected state (W1): the continuation's Δ_s
+#: the largest move (‖Δ‖∞, homogenized) of a projected state (WS1): the continuation's Δ_s
 MAX_PROJECTION = 0.1
 
 
@@ -52,7 +52,7 @@ class SampleStarts:
 
 
 def projected_state(mech: Mechanism, a: np.ndarray, s: State) -> State | None:
-    """(W1): ``s`` moved onto ``mech``'s FK at motors ``a``, or None (not converged, beyond a joint
+    """(WS1): ``s`` moved onto ``mech``'s FK at motors ``a``, or None (not converged, beyond a joint
     limit, or further than `MAX_PROJECTION`)."""
     res = solve_forward(mech, a, start=s)
     if not res.success or not within_joint_limits(mech, res.x):

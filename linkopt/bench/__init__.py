@@ -1,5 +1,6 @@
 """`linkopt bench`: kinematics (with their anchors: a closed-form five-bar, MuJoCo's Gauss–Newton), sampling and
-map benchmarks, and the paper's Table I."""
+map benchmarks, what the physical terms cost (physical), the paper's Table I, and start-up (whole processes against a
+bare Python import)."""
 
 from .anchors import (
     GN_TOL,
@@ -24,6 +25,8 @@ from .kinematics import (
     time_median,
 )
 from .paper import PAPER_TABLE_I, example_config, optimization_benchmark, table_one
+from .physical import physical_benchmark
+from .startup import startup_benchmark
 
 __all__ = [
     "kinematics_benchmark",
@@ -31,9 +34,11 @@ __all__ = [
     "linalg_benchmark",
     "LINALG_CASES",
     "plot_benchmark",
+    "physical_benchmark",
     "anchors_benchmark",
     "optimization_benchmark",
     "table_one",
+    "startup_benchmark",
     "PAPER_TABLE_I",
     "BENCH_CASES",
     "shipped",

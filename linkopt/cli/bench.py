@@ -15,22 +15,20 @@ import typer
 from rich.table import Table
 
 from ..errors import MechanismError
-from ..io import dump_mechanism, examples_dir, load_mechanism, resolve_config
-from ..optimize import write_optimized
 from .app import _guard, app, flag_error
 from .outputs import check_folder, write_output
 from .render import duration, err, out, print_json
 
 __all__ = ["bench"]
 
-_PARTS = ("kinematics", "sampling", "plot", "optimize", "linalg")
+_PARTS = ("kinematics", "sampling", "physical", "plot", "optimize", "startup", "linalg")
 
 
 @app.command(epilog="Examples:\n\n- `linkopt bench --only kinematics`\n- `linkopt bench --table --examples five_bar --workers 2`")
 @_guard
 def bench(
     repeat: int = typer.Option(200, "--repeat", min=3, help="Repetitions per kinematics timing (medians are reported)."),
-    only: Optional[str] = typer.Option(None, "--only", help="Comma-separated parts: kinematics,sampling,plot,optimize,linalg (default: the first three)."),
+    only: Optional[str] = typer.Option(None, "--only", help="Comma-separated parts: kinematics,sampling,physical,plot,optimize,startup,linalg (default: the first four)."),
     optimize: bool = typer.Option(False, "--optimize", help="Also run the full optimization of mechanisms/five_bar.yaml (minutes)."),
     table: bool = typer.Option(False, "--table", help="Reproduce the paper's Table I: optimize every shipped example it has (hours)."),
     examples: Optional[str] = typer.Option(None, "--examples", help="With --table: only these examples, comma-separated (e.g. five_bar,neck_2dof)."),
@@ -48,11 +46,11 @@ def bench(
             raise MechanismError(f"{flag} needs --table (it applies to the paper's Table I); add --table",
                                  file="command line")
     # --table / --optimize alone run only the optimizations (hours); --only adds other parts
-    parts = set(only.split(",")) if only else (set() if (table or optimize) else {"kinematics", "sampling", "plot"})
+    parts = set(only.split(",")) if only else (set() if (table or optimize) else {"kinematics", "sampling", "physical", "plot"})
     unknown = parts - set(_PARTS)
     if unknown:
-        raise flag_error(f"unknown part {sorted(unknown)[0]!r}; expected kinematics, sampling, plot, optimize or linalg",
-                         "--only")
+        raise flag_error(f"unknown part {sorted(unknown)[0]!r}; expected kinematics, sampling, physical, plot, optimize, "
+                         "startup or linalg", "--only")
     if optimize:
         parts.add("optimize")
     result: dict = {"machine": {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(),
@@ -61,8 +59,12 @@ def bench(
         result["kinematics"] = _kinematics(lb, repeat, as_json)
     if "sampling" in parts:
         result["sampling"] = _sampling(lb, as_json)
+    if "physical" in parts:
+        result["physical"] = _physical(lb, as_json)
     if "plot" in parts:
         result["plot"] = _plot(lb, workers, as_json)
+    if "startup" in parts:
+        result["startup"] = _startup(lb, as_json)
     if "linalg" in parts:
         result["linalg"] = _linalg(lb, repeat, as_json)
     if "optimize" in parts or table:
@@ -82,6 +84,7 @@ def _us(x: float) -> str:
 
 
 def _kinematics(lb, repeat: int, as_json: bool) -> list[dict]:
+    from ..io import load_mechanism
     rows = [lb.kinematics_benchmark(load_mechanism(lb.shipped(f)), far, repeat=repeat) for f, far in lb.BENCH_CASES.items()]
     if not as_json:
         t = Table(title=f"kinematics (medians of {repeat} runs, µs; the anchors in interleaved rounds with the warm FK)",
@@ -154,6 +157,23 @@ def _sampling(lb, as_json: bool) -> dict:
     return sb
 
 
+def _physical(lb, as_json: bool) -> dict:
+    pb = lb.physical_benchmark()
+    if not as_json:
+        t = Table(title=f"the physical terms: one f_design of {pb['mechanism']} ({pb['targets']} targets; medians of "
+                        f"{pb['repeat']} interleaved rounds, s)", header_style="bold")
+        for c in ("f_design with", "seconds", "terms"):
+            t.add_column(c, justify="right" if c == "seconds" else "left")
+        words = {"paper_terms": "the paper's two terms, passed explicitly", "absent": "no solid parts or load",
+                 "present": "solid parts and a load"}
+        for k, label in words.items():
+            t.add_row(label, f"{pb['seconds'][k]:.3f}", ", ".join(pb["terms"][k]))
+        out.print(t)
+        out.print(f"present ÷ absent {pb['present_over_absent']:.3f} (at most 1.3 asked); absent ÷ the paper's terms "
+                  f"{pb['absent_over_paper_terms']:.3f} (medians of each round's ratio)")
+    return pb
+
+
 def _plot(lb, workers: int | None, as_json: bool) -> dict:
     n_w = workers if workers else (os.cpu_count() or 1)
     pb = lb.plot_benchmark(workers=(1, n_w) if n_w > 1 else (1,))
@@ -162,6 +182,20 @@ def _plot(lb, workers: int | None, as_json: bool) -> dict:
         out.print(f"maps: {pb['mechanism']} {pb['resolution']}×{pb['resolution']} in motor and end-effector space "
                   f"({pb['cells']} cells): {secs}" + ("; identical across workers" if pb.get("identical") else ""))
     return pb
+
+
+def _startup(lb, as_json: bool) -> dict:
+    sb = lb.startup_benchmark(lb.shipped("five_bar.yaml"))
+    if not as_json:
+        t = Table(title=f"start-up: whole processes, medians of {sb['rounds']} interleaved rounds, against "
+                        f"{sb['reference']}", header_style="bold")
+        for c in ("command", "wall (s)", "CPU (s)", "÷ bare import (wall)", "÷ (CPU)", "exit"):
+            t.add_column(c, justify="left" if c == "command" else "right")
+        for label, r in sb["commands"].items():
+            t.add_row(label, f"{r['wall']:.3f}", f"{r['cpu']:.3f}", f"{r['ratio']:.2f}", f"{r['cpu_ratio']:.2f}",
+                      str(r["exit"]))
+        out.print(t)
+    return sb
 
 
 def _progress(as_json: bool):
@@ -174,6 +208,7 @@ def _progress(as_json: bool):
 
 
 def _five_bar(lb, workers: int | None, as_json: bool) -> list[dict]:
+    from ..io import load_mechanism, resolve_config
     mech = load_mechanism(lb.shipped("five_bar.yaml"))
     rows = [lb.optimization_benchmark(mech, resolve_config(mech), workers=workers, callback=_progress(as_json))]
     rows[0]["file"], rows[0]["paper"] = "five_bar.yaml", lb.PAPER_TABLE_I["five_bar.yaml"]
@@ -181,6 +216,7 @@ def _five_bar(lb, workers: int | None, as_json: bool) -> list[dict]:
 
 
 def _table(lb, examples: str | None, write: Path | None, force: bool, workers: int | None, as_json: bool) -> list[dict]:
+    from ..io import examples_dir, load_mechanism, resolve_config
     only_set = None if not examples else {e.strip().removesuffix(".yaml") for e in examples.split(",") if e.strip()}
     if only_set:
         known = {f.removesuffix(".yaml") for f in lb.PAPER_TABLE_I}
@@ -197,6 +233,8 @@ def _table(lb, examples: str | None, write: Path | None, force: bool, workers: i
         write.mkdir(parents=True, exist_ok=True)
 
         def on_result(fname, res):
+            from ..io import dump_mechanism
+            from ..optimize import write_optimized
             target = write / fname
             write_optimized(target, res, Path("mechanisms") / fname, dump_mechanism,
                             note="\nWritten by linkopt bench --table.")

@@ -5,22 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Optional
 
-import numpy as np
 import typer
 from rich.markup import escape
 from rich.table import Table
 
 from ..errors import MechanismError
-from ..analysis import backward_document, design_thresholds, judge_backward
-from ..io import load_mechanism, pose_report, resolve_config
-from ..kinematics import (
-    end_effector_values,
-    motor_values,
-    rest_state,
-    solve_backward_path,
-    solve_forward_path,
-)
-from ..model import joint_hits
 from .app import EXIT_FAIL, _guard, app, assigned, flag_error, parsed
 from .render import (
     QUIET,
@@ -60,8 +49,12 @@ def solve(
     stderr saying how far the path from rest went. Piped, the tables are plain tab-separated lines.
     """
     level = verbosity(quiet, verbose)
-    if (motors is None) == (ee is None):
+    if (motors is None) == (ee is None):  # before the layers below load: a usage error is answered at once
         raise MechanismError("give exactly one of --motors NAME=V,... or --ee NAME=V,...", file="command line")
+    from ..analysis import backward_document, design_thresholds, judge_backward
+    from ..io import load_mechanism, pose_report, resolve_config
+    from ..kinematics import end_effector_values, motor_values, rest_state, solve_backward_path, solve_forward_path
+    from ..model import joint_hits
     mech = load_mechanism(file)
     s0 = rest_state(mech)
     if motors is not None:
@@ -146,9 +139,15 @@ def _render_solve(mech, data, level: int) -> None:
         t.add_row(f"motor {m.name}", fmt(data["motors"][m.name]), au if m.kind == "angle" else lu)
     for v in mech.end_effector:
         t.add_row(f"end effector {v.name}", fmt(data["end_effector"][v.name]), lu if v.is_length else au)
-    t.add_row("f_sing", fmt(data["f_sing"] if data["f_sing"] is not None else np.inf), "")
+    t.add_row("f_sing", fmt(data["f_sing"] if data["f_sing"] is not None else float("inf")), "")
     t.add_row("σ_min FK", fmt(data["sigma_min_fk"]), "")
     t.add_row("σ_min BK", fmt(data["sigma_min_bk"]), "")
+    if "clearance" in data:
+        c = data["clearance"]
+        pair = f" ({c['bodies'][0]} and {c['bodies'][1]})" if c["bodies"] else " (no pair to check)"
+        t.add_row(f"clearance{pair}", fmt(c["min"] if c["min"] is not None else np.inf), lu)
+    for m in mech.motors if "efforts" in data else ():
+        t.add_row(f"effort {m.name}", fmt(data["efforts"][m.name]), "N·m" if m.kind == "angle" else "N")
     out.print(t)
     b = Table(title="body poses", header_style="bold")
     b.add_column("body")

@@ -22,7 +22,6 @@ from ..analysis import (
     Certificate,
     CheckContext,
     CopyJudge,
-    SampleStarts,
     DenseResult,
     DesignEvaluation,
     certify,
@@ -32,7 +31,7 @@ from ..analysis import (
     evaluate_design,
 )
 from ..model import Mechanism, Tolerance, point_text
-from ..optimize import Evaluator
+from ..optimize import Evaluator, WorkerPool
 from ..runconfig import RunConfig
 
 __all__ = ["CheckReport", "check_design", "dense_verdict"]
@@ -90,7 +89,9 @@ def check_design(mech: Mechanism, config: RunConfig, *, dense: int | DenseResult
     if progress is not None:
         progress(0, 0, "locating singular points")
     details = {term.name: term.detail(mech, ev) for term in ev.objective}
-    ctx = CheckContext(mech, ev, dn, details, bool(ev.passes and (dn is None or dn.passes)))
+    dense_details = {} if dn is None else {term.name: term.dense_detail(mech, ev, dn) for term in ev.objective}
+    ctx = CheckContext(mech, ev, dn, details, False, dense_details)
+    ctx.passes = bool(ev.passes and (dn is None or (dn.passes and all(t.dense_passes(ctx) for t in ev.objective))))
     rep = CheckReport(mech, config, ctx)
     rep.verdict = [line for term in ev.objective for line in term.verdict(ctx)]
     if dn is not None and not dn.passes:
@@ -121,17 +122,21 @@ def dense_verdict(mech: Mechanism, dense: DenseResult) -> str:
 def _certified(mech: Mechanism, config: RunConfig, th, workers: int | None, progress, ev) -> Certificate:
     """The certificate, its copies judged in ``workers`` processes (Ctrl-C: the workers are killed at once)."""
     judge = CopyJudge(mech, config, th, (mech.tolerance or Tolerance()).axis, int(config.robustness.seed),
-                      terms=ev.objective, starts=SampleStarts.of(ev))
+                      terms=ev.objective, nominal=ev)
     n_workers = workers or os.cpu_count() or 1
-    pool = Evaluator(judge, min(n_workers, int(config.robustness.trials)))
+    rc = config.robustness
+    # the copies' pool, started only if it pays for them (its first copy, judged here, is timed)
+    pool = WorkerPool(min(n_workers, int(rc.trials)))
+    copies = Evaluator(judge, 1, pool=pool, expected=int(rc.trials) * (1 + int(rc.margin_steps)))
     interrupted = True
     try:
-        cert = certify(mech, config, thresholds=th, judge=judge, mapper=pool.map, batch=2 * n_workers,
+        cert = certify(mech, config, thresholds=th, judge=judge, mapper=copies.map, batch=2 * n_workers,
                        progress=progress)
         interrupted = False
     except BaseException as e:
         interrupted = not isinstance(e, ValueError)  # a ParameterError: the workers may end normally
         raise
     finally:
+        copies.close(cancel=interrupted)
         pool.close(cancel=interrupted)
     return cert
