@@ -107,6 +107,7 @@ def _kinematics(lb, repeat: int, as_json: bool) -> list[dict]:
 
 
 def _linalg(lb, repeat: int, as_json: bool) -> list[dict]:
+    from ..io import load_mechanism
     rows = [lb.linalg_benchmark(load_mechanism(lb.shipped(f)), repeat=repeat) for f in lb.LINALG_CASES]
     if not as_json:
         t = Table(title=f"the FK Jacobian's linear algebra (medians of {repeat} interleaved rounds, µs): in use and the "
