@@ -132,6 +132,77 @@ def test_spd_solve_equals_numpy_and_refuses_an_indefinite_matrix():
     assert not ok and np.all(x == 0)
 
 
+def test_lapack_kernels_equal_numpy_and_flag_failures():
+    """dgesv, dgelsd, dgesdd and dsyevd called by symbol (no numba np.linalg): numpy's results, and a flag (never
+    an exception) for a singular or non-finite system."""
+    from linkopt.solvers._kernels import eigh_k, lstsq_k, solve_k, solve_matrix_k, svd_k
+
+    rng = np.random.default_rng(5)
+    for m, n in ((3, 3), (9, 6), (42, 42), (50, 42)):
+        A = rng.normal(size=(m, n))
+        B = rng.normal(size=(m, 4))
+        x, ok = lstsq_k(A, B, 1e-15 * max(m, n))
+        assert ok and x.shape == (n, 4) and x.flags.c_contiguous
+        np.testing.assert_allclose(x, np.linalg.lstsq(A, B, rcond=1e-15 * max(m, n))[0], rtol=1e-9, atol=1e-12)
+        U, S, Vt, ok = svd_k(A)
+        U0, S0, Vt0 = np.linalg.svd(A, full_matrices=False)
+        assert ok and U.shape == U0.shape and Vt.shape == Vt0.shape
+        np.testing.assert_allclose(S, S0, rtol=1e-12)
+        np.testing.assert_allclose(U * S @ Vt, A, atol=1e-12 * S0[0])
+        M = A.T @ A
+        w, V, ok = eigh_k(M)
+        assert ok and V.flags.f_contiguous
+        np.testing.assert_allclose(w, np.linalg.eigvalsh(M), rtol=1e-9, atol=1e-12 * w[-1])
+        np.testing.assert_allclose(M @ V, V * w, atol=1e-10 * w[-1])
+        X, ok = solve_matrix_k(M + np.eye(n), A.T @ B)
+        assert ok and X.flags.f_contiguous
+        np.testing.assert_allclose(X, np.linalg.solve(M + np.eye(n), A.T @ B), rtol=1e-9, atol=1e-12)
+        x1, ok = solve_k(M + np.eye(n), B[:n, 0].copy())
+        assert ok
+        np.testing.assert_allclose(x1, np.linalg.solve(M + np.eye(n), B[:n, 0]), rtol=1e-9, atol=1e-12)
+    singular = np.array([[1.0, 2.0], [2.0, 4.0]])
+    assert not solve_k(singular, np.ones(2))[1] and not solve_matrix_k(singular, np.ones((2, 1)))[1]
+    bad = np.array([[1.0, np.nan], [0.0, 1.0]])
+    x, ok = solve_k(bad, np.ones(2))
+    assert not ok and np.all(x == 0)
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_sparse_gram_and_inverse_iteration_against_the_svd(path):
+    """(SP1) JᵀJ from the nonzeros equals the dense product; (SP2) from the singular vector of a pose one step
+    away gives σ_min of the SVD and eq. 2 in use, on every shipped mechanism's FK Jacobian at random poses."""
+    from linkopt.solvers import gram_sparse_k, sensitivity_k, sensitivity_sigma_k
+
+    mech = load_mechanism(path)
+    lay = layout(mech, "fk")
+    rng = np.random.default_rng(11)
+    G = np.ascontiguousarray(lay.G)
+    for _ in range(3):
+        s = _random_state(rng, mech.n_bodies)
+        a = rng.uniform(-0.3, 0.3, mech.n_motors)
+        J = evaluate(lay, s, a)[1]
+        assert np.abs(gram_sparse_k(J) - J.T @ J).max() <= 1e-14 * np.abs(J.T @ J).max()
+        if J.shape[0] < J.shape[1]:
+            continue
+        sv = np.linalg.svd(J, compute_uv=False)
+        if sv[-1] < 1e-6 * sv[0]:
+            continue
+        J0 = evaluate(lay, retract(mech, s, 1e-3 * rng.normal(size=6 * mech.n_bodies)), a)[1]
+        v0 = min_singular_triplet_k(J0)[2]
+        dsdv, sig, u, v, iters, ok = sensitivity_sigma_k(J, G, v0, 60, 1e-13)
+        assert ok, (iters, sv[-2:])
+        assert sig == pytest.approx(sv[-1], rel=1e-11) and np.allclose(J @ v, sig * u, atol=1e-12 * sv[0])
+        ref = sensitivity_k(J, G)  # both solve the normal equations: they agree to their conditioning, ε κ²
+        assert np.abs(dsdv - ref).max() <= 100 * np.finfo(float).eps * (sv[0] / sv[-1]) ** 2 * np.abs(ref).max()
+
+
+def test_inverse_iteration_refuses_a_singular_jacobian():
+    from linkopt.solvers import sensitivity_sigma_k
+
+    J = np.eye(4)[:, [0, 1, 2, 2]]  # two equal columns: JᵀJ singular, no Cholesky factor
+    assert not sensitivity_sigma_k(J, np.ones((4, 1)), np.ones(4), 10, 1e-13)[5]
+
+
 def _numpy_ik_model(C, Jr, full, sf, sb, cf, gb, am, ap):
     """m(δ) of eq. 4' written out in numpy (the culled metric f_c of eq. 7 by its definition)."""
 

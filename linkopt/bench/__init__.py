@@ -17,6 +17,8 @@ from .kinematics import (
     anchors_benchmark,
     interleaved_medians,
     kinematics_benchmark,
+    linalg_benchmark,
+    LINALG_CASES,
     plot_benchmark,
     sampling_benchmark,
     shipped,
@@ -29,6 +31,8 @@ from .startup import startup_benchmark
 __all__ = [
     "kinematics_benchmark",
     "sampling_benchmark",
+    "linalg_benchmark",
+    "LINALG_CASES",
     "plot_benchmark",
     "physical_benchmark",
     "anchors_benchmark",
