@@ -165,6 +165,18 @@ def ignore_stops() -> None:
                 signal.signal(s, signal.SIG_IGN)
 
 
+def _say_in_handler(text: str) -> None:
+    """A line from a signal handler. The handler runs between any two bytecodes of the main thread, also
+    in the middle of a module's import (rich loads its Unicode width tables lazily): printing through rich
+    then finds that module half-initialised and raises, which ended a stopped run with 1 instead of 130.
+    So rich if it can, else the bytes straight to stderr; never an exception."""
+    try:
+        err.print(text, highlight=False, markup=False)
+    except Exception:
+        with suppress(OSError, ValueError):
+            os.write(2, ("\n" + text + "\n").encode("utf-8", "replace"))
+
+
 class StopSignals:
     """Ctrl-C and SIGTERM for a command that must keep what it has (optimize): the first stops the work
     (KeyboardInterrupt, with ``message`` on stderr); later ones only say that it is stopping, so that the
@@ -181,10 +193,10 @@ class StopSignals:
         self.count += 1
         if self.count == 1 and self._raise:
             if self.message:
-                err.print(self.message, highlight=False, markup=False)
+                _say_in_handler(self.message)
             raise KeyboardInterrupt
         if self.again and self.count == (2 if self._raise else 1):
-            err.print(self.again, highlight=False, markup=False)
+            _say_in_handler(self.again)
 
     @property
     def stopped(self) -> bool:
