@@ -56,6 +56,13 @@ class DesignEvaluation:
         return {name: r.value for name, r in self.terms.items()}
 
     @property
+    def headroom(self) -> float:
+        """The largest share of its allowance a term uses (`Term.usage`, < 1 when the design passes; 0 when
+        no term has one): for the paper's terms, max f_sing / α− over the IK and adversarial samples."""
+        uses = [u for term in self.objective if (u := term.usage(self.terms[term.name])) is not None]
+        return max(uses, default=0.0)
+
+    @property
     def ik(self) -> list:
         """The IK samples (eq. 4): the reachability term's."""
         return self.terms["reachability"].samples

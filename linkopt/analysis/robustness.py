@@ -34,15 +34,17 @@ u_ij (R1; the tilts stay those of t_axis). From t = t_pos (1e-3 × the reference
 tolerance has no position part): [lo, hi] = [t, ∞) if rate(t) holds, else [0, t]; then
 ``margin_steps`` times D = 2 lo while hi = ∞, else (lo + hi)/2, and lo or hi ← D; the margin is lo
 (0 when even t/2^steps fails). A level stops as soon as its verdict is settled, more than
-n − ⌈required·n⌉ copies failed or ⌈required·n⌉ passed, in batches (the verdict, hence the
-margin, is the same whatever the batch or the number of workers).
+n − ⌈required·n⌉ copies failed or ⌈required·n⌉ passed, judging the copies likeliest to fail
+there first and each from its own samples at the nearest level where that is nearer than the
+nominal (`linkopt.analysis.levels`: the verdict, hence the margin, is the same whatever the
+order, the batch or the number of workers).
 """
 
 from __future__ import annotations
 
 import math
 from collections import Counter
-from dataclasses import InitVar, dataclass, field
+from dataclasses import InitVar, dataclass, field, replace
 from typing import Callable
 
 import numpy as np
@@ -54,6 +56,7 @@ from ..runconfig import RunConfig
 from .design import design_thresholds, evaluate_design
 from .objective import Term
 from .thresholds import Thresholds
+from .levels import KEEP_BYTES, LevelHistory, margin_search, mapped
 from .warm import SampleStarts
 
 __all__ = ["CopyVerdict", "CopyJudge", "Certificate", "copy_directions", "perturbed_copy", "wilson_interval",
@@ -115,6 +118,10 @@ class CopyVerdict:
     found: tuple[tuple[str, object], ...] = ()
     error: str = ""
     locked: bool = False  # fewer free motions than motors (a loop binds): not sampled
+    #: the largest share of its allowance a term uses (`DesignEvaluation.headroom`; inf: not evaluated)
+    usage: float = math.inf
+    #: the copy's own samples, the warm starts of its next level (kept only when asked: `linkopt.analysis.levels`)
+    starts: SampleStarts | None = field(default=None, compare=False, repr=False)
 
     @property
     def reasons(self) -> list[tuple[str, object]]:
@@ -144,18 +151,22 @@ class CopyJudge:
         if nominal is not None and self.starts is None:
             self.starts = SampleStarts.of(nominal)
 
-    def evaluate(self, index: int, position: float) -> CopyVerdict:
-        """Copy ``index`` at position tolerance ``position`` (m), judged like ``check``."""
+    def evaluate(self, index: int, position: float, starts: SampleStarts | None = None,
+                 keep: bool = False) -> CopyVerdict:
+        """Copy ``index`` at position tolerance ``position`` (m), judged like ``check``; its samples start from
+        ``starts`` (the copy's own at another level) or else the nominal's; ``keep``: the verdict keeps its samples."""
         copy = perturbed_copy(self.mech, index, position, self.axis, self.seed, self.stream)
         if is_locked(copy):  # its loop binds: it cannot move at all
             return CopyVerdict(index, position, False, math.inf, locked=True)
         try:
-            ev = evaluate_design(copy, self.config, thresholds=self.thresholds, terms=self.terms, starts=self.starts)
+            ev = evaluate_design(copy, self.config, thresholds=self.thresholds, terms=self.terms,
+                                 starts=starts if starts is not None else self.starts)
         except (ValueError, FloatingPointError, np.linalg.LinAlgError) as e:  # a degenerate copy
             return CopyVerdict(index, position, False, math.inf, error=f"evaluation failed: {e}")
         found = tuple(r for term in ev.objective for r in term.reasons(ev.terms[term.name]))
         f = float(ev.f_design) if math.isfinite(ev.f_design) else math.inf
-        return CopyVerdict(index, position, bool(ev.passes), f, found)
+        return CopyVerdict(index, position, bool(ev.passes), f, found, usage=float(ev.headroom),
+                           starts=SampleStarts.of(ev) if keep and self.starts is not None else None)
 
 
 @dataclass
@@ -219,10 +230,6 @@ Mapper = Callable[..., list[CopyVerdict]]
 Progress = Callable[[int, int, str], None]
 
 
-def _needed(required: float, n: int) -> int:
-    return min(n, math.ceil(required * n - 1e-9))
-
-
 def trials_to_show(required: float, z: float = _Z95, limit: int = 10 ** 7) -> int:
     """The fewest copies whose every one passing puts the Wilson interval's lower end (R3) at
     ``required`` or above: fewer cannot show the rate at 95 % confidence (20 copies: 87 %)."""
@@ -232,26 +239,6 @@ def trials_to_show(required: float, z: float = _Z95, limit: int = 10 ** 7) -> in
     while n < limit and wilson_interval(n, n, z)[0] < required:
         n += 1
     return n
-
-
-def _mapped(mapper: Mapper, tasks: list[tuple], progress: Progress | None, offset: int, total: int, stage: str):
-    if progress is None:
-        return mapper(tasks)
-    return mapper(tasks, done=lambda k: progress(offset + k, total, stage))
-
-
-def _level_holds(judge: CopyJudge, mapper: Mapper, n: int, required: float, position: float, batch: int,
-                 progress: Progress | None = None, stage: str = "") -> bool:
-    """rate(position) ≥ required, stopping once the count settles it."""
-    need, passed, failed = _needed(required, n), 0, 0
-    for start in range(0, n, batch):
-        verdicts = _mapped(mapper, [(i, position) for i in range(start, min(n, start + batch))], progress,
-                           start, n, stage)
-        passed += sum(v.passes for v in verdicts)
-        failed += sum(not v.passes for v in verdicts)
-        if passed >= need or failed > n - need:
-            break
-    return passed >= need
 
 
 def _serial(judge: CopyJudge) -> Mapper:
@@ -293,28 +280,17 @@ def certify(mech: Mechanism, config: RunConfig, *, position: float | None = None
     judge = judge if judge is not None else CopyJudge(mech, config, th, tol.axis, seed, starts=starts)
     mapper = mapper or _serial(judge)
     required = float(rc.required)
-    verdicts = _mapped(mapper, [(i, t) for i in range(n)], progress, 0, n, "tolerance")
-    cert = Certificate(t, tol.axis, required, seed, list(verdicts), rigid_loop=rigid_loop(mech))
-    steps = int(rc.margin_steps)
-    if margin and steps > 0 and not (cert.locked == n and t > 0):  # all locked: a smaller D binds them too
-        cert.margin, cert.levels = _margin(judge, mapper, n, required, t or 1e-3 * mech.reference_length,
-                                           cert.ok if t > 0 else None, steps, max(1, batch), progress)
+    steps = int(rc.margin_steps) if margin else 0
+    nominal = judge.starts
+    history = LevelHistory(keep=steps > 0 and nominal is not None and 2 * n * nominal.nbytes <= KEEP_BYTES)
+    verdicts = mapped(mapper, [history.task(i, t) for i in range(n)], progress, 0, n, "tolerance")
+    history.record(verdicts)
+    cert = Certificate(t, tol.axis, required, seed, [replace(v, starts=None) for v in verdicts],
+                       rigid_loop=rigid_loop(mech))
+    if steps > 0 and not (cert.locked == n and t > 0):  # all locked: a smaller D binds them too
+        cert.margin, cert.levels = margin_search(mapper, history, n, required, t or 1e-3 * mech.reference_length,
+                                                 cert.ok if t > 0 else None, steps, max(1, batch), progress)
     return cert
-
-
-def _margin(judge, mapper, n, required, t, holds_at_t, steps, batch, progress=None) \
-        -> tuple[float, list[tuple[float, bool]]]:
-    """The bisection of the module docstring: (margin, the levels tried)."""
-    if holds_at_t is None:
-        holds_at_t = _level_holds(judge, mapper, n, required, t, batch, progress, "margin level 0")
-    levels = [(t, bool(holds_at_t))]
-    lo, hi = (t, math.inf) if holds_at_t else (0.0, t)
-    for step in range(steps):
-        d = 2 * lo if math.isinf(hi) else 0.5 * (lo + hi)
-        holds = _level_holds(judge, mapper, n, required, d, batch, progress, f"margin level {step + 1}/{steps}")
-        levels.append((d, holds))
-        lo, hi = (d, hi) if holds else (lo, d)
-    return lo, levels
 
 
 def describe_certificate(cert: Certificate, mech: Mechanism) -> str:

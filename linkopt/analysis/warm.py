@@ -50,6 +50,13 @@ class SampleStarts:
         return cls(tuple((np.array(s.a), s.state) for s in ev.ik),
                    tuple((np.array(s.a), s.state, s.hess_inv) for s in ev.adversarial))
 
+    @property
+    def nbytes(self) -> int:
+        """The memory its arrays take (bytes): what keeping many copies' starts costs."""
+        def size(x):
+            return 0 if x is None else (x.positions.nbytes + x.quaternions.nbytes if isinstance(x, State) else x.nbytes)
+        return sum(size(x) for sample in (*self.ik, *self.adversarial) for x in sample)
+
 
 def projected_state(mech: Mechanism, a: np.ndarray, s: State) -> State | None:
     """(WS1): ``s`` moved onto ``mech``'s FK at motors ``a``, or None (not converged, beyond a joint

@@ -50,9 +50,8 @@ _STAGE1 = -1.0
 
 
 def headroom(ev: DesignEvaluation) -> float:
-    """h of (RB2): the largest share of its allowance a term uses (`Term.usage`; 0 when none has one)."""
-    uses = [u for term in ev.objective if (u := term.usage(ev.terms[term.name])) is not None]
-    return max(uses, default=0.0)
+    """h of (RB2): the largest share of its allowance a term uses (`DesignEvaluation.headroom`)."""
+    return ev.headroom
 
 
 @dataclass
