@@ -37,7 +37,7 @@ def _certificates(mech, cfg):
     th = design_thresholds(mech, cfg)
     ev = evaluate_design(mech, cfg, thresholds=th)
     out = []
-    for starts in (None, SampleStarts.of(ev)):
+    for starts in (None, SampleStarts.of(ev)):  # warm: the margin levels' copies from their own samples too
         judge = CopyJudge(mech, cfg, th, mech.tolerance.axis, int(cfg.robustness.seed), terms=ev.objective,
                           starts=starts)
         log: list = []
@@ -57,8 +57,10 @@ def test_warm_and_cold_certificates_agree_copy_by_copy(path):
     mech = load_mechanism(path)
     cfg = resolve_config(mech, None, SMALLER.get(path.stem, {"robustness": {"trials": 3, "margin_steps": 2}}))
     (cold, cold_log), (hot, hot_log) = _certificates(mech, cfg)
-    key = [(v.index, v.position, v.passes, v.found, v.locked, bool(v.error)) for v in cold_log]
-    assert [(v.index, v.position, v.passes, v.found, v.locked, bool(v.error)) for v in hot_log] == key
+    # the same copies judged (a margin level judges its likeliest failures first, by their usage: the
+    # same order unless two copies' usages tie to the solvers' tolerance, hence compared as sets)
+    key = sorted((v.index, v.position, v.passes, v.found, v.locked, bool(v.error)) for v in cold_log)
+    assert sorted((v.index, v.position, v.passes, v.found, v.locked, bool(v.error)) for v in hot_log) == key
     assert hot.levels == cold.levels and hot.margin == cold.margin and hot.passed == cold.passed
     assert len(cold.levels) >= 2 and len(cold_log) > cold.trials  # the margin search ran
 
@@ -105,3 +107,68 @@ def test_projection_moves_the_nominal_state_onto_the_copy():
         moved = np.abs(difference(copy, s1, s.state)).max()
         assert 0 < moved <= 0.05  # a fraction of a millimetre of the copy: a small move
         assert np.abs(evaluate(layout(mech, "fk"), s.state, s.a, jac=False)[0]).max() <= 1e-10
+
+
+def test_the_robust_objective_judges_its_copies_warm_like_the_cold_evaluation():
+    """The robust objective's K copies (`RobustProblem`) go through the certificate's judge, warm-started
+    from the particle's nominal evaluation: the cold evaluations' verdicts, f_design and headroom."""
+    from linkopt.analysis.robustness import perturbed_copy as copy_of
+    from linkopt.optimize.robust import ROBUST_STREAM, design_problem, headroom
+
+    mech = load_mechanism(ROOT / "mechanisms" / "optimized" / "neck_2dof.yaml")
+    cfg = resolve_config(mech, None, {"robustness": {"copies": 3, "inflate": 2.0}})
+    th = design_thresholds(mech, cfg)
+    problem = design_problem(mech, cfg, th)
+    nominal = evaluate_design(mech, cfg, thresholds=th, terms=problem.terms)
+    verdicts = problem._copies(mech, nominal)
+    assert len(verdicts) == 3
+    tol = mech.tolerance
+    for k, v in enumerate(verdicts):
+        cold = evaluate_design(copy_of(mech, k, 2.0 * tol.position, 2.0 * tol.axis, problem.seed, ROBUST_STREAM),
+                               cfg, thresholds=th, terms=problem.terms)
+        assert v.passes == cold.passes
+        assert v.f_design == pytest.approx(cold.f_design, rel=1e-6, abs=1e-12)
+        assert v.usage == pytest.approx(headroom(cold), rel=1e-6)
+
+
+def test_the_optimizers_certificate_starts_its_copies_from_the_best_designs_samples(monkeypatch):
+    """`optimize_design`'s final certificate: its judge carries the best design's samples (warm copies)."""
+    import linkopt.optimize.driver as driver
+    from linkopt.optimize import optimize_design
+
+    seen = []
+    real = driver.certify
+
+    def spy(mech, config, **kw):
+        seen.append(kw["judge"])
+        return real(mech, config, **kw)
+
+    monkeypatch.setattr(driver, "certify", spy)
+    mech = parse_mechanism(five_bar(0.25), "fb.yaml")
+    cfg = resolve_config(mech, None, {"optimizer": {"particles": 2, "iterations": 1, "patience": 1},
+                                      "robustness": {"trials": 2, "margin_steps": 0, "copies": 1}})
+    res = optimize_design(mech, cfg, workers=1, seed=0)
+    assert res.certificate is not None and len(seen) == 1
+    judge = seen[0]
+    assert judge.starts is not None and len(judge.starts.ik) == len(judge.starts.adversarial) == 9  # 3×3 targets
+    assert res.certificate.passed == 2
+
+
+def test_a_warm_adversarial_sample_above_the_ik_samples_objective_is_judged_cold():
+    """(WS2): copy 5 of the five-bar at ±5.5 mm moves its IK sample of target 2 onto a backward singularity
+    (the cold adversarial sample, descending from it, is flagged); the nominal's adversarial sample,
+    projected, descends into another basin away from it (f_sing 17.5, F above F at the IK sample), which
+    passed the copy before (WS2): now the cold start decides, and the verdict is the cold one."""
+    mech = parse_mechanism(five_bar(8, alpha_minus="1.0e+6"), "fb.yaml")
+    cfg = resolve_config(mech)
+    th = design_thresholds(mech, cfg)
+    ev = evaluate_design(mech, cfg, thresholds=th)
+    copy = perturbed_copy(mech, 5, 5.5e-3, 0.0, 0)
+    cold = evaluate_design(copy, cfg, thresholds=th)
+    hot = evaluate_design(copy, cfg, thresholds=th, starts=SampleStarts.of(ev))
+    assert not cold.passes and cold.terms["singularity"].facts["singular"] == ["bk"]
+    assert cold.ik[2].reached and cold.ik[2].measure.f_sing >= 0.99 * th.alpha_minus  # the IK sample on the edge
+    hf, cf = hot.terms["singularity"].facts, cold.terms["singularity"].facts
+    assert hot.passes == cold.passes and hf["singular"] == cf["singular"] and hf["edge"] == pytest.approx(cf["edge"], rel=1e-3)
+    # near the singularity f_sing is steep: the same sample to the solvers' tolerance
+    assert hot.adversarial[2].measure.f_sing == pytest.approx(cold.adversarial[2].measure.f_sing, rel=1e-3)

@@ -151,6 +151,18 @@ class CopyJudge:
         if nominal is not None and self.starts is None:
             self.starts = SampleStarts.of(nominal)
 
+    @classmethod
+    def of(cls, mech: Mechanism, config: RunConfig, thresholds: Thresholds, evaluation=None) -> "CopyJudge":
+        """The certificate's judge of ``mech`` (its tolerance's axis part, the run's seed), its copies warm-started
+        from ``evaluation``'s samples (None: ``mech`` evaluated here; cold starts if that evaluation fails)."""
+        if evaluation is None:
+            try:
+                evaluation = evaluate_design(mech, config, thresholds=thresholds)
+            except (ValueError, FloatingPointError, np.linalg.LinAlgError):  # a degenerate design: cold copies
+                pass
+        return cls(mech, config, thresholds, (mech.tolerance or Tolerance()).axis, int(config.robustness.seed),
+                   terms=None if evaluation is None else evaluation.objective, nominal=evaluation)
+
     def evaluate(self, index: int, position: float, starts: SampleStarts | None = None,
                  keep: bool = False) -> CopyVerdict:
         """Copy ``index`` at position tolerance ``position`` (m), judged like ``check``; its samples start from

@@ -11,8 +11,16 @@ accepted when it converges, stays within the joint limits and moves the state by
 otherwise the copy's sample is started cold. An IK sample (eq. 4) starts from (a, s') and the
 adversarial sample (eq. 5) from the nominal adversarial sample's projection, its regularizer still
 about the copy's own IK sample. Cold and warm starts converge to the same samples up to the
-solvers' tolerances; where a warm IK sample misses its target (or a warm adversarial start cannot
-be evaluated) the cold start decides, so that a copy never fails because of its warm start.
+solvers' tolerances; where a warm IK sample misses its target the cold start decides, so that a
+copy never fails because of its warm start. The cold adversarial sample descends F (eq. 5) from
+the copy's IK sample, so it ends at or below F there; a warm one is kept only if it does too,
+
+    F(ã_warm) ≤ F(ã_IK)                                                                        (WS2)
+
+(else, or where it cannot be evaluated, the cold start decides): a warm start that lands in
+another basin than the IK sample's, away from a singularity the copy's IK sample sits next to
+(the copy moved its IK sample onto the singularity, not the nominal's adversarial one), cannot
+pass a copy that the cold start flags.
 """
 
 from __future__ import annotations
@@ -24,7 +32,7 @@ import numpy as np
 
 from ..kinematics import State, difference, solve_forward, within_joint_limits
 from ..model import Mechanism
-from .samples import AdversarialSample, AdversarialWeights, IKSample, adversarial_sample, ik_sample
+from .samples import AdversarialSample, AdversarialWeights, IKSample, adversarial_sample, adversarial_value, ik_sample
 from .thresholds import Thresholds
 
 __all__ = ["SampleStarts", "projected_state", "warm_ik_sample", "warm_adversarial_sample", "MAX_PROJECTION"]
@@ -83,12 +91,14 @@ def warm_ik_sample(mech: Mechanism, starts: SampleStarts, i: int, target: np.nda
 
 def warm_adversarial_sample(mech: Mechanism, starts: SampleStarts, i: int, ik: IKSample, th: Thresholds,
                             weights: AdversarialWeights) -> AdversarialSample:
-    """Target ``i``'s adversarial sample (eq. 5) from the nominal's, projected; from ``ik`` where that fails."""
+    """Target ``i``'s adversarial sample (eq. 5) from the nominal's, projected; from ``ik`` where that fails
+    or ends above F at ``ik`` (WS2)."""
     if i < len(starts.adversarial):
         a, s, H = starts.adversarial[i]
         s1 = projected_state(mech, a, s)
         if s1 is not None:
             sample = adversarial_sample(mech, ik, th, weights, start=(a, s1, H))
-            if math.isfinite(sample.objective):
+            if sample.objective <= adversarial_value(mech, ik.state, ik.a, ik.a, th, weights, local=ik.local,
+                                                     want_grad=False)[0]:
                 return sample
     return adversarial_sample(mech, ik, th, weights)

@@ -387,12 +387,12 @@ def _certify_result(res: OptimizeResult, config: RunConfig, n_workers: int, on_c
     trials = int(config.robustness.trials)
     if on_certify is not None:
         on_certify(trials)
-    judge = CopyJudge(best, config, res.thresholds, best.tolerance.axis, int(config.robustness.seed))
     rc = config.robustness
-    pool = (Evaluator(judge, 1, pool=shared, expected=trials * (1 + int(rc.margin_steps)), task_seconds=seconds)
-            if shared is not None else Evaluator(judge, max(1, min(n_workers, trials))))
-    stop = True
+    pool, stop = None, True
     try:
+        judge = CopyJudge.of(best, config, res.thresholds)  # warm-started from the best design's samples
+        pool = (Evaluator(judge, 1, pool=shared, expected=trials * (1 + int(rc.margin_steps)), task_seconds=seconds)
+                if shared is not None else Evaluator(judge, max(1, min(n_workers, trials))))
         res.certificate = certify(best, config, thresholds=res.thresholds, judge=judge, mapper=pool.map,
                                   batch=2 * max(1, n_workers), progress=progress)
         stop = False
@@ -402,7 +402,8 @@ def _certify_result(res: OptimizeResult, config: RunConfig, n_workers: int, on_c
         res.status, res.message = INTERRUPTED, "interrupted while certifying the best design at its tolerance"
         res.certificate_interrupted = True
     finally:
-        _close(pool, stop)
+        if pool is not None:
+            _close(pool, stop)
     res.success = bool(res.certificate is not None and res.certificate.ok)
 
 

@@ -4,7 +4,10 @@ For a file with a ``tolerance:`` block (and ``robustness.copies`` K > 0), every 
 on its nominal design and on K perturbed copies of it, copy k built from the fixed random numbers
 of `linkopt.analysis.copy_directions` (stream `ROBUST_STREAM`, not the certificate's) at
 ``inflate`` × the file's tolerance (R1, R2 of `linkopt.analysis.robustness`): common random
-numbers, so F stays a deterministic function of p for the PSO. With pen(p) the regularizer of (O1):
+numbers, so F stays a deterministic function of p for the PSO. Each copy is judged by the
+certificate's engine (`linkopt.analysis.CopyJudge`): its samples start from the nominal design's,
+projected onto the copy (`linkopt.analysis.warm`), a copy that cannot move or whose evaluation
+fails has f_design = ∞. With pen(p) the regularizer of (O1):
 
     stage 0, the nominal design fails:     F = f_design(p) + pen(p)       (≥ 0; (O1) unchanged)   (RB0)
     stage 1, a copy fails:                 F = −1 + q/(1 + q) ∈ [−1, 0),  q = 1/K Σ_k f_design(p; k) + pen(p)   (RB1)
@@ -37,10 +40,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis import DesignEvaluation, evaluate_design, perturbed_copy
+from ..analysis import CopyJudge, CopyVerdict, DesignEvaluation
 from ..model import Mechanism
 from ..runconfig import RunConfig
-from .problem import DesignProblem, ParticleResult, WarmStart
+from .problem import DesignProblem, ParticleResult
 
 __all__ = ["RobustProblem", "design_problem", "nominal_passes", "ROBUST_STREAM", "headroom"]
 
@@ -74,33 +77,28 @@ class RobustProblem(DesignProblem):
         if r.partial or not r.passes:
             return r
         mech = self.mech.with_parameters(np.asarray(p, dtype=float))
-        evs = self._copies(mech, WarmStart.from_motor_values(r.warm))
+        verdicts = self._copies(mech, nominal)
         pen = self.penalty(p)
-        if all(ev is not None and ev.passes for ev in evs):
-            h = [headroom(nominal)] + [headroom(ev) for ev in evs]
+        if all(v.passes for v in verdicts):
+            h = [headroom(nominal)] + [v.usage for v in verdicts]
             r.objective = float(np.mean(h)) + pen
-            r.message = f"all {len(evs)} copies pass; margin h {r.objective - pen:.4g}"
+            r.message = f"all {len(verdicts)} copies pass; margin h {r.objective - pen:.4g}"
         else:
-            q = float(np.mean([ev.f_design if ev is not None else math.inf for ev in evs])) + pen
+            q = float(np.mean([v.f_design for v in verdicts])) + pen
             r.objective = _STAGE1 + (q / (1.0 + q) if math.isfinite(q) else 1.0 - 1e-12)
             r.passes = False
-            r.message = f"{sum(ev is not None and ev.passes for ev in evs)} of {len(evs)} copies pass"
+            r.message = f"{sum(v.passes for v in verdicts)} of {len(verdicts)} copies pass"
         r.gradient = None
         r.seconds = time.perf_counter() - t0
         return r
 
-    def _copies(self, mech: Mechanism, warm) -> list[DesignEvaluation | None]:
-        """The K copies' evaluations (None where one failed), warm-started from the nominal design."""
+    def _copies(self, mech: Mechanism, nominal: DesignEvaluation) -> list[CopyVerdict]:
+        """The K copies' verdicts, judged by the certificate's engine (`linkopt.analysis.CopyJudge`: their
+        samples warm-started from the nominal design's; a copy whose evaluation failed, f_design = ∞)."""
         tol = mech.tolerance
-        out: list[DesignEvaluation | None] = []
-        for k in range(self.copies):
-            copy = perturbed_copy(mech, k, self.inflate * tol.position, self.inflate * tol.axis, self.seed,
-                                  ROBUST_STREAM)
-            try:
-                out.append(evaluate_design(copy, self.config, thresholds=self.thresholds, warm=warm, terms=self.terms))
-            except (ValueError, FloatingPointError, np.linalg.LinAlgError):
-                out.append(None)
-        return out
+        judge = CopyJudge(mech, self.config, self.thresholds, self.inflate * tol.axis, self.seed, ROBUST_STREAM,
+                          terms=self.terms, nominal=nominal)
+        return [judge.evaluate(k, self.inflate * tol.position) for k in range(self.copies)]
 
 
 def design_problem(mech: Mechanism, config: RunConfig, thresholds) -> DesignProblem:

@@ -121,8 +121,7 @@ def dense_verdict(mech: Mechanism, dense: DenseResult) -> str:
 
 def _certified(mech: Mechanism, config: RunConfig, th, workers: int | None, progress, ev) -> Certificate:
     """The certificate, its copies judged in ``workers`` processes (Ctrl-C: the workers are killed at once)."""
-    judge = CopyJudge(mech, config, th, (mech.tolerance or Tolerance()).axis, int(config.robustness.seed),
-                      terms=ev.objective, nominal=ev)
+    judge = CopyJudge.of(mech, config, th, ev)
     n_workers = workers or os.cpu_count() or 1
     rc = config.robustness
     # the copies' pool, started only if it pays for them (its first copy, judged here, is timed)
