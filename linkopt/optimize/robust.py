@@ -40,7 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis import CopyJudge, CopyVerdict, DesignEvaluation
+from ..analysis import CopyJudge, DesignEvaluation
 from ..model import Mechanism
 from ..runconfig import RunConfig
 from .problem import DesignProblem, ParticleResult
@@ -92,8 +92,8 @@ class RobustProblem(DesignProblem):
         r.seconds = time.perf_counter() - t0
         return r
 
-    def _copies(self, mech: Mechanism, nominal: DesignEvaluation) -> list[CopyVerdict]:
-        """The K copies' verdicts, judged by the certificate's engine (`linkopt.analysis.CopyJudge`: their
+    def _copies(self, mech: Mechanism, nominal: DesignEvaluation) -> list:
+        """The K copies' verdicts (`CopyJudge.evaluate`'s), judged by the certificate's engine (`linkopt.analysis.CopyJudge`: their
         samples warm-started from the nominal design's; a copy whose evaluation failed, f_design = ∞)."""
         tol = mech.tolerance
         judge = CopyJudge(mech, self.config, self.thresholds, self.inflate * tol.axis, self.seed, ROBUST_STREAM,
