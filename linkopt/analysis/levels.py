@@ -18,9 +18,10 @@ is judged (the certificate reports each), in index order.
 
 Warm starts across levels. Copy i at D and at D' differ by (D − D')·u_i (R1; the tilts are the
 same at every level), so its samples at D start from its own at D' (`linkopt.analysis.warm`) where
-|D − D'| < D, the nominal design's distance, and from the nominal's otherwise. A copy's starts are
-kept only while all of them fit in `KEEP_BYTES` (the nominal's size × copies × 2 levels); past
-that, every copy starts from the nominal's.
+|D − D'| < D, the nominal design's distance, and from the nominal's otherwise; D' is the last level
+that judged copy i (each copy keeps only those starts; in the bisection it is one of the nearest). The copies' starts
+are kept only while they fit in `KEEP_BYTES` (the nominal's size × copies); past that, every copy
+starts from the nominal's.
 """
 
 from __future__ import annotations
@@ -31,8 +32,9 @@ from typing import Callable
 
 __all__ = ["needed", "LevelHistory", "level_holds", "margin_search", "KEEP_BYTES"]
 
-#: the most memory (bytes) the copies' own warm starts may take, two levels of them
-KEEP_BYTES = 256 * 2 ** 20
+#: the most memory (bytes) the copies' own warm starts may take (the Stewart platform's 200 copies of
+#: its 729 samples: 270 MB)
+KEEP_BYTES = 512 * 2 ** 20
 
 #: ``progress(done, total, stage)``
 Progress = Callable[[int, int, str], None]
@@ -53,8 +55,8 @@ class LevelHistory:
     def record(self, verdicts) -> None:
         for v in verdicts:
             past = self.seen.setdefault(v.index, [])
-            if self.keep and len(past) >= 2:  # two levels of starts kept at most: the older ones go
-                past[-2] = replace(past[-2], starts=None)
+            if past and past[-1].starts is not None:  # one level of starts per copy: the last one's
+                past[-1] = replace(past[-1], starts=None)
             past.append(v if self.keep else replace(v, starts=None))
 
     def nearest(self, index: int, position: float):
@@ -73,7 +75,7 @@ class LevelHistory:
 
     def task(self, index: int, position: float) -> tuple:
         """The judge's task of copy ``index`` at ``position``: with its own starts where they are nearer than the nominal's."""
-        v = self.nearest(index, position)
+        v = next((v for v in reversed(self.seen.get(index, ())) if v.starts is not None), None)
         starts = None if v is None or abs(v.position - position) >= position else v.starts
         return index, position, starts, self.keep
 

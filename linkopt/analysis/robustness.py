@@ -294,7 +294,7 @@ def certify(mech: Mechanism, config: RunConfig, *, position: float | None = None
     required = float(rc.required)
     steps = int(rc.margin_steps) if margin else 0
     nominal = judge.starts
-    history = LevelHistory(keep=steps > 0 and nominal is not None and 2 * n * nominal.nbytes <= KEEP_BYTES)
+    history = LevelHistory(keep=steps > 0 and nominal is not None and n * nominal.nbytes <= KEEP_BYTES)
     verdicts = mapped(mapper, [history.task(i, t) for i in range(n)], progress, 0, n, "tolerance")
     history.record(verdicts)
     cert = Certificate(t, tol.axis, required, seed, [replace(v, starts=None) for v in verdicts],
