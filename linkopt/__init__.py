@@ -10,7 +10,6 @@ The names below are loaded on first use (PEP 562): ``import linkopt.solvers`` lo
 and nothing above them (no yaml, io or kinematics).
 """
 
-import importlib as _importlib
 import os as _os
 
 # One BLAS thread per process: linkopt's matrices are small (≤ a few hundred rows), where BLAS
@@ -21,6 +20,7 @@ import os as _os
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     _os.environ.setdefault(_var, "1")
 
+from .lazy import lazy_seam  # noqa: E402
 from .version import __version__  # noqa: E402
 
 #: public name -> the subpackage that defines it
@@ -48,13 +48,4 @@ _LAZY = {
 __all__ = [*_LAZY, "__version__"]
 
 
-def __getattr__(name: str):
-    if name in _LAZY:
-        value = getattr(_importlib.import_module(f".{_LAZY[name]}", __name__), name)
-        globals()[name] = value  # later lookups skip this hook
-        return value
-    raise AttributeError(f"module 'linkopt' has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted([*globals(), *_LAZY])
+__getattr__, __dir__ = lazy_seam(__name__, _LAZY)

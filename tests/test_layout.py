@@ -16,7 +16,7 @@ PKG = Path(__file__).resolve().parents[1] / "linkopt"
 #: low to high; a module may import from its own layer and the ones before it; the package's entry
 #: points (``import linkopt``, ``python -m linkopt``) are the top
 LAYERS = [
-    {"errors", "atomic", "jit", "version", "runconfig", "solvers"},
+    {"errors", "atomic", "jit", "lazy", "version", "runconfig", "solvers"},
     {"model"},
     {"kinematics"},
     {"analysis"},
@@ -235,7 +235,8 @@ def test_a_low_layer_loads_nothing_above_it():
     loaded = _loaded_by("import linkopt.solvers")
     assert not {m for m in loaded if m == "yaml" or m.startswith(("yaml.", "numba", "linkopt.io", "linkopt.kinematics",
                                                                  "linkopt.model", "linkopt.analysis"))}, loaded
-    assert {m for m in loaded if m.startswith("linkopt")} == {"linkopt", "linkopt.version", "linkopt.solvers"}
+    assert {m for m in loaded if m.startswith("linkopt")} == {"linkopt", "linkopt.lazy", "linkopt.version",
+                                                                  "linkopt.solvers"}
     loaded = _loaded_by("import linkopt.model")
     assert not {m for m in loaded if m == "yaml" or m.startswith(("numba", "linkopt.io", "linkopt.kinematics"))}
     kernels = _loaded_by("from linkopt.solvers import sigma_min")

@@ -11,7 +11,7 @@ It loads lazily (PEP 562): the terms (and what they need) at once, the rest when
 certificate, the dense sweep, the budget, trajectories, the warm-up).
 """
 
-import importlib as _importlib
+from ..lazy import lazy_seam
 
 from . import terms as _terms  # noqa: F401  (registers the terms, whatever is used first)
 from .clearance import clearance  # here, not lazily: the terms load the module of that name first
@@ -103,13 +103,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    if name in _SEAM:
-        value = getattr(_importlib.import_module(f".{_SEAM[name]}", __name__), name)
-        globals()[name] = value  # later lookups skip this hook
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted([*globals(), *_SEAM])
+__getattr__, __dir__ = lazy_seam(__name__, _SEAM)

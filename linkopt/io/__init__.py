@@ -7,6 +7,8 @@ The seam loads lazily (PEP 562): a name's module is imported when the name is fi
 
 import importlib as _importlib
 
+from ..lazy import lazy_seam
+
 #: the seam, loaded on first use (PEP 562): name -> its module
 _SEAM = {
     "load_mechanism": "reader",
@@ -99,16 +101,11 @@ __all__ = [
 _FORMATS = ("mjcf", "urdf")
 
 
-def __getattr__(name: str):
-    if name in _SEAM:
-        if _SEAM[name] == "exporters":
-            for module in _FORMATS:
-                _importlib.import_module(f".{module}", __name__)
-        value = getattr(_importlib.import_module(f".{_SEAM[name]}", __name__), name)
-        globals()[name] = value  # later lookups skip this hook
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+def _register_formats(module: str) -> None:
+    """The export registry is filled by the format modules' imports: load them before it is first used."""
+    if module == "exporters":
+        for fmt in _FORMATS:
+            _importlib.import_module(f".{fmt}", __name__)
 
 
-def __dir__():
-    return sorted([*globals(), *_SEAM])
+__getattr__, __dir__ = lazy_seam(__name__, _SEAM, before=_register_formats)

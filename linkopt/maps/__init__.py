@@ -6,7 +6,7 @@ continuation row by row, the target box's contour, a figure's sections (paper Fi
 `sections` (sections of 3 or more variables, a figure's map specs). `linkopt.viz` draws them.
 """
 
-import importlib as _importlib
+from ..lazy import lazy_seam
 
 #: the seam, loaded on first use (PEP 562): name -> its module
 _SEAM = {
@@ -66,13 +66,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    if name in _SEAM:
-        value = getattr(_importlib.import_module(f".{_SEAM[name]}", __name__), name)
-        globals()[name] = value  # later lookups skip this hook
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted([*globals(), *_SEAM])
+__getattr__, __dir__ = lazy_seam(__name__, _SEAM)

@@ -7,7 +7,7 @@ The seam loads lazily (PEP 562): ``import linkopt.solvers`` loads nothing else; 
 imported when the name is first used (the kernels bring numba, ≈1 s and LLVM).
 """
 
-import importlib as _importlib
+from ..lazy import lazy_seam
 
 #: the seam: name -> its module
 _SEAM = {
@@ -35,13 +35,4 @@ _SEAM = {
 __all__ = list(_SEAM)
 
 
-def __getattr__(name: str):
-    if name in _SEAM:
-        value = getattr(_importlib.import_module(f".{_SEAM[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted([*globals(), *_SEAM])
+__getattr__, __dir__ = lazy_seam(__name__, _SEAM)

@@ -2,7 +2,7 @@
 a design (`check_design`: evaluation, dense sweep, the terms' details, the certificate, the verdict); trace a
 trajectory (`trace_rows`, `refusal`: where and why a row was refused)."""
 
-import importlib as _importlib
+from ..lazy import lazy_seam
 
 #: the seam, loaded on first use (PEP 562): name -> its module
 _SEAM = {
@@ -18,13 +18,4 @@ _SEAM = {
 __all__ = ["CheckReport", "check_design", "dense_verdict", "trace_rows", "refusal", "variables", "Rows"]
 
 
-def __getattr__(name: str):
-    if name in _SEAM:
-        value = getattr(_importlib.import_module(f".{_SEAM[name]}", __name__), name)
-        globals()[name] = value  # later lookups skip this hook
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted([*globals(), *_SEAM])
+__getattr__, __dir__ = lazy_seam(__name__, _SEAM)
