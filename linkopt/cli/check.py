@@ -200,6 +200,27 @@ def _within_limits(mech, cfg, samples: int | None, dense: int | None, config: Pa
 _MOODS = {"good": "green", "bad": "red", "warn": "yellow"}
 
 
+def _narrow_layout(headers: list[str], columns: list[list[str]], width: int) -> tuple[bool, list[int] | None]:
+    """How a table of these columns fits ``width``: ``(light, widths)``, None where it fits as it is. Each
+    column keeps its longest word, a column of single words (numbers) its widest cell, so that a narrow
+    terminal wraps the headers and the lists at their spaces rather than cut "3.8e-…"; the borders between
+    columns go (``light``) where they alone would not leave room; the room left goes to the columns in
+    proportion to what they lack. None, too, where even that does not fit (rich shrinks every column)."""
+    whole = [max(len(x) for x in (h, *cells)) for h, cells in zip(headers, columns)]
+    words = [max(len(w) for x in (h, *cells) for w in x.split()) for h, cells in zip(headers, columns)]
+    least = [max(w, max(map(len, cells), default=1)) if not any(" " in x for x in cells) else w
+             for w, cells in zip(words, columns)]
+    for light, chrome in ((False, 3 * len(columns) + 1), (True, 2 * len(columns) - 2)):  # padding and borders
+        room = width - chrome - sum(least)
+        if light is False and sum(whole) + chrome <= width:
+            return False, None
+        if room >= 0:
+            lack = [w - m for w, m in zip(whole, least)]
+            share = [room * d // max(sum(lack), 1) for d in lack]
+            return light, [m + min(d, s) for m, d, s in zip(least, lack, share)]
+    return False, None
+
+
 def _cell(text: str, mood: str | None) -> str:
     return f"[{_MOODS[mood]}]{escape(text)}[/]" if mood else escape(text)
 
@@ -226,14 +247,20 @@ def _render_check(mech, rep, level: int) -> None:
         return
     names = [v.name for v in mech.end_effector]
     units = [mech.units.length if v.is_length else mech.units.angle for v in mech.end_effector]
-    t = Table(title=f"{mech.name} ({rep['file']}): {len(rep['samples'])} samples, α− = {rep['alpha_minus']:.4g}",
-              header_style="bold")
-    t.add_column("target (" + ", ".join(f"{n} {u}" for n, u in zip(names, units)) + ")")
+    # the title is a line of its own (a table's title is centred and wrapped to the table's width)
+    out.print(f"{mech.name} ({rep['file']}): {len(rep['samples'])} samples, α− = {rep['alpha_minus']:.4g}",
+              highlight=False, markup=False, soft_wrap=True)
+    targets = [", ".join(f"{smp['target'][n]:.4g}" for n in names) for smp in rep["samples"]]
     columns = [c for name, term in TERMS.items() if name in rep for c in term.columns(mech, rep["samples"])]
-    for c in columns:
-        t.add_column(c.header, justify="right" if c.right else "left")
-    for i, smp in enumerate(rep["samples"]):
-        t.add_row(", ".join(f"{smp['target'][n]:.4g}" for n in names), *(_cell(*c.cells[i]) for c in columns))
+    headers = ["target (" + ", ".join(f"{n} {u}" for n, u in zip(names, units)) + ")", *(c.header for c in columns)]
+    light, widths = _narrow_layout(headers, [targets, *([x for x, _ in c.cells] for c in columns)], out.width)
+    widths = widths or [None] * len(headers)
+    t = Table(header_style="bold", **({"box": None, "pad_edge": False} if light else {}))
+    t.add_column(headers[0], width=widths[0])
+    for c, w in zip(columns, widths[1:]):
+        t.add_column(c.header, justify="right" if c.right else "left", width=w)
+    for i, target in enumerate(targets):
+        t.add_row(target, *(_cell(*c.cells[i]) for c in columns))
     out.print(t)
     d = rep.get("dense")
     if d is not None:
