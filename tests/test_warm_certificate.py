@@ -37,9 +37,10 @@ def _certificates(mech, cfg):
     th = design_thresholds(mech, cfg)
     ev = evaluate_design(mech, cfg, thresholds=th)
     out = []
-    for starts in (None, SampleStarts.of(ev)):  # warm: the margin levels' copies from their own samples too
-        judge = CopyJudge(mech, cfg, th, mech.tolerance.axis, int(cfg.robustness.seed), terms=ev.objective,
-                          starts=starts)
+    # cold, then the certificate's own judge (`CopyJudge.of`: the nominal's samples, continued where BFGS's
+    # iteration limit stopped them; the margin levels' copies from their own samples too)
+    for judge in (CopyJudge(mech, cfg, th, mech.tolerance.axis, int(cfg.robustness.seed), terms=ev.objective),
+                  CopyJudge.of(mech, cfg, th, ev)):
         log: list = []
         cert = certify(mech, cfg, thresholds=th, judge=judge, mapper=_recorded(judge, log), batch=2)
         out.append((cert, log))
@@ -172,3 +173,25 @@ def test_a_warm_adversarial_sample_above_the_ik_samples_objective_is_judged_cold
     assert hot.passes == cold.passes and hf["singular"] == cf["singular"] and hf["edge"] == pytest.approx(cf["edge"], rel=1e-3)
     # near the singularity f_sing is steep: the same sample to the solvers' tolerance
     assert hot.adversarial[2].measure.f_sing == pytest.approx(cold.adversarial[2].measure.f_sing, rel=1e-3)
+
+
+def test_the_certificates_starts_continue_the_samples_stopped_by_the_iteration_limit():
+    """`CopyJudge.of`: where the nominal's adversarial samples stopped at BFGS's iteration limit, the copies
+    start from those samples continued (F no higher, the same IK motors); otherwise from the samples as they are."""
+    from linkopt.analysis.samples import adversarial_value
+    from linkopt.analysis.terms.singularity import adversarial_weights
+
+    mech = load_mechanism(ROOT / "mechanisms" / "optimized" / "neck_3dof.yaml")
+    cfg = resolve_config(mech)
+    th = design_thresholds(mech, cfg)
+    ev = evaluate_design(mech, cfg, thresholds=th)
+    limited = [i for i, s in enumerate(ev.adversarial) if s.nit >= 25]
+    assert limited  # the neck's samples do stop there
+    judge = CopyJudge.of(mech, cfg, th, ev)
+    w = adversarial_weights(mech, cfg, ev.ik, cfg.sampling.per_dimension)
+    for i, s in enumerate(ev.adversarial):
+        a, state, _ = judge.starts.adversarial[i]
+        F = adversarial_value(mech, state, a, ev.ik[i].a, th, w, want_grad=False)[0]
+        assert F <= s.objective * (1 + 1e-12)
+        assert np.array_equal(judge.starts.ik[i][0], ev.ik[i].a) or np.allclose(judge.starts.ik[i][0], ev.ik[i].a, atol=1e-9)
+    assert any(not np.array_equal(judge.starts.adversarial[i][0], ev.adversarial[i].a) for i in limited)

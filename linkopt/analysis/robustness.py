@@ -16,7 +16,8 @@ Verdict. A copy passes when `evaluate_design` says so with the *nominal* design'
 sample beyond α−, …), exactly ``linkopt check``'s verdict. A failing copy's reasons are its terms'
 (`Term.reasons`: the targets out of reach, the kinds of singularity flagged, "fk" forward, "bk"
 backward), or an evaluation that failed. A copy's samples start from the nominal design's, projected
-onto the copy (`CopyJudge.starts`, `linkopt.analysis.warm`, (WS1)), and cold where that fails. A copy
+onto the copy (`CopyJudge.starts`, `linkopt.analysis.warm`, (WS1)), and cold where that fails;
+`CopyJudge.of` first continues the nominal's adversarial samples that BFGS's iteration limit stopped. A copy
 that has fewer free motions with its motors free than it has motors (`kinematics.is_locked`) is *locked*: a closed loop binds, and it is judged so
 without sampling. This is what becomes of every copy of a rigid spherical loop (all revolute axes
 through one centre, `concurrent_axes`): a joint off its place takes its axis off the centre, and
@@ -53,6 +54,7 @@ from ..errors import ParameterError
 from ..kinematics import is_locked
 from ..model import Mechanism, Tolerance, axes_meeting_point
 from ..runconfig import RunConfig
+from ..solvers import STATUS
 from .design import design_thresholds, evaluate_design
 from .objective import Term
 from .thresholds import Thresholds
@@ -161,7 +163,8 @@ class CopyJudge:
             except (ValueError, FloatingPointError, np.linalg.LinAlgError):  # a degenerate design: cold copies
                 pass
         return cls(mech, config, thresholds, (mech.tolerance or Tolerance()).axis, int(config.robustness.seed),
-                   terms=None if evaluation is None else evaluation.objective, nominal=evaluation)
+                   terms=None if evaluation is None else evaluation.objective,
+                   starts=None if evaluation is None else _converged_starts(mech, config, thresholds, evaluation))
 
     def evaluate(self, index: int, position: float, starts: SampleStarts | None = None,
                  keep: bool = False) -> CopyVerdict:
@@ -179,6 +182,19 @@ class CopyJudge:
         f = float(ev.f_design) if math.isfinite(ev.f_design) else math.inf
         return CopyVerdict(index, position, bool(ev.passes), f, found, usage=float(ev.headroom),
                            starts=SampleStarts.of(ev) if keep and self.starts is not None else None)
+
+
+def _converged_starts(mech: Mechanism, config: RunConfig, thresholds: Thresholds, ev) -> SampleStarts | None:
+    """``ev``'s samples as the copies' warm starts; where an adversarial sample stopped at BFGS's iteration limit,
+    the nominal design evaluated once more from its own samples first (each such sample continued: the copies
+    then start from the optimum, not from where the limit stopped it)."""
+    starts = SampleStarts.of(ev)
+    if starts is None or all(s.message != STATUS[1] for s in ev.adversarial):
+        return starts
+    try:
+        return SampleStarts.of(evaluate_design(mech, config, thresholds=thresholds, terms=ev.objective, starts=starts))
+    except (ValueError, FloatingPointError, np.linalg.LinAlgError):
+        return starts
 
 
 @dataclass
