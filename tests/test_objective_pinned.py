@@ -249,7 +249,11 @@ def test_the_certificate_and_the_robust_objective_are_unchanged():
     assert [[float(d), bool(h)] for d, h in cert.levels] == want["levels"]
     assert [[v.index, v.passes, v.f_design, [list(r) for r in v.reasons]] for v in cert.verdicts] == want["verdicts"]
     r = design_problem(mech, cfg, design_thresholds(mech, cfg)).evaluate(mech.parameter_values)
-    assert (r.objective, r.passes, r.message) == tuple(PINNED["robust"].values())
+    # the robust objective's copies start from the nominal's samples since issue 25 (warm, `CopyJudge`): the
+    # same samples to the solvers' tolerance, so F agrees to rounding (2e-16 here), not bit for bit
+    want = PINNED["robust"]
+    assert r.objective == pytest.approx(want["objective"], rel=1e-12)
+    assert (r.passes, r.message) == (want["passes"], want["message"])
     want = PINNED["certificate_failing"]
     cert = certify(mech, cfg, position=want["position"], trials=4, margin=False)
     assert cert.passed == want["passed"]
