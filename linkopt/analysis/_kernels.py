@@ -284,12 +284,14 @@ def _rotation(q):
 def _world(body, p0, p1, pos, quat):
     K = body.shape[0]
     w0, w1 = p0.copy(), p1.copy()
-    for k in range(K):
+    for k in range(K):  # element loops, not slice assignments (those compile a shape-formatting error message)
         B = body[k]
         if B >= 0:
             R = _rotation(quat[B])
-            w0[k] = pos[B] + R @ p0[k]
-            w1[k] = pos[B] + R @ p1[k]
+            a, b = R @ p0[k], R @ p1[k]
+            for j in range(3):
+                w0[k, j] = pos[B, j] + a[j]
+                w1[k, j] = pos[B, j] + b[j]
     return w0, w1
 
 
@@ -316,16 +318,21 @@ def clearances_k(caps, pairs, pose, L, want_grad):
         c1 = w0[a] + s * (w1[a] - w0[a])
         c2 = w0[b] + t * (w1[b] - w0[b])
         c[i] = d - radius[a] - radius[b]
-        pts[i, 0], pts[i, 1] = c1, c2
+        for j in range(3):  # element loops, as in `_world`
+            pts[i, 0, j], pts[i, 1, j] = c1[j], c2[j]
         if want_grad and d > 0.0:
             nv = (c1 - c2) / d
             A, B = body[a], body[b]
             if A >= 0:
-                G[i, 6 * A:6 * A + 3] += L * nv
-                G[i, 6 * A + 3:6 * A + 6] += _cross(c1 - pos[A], nv)
+                tA = _cross(c1 - pos[A], nv)
+                for j in range(3):
+                    G[i, 6 * A + j] += L * nv[j]
+                    G[i, 6 * A + 3 + j] += tA[j]
             if B >= 0:
-                G[i, 6 * B:6 * B + 3] -= L * nv
-                G[i, 6 * B + 3:6 * B + 6] -= _cross(c2 - pos[B], nv)
+                tB = _cross(c2 - pos[B], nv)
+                for j in range(3):
+                    G[i, 6 * B + j] -= L * nv[j]
+                    G[i, 6 * B + 3 + j] -= tB[j]
     return c, pts, G
 
 
@@ -364,6 +371,8 @@ def effort_jacobian_k(fk, pose, G, Dt, load, tau, zero):
             continue
         h = 1e-7 / nd_
         moved = retract_k(pose, h * d, L)
-        J = constraints_k(fk, moved, zero, True)[1]
-        out[:, i] = (efforts_k(moved, sensitivity_k(J, G), load, L) - tau) / h
+        J = constraints_k(fk, moved, zero, yes_k())[1]  # yes_k: a literal True would be a second specialization
+        col = (efforts_k(moved, sensitivity_k(J, G), load, L) - tau) / h
+        for j in range(col.shape[0]):
+            out[j, i] = col[j]
     return out
