@@ -8,7 +8,10 @@ on Windows), which works in a non-editable install whose site-packages is read-o
 each entry on the kernel's source file and its timestamp, so an upgrade recompiles by itself.
 
 `kernels_ready` tells whether this install's kernels are already in the cache (a stamp written
-after `warm_up`), so that the CLI can say once that it is compiling.
+after `warm_up`), so that the CLI can say once that it is compiling. The kernels only some designs
+need (clearance and efforts: solid parts, a load) are a *part* of their own, compiled the first time
+a process needs them (`compile_part`) with a stamp of their own, and said by the notice the CLI
+registers (`on_compile`): a command on a design without them does not pay for their compile.
 """
 
 from __future__ import annotations
@@ -16,12 +19,14 @@ from __future__ import annotations
 import hashlib
 import os
 import sys
+import time
 from pathlib import Path
+from typing import Callable
 
 from .errors import is_interrupt  # here too: where linkopt's callers of compiled code look it up
 
 __all__ = ["njit", "cache_dir", "kernels_ready", "mark_kernels_ready", "kernels_stamp", "KERNEL_MODULES",
-           "is_interrupt"]
+           "is_interrupt", "compile_part", "compiled_parts", "on_compile"]
 
 
 def _default_cache_dir() -> Path:
@@ -69,11 +74,12 @@ def cache_dir() -> Path | None:
     return _CACHE
 
 
-def kernels_stamp(root: Path | None = None) -> Path | None:
+def kernels_stamp(root: Path | None = None, part: str = "") -> Path | None:
     """The file that says the kernels of the package at ``root`` (default: this one's folder's parent) are
     in the cache: named by what numba keys its cache entries on (its version and Python's, each kernel
     module's folder, modification time and size) and the modules' sources, so that a new install path,
-    an upgrade or a touched source is a new stamp. None without a cache folder."""
+    an upgrade or a touched source is a new stamp; ``part``: the stamp of that part (`compile_part`),
+    else the main one (`linkopt.analysis.warm_up`). None without a cache folder."""
     if _CACHE is None:
         return None
     h = hashlib.sha256(f"{numba.__version__} {sys.version} {sys.platform}".encode())
@@ -83,21 +89,50 @@ def kernels_stamp(root: Path | None = None) -> Path | None:
         st = path.stat()
         h.update(f"{path.parent} {st.st_mtime} {st.st_size}".encode())
         h.update(path.read_bytes())
-    return _CACHE / f"linkopt-kernels-{h.hexdigest()[:16]}.ready"
+    return _CACHE / f"linkopt-kernels-{h.hexdigest()[:16]}{'-' + part if part else ''}.ready"
 
 
-def kernels_ready() -> bool:
-    """True when this install's kernels were compiled and cached before (see `mark_kernels_ready`);
-    False also when there is no cache folder (every process compiles then)."""
-    stamp = kernels_stamp()
+def kernels_ready(part: str = "") -> bool:
+    """True when this install's kernels (``part``'s, else the main ones) were compiled and cached before
+    (see `mark_kernels_ready`); False also when there is no cache folder (every process compiles then)."""
+    stamp = kernels_stamp(part=part)
     return stamp is not None and stamp.exists()
 
 
-def mark_kernels_ready() -> None:
-    """Record that the kernels are compiled and cached (after a warm-up)."""
-    stamp = kernels_stamp()
+def mark_kernels_ready(part: str = "") -> None:
+    """Record that the kernels (``part``'s, else the main ones) are compiled and cached (after a warm-up)."""
+    stamp = kernels_stamp(part=part)
     if stamp is not None:
         try:
             stamp.write_text("compiled\n")
         except OSError:
             pass
+
+
+#: the parts this process has compiled or found cached (`compile_part`'s fast path: a set lookup)
+compiled_parts: set[str] = set()
+_notice: Callable[[str, float | None], None] | None = None
+
+
+def on_compile(notice: Callable[[str, float | None], None] | None) -> None:
+    """Register who is told that a part compiles: ``notice(part, None)`` before, ``notice(part, seconds)``
+    after (the CLI, which prints; library code compiles silently, as numba does)."""
+    global _notice
+    _notice = notice
+
+
+def compile_part(part: str, warm: Callable[[], None]) -> None:
+    """Compile the kernels of ``part`` by calling ``warm()`` (their first calls) unless this install's are
+    cached (their stamp), telling the registered notice; then record it for this process."""
+    if part in compiled_parts:
+        return
+    if not kernels_ready(part):
+        notice = _notice
+        if notice is not None:
+            notice(part, None)
+        t0 = time.perf_counter()
+        warm()
+        mark_kernels_ready(part)
+        if notice is not None:
+            notice(part, time.perf_counter() - t0)
+    compiled_parts.add(part)

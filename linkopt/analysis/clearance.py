@@ -26,6 +26,7 @@ import numpy as np
 from ..kinematics import State, pose_of
 from ..model import Mechanism
 from ._kernels import clearances_k
+from .physical_kernels import physical_kernels
 
 __all__ = ["Clearance", "clearance", "SOFT_FRACTION", "has_clearance"]
 
@@ -57,6 +58,7 @@ def clearance(mech: Mechanism, state: State, gradient: bool = False) -> Clearanc
     cs = mech.capsule_set()
     if cs is None or len(cs.pairs) == 0:
         return Clearance(math.inf, None, None, math.inf, np.zeros(mech.n_state) if gradient else None)
+    physical_kernels(mech)
     c, pts, G = clearances_k((cs.body, cs.p0, cs.p1, cs.radius), cs.pairs, pose_of(state),
                              float(mech.reference_length), bool(gradient))
     i = int(np.argmin(c))

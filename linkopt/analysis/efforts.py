@@ -37,6 +37,7 @@ import numpy as np
 from ..kinematics import State, ds_da, homogenization, layout, pose_of
 from ..model import GROUND, Mechanism
 from ._kernels import effort_jacobian_k, efforts_k
+from .physical_kernels import physical_kernels
 
 __all__ = ["Efforts", "motor_efforts", "efforts_at", "has_effort_limits", "SOFT_RATIO", "effort_limits"]
 
@@ -90,6 +91,7 @@ def motor_efforts(mech: Mechanism, state: State, dsda: np.ndarray | None = None)
     if load is None or load.body == GROUND:
         return np.zeros(mech.n_motors)
     D = ds_da(mech, state) if dsda is None else dsda
+    physical_kernels(mech)
     return efforts_k(pose_of(state), np.ascontiguousarray(D), _load_args(mech), float(mech.reference_length))
 
 
@@ -119,6 +121,7 @@ def efforts_at(mech: Mechanism, state: State, dsda: np.ndarray | None = None, *,
         grad = np.zeros(n)
         if mech.load is not None and mech.load.body != GROUND and n:
             Dt = np.ascontiguousarray(D / homogenization(lay) if dsdat is None else dsdat)
+            physical_kernels(mech)
             dtau = effort_jacobian_k(lay.packed, pose_of(state), lay.G, Dt, _load_args(mech), tau, lay.no_targets)
             grad = (inv[:, None] * dtau).T @ dr
     return Efforts(tau, ratios, worst, float(abs(ratios[worst])) if n else 0.0, soft, grad)
