@@ -8,10 +8,10 @@ import numpy as np
 
 from ..jit import compile_part, compiled_parts
 from ..kinematics import layout, pose_of, rest_state
-from ..model import Mechanism
+from ..model import GROUND, Mechanism
 from ._kernels import clearances_k, effort_jacobian_k, efforts_k
 
-__all__ = ["PHYSICAL", "physical_kernels"]
+__all__ = ["PHYSICAL", "physical_kernels", "prepare_physical"]
 
 #: the part's name (its stamp, `linkopt.jit.kernels_stamp`; the CLI's notice)
 PHYSICAL = "physical"
@@ -23,6 +23,14 @@ def physical_kernels(mech: Mechanism) -> None:
     for every design)."""
     if PHYSICAL not in compiled_parts:
         compile_part(PHYSICAL, lambda: _warm(mech))
+
+
+def prepare_physical(mech: Mechanism) -> None:
+    """Compile the part now if ``mech`` runs it (solid parts with a pair to check, or a load on a body):
+    for a command to call before it shows progress, which would otherwise stand still during the compile."""
+    cs = mech.capsule_set()
+    if (cs is not None and len(cs.pairs) > 0) or (mech.load is not None and mech.load.body != GROUND):
+        physical_kernels(mech)
 
 
 def _warm(mech: Mechanism) -> None:

@@ -18,15 +18,22 @@ from ..kinematics import rest_state, solve_backward, solve_forward, solve_forwar
 from ..model import Mechanism
 from ..solvers import prime
 from .design import design_thresholds, evaluate_design
+from .physical_kernels import prepare_physical
 from .singularity import f_sing
 from .sweep import dense_check
 
 __all__ = ["warm_up"]
 
 
-def warm_up(mech: Mechanism, config, progress: Callable[[int, int, str], None] | None = None) -> None:
+def warm_up(mech: Mechanism, config, progress: Callable[[int, int, str], None] | None = None, *,
+            parts: bool = False) -> None:
     """Call every kernel once on ``mech`` (any valid design; ``config`` resolved); ``progress(done, total,
-    stage)`` is told each step as it starts."""
+    stage)`` is told each step as it starts. ``parts``: instead, compile (unless cached) the parts of the
+    kernels that ``mech`` itself runs and this warm-up leaves out (`prepare_physical`), ``config`` unused:
+    for a command to call before it shows progress, which would stand still during that compile."""
+    if parts:
+        prepare_physical(mech)
+        return
     tell = progress or (lambda done, total, stage: None)
     s0 = rest_state(mech)
     steps = [

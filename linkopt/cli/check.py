@@ -110,7 +110,9 @@ def check(
 
 def _check_one(f: Path, mech, cfg, dense, robust: bool, workers: int, level: int, as_json: bool):
     """One file's `CheckReport` (`linkopt.usecases.check_design`), with a progress line while it works."""
+    from ..analysis import warm_up
     from ..usecases import check_design
+    warm_up(mech, cfg, parts=True)  # its clearance and effort kernels compiled (once, said) before the progress line
     with task(f"check {mech.name}", level=level, as_json=as_json) as bar:
         if level == VERBOSE:
             bar.line(f"checking {f} …")
