@@ -54,7 +54,7 @@ from ..kinematics import (
     target_jacobian,
 )
 from ..model import Mechanism
-from ..solvers import reciprocal, sigma_min
+from ..solvers import reciprocal, sensitivity_matrix, sigma_min
 from .grid import snake_order
 
 __all__ = ["Sweep", "sweep_backward", "sweep_forward", "DenseResult", "dense_check", "grid_axes"]
@@ -226,24 +226,55 @@ def _flood(nbrs: list, eligible: np.ndarray, solve, progress=None):
     return got
 
 
-def _fk_step_lands_on(mech: Mechanism, s_j: State, J_j: np.ndarray, a_j, a_k, s_k: State) -> bool:
+def _fk_step_lands_on(mech: Mechanism, s_j: State, J_j: np.ndarray, sigma_j: float, a_j, a_k, s_k: State,
+                      G: np.ndarray, v: np.ndarray) -> bool:
     """Would the FK continuation step from (a_j, s_j) to a_k converge onto the known FK solution
     s_k? Yes if the step is one `Continuation` takes in one go (`CONTINUATION_RULES`: ℓ ≤
     min(ℓ_max, β σ_min(J_FK)), ‖δ_pred‖∞ ≤ Δ_s) and s_k lies well inside its acceptance region
     (correction ≤ κ/4 · prediction): the corrector converges to the solution next to the
-    prediction, which is then s_k."""
+    prediction, which is then s_k. ``sigma_j`` = σ_min(J_j); ``G``, ``v``: the FK layout's target
+    Jacobian and homogenization."""
     rules = CONTINUATION_RULES
-    lay = layout(mech, "fk")
-    G = target_jacobian(lay)
-    v = homogenization(lay)
     D = np.asarray(a_k) - np.asarray(a_j)
     total = float(np.abs(D * v).max())
-    if total == 0.0 or total > min(rules.max_step, rules.branch_factor * sigma_min(J_j)):
+    if total == 0.0 or total > min(rules.max_step, rules.branch_factor * sigma_j):
         return False
     pred = tangent_prediction(J_j, G, D)
     pn = float(np.abs(pred).max())
     corr = float(np.abs(difference(mech, s_k, retract(mech, s_j, pred))).max())
     return pn <= rules.max_state_step and corr <= 0.25 * rules.kappa * pn
+
+
+class _Starts:
+    """The cells of a flood as starts of a `Continuation`: σ_min(J) and ds/dv of each reached cell's
+    Jacobian, computed once however many neighbours start from it (the values a new `Continuation`
+    computes), and one `Continuation` re-accepted at each start (the same as a new one: `accept` resets
+    all it carries)."""
+
+    def __init__(self, cont: Continuation, N: int):
+        self.cont = cont
+        self._cells: list = [None] * N  # [J, σ_min(J), ds/dv or None]
+
+    def seed(self, j: int, J: np.ndarray, sigma: float) -> None:
+        """σ_min(J) of cell j, known already."""
+        self._cells[j] = [J, sigma, None]
+
+    def _cell(self, j: int, J: np.ndarray) -> list:
+        c = self._cells[j]
+        if c is None or c[0] is not J:
+            c = self._cells[j] = [J, sigma_min(J), None]
+        return c
+
+    def sigma_of(self, j: int, J: np.ndarray) -> float:
+        return self._cell(j, J)[1]
+
+    def solve(self, j: int, x_j, s_j: State, J_j: np.ndarray, x_k):
+        """The `Continuation` from reached cell j (values x_j, state s_j, Jacobian J_j) to x_k."""
+        c = self._cell(j, J_j)
+        if c[2] is None:
+            c[2] = sensitivity_matrix(J_j, self.cont.G)
+        self.cont.accept(x_j, s_j, J_j, dsdv=c[2], sigma=c[1])
+        return self.cont.solve(x_k)
 
 
 def _same_pose(mech: Mechanism, s1: State, s2: State, tol: float = 1e-9) -> bool:
@@ -262,22 +293,27 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
     b0, a0 = end_effector_values(mech, s0), np.zeros(mech.n_motors)
     kw = dict(min_step=_MIN_STEP, corrector_iterations=8)
     # backward kinematics over the grid
+    rest_bk = Continuation(mech, "bk", b0, s0, **kw, limits=True)
+    bks = _Starts(Continuation(mech, "bk", b0, s0, **kw, limits=True), N)
 
     def solve_bk(k, j, got):
-        cont = Continuation(mech, "bk", b0, s0, **kw, limits=True) if j < 0 else \
-            Continuation(mech, "bk", pts[j], *got[j], **kw, limits=True)
-        return cont.solve(pts[k])
+        if j < 0:
+            rest_bk.accept(b0, s0)
+            return rest_bk.solve(pts[k])
+        return bks.solve(j, pts[j], *got[j], pts[k])
 
     tell = (lambda stage: None) if progress is None else (lambda stage: lambda k: progress(k + 1, N, stage))
     got = _flood(nbrs, np.ones(N, bool), solve_bk, tell("backward sweep"))
     bk = Sweep(pts, np.zeros(N, bool), np.full((N, mech.n_motors), np.nan),
                np.full((N, len(mech.end_effector)), np.nan), np.full(N, np.nan), np.full(N, np.nan),
                np.full(N, np.nan), [None] * N)
+    Jf = [None] * N  # per reached cell, J_FK at its BK state (J does not depend on the targets)
     for k, res in enumerate(got):
         if res is None:
             continue
         s, J = res
-        sf, sb = _sigmas(mech, s, J, "bk")
+        Jf[k] = evaluate(lay_f, s, None)[1]
+        sf, sb = sigma_min(Jf[k]), bks.sigma_of(k, J)
         bk.reached[k] = True
         bk.motors[k] = motor_values(mech, s)
         bk.end_effector[k] = end_effector_values(mech, s)
@@ -286,17 +322,22 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
     # two-way: FK of each reached cell's motors, continued from a neighbour's FK state
     tol = 1e-6 * mech.reference_length if two_way_tol is None else two_way_tol
     motors = np.where(bk.reached[:, None], bk.motors, 0.0)
-    Jf = [None] * N
+    G_f, v_f = target_jacobian(lay_f), homogenization(lay_f)
+    rest_fk = Continuation(mech, "fk", a0, s0, **kw)
+    fks = _Starts(Continuation(mech, "fk", a0, s0, **kw), N)
+    for k in np.flatnonzero(bk.reached):
+        fks.seed(k, Jf[k], float(bk.sigma_fk[k]))
 
     def solve_fk(k, j, got):
-        s_j, J_j = (s0, evaluate(lay_f, s0, a0)[1]) if j < 0 else got[j]
-        a_j = a0 if j < 0 else motors[j]
-        if j >= 0 and got[j][0] is bk.states[j] and \
-                _fk_step_lands_on(mech, s_j, J_j, a_j, motors[k], bk.states[k]):
-            if Jf[k] is None:
-                Jf[k] = evaluate(lay_f, bk.states[k], motors[k])[1]
-            return bk.states[k], Jf[k]
-        res = Continuation(mech, "fk", a_j, s_j, J_j, **kw).solve(motors[k])
+        if j < 0:
+            rest_fk.accept(a0, s0)
+            res = rest_fk.solve(motors[k])
+        else:
+            s_j, J_j = got[j]
+            if s_j is bk.states[j] and _fk_step_lands_on(mech, s_j, J_j, fks.sigma_of(j, J_j), motors[j], motors[k],
+                                                         bk.states[k], G_f, v_f):
+                return bk.states[k], Jf[k]
+            res = fks.solve(j, motors[j], s_j, J_j, motors[k])
         if res is not None and _same_pose(mech, res[0], bk.states[k]):
             res = (bk.states[k], res[1])  # the same state: keep the identity (it marks a two-way match)
         return res
@@ -308,6 +349,9 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
     for k in np.flatnonzero(bk.reached):
         if fk[k] is None:
             err[k] = np.inf
+            continue
+        if fk[k][0] is bk.states[k]:  # the BK state itself: b − b = 0 exactly
+            err[k] = 0.0
             continue
         d = end_effector_values(mech, fk[k][0]) - bk.end_effector[k]
         d = np.where(is_len, d, (d + np.pi) % (2 * np.pi) - np.pi)
