@@ -61,7 +61,8 @@ def njit(fn):
 
 
 #: the modules that hold kernels (their sources key the readiness stamp)
-KERNEL_MODULES = ("linkopt.solvers._kernels", "linkopt.kinematics._kernels", "linkopt.analysis._kernels")
+KERNEL_MODULES = ("linkopt.solvers._kernels", "linkopt.kinematics._kernels", "linkopt.analysis._kernels",
+                  "linkopt.analysis._sweep_kernels")
 
 
 def cache_dir() -> Path | None:

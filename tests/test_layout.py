@@ -208,14 +208,15 @@ def test_imports_are_at_module_top_unless_heavy_and_optional():
 
 
 def test_kernels_are_private_modules():
-    """The compiled kernels (what `linkopt.jit` compiles) live in ``_kernels.py`` modules, behind their
+    """The compiled kernels (what `linkopt.jit` compiles) live in ``_kernels.py`` (or ``_<part>_kernels.py``) modules, behind their
     subpackage's seam, and the readiness stamp keys on each of them."""
     problems = []
     for path in MODULES:
         compiles = any(target == ["jit"] and "njit" in names for target, names, _ in _imports(path))
-        if compiles and path.name != "_kernels.py":
+        kernels = path.name.startswith("_") and path.name.endswith("_kernels.py")  # _kernels.py, _sweep_kernels.py
+        if compiles and not kernels:
             problems.append(f"{_rel(path)}:1: compiles kernels (linkopt.jit.njit): it must be a private _kernels.py")
-        if path.name == "_kernels.py":
+        if kernels:
             dotted = "linkopt." + ".".join(path.relative_to(PKG).with_suffix("").parts)
             if dotted not in (PKG / "jit.py").read_text():
                 problems.append(f"{_rel(path)}:1: not in linkopt.jit.KERNEL_MODULES (the compiled-kernels stamp)")

@@ -55,6 +55,7 @@ from ..kinematics import (
 )
 from ..model import Mechanism
 from ..solvers import reciprocal, sensitivity_matrix, sigma_min
+from ._sweep_kernels import lands_on_k
 from .grid import snake_order
 
 __all__ = ["Sweep", "sweep_backward", "sweep_forward", "DenseResult", "dense_check", "grid_axes"]
@@ -277,6 +278,25 @@ class _Starts:
         return self.cont.solve(x_k)
 
 
+def _lands_on_predecessor(mech: Mechanism, bk: Sweep, J: np.ndarray, motors: np.ndarray, G: np.ndarray,
+                          v: np.ndarray) -> np.ndarray:
+    """Per cell k (N,): `_fk_step_lands_on` from cell k − 1's BK state to its own, both reached (False
+    otherwise), in one compiled call (`_sweep_kernels.lands_on_k`); ``J (N, m, 6n)`` the cells' J_FK."""
+    N = len(J)
+    ks = np.flatnonzero(bk.reached[1:] & bk.reached[:-1]).astype(np.int64) + 1
+    out = np.zeros(N, dtype=bool)  # the kernel runs with no pair too: warm_up's dense check compiles it
+    n = mech.n_bodies
+    pos, quat = np.zeros((N, n, 3)), np.zeros((N, n, 4))
+    for k in np.flatnonzero(bk.reached):
+        pos[k], quat[k] = bk.states[k].positions, bk.states[k].quaternions
+    r = CONTINUATION_RULES
+    out[ks] = lands_on_k(pos, quat, J, np.where(bk.reached, bk.sigma_fk, 0.0), np.ascontiguousarray(motors),
+                         np.stack([ks - 1, ks], axis=1), G, np.ascontiguousarray(v, dtype=float),
+                         float(mech.reference_length), (float(r.max_step), float(r.branch_factor),
+                                                        float(r.max_state_step), float(r.kappa)))
+    return out
+
+
 def _same_pose(mech: Mechanism, s1: State, s2: State, tol: float = 1e-9) -> bool:
     return float(np.abs(difference(mech, s1, s2)).max()) <= tol
 
@@ -307,12 +327,14 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
     bk = Sweep(pts, np.zeros(N, bool), np.full((N, mech.n_motors), np.nan),
                np.full((N, len(mech.end_effector)), np.nan), np.full(N, np.nan), np.full(N, np.nan),
                np.full(N, np.nan), [None] * N)
-    Jf = [None] * N  # per reached cell, J_FK at its BK state (J does not depend on the targets)
+    Jf: list = [None] * N  # per reached cell, J_FK at its BK state (J does not depend on the targets)
+    Jf_all = np.zeros((N, lay_f.m, lay_f.n))  # the same, stacked (Jf[k] is a view of row k)
     for k, res in enumerate(got):
         if res is None:
             continue
         s, J = res
-        Jf[k] = evaluate(lay_f, s, None)[1]
+        Jf_all[k] = evaluate(lay_f, s, None)[1]
+        Jf[k] = Jf_all[k]
         sf, sb = sigma_min(Jf[k]), bks.sigma_of(k, J)
         bk.reached[k] = True
         bk.motors[k] = motor_values(mech, s)
@@ -323,6 +345,7 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
     tol = 1e-6 * mech.reference_length if two_way_tol is None else two_way_tol
     motors = np.where(bk.reached[:, None], bk.motors, 0.0)
     G_f, v_f = target_jacobian(lay_f), homogenization(lay_f)
+    lands = _lands_on_predecessor(mech, bk, Jf_all, motors, G_f, v_f)
     rest_fk = Continuation(mech, "fk", a0, s0, **kw)
     fks = _Starts(Continuation(mech, "fk", a0, s0, **kw), N)
     for k in np.flatnonzero(bk.reached):
@@ -334,8 +357,12 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
             res = rest_fk.solve(motors[k])
         else:
             s_j, J_j = got[j]
-            if s_j is bk.states[j] and _fk_step_lands_on(mech, s_j, J_j, fks.sigma_of(j, J_j), motors[j], motors[k],
-                                                         bk.states[k], G_f, v_f):
+            if s_j is bk.states[j] and J_j is Jf[j] and j == k - 1:
+                on = lands[k]  # (LO1), computed for every cell from its predecessor at once
+            else:
+                on = s_j is bk.states[j] and _fk_step_lands_on(mech, s_j, J_j, fks.sigma_of(j, J_j), motors[j],
+                                                               motors[k], bk.states[k], G_f, v_f)
+            if on:
                 return bk.states[k], Jf[k]
             res = fks.solve(j, motors[j], s_j, J_j, motors[k])
         if res is not None and _same_pose(mech, res[0], bk.states[k]):

@@ -1,7 +1,7 @@
 """Maximal-coordinate kinematics: states, constraints (and their compiled kernels), FK/BK solves, continuation
 (one predictor–corrector step, `StepRules`), the joint limits along a path, sensitivities, mobility."""
 
-from ._kernels import constraints_k, retract_k, yes_k
+from ._kernels import constraints_k, difference_k, retract_k, yes_k
 from .constraints import (
     end_effector_values,
     evaluate,
@@ -34,6 +34,7 @@ __all__ = [
     "State",
     "constraints_k",
     "difference",
+    "difference_k",
     "ds_da",
     "end_effector_values",
     "evaluate",
