@@ -65,6 +65,7 @@ __all__ = ["Sweep", "sweep_backward", "sweep_forward", "DenseResult", "dense_che
 #: bounded by ½σ_min, that happens at σ_min < 2e-3, f_sing > 500 ≫ α−: such a cell fails the
 #: check whether it counts as unreachable or as beyond α−.
 _MIN_STEP = 1e-3
+_DENSE_RULES = dict(min_step=_MIN_STEP, corrector_iterations=8)
 
 
 @dataclass
@@ -301,20 +302,15 @@ def _same_pose(mech: Mechanism, s1: State, s2: State, tol: float = 1e-9) -> bool
     return float(np.abs(difference(mech, s1, s2)).max()) <= tol
 
 
-def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float | None = None,
-                progress: Callable[[int, int, str], None] | None = None) -> DenseResult:
-    """Sweep an n^d grid of the target box (see module docstring); ``progress(done, total, stage)`` is told
-    the cells swept, backward then two-way."""
-    t0 = time.perf_counter()
-    pts, nbrs = _grid(mech, n)
+def _backward(mech: Mechanism, pts: np.ndarray, nbrs: list, tell) -> tuple:
+    """The dense check's BK flood over the cells ``pts``: ``(Sweep, Jf, Jf_all)``, Jf per reached cell its
+    J_FK (a view of row k of ``Jf_all (N, m, 6n)``; J does not depend on the targets), None elsewhere."""
     N = len(pts)
     s0 = rest_state(mech)
     lay_f = layout(mech, "fk")
-    b0, a0 = end_effector_values(mech, s0), np.zeros(mech.n_motors)
-    kw = dict(min_step=_MIN_STEP, corrector_iterations=8)
-    # backward kinematics over the grid
-    rest_bk = Continuation(mech, "bk", b0, s0, **kw, limits=True)
-    bks = _Starts(Continuation(mech, "bk", b0, s0, **kw, limits=True), N)
+    b0 = end_effector_values(mech, s0)
+    rest_bk = Continuation(mech, "bk", b0, s0, **_DENSE_RULES, limits=True)
+    bks = _Starts(Continuation(mech, "bk", b0, s0, **_DENSE_RULES, limits=True), N)
 
     def solve_bk(k, j, got):
         if j < 0:
@@ -322,13 +318,12 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
             return rest_bk.solve(pts[k])
         return bks.solve(j, pts[j], *got[j], pts[k])
 
-    tell = (lambda stage: None) if progress is None else (lambda stage: lambda k: progress(k + 1, N, stage))
     got = _flood(nbrs, np.ones(N, bool), solve_bk, tell("backward sweep"))
     bk = Sweep(pts, np.zeros(N, bool), np.full((N, mech.n_motors), np.nan),
                np.full((N, len(mech.end_effector)), np.nan), np.full(N, np.nan), np.full(N, np.nan),
                np.full(N, np.nan), [None] * N)
-    Jf: list = [None] * N  # per reached cell, J_FK at its BK state (J does not depend on the targets)
-    Jf_all = np.zeros((N, lay_f.m, lay_f.n))  # the same, stacked (Jf[k] is a view of row k)
+    Jf: list = [None] * N
+    Jf_all = np.zeros((N, lay_f.m, lay_f.n))
     for k, res in enumerate(got):
         if res is None:
             continue
@@ -341,13 +336,20 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
         bk.end_effector[k] = end_effector_values(mech, s)
         bk.sigma_fk[k], bk.sigma_bk[k], bk.f_sing[k] = sf, sb, reciprocal(sf) + reciprocal(sb)
         bk.states[k] = s
-    # two-way: FK of each reached cell's motors, continued from a neighbour's FK state
-    tol = 1e-6 * mech.reference_length if two_way_tol is None else two_way_tol
+    return bk, Jf, Jf_all
+
+
+def _two_way(mech: Mechanism, bk: Sweep, Jf: list, Jf_all: np.ndarray, nbrs: list, tell) -> list:
+    """The dense check's FK flood: per cell None or ``(state, J_FK)``, FK of each reached cell's motors
+    continued from a neighbour's FK state (the BK state itself, identical, where the two agree)."""
+    N = len(Jf)
+    lay_f = layout(mech, "fk")
+    s0, a0 = rest_state(mech), np.zeros(mech.n_motors)
     motors = np.where(bk.reached[:, None], bk.motors, 0.0)
     G_f, v_f = target_jacobian(lay_f), homogenization(lay_f)
     lands = _lands_on_predecessor(mech, bk, Jf_all, motors, G_f, v_f)
-    rest_fk = Continuation(mech, "fk", a0, s0, **kw)
-    fks = _Starts(Continuation(mech, "fk", a0, s0, **kw), N)
+    rest_fk = Continuation(mech, "fk", a0, s0, **_DENSE_RULES)
+    fks = _Starts(Continuation(mech, "fk", a0, s0, **_DENSE_RULES), N)
     for k in np.flatnonzero(bk.reached):
         fks.seed(k, Jf[k], float(bk.sigma_fk[k]))
 
@@ -369,7 +371,21 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
             res = (bk.states[k], res[1])  # the same state: keep the identity (it marks a two-way match)
         return res
 
-    fk = _flood(nbrs, bk.reached, solve_fk, tell("two-way check"))
+    return _flood(nbrs, bk.reached, solve_fk, tell("two-way check"))
+
+
+def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float | None = None,
+                progress: Callable[[int, int, str], None] | None = None) -> DenseResult:
+    """Sweep an n^d grid of the target box (see module docstring); ``progress(done, total, stage)`` is told
+    the cells swept, backward then two-way."""
+    t0 = time.perf_counter()
+    pts, nbrs = _grid(mech, n)
+    N = len(pts)
+    tell = (lambda stage: None) if progress is None else (lambda stage: lambda k: progress(k + 1, N, stage))
+    bk, Jf, Jf_all = _backward(mech, pts, nbrs, tell)
+    tol = 1e-6 * mech.reference_length if two_way_tol is None else two_way_tol
+    fk = _two_way(mech, bk, Jf, Jf_all, nbrs, tell)
+    del Jf, Jf_all
     err = np.full(N, np.nan)
     is_len = np.array([v.is_length for v in mech.end_effector])
     scales = np.where(is_len, 1.0, mech.reference_length)
