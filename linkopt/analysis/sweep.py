@@ -27,7 +27,11 @@ last reached one, in the order given.
 
 The continuation steps reuse the last state's Jacobian (`kinematics.Continuation`);
 a point further along a straight line on which a path from the same state
-already stopped is not reached (the path would stop at the same place).
+already stopped is not reached (the path would stop at the same place). Each reached
+cell's σ_min(J) and ds/dv are computed once, however many neighbours start from it, and
+the two-way flood's test "does the FK step from the predecessor's BK state land on this
+one's" (`_fk_step_lands_on`, (LO1) of `_sweep_kernels`) runs for every cell in one compiled call:
+the same results, bit for bit, as a new `Continuation` per attempt.
 """
 
 from __future__ import annotations
