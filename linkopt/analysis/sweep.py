@@ -332,11 +332,11 @@ def _backward(mech: Mechanism, pts: np.ndarray, nbrs: list, tell) -> tuple:
         if res is None:
             continue
         s, J = res
-        Jf_all[k] = evaluate(lay_f, s, None)[1]
+        C_f, Jf_all[k] = evaluate(lay_f, s, None)
         Jf[k] = Jf_all[k]
         sf, sb = sigma_min(Jf[k]), bks.sigma_of(k, J)
         bk.reached[k] = True
-        bk.motors[k] = motor_values(mech, s)
+        bk.motors[k] = C_f[lay_f.target_rows] / (-lay_f.target_scale)  # motor_values(mech, s), from the same C
         bk.end_effector[k] = end_effector_values(mech, s)
         bk.sigma_fk[k], bk.sigma_bk[k], bk.f_sing[k] = sf, sb, reciprocal(sf) + reciprocal(sb)
         bk.states[k] = s
