@@ -43,7 +43,7 @@ def ensure_compiled(level: int = NORMAL) -> None:
         _say("linkopt compiles its kernels as they are first used, in every command (about a minute each): no "
              "cache folder can be written; set LINKOPT_CACHE_DIR to a writable folder")
         return
-    _say(f"compiling linkopt's kernels, once for this install, numba and Python (under a minute on 2 cores; "
+    _say(f"compiling linkopt's kernels, once for this install, numba and Python (about a minute on 2 cores; "
          f"cached in {where}) …")
     t0 = time.perf_counter()
     try:
