@@ -27,7 +27,11 @@ last reached one, in the order given.
 
 The continuation steps reuse the last state's Jacobian (`kinematics.Continuation`);
 a point further along a straight line on which a path from the same state
-already stopped is not reached (the path would stop at the same place).
+already stopped is not reached (the path would stop at the same place). Each reached
+cell's σ_min(J) and ds/dv are computed once, however many neighbours start from it, and
+the two-way flood's test "does the FK step from the predecessor's BK state land on this
+one's" (`_fk_step_lands_on`, (LO1) of `_sweep_kernels`) runs for every cell in one compiled call:
+the same results, bit for bit, as a new `Continuation` per attempt.
 """
 
 from __future__ import annotations
@@ -54,7 +58,8 @@ from ..kinematics import (
     target_jacobian,
 )
 from ..model import Mechanism
-from ..solvers import reciprocal, sigma_min
+from ..solvers import reciprocal, sensitivity_matrix, sigma_min
+from ._sweep_kernels import lands_on_k
 from .grid import snake_order
 
 __all__ = ["Sweep", "sweep_backward", "sweep_forward", "DenseResult", "dense_check", "grid_axes"]
@@ -64,6 +69,7 @@ __all__ = ["Sweep", "sweep_backward", "sweep_forward", "DenseResult", "dense_che
 #: bounded by ½σ_min, that happens at σ_min < 2e-3, f_sing > 500 ≫ α−: such a cell fails the
 #: check whether it counts as unreachable or as beyond α−.
 _MIN_STEP = 1e-3
+_DENSE_RULES = dict(min_step=_MIN_STEP, corrector_iterations=8)
 
 
 @dataclass
@@ -226,19 +232,18 @@ def _flood(nbrs: list, eligible: np.ndarray, solve, progress=None):
     return got
 
 
-def _fk_step_lands_on(mech: Mechanism, s_j: State, J_j: np.ndarray, a_j, a_k, s_k: State) -> bool:
+def _fk_step_lands_on(mech: Mechanism, s_j: State, J_j: np.ndarray, sigma_j: float, a_j, a_k, s_k: State,
+                      G: np.ndarray, v: np.ndarray) -> bool:
     """Would the FK continuation step from (a_j, s_j) to a_k converge onto the known FK solution
     s_k? Yes if the step is one `Continuation` takes in one go (`CONTINUATION_RULES`: ℓ ≤
     min(ℓ_max, β σ_min(J_FK)), ‖δ_pred‖∞ ≤ Δ_s) and s_k lies well inside its acceptance region
     (correction ≤ κ/4 · prediction): the corrector converges to the solution next to the
-    prediction, which is then s_k."""
+    prediction, which is then s_k. ``sigma_j`` = σ_min(J_j); ``G``, ``v``: the FK layout's target
+    Jacobian and homogenization."""
     rules = CONTINUATION_RULES
-    lay = layout(mech, "fk")
-    G = target_jacobian(lay)
-    v = homogenization(lay)
     D = np.asarray(a_k) - np.asarray(a_j)
     total = float(np.abs(D * v).max())
-    if total == 0.0 or total > min(rules.max_step, rules.branch_factor * sigma_min(J_j)):
+    if total == 0.0 or total > min(rules.max_step, rules.branch_factor * sigma_j):
         return False
     pred = tangent_prediction(J_j, G, D)
     pn = float(np.abs(pred).max())
@@ -246,8 +251,131 @@ def _fk_step_lands_on(mech: Mechanism, s_j: State, J_j: np.ndarray, a_j, a_k, s_
     return pn <= rules.max_state_step and corr <= 0.25 * rules.kappa * pn
 
 
+class _Starts:
+    """The cells of a flood as starts of a `Continuation`: σ_min(J) and ds/dv of each reached cell's
+    Jacobian, computed once however many neighbours start from it (the values a new `Continuation`
+    computes), and one `Continuation` re-accepted at each start (the same as a new one: `accept` resets
+    all it carries)."""
+
+    def __init__(self, cont: Continuation, N: int):
+        self.cont = cont
+        self._cells: list = [None] * N  # [J, σ_min(J), ds/dv or None]
+
+    def seed(self, j: int, J: np.ndarray, sigma: float) -> None:
+        """σ_min(J) of cell j, known already."""
+        self._cells[j] = [J, sigma, None]
+
+    def _cell(self, j: int, J: np.ndarray) -> list:
+        c = self._cells[j]
+        if c is None or c[0] is not J:
+            c = self._cells[j] = [J, sigma_min(J), None]
+        return c
+
+    def sigma_of(self, j: int, J: np.ndarray) -> float:
+        return self._cell(j, J)[1]
+
+    def solve(self, j: int, x_j, s_j: State, J_j: np.ndarray, x_k):
+        """The `Continuation` from reached cell j (values x_j, state s_j, Jacobian J_j) to x_k."""
+        c = self._cell(j, J_j)
+        if c[2] is None:
+            c[2] = sensitivity_matrix(J_j, self.cont.G)
+        self.cont.accept(x_j, s_j, J_j, dsdv=c[2], sigma=c[1])
+        return self.cont.solve(x_k)
+
+
+def _lands_on_predecessor(mech: Mechanism, bk: Sweep, J: np.ndarray, motors: np.ndarray, G: np.ndarray,
+                          v: np.ndarray) -> np.ndarray:
+    """Per cell k (N,): `_fk_step_lands_on` from cell k − 1's BK state to its own, both reached (False
+    otherwise), in one compiled call (`_sweep_kernels.lands_on_k`); ``J (N, m, 6n)`` the cells' J_FK."""
+    N = len(J)
+    ks = np.flatnonzero(bk.reached[1:] & bk.reached[:-1]).astype(np.int64) + 1
+    out = np.zeros(N, dtype=bool)  # the kernel runs with no pair too: warm_up's dense check compiles it
+    n = mech.n_bodies
+    pos, quat = np.zeros((N, n, 3)), np.zeros((N, n, 4))
+    for k in np.flatnonzero(bk.reached):
+        pos[k], quat[k] = bk.states[k].positions, bk.states[k].quaternions
+    r = CONTINUATION_RULES
+    out[ks] = lands_on_k(pos, quat, J, np.where(bk.reached, bk.sigma_fk, 0.0), np.ascontiguousarray(motors),
+                         np.stack([ks - 1, ks], axis=1), G, np.ascontiguousarray(v, dtype=float),
+                         float(mech.reference_length), (float(r.max_step), float(r.branch_factor),
+                                                        float(r.max_state_step), float(r.kappa)))
+    return out
+
+
 def _same_pose(mech: Mechanism, s1: State, s2: State, tol: float = 1e-9) -> bool:
     return float(np.abs(difference(mech, s1, s2)).max()) <= tol
+
+
+def _backward(mech: Mechanism, pts: np.ndarray, nbrs: list, tell) -> tuple:
+    """The dense check's BK flood over the cells ``pts``: ``(Sweep, Jf, Jf_all)``, Jf per reached cell its
+    J_FK (a view of row k of ``Jf_all (N, m, 6n)``; J does not depend on the targets), None elsewhere."""
+    N = len(pts)
+    s0 = rest_state(mech)
+    lay_f = layout(mech, "fk")
+    b0 = end_effector_values(mech, s0)
+    rest_bk = Continuation(mech, "bk", b0, s0, **_DENSE_RULES, limits=True)
+    bks = _Starts(Continuation(mech, "bk", b0, s0, **_DENSE_RULES, limits=True), N)
+
+    def solve_bk(k, j, got):
+        if j < 0:
+            rest_bk.accept(b0, s0)
+            return rest_bk.solve(pts[k])
+        return bks.solve(j, pts[j], *got[j], pts[k])
+
+    got = _flood(nbrs, np.ones(N, bool), solve_bk, tell("backward sweep"))
+    bk = Sweep(pts, np.zeros(N, bool), np.full((N, mech.n_motors), np.nan),
+               np.full((N, len(mech.end_effector)), np.nan), np.full(N, np.nan), np.full(N, np.nan),
+               np.full(N, np.nan), [None] * N)
+    Jf: list = [None] * N
+    Jf_all = np.zeros((N, lay_f.m, lay_f.n))
+    for k, res in enumerate(got):
+        if res is None:
+            continue
+        s, J = res
+        C_f, Jf_all[k] = evaluate(lay_f, s, None)
+        Jf[k] = Jf_all[k]
+        sf, sb = sigma_min(Jf[k]), bks.sigma_of(k, J)
+        bk.reached[k] = True
+        bk.motors[k] = C_f[lay_f.target_rows] / (-lay_f.target_scale)  # motor_values(mech, s), from the same C
+        bk.end_effector[k] = end_effector_values(mech, s)
+        bk.sigma_fk[k], bk.sigma_bk[k], bk.f_sing[k] = sf, sb, reciprocal(sf) + reciprocal(sb)
+        bk.states[k] = s
+    return bk, Jf, Jf_all
+
+
+def _two_way(mech: Mechanism, bk: Sweep, Jf: list, Jf_all: np.ndarray, nbrs: list, tell) -> list:
+    """The dense check's FK flood: per cell None or ``(state, J_FK)``, FK of each reached cell's motors
+    continued from a neighbour's FK state (the BK state itself, identical, where the two agree)."""
+    N = len(Jf)
+    lay_f = layout(mech, "fk")
+    s0, a0 = rest_state(mech), np.zeros(mech.n_motors)
+    motors = np.where(bk.reached[:, None], bk.motors, 0.0)
+    G_f, v_f = target_jacobian(lay_f), homogenization(lay_f)
+    lands = _lands_on_predecessor(mech, bk, Jf_all, motors, G_f, v_f)
+    rest_fk = Continuation(mech, "fk", a0, s0, **_DENSE_RULES)
+    fks = _Starts(Continuation(mech, "fk", a0, s0, **_DENSE_RULES), N)
+    for k in np.flatnonzero(bk.reached):
+        fks.seed(k, Jf[k], float(bk.sigma_fk[k]))
+
+    def solve_fk(k, j, got):
+        if j < 0:
+            rest_fk.accept(a0, s0)
+            res = rest_fk.solve(motors[k])
+        else:
+            s_j, J_j = got[j]
+            if s_j is bk.states[j] and J_j is Jf[j] and j == k - 1:
+                on = lands[k]  # (LO1), computed for every cell from its predecessor at once
+            else:
+                on = s_j is bk.states[j] and _fk_step_lands_on(mech, s_j, J_j, fks.sigma_of(j, J_j), motors[j],
+                                                               motors[k], bk.states[k], G_f, v_f)
+            if on:
+                return bk.states[k], Jf[k]
+            res = fks.solve(j, motors[j], s_j, J_j, motors[k])
+        if res is not None and _same_pose(mech, res[0], bk.states[k]):
+            res = (bk.states[k], res[1])  # the same state: keep the identity (it marks a two-way match)
+        return res
+
+    return _flood(nbrs, bk.reached, solve_fk, tell("two-way check"))
 
 
 def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float | None = None,
@@ -257,57 +385,20 @@ def dense_check(mech: Mechanism, alpha_minus: float, n: int, two_way_tol: float 
     t0 = time.perf_counter()
     pts, nbrs = _grid(mech, n)
     N = len(pts)
-    s0 = rest_state(mech)
-    lay_f = layout(mech, "fk")
-    b0, a0 = end_effector_values(mech, s0), np.zeros(mech.n_motors)
-    kw = dict(min_step=_MIN_STEP, corrector_iterations=8)
-    # backward kinematics over the grid
-
-    def solve_bk(k, j, got):
-        cont = Continuation(mech, "bk", b0, s0, **kw, limits=True) if j < 0 else \
-            Continuation(mech, "bk", pts[j], *got[j], **kw, limits=True)
-        return cont.solve(pts[k])
-
     tell = (lambda stage: None) if progress is None else (lambda stage: lambda k: progress(k + 1, N, stage))
-    got = _flood(nbrs, np.ones(N, bool), solve_bk, tell("backward sweep"))
-    bk = Sweep(pts, np.zeros(N, bool), np.full((N, mech.n_motors), np.nan),
-               np.full((N, len(mech.end_effector)), np.nan), np.full(N, np.nan), np.full(N, np.nan),
-               np.full(N, np.nan), [None] * N)
-    for k, res in enumerate(got):
-        if res is None:
-            continue
-        s, J = res
-        sf, sb = _sigmas(mech, s, J, "bk")
-        bk.reached[k] = True
-        bk.motors[k] = motor_values(mech, s)
-        bk.end_effector[k] = end_effector_values(mech, s)
-        bk.sigma_fk[k], bk.sigma_bk[k], bk.f_sing[k] = sf, sb, reciprocal(sf) + reciprocal(sb)
-        bk.states[k] = s
-    # two-way: FK of each reached cell's motors, continued from a neighbour's FK state
+    bk, Jf, Jf_all = _backward(mech, pts, nbrs, tell)
     tol = 1e-6 * mech.reference_length if two_way_tol is None else two_way_tol
-    motors = np.where(bk.reached[:, None], bk.motors, 0.0)
-    Jf = [None] * N
-
-    def solve_fk(k, j, got):
-        s_j, J_j = (s0, evaluate(lay_f, s0, a0)[1]) if j < 0 else got[j]
-        a_j = a0 if j < 0 else motors[j]
-        if j >= 0 and got[j][0] is bk.states[j] and \
-                _fk_step_lands_on(mech, s_j, J_j, a_j, motors[k], bk.states[k]):
-            if Jf[k] is None:
-                Jf[k] = evaluate(lay_f, bk.states[k], motors[k])[1]
-            return bk.states[k], Jf[k]
-        res = Continuation(mech, "fk", a_j, s_j, J_j, **kw).solve(motors[k])
-        if res is not None and _same_pose(mech, res[0], bk.states[k]):
-            res = (bk.states[k], res[1])  # the same state: keep the identity (it marks a two-way match)
-        return res
-
-    fk = _flood(nbrs, bk.reached, solve_fk, tell("two-way check"))
+    fk = _two_way(mech, bk, Jf, Jf_all, nbrs, tell)
+    del Jf, Jf_all
     err = np.full(N, np.nan)
     is_len = np.array([v.is_length for v in mech.end_effector])
     scales = np.where(is_len, 1.0, mech.reference_length)
     for k in np.flatnonzero(bk.reached):
         if fk[k] is None:
             err[k] = np.inf
+            continue
+        if fk[k][0] is bk.states[k]:  # the BK state itself: b − b = 0 exactly
+            err[k] = 0.0
             continue
         d = end_effector_values(mech, fk[k][0]) - bk.end_effector[k]
         d = np.where(is_len, d, (d + np.pi) % (2 * np.pi) - np.pi)
