@@ -337,7 +337,7 @@ def optimize_design(
     except (KeyboardInterrupt, SystemError) as e:  # SystemError: a Ctrl-C inside a compiled call
         status, message = _interrupted(e)
     except ExecutorLost as e:
-        status, message = EXECUTOR_LOST, f"lost {e.what} at iteration {run.pso.iteration + 1} ({e.cause})"
+        status, message = EXECUTOR_LOST, e.at_iteration(run.pso.iteration + 1)
     finally:
         for open_ in (ev_pool, pool if stop else None):  # the pool stays open for the certificate
             if open_ is not None:

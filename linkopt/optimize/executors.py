@@ -53,10 +53,21 @@ def _quiet_dask(record: logging.LogRecord) -> bool:
 class ExecutorLost(Exception):
     """The executor went away mid-run (``what``: "the Dask scheduler" or "a worker process")."""
 
-    def __init__(self, what: str, cause: BaseException):
+    def __init__(self, what: str, cause: BaseException, hint: str = ""):
         self.what = what
         self.cause = type(cause).__name__
-        super().__init__(f"lost {what} ({self.cause}: {cause})")
+        self.hint = hint  # what most often causes it, where that is known ("" or "; …")
+        super().__init__(f"lost {what} ({self.cause}: {cause}){hint}")
+
+    def at_iteration(self, iteration: int) -> str:
+        """The run's message: what was lost, when, why (the exception's type) and the likely cause."""
+        return f"lost {self.what} at iteration {iteration} ({self.cause}){self.hint}"
+
+
+#: workers that die before any of them has answered: most often a script re-run by each spawned worker
+UNGUARDED_SCRIPT = ("; the workers ended before any answered: a script that starts worker processes must guard "
+                    "its top level with `if __name__ == \"__main__\":` (each spawned worker imports it again), "
+                    "or evaluate with workers=1")
 
 
 def check_executor(executor: str, scheduler: str | None = None) -> None:
@@ -219,6 +230,7 @@ class Evaluator:
         self.local: WorkerPool | None = None
         self._own = False
         self._shared, self._expected, self._seconds = pool, expected, task_seconds
+        self._answered = False  # has the pool returned a batch yet
         self.client = None
         if executor == "dask" or scheduler is not None:
             self._connect(problem, workers, scheduler)
@@ -277,9 +289,11 @@ class Evaluator:
             return self._decide(tasks, done)
         if self.local is not None:
             try:  # a worker killed from outside breaks the pool: at submit if the pool noticed already
-                return self.local.map(self._sent, tasks, done)
+                out = self.local.map(self._sent, tasks, done)
             except concurrent.futures.BrokenExecutor as e:
-                raise ExecutorLost("a worker process", e) from e
+                raise ExecutorLost("a worker process", e, "" if self._answered else UNGUARDED_SCRIPT) from e
+            self._answered = True
+            return out
         out = []
         for t in tasks:
             out.append(self.problem.evaluate(*t))
