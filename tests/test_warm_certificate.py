@@ -114,7 +114,7 @@ def test_the_robust_objective_judges_its_copies_warm_like_the_cold_evaluation():
     """The robust objective's K copies (`RobustProblem`) go through the certificate's judge, warm-started
     from the particle's nominal evaluation: the cold evaluations' verdicts, f_design and headroom."""
     from linkopt.analysis.robustness import perturbed_copy as copy_of
-    from linkopt.optimize.robust import ROBUST_STREAM, design_problem, headroom
+    from linkopt.optimize.robust import ROBUST_STREAM, design_problem
 
     mech = load_mechanism(ROOT / "mechanisms" / "optimized" / "neck_2dof.yaml")
     cfg = resolve_config(mech, None, {"robustness": {"copies": 3, "inflate": 2.0}})
@@ -129,7 +129,7 @@ def test_the_robust_objective_judges_its_copies_warm_like_the_cold_evaluation():
                                cfg, thresholds=th, terms=problem.terms)
         assert v.passes == cold.passes
         assert v.f_design == pytest.approx(cold.f_design, rel=1e-6, abs=1e-12)
-        assert v.usage == pytest.approx(headroom(cold), rel=1e-6)
+        assert v.usage == pytest.approx(cold.headroom, rel=1e-6)
 
 
 def test_the_optimizers_certificate_starts_its_copies_from_the_best_designs_samples(monkeypatch):

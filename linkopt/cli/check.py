@@ -212,10 +212,11 @@ def _narrow_layout(headers: list[str], columns: list[list[str]], width: int) -> 
     words = [max(len(w) for x in (h, *cells) for w in x.split()) for h, cells in zip(headers, columns)]
     least = [max(w, max(map(len, cells), default=1)) if not any(" " in x for x in cells) else w
              for w, cells in zip(words, columns)]
-    for light, chrome in ((False, 3 * len(columns) + 1), (True, 2 * len(columns) - 2)):  # padding and borders
+    boxed = 3 * len(columns) + 1  # a cell's padding and border
+    if sum(whole) + boxed <= width:
+        return False, None
+    for light, chrome in ((False, boxed), (True, 2 * len(columns) - 2)):
         room = width - chrome - sum(least)
-        if light is False and sum(whole) + chrome <= width:
-            return False, None
         if room >= 0:
             lack = [w - m for w, m in zip(whole, least)]
             share = [room * d // max(sum(lack), 1) for d in lack]

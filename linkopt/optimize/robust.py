@@ -45,16 +45,11 @@ from ..model import Mechanism
 from ..runconfig import RunConfig
 from .problem import DesignProblem, ParticleResult
 
-__all__ = ["RobustProblem", "design_problem", "nominal_passes", "ROBUST_STREAM", "headroom"]
+__all__ = ["RobustProblem", "design_problem", "nominal_passes", "ROBUST_STREAM"]
 
 #: the random stream of the optimizer's copies (the certificate's is 0)
 ROBUST_STREAM = 1
 _STAGE1 = -1.0
-
-
-def headroom(ev: DesignEvaluation) -> float:
-    """h of (RB2): the largest share of its allowance a term uses (`DesignEvaluation.headroom`)."""
-    return ev.headroom
 
 
 @dataclass
@@ -80,7 +75,7 @@ class RobustProblem(DesignProblem):
         verdicts = self._copies(mech, nominal)
         pen = self.penalty(p)
         if all(v.passes for v in verdicts):
-            h = [headroom(nominal)] + [v.usage for v in verdicts]
+            h = [nominal.headroom] + [v.usage for v in verdicts]  # (RB2)'s h
             r.objective = float(np.mean(h)) + pen
             r.message = f"all {len(verdicts)} copies pass; margin h {r.objective - pen:.4g}"
         else:
