@@ -66,15 +66,39 @@ _FD_STEP = 1e-7  # tangent step of the forward differences of J in (G1)
 
 
 @njit
-def local_k(fk, bk, pose, a, G, Jf, Jb):
-    """(LQ) at ``pose`` with motors ``a``: ``(Jf, Jb, ds/da, (σ_F, u_F, w_F), (σ_B, u_B, w_B))`` with
-    σ_min's singular vectors (empty where J has fewer rows than columns, σ = 0); a Jacobian given
-    (one with rows) is used as it is."""
+def local_k(fk, bk, pose, a, G, Jf, Jb, v, grad, adv):
+    """(LQ) at ``pose`` with motors ``a`` and homogenization ``v``: ``(Jf, Jb, ds/da, ds/dã, (σ_F, u_F, w_F),
+    (σ_B, u_B, w_B), (∂σ_F/∂ã, ∂σ_B/∂ã), (F, ∂F/∂ã, b))`` with σ_min's singular vectors (empty where J has
+    fewer rows than columns, σ = 0); a Jacobian given (one with rows) is used as it is. ``grad``: (G1) too
+    (else empty); an ``adv`` tuple with ``on`` set (`samples` ``adversarial_objective``'s data): eq. 5's F,
+    its gradient and b as well (else F = ∞ and empty), in one call: the adversarial samples' point."""
+    on = adv[0]
     if Jf.shape[0] == 0:
         Jf = constraints_k(fk, pose, a, yes_k())[1]
+    C = np.zeros(0)
     if Jb.shape[0] == 0:
-        Jb = constraints_k(bk, pose, np.zeros(bk[6]), yes_k())[1]
-    return Jf, Jb, sensitivity_k(Jf, G), _triplet(Jf), _triplet(Jb)
+        C, Jb = constraints_k(bk, pose, np.zeros(bk[6]), yes_k())
+    elif on:
+        C = constraints_k(bk, pose, np.zeros(bk[6]), _no_k())[0]
+    dsda = sensitivity_k(Jf, G)
+    n, k = dsda.shape
+    dsdat = np.empty((n, k))
+    for i in range(n):  # ds/da / v, elementwise as numpy broadcasts it
+        for j in range(k):
+            dsdat[i, j] = dsda[i, j] / v[j]
+    tf, tb = _triplet(Jf), _triplet(Jb)
+    gf, gb = np.zeros(0), np.zeros(0)
+    if grad or on:
+        gf, gb = sigma_gradients_k(fk, bk, pose, dsdat, (Jf, tf[1], tf[2]), (Jb, tb[1], tb[2]))
+    F, gF, b = math.inf, np.zeros(0), np.zeros(0)
+    if on:
+        F, gF, b = _adversarial_k(adv, a, v, tf[0], tb[0], gf, gb, C, Jb, dsdat)
+    return Jf, Jb, dsda, dsdat, tf, tb, (gf, gb), (F, gF, b)
+
+
+@njit
+def _no_k():
+    return False
 
 
 @njit
@@ -82,6 +106,76 @@ def _triplet(J):
     if J.shape[0] < J.shape[1]:
         return 0.0, np.zeros(0), np.zeros(0)
     return min_singular_triplet_k(J)
+
+
+@njit
+def _numpy_sum(x):
+    """``numpy.sum`` of a vector of up to 128 entries, in numpy's order (its pairwise sum: sequential below 8
+    entries, else 8 running sums combined pairwise, then the rest)."""
+    n = x.shape[0]
+    if n < 8:
+        out = 0.0
+        for i in range(n):
+            out += x[i]
+        return out
+    r = x[:8].copy()
+    i = 8
+    while i + 8 <= n:
+        for j in range(8):
+            r[j] += x[i + j]
+        i += 8
+    out = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    while i < n:
+        out += x[i]
+        i += 1
+    return out
+
+
+@njit
+def _adversarial_k(adv, a, v, sf, sb, gf, gb, C, Jb, dsdat):
+    """F of eq. 5 and ∂F/∂ã (`samples.adversarial_objective`, `adversarial_gradient`: the same operations in
+    the same order, so the same bits) at ``a`` with σ's ``sf``, ``sb``, their gradients and the BK ``C``, ``Jb``."""
+    on, x_ik, rho, lower, upper, kb, M, w1, w2, at, ap, D2, two, rows, scale = adv
+    n, d = a.shape[0], rows.shape[0]
+    f = (1.0 / sf if sf > 0 else math.inf) + (1.0 / sb if sb > 0 else math.inf)
+    b = np.empty(d)
+    for i in range(d):
+        b[i] = C[rows[i]] / -scale[i]
+    dv = np.empty(n)
+    for i in range(n):
+        dv[i] = (a[i] * v[i] - x_ik[i]) / rho[i]
+    if f >= ap:
+        p0, p1 = f, 1.0
+    else:
+        e = f - ap
+        p0, p1 = ap + e - e * e * e / (3.0 * D2), 1.0 - e * e / D2
+    e1, e2 = np.empty(d), np.empty(d)
+    for i in range(d):
+        e1[i] = math.exp(kb[i] * (b[i] - lower[i]))
+        e2[i] = math.exp(kb[i] * (upper[i] - b[i]))
+    terms = np.empty(d)
+    for i in range(d):
+        terms[i] = M * e1[i] + M * e2[i]
+    bar = _numpy_sum(terms)
+    F = p0 + w1 * at * 0.5 * np.dot(dv, dv) + w2 * at / M * bar
+    if not math.isfinite(F):
+        return F, np.zeros(0), b
+    sel = np.empty((d, Jb.shape[1]))
+    for i in range(d):
+        for j in range(Jb.shape[1]):
+            sel[i, j] = Jb[rows[i], j] / -scale[i]
+    db = sel @ dsdat
+    bg = np.empty(d)
+    for i in range(d):
+        bg[i] = M * kb[i] * e1[i] - M * kb[i] * e2[i]
+    bdb = bg @ db
+    g = np.empty(n)
+    for i in range(n):
+        # σ ** two, two = 2.0 at run time: CPython's σ**2 is libm's pow(σ, 2.0), which is not always σ·σ
+        # (1 ulp); a constant exponent would let LLVM fold it into σ·σ
+        df = -(gf[i] / sf ** two if sf > 0 else 0.0) - (gb[i] / sb ** two if sb > 0 else 0.0)
+        g[i] = p1 * df + w1 * at * dv[i] / rho[i] + w2 * at / M * bdb[i]
+    return F, g, b
 
 
 @njit

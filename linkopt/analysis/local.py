@@ -24,7 +24,7 @@ from ..kinematics import (
 )
 from ..model import Mechanism
 from ..solvers import reciprocal
-from ._kernels import local_k, sigma_gradients_k
+from ._kernels import local_k
 from .singularity import SingularityMeasure
 
 __all__ = ["LocalQuantities", "sigma_derivatives", "measure_with_gradient", "ee_residual"]
@@ -33,6 +33,10 @@ __all__ = ["LocalQuantities", "sigma_derivatives", "measure_with_gradient", "ee_
 #: tangent step of the forward differences of J in (G1): truncation ~ h, rounding ~ 1e-16/h
 _FD_STEP = 1e-7
 _NONE = np.zeros((0, 0))
+_E = np.zeros(0)
+#: `_kernels.local_k`'s ``adv`` tuple when no adversarial objective is asked for (typed as a real one:
+#: one compiled specialization)
+NO_OBJECTIVE = (False, _E, _E, _E, _E, _E, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.0, np.zeros(0, dtype=np.int64), _E)
 
 
 def sigma_derivatives(mech: Mechanism, s: State, D: np.ndarray, pairs) -> list[np.ndarray]:
@@ -62,28 +66,27 @@ class LocalQuantities:
     """
 
     def __init__(self, mech: Mechanism, s: State, a: np.ndarray, Jf: np.ndarray | None = None,
-                 Jb: np.ndarray | None = None):
+                 Jb: np.ndarray | None = None, *, gradients: bool = False, objective: tuple = NO_OBJECTIVE):
         lay_f, lay_b = layout(mech, "fk"), layout(mech, "bk")
         self.mech, self.s, self.a = mech, s, np.asarray(a, dtype=float)
         self.v = homogenization(lay_f)
-        self.Jf, self.Jb, self.dsda, self._tf, self._tb = local_k(
+        self.Jf, self.Jb, self.dsda, self.dsdat, self._tf, self._tb, g, self.objective = local_k(
             lay_f.packed, lay_b.packed, pose_of(s), self.a, lay_f.G, _NONE if Jf is None else np.ascontiguousarray(Jf),
-            _NONE if Jb is None else np.ascontiguousarray(Jb))  # SI ds/da; σ's vectors on demand
-        self.dsdat = self.dsda / self.v
+            _NONE if Jb is None else np.ascontiguousarray(Jb), self.v, gradients,
+            objective)  # SI ds/da; σ's vectors; (G1) if asked (else on demand); eq. 5's (F, ∂F/∂ã, b) if asked
         self.sf, self.sb = float(self._tf[0]), float(self._tb[0])
         self.f = reciprocal(self.sf) + reciprocal(self.sb)
-        self._g = None
+        self._g = g if (gradients or objective[0]) else None
 
     @property
     def measure(self) -> SingularityMeasure:
         return SingularityMeasure(self.f, self.sf, self.sb)
 
     def sigma_gradients(self) -> tuple[np.ndarray, np.ndarray]:
-        """(∂σ_F/∂ã, ∂σ_B/∂ã), (G1): forward differences of both Jacobians along each ds/dã_i."""
+        """(∂σ_F/∂ã, ∂σ_B/∂ã), (G1): forward differences of both Jacobians along each ds/dã_i (computed by
+        `_kernels.local_k` again, the Jacobians given, when they were not asked for at construction)."""
         if self._g is None:
-            lay_f, lay_b = layout(self.mech, "fk"), layout(self.mech, "bk")
-            self._g = sigma_gradients_k(lay_f.packed, lay_b.packed, pose_of(self.s), np.ascontiguousarray(self.dsdat),
-                                        (self.Jf, *self._tf[1:]), (self.Jb, *self._tb[1:]))
+            self._g = LocalQuantities(self.mech, self.s, self.a, self.Jf, self.Jb, gradients=True)._g
         return self._g
 
     def f_gradient(self) -> np.ndarray:

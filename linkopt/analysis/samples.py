@@ -69,7 +69,7 @@ from .singularity import SingularityMeasure
 from .thresholds import Thresholds, barrier, barrier_grad
 
 __all__ = ["FKContinuation", "IKSample", "AdversarialSample", "AdversarialWeights", "ik_sample", "ik_residual",
-           "adversarial_sample", "adversarial_value", "adversarial_objective", "adversarial_gradient", "WALL_FACTOR",
+           "adversarial_sample", "adversarial_value", "adversarial_data", "adversarial_objective", "adversarial_gradient", "WALL_FACTOR",
            "ADV_FTOL", "REACH_TOL"]
 
 #: an IK sample reaches its target when f_BK = ½‖C_BK‖² ≤ REACH_TOL (‖C‖ ≈ 1.4e-5 L)
@@ -339,6 +339,19 @@ def adversarial_gradient(th: Thresholds, weights: AdversarialWeights, a_tilde: n
                                                     weights.M) @ db)
 
 
+def adversarial_data(mech: Mechanism, th: Thresholds, weights: AdversarialWeights, a_ik_tilde: np.ndarray) -> tuple:
+    """What `_kernels.local_k` needs to evaluate F of eq. 5 and its gradient as `adversarial_value` does (the same
+    operations in the same order: the same bits), about the IK sample's ``a_ik_tilde`` (homogenized)."""
+    lay_b = layout(mech, "bk")
+    at = th.alpha_t
+    kb = np.log(weights.m / weights.M) / np.asarray(weights.eps, dtype=float)  # as `thresholds.barrier` has it
+    f64 = lambda x: np.ascontiguousarray(x, dtype=float)  # noqa: E731
+    return (True, f64(a_ik_tilde), f64(weights.rho), f64(weights.lower), f64(weights.upper), f64(kb),
+            float(weights.M), float(weights.w1), float(weights.w2), float(at), float(th.alpha_plus),
+            float((th.alpha_plus - at) ** 2), 2.0, np.ascontiguousarray(lay_b.target_rows, dtype=np.int64),
+            f64(lay_b.target_scale))
+
+
 def adversarial_value(mech: Mechanism, state: State, a: np.ndarray, a_ik: np.ndarray, th: Thresholds,
                       weights: AdversarialWeights, *, J: np.ndarray | None = None, local: LocalQuantities | None = None,
                       want_grad: bool = True):
@@ -373,17 +386,22 @@ def adversarial_sample(
     v = fk.v
     a_ik = ik.a * v
     cache: dict[bytes, tuple] = {}
+    objective = adversarial_data(mech, th, weights, a_ik)
 
     def parts(x, s, J, loc=None):
         a = x / v
-        F, g, loc, b = adversarial_value(mech, s, a, ik.a, th, weights, J=J, local=loc)
+        if loc is None:  # a new point: the local quantities, F and ∂F/∂ã in one compiled call
+            loc = LocalQuantities(mech, s, a, J, objective=objective)
+            F, g, b = loc.objective
+        else:
+            F, g, loc, b = adversarial_value(mech, s, a, ik.a, th, weights, J=J, local=loc)
         if not math.isfinite(F):
             return None
         cache[x.tobytes()] = (a, s, J, loc, b, F)
         return F, g
 
     def fun(x):
-        if np.array_equal(x, fk.a * v):
+        if (x == fk.a * v).all():
             out = parts(x, fk.s, fk.J, loc0 if np.array_equal(fk.a, ik.a) else None)
         else:
             sol = fk.solve(x / v)

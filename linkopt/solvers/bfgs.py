@@ -75,23 +75,30 @@ def _finite(x: float) -> float:
 
 
 def _bfgs_loop(fun, x, f, g, lo, hi, max_step, max_iter, gtol, ftol, on_accept, nfev, H) -> SolveResult:
+    # numpy as cheaply as it goes, the arithmetic unchanged (the same bits as np.clip, np.outer, np.linalg.norm,
+    # np.ix_ on a full set: minimum/maximum, broadcasting, √(x·x), the whole H)
     n = x.size
+    eye = np.eye(n)
     it = 0
     status, message = 1, STATUS[1]
     small = 0
     while it < max_iter:
         # projected gradient: components pushing out of an active bound do not count
         active = ((x <= lo) & (g > 0)) | ((x >= hi) & (g < 0))
-        pg = np.where(active, 0.0, g)
+        if active.any():
+            pg = np.where(active, 0.0, g)
+            free = ~active
+            p = np.zeros(n)
+            p[free] = -H[np.ix_(free, free)] @ pg[free]
+        else:
+            pg = g
+            p = -H @ pg  # (−H) pg, as the free-variable product above is written
         if float(np.abs(pg).max()) <= gtol:
             status, message = 0, "gradient below tolerance"
             break
-        free = ~active
-        p = np.zeros(n)
-        p[free] = -H[np.ix_(free, free)] @ pg[free]
         descent = float(p @ pg)
-        if not (np.isfinite(descent) and descent < 0):  # not a descent direction: steepest descent
-            H = np.eye(n)
+        if not (math.isfinite(descent) and descent < 0):  # not a descent direction: steepest descent
+            H = eye.copy()
             p = -pg
         big = float(np.abs(p).max())
         if big > max_step:
@@ -99,11 +106,11 @@ def _bfgs_loop(fun, x, f, g, lo, hi, max_step, max_iter, gtol, ftol, on_accept, 
         it += 1
         alpha, accepted = 1.0, False
         for _ in range(30):
-            x_new = np.clip(x + alpha * p, lo, hi)
+            x_new = np.minimum(np.maximum(x + alpha * p, lo), hi)
             f_new, g_new = fun(x_new)
             nfev += 1
-            if (np.isfinite(f_new) and f_new <= f + 1e-4 * _finite(float(pg @ (x_new - x)))
-                    and g_new is not None and np.all(np.isfinite(g_new))):
+            if (math.isfinite(f_new) and f_new <= f + 1e-4 * _finite(float(pg @ (x_new - x)))
+                    and g_new is not None and np.isfinite(g_new).all()):
                 accepted = True
                 break
             alpha *= 0.5
@@ -117,10 +124,10 @@ def _bfgs_loop(fun, x, f, g, lo, hi, max_step, max_iter, gtol, ftol, on_accept, 
             on_accept(x)
         sy = float(s @ y)
         # curvature condition, relative: a tiny yᵀs would blow H up (ρ = 1/yᵀs)
-        if sy > 1e-10 * float(np.linalg.norm(s) * np.linalg.norm(y)) and np.all(np.isfinite(y)):
+        if sy > 1e-10 * (math.sqrt(s.dot(s)) * math.sqrt(y.dot(y))) and np.isfinite(y).all():
             rho = 1.0 / sy
-            V = np.eye(n) - rho * np.outer(s, y)
-            H = V @ H @ V.T + rho * np.outer(s, s)
+            V = eye - rho * (s[:, None] * y[None, :])
+            H = V @ H @ V.T + rho * (s[:, None] * s[None, :])
         if df <= ftol * max(1.0, abs(f)) or float(np.abs(s).max()) <= 1e-12:
             small += 1
             if small >= 2:
