@@ -1,12 +1,16 @@
 r"""Compiled kernels of the samplers (numba): the local quantities at a state (`local`), the
-derivatives of σ_min (G1), and the minimizer of the IK sample's model (eq. 4', T1).
+derivatives of σ_min (G1), the adversarial objective at a trial point (eq. 5), and the minimizer of
+the IK sample's model (eq. 4', T1).
 
     J_F = ∂C_FK/∂s, J_B = ∂C_BK/∂s,  ds/da = −(J_FᵀJ_F)⁻¹ J_Fᵀ G (eq. 2),  σ_F, σ_B = σ_min  (LQ)
     ∂σ/∂t_i = uᵀ (J(s ⊕ h D_i) − J) w / h,   h = 10⁻⁷ / ‖D_i‖∞                         (G1)
     m(δ) = ½‖C + J_r δ‖² + f_c(F(δ)),  F(δ) = 1/√(σ_F² + c_F·δ) + 1/(σ_B + g_B·δ)          (4')
     c_F = 2σ_F ∂σ_F/∂ã;  f_c the culled metric (eq. 7) between α− and α+
 
-`minimize_ik_model_k` is (TR1) of `solvers.trust_region` (projected Newton with backtracking) on that
+`local_k` computes (LQ), on request (G1) and, for an adversarial sample's trial point, F of eq. 5 with
+∂F/∂ã = ψ'(f) ∂f/∂ã + w1 α_t (ã − ã_IK)/ρ² + (w2 α_t/M) ∂R2/∂b · ∂b/∂ã in one call (the operations of
+`samples.adversarial_value`, in its order, so that the results are its bits: numpy's summation order for
+R2, libm's pow for σ²). `minimize_ik_model_k` is (TR1) of `solvers.trust_region` (projected Newton with backtracking) on that
 model, the model being `samples._IKModel` (without the singular term when ``full`` is False).
 The FK and BK systems come as the kinematics kernels' ``system`` tuples and the state as a ``pose``
 (`linkopt.kinematics` ``_kernels`` docstring); a Jacobian with σ_min's singular vectors as a ``singular``
@@ -67,11 +71,9 @@ _FD_STEP = 1e-7  # tangent step of the forward differences of J in (G1)
 
 @njit
 def local_k(fk, bk, pose, a, G, Jf, Jb, v, grad, adv):
-    """(LQ) at ``pose`` with motors ``a`` and homogenization ``v``: ``(Jf, Jb, ds/da, ds/dã, (σ_F, u_F, w_F),
-    (σ_B, u_B, w_B), (∂σ_F/∂ã, ∂σ_B/∂ã), (F, ∂F/∂ã, b))`` with σ_min's singular vectors (empty where J has
-    fewer rows than columns, σ = 0); a Jacobian given (one with rows) is used as it is. ``grad``: (G1) too
-    (else empty); an ``adv`` tuple with ``on`` set (`samples` ``adversarial_objective``'s data): eq. 5's F,
-    its gradient and b as well (else F = ∞ and empty), in one call: the adversarial samples' point."""
+    """(LQ) at ``pose``, motors ``a``, homogenization ``v``: ``(Jf, Jb, ds/da, ds/dã, (σ_F, u_F, w_F), (σ_B, u_B,
+    w_B), (∂σ_F/∂ã, ∂σ_B/∂ã), (F, ∂F/∂ã, b))``, σ_min's vectors empty where J has fewer rows than columns (σ = 0);
+    a Jacobian given (with rows) is used as it is. (G1) if ``grad``, and eq. 5 if ``adv`` is on (else empty)."""
     on = adv[0]
     if Jf.shape[0] == 0:
         Jf = constraints_k(fk, pose, a, yes_k())[1]
@@ -79,13 +81,9 @@ def local_k(fk, bk, pose, a, G, Jf, Jb, v, grad, adv):
     if Jb.shape[0] == 0:
         C, Jb = constraints_k(bk, pose, np.zeros(bk[6]), yes_k())
     elif on:
-        C = constraints_k(bk, pose, np.zeros(bk[6]), _no_k())[0]
+        C = constraints_k(bk, pose, np.zeros(bk[6]), not yes_k())[0]
     dsda = sensitivity_k(Jf, G)
-    n, k = dsda.shape
-    dsdat = np.empty((n, k))
-    for i in range(n):  # ds/da / v, elementwise as numpy broadcasts it
-        for j in range(k):
-            dsdat[i, j] = dsda[i, j] / v[j]
+    dsdat = dsda / v
     tf, tb = _triplet(Jf), _triplet(Jb)
     gf, gb = np.zeros(0), np.zeros(0)
     if grad or on:
@@ -97,11 +95,6 @@ def local_k(fk, bk, pose, a, G, Jf, Jb, v, grad, adv):
 
 
 @njit
-def _no_k():
-    return False
-
-
-@njit
 def _triplet(J):
     if J.shape[0] < J.shape[1]:
         return 0.0, np.zeros(0), np.zeros(0)
@@ -109,73 +102,28 @@ def _triplet(J):
 
 
 @njit
-def _numpy_sum(x):
-    """``numpy.sum`` of a vector of up to 128 entries, in numpy's order (its pairwise sum: sequential below 8
-    entries, else 8 running sums combined pairwise, then the rest)."""
-    n = x.shape[0]
-    if n < 8:
-        out = 0.0
-        for i in range(n):
-            out += x[i]
-        return out
-    r = x[:8].copy()
-    i = 8
-    while i + 8 <= n:
-        for j in range(8):
-            r[j] += x[i + j]
-        i += 8
-    out = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
-    while i < n:
-        out += x[i]
-        i += 1
-    return out
-
-
-@njit
 def _adversarial_k(adv, a, v, sf, sb, gf, gb, C, Jb, dsdat):
-    """F of eq. 5 and ∂F/∂ã (`samples.adversarial_objective`, `adversarial_gradient`: the same operations in
-    the same order, so the same bits) at ``a`` with σ's ``sf``, ``sb``, their gradients and the BK ``C``, ``Jb``."""
+    """F of eq. 5, ∂F/∂ã and b (`samples.adversarial_value`'s operations in its order, so its bits; R2 summed in
+    numpy's order below 8 entries, an end effector has at most 6) at ``a`` from σ's, (G1) and the BK C, J."""
     on, x_ik, rho, lower, upper, kb, M, w1, w2, at, ap, D2, two, rows, scale = adv
-    n, d = a.shape[0], rows.shape[0]
     f = (1.0 / sf if sf > 0 else math.inf) + (1.0 / sb if sb > 0 else math.inf)
-    b = np.empty(d)
-    for i in range(d):
-        b[i] = C[rows[i]] / -scale[i]
-    dv = np.empty(n)
-    for i in range(n):
-        dv[i] = (a[i] * v[i] - x_ik[i]) / rho[i]
-    if f >= ap:
-        p0, p1 = f, 1.0
-    else:
-        e = f - ap
-        p0, p1 = ap + e - e * e * e / (3.0 * D2), 1.0 - e * e / D2
-    e1, e2 = np.empty(d), np.empty(d)
-    for i in range(d):
-        e1[i] = math.exp(kb[i] * (b[i] - lower[i]))
-        e2[i] = math.exp(kb[i] * (upper[i] - b[i]))
-    terms = np.empty(d)
-    for i in range(d):
-        terms[i] = M * e1[i] + M * e2[i]
-    bar = _numpy_sum(terms)
+    e = f - ap
+    p0, p1 = (f, 1.0) if f >= ap else (ap + e - e * e * e / (3.0 * D2), 1.0 - e * e / D2)
+    b = C[rows] / -scale
+    dv = (a * v - x_ik) / rho
+    e1, e2 = np.exp(kb * (b - lower)), np.exp(kb * (upper - b))
+    bar = 0.0
+    for t in M * e1 + M * e2:
+        bar += t
     F = p0 + w1 * at * 0.5 * np.dot(dv, dv) + w2 * at / M * bar
-    if not math.isfinite(F):
+    if not math.isfinite(F):  # then σ_F, σ_B > 0 below
         return F, np.zeros(0), b
-    sel = np.empty((d, Jb.shape[1]))
-    for i in range(d):
-        for j in range(Jb.shape[1]):
-            sel[i, j] = Jb[rows[i], j] / -scale[i]
-    db = sel @ dsdat
-    bg = np.empty(d)
-    for i in range(d):
-        bg[i] = M * kb[i] * e1[i] - M * kb[i] * e2[i]
-    bdb = bg @ db
-    g = np.empty(n)
-    for i in range(n):
-        # σ ** two, two = 2.0 at run time: CPython's σ**2 is libm's pow(σ, 2.0), which is not always σ·σ
-        # (1 ulp); a constant exponent would let LLVM fold it into σ·σ
-        df = -(gf[i] / sf ** two if sf > 0 else 0.0) - (gb[i] / sb ** two if sb > 0 else 0.0)
-        g[i] = p1 * df + w1 * at * dv[i] / rho[i] + w2 * at / M * bdb[i]
-    return F, g, b
+    db = (Jb[rows] / np.expand_dims(-scale, 1)) @ dsdat
+    bdb = (M * kb * e1 - M * kb * e2) @ db
+    # σ ** two, two = 2.0 at run time: CPython's σ**2 is libm's pow(σ, 2.0), not always σ·σ (1 ulp); a
+    # constant exponent would let LLVM fold it into σ·σ
+    df = -(gf / sf ** two) - gb / sb ** two
+    return F, p1 * df + w1 * at * dv / rho + w2 * at / M * bdb, b
 
 
 @njit
