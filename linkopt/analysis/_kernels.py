@@ -7,10 +7,8 @@ the IK sample's model (eq. 4', T1).
     m(δ) = ½‖C + J_r δ‖² + f_c(F(δ)),  F(δ) = 1/√(σ_F² + c_F·δ) + 1/(σ_B + g_B·δ)          (4')
     c_F = 2σ_F ∂σ_F/∂ã;  f_c the culled metric (eq. 7) between α− and α+
 
-`local_k` computes (LQ), on request (G1) and, for an adversarial sample's trial point, F of eq. 5 with
-∂F/∂ã = ψ'(f) ∂f/∂ã + w1 α_t (ã − ã_IK)/ρ² + (w2 α_t/M) ∂R2/∂b · ∂b/∂ã in one call (the operations of
-`samples.adversarial_value`, in its order, so that the results are its bits: numpy's summation order for
-R2, libm's pow for σ²). `minimize_ik_model_k` is (TR1) of `solvers.trust_region` (projected Newton with backtracking) on that
+`local_k`: (LQ), (G1) on request and, at an adversarial trial point, F of eq. 5 and ∂F/∂ã in the same call
+(`samples.adversarial_value`'s operations in its order: its bits). `minimize_ik_model_k` is (TR1) of `solvers.trust_region` (projected Newton with backtracking) on that
 model, the model being `samples._IKModel` (without the singular term when ``full`` is False).
 The FK and BK systems come as the kinematics kernels' ``system`` tuples and the state as a ``pose``
 (`linkopt.kinematics` ``_kernels`` docstring); a Jacobian with σ_min's singular vectors as a ``singular``
@@ -84,13 +82,9 @@ def local_k(fk, bk, pose, a, G, Jf, Jb, v, grad, adv):
         C = constraints_k(bk, pose, np.zeros(bk[6]), not yes_k())[0]
     dsda = sensitivity_k(Jf, G)
     dsdat = dsda / v
-    tf, tb = _triplet(Jf), _triplet(Jb)
-    gf, gb = np.zeros(0), np.zeros(0)
-    if grad or on:
-        gf, gb = sigma_gradients_k(fk, bk, pose, dsdat, (Jf, tf[1], tf[2]), (Jb, tb[1], tb[2]))
-    F, gF, b = math.inf, np.zeros(0), np.zeros(0)
-    if on:
-        F, gF, b = _adversarial_k(adv, a, v, tf[0], tb[0], gf, gb, C, Jb, dsdat)
+    tf, tb, E = _triplet(Jf), _triplet(Jb), np.zeros(0)
+    gf, gb = sigma_gradients_k(fk, bk, pose, dsdat, (Jf, tf[1], tf[2]), (Jb, tb[1], tb[2])) if grad or on else (E, E)
+    F, gF, b = _adversarial_k(adv, a, v, tf[0], tb[0], gf, gb, C, Jb, dsdat) if on else (math.inf, E, E)
     return Jf, Jb, dsda, dsdat, tf, tb, (gf, gb), (F, gF, b)
 
 
@@ -103,27 +97,33 @@ def _triplet(J):
 
 @njit
 def _adversarial_k(adv, a, v, sf, sb, gf, gb, C, Jb, dsdat):
-    """F of eq. 5, ∂F/∂ã and b (`samples.adversarial_value`'s operations in its order, so its bits; R2 summed in
-    numpy's order below 8 entries, an end effector has at most 6) at ``a`` from σ's, (G1) and the BK C, J."""
+    """F of eq. 5, ∂F/∂ã and b at ``a`` from σ's, (G1), the BK C and J (R2 summed in numpy's order below 8
+    entries: an end effector has at most 6; σ ** two, two = 2.0 at run time: CPython's σ**2 is libm's pow, not
+    always σ·σ, and a constant exponent would be folded into σ·σ)."""
     on, x_ik, rho, lower, upper, kb, M, w1, w2, at, ap, D2, two, rows, scale = adv
+    n, d, m = a.shape[0], rows.shape[0], Jb.shape[1]
     f = (1.0 / sf if sf > 0 else math.inf) + (1.0 / sb if sb > 0 else math.inf)
     e = f - ap
     p0, p1 = (f, 1.0) if f >= ap else (ap + e - e * e * e / (3.0 * D2), 1.0 - e * e / D2)
-    b = C[rows] / -scale
-    dv = (a * v - x_ik) / rho
-    e1, e2 = np.exp(kb * (b - lower)), np.exp(kb * (upper - b))
-    bar = 0.0
-    for t in M * e1 + M * e2:
-        bar += t
+    b, bg, dv, sel, bar = np.empty(d), np.empty(d), np.empty(n), np.empty((d, m)), 0.0
+    for i in range(d):
+        b[i] = C[rows[i]] / -scale[i]
+        e1, e2 = math.exp(kb[i] * (b[i] - lower[i])), math.exp(kb[i] * (upper[i] - b[i]))
+        bar += M * e1 + M * e2
+        bg[i] = M * kb[i] * e1 - M * kb[i] * e2
+        for j in range(m):
+            sel[i, j] = Jb[rows[i], j] / -scale[i]
+    for i in range(n):  # (ã − ã_IK)/ρ
+        dv[i] = (a[i] * v[i] - x_ik[i]) / rho[i]
     F = p0 + w1 * at * 0.5 * np.dot(dv, dv) + w2 * at / M * bar
-    if not math.isfinite(F):  # then σ_F, σ_B > 0 below
-        return F, np.zeros(0), b
-    db = (Jb[rows] / np.expand_dims(-scale, 1)) @ dsdat
-    bdb = (M * kb * e1 - M * kb * e2) @ db
-    # σ ** two, two = 2.0 at run time: CPython's σ**2 is libm's pow(σ, 2.0), not always σ·σ (1 ulp); a
-    # constant exponent would let LLVM fold it into σ·σ
-    df = -(gf / sf ** two) - gb / sb ** two
-    return F, p1 * df + w1 * at * dv / rho + w2 * at / M * bdb, b
+    g = np.zeros(0)
+    if math.isfinite(F):  # then σ_F, σ_B > 0
+        bdb = bg @ (sel @ dsdat)  # BLAS, as numpy's
+        g = np.empty(n)
+        for j in range(n):
+            df = -(gf[j] / sf ** two) - gb[j] / sb ** two
+            g[j] = p1 * df + w1 * at * dv[j] / rho[j] + w2 * at / M * bdb[j]
+    return F, g, b
 
 
 @njit

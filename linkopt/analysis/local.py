@@ -26,8 +26,9 @@ from ..model import Mechanism
 from ..solvers import reciprocal
 from ._kernels import local_k
 from .singularity import SingularityMeasure
+from .thresholds import Thresholds
 
-__all__ = ["LocalQuantities", "sigma_derivatives", "measure_with_gradient", "ee_residual"]
+__all__ = ["LocalQuantities", "sigma_derivatives", "measure_with_gradient", "ee_residual", "adversarial_data"]
 
 
 #: tangent step of the forward differences of J in (G1): truncation ~ h, rounding ~ 1e-16/h
@@ -116,3 +117,12 @@ def ee_residual(mech: Mechanism, state: State, target: np.ndarray) -> np.ndarray
     C, _ = evaluate(lay_b, state, target, jac=False)
     return C[lay_b.target_rows] / (-lay_b.target_scale)
 
+
+def adversarial_data(mech: Mechanism, th: Thresholds, weights, a_ik_tilde: np.ndarray) -> tuple:
+    """`_kernels.local_k`'s ``adv`` tuple: F of eq. 5 and its gradient about ``a_ik_tilde`` (homogenized), with the
+    `samples.AdversarialWeights` ``weights``, evaluated as `samples.adversarial_value` does."""
+    lay_b, at, w, f64 = layout(mech, "bk"), th.alpha_t, weights, lambda x: np.ascontiguousarray(x, dtype=float)
+    kb = np.log(w.m / w.M) / np.asarray(w.eps, dtype=float)  # as `thresholds.barrier` has it
+    return (True, f64(a_ik_tilde), f64(w.rho), f64(w.lower), f64(w.upper), f64(kb), float(w.M), float(w.w1), float(w.w2),
+            float(at), float(th.alpha_plus), float((th.alpha_plus - at) ** 2), 2.0,
+            np.ascontiguousarray(lay_b.target_rows, dtype=np.int64), f64(lay_b.target_scale))

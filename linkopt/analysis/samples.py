@@ -64,13 +64,13 @@ from ..kinematics import motor_values as motor_values_of
 from ..model import Mechanism
 from ..solvers import minimize_bfgs, trust_region
 from ._kernels import ik_model_k, minimize_ik_model_k
-from .local import LocalQuantities, ee_residual
+from .local import LocalQuantities, adversarial_data, ee_residual
 from .singularity import SingularityMeasure
 from .thresholds import Thresholds, barrier, barrier_grad
 
 __all__ = ["FKContinuation", "IKSample", "AdversarialSample", "AdversarialWeights", "ik_sample", "ik_residual",
-           "adversarial_sample", "adversarial_value", "adversarial_data", "adversarial_objective", "adversarial_gradient", "WALL_FACTOR",
-           "ADV_FTOL", "REACH_TOL"]
+           "adversarial_sample", "adversarial_value", "adversarial_data", "adversarial_objective", "adversarial_gradient",
+           "WALL_FACTOR", "ADV_FTOL", "REACH_TOL"]
 
 #: an IK sample reaches its target when f_BK = ½‖C_BK‖² ≤ REACH_TOL (‖C‖ ≈ 1.4e-5 L)
 REACH_TOL = 1e-10
@@ -337,19 +337,6 @@ def adversarial_gradient(th: Thresholds, weights: AdversarialWeights, a_tilde: n
     return float(th.psi3(f)[1]) * df + weights.w1 * at * d / weights.rho + \
         weights.w2 * at / weights.M * (barrier_grad(b, weights.lower, weights.upper, weights.eps, weights.m,
                                                     weights.M) @ db)
-
-
-def adversarial_data(mech: Mechanism, th: Thresholds, weights: AdversarialWeights, a_ik_tilde: np.ndarray) -> tuple:
-    """What `_kernels.local_k` needs to evaluate F of eq. 5 and its gradient as `adversarial_value` does (the same
-    operations in the same order: the same bits), about the IK sample's ``a_ik_tilde`` (homogenized)."""
-    lay_b = layout(mech, "bk")
-    at = th.alpha_t
-    kb = np.log(weights.m / weights.M) / np.asarray(weights.eps, dtype=float)  # as `thresholds.barrier` has it
-    f64 = lambda x: np.ascontiguousarray(x, dtype=float)  # noqa: E731
-    return (True, f64(a_ik_tilde), f64(weights.rho), f64(weights.lower), f64(weights.upper), f64(kb),
-            float(weights.M), float(weights.w1), float(weights.w2), float(at), float(th.alpha_plus),
-            float((th.alpha_plus - at) ** 2), 2.0, np.ascontiguousarray(lay_b.target_rows, dtype=np.int64),
-            f64(lay_b.target_scale))
 
 
 def adversarial_value(mech: Mechanism, state: State, a: np.ndarray, a_ik: np.ndarray, th: Thresholds,
