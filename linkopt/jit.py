@@ -55,14 +55,39 @@ def _configure() -> Path | None:
 _CACHE = _configure()
 
 import numba  # noqa: E402  (after the cache folder is set)
+import numba.core.caching  # noqa: E402
+from numba.core.runtime import rtsys  # noqa: E402
 
 if _CACHE is not None:
     numba.config.CACHE_DIR = str(_CACHE)  # numba may have been imported before us
 
 
+class _KernelCache(numba.core.caching.FunctionCache):
+    """numba's on-disk cache of one kernel, loading without refreshing the whole target first.
+
+    numba's ``load_overload`` refreshes the CPU target before loading: it imports and installs every
+    registry of lowering implementations (numpy's random generators, typed containers, …; ≈0.1–0.3 s,
+    the largest part of a warm process's kernel loads) that only *compiling* uses, and the compiler
+    refreshes them itself before it compiles (``CompilerBase``). Loading machine code needs numba's
+    runtime (NRT, the arrays' memory), initialized here."""
+
+    def load_overload(self, sig, target_context):
+        rtsys.initialize(target_context)
+        with self._guard_against_spurious_io_errors():
+            return self._load_overload(sig, target_context)
+
+
+# numba's private methods of its cache: where a numba release lacks them, its own loading is used
+_LOAD_FAST = all(hasattr(numba.core.caching.FunctionCache, m)
+                 for m in ("_guard_against_spurious_io_errors", "_load_overload"))
+
+
 def njit(fn):
     """``numba.njit(cache=True)``: a compiled kernel whose machine code is cached on disk."""
-    return numba.njit(cache=True)(fn)
+    kernel = numba.njit(cache=True)(fn)
+    if _LOAD_FAST:
+        kernel._cache = _KernelCache(fn)
+    return kernel
 
 
 #: the modules that hold kernels (their sources key the readiness stamp)

@@ -67,6 +67,39 @@ def test_solve_loads_only_what_it_runs():
     unwanted += [n for n in names if n.startswith("linkopt.cli.") and n.split(".")[2] not in
                  ("app", "render", "progress", "compiled", "solve")]
     assert not unwanted, unwanted
+    # LAPACK and BLAS from scipy's two extension modules alone, not the scipy.linalg package (≈0.1–0.4 s)
+    assert "linkopt.solvers._lapack" in names  # (it loads them by file: -X importtime does not list them)
+    assert not {"scipy.linalg", "scipy.linalg._basic", "scipy.sparse"} & names, sorted(_under(names, ["scipy"]))
+    # kernels loaded from the cache without numba's compile registries (`linkopt.jit._KernelCache`)
+    assert "numba.core.caching" in names
+    assert not {"numba.np.random.generator_core", "numba.typed.typeddict", "numba.np.arraymath"} & names
+
+
+def test_kernels_load_from_the_cache_and_compile_in_one_process(tmp_path):
+    """A kernel loaded from the cache without numba's registries runs, and a kernel compiled afterwards in
+    the same process (which refreshes them) compiles and runs too; both give numpy's answers."""
+    code = """
+import numpy as np
+from linkopt.solvers import sigma_min_k
+from numba import njit  # not cached: compiled here, after sigma_min_k's load
+rng = np.random.default_rng(7)
+J = rng.standard_normal((9, 6))
+print(abs(sigma_min_k(J) - np.linalg.svd(J, compute_uv=False)[-1]) < 1e-12)
+@njit
+def fresh(x):
+    return np.sort(x)[0] + np.linalg.norm(x)
+x = rng.standard_normal(5)
+print(abs(fresh(x) - (np.sort(x)[0] + np.linalg.norm(x))) < 1e-12)
+"""
+    import os
+
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    script = tmp_path / "load_then_compile.py"
+    script.write_text(code)
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, cwd=tmp_path, env=env,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.split() == ["True", "True"], r.stdout
 
 
 def test_importing_the_layers_compiles_and_primes_nothing():

@@ -26,33 +26,15 @@ from __future__ import annotations
 
 import math
 
-import llvmlite.binding as llvm
 import numpy as np
-from numba import types
-from numba.extending import get_cython_function_address
 
 from ..jit import njit
+# LAPACK from scipy, called by symbol name so that the kernels stay cacheable
+from ._lapack import dgelsd as _dgelsd, dgesdd as _dgesdd, dgesv as _dgesv, dsyevd as _dsyevd, dsyevx as _dsyevx
 
 __all__ = ["sigma_min_k", "solve_k", "solve_matrix_k", "solve_spd_k", "lstsq_k", "svd_k", "eigh_k", "sensitivity_k",
            "min_eigenpair_k", "min_singular_triplet_k", "prime", "gram_sparse_k", "cholesky_k", "cholesky_solve_k",
            "sensitivity_sigma_k"]
-
-# LAPACK from scipy, called by symbol name so that the kernels stay cacheable
-_P = types.CPointer
-_I, _D, _C = _P(types.int32), _P(types.float64), _P(types.uint8)
-
-
-def _lapack(name: str, *args):
-    llvm.add_symbol(f"linkopt_{name}", get_cython_function_address("scipy.linalg.cython_lapack", name))
-    return types.ExternalFunction(f"linkopt_{name}", types.void(*args))
-
-
-_dsyevx = _lapack("dsyevx", _C, _C, _C, _I, _D, _I, _D, _D, _I, _I, _D, _I, _D, _D, _I, _D, _I, _I, _I, _I)
-_dgesv = _lapack("dgesv", _I, _I, _D, _I, _I, _D, _I, _I)  # n nrhs a lda ipiv b ldb info
-_dgelsd = _lapack("dgelsd", _I, _I, _I, _D, _I, _D, _I, _D, _D, _I, _D, _I, _I, _I)  # m n nrhs a lda b ldb s rcond rank work lwork iwork info
-_dgesdd = _lapack("dgesdd", _C, _I, _I, _D, _I, _D, _D, _I, _D, _I, _D, _I, _I, _I)  # jobz m n a lda s u ldu vt ldvt work lwork iwork info
-_dsyevd = _lapack("dsyevd", _C, _C, _I, _D, _I, _D, _D, _I, _I, _I, _I)  # jobz uplo n a lda w work lwork iwork liwork info
-
 
 @njit
 def _fortran(A):
