@@ -60,3 +60,27 @@ def test_the_cli_says_each_compile_once_on_an_empty_cache(tmp_path):
     assert framed.stderr.count("compiling linkopt's clearance and effort kernels") == 1, framed.stderr
     again = run("five_bar_frame.yaml")
     assert again.returncode == framed.returncode and "compiling" not in again.stderr, again.stderr
+
+
+def test_plot_has_a_designs_physical_kernels_before_its_progress_line(tmp_path, monkeypatch):
+    """``plot`` of a design with solid parts makes sure of its clearance kernels (compiled once, said on a line
+    of its own) before its progress line starts, as ``check`` does, not under the line or in its workers."""
+    from typer.testing import CliRunner
+
+    import linkopt.cli.plot as cli_plot
+    from linkopt import jit
+    from linkopt.cli import app
+
+    seen = []
+    real_task = cli_plot.task
+
+    def task(*args, **kwargs):
+        seen.append(set(jit.compiled_parts))
+        return real_task(*args, **kwargs)
+
+    monkeypatch.setattr(cli_plot, "task", task)
+    monkeypatch.setattr(jit, "compiled_parts", set())  # as in a fresh process
+    r = CliRunner().invoke(app, ["plot", str(ROOT / "mechanisms" / "five_bar_frame.yaml"), "--resolution", "12",
+                                 "-o", str(tmp_path / "frame.png")])
+    assert r.exit_code == 0, r.output
+    assert seen and "physical" in seen[0], seen

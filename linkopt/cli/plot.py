@@ -105,6 +105,9 @@ def plot(
     sl = _slice(mech, slice_) if slice_ else {}
     poses = [(None, _pose(mech, motors))] if motors is not None else []  # titled "pose at motor_l = 10°, …"
     configs = {"config": resolve_config(mech, None), "before_config": None if orig is None else resolve_config(orig)}
+    if spaces:  # the maps' clearance kernels compiled (once, said) here, not under the progress line or in workers
+        from ..analysis import warm_up
+        warm_up(mech, configs["config"], parts=True)
     with task(f"plot {mech.name}", unit="map halves") as bar:
         fig, rasters = design_figure(mech, spaces, resolution, slice=sl, sections=sections, workers=workers,
                                      samples=samples, draw=draw, poses=poses, before=orig, progress=bar.callback,
