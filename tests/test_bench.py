@@ -45,3 +45,20 @@ def test_bench_table_rejects_unknown_examples_and_existing_outputs(tmp_path):
     (tmp_path / "five_bar.yaml").write_text("taken")
     r = runner.invoke(app, ["bench", "--table", "--examples", "five_bar", "--write", str(tmp_path)])
     assert r.exit_code == 2 and "exists" in r.stderr and (tmp_path / "five_bar.yaml").read_text() == "taken"
+
+
+def test_bench_table_says_why_a_run_ended_without_a_passing_design(capsys):
+    """A row whose run did not pass is followed by its run's message (a run that lost its workers shows 0
+    iterations in the table and, below it, why); a passing row adds nothing."""
+    from linkopt.cli.bench import _render_optimization
+
+    paper = PAPER_TABLE_I["five_bar.yaml"]
+    base = {"paper": paper, "s": 35, "p": 3, "targets": 9, "evaluations": 0, "seconds": 1.0, "f_design_before": 19.6}
+    rows = [dict(base, file="five_bar.yaml", iterations=0, f_design_after=19.6, passes_after=False,
+                 status="lost a worker process at iteration 1 (BrokenProcessPool)"),
+            dict(base, file="neck_2dof.yaml", iterations=3, f_design_after=0.0, passes_after=True,
+                 status="every target reached [ok]")]
+    _render_optimization(rows)
+    text = capsys.readouterr().out
+    assert "five_bar.yaml: lost a worker process at iteration 1 (BrokenProcessPool)" in text
+    assert "every target reached [ok]" not in text

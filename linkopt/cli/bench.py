@@ -262,6 +262,9 @@ def _render_optimization(rows: list[dict]) -> None:
                   f"{r['f_design_before']:.3g} → {r['f_design_after']:.2g}", dense_txt, _copies(r),
                   f"{pp['iterations']}, {duration(pp['seconds'])}")
     out.print(t)
+    for r in rows:  # why a run ended without a passing design (lost workers, a limit, …): the row alone hides it
+        if not r["passes_after"] and r.get("status"):
+            out.print(f"{r['file']}: {r['status']}", markup=False, highlight=False)
 
 
 def _copies(r: dict) -> str:
