@@ -197,3 +197,31 @@ def test_a_passing_design_beats_a_failing_one_whatever_the_regularizer(mech, cfg
     p0 = mech.parameter_values
     # ... while against a best that passes, a worse lower bound is rejected at once
     assert prob.evaluate(p0, cutoff=-1.0, cutoff_passes=True).partial
+
+
+def test_the_robust_copies_stop_once_the_design_is_surely_worse_than_the_particles_best():
+    """(RB3): a particle whose best is feasible (stage 2) stops judging a design's copies once the copies judged
+    bound F above that best; the design is then flagged partial, with F a lower bound of the full F and the
+    nominal's warm start (what the full evaluation gives), so the swarm moves as with every copy judged."""
+    from linkopt.optimize.robust import design_problem
+    from linkopt.analysis import design_thresholds
+
+    robust = load_mechanism(ROOT / "mechanisms" / "optimized" / "five_bar.yaml")
+    cfg = resolve_config(robust, None, {"sampling": {"per_dimension": 2}, "robustness": {"copies": 3}})
+    problem = design_problem(robust, cfg, design_thresholds(robust, cfg))
+    p = robust.parameter_values
+    full = problem.evaluate(p)
+    assert full.passes and not full.partial and full.message.startswith("all 3 copies pass")
+    pen = problem.penalty(p)
+    # a best at the design's own regularizer: the nominal's h alone puts the design behind it, no copy judged
+    cut = problem.evaluate(p, cutoff=pen, cutoff_passes=True)
+    assert cut.partial and not cut.passes and cut.message.startswith("rejected after 0 of 3 copies")
+    assert pen < cut.objective <= full.objective and cut.warm == full.warm and cut.violation == full.violation
+    # a best between the bound after one copy and the full F: cut after the copy that settles it
+    h = full.objective - pen  # the mean of the nominal's and the 3 copies' h
+    cut = problem.evaluate(p, cutoff=pen + 0.6 * h, cutoff_passes=True)
+    assert cut.partial and "of 3 copies" in cut.message and pen + 0.6 * h < cut.objective <= full.objective
+    # a best the design may still beat (or a best that does not pass): every copy judged, the full F
+    for kw in ({"cutoff": full.objective + 1e-6, "cutoff_passes": True}, {"cutoff": -0.5, "cutoff_passes": False}):
+        r = problem.evaluate(p, **kw)
+        assert not r.partial and r.objective == full.objective and r.passes

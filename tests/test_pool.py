@@ -126,3 +126,31 @@ def test_workers_of_the_console_script_import_only_what_evaluation_needs(tmp_pat
     for parent_only in ("typer", "rich", "rich.console", "linkopt.cli", "linkopt.cli.app", "linkopt.io", "click"):
         assert count.get(parent_only, 0) <= 1, (parent_only, count.get(parent_only))
     assert "matplotlib" not in count
+
+
+@pytest.mark.slow
+def test_a_callers_pool_serves_several_runs_and_stays_open(monkeypatch):
+    """`optimize_design(pool=...)` (Table I's five examples): the caller's pool is started once, serves each run
+    (the swarm and the certificate of a design with a tolerance) and is left open; each result is the one the
+    run gives in its own pool or in-process."""
+    made = _count_pools(monkeypatch)
+    monkeypatch.setenv("LINKOPT_WORKER_START", "0")
+    robust = load_mechanism(OPTIMIZED)
+    plain = load_mechanism(FIVE_BAR)
+    cfg_r, cfg_p = resolve_config(robust, None, SMALL), resolve_config(plain, None, SMALL)
+    shared = WorkerPool(2, start_seconds=0.0)
+    try:
+        first = optimize_design(robust, cfg_r, workers=2, pool=shared)
+        executor = shared.executor
+        assert executor is not None and len(made) == 1  # left open after the run and its certificate
+        second = optimize_design(plain, cfg_p, workers=2, pool=shared)
+        assert shared.executor is executor and len(made) == 1  # the same processes for the next run
+    finally:
+        shared.close()
+    assert shared.executor is None
+    for res, mech, cfg in ((first, robust, cfg_r), (second, plain, cfg_p)):
+        alone = optimize_design(mech, cfg, workers=1)
+        assert np.array_equal(res.x, alone.x) and res.objective == alone.objective
+        assert [r["best_objective"] for r in res.history] == [r["best_objective"] for r in alone.history]
+    assert first.certificate is not None and first.certificate.passed == optimize_design(
+        robust, cfg_r, workers=1).certificate.passed

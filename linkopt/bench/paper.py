@@ -3,17 +3,21 @@
 `optimization_benchmark` runs one full `optimize_design` and reports time,
 iterations and evaluations; `table_one` does it for each shipped example that
 the paper also has, followed by the dense check of the result, beside the
-paper's figures (4-core i7-7700 at 4.2 GHz, C++).
+paper's figures (4-core i7-7700 at 4.2 GHz, C++). The examples share one worker
+pool (`linkopt.optimize.WorkerPool`, started once, by the first run whose work pays for it), and
+the initial design's figures are the run's own evaluation of it (`OptimizeResult.initial`), not a
+second one.
 """
 
 from __future__ import annotations
 
+import os
 import time
 from pathlib import Path
 
-from ..analysis import dense_check, evaluate_design
+from ..analysis import dense_check
 from ..io import examples_dir
-from ..optimize import optimize_design
+from ..optimize import WorkerPool, nominal_passes, optimize_design
 
 __all__ = ["PAPER_TABLE_I", "optimization_benchmark", "table_one", "example_config"]
 
@@ -39,25 +43,26 @@ PAPER_TABLE_I = {
 
 
 def optimization_benchmark(mech, config, *, workers: int | None = None, dense: int | None = 60,
-                           callback=None, on_result=None, run_dir=None) -> dict:
+                           callback=None, on_result=None, run_dir=None, pool: WorkerPool | None = None) -> dict:
     """One full optimization of ``mech`` (and the dense check of its result).
 
-    ``on_result(res)``: called with the `OptimizeResult` (e.g. to write the design)."""
+    ``on_result(res)``: called with the `OptimizeResult` (e.g. to write the design); ``pool``: a
+    `WorkerPool` to run in (left open, `optimize_design`)."""
     t0 = time.perf_counter()
-    before = evaluate_design(mech, config)
-    res = optimize_design(mech, config, workers=workers, callback=callback, run_dir=run_dir)
+    res = optimize_design(mech, config, workers=workers, callback=callback, run_dir=run_dir, pool=pool)
     if on_result is not None:
         on_result(res)
+    before = res.initial  # the initial design as the run evaluated it (its nominal design, for a robust run)
     row = {
         "mechanism": mech.name,
         "s": 7 * (mech.n_bodies + 1),
         "p": len(mech.design),
-        "targets": len(before.targets),
+        "targets": int(before.get("targets", int(config.sampling.per_dimension) ** len(mech.end_effector))),
         "iterations": res.iterations,
         "evaluations": res.evaluations,
         "seconds": res.seconds,
-        "f_design_before": before.f_design,
-        "passes_before": before.passes,
+        "f_design_before": float(before.get("f_design", float("nan"))),
+        "passes_before": nominal_passes(float(before.get("objective", float("inf"))), bool(before.get("passes")), config),
         "f_design_after": res.f_design,
         "passes_after": res.success,
         "status": res.message,
@@ -90,21 +95,37 @@ def table_one(mechanisms_dir: Path | None, load, resolve_config, *, configs_dir:
     `OptimizeResult`;
     ``run_root/<name>`` holds each run's checkpoint and history.
     """
-    rows = []
-    for fname, paper in PAPER_TABLE_I.items():
-        path = (examples_dir("mechanisms") if mechanisms_dir is None else Path(mechanisms_dir)) / fname
-        stem = fname.removesuffix(".yaml")
-        if not path.exists() or (only and stem not in only and fname not in only):
-            continue
-        mech = load(path)
-        cfg_path = None if configs_dir is None else example_config(configs_dir, fname)
-        cfg = resolve_config(mech, cfg_path)
-        row = optimization_benchmark(
-            mech, cfg, workers=workers, dense=dense if len(mech.end_effector) < 3 else dense_3d, callback=callback,
-            on_result=None if on_result is None else (lambda res, f=fname: on_result(f, res)),
-            run_dir=None if run_root is None else Path(run_root) / stem)
-        row["file"] = fname
-        row["config"] = str(cfg_path) if cfg_path is not None else "defaults"
-        row["paper"] = paper
-        rows.append(row)
+    rows, pools = [], {}
+    try:
+        for fname, paper in PAPER_TABLE_I.items():
+            row = _table_row(fname, paper, mechanisms_dir, load, resolve_config, configs_dir, workers, dense, dense_3d,
+                             only, callback, on_result, run_root, pools)
+            if row is not None:
+                rows.append(row)
+    finally:
+        for pool in pools.values():
+            pool.close()
     return rows
+
+
+def _table_row(fname, paper, mechanisms_dir, load, resolve_config, configs_dir, workers, dense, dense_3d, only,
+               callback, on_result, run_root, pools: dict) -> dict | None:
+    """`table_one`'s row of one example (None: not there, or not asked for), run in ``pools``' pool of its
+    number of workers (started by the first run that needs it)."""
+    path = (examples_dir("mechanisms") if mechanisms_dir is None else Path(mechanisms_dir)) / fname
+    stem = fname.removesuffix(".yaml")
+    if not path.exists() or (only and stem not in only and fname not in only):
+        return None
+    mech = load(path)
+    cfg_path = None if configs_dir is None else example_config(configs_dir, fname)
+    cfg = resolve_config(mech, cfg_path)
+    n = int(cfg.optimizer.workers if workers is None else workers) or (os.cpu_count() or 1)
+    pool = pools.setdefault(n, WorkerPool(n)) if n > 1 else None
+    row = optimization_benchmark(
+        mech, cfg, workers=workers, dense=dense if len(mech.end_effector) < 3 else dense_3d, callback=callback,
+        on_result=None if on_result is None else (lambda res, f=fname: on_result(f, res)),
+        run_dir=None if run_root is None else Path(run_root) / stem, pool=pool)
+    row["file"] = fname
+    row["config"] = str(cfg_path) if cfg_path is not None else "defaults"
+    row["paper"] = paper
+    return row

@@ -63,6 +63,11 @@ EXECUTOR_LOST = 3
 
 _NONE = 2 ** 31  # a violation of a best that does not exist yet
 
+#: copies per worker in one batch of a margin level of the final certificate: a level stops exactly at its
+#: deciding copy whatever the batch (`linkopt.analysis.levels`), which also caps it (at n − need + 1 − failed:
+#: 11 of 200 copies at 95 %), so a larger batch only means fewer waits for the slowest copy of a batch
+CERTIFY_BATCH = 8
+
 
 @dataclass
 class OptimizeResult:
@@ -201,7 +206,9 @@ def _step(run: _Run, problem: DesignProblem, ev_pool: Evaluator, tolerance: floa
     prev_best = _rank(pso)
     pso.tell(F, G, passes, U)
     for i, r in enumerate(results):
-        if r.warm is not None and not r.partial:
+        # a partial result carries the warm start it was given (rejected at its first target) or its nominal
+        # design's (the robust copies cut short, `linkopt.optimize.robust` (RB3)): what a full one would
+        if r.warm is not None:
             run.warm[i] = r.warm
     # the best design so far (full evaluations only can be best: partial ones lose by construction)
     i_best = best_of(F, passes, U)
@@ -279,6 +286,7 @@ def optimize_design(
     callback: Callable[[dict], None] | None = None,
     on_certify: Callable[[int], None] | None = None,
     certify_progress: Callable[[int, int, str], None] | None = None,
+    pool: WorkerPool | None = None,
 ) -> OptimizeResult:
     """Optimize ``mech``'s design parameters (see module docstring).
 
@@ -296,6 +304,9 @@ def optimize_design(
     at once (a second Ctrl-C while they stop changes nothing). A lost executor (the Dask
     scheduler, a worker process killed from outside) returns the same with ``status = 3``
     and a message naming the iteration that was lost.
+    ``pool``: a caller's `WorkerPool` (local executor), used as the run's and left open for the caller's next
+    runs (`linkopt.bench.table_one`: one pool for the five examples, started once); killed only when the
+    run is interrupted (it then starts again with its next work).
     """
     t_start = time.perf_counter()
     if not mech.design:
@@ -310,7 +321,9 @@ def optimize_design(
     seed = run.seed
     patience = int(o.patience)
     tolerance = float(o.tolerance)
-    pool = WorkerPool(n_workers) if executor == "local" and scheduler is None and n_workers > 1 else None
+    local = executor == "local" and scheduler is None
+    given = pool if local and pool is not None else None
+    pool = given or (WorkerPool(n_workers) if local and n_workers > 1 else None)
     ev_pool = None if pool else Evaluator(problem, n_workers, executor, scheduler)  # pool: the run's, if it pays
     status, message = _stop_reason(run, patience)
     stop = True  # kill the workers, unless the loop ends by itself
@@ -344,13 +357,16 @@ def optimize_design(
                 _close(open_, stop)
     res = _result(problem, run, th, status, message, seed, run.elapsed0 + time.perf_counter() - t_start)
     return _certified(res, mech, config, n_workers, (on_certify, certify_progress), pool,
-                      None if ev_pool is None else ev_pool.seconds, lambda: run.elapsed0 + time.perf_counter() - t_start)
+                      None if ev_pool is None else ev_pool.seconds, lambda: run.elapsed0 + time.perf_counter() - t_start,
+                      keep=given is not None)
 
 
 def _certified(res: OptimizeResult, mech: Mechanism, config: RunConfig, n_workers: int, hooks: tuple,
-               pool: WorkerPool | None, seconds: float | None, clock: Callable[[], float]) -> OptimizeResult:
+               pool: WorkerPool | None, seconds: float | None, clock: Callable[[], float],
+               keep: bool = False) -> OptimizeResult:
     """``res`` with its best design certified (a design with a tolerance that passes nominally: `_certify_result`,
-    in the run's pool, ``seconds`` an evaluation), then the pool closed; ``clock()``: the run's seconds."""
+    in the run's pool, ``seconds`` an evaluation), then the pool closed (``keep``: the caller's, left open unless
+    the run was interrupted); ``clock()``: the run's seconds."""
     res.nominal = nominal_passes(res.objective, res.success, config) if mech.tolerance is not None else res.success
     try:
         if mech.tolerance is not None:
@@ -359,7 +375,7 @@ def _certified(res: OptimizeResult, mech: Mechanism, config: RunConfig, n_worker
                 res.seconds = clock()
             res.success = bool(res.certificate is not None and res.certificate.ok)  # not certified: not a pass
     finally:
-        if pool is not None:
+        if pool is not None and not (keep and res.status != INTERRUPTED):
             _close(pool, res.status == INTERRUPTED)
     return res
 
@@ -394,7 +410,7 @@ def _certify_result(res: OptimizeResult, config: RunConfig, n_workers: int, on_c
         pool = (Evaluator(judge, 1, pool=shared, expected=trials * (1 + int(rc.margin_steps)), task_seconds=seconds)
                 if shared is not None else Evaluator(judge, max(1, min(n_workers, trials))))
         res.certificate = certify(best, config, thresholds=res.thresholds, judge=judge, mapper=pool.map,
-                                  batch=2 * max(1, n_workers), progress=progress)
+                                  batch=CERTIFY_BATCH * max(1, n_workers), progress=progress)
         stop = False
     except (KeyboardInterrupt, SystemError) as e:
         if not is_interrupt(e):

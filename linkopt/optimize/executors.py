@@ -313,7 +313,8 @@ class Evaluator:
             if done is not None:
                 done(1)
         expected = max(len(tasks), int(self._expected or 0) - len(head))
-        if tasks and shared.pays(self._seconds * expected, len(tasks)):
+        # a pool already started (a caller's, serving its next run) pays whatever a task takes: not timed here
+        if tasks and shared.pays((self._seconds or 0.0) * expected, len(tasks)):
             self.local, self._sent = shared, shared.problem_key(self.problem)
         tell = None if done is None or not head else (lambda k: done(k + 1))
         return head + self._map(tasks, tell if head else done)

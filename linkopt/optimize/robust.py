@@ -27,7 +27,16 @@ targets ranks first whatever its F, and stages 1 and 2 (U = 0) rank above any de
 a target, as above.
 
 Early rejection works in stage 0 as in `DesignProblem`; a particle whose best is in stage 1
-or 2 rejects a design whose first target is out of reach (it is in stage 0). The gradient is
+or 2 rejects a design whose first target is out of reach (it is in stage 0). A particle whose best is
+feasible (stage 2, F_b) stops judging a design's copies as soon as the design is surely worse (the
+copies' cut, in copy order): at its first failing copy (stage 1 is infeasible), or once the copies
+judged so far bound F from below above F_b, every h being a share ≥ 0 (`Term.usage`):
+
+    F ≥ (h_nominal + Σ_{k ≤ j} h_k) / (K + 1) + pen(p)   after copy j                    (RB3)
+
+The design could not have become the particle's best, nor the swarm's, so the run is the same, value
+for value, as with every copy judged (its warm start is its nominal design's either way); its F is
+then the bound, flagged ``partial``. The gradient is
 the nominal one in stage 0 (RB0 is (O1)); stages 1 and 2 take PSO steps. Until a design reaches
 every target, the run is the plain one of (O1), value for value.
 """
@@ -50,6 +59,7 @@ __all__ = ["RobustProblem", "design_problem", "nominal_passes", "ROBUST_STREAM"]
 #: the random stream of the optimizer's copies (the certificate's is 0)
 ROBUST_STREAM = 1
 _STAGE1 = -1.0
+_SLACK = 1e-9  # (RB3)'s bound must beat the best by more than rounding (h is a share, of order 1)
 
 
 @dataclass
@@ -72,8 +82,18 @@ class RobustProblem(DesignProblem):
         if r.partial or not r.passes:
             return r
         mech = self.mech.with_parameters(np.asarray(p, dtype=float))
-        verdicts = self._copies(mech, nominal)
         pen = self.penalty(p)
+        # (RB3): the copies' h may sum to this before the design is surely worse than the particle's best
+        limit = (cutoff - pen) * (self.copies + 1) - nominal.headroom if cutoff_passes else None
+        verdicts = self._copies(mech, nominal, limit)
+        r.gradient = None
+        if len(verdicts) < self.copies:  # cut short: surely worse than the particle's (feasible) best
+            h = [nominal.headroom] + [v.usage for v in verdicts if v.passes]
+            r.objective = float(sum(h)) / (self.copies + 1) + pen
+            r.passes, r.partial = False, True
+            r.message = f"rejected after {len(verdicts)} of {self.copies} copies: surely worse than the particle's best"
+            r.seconds = time.perf_counter() - t0
+            return r
         if all(v.passes for v in verdicts):
             h = [nominal.headroom] + [v.usage for v in verdicts]  # (RB2)'s h
             r.objective = float(np.mean(h)) + pen
@@ -83,17 +103,24 @@ class RobustProblem(DesignProblem):
             r.objective = _STAGE1 + (q / (1.0 + q) if math.isfinite(q) else 1.0 - 1e-12)
             r.passes = False
             r.message = f"{sum(v.passes for v in verdicts)} of {len(verdicts)} copies pass"
-        r.gradient = None
         r.seconds = time.perf_counter() - t0
         return r
 
-    def _copies(self, mech: Mechanism, nominal: DesignEvaluation) -> list:
+    def _copies(self, mech: Mechanism, nominal: DesignEvaluation, limit: float | None = None) -> list:
         """The K copies' verdicts (`CopyJudge.evaluate`'s), judged by the certificate's engine (`linkopt.analysis.CopyJudge`: their
-        samples warm-started from the nominal design's; a copy whose evaluation failed, f_design = ∞)."""
+        samples warm-started from the nominal design's; a copy whose evaluation failed, f_design = ∞); ``limit``
+        (None: none): stop after the first failing copy, or once the copies' h sum above it (RB3)."""
         tol = mech.tolerance
         judge = CopyJudge(mech, self.config, self.thresholds, self.inflate * tol.axis, self.seed, ROBUST_STREAM,
                           terms=self.terms, nominal=nominal)
-        return [judge.evaluate(k, self.inflate * tol.position) for k in range(self.copies)]
+        verdicts, used = [], 0.0
+        for k in range(self.copies):
+            if limit is not None and used > limit + _SLACK:
+                break
+            v = judge.evaluate(k, self.inflate * tol.position)
+            verdicts.append(v)
+            used += v.usage if v.passes else math.inf
+        return verdicts
 
 
 def design_problem(mech: Mechanism, config: RunConfig, thresholds) -> DesignProblem:
