@@ -17,7 +17,7 @@ from pathlib import Path
 
 from ..analysis import dense_check
 from ..io import examples_dir
-from ..optimize import WorkerPool, nominal_passes, optimize_design
+from ..optimize import WorkerPool, optimize_design
 
 __all__ = ["PAPER_TABLE_I", "optimization_benchmark", "table_one", "example_config"]
 
@@ -62,7 +62,8 @@ def optimization_benchmark(mech, config, *, workers: int | None = None, dense: i
         "evaluations": res.evaluations,
         "seconds": res.seconds,
         "f_design_before": float(before.get("f_design", float("nan"))),
-        "passes_before": nominal_passes(float(before.get("objective", float("inf"))), bool(before.get("passes")), config),
+        # nominally: passes, or (a robust run) F < 0, stage 1 of `linkopt.optimize.robust` (F ≥ 0 without copies)
+        "passes_before": bool(before.get("passes")) or float(before.get("objective", float("inf"))) < 0,
         "f_design_after": res.f_design,
         "passes_after": res.success,
         "status": res.message,

@@ -63,11 +63,6 @@ EXECUTOR_LOST = 3
 
 _NONE = 2 ** 31  # a violation of a best that does not exist yet
 
-#: copies per worker in one batch of a margin level of the final certificate: a level stops exactly at its
-#: deciding copy whatever the batch (`linkopt.analysis.levels`), which also caps it (at n − need + 1 − failed:
-#: 11 of 200 copies at 95 %), so a larger batch only means fewer waits for the slowest copy of a batch
-CERTIFY_BATCH = 8
-
 
 @dataclass
 class OptimizeResult:
@@ -206,8 +201,7 @@ def _step(run: _Run, problem: DesignProblem, ev_pool: Evaluator, tolerance: floa
     prev_best = _rank(pso)
     pso.tell(F, G, passes, U)
     for i, r in enumerate(results):
-        # a partial result carries the warm start it was given (rejected at its first target) or its nominal
-        # design's (the robust copies cut short, `linkopt.optimize.robust` (RB3)): what a full one would
+        # a partial result carries the warm start it was given (rejected at its first target) or its nominal's (RB3)
         if r.warm is not None:
             run.warm[i] = r.warm
     # the best design so far (full evaluations only can be best: partial ones lose by construction)
@@ -277,11 +271,9 @@ def optimize_design(
     config: RunConfig,
     *,
     workers: int | None = None,
-    iterations: int | None = None,
-    seed: int | None = None,
+    iterations: int | None = None, seed: int | None = None,
     run_dir: str | os.PathLike | None = None,
-    resume: bool = False,
-    executor: str = "local",
+    resume: bool = False, executor: str = "local",
     scheduler: str | None = None,
     callback: Callable[[dict], None] | None = None,
     on_certify: Callable[[int], None] | None = None,
@@ -303,10 +295,8 @@ def optimize_design(
     returns the best design so far with ``status = 2``; the worker processes are killed
     at once (a second Ctrl-C while they stop changes nothing). A lost executor (the Dask
     scheduler, a worker process killed from outside) returns the same with ``status = 3``
-    and a message naming the iteration that was lost.
-    ``pool``: a caller's `WorkerPool` (local executor), used as the run's and left open for the caller's next
-    runs (`linkopt.bench.table_one`: one pool for the five examples, started once); killed only when the
-    run is interrupted (it then starts again with its next work).
+    and a message naming the iteration that was lost. ``pool``: a caller's `WorkerPool`, the run's, left open
+    for the caller's next runs (`linkopt.bench.table_one`), killed only by an interrupt (it restarts when used).
     """
     t_start = time.perf_counter()
     if not mech.design:
@@ -319,11 +309,9 @@ def optimize_design(
     ckpt = run_dir / CHECKPOINT if run_dir is not None else None
     run = _start(mech, config, seed, iterations, ckpt if resume else None, tuple(t.name for t in problem.terms))
     seed = run.seed
-    patience = int(o.patience)
-    tolerance = float(o.tolerance)
-    local = executor == "local" and scheduler is None
-    given = pool if local and pool is not None else None
-    pool = given or (WorkerPool(n_workers) if local and n_workers > 1 else None)
+    patience, tolerance = int(o.patience), float(o.tolerance)
+    given = pool if executor == "local" and scheduler is None else None
+    pool = given or (WorkerPool(n_workers) if executor == "local" and scheduler is None and n_workers > 1 else None)
     ev_pool = None if pool else Evaluator(problem, n_workers, executor, scheduler)  # pool: the run's, if it pays
     status, message = _stop_reason(run, patience)
     stop = True  # kill the workers, unless the loop ends by itself
@@ -356,17 +344,14 @@ def optimize_design(
             if open_ is not None:
                 _close(open_, stop)
     res = _result(problem, run, th, status, message, seed, run.elapsed0 + time.perf_counter() - t_start)
-    return _certified(res, mech, config, n_workers, (on_certify, certify_progress), pool,
-                      None if ev_pool is None else ev_pool.seconds, lambda: run.elapsed0 + time.perf_counter() - t_start,
-                      keep=given is not None)
+    return _certified(res, mech, config, n_workers, (on_certify, certify_progress), pool, None if ev_pool is None
+                      else ev_pool.seconds, lambda: run.elapsed0 + time.perf_counter() - t_start, given is not None)
 
 
-def _certified(res: OptimizeResult, mech: Mechanism, config: RunConfig, n_workers: int, hooks: tuple,
-               pool: WorkerPool | None, seconds: float | None, clock: Callable[[], float],
-               keep: bool = False) -> OptimizeResult:
+def _certified(res: OptimizeResult, mech: Mechanism, config: RunConfig, n_workers: int, hooks: tuple, pool: WorkerPool
+               | None, seconds: float | None, clock: Callable[[], float], keep: bool = False) -> OptimizeResult:
     """``res`` with its best design certified (a design with a tolerance that passes nominally: `_certify_result`,
-    in the run's pool, ``seconds`` an evaluation), then the pool closed (``keep``: the caller's, left open unless
-    the run was interrupted); ``clock()``: the run's seconds."""
+    in the run's pool, ``seconds`` an evaluation), then the pool closed (``keep``: left open unless interrupted)."""
     res.nominal = nominal_passes(res.objective, res.success, config) if mech.tolerance is not None else res.success
     try:
         if mech.tolerance is not None:
@@ -410,7 +395,8 @@ def _certify_result(res: OptimizeResult, config: RunConfig, n_workers: int, on_c
         pool = (Evaluator(judge, 1, pool=shared, expected=trials * (1 + int(rc.margin_steps)), task_seconds=seconds)
                 if shared is not None else Evaluator(judge, max(1, min(n_workers, trials))))
         res.certificate = certify(best, config, thresholds=res.thresholds, judge=judge, mapper=pool.map,
-                                  batch=CERTIFY_BATCH * max(1, n_workers), progress=progress)
+                                  batch=8 * max(1, n_workers), progress=progress)  # levels stop at their deciding
+        # copy whatever the batch (`linkopt.analysis.levels`, capped at 11 of 200 at 95 %): larger = fewer waits
         stop = False
     except (KeyboardInterrupt, SystemError) as e:
         if not is_interrupt(e):
