@@ -1,12 +1,14 @@
 r"""Compiled kernels of the samplers (numba): the local quantities at a state (`local`), the
-derivatives of σ_min (G1), and the minimizer of the IK sample's model (eq. 4', T1).
+derivatives of σ_min (G1), the adversarial objective at a trial point (eq. 5), and the minimizer of
+the IK sample's model (eq. 4', T1).
 
     J_F = ∂C_FK/∂s, J_B = ∂C_BK/∂s,  ds/da = −(J_FᵀJ_F)⁻¹ J_Fᵀ G (eq. 2),  σ_F, σ_B = σ_min  (LQ)
     ∂σ/∂t_i = uᵀ (J(s ⊕ h D_i) − J) w / h,   h = 10⁻⁷ / ‖D_i‖∞                         (G1)
     m(δ) = ½‖C + J_r δ‖² + f_c(F(δ)),  F(δ) = 1/√(σ_F² + c_F·δ) + 1/(σ_B + g_B·δ)          (4')
     c_F = 2σ_F ∂σ_F/∂ã;  f_c the culled metric (eq. 7) between α− and α+
 
-`minimize_ik_model_k` is (TR1) of `solvers.trust_region` (projected Newton with backtracking) on that
+`local_k`: (LQ), (G1) on request and, at an adversarial trial point, F of eq. 5 and ∂F/∂ã in the same call
+(`samples.adversarial_value`'s operations in its order: its bits). `minimize_ik_model_k` is (TR1) of `solvers.trust_region` (projected Newton with backtracking) on that
 model, the model being `samples._IKModel` (without the singular term when ``full`` is False).
 The FK and BK systems come as the kinematics kernels' ``system`` tuples and the state as a ``pose``
 (`linkopt.kinematics` ``_kernels`` docstring); a Jacobian with σ_min's singular vectors as a ``singular``
@@ -66,15 +68,24 @@ _FD_STEP = 1e-7  # tangent step of the forward differences of J in (G1)
 
 
 @njit
-def local_k(fk, bk, pose, a, G, Jf, Jb):
-    """(LQ) at ``pose`` with motors ``a``: ``(Jf, Jb, ds/da, (σ_F, u_F, w_F), (σ_B, u_B, w_B))`` with
-    σ_min's singular vectors (empty where J has fewer rows than columns, σ = 0); a Jacobian given
-    (one with rows) is used as it is."""
+def local_k(fk, bk, pose, a, G, Jf, Jb, v, grad, adv):
+    """(LQ) at ``pose``, motors ``a``, homogenization ``v``: ``(Jf, Jb, ds/da, ds/dã, (σ_F, u_F, w_F), (σ_B, u_B,
+    w_B), (∂σ_F/∂ã, ∂σ_B/∂ã), (F, ∂F/∂ã, b))``, σ_min's vectors empty where J has fewer rows than columns (σ = 0);
+    a Jacobian given (with rows) is used as it is. (G1) if ``grad``, and eq. 5 if ``adv`` is on (else empty)."""
+    on = adv[0]
     if Jf.shape[0] == 0:
         Jf = constraints_k(fk, pose, a, yes_k())[1]
+    C = np.zeros(0)
     if Jb.shape[0] == 0:
-        Jb = constraints_k(bk, pose, np.zeros(bk[6]), yes_k())[1]
-    return Jf, Jb, sensitivity_k(Jf, G), _triplet(Jf), _triplet(Jb)
+        C, Jb = constraints_k(bk, pose, np.zeros(bk[6]), yes_k())
+    elif on:
+        C = constraints_k(bk, pose, np.zeros(bk[6]), not yes_k())[0]
+    dsda = sensitivity_k(Jf, G)
+    dsdat = dsda / v
+    tf, tb, E = _triplet(Jf), _triplet(Jb), np.zeros(0)
+    gf, gb = sigma_gradients_k(fk, bk, pose, dsdat, (Jf, tf[1], tf[2]), (Jb, tb[1], tb[2])) if grad or on else (E, E)
+    F, gF, b = _adversarial_k(adv, a, v, tf[0], tb[0], gf, gb, C, Jb, dsdat) if on else (math.inf, E, E)
+    return Jf, Jb, dsda, dsdat, tf, tb, (gf, gb), (F, gF, b)
 
 
 @njit
@@ -82,6 +93,37 @@ def _triplet(J):
     if J.shape[0] < J.shape[1]:
         return 0.0, np.zeros(0), np.zeros(0)
     return min_singular_triplet_k(J)
+
+
+@njit
+def _adversarial_k(adv, a, v, sf, sb, gf, gb, C, Jb, dsdat):
+    """F of eq. 5, ∂F/∂ã and b at ``a`` from σ's, (G1), the BK C and J (R2 summed in numpy's order below 8
+    entries: an end effector has at most 6; σ ** two, two = 2.0 at run time: CPython's σ**2 is libm's pow, not
+    always σ·σ, and a constant exponent would be folded into σ·σ)."""
+    on, x_ik, rho, lower, upper, kb, M, w1, w2, at, ap, D2, two, rows, scale = adv
+    n, d, m = a.shape[0], rows.shape[0], Jb.shape[1]
+    f = (1.0 / sf if sf > 0 else math.inf) + (1.0 / sb if sb > 0 else math.inf)
+    e = f - ap
+    p0, p1 = (f, 1.0) if f >= ap else (ap + e - e * e * e / (3.0 * D2), 1.0 - e * e / D2)
+    b, bg, dv, sel, bar = np.empty(d), np.empty(d), np.empty(n), np.empty((d, m)), 0.0
+    for i in range(d):
+        b[i] = C[rows[i]] / -scale[i]
+        e1, e2 = math.exp(kb[i] * (b[i] - lower[i])), math.exp(kb[i] * (upper[i] - b[i]))
+        bar += M * e1 + M * e2
+        bg[i] = M * kb[i] * e1 - M * kb[i] * e2
+        for j in range(m):
+            sel[i, j] = Jb[rows[i], j] / -scale[i]
+    for i in range(n):  # (ã − ã_IK)/ρ
+        dv[i] = (a[i] * v[i] - x_ik[i]) / rho[i]
+    F = p0 + w1 * at * 0.5 * np.dot(dv, dv) + w2 * at / M * bar
+    g = np.zeros(0)
+    if math.isfinite(F):  # then σ_F, σ_B > 0
+        bdb = bg @ (sel @ dsdat)  # BLAS, as numpy's
+        g = np.empty(n)
+        for j in range(n):
+            df = -(gf[j] / sf ** two) - gb[j] / sb ** two
+            g[j] = p1 * df + w1 * at * dv[j] / rho[j] + w2 * at / M * bdb[j]
+    return F, g, b
 
 
 @njit

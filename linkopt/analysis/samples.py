@@ -64,13 +64,13 @@ from ..kinematics import motor_values as motor_values_of
 from ..model import Mechanism
 from ..solvers import minimize_bfgs, trust_region
 from ._kernels import ik_model_k, minimize_ik_model_k
-from .local import LocalQuantities, ee_residual
+from .local import LocalQuantities, adversarial_data, ee_residual
 from .singularity import SingularityMeasure
 from .thresholds import Thresholds, barrier, barrier_grad
 
 __all__ = ["FKContinuation", "IKSample", "AdversarialSample", "AdversarialWeights", "ik_sample", "ik_residual",
-           "adversarial_sample", "adversarial_value", "adversarial_objective", "adversarial_gradient", "WALL_FACTOR",
-           "ADV_FTOL", "REACH_TOL"]
+           "adversarial_sample", "adversarial_value", "adversarial_data", "adversarial_objective", "adversarial_gradient",
+           "WALL_FACTOR", "ADV_FTOL", "REACH_TOL"]
 
 #: an IK sample reaches its target when f_BK = ½‖C_BK‖² ≤ REACH_TOL (‖C‖ ≈ 1.4e-5 L)
 REACH_TOL = 1e-10
@@ -373,17 +373,22 @@ def adversarial_sample(
     v = fk.v
     a_ik = ik.a * v
     cache: dict[bytes, tuple] = {}
+    objective = adversarial_data(mech, th, weights, a_ik)
 
     def parts(x, s, J, loc=None):
         a = x / v
-        F, g, loc, b = adversarial_value(mech, s, a, ik.a, th, weights, J=J, local=loc)
+        if loc is None:  # a new point: the local quantities, F and ∂F/∂ã in one compiled call
+            loc = LocalQuantities(mech, s, a, J, objective=objective)
+            F, g, b = loc.objective
+        else:
+            F, g, loc, b = adversarial_value(mech, s, a, ik.a, th, weights, J=J, local=loc)
         if not math.isfinite(F):
             return None
         cache[x.tobytes()] = (a, s, J, loc, b, F)
         return F, g
 
     def fun(x):
-        if np.array_equal(x, fk.a * v):
+        if (x == fk.a * v).all():
             out = parts(x, fk.s, fk.J, loc0 if np.array_equal(fk.a, ik.a) else None)
         else:
             sol = fk.solve(x / v)
