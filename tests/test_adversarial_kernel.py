@@ -14,7 +14,8 @@ import pytest
 from bfgs_reference import bfgs_loop
 from linkopt.analysis import evaluate_design
 from linkopt.analysis.local import LocalQuantities
-from linkopt.analysis.samples import AdversarialWeights, adversarial_data, adversarial_value
+from linkopt.analysis.local import adversarial_data
+from linkopt.analysis.samples import AdversarialWeights, adversarial_value
 from linkopt.analysis.terms.singularity import adversarial_weights
 from linkopt.analysis.thresholds import Thresholds
 from linkopt.io import load_mechanism, resolve_config

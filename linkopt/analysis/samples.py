@@ -69,8 +69,8 @@ from .singularity import SingularityMeasure
 from .thresholds import Thresholds, barrier, barrier_grad
 
 __all__ = ["FKContinuation", "IKSample", "AdversarialSample", "AdversarialWeights", "ik_sample", "ik_residual",
-           "adversarial_sample", "adversarial_value", "adversarial_data", "adversarial_objective", "adversarial_gradient",
-           "WALL_FACTOR", "ADV_FTOL", "REACH_TOL"]
+           "adversarial_sample", "adversarial_value", "adversarial_objective", "adversarial_gradient", "WALL_FACTOR",
+           "ADV_FTOL", "REACH_TOL"]
 
 #: an IK sample reaches its target when f_BK = ½‖C_BK‖² ≤ REACH_TOL (‖C‖ ≈ 1.4e-5 L)
 REACH_TOL = 1e-10

@@ -96,37 +96,28 @@ def table_one(mechanisms_dir: Path | None, load, resolve_config, *, configs_dir:
     `OptimizeResult`;
     ``run_root/<name>`` holds each run's checkpoint and history.
     """
-    rows, pools = [], {}
+    rows, pools = [], {}  # one WorkerPool per number of workers, started by the first run that needs it
     try:
         for fname, paper in PAPER_TABLE_I.items():
-            row = _table_row(fname, paper, mechanisms_dir, load, resolve_config, configs_dir, workers, dense, dense_3d,
-                             only, callback, on_result, run_root, pools)
-            if row is not None:
-                rows.append(row)
+            path = (examples_dir("mechanisms") if mechanisms_dir is None else Path(mechanisms_dir)) / fname
+            stem = fname.removesuffix(".yaml")
+            if not path.exists() or (only and stem not in only and fname not in only):
+                continue
+            mech = load(path)
+            cfg_path = None if configs_dir is None else example_config(configs_dir, fname)
+            cfg = resolve_config(mech, cfg_path)
+            n = int(cfg.optimizer.workers if workers is None else workers) or (os.cpu_count() or 1)
+            if n > 1 and n not in pools:
+                pools[n] = WorkerPool(n)
+            row = optimization_benchmark(
+                mech, cfg, workers=workers, dense=dense if len(mech.end_effector) < 3 else dense_3d, callback=callback,
+                on_result=None if on_result is None else (lambda res, f=fname: on_result(f, res)),
+                run_dir=None if run_root is None else Path(run_root) / stem, pool=pools.get(n))
+            row["file"] = fname
+            row["config"] = str(cfg_path) if cfg_path is not None else "defaults"
+            row["paper"] = paper
+            rows.append(row)
     finally:
         for pool in pools.values():
             pool.close()
     return rows
-
-
-def _table_row(fname, paper, mechanisms_dir, load, resolve_config, configs_dir, workers, dense, dense_3d, only,
-               callback, on_result, run_root, pools: dict) -> dict | None:
-    """`table_one`'s row of one example (None: not there, or not asked for), run in ``pools``' pool of its
-    number of workers (started by the first run that needs it)."""
-    path = (examples_dir("mechanisms") if mechanisms_dir is None else Path(mechanisms_dir)) / fname
-    stem = fname.removesuffix(".yaml")
-    if not path.exists() or (only and stem not in only and fname not in only):
-        return None
-    mech = load(path)
-    cfg_path = None if configs_dir is None else example_config(configs_dir, fname)
-    cfg = resolve_config(mech, cfg_path)
-    n = int(cfg.optimizer.workers if workers is None else workers) or (os.cpu_count() or 1)
-    pool = pools.setdefault(n, WorkerPool(n)) if n > 1 else None
-    row = optimization_benchmark(
-        mech, cfg, workers=workers, dense=dense if len(mech.end_effector) < 3 else dense_3d, callback=callback,
-        on_result=None if on_result is None else (lambda res, f=fname: on_result(f, res)),
-        run_dir=None if run_root is None else Path(run_root) / stem, pool=pool)
-    row["file"] = fname
-    row["config"] = str(cfg_path) if cfg_path is not None else "defaults"
-    row["paper"] = paper
-    return row

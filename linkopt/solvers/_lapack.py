@@ -62,5 +62,3 @@ dgesv = _lapack("dgesv", _I, _I, _D, _I, _I, _D, _I, _I)  # n nrhs a lda ipiv b 
 dgelsd = _lapack("dgelsd", _I, _I, _I, _D, _I, _D, _I, _D, _D, _I, _D, _I, _I, _I)  # m n nrhs a lda b ldb s rcond rank work lwork iwork info
 dgesdd = _lapack("dgesdd", _C, _I, _I, _D, _I, _D, _D, _I, _D, _I, _D, _I, _I, _I)  # jobz m n a lda s u ldu vt ldvt work lwork iwork info
 dsyevd = _lapack("dsyevd", _C, _C, _I, _D, _I, _D, _D, _I, _I, _I, _I)  # jobz uplo n a lda w work lwork iwork liwork info
-
-
