@@ -54,8 +54,10 @@ def _configure() -> Path | None:
 
 _CACHE = _configure()
 
+import llvmlite.binding  # noqa: E402
 import numba  # noqa: E402  (after the cache folder is set)
 import numba.core.caching  # noqa: E402
+import numba.core.codegen  # noqa: E402
 from numba.core.runtime import rtsys  # noqa: E402
 
 if _CACHE is not None:
@@ -74,17 +76,109 @@ class _KernelCache(numba.core.caching.FunctionCache):
     def load_overload(self, sig, target_context):
         rtsys.initialize(target_context)
         with self._guard_against_spurious_io_errors():
-            return self._load_overload(sig, target_context)
+            if not _LOAD_LAZY:
+                return self._load_overload(sig, target_context)
+            return self._load_lazily(sig, target_context)
+
+    def _load_lazily(self, sig, target_context):
+        """numba's ``_load_overload``, the library unserialized by `_unserialize_lazily`: the entry point's
+        symbol is listed at once, the rest when a lookup misses it (`_defer_symbols`)."""
+        if not self._enabled:
+            return None
+        codegen = target_context.codegen()
+        data = self._cache_file.load(self._index_key(sig, codegen))
+        if data is None:
+            return None
+        if type(codegen)._library_class is not numba.core.codegen.JITCodeLibrary:
+            return self._impl.rebuild(target_context, data)
+        _defer_symbols(codegen._engine)
+        codegen._engine._defined_symbols.add(data[1].llvm_cpython_wrapper_name)  # data[1]: its fndesc
+        codegen.unserialize_library = lambda state: _unserialize_lazily(codegen, state)  # for this load only
+        try:
+            return self._impl.rebuild(target_context, data)
+        finally:
+            del codegen.unserialize_library
+
+
+class _LazyLinkLibrary(numba.core.codegen.JITCodeLibrary):
+    """A kernel's library loaded from the cache whose LLVM module for linking is parsed when asked for.
+
+    numba caches a library as its machine code and its optimized bitcode, and at every load parses the
+    bitcode and lists every symbol it defines (≈0.1 and ≈0.08 s of a warm neck `check`). Only a compile
+    later in the same process uses either: linking the library into a new kernel (`_shared_module`), or
+    resolving a symbol (`_defer_symbols`)."""
+
+    _bitcode: bytes | None = None
+
+    @property
+    def _shared_module(self):
+        if self._bitcode is not None:
+            self.__dict__["_shared"], self._bitcode = llvmlite.binding.parse_bitcode(self._bitcode), None
+        return self.__dict__.get("_shared")
+
+    @_shared_module.setter
+    def _shared_module(self, module):
+        self.__dict__["_shared"] = module
+
+
+#: libraries loaded lazily whose symbols the execution engine does not list yet
+_unlisted: list[_LazyLinkLibrary] = []
+
+
+def _unserialize_lazily(codegen, state):
+    """numba's ``JITCodeLibrary._unserialize`` of a library cached as object code, the bitcode kept unparsed
+    and its symbols unlisted (`_unlisted`)."""
+    name, kind, data = state
+    if kind != "object":
+        return numba.core.codegen.JITCodeLibrary._unserialize(codegen, state)
+    library = _LazyLinkLibrary(codegen, name)
+    library.enable_object_caching()
+    library._set_compiled_object(data[0])
+    library._bitcode = data[1]
+    library._finalize_final_module()
+    _unlisted.append(library)
+    return library
+
+
+def _defer_symbols(engine) -> None:
+    """Make ``engine.is_symbol_defined`` list the lazily loaded libraries' symbols before it answers no."""
+    if getattr(engine, "_lists_deferred", False):
+        return
+    listed = engine.is_symbol_defined
+
+    def is_symbol_defined(name):
+        if listed(name):
+            return True
+        while _unlisted:
+            engine._load_defined_symbols(_unlisted.pop()._shared_module)
+        return listed(name)
+
+    engine.is_symbol_defined = is_symbol_defined
+    engine._lists_deferred = True
 
 
 # numba's private methods of its cache: where a numba release lacks them, its own loading is used
 _LOAD_FAST = all(hasattr(numba.core.caching.FunctionCache, m)
                  for m in ("_guard_against_spurious_io_errors", "_load_overload"))
+_LOAD_LAZY = _LOAD_FAST and all(
+    hasattr(cls, m) for cls, m in [
+        (numba.core.caching.FunctionCache, "_index_key"), (numba.core.codegen.JITCodeLibrary, "_unserialize"),
+        (numba.core.codegen.JITCodeLibrary, "_set_compiled_object"),
+        (numba.core.codegen.JITCodeLibrary, "_finalize_final_module"),
+        (numba.core.codegen.JitEngine, "_load_defined_symbols"), (numba.core.codegen.JitEngine, "is_symbol_defined")])
 
 
-def njit(fn):
-    """``numba.njit(cache=True)``: a compiled kernel whose machine code is cached on disk."""
-    kernel = numba.njit(cache=True)(fn)
+def njit(fn=None, *, inline: bool = False):
+    """``numba.njit(cache=True)``: a compiled kernel whose machine code is cached on disk (``@njit``).
+
+    ``@njit(inline=True)``: a helper whose body numba compiles into each compiled caller (its
+    ``inline='always'``) instead of into a library of its own. numba finalizes every library it compiles
+    (optimizes it and emits its machine code) and links a callee's optimized module into each caller,
+    which optimizes and emits it again: a helper with one caller, or a few lines, costs a whole library's
+    compile for nothing. Called from Python, it compiles as any kernel."""
+    if fn is None:
+        return lambda f: njit(f, inline=inline)
+    kernel = numba.njit(cache=True, inline="always" if inline else "never")(fn)
     if _LOAD_FAST:
         kernel._cache = _KernelCache(fn)
     return kernel

@@ -77,19 +77,25 @@ def test_solve_loads_only_what_it_runs():
 
 def test_kernels_load_from_the_cache_and_compile_in_one_process(tmp_path):
     """A kernel loaded from the cache without numba's registries runs, and a kernel compiled afterwards in
-    the same process (which refreshes them) compiles and runs too; both give numpy's answers."""
+    the same process (which refreshes them) compiles and runs too; both give numpy's answers. The loaded
+    library's bitcode is parsed only when the new kernel, which calls it, links it in (`linkopt.jit`)."""
     code = """
 import numpy as np
-from linkopt.solvers import sigma_min_k
-from numba import njit  # not cached: compiled here, after sigma_min_k's load
+from linkopt import jit
+from linkopt.solvers import min_singular_triplet_k
+from numba import njit  # not cached: compiled here, after min_singular_triplet_k's load
 rng = np.random.default_rng(7)
 J = rng.standard_normal((9, 6))
-print(abs(sigma_min_k(J) - np.linalg.svd(J, compute_uv=False)[-1]) < 1e-12)
+sigma = np.linalg.svd(J, compute_uv=False)[-1]
+print(abs(min_singular_triplet_k(J)[0] - sigma) < 1e-12)
+library = min_singular_triplet_k.overloads[min_singular_triplet_k.signatures[0]].library
+print(not jit._LOAD_LAZY or library._bitcode is not None)  # loaded: its bitcode not parsed yet
 @njit
-def fresh(x):
-    return np.sort(x)[0] + np.linalg.norm(x)
+def fresh(x, J):
+    return np.sort(x)[0] + np.linalg.norm(x) + min_singular_triplet_k(J)[0]
 x = rng.standard_normal(5)
-print(abs(fresh(x) - (np.sort(x)[0] + np.linalg.norm(x))) < 1e-12)
+print(abs(fresh(x, J) - (np.sort(x)[0] + np.linalg.norm(x) + sigma)) < 1e-12)
+print(library._bitcode is None)  # linked into fresh: parsed
 """
     import os
 
@@ -99,7 +105,7 @@ print(abs(fresh(x) - (np.sort(x)[0] + np.linalg.norm(x))) < 1e-12)
     r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, cwd=tmp_path, env=env,
                        timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
-    assert r.stdout.split() == ["True", "True"], r.stdout
+    assert r.stdout.split() == ["True"] * 4, r.stdout
 
 
 def test_importing_the_layers_compiles_and_primes_nothing():

@@ -88,14 +88,14 @@ def local_k(fk, bk, pose, a, G, Jf, Jb, v, grad, adv):
     return Jf, Jb, dsda, dsdat, tf, tb, (gf, gb), (F, gF, b)
 
 
-@njit
+@njit(inline=True)
 def _triplet(J):
     if J.shape[0] < J.shape[1]:
         return 0.0, np.zeros(0), np.zeros(0)
     return min_singular_triplet_k(J)
 
 
-@njit
+@njit(inline=True)
 def _adversarial_k(adv, a, v, sf, sb, gf, gb, C, Jb, dsdat):
     """F of eq. 5, ∂F/∂ã and b at ``a`` from σ's, (G1), the BK C and J (R2 summed in numpy's order below 8
     entries: an end effector has at most 6; σ ** two, two = 2.0 at run time: CPython's σ**2 is libm's pow, not
@@ -126,7 +126,7 @@ def _adversarial_k(adv, a, v, sf, sb, gf, gb, C, Jb, dsdat):
     return F, g, b
 
 
-@njit
+@njit(inline=True)
 def sigma_gradients_k(fk, bk, pose, D, f, b):
     """(G1) of σ_F and σ_B along each column of D ``(6n, k)``, given their ``singular`` tuples ``f``, ``b``:
     ``(∂σ_F/∂t, ∂σ_B/∂t)`` (a zero derivative where the vectors are empty)."""
@@ -154,7 +154,7 @@ def sigma_gradients_k(fk, bk, pose, D, f, b):
     return gf, gb
 
 
-@njit
+@njit(inline=True)
 def culled3_k(x, am, ap):
     """(f_c, f_c', f_c'') of eq. 7 at a scalar x, for α− = ``am``, α+ = ``ap`` (∞ gives (∞, 0, 0));
     `Thresholds.culled3` calls it too."""
@@ -261,12 +261,12 @@ def minimize_ik_model_k(model, lo, hi, max_iter):
     return x, f0 - f
 
 
-@njit
+@njit(inline=True)
 def _clamp01(x):
     return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
 
 
-@njit
+@njit(inline=True)
 def _point_segment(p, a, b):
     """(squared distance, parameter u) from point p to segment [a, b]."""
     ab0, ab1, ab2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
@@ -278,7 +278,7 @@ def _point_segment(p, a, b):
     return d0 * d0 + d1 * d1 + d2 * d2, u
 
 
-@njit
+@njit(inline=True)
 def segment_distance_k(P0, P1, Q0, Q1):
     """(CL1): ``(d, s*, t*)`` for segments [P0, P1] and [Q0, Q1] (each (3,))."""
     best, bs, bt = np.inf, 0.0, 0.0
@@ -306,7 +306,7 @@ def segment_distance_k(P0, P1, Q0, Q1):
     return math.sqrt(best), bs, bt
 
 
-@njit
+@njit(inline=True)
 def _rotation(q):
     w, x, y, z = q[0], q[1], q[2], q[3]
     R = np.empty((3, 3))
@@ -322,7 +322,7 @@ def _rotation(q):
     return R
 
 
-@njit
+@njit(inline=True)
 def _world(body, p0, p1, pos, quat):
     K = body.shape[0]
     w0, w1 = p0.copy(), p1.copy()
@@ -337,7 +337,7 @@ def _world(body, p0, p1, pos, quat):
     return w0, w1
 
 
-@njit
+@njit(inline=True)
 def _cross(a, b):
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 

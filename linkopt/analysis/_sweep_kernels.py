@@ -27,7 +27,7 @@ from ..solvers import solve_k
 __all__ = ["lands_on_k"]
 
 
-@njit
+@njit(inline=True)
 def _normal_equations(J, G, D):
     """(JᵀJ, Jᵀ(G D)) by loops (numba's ``@`` compiles seconds of BLAS wrappers into each kernel)."""
     m, c = J.shape

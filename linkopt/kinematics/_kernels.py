@@ -61,7 +61,7 @@ def _no():
     return not yes_k()
 
 
-@njit
+@njit(inline=True)
 def _rotations(quat):
     """R(q) per body ``(n + 1, 3, 3)``, the ground's identity last."""
     n = quat.shape[0]
@@ -81,7 +81,7 @@ def _rotations(quat):
     return R
 
 
-@njit
+@njit(inline=True)
 def _wrap(x):
     return (x + math.pi) % (2.0 * math.pi) - math.pi
 
@@ -153,7 +153,7 @@ def constraints_k(system, pose, tg, want_jac):
     return C, J
 
 
-@njit
+@njit(inline=True)
 def _hamilton(p0, p1, p2, p3, q0, q1, q2, q3):
     """p ⊗ q, its terms paired so that q ⊗ q̄ has an exactly zero vector part."""
     w = (p0 * q0 - p1 * q1) - (p2 * q2 + p3 * q3)
@@ -205,7 +205,7 @@ def difference_k(pose1, pose0, L):
     return out
 
 
-@njit
+@njit(inline=True)
 def _amax(v):
     m = 0.0
     for x in v.ravel():

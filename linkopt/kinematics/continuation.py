@@ -59,7 +59,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..model import Mechanism
-from ..solvers import STATUS, SolveResult, sensitivity_matrix, sigma_min, sigma_min_k
+from ..solvers import STATUS, SolveResult, sensitivity_matrix, sigma_min
 from .constraints import (
     Layout,
     evaluate,
@@ -231,7 +231,7 @@ def _walk(lay: Layout, s: State, v0: np.ndarray, D: np.ndarray, total: float, ru
     ``(pose, J, σ_min, t, status, reason, steps, rejected, nit, nfev)``."""
     _, J = evaluate(lay, s, v0)
     v0, D = np.ascontiguousarray(v0, dtype=float), np.ascontiguousarray(D, dtype=float)
-    return walk_k(lay.packed, pose_of(s), J, sigma_min_k(J), (v0, v0 + D, D, float(total)), lay.G,
+    return walk_k(lay.packed, pose_of(s), J, sigma_min(J), (v0, v0 + D, D, float(total)), lay.G,
                   _kernel_rules(rules), int(max_steps), float(min_sigma))
 
 

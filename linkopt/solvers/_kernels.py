@@ -36,7 +36,7 @@ __all__ = ["sigma_min_k", "solve_k", "solve_matrix_k", "solve_spd_k", "lstsq_k",
            "min_eigenpair_k", "min_singular_triplet_k", "prime", "gram_sparse_k", "cholesky_k", "cholesky_solve_k",
            "sensitivity_sigma_k"]
 
-@njit
+@njit(inline=True)
 def _fortran(A):
     """A Fortran-order copy of a 2-D A, as the C array of its transpose (f[j, i] = A[i, j])."""
     m, n = A.shape
@@ -47,7 +47,7 @@ def _fortran(A):
     return f
 
 
-@njit
+@njit(inline=True)
 def _finite(A):
     for x in A.ravel():
         if not math.isfinite(x):
@@ -55,7 +55,7 @@ def _finite(A):
     return True
 
 
-@njit
+@njit(inline=True)
 def _gesv(A, B):
     """dgesv on A (n × n) and the columns of B (n × k): ``(X (k, n) rows the solutions, ok)``."""
     n, k = A.shape[0], B.shape[1]
@@ -69,9 +69,9 @@ def _gesv(A, B):
     return b, iv[4] == 0
 
 
-@njit
+@njit(inline=True)
 def sigma_min_k(J):
-    """σ_min of an m × n matrix (0 if m < n), by (SV3)."""
+    """σ_min of an m × n matrix (0 if m < n), by (SV3) (Python: `linalg.sigma_min`, one kernel fewer)."""
     m, n = J.shape
     if m < n:
         return 0.0
@@ -89,7 +89,7 @@ def solve_k(A, b):
     return x[0].copy(), True
 
 
-@njit
+@njit(inline=True)
 def solve_matrix_k(A, B):
     """``(A⁻¹ B, True)`` (B (n, k), the result Fortran-ordered as ``np.linalg.solve``'s), or ``(zeros, False)``."""
     if not (_finite(A) and _finite(B)):
@@ -100,7 +100,7 @@ def solve_matrix_k(A, B):
     return x.T, True
 
 
-@njit
+@njit(inline=True)
 def lstsq_k(A, B, rcond):
     """The minimum-norm least-squares solution of A X = B (m × n, B (m, k)), dgelsd as ``np.linalg.lstsq``;
     ``(X (n, k), ok)``."""
@@ -130,7 +130,7 @@ def lstsq_k(A, B, rcond):
     return x, iv[8] == 0
 
 
-@njit
+@njit(inline=True)
 def svd_k(A):
     """The thin SVD of A (m × n) by dgesdd, as ``np.linalg.svd(A, full_matrices=False)``: ``(U, S, Vt, ok)``."""
     m, n = A.shape
@@ -153,7 +153,7 @@ def svd_k(A):
     return u.T, s, vt.T, iv[6] == 0
 
 
-@njit
+@njit(inline=True)
 def eigh_k(A):
     """Eigenvalues (ascending) and eigenvectors (columns, Fortran-ordered) of a symmetric A (lower triangle) by
     dsyevd, as ``np.linalg.eigh``: ``(w, V, ok)``."""
@@ -176,7 +176,7 @@ def eigh_k(A):
     return w, a.T, iv[4] == 0
 
 
-@njit
+@njit(inline=True)
 def solve_spd_k(A, b):
     """``(A⁻¹ b, True)`` for a symmetric positive definite A by Cholesky (A = L Lᵀ, lower triangle
     read), or ``(zeros, False)`` where a pivot is not positive (A not numerically SPD)."""
@@ -197,7 +197,7 @@ def sensitivity_k(J, G):
     return np.ascontiguousarray(-lstsq_k(J, G, np.finfo(np.float64).eps * max(m, n))[0])
 
 
-@njit
+@njit(inline=True)
 def min_eigenpair_k(A):
     """(SV2): the smallest eigenvalue of a symmetric n × n A and its unit eigenvector (dsyevx,
     range 'I', il = iu = 1, lower triangle, abstol 0: what scipy's ``eigh(subset_by_index=[0, 0],
@@ -279,7 +279,7 @@ def gram_sparse_k(J):
     return A
 
 
-@njit
+@njit(inline=True)
 def cholesky_k(A):
     """``(L, ok)``: A = L Lᵀ (lower triangle of A read); ok False where a pivot is not positive."""
     n = A.shape[0]
@@ -299,7 +299,7 @@ def cholesky_k(A):
     return L, True
 
 
-@njit
+@njit(inline=True)
 def cholesky_solve_k(L, b):
     """(L Lᵀ)⁻¹ b for a vector b, by the two triangular solves."""
     n = L.shape[0]

@@ -19,14 +19,18 @@ import math
 
 import numpy as np
 
-from ._kernels import min_singular_triplet_k, sensitivity_k, sigma_min_k
+from ._kernels import min_singular_triplet_k, sensitivity_k
 
 __all__ = ["sigma_min", "min_singular_triplet", "sensitivity_matrix", "reciprocal"]
 
 
 def sigma_min(J: np.ndarray) -> float:
-    """Smallest of the n singular values of an m × n matrix (0 if m < n)."""
-    return float(sigma_min_k(np.ascontiguousarray(J, dtype=float)))
+    """Smallest of the n singular values of an m × n matrix (0 if m < n): `_kernels.sigma_min_k`'s value, from
+    the triplet kernel that Python calls anyway (``sigma_min_k`` is compiled into its compiled callers)."""
+    m, n = J.shape
+    if m < n:
+        return 0.0
+    return float(min_singular_triplet_k(np.ascontiguousarray(J, dtype=float))[0])
 
 
 def min_singular_triplet(J: np.ndarray) -> tuple[float, np.ndarray | None, np.ndarray | None]:
