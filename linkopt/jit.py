@@ -186,7 +186,7 @@ def njit(fn=None, *, inline: bool = False):
 
 #: the modules that hold kernels (their sources key the readiness stamp)
 KERNEL_MODULES = ("linkopt.solvers._kernels", "linkopt.kinematics._kernels", "linkopt.analysis._kernels",
-                  "linkopt.analysis._sweep_kernels")
+                  "linkopt.analysis._sweep_kernels", "linkopt.analysis._physical_measure_kernels")
 
 
 def cache_dir() -> Path | None:

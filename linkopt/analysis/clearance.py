@@ -25,7 +25,7 @@ import numpy as np
 
 from ..kinematics import State, pose_of
 from ..model import Mechanism
-from ._kernels import clearances_k
+from ._physical_measure_kernels import clearances_k
 from .physical_kernels import physical_kernels
 
 __all__ = ["Clearance", "clearance", "SOFT_FRACTION", "has_clearance"]

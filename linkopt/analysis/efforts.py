@@ -36,7 +36,7 @@ import numpy as np
 
 from ..kinematics import State, ds_da, homogenization, layout, pose_of
 from ..model import GROUND, Mechanism
-from ._kernels import effort_jacobian_k, efforts_k
+from ._physical_measure_kernels import effort_jacobian_k, efforts_k
 from .physical_kernels import physical_kernels
 
 __all__ = ["Efforts", "motor_efforts", "efforts_at", "has_effort_limits", "SOFT_RATIO", "effort_limits"]

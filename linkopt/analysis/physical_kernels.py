@@ -9,7 +9,7 @@ import numpy as np
 from ..jit import compile_part, compiled_parts
 from ..kinematics import layout, pose_of, rest_state
 from ..model import GROUND, Mechanism
-from ._kernels import clearances_k, effort_jacobian_k, efforts_k
+from ._physical_measure_kernels import clearances_k, effort_jacobian_k, efforts_k
 
 __all__ = ["PHYSICAL", "physical_kernels", "prepare_physical"]
 

@@ -32,6 +32,10 @@ from ..jit import njit
 # LAPACK from scipy, called by symbol name so that the kernels stay cacheable
 from ._lapack import dgelsd as _dgelsd, dgesdd as _dgesdd, dgesv as _dgesv, dsyevd as _dsyevd, dsyevx as _dsyevx
 
+# float64's machine epsilon as a constant: a kernel calling np.finfo (or np.all, np.max) links numba's
+# numpy-reductions module, which a warm process then imports to load it (≈15 ms)
+_EPS = float(np.finfo(np.float64).eps)
+
 __all__ = ["sigma_min_k", "solve_k", "solve_matrix_k", "solve_spd_k", "lstsq_k", "svd_k", "eigh_k", "sensitivity_k",
            "min_eigenpair_k", "min_singular_triplet_k", "prime", "gram_sparse_k", "cholesky_k", "cholesky_solve_k",
            "sensitivity_sigma_k"]
@@ -194,7 +198,7 @@ def sensitivity_k(J, G):
     if ok:
         return np.ascontiguousarray(-x)
     m, n = J.shape
-    return np.ascontiguousarray(-lstsq_k(J, G, np.finfo(np.float64).eps * max(m, n))[0])
+    return np.ascontiguousarray(-lstsq_k(J, G, _EPS * max(m, n))[0])
 
 
 @njit(inline=True)
