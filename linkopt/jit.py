@@ -178,7 +178,8 @@ def njit(fn=None, *, inline: bool = False):
     compile for nothing. Called from Python, it compiles as any kernel."""
     if fn is None:
         return lambda f: njit(f, inline=inline)
-    kernel = numba.njit(cache=True, inline="always" if inline else "never")(fn)
+    # with our cache, numba's is not built first (its FunctionCache: ≈0.3 ms a kernel, 50 kernels a process)
+    kernel = numba.njit(cache=not _LOAD_FAST, inline="always" if inline else "never")(fn)
     if _LOAD_FAST:
         kernel._cache = _KernelCache(fn)
     return kernel
