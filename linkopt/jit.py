@@ -12,6 +12,11 @@ after `warm_up`), so that the CLI can say once that it is compiling. The kernels
 need (clearance and efforts: solid parts, a load) are a *part* of their own, compiled the first time
 a process needs them (`compile_part`) with a stamp of their own, and said by the notice the CLI
 registers (`on_compile`): a command on a design without them does not pay for their compile.
+
+A warm process loads each kernel's machine code without what only compiling needs: numba's registries of
+lowering implementations (`_KernelCache`), the kernel's LLVM bitcode (parsed when a later compile links it,
+`_LazyLinkLibrary`) and the list of its symbols (made when a lookup misses, `_defer_symbols`). A helper
+marked ``@njit(inline=True)`` is compiled into its compiled callers, not into a library of its own.
 """
 
 from __future__ import annotations
