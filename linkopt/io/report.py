@@ -22,6 +22,7 @@ from ..kinematics import (
 )
 from ..model import Mechanism, ee_values, finite_or_none, motor_values_named
 from ..runconfig import RunConfig
+from .certificate_report import robustness_report
 from .writer import limits_document
 
 if TYPE_CHECKING:  # an annotation only: the report of a pose (solve) needs no checking machinery
@@ -116,8 +117,6 @@ def check_document(rep: CheckReport) -> dict:
             "worst": ee_values(mech, dense.worst_point), "seconds": float(dense.seconds),
         }
     if rep.certificate is not None:
-        from .certificate_report import robustness_report  # here: only a certificate's report reads it
-
         out["robustness"] = robustness_report(mech, rep.certificate, rep.config)
     return out
 
@@ -212,7 +211,5 @@ def optimize_document(mech: Mechanism, res, run_dir, written, config: RunConfig)
            "parameters": changed, "iterations": res.iterations, "evaluations": res.evaluations,
            "seconds": res.seconds}
     if res.certificate is not None:
-        from .certificate_report import robustness_report
-
         out["robustness"] = robustness_report(res.mech, res.certificate, config)
     return out

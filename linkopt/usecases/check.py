@@ -31,6 +31,7 @@ from ..analysis import (
     evaluate_design,
 )
 from ..model import Mechanism, Tolerance, point_text
+from ..optimize import Evaluator, WorkerPool
 from ..runconfig import RunConfig
 
 __all__ = ["CheckReport", "check_design", "dense_verdict"]
@@ -120,8 +121,6 @@ def dense_verdict(mech: Mechanism, dense: DenseResult) -> str:
 
 def _certified(mech: Mechanism, config: RunConfig, th, workers: int | None, progress, ev) -> Certificate:
     """The certificate, its copies judged in ``workers`` processes (Ctrl-C: the workers are killed at once)."""
-    from ..optimize import Evaluator, WorkerPool  # here: a check without a certificate starts no workers
-
     judge = CopyJudge.of(mech, config, th, ev)
     n_workers = workers or os.cpu_count() or 1
     rc = config.robustness
