@@ -29,9 +29,9 @@ from ..jit import njit
 from ..kinematics import constraints_k, retract_k, yes_k
 from ..solvers import eigh_k, min_singular_triplet_k, sensitivity_k
 
-__all__ = ["local_k", "sigma_gradients_k", "culled3_k", "ik_model_k", "minimize_ik_model_k"]
+__all__ = ["local_k", "sigma_gradients_k", "culled3_k", "ik_model_k", "minimize_ik_model_k", "tangent_step_k"]
 
-_FD_STEP = 1e-7  # tangent step of the forward differences of J in (G1)
+_FD_STEP = 1e-7  # tangent step of the forward differences of J in (G1) and of the efforts (EF1)
 
 
 @njit
@@ -94,6 +94,19 @@ def _adversarial_k(adv, a, v, sf, sb, gf, gb, C, Jb, dsdat):
 
 
 @njit(inline=True)
+def tangent_step_k(pose, d, L):
+    """A forward difference's step along the tangent ``d`` (6n,): ``(h, pose ⊕ h d)``, h = 10⁻⁷/‖d‖∞;
+    ``(0, pose)`` for d = 0 (no derivative to take along it)."""
+    nd = 0.0
+    for x in d:
+        nd = max(nd, abs(x))
+    if nd == 0.0:
+        return 0.0, pose
+    h = _FD_STEP / nd
+    return h, retract_k(pose, h * d, L)
+
+
+@njit(inline=True)
 def sigma_gradients_k(fk, bk, pose, D, f, b):
     """(G1) of σ_F and σ_B along each column of D ``(6n, k)``, given their ``singular`` tuples ``f``, ``b``:
     ``(∂σ_F/∂t, ∂σ_B/∂t)`` (a zero derivative where the vectors are empty)."""
@@ -104,14 +117,9 @@ def sigma_gradients_k(fk, bk, pose, D, f, b):
     okf, okb = uf.shape[0] > 0, ub.shape[0] > 0
     nf_zero, nb_zero, L = np.zeros(fk[6]), np.zeros(bk[6]), fk[5]
     for i in range(k):
-        d = np.ascontiguousarray(D[:, i])
-        nd = 0.0
-        for x in d:
-            nd = max(nd, abs(x))
-        if nd == 0.0:
+        h, moved = tangent_step_k(pose, np.ascontiguousarray(D[:, i]), L)
+        if h == 0.0:
             continue
-        h = _FD_STEP / nd
-        moved = retract_k(pose, h * d, L)
         if okf:
             Jp = constraints_k(fk, moved, nf_zero, yes_k())[1]
             gf[i] = np.dot(uf, (Jp - Jf) @ wf) / h

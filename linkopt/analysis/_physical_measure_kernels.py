@@ -40,8 +40,9 @@ import math
 import numpy as np
 
 from ..jit import njit
-from ..kinematics import constraints_k, retract_k, yes_k
+from ..kinematics import constraints_k, yes_k
 from ..solvers import sensitivity_k
+from ._kernels import tangent_step_k
 
 __all__ = ["segment_distance_k", "clearances_k", "efforts_k", "effort_jacobian_k"]
 
@@ -190,14 +191,9 @@ def effort_jacobian_k(fk, pose, G, Dt, load, tau, zero):
     k = Dt.shape[1]
     out = np.zeros((tau.shape[0], k))
     for i in range(k):
-        d = np.ascontiguousarray(Dt[:, i])
-        nd_ = 0.0
-        for x in d:
-            nd_ = max(nd_, abs(x))
-        if nd_ == 0.0:
+        h, moved = tangent_step_k(pose, np.ascontiguousarray(Dt[:, i]), L)
+        if h == 0.0:
             continue
-        h = 1e-7 / nd_
-        moved = retract_k(pose, h * d, L)
         J = constraints_k(fk, moved, zero, yes_k())[1]  # yes_k: a literal True would be a second specialization
         col = (efforts_k(moved, sensitivity_k(J, G), load, L) - tau) / h
         for j in range(col.shape[0]):

@@ -34,7 +34,7 @@ import math
 import numpy as np
 
 from ..jit import njit
-from ..solvers import sensitivity_k, sigma_min_k, solve_k, solve_spd_k
+from ..solvers import all_finite_k, sensitivity_k, sigma_min_k, solve_k, solve_spd_k
 
 __all__ = [
     "constraints_k",
@@ -206,16 +206,6 @@ def difference_k(pose1, pose0, L):
 
 
 @njit(inline=True)
-def _all_finite(v):
-    """np.all(np.isfinite(v)) of a vector, as a loop: numba's np.all lives in its numpy-reductions module,
-    which a warm process would import (≈15 ms) to load a kernel linking it."""
-    for x in v:
-        if not math.isfinite(x):
-            return False
-    return True
-
-
-@njit(inline=True)
 def _amax(v):
     m = 0.0
     for x in v.ravel():
@@ -232,7 +222,7 @@ def lm_k(system, pose, tg, settings):
     L = system[5]
     r, J = constraints_k(system, pose, tg, yes_k())
     nfev = 1
-    if not _all_finite(r):  # not np.all(np.isfinite(·)): see _all_finite
+    if not all_finite_k(r):
         return pose, 4, np.inf, np.inf, 0, nfev, r, J
     cost = 0.5 * np.dot(r, r)
     lam, nu, it, status = -1.0, 2.0, 0, 1
@@ -271,7 +261,7 @@ def lm_k(system, pose, tg, settings):
                 new = retract_k(pose, delta, L)
                 r_new, J_new = constraints_k(system, new, tg, yes_k())
                 nfev += 1
-                cost_new = 0.5 * np.dot(r_new, r_new) if _all_finite(r_new) else np.inf
+                cost_new = 0.5 * np.dot(r_new, r_new) if all_finite_k(r_new) else np.inf
                 pred = -np.dot(g, delta) - 0.5 * np.dot(delta, A @ delta)
                 rho = (cost - cost_new) / pred if pred > 0 else -1.0
             if rho > 0:

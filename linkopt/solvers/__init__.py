@@ -22,6 +22,7 @@ _SEAM = {
     "trust_region": "model_trust_region",
     "TrustRegionResult": "model_trust_region",
     "prime": "_kernels",
+    "all_finite_k": "_kernels",
     "sigma_min_k": "_kernels",
     "min_singular_triplet_k": "_kernels",
     "sensitivity_k": "_kernels",

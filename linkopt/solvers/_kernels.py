@@ -36,7 +36,7 @@ from ._lapack import dgelsd as _dgelsd, dgesdd as _dgesdd, dgesv as _dgesv, dsye
 # numpy-reductions module, which a warm process then imports to load it (≈15 ms)
 _EPS = float(np.finfo(np.float64).eps)
 
-__all__ = ["sigma_min_k", "solve_k", "solve_matrix_k", "solve_spd_k", "lstsq_k", "svd_k", "eigh_k", "sensitivity_k",
+__all__ = ["all_finite_k", "sigma_min_k", "solve_k", "solve_matrix_k", "solve_spd_k", "lstsq_k", "svd_k", "eigh_k", "sensitivity_k",
            "min_eigenpair_k", "min_singular_triplet_k", "prime", "gram_sparse_k", "cholesky_k", "cholesky_solve_k",
            "sensitivity_sigma_k"]
 
@@ -52,7 +52,9 @@ def _fortran(A):
 
 
 @njit(inline=True)
-def _finite(A):
+def all_finite_k(A):
+    """np.all(np.isfinite(A)) as a loop: numba's np.all lives in its numpy-reductions module, which a warm
+    process would import (≈15 ms) to load a kernel linking it."""
     for x in A.ravel():
         if not math.isfinite(x):
             return False
@@ -85,7 +87,7 @@ def sigma_min_k(J):
 @njit
 def solve_k(A, b):
     """``(A⁻¹ b, True)`` (b (n,)), or ``(zeros, False)`` where LU finds A singular or A, b are not finite."""
-    if not (_finite(A) and _finite(b)):
+    if not (all_finite_k(A) and all_finite_k(b)):
         return np.zeros_like(b), False
     x, ok = _gesv(A, b.reshape((b.shape[0], 1)))
     if not ok:
@@ -96,7 +98,7 @@ def solve_k(A, b):
 @njit(inline=True)
 def solve_matrix_k(A, B):
     """``(A⁻¹ B, True)`` (B (n, k), the result Fortran-ordered as ``np.linalg.solve``'s), or ``(zeros, False)``."""
-    if not (_finite(A) and _finite(B)):
+    if not (all_finite_k(A) and all_finite_k(B)):
         return np.zeros((B.shape[1], B.shape[0])).T, False
     x, ok = _gesv(A, B)
     if not ok:

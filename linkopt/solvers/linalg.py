@@ -25,12 +25,9 @@ __all__ = ["sigma_min", "min_singular_triplet", "sensitivity_matrix", "reciproca
 
 
 def sigma_min(J: np.ndarray) -> float:
-    """Smallest of the n singular values of an m × n matrix (0 if m < n): `_kernels.sigma_min_k`'s value, from
-    the triplet kernel that Python calls anyway (``sigma_min_k`` is compiled into its compiled callers)."""
-    m, n = J.shape
-    if m < n:
-        return 0.0
-    return float(min_singular_triplet_k(np.ascontiguousarray(J, dtype=float))[0])
+    """Smallest of the n singular values of an m × n matrix (0 if m < n): `_kernels.sigma_min_k`'s value, read
+    from `min_singular_triplet` (the kernel Python calls anyway; ``sigma_min_k`` is compiled into its callers)."""
+    return min_singular_triplet(J)[0]
 
 
 def min_singular_triplet(J: np.ndarray) -> tuple[float, np.ndarray | None, np.ndarray | None]:
